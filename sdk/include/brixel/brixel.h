@@ -1,0 +1,209 @@
+/* brixel.h - Brixel: sparse distance fields built from triangles on the GPU, and traced.
+ *
+ * This header is the manual. It is C99 and C++ (tests/c99_header_test.c compiles it as C99).
+ *
+ * Model
+ *  - A context owns everything: cascades, the brick atlas, instances, pipelines, scratch buffers.
+ *    No global state: two contexts can live side by side.
+ *  - A cascade is a grid of 64^3 voxels of edge voxel_size (world units) around the context's centre.
+ *    Every voxel that a triangle touches gets a brick: 8x8x8 distance samples ("brixels", spacing
+ *    voxel_size/7) stored as R8_UNORM in one shared 3D atlas. Neighbouring bricks share their face samples.
+ *  - An instance is a triangle mesh (vertex and index buffers that live on the backend), a 3x4 transform
+ *    and a world AABB. Instances are identified by persistent ids.
+ *  - bx_update records the GPU work that brings every cascade up to date into the caller's command list.
+ *    Static cascades keep what they built; only voxels that are not built yet are processed.
+ *  - Tracing: include shaders_hlsl/brixel_trace.hlsli in your own shader (see docs/tracing.md), or record
+ *    the trace pass over a buffer of rays with bx_trace.
+ *
+ * Errors: every function returning bx_result validates its input first. On error it returns a code,
+ * stores a message (bx_context_last_error) and changes nothing.
+ * Threading: a context is not thread-safe; call it from one thread at a time. Distinct contexts are
+ * independent.
+ * Synchronisation: the caller submits the command lists and must insert a compute->compute (or ->fragment)
+ * memory barrier between Brixel's work and its own shaders that read Brixel's resources.
+ */
+#ifndef BRIXEL_H
+#define BRIXEL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "brixel_backend.h"
+#include "brixel_shared.h"
+#include "brixel_types.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define BX_VERSION_MAJOR 0
+#define BX_VERSION_MINOR 1
+
+#define BX_MAX_CASCADES 8u        /* cascade levels per context */
+#define BX_MAX_INSTANCES 65536u   /* live instances per context */
+
+typedef struct bx_context bx_context;
+typedef uint32_t bx_instance_id;  /* persistent id of an instance; BX_INVALID_INSTANCE is never returned */
+#define BX_INVALID_INSTANCE 0u
+
+/* Cascade flags. This version builds static cascades; BX_CASCADE_DYNAMIC is reserved and rejected
+ * with BX_ERROR_UNSUPPORTED. */
+#define BX_CASCADE_STATIC 1u
+#define BX_CASCADE_DYNAMIC 2u
+
+typedef struct bx_cascade_desc {
+    float voxel_size;  /* edge of a voxel (world units), finite, > 0 */
+    uint32_t flags;    /* BX_CASCADE_STATIC */
+} bx_cascade_desc;
+
+typedef struct bx_context_desc {
+    const bx_backend* backend;              /* required; copied, must stay valid for the context's life */
+    float center[3];                        /* shared centre of all cascades (world); finite */
+    uint32_t cascade_count;                 /* 1..BX_MAX_CASCADES */
+    bx_cascade_desc cascades[BX_MAX_CASCADES];
+    uint32_t max_instances;                 /* 1..BX_MAX_INSTANCES */
+    uint32_t max_triangles_per_update;      /* triangles one cascade update may read (all instances) */
+    uint32_t max_references_per_update;     /* (triangle, voxel) pairs one cascade update may hold */
+    uint32_t max_bricks_per_update;         /* bricks one cascade update may build */
+    uint32_t atlas_brick_capacity;          /* bricks in the atlas (512 bytes of GPU memory each) */
+} bx_context_desc;
+
+/* Fill desc with defaults: one static cascade of voxel_size 1 at the origin, 1024 instances,
+ * 1M triangles, 4M references and 16384 bricks per update, 32768 atlas bricks. backend is set to NULL. */
+void bx_context_desc_defaults(bx_context_desc* desc);
+
+/* GPU memory (bytes) a context created from desc allocates, or 0 when desc is invalid. desc may be NULL (0). */
+uint64_t bx_context_gpu_bytes(const bx_context_desc* desc);
+
+/* Create a context: validates desc, creates every GPU resource and pipeline through desc->backend and
+ * initialises nothing on the GPU yet (the first bx_update does). message (may be NULL) receives a
+ * description of an error, truncated to message_size bytes including the terminating 0.
+ * out_context must not be NULL; it is set only on success. */
+bx_result bx_context_create(const bx_context_desc* desc, bx_context** out_context, char* message,
+                            size_t message_size);
+
+/* Destroy a context and everything it created on the backend. The caller must have waited until the GPU
+ * finished every command list that uses the context. NULL is ignored. */
+void bx_context_destroy(bx_context* context);
+
+/* Message of the last failing call on this context ("" if none). Valid until the next call. Never NULL. */
+const char* bx_context_last_error(const bx_context* context);
+
+/* ---- Instances ------------------------------------------------------------------------------ */
+
+typedef enum bx_vertex_format {
+    BX_VERTEX_FORMAT_FLOAT3 = 1  /* three 32-bit floats (object units) */
+} bx_vertex_format;
+
+typedef enum bx_index_format {
+    BX_INDEX_FORMAT_UINT16 = 16,
+    BX_INDEX_FORMAT_UINT32 = 32
+} bx_index_format;
+
+#define BX_INSTANCE_STATIC 1u   /* baked once and kept by static cascades */
+
+typedef struct bx_instance_desc {
+    uint32_t flags;                  /* BX_INSTANCE_STATIC */
+    bx_resource vertex_buffer;       /* backend buffer, nonzero; must outlive the instance */
+    uint64_t vertex_offset;          /* bytes to the first vertex, multiple of 4 */
+    uint32_t vertex_stride;          /* bytes between vertices, multiple of 4, 12..252 */
+    uint32_t vertex_count;           /* vertices readable from vertex_offset, > 0 */
+    bx_vertex_format vertex_format;  /* BX_VERTEX_FORMAT_FLOAT3 */
+    bx_resource index_buffer;        /* backend buffer, nonzero; 3 indices per triangle */
+    uint64_t index_offset;           /* bytes to the first index, multiple of 4 */
+    bx_index_format index_format;    /* BX_INDEX_FORMAT_UINT16 or _UINT32 */
+    uint32_t triangle_count;         /* > 0 */
+    float transform[12];             /* object -> world, row-major 3x4 (x' = t[0]x + t[1]y + t[2]z + t[3]) */
+    float aabb_min[3];               /* world AABB of the transformed mesh, finite, min <= max */
+    float aabb_max[3];
+} bx_instance_desc;
+
+/* Create an instance. The mesh is read on the GPU by later updates (triangles whose indices are out of
+ * range are skipped and counted in bx_update_stats.bad_triangles). out_id must not be NULL.
+ * Errors: NULL pointers, non-finite transform or AABB, zero counts, bad alignment or stride, unknown
+ * format, more than max_instances live instances (BX_ERROR_CAPACITY). */
+bx_result bx_instance_create(bx_context* context, const bx_instance_desc* desc, bx_instance_id* out_id);
+
+/* Delete an instance; its id is never reused by this context. Unknown or deleted ids: BX_ERROR_UNKNOWN_ID. */
+bx_result bx_instance_destroy(bx_context* context, bx_instance_id id);
+
+/* Number of live instances. */
+uint32_t bx_instance_count(const bx_context* context);
+
+/* ---- Update --------------------------------------------------------------------------------- */
+
+/* Record the work that brings every cascade up to date into command_list (a VkCommandBuffer for the
+ * Vulkan backend, in the recording state). Changing the set of static instances rebuilds the static
+ * cascades from scratch on the next update; an update with no change records only bookkeeping.
+ * Errors: BX_ERROR_CAPACITY when the instances in a cascade hold more than max_triangles_per_update
+ * triangles (nothing is recorded). Work over the reference or brick budget stays unbuilt and is
+ * counted in the stats. */
+bx_result bx_update(bx_context* context, void* command_list);
+
+typedef struct bx_update_stats {
+    uint32_t triangles;            /* triangles voxelized by the last update (all cascades) */
+    uint32_t references;           /* (triangle, voxel) references that passed the exact test */
+    uint32_t references_deferred;  /* references over budget, left unbuilt */
+    uint32_t bricks_allocated;     /* bricks allocated by the last update */
+    uint32_t bricks_freed;         /* bricks freed because they turned out empty */
+    uint32_t allocation_failures;  /* voxels left unbuilt because the atlas or build list was full */
+    uint32_t bad_triangles;        /* triangles skipped: index out of range or non-finite vertex */
+    uint32_t bricks_in_use;        /* bricks allocated in the atlas after the last update */
+} bx_update_stats;
+
+/* Read the stats of the last update synchronously (waits for the GPU through the backend). */
+bx_result bx_read_stats(bx_context* context, bx_update_stats* out_stats);
+
+/* ---- Tracing -------------------------------------------------------------------------------- */
+
+/* The resources a user shader binds to trace (see brixel_trace.hlsli for the binding slots). */
+typedef struct bx_trace_resources {
+    bx_resource cascades;     /* StructuredBuffer<bx_cascade_info>, cascade_count entries */
+    bx_resource voxel_map;    /* StructuredBuffer<uint>: brick id or BX_VOXEL_* per voxel, per cascade */
+    bx_resource brick_aabbs;  /* StructuredBuffer<uint2>: packed surface box per brick id */
+    bx_resource tree;         /* StructuredBuffer<uint2>: BX_TREE_NODES packed boxes per cascade */
+    bx_resource atlas;        /* Texture3D<float> R8_UNORM brick atlas */
+    uint32_t atlas_bricks[3]; /* atlas size in bricks per axis (brick b at (b % x, b / x % y, b / (x y))) */
+    uint32_t cascade_count;
+} bx_trace_resources;
+
+bx_result bx_get_trace_resources(const bx_context* context, bx_trace_resources* out_resources);
+
+/* The cascade's placement (grid_min, voxel_size) as the tracer sees it. index < cascade_count. */
+bx_result bx_get_cascade_info(const bx_context* context, uint32_t index, bx_cascade_info* out_info);
+
+typedef struct bx_trace_desc {
+    void* command_list;        /* where to record */
+    bx_resource rays;          /* buffer of ray_count bx_ray (world) */
+    bx_resource hits;          /* buffer of ray_count bx_hit, written */
+    uint32_t ray_count;        /* > 0 */
+    uint32_t cascade_first;    /* finest cascade to walk */
+    uint32_t cascade_last;     /* coarsest cascade to walk, cascade_first <= cascade_last < cascade_count */
+    uint32_t max_iterations;   /* traversal step limit per ray, > 0 (512 is ample for one cascade) */
+} bx_trace_desc;
+
+/* Record the trace pass: every ray is traced through the cascades, fine to coarse. */
+bx_result bx_trace(bx_context* context, const bx_trace_desc* desc);
+
+/* ---- Inspection (synchronous; for tests and tools) -------------------------------------------- */
+
+/* Copy cascade `index`'s voxel map (BX_CASCADE_VOXELS entries, x fastest) into out_entries. */
+bx_result bx_read_voxel_map(bx_context* context, uint32_t index, uint32_t* out_entries);
+
+/* Bytes of the atlas (width*height*depth texels, one byte each). */
+uint64_t bx_atlas_bytes(const bx_context* context);
+
+/* Copy the whole atlas into out_texels (bx_atlas_bytes bytes, x fastest). */
+bx_result bx_read_atlas(bx_context* context, void* out_texels, uint64_t size);
+
+/* Copy the brick AABB buffer (atlas_brick_capacity uint2 entries) into out_boxes. */
+bx_result bx_read_brick_aabbs(bx_context* context, uint32_t* out_boxes, uint64_t size);
+
+/* GPU memory the context holds (bytes). */
+uint64_t bx_gpu_bytes(const bx_context* context);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* BRIXEL_H */

@@ -1,0 +1,165 @@
+/* brixel_backend.h - the backend interface: the only way the Brixel core reaches a GPU.
+ *
+ * A backend is one versioned table of C function pointers (bx_backend). The core never includes a
+ * graphics API header; it creates resources and pipelines through the table and records jobs into the
+ * caller's command list (an opaque pointer: a VkCommandBuffer for the Vulkan backend).
+ *
+ * Contract for every backend (tests/conformance checks it):
+ *  - Ordering: jobs recorded into one command list execute in recording order, and every job sees all
+ *    memory writes (buffers and images, shader or transfer) of every job recorded before it, in this or an
+ *    earlier submitted command list on the same queue. The backend inserts the barriers.
+ *  - Lifetime: a resource or pipeline passed to destroy_* must not be used by a command list still
+ *    executing; the core only destroys objects in bx_context_destroy, after the caller has waited for
+ *    the GPU (see brixel.h).
+ *  - Alignment: binding offsets given by the core are multiples of caps.storage_buffer_offset_alignment.
+ *    Buffer sizes and offsets of copy/fill/update jobs are multiples of 4 bytes.
+ *  - Limits: the core never dispatches more than caps.max_group_count groups per dimension and never
+ *    pushes more than BX_MAX_PUSH_CONSTANT_BYTES (128) bytes of constants.
+ *  - Threading: the core calls a backend from the thread that calls the core; a backend need not be
+ *    thread-safe for one context. Two contexts on one backend must not be used concurrently unless
+ *    the backend says it is thread-safe.
+ *  - Errors: functions returning bx_result return BX_OK or an error code and change nothing on error.
+ */
+#ifndef BRIXEL_BACKEND_H
+#define BRIXEL_BACKEND_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "brixel_types.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define BX_BACKEND_VERSION 1u          /* bump on any change of bx_backend's layout or contract */
+#define BX_MAX_PUSH_CONSTANT_BYTES 128u
+#define BX_MAX_BINDINGS 12u            /* bindings per pipeline */
+
+typedef uint64_t bx_resource;          /* opaque backend handle; 0 is "none" */
+typedef uint64_t bx_pipeline;          /* opaque backend handle; 0 is "none" */
+
+/* The GPU passes the core creates pipelines for (one HLSL file each, see shaders_hlsl/). */
+typedef enum bx_pass {
+    BX_PASS_INIT_FREE_LIST = 0,   /* write brick ids into the free list */
+    BX_PASS_TRANSFORM,            /* one instance's triangles -> cascade voxel space */
+    BX_PASS_VOXELIZE_COUNT,       /* exact triangle/box test, references counted per voxel */
+    BX_PASS_ALLOCATE,             /* reference ranges and bricks for voxels with references */
+    BX_PASS_VOXELIZE_SCATTER,     /* write each voxel's triangle references */
+    BX_PASS_BUILD_ARGS,           /* indirect dispatch arguments for the per-brick passes */
+    BX_PASS_EMIT_SDF,             /* exact distances for brixels near the brick's triangles */
+    BX_PASS_FILL,                 /* jump flood fill of the remaining brixels, write the atlas */
+    BX_PASS_BRICK_AABB,           /* surface box per brick; free bricks that turned out empty */
+    BX_PASS_TREE_BOTTOM,          /* bottom AABB tree nodes (4^3 voxels each) */
+    BX_PASS_TREE_TOP,             /* middle nodes and root */
+    BX_PASS_TRACE,                /* trace a buffer of rays */
+    BX_PASS_COUNT
+} bx_pass;
+
+typedef enum bx_binding_type {
+    BX_BINDING_STORAGE_BUFFER = 0,  /* RW/StructuredBuffer or (RW)ByteAddressBuffer */
+    BX_BINDING_STORAGE_IMAGE,       /* RWTexture3D<float>, write only, format-less (R8 atlas) */
+    BX_BINDING_SAMPLED_IMAGE        /* Texture3D<float>, read with Load (no sampler) */
+} bx_binding_type;
+
+typedef struct bx_backend_caps {
+    uint32_t max_group_count;                  /* min over x, y, z of maxComputeWorkGroupCount */
+    uint32_t max_push_constant_bytes;          /* maxPushConstantsSize */
+    uint64_t storage_buffer_offset_alignment;  /* minStorageBufferOffsetAlignment (bytes) */
+    uint64_t max_storage_buffer_bytes;         /* maxStorageBufferRange (bytes) */
+    uint32_t max_image_dimension_3d;           /* maxImageDimension3D (texels) */
+    uint32_t subgroup_size_min;                /* smallest subgroup size the device may use (lanes) */
+    uint32_t subgroup_size_max;                /* largest (lanes); the passes do not depend on it */
+    uint32_t timestamps;                       /* nonzero when cmd_timestamp works */
+    char device_name[256];                     /* human-readable device name */
+} bx_backend_caps;
+
+typedef enum bx_buffer_usage {
+    BX_BUFFER_USAGE_STORAGE = 1u,    /* bound to passes */
+    BX_BUFFER_USAGE_INDIRECT = 2u,   /* holds indirect dispatch arguments */
+    BX_BUFFER_USAGE_READBACK = 4u    /* read with read_buffer */
+} bx_buffer_usage;
+
+typedef struct bx_buffer_desc {
+    uint64_t size;         /* bytes, > 0, multiple of 4 */
+    uint32_t usage;        /* bx_buffer_usage bits */
+    const char* name;      /* debug name, may be NULL */
+} bx_buffer_desc;
+
+typedef struct bx_image_desc {
+    uint32_t width, height, depth;  /* texels, each <= caps.max_image_dimension_3d */
+    const char* name;               /* debug name, may be NULL */
+} bx_image_desc;                    /* always a 3D R8_UNORM image used as storage (write) and sampled (Load) */
+
+typedef struct bx_pipeline_desc {
+    bx_pass pass;                        /* which pass (for debugging and backends that ship their own code) */
+    const uint32_t* spirv;               /* SPIR-V words of the compute shader, entry point "main" */
+    size_t spirv_size;                   /* bytes */
+    uint32_t binding_count;              /* <= BX_MAX_BINDINGS; binding i is (set 0, binding i) */
+    bx_binding_type bindings[BX_MAX_BINDINGS];
+    uint32_t push_constant_bytes;        /* <= 128, multiple of 4 */
+} bx_pipeline_desc;
+
+typedef struct bx_binding {
+    bx_resource resource;  /* buffer or image created or imported on this backend */
+    uint64_t offset;       /* bytes, buffers only; multiple of caps.storage_buffer_offset_alignment */
+    uint64_t size;         /* bytes, buffers only; 0 means "to the end" */
+} bx_binding;
+
+typedef struct bx_dispatch_desc {
+    bx_pipeline pipeline;
+    uint32_t binding_count;                 /* must equal the pipeline's binding_count */
+    bx_binding bindings[BX_MAX_BINDINGS];
+    const void* push_constants;             /* push_constant_bytes of the pipeline, copied at record time */
+    uint32_t groups[3];                     /* group counts, each <= caps.max_group_count (direct only) */
+    bx_resource indirect_buffer;            /* nonzero: groups come from 3 uints at indirect_offset */
+    uint64_t indirect_offset;               /* bytes, multiple of 4 */
+} bx_dispatch_desc;
+
+/* The table. Every pointer is required unless marked optional. `user` is passed back unchanged. */
+typedef struct bx_backend {
+    uint32_t version;  /* BX_BACKEND_VERSION */
+    void* user;        /* the backend's own state */
+
+    /* Device limits and name. */
+    bx_result (*get_caps)(void* user, bx_backend_caps* out_caps);
+
+    /* Resources. create_buffer's contents are undefined until written; create_image's too. */
+    bx_result (*create_buffer)(void* user, const bx_buffer_desc* desc, bx_resource* out_buffer);
+    bx_result (*create_image)(void* user, const bx_image_desc* desc, bx_resource* out_image);
+    void (*destroy_resource)(void* user, bx_resource resource);  /* 0 is ignored */
+
+    /* Pipelines: one per pass, created at context creation. */
+    bx_result (*create_pipeline)(void* user, const bx_pipeline_desc* desc, bx_pipeline* out_pipeline);
+    void (*destroy_pipeline)(void* user, bx_pipeline pipeline);  /* 0 is ignored */
+
+    /* Jobs, recorded into `command_list` (opaque to the core), executed when the caller submits it. */
+    bx_result (*cmd_dispatch)(void* user, void* command_list, const bx_dispatch_desc* desc);
+    bx_result (*cmd_copy_buffer)(void* user, void* command_list, bx_resource src, uint64_t src_offset,
+                                 bx_resource dst, uint64_t dst_offset, uint64_t size);
+    bx_result (*cmd_fill_buffer)(void* user, void* command_list, bx_resource dst, uint64_t offset,
+                                 uint64_t size, uint32_t value);
+    /* data (size bytes, any size) is copied at record time. */
+    bx_result (*cmd_update_buffer)(void* user, void* command_list, bx_resource dst, uint64_t offset,
+                                   uint64_t size, const void* data);
+    /* Optional (may be NULL when caps.timestamps is 0): write GPU time into query slot `query` (< 64). */
+    bx_result (*cmd_timestamp)(void* user, void* command_list, uint32_t query);
+
+    /* Synchronous readback for tests, tools and stats: waits until the device is idle, then copies. */
+    bx_result (*read_buffer)(void* user, bx_resource buffer, uint64_t offset, uint64_t size, void* dst);
+    /* Copies the whole image, x fastest, one byte per texel, into dst (width*height*depth bytes). */
+    bx_result (*read_image)(void* user, bx_resource image, void* dst);
+    /* Optional: nanoseconds of `count` query slots starting at `first`, after the device is idle. */
+    bx_result (*read_timestamps)(void* user, uint32_t first, uint32_t count, uint64_t* out_ns);
+} bx_backend;
+
+/* SPIR-V of a pass, as embedded in the library (for backends that build pipelines themselves). */
+const uint32_t* bx_pass_spirv(bx_pass pass, size_t* out_size_bytes);
+/* Name of a pass, e.g. "emit_sdf". Never NULL. */
+const char* bx_pass_name(bx_pass pass);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* BRIXEL_BACKEND_H */

@@ -1,0 +1,168 @@
+/* brixel_shared.h - constants and structs shared by the C/C++ host and the HLSL passes.
+ *
+ * This is the one place where GPU data layouts are defined. It compiles as C99, C++17 and HLSL
+ * (glslang's HLSL front end, compiled with -DBX_HLSL). Every struct is made of 32-bit scalars only,
+ * with sizes that are multiples of 16 bytes where they are used as push constants.
+ *
+ * Units, used everywhere in Brixel:
+ *   world      - the caller's units (metres, usually).
+ *   voxels     - cascade grid units: a cascade is BX_CASCADE_RES voxels on each axis, voxel 0 starts at
+ *                the cascade's grid_min.
+ *   brixels    - voxel / BX_BRICK_CELLS: the spacing of distance samples inside a brick.
+ */
+#ifndef BRIXEL_SHARED_H
+#define BRIXEL_SHARED_H
+
+/* Vector types: float3 is followed by a scalar wherever it appears, so std140, std430 and C agree. */
+#ifdef BX_HLSL
+#define BX_UINT uint
+#define BX_FLOAT float
+#define BX_FLOAT3 float3
+#define BX_FLOAT4 float4
+#define BX_UINT3 uint3
+#else
+#include <stdint.h>
+#define BX_UINT uint32_t
+#define BX_FLOAT float
+typedef struct bx_float3 { float x, y, z; } bx_float3;
+typedef struct bx_float4 { float x, y, z, w; } bx_float4;
+typedef struct bx_uint3 { uint32_t x, y, z; } bx_uint3;
+#define BX_FLOAT3 bx_float3
+#define BX_FLOAT4 bx_float4
+#define BX_UINT3 bx_uint3
+#endif
+
+/* ---- Grid constants ------------------------------------------------------------------------ */
+#define BX_CASCADE_RES 64u                 /* voxels per cascade axis */
+#define BX_CASCADE_VOXELS 262144u          /* BX_CASCADE_RES^3 */
+#define BX_BRICK_RES 8u                    /* distance samples per brick axis */
+#define BX_BRICK_CELLS 7u                  /* brixel cells per brick axis (samples - 1) */
+#define BX_BRICK_SAMPLES 512u              /* BX_BRICK_RES^3 */
+#define BX_TREE_BOTTOM_RES 16u             /* bottom tree nodes per cascade axis (4^3 voxels each) */
+#define BX_TREE_MIDDLE_RES 4u              /* middle tree nodes per cascade axis (16^3 voxels each) */
+#define BX_TREE_NODES 4161u                /* 16^3 bottom + 4^3 middle + 1 root, per cascade */
+#define BX_TREE_MIDDLE_BASE 4096u          /* index of the first middle node in a cascade's tree */
+#define BX_TREE_ROOT 4160u                 /* index of the root node in a cascade's tree */
+
+/* Voxel map entries: a brick id, or one of these. */
+#define BX_VOXEL_EMPTY 0xFFFFFFFFu         /* built, holds no surface */
+#define BX_VOXEL_UNBUILT 0xFFFFFFFEu       /* not built yet (deferred or invalidated) */
+#define BX_INVALID_BRICK 0xFFFFFFFDu       /* returned by a failed allocation */
+
+/* Packed AABB (two uints), in brixels of the cascade grid (0..448 on each axis), inclusive bounds:
+ * x = min.x | min.y << 9 | min.z << 18, y = max.x | max.y << 9 | max.z << 18.
+ * An empty box has x == BX_AABB_EMPTY. */
+#define BX_AABB_EMPTY 0xFFFFFFFFu
+#define BX_AABB_BITS 9u
+
+/* Stored brixel value (R8_UNORM): v = saturate(0.5 + 0.5 * d / voxel_size), d the locally oriented
+ * distance (positive on the side the nearest triangle faces). |d| is the unsigned distance; |d| >= one voxel
+ * is saturated. Quantisation step: 2/255 voxel = 0.0549 brixel. */
+#define BX_ATLAS_RANGE_VOXELS 1.0f
+
+/* Group sizes of the passes. */
+#define BX_GROUP_1D 64u
+
+/* ---- GPU structs -------------------------------------------------------------------------- */
+
+/* One cascade, as the tracer sees it (storage buffer "cascades", one entry per cascade). */
+struct bx_cascade_info {
+    BX_FLOAT3 grid_min;          /* world position of voxel (0,0,0)'s minimum corner (world) */
+    BX_FLOAT voxel_size;        /* edge of one voxel (world) */
+    BX_UINT voxel_map_offset;   /* first entry of this cascade in the voxel map buffer (entries) */
+    BX_UINT tree_offset;        /* first node of this cascade in the tree buffer (nodes) */
+    BX_UINT flags;              /* BX_CASCADE_INFO_* */
+    BX_UINT pad0;
+};
+#define BX_CASCADE_INFO_VALID 1u
+
+/* A ray for the trace pass (world). */
+struct bx_ray {
+    BX_FLOAT3 origin;           /* world */
+    BX_FLOAT t_min;             /* start of the ray interval, in units of |direction| */
+    BX_FLOAT3 direction;        /* need not be normalised; t is in units of |direction| */
+    BX_FLOAT t_max;
+};
+
+/* Result of the trace pass for one ray. */
+struct bx_hit {
+    BX_FLOAT3 normal;           /* unit normal from the field's gradient, facing the ray (world) */
+    BX_FLOAT t;                 /* hit distance in units of |direction|; negative when the ray missed */
+    BX_UINT brick;              /* brick id hit, BX_INVALID_BRICK on a miss */
+    BX_UINT iterations;         /* traversal steps taken (tree nodes, voxels and samples) */
+    BX_UINT cascade;            /* cascade index of the hit, or 0xFFFFFFFF */
+    BX_UINT pad0;
+};
+
+/* Entry of the per-update build list: one brick to emit. */
+struct bx_build_entry {
+    BX_UINT voxel;              /* linear voxel index x + 64 (y + 64 z) within the cascade */
+    BX_UINT brick;              /* brick id in the atlas */
+    BX_UINT ref_offset;         /* first triangle reference in the reference buffer */
+    BX_UINT ref_count;          /* number of triangle references */
+};
+
+/* Counters written by the passes (buffer "counters"), read back as bx_update_stats. */
+#define BX_COUNTER_TRIANGLES 0u        /* triangles voxelized */
+#define BX_COUNTER_REFERENCES 1u       /* (triangle, voxel) references kept by the exact test */
+#define BX_COUNTER_REFS_DEFERRED 2u    /* references left for a later update (over budget) */
+#define BX_COUNTER_BRICKS_ALLOCATED 3u /* bricks allocated */
+#define BX_COUNTER_ALLOC_FAILED 4u     /* voxels left unbuilt because no brick was free */
+#define BX_COUNTER_BRICKS_FREED 5u     /* bricks that turned out empty and were freed */
+#define BX_COUNTER_BUILD_COUNT 6u      /* entries in the build list */
+#define BX_COUNTER_FREE_COUNT 7u       /* bricks in the free list (int) */
+#define BX_COUNTER_REF_CURSOR 8u       /* allocation cursor in the reference buffer */
+#define BX_COUNTER_BAD_TRIANGLES 9u    /* triangles skipped: index out of range or non-finite vertex */
+#define BX_COUNTER_DEGENERATE 10u      /* zero-area triangles (kept as segments/points) */
+#define BX_COUNTER_COUNT 16u
+
+/* Push constants of the transform pass (one dispatch per instance). */
+struct bx_transform_constants {
+    BX_FLOAT4 row0;             /* object -> cascade voxel space, row-major 3x4 */
+    BX_FLOAT4 row1;
+    BX_FLOAT4 row2;
+    BX_UINT triangle_offset;    /* first triangle of this instance in the triangle buffer */
+    BX_UINT triangle_count;
+    BX_UINT vertex_offset;      /* bytes */
+    BX_UINT vertex_stride;      /* bytes */
+    BX_UINT index_offset;       /* bytes */
+    BX_UINT index_format;       /* 16 or 32 */
+    BX_UINT vertex_count;       /* indices >= vertex_count mark the triangle bad */
+    BX_UINT groups_x;           /* dispatch width, for 2D dispatches over many triangles */
+};
+
+/* Push constants shared by the cascade passes. */
+struct bx_cascade_constants {
+    BX_UINT triangle_count;     /* triangles in the triangle buffer */
+    BX_UINT groups_x;           /* dispatch width of 1D passes laid out in 2D */
+    BX_UINT reference_capacity; /* entries of the reference buffer */
+    BX_UINT build_capacity;     /* entries of the build list */
+    BX_UINT3 atlas_bricks;      /* atlas size in bricks per axis */
+    BX_UINT brick_capacity;     /* bricks the atlas holds */
+    BX_UINT voxel_map_offset;   /* this cascade's first voxel map entry */
+    BX_UINT tree_offset;        /* this cascade's first tree node */
+    BX_UINT max_group_count;    /* device limit on groups per dispatch dimension */
+    BX_UINT pad0;
+};
+
+/* Push constants of the trace pass. */
+struct bx_trace_constants {
+    BX_UINT ray_count;
+    BX_UINT groups_x;
+    BX_UINT cascade_first;      /* finest cascade to walk */
+    BX_UINT cascade_last;       /* coarsest cascade to walk (inclusive) */
+    BX_UINT3 atlas_bricks;      /* atlas size in bricks per axis */
+    BX_UINT max_iterations;     /* traversal step limit per ray */
+};
+
+#ifndef BX_HLSL
+typedef struct bx_cascade_info bx_cascade_info;
+typedef struct bx_ray bx_ray;
+typedef struct bx_hit bx_hit;
+typedef struct bx_build_entry bx_build_entry;
+typedef struct bx_transform_constants bx_transform_constants;
+typedef struct bx_cascade_constants bx_cascade_constants;
+typedef struct bx_trace_constants bx_trace_constants;
+#endif
+
+#endif /* BRIXEL_SHARED_H */

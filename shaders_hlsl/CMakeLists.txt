@@ -1,0 +1,33 @@
+# Every pass is one .hlsl file. Each is compiled by glslang's HLSL front end to SPIR-V, validated by
+# spirv-val and embedded into the brixel library as a uint32_t array (see sdk/src/passes.cpp).
+set(BX_PASSES
+  init_free_list transform voxelize_count allocate voxelize_scatter build_args
+  emit_sdf fill brick_aabb tree_bottom tree_top trace)
+# Passes that write the R8 atlas are compiled with --nsf (format-less storage image writes);
+# glslang ignores [[vk::image_format("r8")]] (see docs/toolchain notes).
+set(BX_NSF_PASSES fill)
+
+set(BX_SPIRV_SOURCES)
+file(GLOB BX_HLSL_HEADERS ${CMAKE_CURRENT_SOURCE_DIR}/*.hlsli ${PROJECT_SOURCE_DIR}/sdk/include/brixel/brixel_shared.h)
+foreach(pass ${BX_PASSES})
+  set(src ${CMAKE_CURRENT_SOURCE_DIR}/${pass}.hlsl)
+  set(spv ${CMAKE_CURRENT_BINARY_DIR}/${pass}.spv)
+  set(cfile ${CMAKE_CURRENT_BINARY_DIR}/${pass}_spv.c)
+  set(extra)
+  if(pass IN_LIST BX_NSF_PASSES)
+    set(extra --nsf)
+  endif()
+  add_custom_command(
+    OUTPUT ${cfile}
+    COMMAND ${GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 -e main -S comp ${extra} -DBX_HLSL
+            -I${PROJECT_SOURCE_DIR}/sdk/include/brixel -I${CMAKE_CURRENT_SOURCE_DIR} ${src} -o ${spv}
+    COMMAND ${SPIRV_VAL} --target-env vulkan1.1 ${spv}
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${spv} -DOUTPUT=${cfile} -DNAME=bx_spirv_${pass}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_spirv.cmake
+    DEPENDS ${src} ${BX_HLSL_HEADERS} ${CMAKE_CURRENT_SOURCE_DIR}/embed_spirv.cmake
+    COMMENT "HLSL -> SPIR-V: ${pass}"
+    VERBATIM)
+  list(APPEND BX_SPIRV_SOURCES ${cfile})
+endforeach()
+add_library(brixel_spirv OBJECT ${BX_SPIRV_SOURCES})
+set_target_properties(brixel_spirv PROPERTIES POSITION_INDEPENDENT_CODE ON)

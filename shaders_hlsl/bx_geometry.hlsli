@@ -1,0 +1,125 @@
+// bx_geometry.hlsli - exact geometric queries shared by the HLSL passes and the C++ reference code.
+//
+// Compiles as HLSL (glslang) and as C++17 through sdk/src/hlsl_compat.h (GLM vectors), so the CPU
+// reference used by the conformance suite runs the very same math as the GPU.
+// Conventions (after Inigo Quilez): squared distances until the one final sqrt; every function says
+// whether it is exact.
+#ifndef BX_GEOMETRY_HLSLI
+#define BX_GEOMETRY_HLSLI
+
+#ifndef BX_OUT
+#define BX_OUT(T) out T
+#endif
+
+inline float bx_dot2(float3 v) { return dot(v, v); }
+
+// Closest point on triangle (a, b, c) to p. Exact (Ericson, Real-Time Collision Detection 5.1.5),
+// also for degenerate triangles (segments and points).
+inline float3 bx_closest_point_triangle(float3 p, float3 a, float3 b, float3 c)
+{
+    float3 ab = b - a;
+    float3 ac = c - a;
+    float3 ap = p - a;
+    float d1 = dot(ab, ap);
+    float d2 = dot(ac, ap);
+    if (d1 <= 0.0f && d2 <= 0.0f) return a;
+    float3 bp = p - b;
+    float d3 = dot(ab, bp);
+    float d4 = dot(ac, bp);
+    if (d3 >= 0.0f && d4 <= d3) return b;
+    float vc = d1 * d4 - d3 * d2;
+    if (vc <= 0.0f && d1 >= 0.0f && d3 <= 0.0f) {
+        float v = d1 / (d1 - d3);
+        return a + v * ab;
+    }
+    float3 cp = p - c;
+    float d5 = dot(ab, cp);
+    float d6 = dot(ac, cp);
+    if (d6 >= 0.0f && d5 <= d6) return c;
+    float vb = d5 * d2 - d1 * d6;
+    if (vb <= 0.0f && d2 >= 0.0f && d6 <= 0.0f) {
+        float w = d2 / (d2 - d6);
+        return a + w * ac;
+    }
+    float va = d3 * d6 - d5 * d4;
+    if (va <= 0.0f && (d4 - d3) >= 0.0f && (d5 - d6) >= 0.0f) {
+        float w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return b + w * (c - b);
+    }
+    float denom = va + vb + vc;
+    if (!(abs(denom) > 0.0f)) {
+        // Degenerate triangle whose closest feature was not caught above: pick the nearest vertex.
+        float da = bx_dot2(p - a), db = bx_dot2(p - b), dc = bx_dot2(p - c);
+        return (da <= db && da <= dc) ? a : ((db <= dc) ? b : c);
+    }
+    float inv = 1.0f / denom;
+    float v = vb * inv;
+    float w = vc * inv;
+    return a + ab * v + ac * w;
+}
+
+// Does triangle (a, b, c) intersect the axis-aligned box [bmin, bmax]? Exact separating axis test
+// (Akenine-Moeller): 3 box axes, the triangle normal, 9 edge cross products. Touching counts as
+// intersecting. Degenerate triangles are tested as the segment/point they are (the normal axis vanishes).
+inline bool bx_triangle_box_overlap(float3 a, float3 b, float3 c, float3 bmin, float3 bmax)
+{
+    float3 center = 0.5f * (bmin + bmax);
+    float3 h = 0.5f * (bmax - bmin);
+    float3 v0 = a - center;
+    float3 v1 = b - center;
+    float3 v2 = c - center;
+    // Box axes.
+    float3 tmin = min(v0, min(v1, v2));
+    float3 tmax = max(v0, max(v1, v2));
+    if (tmin.x > h.x || tmax.x < -h.x) return false;
+    if (tmin.y > h.y || tmax.y < -h.y) return false;
+    if (tmin.z > h.z || tmax.z < -h.z) return false;
+    float3 e0 = v1 - v0;
+    float3 e1 = v2 - v1;
+    float3 e2 = v0 - v2;
+    // Triangle normal.
+    float3 n = cross(e0, e1);
+    {
+        float d = dot(n, v0);
+        float r = h.x * abs(n.x) + h.y * abs(n.y) + h.z * abs(n.z);
+        if (abs(d) > r) return false;
+    }
+    // Edge cross products with the box axes: axis = box_axis x edge.
+    float3 edges[3] = { e0, e1, e2 };
+    for (int i = 0; i < 3; ++i) {
+        float3 e = edges[i];
+        float3 axes[3] = { float3(0.0f, -e.z, e.y), float3(e.z, 0.0f, -e.x), float3(-e.y, e.x, 0.0f) };
+        for (int j = 0; j < 3; ++j) {
+            float3 ax = axes[j];
+            float p0 = dot(v0, ax);
+            float p1 = dot(v1, ax);
+            float p2 = dot(v2, ax);
+            float r = h.x * abs(ax.x) + h.y * abs(ax.y) + h.z * abs(ax.z);
+            float lo = min(p0, min(p1, p2));
+            float hi = max(p0, max(p1, p2));
+            // A tiny relative slack keeps touching cases (shared faces) on the "overlap" side.
+            float slack = 1e-6f * (r + abs(lo) + abs(hi));
+            if (lo > r + slack || hi < -r - slack) return false;
+        }
+    }
+    return true;
+}
+
+// Locally oriented distance from p to triangle (a, b, c), exact in magnitude: positive on the side the
+// triangle's normal (b - a) x (c - a) faces, negative behind it. out_facing receives |cos| between
+// (p - closest) and the normal, which breaks ties between equidistant triangles (edges and vertices):
+// the triangle that faces p most squarely gives the sign.
+inline float bx_oriented_distance(float3 p, float3 a, float3 b, float3 c, BX_OUT(float) out_facing)
+{
+    float3 q = bx_closest_point_triangle(p, a, b, c);
+    float3 d = p - q;
+    float len2 = bx_dot2(d);
+    float dist = sqrt(len2);
+    float3 n = cross(b - a, c - a);
+    float nlen2 = bx_dot2(n);
+    float s = dot(d, n);
+    out_facing = (len2 > 0.0f && nlen2 > 0.0f) ? abs(s) / sqrt(len2 * nlen2) : 1.0f;
+    return (s < 0.0f) ? -dist : dist;
+}
+
+#endif // BX_GEOMETRY_HLSLI
