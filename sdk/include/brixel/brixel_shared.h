@@ -114,6 +114,7 @@ struct bx_build_entry {
 #define BX_COUNTER_REF_CURSOR 8u       /* allocation cursor in the reference buffer */
 #define BX_COUNTER_BAD_TRIANGLES 9u    /* triangles skipped: index out of range or non-finite vertex */
 #define BX_COUNTER_DEGENERATE 10u      /* zero-area triangles (kept as segments/points) */
+#define BX_COUNTER_BRICK_GROUPS_X 11u /* dispatch width of the per-brick passes (set by build_args) */
 #define BX_COUNTER_COUNT 16u
 
 /* Push constants of the transform pass (one dispatch per instance). */

@@ -1,0 +1,303 @@
+// context.cpp - context creation and destruction: validates the description, sizes and creates every
+// GPU resource and pipeline through the backend table. Nothing is written on the GPU here.
+#include <cmath>
+#include <cstring>
+#include <new>
+
+#include "context_internal.h"
+
+namespace {
+
+constexpr uint64_t kTriangleBytes = 48;  // 3 float4 per triangle (transform.hlsl)
+
+struct Sizes {
+    uint64_t counters, triangles, voxel_scratch, refs, build_list, args, scratch, voxel_map, free_list,
+        brick_aabbs, tree, cascade_infos, atlas;
+    uint32_t atlas_bricks[3];
+};
+
+uint32_t next_pow2(uint32_t v)
+{
+    uint32_t p = 1;
+    while (p < v) p <<= 1;
+    return p;
+}
+
+// Atlas of `capacity` bricks as a near-cubic box of bricks, each axis within max_dim texels.
+bool atlas_layout(uint32_t capacity, uint32_t max_dim, uint32_t out[3])
+{
+    uint32_t max_bricks = max_dim / BX_BRICK_RES;
+    if (max_bricks == 0) return false;
+    uint32_t side = next_pow2((uint32_t)std::ceil(std::cbrt((double)capacity)));
+    uint32_t x = side < max_bricks ? side : max_bricks;
+    uint32_t y = x;
+    uint64_t z = ((uint64_t)capacity + (uint64_t)x * y - 1) / ((uint64_t)x * y);
+    if (z > max_bricks) return false;
+    out[0] = x;
+    out[1] = y;
+    out[2] = (uint32_t)z;
+    return true;
+}
+
+void compute_sizes(const bx_context_desc& d, uint32_t max_dim, Sizes& s, bool& atlas_ok)
+{
+    s.counters = BX_COUNTER_COUNT * 4ull;
+    s.triangles = (uint64_t)d.max_triangles_per_update * kTriangleBytes;
+    s.voxel_scratch = BX_CASCADE_VOXELS * 4ull;
+    s.refs = (uint64_t)d.max_references_per_update * 4ull;
+    s.build_list = (uint64_t)d.max_bricks_per_update * sizeof(bx_build_entry);
+    s.args = 16;
+    s.scratch = (uint64_t)d.max_bricks_per_update * BX_BRICK_SAMPLES * 8ull;
+    s.voxel_map = (uint64_t)d.cascade_count * BX_CASCADE_VOXELS * 4ull;
+    s.free_list = (uint64_t)d.atlas_brick_capacity * 4ull;
+    s.brick_aabbs = (uint64_t)d.atlas_brick_capacity * 8ull;
+    s.tree = (uint64_t)d.cascade_count * BX_TREE_NODES * 8ull;
+    s.cascade_infos = (uint64_t)d.cascade_count * sizeof(bx_cascade_info);
+    atlas_ok = atlas_layout(d.atlas_brick_capacity, max_dim, s.atlas_bricks);
+    s.atlas = atlas_ok ? (uint64_t)s.atlas_bricks[0] * s.atlas_bricks[1] * s.atlas_bricks[2] * BX_BRICK_SAMPLES : 0;
+}
+
+uint64_t total_bytes(const Sizes& s)
+{
+    return s.counters + s.triangles + 3 * s.voxel_scratch + s.refs + s.build_list + s.args + s.scratch + s.voxel_map +
+           s.free_list + s.brick_aabbs + s.tree + s.cascade_infos + s.atlas;
+}
+
+bx_result validate_desc(bx_context* err, const bx_context_desc* d)
+{
+    if (!d->backend) return bx_fail(err, BX_ERROR_NULL_POINTER, "desc->backend is NULL");
+    const bx_backend* b = d->backend;
+    if (b->version != BX_BACKEND_VERSION)
+        return bx_fail(err, BX_ERROR_VERSION, "backend version %u, this library needs %u", b->version,
+                       BX_BACKEND_VERSION);
+    if (!b->get_caps || !b->create_buffer || !b->create_image || !b->destroy_resource || !b->create_pipeline ||
+        !b->destroy_pipeline || !b->cmd_dispatch || !b->cmd_copy_buffer || !b->cmd_fill_buffer ||
+        !b->cmd_update_buffer || !b->read_buffer || !b->read_image)
+        return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "backend table has a NULL required function");
+    for (int i = 0; i < 3; ++i)
+        if (!bx_finite(d->center[i])) return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "center[%d] is not finite", i);
+    if (d->cascade_count == 0 || d->cascade_count > BX_MAX_CASCADES)
+        return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "cascade_count %u is not in 1..%u", d->cascade_count,
+                       BX_MAX_CASCADES);
+    for (uint32_t c = 0; c < d->cascade_count; ++c) {
+        const bx_cascade_desc& cd = d->cascades[c];
+        if (!bx_finite(cd.voxel_size) || !(cd.voxel_size > 0.0f))
+            return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "cascades[%u].voxel_size must be finite and > 0", c);
+        if (cd.flags & ~(BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC))
+            return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "cascades[%u].flags has unknown bits 0x%x", c, cd.flags);
+        if (cd.flags & BX_CASCADE_DYNAMIC)
+            return bx_fail(err, BX_ERROR_UNSUPPORTED, "cascades[%u]: dynamic cascades are not supported yet", c);
+        if (!(cd.flags & BX_CASCADE_STATIC))
+            return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "cascades[%u].flags must include BX_CASCADE_STATIC", c);
+        // The grid origin must be representable: |center / voxel_size| well inside float's integer range.
+        for (int i = 0; i < 3; ++i)
+            if (std::fabs((double)d->center[i] / cd.voxel_size) > 1.0e7)
+                return bx_fail(err, BX_ERROR_INVALID_ARGUMENT,
+                               "cascades[%u]: center is more than 1e7 voxels from the origin", c);
+    }
+    if (d->max_instances == 0 || d->max_instances > BX_MAX_INSTANCES)
+        return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "max_instances %u is not in 1..%u", d->max_instances,
+                       BX_MAX_INSTANCES);
+    if (d->max_triangles_per_update == 0 || d->max_references_per_update == 0 || d->max_bricks_per_update == 0 ||
+        d->atlas_brick_capacity == 0)
+        return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "budgets and atlas_brick_capacity must be > 0");
+    if (d->atlas_brick_capacity >= BX_INVALID_BRICK)
+        return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "atlas_brick_capacity too large");
+    return BX_OK;
+}
+
+void destroy_resources(bx_context* ctx)
+{
+    const bx_backend& b = ctx->backend;
+    for (bx_pipeline& p : ctx->pipelines) {
+        if (p) b.destroy_pipeline(b.user, p);
+        p = 0;
+    }
+    bx_buffer_slot* slots[BX_CONTEXT_BUFFER_COUNT];
+    bx_context_buffers(ctx, slots);
+    for (bx_buffer_slot* s : slots) {
+        if (s->handle) b.destroy_resource(b.user, s->handle);
+        *s = bx_buffer_slot{};
+    }
+    if (ctx->atlas) b.destroy_resource(b.user, ctx->atlas);
+    ctx->atlas = 0;
+}
+
+bx_result create_buffer(bx_context* ctx, bx_buffer_slot& slot, uint64_t bytes, uint32_t usage, const char* name)
+{
+    if (bytes > ctx->caps.max_storage_buffer_bytes)
+        return bx_fail(ctx, BX_ERROR_UNSUPPORTED,
+                       "buffer %s needs %llu bytes, the device binds at most %llu (lower the budgets)", name,
+                       (unsigned long long)bytes, (unsigned long long)ctx->caps.max_storage_buffer_bytes);
+    bx_buffer_desc d{bytes, usage, name};
+    bx_result r = ctx->backend.create_buffer(ctx->backend.user, &d, &slot.handle);
+    if (r != BX_OK) {
+        slot.handle = 0;
+        return bx_fail(ctx, r, "backend could not create buffer %s (%llu bytes)", name, (unsigned long long)bytes);
+    }
+    slot.bytes = bytes;
+    return BX_OK;
+}
+
+void copy_message(const bx_context* ctx, char* message, size_t message_size)
+{
+    if (!message || message_size == 0) return;
+    size_t n = ctx->last_error.size();
+    if (n >= message_size) n = message_size - 1;
+    memcpy(message, ctx->last_error.data(), n);
+    message[n] = 0;
+}
+
+}  // namespace
+
+extern "C" void bx_context_desc_defaults(bx_context_desc* desc)
+{
+    if (!desc) return;
+    memset(desc, 0, sizeof *desc);
+    desc->cascade_count = 1;
+    desc->cascades[0].voxel_size = 1.0f;
+    desc->cascades[0].flags = BX_CASCADE_STATIC;
+    desc->max_instances = 1024;
+    desc->max_triangles_per_update = 1u << 20;
+    desc->max_references_per_update = 4u << 20;
+    desc->max_bricks_per_update = 16384;
+    desc->atlas_brick_capacity = 32768;
+}
+
+extern "C" uint64_t bx_context_gpu_bytes(const bx_context_desc* desc)
+{
+    if (!desc) return 0;
+    bx_context scratch;
+    if (validate_desc(&scratch, desc) != BX_OK) return 0;
+    Sizes s;
+    bool atlas_ok;
+    compute_sizes(*desc, 2048, s, atlas_ok);  // 2048: the Vulkan minimum of maxImageDimension3D
+    return atlas_ok ? total_bytes(s) : 0;
+}
+
+static void snap_cascades(bx_context* ctx)
+{
+    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
+        bx_cascade_state& cs = ctx->cascades[c];
+        cs.desc = ctx->desc.cascades[c];
+        double vs = cs.desc.voxel_size;
+        for (int i = 0; i < 3; ++i)
+            cs.grid_min[i] = (float)((std::round((double)ctx->desc.center[i] / vs) - BX_CASCADE_RES / 2) * vs);
+    }
+}
+
+extern "C" bx_result bx_context_create(const bx_context_desc* desc, bx_context** out_context, char* message,
+                                       size_t message_size)
+{
+    bx_context* ctx = new (std::nothrow) bx_context();
+    if (!ctx) return BX_ERROR_OUT_OF_MEMORY;
+    bx_result r = BX_OK;
+    if (!desc || !out_context) {
+        r = bx_fail(ctx, BX_ERROR_NULL_POINTER, "%s is NULL", desc ? "out_context" : "desc");
+    } else {
+        r = validate_desc(ctx, desc);
+    }
+    if (r == BX_OK) {
+        ctx->desc = *desc;
+        ctx->backend = *desc->backend;
+        r = ctx->backend.get_caps(ctx->backend.user, &ctx->caps);
+        if (r != BX_OK) r = bx_fail(ctx, r, "backend get_caps failed");
+    }
+    if (r == BX_OK) {
+        if (ctx->caps.max_group_count == 0 || ctx->caps.max_push_constant_bytes < BX_MAX_PUSH_CONSTANT_BYTES ||
+            ctx->caps.storage_buffer_offset_alignment == 0)
+            r = bx_fail(ctx, BX_ERROR_UNSUPPORTED, "device limits too small (group count %u, push constants %u)",
+                        ctx->caps.max_group_count, ctx->caps.max_push_constant_bytes);
+        if (ctx->backend.cmd_timestamp == nullptr || ctx->backend.read_timestamps == nullptr) ctx->caps.timestamps = 0;
+    }
+    Sizes s{};
+    if (r == BX_OK) {
+        bool atlas_ok;
+        compute_sizes(ctx->desc, ctx->caps.max_image_dimension_3d, s, atlas_ok);
+        if (!atlas_ok)
+            r = bx_fail(ctx, BX_ERROR_UNSUPPORTED, "an atlas of %u bricks does not fit in 3D images of %u texels",
+                        ctx->desc.atlas_brick_capacity, ctx->caps.max_image_dimension_3d);
+    }
+    const uint32_t S = BX_BUFFER_USAGE_STORAGE, R = BX_BUFFER_USAGE_READBACK;
+    struct {
+        bx_buffer_slot* slot;
+        uint64_t bytes;
+        uint32_t usage;
+        const char* name;
+    } buffers[] = {
+        {&ctx->counters, s.counters, S | R, "brixel.counters"},
+        {&ctx->triangles, s.triangles, S, "brixel.triangles"},
+        {&ctx->voxel_count, s.voxel_scratch, S, "brixel.voxel_count"},
+        {&ctx->voxel_ref_offset, s.voxel_scratch, S, "brixel.voxel_ref_offset"},
+        {&ctx->voxel_cursor, s.voxel_scratch, S, "brixel.voxel_cursor"},
+        {&ctx->refs, s.refs, S, "brixel.refs"},
+        {&ctx->build_list, s.build_list, S, "brixel.build_list"},
+        {&ctx->dispatch_args, s.args, S | BX_BUFFER_USAGE_INDIRECT, "brixel.dispatch_args"},
+        {&ctx->scratch, s.scratch, S, "brixel.scratch"},
+        {&ctx->voxel_map, s.voxel_map, S | R, "brixel.voxel_map"},
+        {&ctx->free_list, s.free_list, S | R, "brixel.free_list"},
+        {&ctx->brick_aabbs, s.brick_aabbs, S | R, "brixel.brick_aabbs"},
+        {&ctx->tree, s.tree, S | R, "brixel.tree"},
+        {&ctx->cascade_infos, s.cascade_infos, S | R, "brixel.cascades"},
+    };
+    for (auto& b : buffers) {
+        if (r != BX_OK) break;
+        r = create_buffer(ctx, *b.slot, b.bytes, b.usage, b.name);
+    }
+    if (r == BX_OK) {
+        bx_image_desc id{s.atlas_bricks[0] * BX_BRICK_RES, s.atlas_bricks[1] * BX_BRICK_RES,
+                         s.atlas_bricks[2] * BX_BRICK_RES, "brixel.atlas"};
+        r = ctx->backend.create_image(ctx->backend.user, &id, &ctx->atlas);
+        if (r != BX_OK) {
+            ctx->atlas = 0;
+            r = bx_fail(ctx, r, "backend could not create the %ux%ux%u atlas", id.width, id.height, id.depth);
+        } else {
+            memcpy(ctx->atlas_bricks, s.atlas_bricks, sizeof ctx->atlas_bricks);
+            ctx->atlas_bytes = s.atlas;
+        }
+    }
+    for (uint32_t p = 0; p < BX_PASS_COUNT && r == BX_OK; ++p) {
+        const bx_pass_info& info = bx_get_pass_info((bx_pass)p);
+        bx_pipeline_desc pd;
+        memset(&pd, 0, sizeof pd);
+        pd.pass = (bx_pass)p;
+        pd.spirv = info.spirv;
+        pd.spirv_size = info.spirv_size;
+        pd.binding_count = info.binding_count;
+        for (uint32_t i = 0; i < info.binding_count; ++i) pd.bindings[i] = info.bindings[i];
+        pd.push_constant_bytes = info.push_constant_bytes;
+        r = ctx->backend.create_pipeline(ctx->backend.user, &pd, &ctx->pipelines[p]);
+        if (r != BX_OK) {
+            ctx->pipelines[p] = 0;
+            r = bx_fail(ctx, r, "backend could not create the pipeline of pass %s", info.name);
+        }
+    }
+    if (r != BX_OK) {
+        copy_message(ctx, message, message_size);
+        if (desc && desc->backend && ctx->backend.destroy_resource) destroy_resources(ctx);
+        delete ctx;
+        return r;
+    }
+    snap_cascades(ctx);
+    ctx->last_error.clear();
+    copy_message(ctx, message, message_size);
+    *out_context = ctx;
+    return BX_OK;
+}
+
+extern "C" void bx_context_destroy(bx_context* context)
+{
+    if (!context) return;
+    destroy_resources(context);
+    delete context;
+}
+
+extern "C" uint64_t bx_gpu_bytes(const bx_context* ctx)
+{
+    if (!ctx) return 0;
+    uint64_t total = ctx->atlas_bytes;
+    bx_buffer_slot* slots[BX_CONTEXT_BUFFER_COUNT];
+    bx_context_buffers(const_cast<bx_context*>(ctx), slots);
+    for (const bx_buffer_slot* s : slots) total += s->bytes;
+    return total;
+}

@@ -1,0 +1,102 @@
+// context_internal.h - the context's private state, shared by the core's .cpp files.
+#ifndef BX_CONTEXT_INTERNAL_H
+#define BX_CONTEXT_INTERNAL_H
+
+#include <map>
+#include <string>
+
+#include "brixel/brixel.h"
+
+// One resource of the context: its backend handle and size.
+struct bx_buffer_slot {
+    bx_resource handle = 0;
+    uint64_t bytes = 0;
+};
+
+struct bx_cascade_state {
+    bx_cascade_desc desc{};
+    float grid_min[3] = {0, 0, 0};  // world position of voxel (0,0,0), snapped to the voxel grid
+};
+
+struct bx_context {
+    bx_backend backend{};
+    bx_backend_caps caps{};
+    bx_context_desc desc{};
+    std::string last_error;
+
+    bx_cascade_state cascades[BX_MAX_CASCADES];
+    std::map<bx_instance_id, bx_instance_desc> instances;  // ordered: deterministic triangle order
+    bx_instance_id next_id = 1;
+
+    // GPU resources, all created at context creation (sizes from the desc's budgets).
+    bx_buffer_slot counters, triangles, voxel_count, voxel_ref_offset, voxel_cursor, refs, build_list,
+        dispatch_args, scratch, voxel_map, free_list, brick_aabbs, tree, cascade_infos;
+    bx_resource atlas = 0;
+    uint32_t atlas_bricks[3] = {0, 0, 0};
+    uint64_t atlas_bytes = 0;
+    bx_pipeline pipelines[BX_PASS_COUNT] = {};
+
+    bool gpu_initialised = false;  // free list and voxel maps written by an update
+    bool static_dirty = true;      // static instances changed since the last bake
+    bool has_stats = false;        // an update has run, counters hold its stats
+};
+
+// Every buffer of the context, for loops that treat them alike (destroy, memory accounting).
+#define BX_CONTEXT_BUFFER_COUNT 14
+inline void bx_context_buffers(bx_context* c, bx_buffer_slot* out[BX_CONTEXT_BUFFER_COUNT])
+{
+    bx_buffer_slot* all[BX_CONTEXT_BUFFER_COUNT] = {
+        &c->counters, &c->triangles, &c->voxel_count, &c->voxel_ref_offset, &c->voxel_cursor,
+        &c->refs,     &c->build_list, &c->dispatch_args, &c->scratch,    &c->voxel_map,
+        &c->free_list, &c->brick_aabbs, &c->tree,     &c->cascade_infos};
+    for (int i = 0; i < BX_CONTEXT_BUFFER_COUNT; ++i) out[i] = all[i];
+}
+
+// Store a message and return code (printf-style).
+bx_result bx_fail(bx_context* ctx, bx_result code, const char* fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+inline bx_result bx_ok(bx_context* ctx)
+{
+    ctx->last_error.clear();
+    return BX_OK;
+}
+
+bool bx_finite(float v);
+
+// Pass table (passes.cpp).
+struct bx_pass_info {
+    const char* name;
+    const uint32_t* spirv;
+    size_t spirv_size;
+    uint32_t binding_count;
+    bx_binding_type bindings[BX_MAX_BINDINGS];
+    uint32_t push_constant_bytes;
+};
+const bx_pass_info& bx_get_pass_info(bx_pass pass);
+
+// Group counts for `threads` threads in groups of `group_size`, as a 2D grid within the device limit.
+void bx_groups_2d(const bx_context* ctx, uint64_t threads, uint32_t group_size, uint32_t out_groups[3]);
+
+// Record a direct dispatch of `pass` with the given bindings and push constants.
+bx_result bx_record_dispatch(bx_context* ctx, void* cmd, bx_pass pass, const bx_binding* bindings,
+                             uint32_t binding_count, const void* push, const uint32_t groups[3]);
+bx_result bx_record_indirect(bx_context* ctx, void* cmd, bx_pass pass, const bx_binding* bindings,
+                             uint32_t binding_count, const void* push, bx_resource args, uint64_t args_offset);
+
+inline bx_binding bx_bind(const bx_buffer_slot& b)
+{
+    bx_binding r{};
+    r.resource = b.handle;
+    return r;
+}
+inline bx_binding bx_bind_resource(bx_resource res)
+{
+    bx_binding r{};
+    r.resource = res;
+    return r;
+}
+
+#endif

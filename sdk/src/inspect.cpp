@@ -1,0 +1,40 @@
+// inspect.cpp - synchronous readback of the field for tests and tools.
+#include "context_internal.h"
+
+extern "C" bx_result bx_read_voxel_map(bx_context* ctx, uint32_t index, uint32_t* out_entries)
+{
+    if (!ctx) return BX_ERROR_NULL_POINTER;
+    if (!out_entries) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out_entries is NULL");
+    if (index >= ctx->desc.cascade_count)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "cascade %u does not exist", index);
+    if (!ctx->gpu_initialised) return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "no update has been recorded yet");
+    bx_result r = ctx->backend.read_buffer(ctx->backend.user, ctx->voxel_map.handle,
+                                           (uint64_t)index * BX_CASCADE_VOXELS * 4, BX_CASCADE_VOXELS * 4ull,
+                                           out_entries);
+    return r == BX_OK ? bx_ok(ctx) : bx_fail(ctx, r, "backend could not read the voxel map");
+}
+
+extern "C" uint64_t bx_atlas_bytes(const bx_context* ctx) { return ctx ? ctx->atlas_bytes : 0; }
+
+extern "C" bx_result bx_read_atlas(bx_context* ctx, void* out_texels, uint64_t size)
+{
+    if (!ctx) return BX_ERROR_NULL_POINTER;
+    if (!out_texels) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out_texels is NULL");
+    if (size < ctx->atlas_bytes)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "size %llu is less than bx_atlas_bytes (%llu)",
+                       (unsigned long long)size, (unsigned long long)ctx->atlas_bytes);
+    bx_result r = ctx->backend.read_image(ctx->backend.user, ctx->atlas, out_texels);
+    return r == BX_OK ? bx_ok(ctx) : bx_fail(ctx, r, "backend could not read the atlas");
+}
+
+extern "C" bx_result bx_read_brick_aabbs(bx_context* ctx, uint32_t* out_boxes, uint64_t size)
+{
+    if (!ctx) return BX_ERROR_NULL_POINTER;
+    if (!out_boxes) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out_boxes is NULL");
+    if (size < ctx->brick_aabbs.bytes)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "size %llu is less than %llu", (unsigned long long)size,
+                       (unsigned long long)ctx->brick_aabbs.bytes);
+    bx_result r = ctx->backend.read_buffer(ctx->backend.user, ctx->brick_aabbs.handle, 0, ctx->brick_aabbs.bytes,
+                                           out_boxes);
+    return r == BX_OK ? bx_ok(ctx) : bx_fail(ctx, r, "backend could not read the brick boxes");
+}

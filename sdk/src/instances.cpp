@@ -1,0 +1,69 @@
+// instances.cpp - instance creation and deletion: input validation and the persistent id table.
+#include "context_internal.h"
+
+namespace {
+bx_result validate_instance(bx_context* ctx, const bx_instance_desc* d)
+{
+    if (d->flags != BX_INSTANCE_STATIC)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "flags 0x%x: must be BX_INSTANCE_STATIC", d->flags);
+    if (!d->vertex_buffer) return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "vertex_buffer is 0");
+    if (!d->index_buffer) return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "index_buffer is 0");
+    if (d->vertex_format != BX_VERTEX_FORMAT_FLOAT3)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "unknown vertex_format %d", (int)d->vertex_format);
+    if (d->index_format != BX_INDEX_FORMAT_UINT16 && d->index_format != BX_INDEX_FORMAT_UINT32)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "unknown index_format %d", (int)d->index_format);
+    if (d->vertex_stride < 12 || d->vertex_stride > 252 || d->vertex_stride % 4)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "vertex_stride %u: must be a multiple of 4 in 12..252",
+                       d->vertex_stride);
+    if (d->vertex_offset % 4 || d->index_offset % 4)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "vertex_offset and index_offset must be multiples of 4");
+    if (d->vertex_count == 0) return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "vertex_count is 0");
+    if (d->triangle_count == 0) return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "triangle_count is 0");
+    uint64_t vbytes = (uint64_t)d->vertex_count * d->vertex_stride;
+    uint64_t ibytes = (uint64_t)d->triangle_count * 3u * (d->index_format / 8u);
+    if (vbytes > ctx->caps.max_storage_buffer_bytes || ibytes > ctx->caps.max_storage_buffer_bytes)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "mesh larger than the device's storage buffer range");
+    if (d->triangle_count > ctx->desc.max_triangles_per_update)
+        return bx_fail(ctx, BX_ERROR_CAPACITY, "triangle_count %u exceeds max_triangles_per_update %u",
+                       d->triangle_count, ctx->desc.max_triangles_per_update);
+    for (int i = 0; i < 12; ++i)
+        if (!bx_finite(d->transform[i]))
+            return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "transform[%d] is not finite", i);
+    for (int i = 0; i < 3; ++i) {
+        if (!bx_finite(d->aabb_min[i]) || !bx_finite(d->aabb_max[i]))
+            return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "aabb component %d is not finite", i);
+        if (d->aabb_min[i] > d->aabb_max[i])
+            return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "aabb_min[%d] > aabb_max[%d]", i, i);
+    }
+    return BX_OK;
+}
+}  // namespace
+
+extern "C" bx_result bx_instance_create(bx_context* ctx, const bx_instance_desc* desc, bx_instance_id* out_id)
+{
+    if (!ctx) return BX_ERROR_NULL_POINTER;
+    if (!desc || !out_id) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "%s is NULL", desc ? "out_id" : "desc");
+    bx_result r = validate_instance(ctx, desc);
+    if (r != BX_OK) return r;
+    if (ctx->instances.size() >= ctx->desc.max_instances)
+        return bx_fail(ctx, BX_ERROR_CAPACITY, "already %u live instances (max_instances)", ctx->desc.max_instances);
+    if (ctx->next_id == 0xFFFFFFFFu) return bx_fail(ctx, BX_ERROR_CAPACITY, "instance ids exhausted");
+    bx_instance_id id = ctx->next_id++;
+    ctx->instances.emplace(id, *desc);
+    ctx->static_dirty = true;
+    *out_id = id;
+    return bx_ok(ctx);
+}
+
+extern "C" bx_result bx_instance_destroy(bx_context* ctx, bx_instance_id id)
+{
+    if (!ctx) return BX_ERROR_NULL_POINTER;
+    auto it = ctx->instances.find(id);
+    if (it == ctx->instances.end())
+        return bx_fail(ctx, BX_ERROR_UNKNOWN_ID, "instance id %u does not exist (never created or deleted)", id);
+    ctx->instances.erase(it);
+    ctx->static_dirty = true;
+    return bx_ok(ctx);
+}
+
+extern "C" uint32_t bx_instance_count(const bx_context* ctx) { return ctx ? (uint32_t)ctx->instances.size() : 0; }

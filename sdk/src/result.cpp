@@ -1,0 +1,40 @@
+// result.cpp - names of result codes, and the context's error message.
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+
+#include "context_internal.h"
+
+extern "C" const char* bx_result_name(bx_result result)
+{
+    switch (result) {
+    case BX_OK: return "BX_OK";
+    case BX_ERROR_NULL_POINTER: return "BX_ERROR_NULL_POINTER";
+    case BX_ERROR_INVALID_ARGUMENT: return "BX_ERROR_INVALID_ARGUMENT";
+    case BX_ERROR_UNKNOWN_ID: return "BX_ERROR_UNKNOWN_ID";
+    case BX_ERROR_CAPACITY: return "BX_ERROR_CAPACITY";
+    case BX_ERROR_OUT_OF_MEMORY: return "BX_ERROR_OUT_OF_MEMORY";
+    case BX_ERROR_BACKEND: return "BX_ERROR_BACKEND";
+    case BX_ERROR_UNSUPPORTED: return "BX_ERROR_UNSUPPORTED";
+    case BX_ERROR_VERSION: return "BX_ERROR_VERSION";
+    }
+    return "BX_ERROR_(unknown)";
+}
+
+bx_result bx_fail(bx_context* ctx, bx_result code, const char* fmt, ...)
+{
+    char buf[512];
+    va_list args;
+    va_start(args, fmt);
+    vsnprintf(buf, sizeof buf, fmt, args);
+    va_end(args);
+    if (ctx) ctx->last_error = std::string(bx_result_name(code)) + ": " + buf;
+    return code;
+}
+
+bool bx_finite(float v) { return std::isfinite(v); }
+
+extern "C" const char* bx_context_last_error(const bx_context* context)
+{
+    return context ? context->last_error.c_str() : "bx_context_last_error: context is NULL";
+}

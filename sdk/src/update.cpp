@@ -1,0 +1,263 @@
+// update.cpp - bx_update: records the bake of every static cascade into the caller's command list.
+//
+// Job sequence of a rebuild (every job sees the writes of the previous ones, see brixel_backend.h):
+//   reset:    voxel maps := UNBUILT, free list := all bricks                       (first update / change)
+//   stats:    counters := 0 (but the free count)
+//   per cascade: voxel scratch := 0, transform (one dispatch per instance), voxelize_count, allocate,
+//             voxelize_scatter, build_args, emit_sdf, fill, brick_aabb (indirect, one group per brick),
+//             tree_bottom, tree_top
+//   cascades: upload the cascade infos the tracer reads
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "context_internal.h"
+
+namespace {
+
+struct CulledInstance {
+    const bx_instance_desc* desc;
+    uint32_t triangle_offset;
+};
+
+// Instances whose AABB touches the cascade's box (grown by one brixel), with their triangle offsets.
+bool cull(const bx_context* ctx, const bx_cascade_state& cs, std::vector<CulledInstance>& out, uint64_t& triangles)
+{
+    out.clear();
+    triangles = 0;
+    double vs = cs.desc.voxel_size;
+    double grow = vs / BX_BRICK_CELLS;
+    for (const auto& kv : ctx->instances) {
+        const bx_instance_desc& d = kv.second;
+        bool inside = true;
+        for (int i = 0; i < 3; ++i) {
+            double lo = cs.grid_min[i] - grow, hi = cs.grid_min[i] + BX_CASCADE_RES * vs + grow;
+            if (d.aabb_max[i] < lo || d.aabb_min[i] > hi) inside = false;
+        }
+        if (!inside) continue;
+        out.push_back({&d, (uint32_t)triangles});
+        triangles += d.triangle_count;
+    }
+    return triangles <= ctx->desc.max_triangles_per_update;
+}
+
+bx_cascade_constants cascade_constants(const bx_context* ctx, uint32_t cascade, uint32_t triangles)
+{
+    bx_cascade_constants c;
+    memset(&c, 0, sizeof c);
+    c.triangle_count = triangles;
+    c.reference_capacity = ctx->desc.max_references_per_update;
+    c.build_capacity = ctx->desc.max_bricks_per_update;
+    c.atlas_bricks.x = ctx->atlas_bricks[0];
+    c.atlas_bricks.y = ctx->atlas_bricks[1];
+    c.atlas_bricks.z = ctx->atlas_bricks[2];
+    c.brick_capacity = ctx->desc.atlas_brick_capacity;
+    c.voxel_map_offset = cascade * BX_CASCADE_VOXELS;
+    c.tree_offset = cascade * BX_TREE_NODES;
+    c.max_group_count = ctx->caps.max_group_count;
+    return c;
+}
+
+// Binding of `bytes` at byte `offset` of a caller buffer: the offset is split into an aligned binding
+// offset and a remainder the shader adds (returned in *remainder).
+bx_binding bind_range(const bx_context* ctx, bx_resource res, uint64_t offset, uint64_t bytes, uint32_t* remainder)
+{
+    uint64_t align = ctx->caps.storage_buffer_offset_alignment;
+    bx_binding b{};
+    b.resource = res;
+    b.offset = offset / align * align;
+    *remainder = (uint32_t)(offset - b.offset);
+    b.size = (*remainder + bytes + 3) / 4 * 4;
+    return b;
+}
+
+class Recorder {
+public:
+    Recorder(bx_context* ctx, void* cmd) : ctx_(ctx), cmd_(cmd) {}
+
+    bx_result fill(const bx_buffer_slot& b, uint64_t offset, uint64_t size, uint32_t value)
+    {
+        bx_result r = ctx_->backend.cmd_fill_buffer(ctx_->backend.user, cmd_, b.handle, offset, size, value);
+        return r == BX_OK ? r : bx_fail(ctx_, r, "backend failed to record a fill job");
+    }
+    bx_result update(const bx_buffer_slot& b, uint64_t offset, uint64_t size, const void* data)
+    {
+        bx_result r = ctx_->backend.cmd_update_buffer(ctx_->backend.user, cmd_, b.handle, offset, size, data);
+        return r == BX_OK ? r : bx_fail(ctx_, r, "backend failed to record an update job");
+    }
+    bx_result dispatch_1d(bx_pass pass, const bx_binding* bindings, uint32_t count, bx_cascade_constants pc,
+                          uint64_t threads)
+    {
+        uint32_t groups[3];
+        bx_groups_2d(ctx_, threads, BX_GROUP_1D, groups);
+        pc.groups_x = groups[0];
+        return bx_record_dispatch(ctx_, cmd_, pass, bindings, count, &pc, groups);
+    }
+    bx_result dispatch(bx_pass pass, const bx_binding* bindings, uint32_t count, const void* pc,
+                       const uint32_t groups[3])
+    {
+        return bx_record_dispatch(ctx_, cmd_, pass, bindings, count, pc, groups);
+    }
+    bx_result indirect(bx_pass pass, const bx_binding* bindings, uint32_t count, const bx_cascade_constants& pc)
+    {
+        return bx_record_indirect(ctx_, cmd_, pass, bindings, count, &pc, ctx_->dispatch_args.handle, 0);
+    }
+
+private:
+    bx_context* ctx_;
+    void* cmd_;
+};
+
+#define BX_TRY(expr)                     \
+    do {                                 \
+        bx_result bx_try_r_ = (expr);    \
+        if (bx_try_r_ != BX_OK) return bx_try_r_; \
+    } while (0)
+#define BX_N(arr) (uint32_t)(sizeof(arr) / sizeof((arr)[0]))
+
+bx_result record_reset(bx_context* ctx, Recorder& rec)
+{
+    BX_TRY(rec.fill(ctx->voxel_map, 0, ctx->voxel_map.bytes, BX_VOXEL_UNBUILT));
+    bx_cascade_constants pc = cascade_constants(ctx, 0, 0);
+    bx_binding b[] = {bx_bind(ctx->counters), bx_bind(ctx->free_list)};
+    return rec.dispatch_1d(BX_PASS_INIT_FREE_LIST, b, BX_N(b), pc, ctx->desc.atlas_brick_capacity);
+}
+
+bx_result record_transform(bx_context* ctx, Recorder& rec, const bx_cascade_state& cs, const CulledInstance& ci)
+{
+    const bx_instance_desc& d = *ci.desc;
+    bx_transform_constants pc;
+    memset(&pc, 0, sizeof pc);
+    // object -> world -> cascade voxels, composed in double so huge world coordinates keep their precision.
+    double inv = 1.0 / cs.desc.voxel_size;
+    float* rows[3] = {&pc.row0.x, &pc.row1.x, &pc.row2.x};
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) rows[r][c] = (float)(d.transform[r * 4 + c] * inv);
+        rows[r][3] = (float)(((double)d.transform[r * 4 + 3] - cs.grid_min[r]) * inv);
+    }
+    pc.triangle_offset = ci.triangle_offset;
+    pc.triangle_count = d.triangle_count;
+    pc.vertex_stride = d.vertex_stride;
+    pc.index_format = (uint32_t)d.index_format;
+    pc.vertex_count = d.vertex_count;
+    uint64_t vbytes = (uint64_t)(d.vertex_count - 1) * d.vertex_stride + 12;
+    uint64_t ibytes = (uint64_t)d.triangle_count * 3u * ((uint32_t)d.index_format / 8u);
+    bx_binding b[] = {bind_range(ctx, d.vertex_buffer, d.vertex_offset, vbytes, &pc.vertex_offset),
+                      bind_range(ctx, d.index_buffer, d.index_offset, ibytes, &pc.index_offset),
+                      bx_bind(ctx->triangles), bx_bind(ctx->counters)};
+    uint32_t groups[3];
+    bx_groups_2d(ctx, d.triangle_count, BX_GROUP_1D, groups);
+    pc.groups_x = groups[0];
+    return rec.dispatch(BX_PASS_TRANSFORM, b, BX_N(b), &pc, groups);
+}
+
+bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const std::vector<CulledInstance>& culled,
+                         uint32_t triangles)
+{
+    const bx_cascade_state& cs = ctx->cascades[index];
+    BX_TRY(rec.fill(ctx->voxel_count, 0, ctx->voxel_count.bytes, 0));
+    BX_TRY(rec.fill(ctx->voxel_cursor, 0, ctx->voxel_cursor.bytes, 0));
+    BX_TRY(rec.fill(ctx->counters, BX_COUNTER_BUILD_COUNT * 4, 4, 0));
+    BX_TRY(rec.fill(ctx->counters, BX_COUNTER_REF_CURSOR * 4, 4, 0));
+    for (const CulledInstance& ci : culled) BX_TRY(record_transform(ctx, rec, cs, ci));
+
+    bx_cascade_constants pc = cascade_constants(ctx, index, triangles);
+    bx_binding vox[] = {bx_bind(ctx->triangles),    bx_bind(ctx->voxel_map),  bx_bind(ctx->voxel_count),
+                        bx_bind(ctx->voxel_ref_offset), bx_bind(ctx->voxel_cursor), bx_bind(ctx->refs),
+                        bx_bind(ctx->counters)};
+    BX_TRY(rec.dispatch_1d(BX_PASS_VOXELIZE_COUNT, vox, BX_N(vox), pc, triangles));
+    bx_binding alloc[] = {bx_bind(ctx->voxel_count), bx_bind(ctx->voxel_map),  bx_bind(ctx->voxel_ref_offset),
+                          bx_bind(ctx->free_list),   bx_bind(ctx->build_list), bx_bind(ctx->counters)};
+    BX_TRY(rec.dispatch_1d(BX_PASS_ALLOCATE, alloc, BX_N(alloc), pc, BX_CASCADE_VOXELS));
+    BX_TRY(rec.dispatch_1d(BX_PASS_VOXELIZE_SCATTER, vox, BX_N(vox), pc, triangles));
+    bx_binding args[] = {bx_bind(ctx->counters), bx_bind(ctx->dispatch_args)};
+    uint32_t one[3] = {1, 1, 1};
+    BX_TRY(rec.dispatch(BX_PASS_BUILD_ARGS, args, BX_N(args), &pc, one));
+    bx_binding emit[] = {bx_bind(ctx->build_list),   bx_bind(ctx->refs),    bx_bind(ctx->triangles),
+                         bx_bind(ctx->voxel_cursor), bx_bind(ctx->scratch), bx_bind(ctx->counters)};
+    BX_TRY(rec.indirect(BX_PASS_EMIT_SDF, emit, BX_N(emit), pc));
+    bx_binding fill[] = {bx_bind(ctx->build_list), bx_bind(ctx->triangles), bx_bind(ctx->scratch),
+                         bx_bind_resource(ctx->atlas), bx_bind(ctx->counters)};
+    BX_TRY(rec.indirect(BX_PASS_FILL, fill, BX_N(fill), pc));
+    bx_binding box[] = {bx_bind(ctx->build_list), bx_bind_resource(ctx->atlas), bx_bind(ctx->brick_aabbs),
+                        bx_bind(ctx->voxel_map),  bx_bind(ctx->free_list),      bx_bind(ctx->counters)};
+    BX_TRY(rec.indirect(BX_PASS_BRICK_AABB, box, BX_N(box), pc));
+    bx_binding bottom[] = {bx_bind(ctx->voxel_map), bx_bind(ctx->brick_aabbs), bx_bind(ctx->tree)};
+    const uint32_t bottom_nodes = BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES;
+    BX_TRY(rec.dispatch_1d(BX_PASS_TREE_BOTTOM, bottom, BX_N(bottom), pc, bottom_nodes));
+    bx_binding top[] = {bx_bind(ctx->tree)};
+    BX_TRY(rec.dispatch(BX_PASS_TREE_TOP, top, BX_N(top), &pc, one));
+    return BX_OK;
+}
+
+bx_result record_cascade_infos(bx_context* ctx, Recorder& rec)
+{
+    bx_cascade_info infos[BX_MAX_CASCADES];
+    memset(infos, 0, sizeof infos);
+    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
+        const bx_cascade_state& cs = ctx->cascades[c];
+        infos[c].grid_min.x = cs.grid_min[0];
+        infos[c].grid_min.y = cs.grid_min[1];
+        infos[c].grid_min.z = cs.grid_min[2];
+        infos[c].voxel_size = cs.desc.voxel_size;
+        infos[c].voxel_map_offset = c * BX_CASCADE_VOXELS;
+        infos[c].tree_offset = c * BX_TREE_NODES;
+        infos[c].flags = BX_CASCADE_INFO_VALID;
+    }
+    return rec.update(ctx->cascade_infos, 0, ctx->cascade_infos.bytes, infos);
+}
+
+}  // namespace
+
+extern "C" bx_result bx_update(bx_context* ctx, void* command_list)
+{
+    if (!ctx) return BX_ERROR_NULL_POINTER;
+    if (!command_list) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "command_list is NULL");
+    // Validate everything before recording anything.
+    std::vector<CulledInstance> culled[BX_MAX_CASCADES];
+    uint64_t triangles[BX_MAX_CASCADES] = {};
+    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
+        if (!cull(ctx, ctx->cascades[c], culled[c], triangles[c]))
+            return bx_fail(ctx, BX_ERROR_CAPACITY,
+                           "cascade %u: instances hold %llu triangles, max_triangles_per_update is %u", c,
+                           (unsigned long long)triangles[c], ctx->desc.max_triangles_per_update);
+    Recorder rec(ctx, command_list);
+    bool rebuild = !ctx->gpu_initialised || ctx->static_dirty;
+    // Stats of this update: clear every counter but the free count (which persists).
+    BX_TRY(rec.fill(ctx->counters, 0, BX_COUNTER_FREE_COUNT * 4, 0));
+    BX_TRY(rec.fill(ctx->counters, (BX_COUNTER_FREE_COUNT + 1) * 4, (BX_COUNTER_COUNT - BX_COUNTER_FREE_COUNT - 1) * 4, 0));
+    if (rebuild) {
+        BX_TRY(record_reset(ctx, rec));
+        for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
+            BX_TRY(record_cascade(ctx, rec, c, culled[c], (uint32_t)triangles[c]));
+    }
+    BX_TRY(record_cascade_infos(ctx, rec));
+    ctx->gpu_initialised = true;
+    ctx->static_dirty = false;
+    ctx->has_stats = true;
+    return bx_ok(ctx);
+}
+
+extern "C" bx_result bx_read_stats(bx_context* ctx, bx_update_stats* out)
+{
+    if (!ctx) return BX_ERROR_NULL_POINTER;
+    if (!out) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out_stats is NULL");
+    bx_update_stats s;
+    memset(&s, 0, sizeof s);
+    if (ctx->has_stats) {
+        uint32_t c[BX_COUNTER_COUNT];
+        bx_result r = ctx->backend.read_buffer(ctx->backend.user, ctx->counters.handle, 0, sizeof c, c);
+        if (r != BX_OK) return bx_fail(ctx, r, "backend could not read the counters");
+        s.triangles = c[BX_COUNTER_TRIANGLES];
+        s.references = c[BX_COUNTER_REFERENCES];
+        s.references_deferred = c[BX_COUNTER_REFS_DEFERRED];
+        s.bricks_allocated = c[BX_COUNTER_BRICKS_ALLOCATED];
+        s.bricks_freed = c[BX_COUNTER_BRICKS_FREED];
+        s.allocation_failures = c[BX_COUNTER_ALLOC_FAILED];
+        s.bad_triangles = c[BX_COUNTER_BAD_TRIANGLES];
+        int32_t free_count = (int32_t)c[BX_COUNTER_FREE_COUNT];
+        s.bricks_in_use = ctx->desc.atlas_brick_capacity - (uint32_t)(free_count < 0 ? 0 : free_count);
+    }
+    *out = s;
+    return bx_ok(ctx);
+}

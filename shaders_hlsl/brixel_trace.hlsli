@@ -1,0 +1,228 @@
+// brixel_trace.hlsli - trace rays against Brixel's sparse distance field from your own HLSL shader.
+//
+// Usage (see docs/tracing.md):
+//     #define BX_TRACE_SET 1            // descriptor set of the five resources (default 0)
+//     #define BX_TRACE_BINDING_BASE 0   // first binding; the five use BASE .. BASE+4 (default 0)
+//     #include "brixel_trace.hlsli"     // needs -I sdk/include/brixel and -I shaders_hlsl
+//     bx_trace_result r = bx_trace_ray(origin, direction, t_min, t_max, 0, cascade_count - 1, 512);
+// Bind the resources of bx_get_trace_resources(): BASE+0 cascades, +1 voxel map, +2 brick boxes,
+// +3 tree, +4 atlas (sampled image, read with Load; no sampler).
+//
+// The stored field is the locally oriented distance (positive on the side the nearest triangle faces).
+// A hit is a zero crossing of the trilinearly interpolated field inside a brixel cell whose corners show a
+// genuine surface (mixed signs and a gradient close to 1); sign flips caused by open borders or
+// inconsistently oriented neighbours have a much steeper gradient and are skipped.
+#ifndef BRIXEL_TRACE_HLSLI
+#define BRIXEL_TRACE_HLSLI
+
+#include "bx_common.hlsli"
+
+#ifndef BX_TRACE_SET
+#define BX_TRACE_SET 0
+#endif
+#ifndef BX_TRACE_BINDING_BASE
+#define BX_TRACE_BINDING_BASE 0
+#endif
+
+[[vk::binding(BX_TRACE_BINDING_BASE + 0, BX_TRACE_SET)]] StructuredBuffer<bx_cascade_info> bx_cascades;
+[[vk::binding(BX_TRACE_BINDING_BASE + 1, BX_TRACE_SET)]] StructuredBuffer<uint> bx_voxel_map;
+[[vk::binding(BX_TRACE_BINDING_BASE + 2, BX_TRACE_SET)]] StructuredBuffer<uint2> bx_brick_aabbs;
+[[vk::binding(BX_TRACE_BINDING_BASE + 3, BX_TRACE_SET)]] StructuredBuffer<uint2> bx_tree;
+[[vk::binding(BX_TRACE_BINDING_BASE + 4, BX_TRACE_SET)]] Texture3D<float> bx_atlas;
+
+struct bx_trace_result {
+    float t;            // hit parameter along the ray (units of |direction|), negative on a miss
+    float3 normal;      // unit normal from the field's gradient, facing the ray (world)
+    uint brick;         // brick id of the hit, BX_INVALID_BRICK on a miss
+    uint iterations;    // traversal steps (tree nodes, voxels, brixel cells)
+    uint cascade;       // cascade of the hit, 0xFFFFFFFF on a miss
+};
+
+// Largest gradient (brixels per brixel) a cell may show and still count as a real surface crossing.
+#define BX_TRACE_MAX_GRADIENT 1.6f
+// Bisection steps for the zero crossing inside a cell (each halves the error; 12 -> < 0.001 brixel).
+#define BX_TRACE_BISECTIONS 12
+
+float3 bx_safe_inverse(float3 d)
+{
+    const float big = 1e30f;
+    return float3(abs(d.x) > 1e-30f ? 1.0f / d.x : (d.x >= 0.0f ? big : -big),
+                  abs(d.y) > 1e-30f ? 1.0f / d.y : (d.y >= 0.0f ? big : -big),
+                  abs(d.z) > 1e-30f ? 1.0f / d.z : (d.z >= 0.0f ? big : -big));
+}
+
+// Ray/box slab test: the ray's parameter interval inside [lo, hi] (empty when .x > .y).
+float2 bx_ray_box(float3 o, float3 inv_d, float3 lo, float3 hi)
+{
+    float3 a = (lo - o) * inv_d;
+    float3 b = (hi - o) * inv_d;
+    float3 tn = min(a, b);
+    float3 tf = max(a, b);
+    return float2(max(tn.x, max(tn.y, tn.z)), min(tf.x, min(tf.y, tf.z)));
+}
+
+// Parameter where the ray leaves the box [lo, hi] that contains it.
+float bx_exit(float3 o, float3 inv_d, float3 lo, float3 hi)
+{
+    float3 b = (max((hi - o) * inv_d, (lo - o) * inv_d));
+    return min(b.x, min(b.y, b.z));
+}
+
+float bx_trilinear(float s[8], float3 f)
+{
+    float x00 = lerp(s[0], s[1], f.x), x10 = lerp(s[2], s[3], f.x);
+    float x01 = lerp(s[4], s[5], f.x), x11 = lerp(s[6], s[7], f.x);
+    return lerp(lerp(x00, x10, f.y), lerp(x01, x11, f.y), f.z);
+}
+
+float3 bx_trilinear_gradient(float s[8], float3 f)
+{
+    float gx = lerp(lerp(s[1] - s[0], s[3] - s[2], f.y), lerp(s[5] - s[4], s[7] - s[6], f.y), f.z);
+    float gy = lerp(lerp(s[2] - s[0], s[3] - s[1], f.x), lerp(s[6] - s[4], s[7] - s[5], f.x), f.z);
+    float gz = lerp(lerp(s[4] - s[0], s[5] - s[1], f.x), lerp(s[6] - s[2], s[7] - s[3], f.x), f.y);
+    return float3(gx, gy, gz);
+}
+
+// Walk the brixel cells of one brick along the ray, for t in [ta, tb]. o, d: ray in voxel units.
+bool bx_march_brick(float3 o, float3 d, float ta, float tb, float3 voxel, uint brick, uint3 atlas_bricks,
+                    float eps_t, inout uint iterations, uint max_iterations, out float t_hit, out float3 normal)
+{
+    t_hit = -1.0f;
+    normal = float3(0.0f, 0.0f, 1.0f);
+    const float cells = (float)BX_BRICK_CELLS;
+    float3 qo = (o - voxel) * cells;  // ray in brick-local brixel units
+    float3 qd = d * cells;
+    float3 inv_q = bx_safe_inverse(qd);
+    int3 origin = (int3)bx_brick_origin(brick, atlas_bricks);
+    float t = ta;
+    while (t <= tb && iterations < max_iterations) {
+        ++iterations;
+        float3 q = qo + qd * (t + eps_t);
+        float3 cell = clamp(floor(q), 0.0f, cells - 1.0f);
+        float t_out = max(t, min(tb, bx_exit(qo, inv_q, cell, cell + 1.0f)));
+        float s[8];
+        bool any_pos = false, any_neg = false;
+        [unroll] for (uint i = 0; i < 8u; ++i) {
+            int3 c = (int3)cell + int3(i & 1u, (i >> 1) & 1u, i >> 2);
+            s[i] = bx_decode_distance(bx_atlas.Load(int4(origin + c, 0))) * cells;  // brixels
+            any_pos = any_pos || s[i] > 0.0f;
+            any_neg = any_neg || s[i] <= 0.0f;
+        }
+        if (any_pos && any_neg) {
+            float3 g = bx_trilinear_gradient(s, float3(0.5f, 0.5f, 0.5f));
+            if (dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT) {
+                // Look for the first sign change of the field along [t, t_out] (4 pieces), then bisect.
+                float t0 = t;
+                float f0 = bx_trilinear(s, qo + qd * t0 - cell);
+                for (uint k = 1; k <= 4u; ++k) {
+                    float t1 = lerp(t, t_out, (float)k * 0.25f);
+                    float f1 = bx_trilinear(s, qo + qd * t1 - cell);
+                    if ((f0 > 0.0f) != (f1 > 0.0f)) {
+                        float lo = t0, hi = t1;
+                        for (int b = 0; b < BX_TRACE_BISECTIONS; ++b) {
+                            float mid = 0.5f * (lo + hi);
+                            float fm = bx_trilinear(s, qo + qd * mid - cell);
+                            if ((fm > 0.0f) == (f0 > 0.0f)) lo = mid; else hi = mid;
+                        }
+                        t_hit = 0.5f * (lo + hi);
+                        float3 n = bx_trilinear_gradient(s, saturate(qo + qd * t_hit - cell));
+                        normal = dot(n, n) > 0.0f ? normalize(n) : -normalize(d);
+                        if (dot(normal, d) > 0.0f) normal = -normal;
+                        return true;
+                    }
+                    t0 = t1;
+                    f0 = f1;
+                }
+            }
+        }
+        t = t_out + eps_t;
+    }
+    return false;
+}
+
+// Trace one ray (world space) through cascades cascade_first..cascade_last, fine to coarse.
+bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float t_max, uint cascade_first,
+                             uint cascade_last, uint max_iterations)
+{
+    bx_trace_result r;
+    r.t = -1.0f;
+    r.normal = float3(0.0f, 0.0f, 0.0f);
+    r.brick = BX_INVALID_BRICK;
+    r.iterations = 0u;
+    r.cascade = 0xFFFFFFFFu;
+    uint dims_x, dims_y, dims_z;
+    bx_atlas.GetDimensions(dims_x, dims_y, dims_z);
+    uint3 atlas_bricks = uint3(dims_x, dims_y, dims_z) / BX_BRICK_RES;
+    const float res = (float)BX_CASCADE_RES;
+    const float to_voxels = 1.0f / (float)BX_BRICK_CELLS;  // packed boxes are in brixels
+    float t_start = t_min;
+    for (uint ci = cascade_first; ci <= cascade_last; ++ci) {
+        bx_cascade_info info = bx_cascades[ci];
+        if ((info.flags & BX_CASCADE_INFO_VALID) == 0u) continue;
+        float3 o = (origin - info.grid_min) / info.voxel_size;
+        float3 d = direction / info.voxel_size;
+        float3 inv_d = bx_safe_inverse(d);
+        float2 span = bx_ray_box(o, inv_d, float3(0.0f, 0.0f, 0.0f), float3(res, res, res));
+        span.x = max(span.x, t_start);
+        span.y = min(span.y, t_max);
+        if (span.x > span.y) continue;
+        float eps_t = 1e-4f / max(length(d), 1e-30f);  // 1e-4 voxel along the ray
+        uint2 root = bx_tree[info.tree_offset + BX_TREE_ROOT];
+        float t = span.x;
+        float t_end = span.y;
+        if (root.x != BX_AABB_EMPTY) {
+            float2 rs = bx_ray_box(o, inv_d, (float3)bx_unpack_lo(root) * to_voxels, (float3)bx_unpack_hi(root) * to_voxels);
+            t = max(t, rs.x);
+            t_end = min(t_end, rs.y);
+        } else {
+            t = t_end + 1.0f;
+        }
+        while (t <= t_end && r.iterations < max_iterations) {
+            ++r.iterations;
+            float3 p = o + d * (t + eps_t);
+            uint3 v = (uint3)clamp(floor(p), 0.0f, res - 1.0f);
+            // Middle node (16^3 voxels).
+            uint3 m = v >> 4;
+            uint2 mbox = bx_tree[info.tree_offset + BX_TREE_MIDDLE_BASE + m.x + 4u * (m.y + 4u * m.z)];
+            float3 mlo = (float3)(m * 16u);
+            float m_exit = max(t, bx_exit(o, inv_d, mlo, mlo + 16.0f));
+            float2 ms = mbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f)
+                : bx_ray_box(o, inv_d, (float3)bx_unpack_lo(mbox) * to_voxels, (float3)bx_unpack_hi(mbox) * to_voxels);
+            if (ms.x > ms.y || ms.y < t || ms.x > m_exit) { t = m_exit + eps_t; continue; }
+            // Bottom node (4^3 voxels).
+            uint3 bn = v >> 2;
+            uint2 bbox = bx_tree[info.tree_offset + bn.x + BX_TREE_BOTTOM_RES * (bn.y + BX_TREE_BOTTOM_RES * bn.z)];
+            float3 blo = (float3)(bn * 4u);
+            float b_exit = max(t, bx_exit(o, inv_d, blo, blo + 4.0f));
+            float2 bs = bbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f)
+                : bx_ray_box(o, inv_d, (float3)bx_unpack_lo(bbox) * to_voxels, (float3)bx_unpack_hi(bbox) * to_voxels);
+            if (bs.x > bs.y || bs.y < t || bs.x > b_exit) { t = b_exit + eps_t; continue; }
+            // Voxel.
+            float3 vlo = (float3)v;
+            float v_exit = max(t, bx_exit(o, inv_d, vlo, vlo + 1.0f));
+            uint entry = bx_voxel_map[info.voxel_map_offset + bx_voxel_index(v)];
+            if (entry < BX_INVALID_BRICK) {
+                uint2 box = bx_brick_aabbs[entry];
+                float2 s = bx_ray_box(o, inv_d, (float3)bx_unpack_lo(box) * to_voxels, (float3)bx_unpack_hi(box) * to_voxels);
+                float ta = max(s.x, t);
+                float tb = min(min(s.y, v_exit), t_end);
+                float t_hit;
+                float3 n;
+                if (ta <= tb && bx_march_brick(o, d, ta, tb, vlo, entry, atlas_bricks, eps_t, r.iterations,
+                                               max_iterations, t_hit, n)) {
+                    r.t = t_hit;
+                    r.normal = n;
+                    r.brick = entry;
+                    r.cascade = ci;
+                    return r;
+                }
+            }
+            t = v_exit + eps_t;
+        }
+        // Everything of this cascade along the ray was seen: coarser cascades start where it ends.
+        t_start = max(t_start, span.y);
+    }
+    return r;
+}
+
+#endif // BRIXEL_TRACE_HLSLI

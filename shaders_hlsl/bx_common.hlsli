@@ -1,0 +1,60 @@
+// bx_common.hlsli - helpers shared by the passes: ids, packed boxes, atlas addressing, distance keys.
+#ifndef BX_COMMON_HLSLI
+#define BX_COMMON_HLSLI
+
+#include "brixel_shared.h"
+#include "bx_geometry.hlsli"
+
+// Linear index of a thread in a 1D pass that may be dispatched as a 2D grid of groups
+// (the core splits dispatches larger than the device's maxComputeWorkGroupCount).
+uint bx_flat_group(uint3 group_id, uint groups_x) { return group_id.y * groups_x + group_id.x; }
+
+uint bx_voxel_index(uint3 v) { return v.x + BX_CASCADE_RES * (v.y + BX_CASCADE_RES * v.z); }
+uint3 bx_voxel_coord(uint i) { return uint3(i % BX_CASCADE_RES, (i / BX_CASCADE_RES) % BX_CASCADE_RES, i / (BX_CASCADE_RES * BX_CASCADE_RES)); }
+
+uint bx_sample_index(uint3 s) { return s.x + BX_BRICK_RES * (s.y + BX_BRICK_RES * s.z); }
+uint3 bx_sample_coord(uint i) { return uint3(i & 7u, (i >> 3) & 7u, i >> 6); }
+
+// Texel origin of brick b in the atlas (atlas_bricks: atlas size in bricks per axis).
+uint3 bx_brick_origin(uint b, uint3 atlas_bricks)
+{
+    return BX_BRICK_RES * uint3(b % atlas_bricks.x, (b / atlas_bricks.x) % atlas_bricks.y, b / (atlas_bricks.x * atlas_bricks.y));
+}
+
+// Packed boxes: inclusive bounds in brixels of the cascade grid (see brixel_shared.h).
+uint2 bx_pack_aabb(uint3 lo, uint3 hi)
+{
+    return uint2(lo.x | (lo.y << 9) | (lo.z << 18), hi.x | (hi.y << 9) | (hi.z << 18));
+}
+uint3 bx_unpack_lo(uint2 box) { return uint3(box.x & 511u, (box.x >> 9) & 511u, (box.x >> 18) & 511u); }
+uint3 bx_unpack_hi(uint2 box) { return uint3(box.y & 511u, (box.y >> 9) & 511u, (box.y >> 18) & 511u); }
+uint2 bx_union_aabb(uint2 a, uint2 b)
+{
+    if (a.x == BX_AABB_EMPTY) return b;
+    if (b.x == BX_AABB_EMPTY) return a;
+    return bx_pack_aabb(min(bx_unpack_lo(a), bx_unpack_lo(b)), max(bx_unpack_hi(a), bx_unpack_hi(b)));
+}
+
+// Distance keys: a 32-bit value whose unsigned order is (|d|, then how squarely the triangle faces the
+// point), so an atomic or plain min picks the closest triangle and breaks ties at shared edges by the
+// triangle that gives the most reliable sign. Bits: |d| in voxel/16384 units (15 bits, saturated at
+// 2 voxels) | (1 - facing) in 1/65535 (16 bits) | sign (1 = behind the triangle).
+#define BX_KEY_NONE 0xFFFFFFFFu
+#define BX_KEY_SCALE 16384.0f
+uint bx_make_key(float signed_dist_voxels, float facing)
+{
+    uint dq = (uint)min(abs(signed_dist_voxels) * BX_KEY_SCALE + 0.5f, 32767.0f);
+    uint fq = (uint)(saturate(1.0f - facing) * 65535.0f + 0.5f);
+    return (dq << 17) | (fq << 1) | (signed_dist_voxels < 0.0f ? 1u : 0u);
+}
+float bx_key_distance(uint key)  // signed distance (voxels)
+{
+    float d = (float)(key >> 17) / BX_KEY_SCALE;
+    return (key & 1u) ? -d : d;
+}
+
+// Stored atlas value <-> signed distance (voxels).
+float bx_encode_distance(float d_voxels) { return saturate(0.5f + 0.5f * d_voxels / BX_ATLAS_RANGE_VOXELS); }
+float bx_decode_distance(float v) { return (v * 2.0f - 1.0f) * BX_ATLAS_RANGE_VOXELS; }
+
+#endif // BX_COMMON_HLSLI

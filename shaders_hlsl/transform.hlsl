@@ -1,0 +1,55 @@
+// transform: reads one instance's triangles from its vertex and index buffers and writes them, in
+// cascade voxel space, to the triangle buffer (3 float4 per triangle; w of the first is a flag:
+// 0 = valid, 1 = bad: index out of range or non-finite vertex). One thread per triangle.
+#include "bx_common.hlsli"
+
+[[vk::binding(0, 0)]] ByteAddressBuffer vertices;
+[[vk::binding(1, 0)]] ByteAddressBuffer indices;
+[[vk::binding(2, 0)]] RWStructuredBuffer<float4> triangles;
+[[vk::binding(3, 0)]] RWStructuredBuffer<uint> counters;
+[[vk::push_constant]] ConstantBuffer<bx_transform_constants> pc;
+
+uint load_index(uint i)
+{
+    if (pc.index_format == 16u) {
+        uint addr = pc.index_offset + i * 2u;
+        uint word = indices.Load(addr & ~3u);
+        return (addr & 2u) ? (word >> 16) : (word & 0xFFFFu);
+    }
+    return indices.Load(pc.index_offset + i * 4u);
+}
+
+float3 load_vertex(uint i)
+{
+    float3 v = asfloat(vertices.Load3(pc.vertex_offset + i * pc.vertex_stride));
+    return float3(dot(pc.row0.xyz, v) + pc.row0.w, dot(pc.row1.xyz, v) + pc.row1.w, dot(pc.row2.xyz, v) + pc.row2.w);
+}
+
+bool finite3(float3 v) { return all(abs(v) < 3.0e38f); }  // false for NaN and Inf
+
+[numthreads(BX_GROUP_1D, 1, 1)]
+void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
+{
+    uint t = bx_flat_group(gid, pc.groups_x) * BX_GROUP_1D + tid;
+    if (t >= pc.triangle_count) return;
+    uint i0 = load_index(3u * t + 0u);
+    uint i1 = load_index(3u * t + 1u);
+    uint i2 = load_index(3u * t + 2u);
+    float3 a = float3(0.0f, 0.0f, 0.0f), b = a, c = a;
+    bool bad = i0 >= pc.vertex_count || i1 >= pc.vertex_count || i2 >= pc.vertex_count;
+    if (!bad) {
+        a = load_vertex(i0);
+        b = load_vertex(i1);
+        c = load_vertex(i2);
+        bad = !(finite3(a) && finite3(b) && finite3(c));
+    }
+    uint out_index = 3u * (pc.triangle_offset + t);
+    triangles[out_index + 0u] = float4(a, bad ? 1.0f : 0.0f);
+    triangles[out_index + 1u] = float4(b, 0.0f);
+    triangles[out_index + 2u] = float4(c, 0.0f);
+    if (bad) {
+        InterlockedAdd(counters[BX_COUNTER_BAD_TRIANGLES], 1u);
+    } else if (bx_dot2(cross(b - a, c - a)) == 0.0f) {
+        InterlockedAdd(counters[BX_COUNTER_DEGENERATE], 1u);
+    }
+}

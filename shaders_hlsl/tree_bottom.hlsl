@@ -1,0 +1,23 @@
+// tree_bottom: one thread per bottom node (4^3 voxels). Its box is the union of its bricks' surface boxes.
+#include "bx_common.hlsli"
+
+[[vk::binding(0, 0)]] StructuredBuffer<uint> voxel_map;
+[[vk::binding(1, 0)]] StructuredBuffer<uint2> brick_aabbs;
+[[vk::binding(2, 0)]] RWStructuredBuffer<uint2> tree;
+[[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
+
+[numthreads(BX_GROUP_1D, 1, 1)]
+void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
+{
+    uint node = bx_flat_group(gid, pc.groups_x) * BX_GROUP_1D + tid;
+    const uint n = BX_TREE_BOTTOM_RES;
+    if (node >= n * n * n) return;
+    uint3 base = uint3(node % n, (node / n) % n, node / (n * n)) * 4u;
+    uint2 box = uint2(BX_AABB_EMPTY, 0u);
+    for (uint i = 0; i < 64u; ++i) {
+        uint3 v = base + uint3(i & 3u, (i >> 2) & 3u, i >> 4);
+        uint entry = voxel_map[pc.voxel_map_offset + bx_voxel_index(v)];
+        if (entry < BX_INVALID_BRICK) box = bx_union_aabb(box, brick_aabbs[entry]);
+    }
+    tree[pc.tree_offset + node] = box;
+}

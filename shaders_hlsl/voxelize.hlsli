@@ -1,0 +1,61 @@
+// voxelize.hlsli - the voxelizer, shared by voxelize_count (phase 0) and voxelize_scatter (phase 1) so
+// both phases run the same exact test. One thread per triangle: the triangle's AABB, grown by one brixel,
+// gives its candidate voxels (references); the exact triangle/box test against the voxel box grown by one
+// brixel keeps the real ones. Only voxels that are not built yet are considered.
+//  phase 0: count references per voxel (voxel_count low 31 bits) and flag voxels whose own box (not
+//           grown) the triangle touches (bit 31): only those get a brick.
+//  phase 1: write the triangle id into the voxel's reference range, reserved by the allocate pass.
+#include "bx_common.hlsli"
+
+[[vk::binding(0, 0)]] StructuredBuffer<float4> triangles;
+[[vk::binding(1, 0)]] StructuredBuffer<uint> voxel_map;
+[[vk::binding(2, 0)]] RWStructuredBuffer<uint> voxel_count;
+[[vk::binding(3, 0)]] StructuredBuffer<uint> voxel_ref_offset;
+[[vk::binding(4, 0)]] RWStructuredBuffer<uint> voxel_cursor;
+[[vk::binding(5, 0)]] RWStructuredBuffer<uint> refs;
+[[vk::binding(6, 0)]] RWStructuredBuffer<uint> counters;
+[[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
+
+#define BX_CORE_FLAG 0x80000000u
+
+void bx_voxelize(uint3 gid, uint tid)
+{
+    uint t = bx_flat_group(gid, pc.groups_x) * BX_GROUP_1D + tid;
+    if (t >= pc.triangle_count) return;
+    float4 a4 = triangles[3u * t + 0u];
+    if (a4.w != 0.0f) return;  // bad triangle, counted by the transform pass
+    float3 a = a4.xyz;
+    float3 b = triangles[3u * t + 1u].xyz;
+    float3 c = triangles[3u * t + 2u].xyz;
+    const float grow = 1.0f / (float)BX_BRICK_CELLS;
+    float3 lo = min(a, min(b, c)) - grow;
+    float3 hi = max(a, max(b, c)) + grow;
+    const float res = (float)BX_CASCADE_RES;
+    if (any(hi < 0.0f) || any(lo > res)) return;
+    int3 vlo = (int3)clamp(floor(lo), 0.0f, res - 1.0f);
+    int3 vhi = (int3)clamp(floor(hi), 0.0f, res - 1.0f);
+    uint kept = 0;
+    for (int z = vlo.z; z <= vhi.z; ++z)
+    for (int y = vlo.y; y <= vhi.y; ++y)
+    for (int x = vlo.x; x <= vhi.x; ++x) {
+        uint v = bx_voxel_index(uint3(x, y, z));
+        if (voxel_map[pc.voxel_map_offset + v] != BX_VOXEL_UNBUILT) continue;
+        float3 vmin = float3(x, y, z);
+        if (!bx_triangle_box_overlap(a, b, c, vmin - grow, vmin + 1.0f + grow)) continue;
+        ++kept;
+#if BX_VOXELIZE_PHASE == 0
+        InterlockedAdd(voxel_count[v], 1u);
+        if (bx_triangle_box_overlap(a, b, c, vmin, vmin + 1.0f)) InterlockedOr(voxel_count[v], BX_CORE_FLAG);
+#else
+        uint offset = voxel_ref_offset[v];
+        if (offset == 0xFFFFFFFFu) continue;  // voxel not built in this update
+        uint slot;
+        InterlockedAdd(voxel_cursor[v], 1u, slot);
+        if (slot < (voxel_count[v] & ~BX_CORE_FLAG)) refs[offset + slot] = t;
+#endif
+    }
+#if BX_VOXELIZE_PHASE == 0
+    InterlockedAdd(counters[BX_COUNTER_TRIANGLES], 1u);
+    if (kept) InterlockedAdd(counters[BX_COUNTER_REFERENCES], kept);
+#endif
+}
