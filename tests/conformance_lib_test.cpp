@@ -1,0 +1,415 @@
+// conformance_lib_test.cpp - unit tests of the CPU parts of the conformance library (no GPU).
+//
+// Links: brixel_conformance_core (or brixel_conformance, which contains it), GTest::gtest_main.
+// Compile definition: BRIXEL_DATA_DIR="<source>/data/meshes" (tests that need a mesh file skip without it).
+// Tolerances are in brixels (voxel_size / 7) unless stated.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <string>
+#include <utility>
+
+#include <glm/glm.hpp>
+#include <gtest/gtest.h>
+
+#include "brixel_conformance/fit.h"
+#include "brixel_conformance/ground_truth.h"
+#include "brixel_conformance/json.h"
+#include "brixel_conformance/measure.h"
+#include "brixel_conformance/rays.h"
+#include "brixel_conformance/reference_field.h"
+#include "brixel_conformance/scene.h"
+#include "brixel_conformance/stats.h"
+#include "brixel_conformance/triangle_bins.h"
+
+using namespace bxc;
+
+namespace {
+
+// Unit quad [0,1]^2 at z = 0, normals +z.
+Scene unit_quad() {
+    Scene s;
+    s.name = "quad";
+    s.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    s.indices = {0, 1, 2, 0, 2, 3};
+    return s;
+}
+
+bool file_exists(const std::string& path) { return std::ifstream(path).good(); }
+
+std::string data_path(const char* name) {
+#ifdef BRIXEL_DATA_DIR
+    return std::string(BRIXEL_DATA_DIR) + "/" + name;
+#else
+    return std::string("data/meshes/") + name;
+#endif
+}
+
+// Signed volume (world^3): > 0 when closed parts are oriented outward.
+double signed_volume(const Scene& s) {
+    double v = 0;
+    for (size_t t = 0; t < s.triangle_count(); ++t) {
+        glm::dvec3 a(s.positions[s.indices[3 * t]]), b(s.positions[s.indices[3 * t + 1]]),
+            c(s.positions[s.indices[3 * t + 2]]);
+        v += glm::dot(a, glm::cross(b, c)) / 6.0;
+    }
+    return v;
+}
+
+// Every directed edge used once, and its reverse once: closed, consistently oriented.
+void expect_closed_consistent(const Scene& s) {
+    std::map<std::pair<uint32_t, uint32_t>, int> edges;
+    for (size_t t = 0; t < s.triangle_count(); ++t)
+        for (int k = 0; k < 3; ++k) ++edges[{s.indices[3 * t + k], s.indices[3 * t + (k + 1) % 3]}];
+    size_t bad = 0;
+    for (const auto& e : edges) {
+        auto rev = edges.find({e.first.second, e.first.first});
+        if (e.second != 1 || rev == edges.end() || rev->second != 1) ++bad;
+    }
+    EXPECT_EQ(bad, 0u) << s.name << ": directed edges not matched exactly once by their reverse";
+}
+
+std::string base64(const void* data, size_t size) {
+    static const char* tab = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    const unsigned char* p = static_cast<const unsigned char*>(data);
+    std::string out;
+    for (size_t i = 0; i < size; i += 3) {
+        uint32_t v = uint32_t(p[i]) << 16 | (i + 1 < size ? uint32_t(p[i + 1]) << 8 : 0) | (i + 2 < size ? p[i + 2] : 0);
+        out += tab[(v >> 18) & 63];
+        out += tab[(v >> 12) & 63];
+        out += i + 1 < size ? tab[(v >> 6) & 63] : '=';
+        out += i + 2 < size ? tab[v & 63] : '=';
+    }
+    return out;
+}
+
+}  // namespace
+
+// ---- statistics ------------------------------------------------------------------------------------
+
+TEST(Stats, KnownVector) {
+    std::vector<double> v;
+    for (int i = 100; i >= 1; --i) v.push_back(i);
+    Summary s = summarize(v);
+    EXPECT_EQ(s.count, 100u);
+    EXPECT_DOUBLE_EQ(s.p50, 50.5);   // position 49.5 between 50 and 51
+    EXPECT_DOUBLE_EQ(s.p99, 99.01);  // position 98.01 between 99 and 100
+    EXPECT_DOUBLE_EQ(s.max, 100.0);
+}
+
+TEST(Stats, SingleAndEmpty) {
+    std::vector<double> one = {3.5};
+    Summary s = summarize(one);
+    EXPECT_EQ(s.count, 1u);
+    EXPECT_EQ(s.p50, 3.5);
+    EXPECT_EQ(s.p99, 3.5);
+    EXPECT_EQ(s.max, 3.5);
+    std::vector<double> none;
+    Summary e = summarize(none);
+    EXPECT_EQ(e.count, 0u);
+    EXPECT_TRUE(std::isnan(e.p50) && std::isnan(e.p99) && std::isnan(e.max));
+}
+
+// ---- ground truth ----------------------------------------------------------------------------------
+
+TEST(GroundTruth, ClosestDistance) {
+    GroundTruth gt(unit_quad());
+    EXPECT_NEAR(gt.closest_distance({0.25f, 0.25f, 0.5f}, 1.0f), 0.5f, 1e-6f);    // above the face
+    EXPECT_NEAR(gt.closest_distance({2.0f, 0.5f, 0.0f}, 2.0f), 1.0f, 1e-6f);      // beside an edge
+    EXPECT_NEAR(gt.closest_distance({2.0f, 2.0f, 1.0f}, 3.0f), std::sqrt(3.0f), 1e-6f);  // off a corner
+    EXPECT_TRUE(std::isinf(gt.closest_distance({0.5f, 0.5f, 0.5f}, 0.4f)));      // nothing within radius
+}
+
+TEST(GroundTruth, RayHitAndNormal) {
+    GroundTruth gt(unit_quad());
+    GroundTruthHit h = gt.intersect({0.3f, 0.4f, 2.0f}, {0, 0, -1}, 0.0f, 10.0f);
+    ASSERT_TRUE(h.hit());
+    EXPECT_NEAR(h.t, 2.0f, 1e-6f);
+    EXPECT_NEAR(h.normal.z, 1.0f, 1e-6f);  // (b - a) x (c - a), not flipped toward the ray
+    EXPECT_LT(h.prim, 2u);
+    GroundTruthHit below = gt.intersect({0.3f, 0.4f, -1.0f}, {0, 0, 1}, 0.0f, 10.0f);
+    ASSERT_TRUE(below.hit());
+    EXPECT_NEAR(below.t, 1.0f, 1e-6f);
+    EXPECT_NEAR(below.normal.z, 1.0f, 1e-6f);
+    EXPECT_FALSE(gt.intersect({1.5f, 0.4f, 2.0f}, {0, 0, -1}, 0.0f, 10.0f).hit());  // beside the quad
+    EXPECT_FALSE(gt.intersect({0.3f, 0.4f, 2.0f}, {0, 0, -1}, 0.0f, 1.5f).hit());   // tfar too short
+}
+
+TEST(GroundTruth, SegmentDistances) {
+    // Skew segments 1 apart; parallel segments; a segment piercing a triangle.
+    EXPECT_NEAR(segment_segment_distance({0, 0, 0}, {1, 0, 0}, {0.5, -1, 1}, {0.5, 1, 1}), 1.0, 1e-12);
+    EXPECT_NEAR(segment_segment_distance({0, 0, 0}, {1, 0, 0}, {0.5, 2, 0}, {3, 2, 0}), 2.0, 1e-12);
+    EXPECT_NEAR(segment_segment_distance({0, 0, 0}, {1, 0, 0}, {3, 0, 0}, {4, 0, 0}), 2.0, 1e-12);
+    glm::dvec3 a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
+    EXPECT_EQ(segment_triangle_distance({0.2, 0.2, -1}, {0.2, 0.2, 1}, a, b, c), 0.0);
+    EXPECT_NEAR(segment_triangle_distance({0.2, 0.2, 0.5}, {0.2, 0.2, 1}, a, b, c), 0.5, 1e-7);
+    EXPECT_NEAR(segment_triangle_distance({2, -1, 0.5}, {2, 1, 0.5}, a, b, c), std::sqrt(1.25), 1e-7);
+}
+
+TEST(GroundTruth, SegmentClosestApproach) {
+    GroundTruth gt(unit_quad());
+    // Parallel to the quad, 0.25 above it, starting and ending far outside it.
+    EXPECT_NEAR(gt.segment_closest_approach({-3, 0.5f, 0.25f}, {4, 0.5f, 0.25f}, 0.5f), 0.25f, 1e-6f);
+    // Crossing it.
+    EXPECT_EQ(gt.segment_closest_approach({0.5f, 0.5f, -1}, {0.5f, 0.5f, 1}, 0.5f), 0.0f);
+    // Passing beside a corner: closest approach to the corner (1, 1, 0) is 0.3 / sqrt(2) * 2 = ...
+    float expected = float(segment_segment_distance({1.3, 0.0, 0.1}, {2.3, 1.0, 0.1}, {1, 0, 0}, {1, 1, 0}));
+    EXPECT_NEAR(gt.segment_closest_approach({1.3f, 0.0f, 0.1f}, {2.3f, 1.0f, 0.1f}, 1.0f), expected, 1e-6f);
+    // Farther than the limit: only ">= limit" is promised.
+    EXPECT_GE(gt.segment_closest_approach({-3, 0.5f, 5}, {4, 0.5f, 5}, 1.0f), 1.0f);
+}
+
+// ---- scenes ----------------------------------------------------------------------------------------
+
+TEST(Scenes, ProceduralClosedAndOriented) {
+    for (const char* name : {"room", "spheres", "wall"}) {
+        Scene s = make_procedural(name);
+        ASSERT_FALSE(s.indices.empty()) << name;
+        expect_closed_consistent(s);
+    }
+    EXPECT_GT(signed_volume(make_procedural("spheres")), 0.0);  // normals outward
+    EXPECT_GT(signed_volume(make_procedural("wall")), 0.0);
+    EXPECT_LT(signed_volume(make_procedural("room")), 0.0);     // room walls face inward, dominate
+}
+
+TEST(Scenes, WallIsOneBrixelThick) {
+    Scene s = make_procedural("wall");
+    Aabb b = scene_bounds(s);
+    float brixel = s.suggested_voxel_size / 7.0f;
+    EXPECT_NEAR(b.max.x - b.min.x, brixel, 1e-6f);
+    CascadeFit fit = fit_cascade(s, 0.0f);
+    EXPECT_EQ(fit.voxel_size, s.suggested_voxel_size);
+    for (int k = 0; k < 3; ++k) {  // the whole wall inside the cascade, with margin
+        EXPECT_LT(fit.grid.grid_min[k], b.min[k] - fit.voxel_size);
+        EXPECT_GT(fit.grid.grid_max()[k], b.max[k] + fit.voxel_size);
+    }
+}
+
+TEST(Scenes, SmallTrianglesAreSmallerThanABrixel) {
+    Scene s = make_procedural("smalltris");
+    CascadeFit fit = fit_cascade(s, 0.0f);
+    float brixel = fit.grid.brixel();
+    size_t small = 0;
+    for (size_t t = 0; t < s.triangle_count(); ++t) {
+        glm::vec3 a = s.positions[s.indices[3 * t]], b = s.positions[s.indices[3 * t + 1]],
+                  c = s.positions[s.indices[3 * t + 2]];
+        float e = std::max(glm::length(b - a), std::max(glm::length(c - b), glm::length(a - c)));
+        if (e < brixel) ++small;
+    }
+    EXPECT_GT(s.triangle_count(), 80000u);
+    EXPECT_GT(double(small) / double(s.triangle_count()), 0.9);
+}
+
+TEST(Scenes, Deterministic) {
+    for (const std::string& name : procedural_scene_names()) {
+        Scene a = make_procedural(name), b = make_procedural(name);
+        ASSERT_EQ(a.positions.size(), b.positions.size()) << name;
+        EXPECT_EQ(0, std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(glm::vec3)));
+        EXPECT_EQ(a.indices, b.indices);
+    }
+    EXPECT_THROW(load_scene("proc:nope"), std::invalid_argument);
+}
+
+TEST(Scenes, LoadMeshErrors) { EXPECT_THROW(load_mesh("/nonexistent/mesh.obj"), std::runtime_error); }
+
+TEST(Scenes, LoadBunny) {
+    std::string path = data_path("bunny.obj");
+    if (!file_exists(path)) GTEST_SKIP() << path << " missing (scripts/setup.sh fetches it)";
+    Scene s = load_scene(path);
+    EXPECT_EQ(s.triangle_count(), 3674u);
+}
+
+TEST(Scenes, GltfNodeTransformsAccumulate) {
+    // One triangle (0,0,0) (1,0,0) (0,1,0) under a parent node translated by (10, 0, 0) and a child
+    // scaled by 2: world = (10,0,0) (12,0,0) (10,2,0).
+    float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    std::string gltf = R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+      "nodes": [{"translation": [10, 0, 0], "children": [1]}, {"scale": [2, 2, 2], "mesh": 0}],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                     "min": [0, 0, 0], "max": [1, 1, 0]}],
+      "bufferViews": [{"buffer": 0, "byteLength": 36}],
+      "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,)" +
+                       base64(pos, sizeof pos) + R"("}]})";
+    std::string path = testing::TempDir() + "brixel_nodes_test.gltf";
+    write_text_file(path, gltf);
+    Scene s = load_mesh(path);
+    std::remove(path.c_str());
+    ASSERT_EQ(s.triangle_count(), 1u);
+    Aabb b = scene_bounds(s);
+    EXPECT_NEAR(b.min.x, 10.0f, 1e-5f);
+    EXPECT_NEAR(b.max.x, 12.0f, 1e-5f);
+    EXPECT_NEAR(b.max.y, 2.0f, 1e-5f);
+}
+
+TEST(Fit, DefaultVoxelSizeAndSnapping) {
+    Scene s = make_procedural("spheres");
+    Aabb b = scene_bounds(s);
+    glm::vec3 e = b.max - b.min;
+    float max_extent = std::max(e.x, std::max(e.y, e.z));
+    CascadeFit fit = fit_cascade(s, 0.0f);
+    EXPECT_FLOAT_EQ(fit.voxel_size, max_extent / 60.0f);
+    for (int k = 0; k < 3; ++k) {
+        float snapped = (std::round(fit.center[k] / fit.voxel_size) - 32.0f) * fit.voxel_size;
+        EXPECT_FLOAT_EQ(fit.grid.grid_min[k], snapped);
+        EXPECT_LT(fit.grid.grid_min[k], b.min[k] + 0.01f * fit.voxel_size);  // inside, with ~1.5-2 voxels margin
+        EXPECT_GT(fit.grid.grid_max()[k], b.max[k] - 0.01f * fit.voxel_size);
+    }
+    EXPECT_EQ(fit_cascade(s, 0.25f).voxel_size, 0.25f);
+    EXPECT_THROW(fit_cascade(s, -1.0f), std::invalid_argument);
+}
+
+// ---- rays ------------------------------------------------------------------------------------------
+
+TEST(Rays, DeterministicAndRespectTheRules) {
+    Scene s = make_procedural("spheres");
+    GroundTruth gt(s);
+    Grid grid = fit_cascade(s, 0.0f).grid;
+    std::vector<bx_ray> a = make_rays(s, gt, grid, 2000, 7), b = make_rays(s, gt, grid, 2000, 7);
+    ASSERT_EQ(a.size(), 2000u);
+    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(bx_ray)));
+    std::vector<bx_ray> c = make_rays(s, gt, grid, 2000, 8);
+    EXPECT_NE(0, std::memcmp(a.data(), c.data(), a.size() * sizeof(bx_ray)));
+    Aabb box = scene_bounds(s);
+    const float brixel = grid.brixel();
+    for (size_t i = 0; i < a.size(); ++i) {
+        glm::vec3 o(a[i].origin.x, a[i].origin.y, a[i].origin.z), d(a[i].direction.x, a[i].direction.y, a[i].direction.z);
+        EXPECT_NEAR(glm::length(d), 1.0f, 1e-5f);
+        ASSERT_LT(a[i].t_min, a[i].t_max);
+        glm::vec3 start = o + a[i].t_min * d, end = o + a[i].t_max * d;
+        for (int k = 0; k < 3; ++k) {  // clipped to the cascade (float slack 1e-4 voxel)
+            EXPECT_GE(start[k], grid.grid_min[k] - 1e-4f * grid.voxel_size);
+            EXPECT_LE(end[k], grid.grid_max()[k] + 1e-4f * grid.voxel_size);
+        }
+        // No start closer than 2 brixels to the surface.
+        EXPECT_GE(gt.closest_distance(start, 3.0f * brixel), 2.0f * brixel) << "ray " << i;
+        if (i < a.size() / 2) {  // first half from outside the mesh bounds
+            bool outside = false;
+            for (int k = 0; k < 3; ++k) outside |= o[k] < box.min[k] || o[k] > box.max[k];
+            EXPECT_TRUE(outside) << "ray " << i;
+        }
+    }
+}
+
+TEST(Rays, Classification) {
+    Scene s = unit_quad();
+    GroundTruth gt(s);
+    Grid grid;
+    grid.grid_min = {-1, -1, -1};
+    grid.voxel_size = 3.0f / 64.0f;  // brixel 0.0067
+    const float brixel = grid.brixel();
+    auto ray = [](glm::vec3 o, glm::vec3 d) {
+        bx_ray r;
+        d = glm::normalize(d);
+        r.origin = {o.x, o.y, o.z};
+        r.direction = {d.x, d.y, d.z};
+        r.t_min = 0.0f;
+        r.t_max = 1.0f;
+        return r;
+    };
+    std::vector<bx_ray> rays = {
+        ray({0.5f, 0.5f, 0.5f}, {0, 0, -1}),                          // square hit: clean
+        ray({-0.5f, 0.5f, 0.01f}, {1.0f, 0.0f, -0.02f}),              // grazing hit (|cos| 0.02): not clean
+        ray({1.0f + 1.0f * brixel, -0.4f, 0.0f}, {0, 1, 0}),          // passes 1 brixel beside: not clean
+        ray({1.0f + 3.0f * brixel, -0.4f, 0.0f}, {0, 1, 0}),          // passes 3 brixels beside: clean miss
+    };
+    std::vector<RayTruth> t = classify_rays(gt, rays, grid);
+    EXPECT_TRUE(t[0].hit.hit() && t[0].clean);
+    EXPECT_NEAR(t[0].hit.t, 0.5f, 1e-6f);
+    EXPECT_TRUE(t[1].hit.hit() && !t[1].clean);
+    EXPECT_TRUE(!t[2].hit.hit() && !t[2].clean);
+    EXPECT_NEAR(t[2].approach_brixels, 1.0f, 1e-3f);
+    EXPECT_TRUE(!t[3].hit.hit() && t[3].clean);
+
+    // Field hits: agree on ray 0 (dt 0.5 brixel) and 3 (miss); unclean rays do not count.
+    std::vector<bx_hit> hits(4);
+    for (auto& h : hits) {
+        h.t = -1.0f;
+        h.normal = {0, 0, 0};
+    }
+    hits[0].t = 0.5f + 0.5f * brixel;
+    hits[0].normal = {0, 0, 1};
+    RayMeasures m = measure_rays(rays, t, hits, grid);
+    EXPECT_EQ(m.clean, 2u);
+    EXPECT_EQ(m.agree, 2u);
+    EXPECT_DOUBLE_EQ(m.agreement, 1.0);
+    EXPECT_NEAR(m.dt.p50, 0.5, 1e-3);
+    EXPECT_NEAR(m.normal_deg.p50, 0.0, 1e-3);
+    // Perturbed: the field hits 3 brixels late with a tilted normal, and hits the clean miss.
+    hits[0].t = 0.5f + 3.0f * brixel;
+    hits[0].normal = {0, std::sin(0.3f), std::cos(0.3f)};
+    hits[3].t = 0.2f;
+    m = measure_rays(rays, t, hits, grid);
+    EXPECT_EQ(m.agree, 0u);
+    EXPECT_EQ(m.false_hits, 1u);
+    EXPECT_EQ(m.far_hits, 1u);
+    EXPECT_NEAR(m.dt.p50, 3.0, 1e-3);
+    EXPECT_NEAR(m.normal_deg.p50, 0.3 * 180.0 / 3.14159265358979, 1e-3);
+}
+
+// ---- distance measures on fields built on the CPU ----------------------------------------------------
+
+TEST(DistanceMeasures, ExactFieldHasOnlyQuantisationError) {
+    Scene s = make_procedural("spheres");
+    GroundTruth gt(s);
+    Grid grid = fit_cascade(s, 0.0f).grid;
+    ReferenceField f = make_reference_field(s, grid);
+    DistanceMeasures m = measure_distances(f.view(), s, gt);
+    EXPECT_EQ(m.bricks, touched_voxels(s, grid).size());
+    EXPECT_EQ(m.bad_brick_ids, 0u);
+    EXPECT_EQ(m.local_unmatched, 0u);
+    EXPECT_GT(m.near.count, 100000u);
+    EXPECT_GT(m.local.count, m.near.count);
+    // Rounding to R8 costs at most half a step: 1/255 voxel = 0.0275 brixel (+ float slack).
+    const double q = 7.0 / 255.0 + 1e-3;
+    EXPECT_LE(m.near.max, q);
+    EXPECT_LE(m.local.max, q);
+}
+
+TEST(DistanceMeasures, PerturbedFieldIsDetected) {
+    Scene s = make_procedural("wall");
+    GroundTruth gt(s);
+    Grid grid = fit_cascade(s, 0.0f).grid;
+    ReferenceField f = make_reference_field(s, grid);
+    DistanceMeasures clean = measure_distances(f.view(), s, gt);
+    EXPECT_LE(clean.near.max, 7.0 / 255.0 + 1e-3);
+    // Shift every non-saturated texel of one brick by 20 steps = 20 * 2/255 voxel = 1.1 brixel.
+    FieldView v = f.view();
+    uint32_t brick = BX_VOXEL_EMPTY;
+    for (uint32_t e : f.voxel_map)
+        if (is_brick(e)) { brick = e; break; }
+    ASSERT_NE(brick, BX_VOXEL_EMPTY);
+    const uint64_t w = 8ull * v.atlas_bricks[0], h = 8ull * v.atlas_bricks[1];
+    uint32_t bx = brick % v.atlas_bricks[0], by = (brick / v.atlas_bricks[0]) % v.atlas_bricks[1],
+             bz = brick / (v.atlas_bricks[0] * v.atlas_bricks[1]);
+    for (uint32_t k = 0; k < 8; ++k)
+        for (uint32_t j = 0; j < 8; ++j)
+            for (uint32_t i = 0; i < 8; ++i) {
+                uint8_t& t = f.atlas[(bx * 8 + i) + w * ((by * 8 + j) + h * (bz * 8 + k))];
+                if (!is_saturated(t)) t = uint8_t(t > 127 ? t - 20 : t + 20);
+            }
+    DistanceMeasures bad = measure_distances(f.view(), s, gt);
+    EXPECT_GT(bad.near.max, 0.5);
+    EXPECT_GT(bad.local.max, 0.5);
+    Measurement meas;
+    meas.distance = bad;
+    std::vector<BoundCheck> b = check_bounds(meas);
+    EXPECT_FALSE(b[1].pass) << b[1].name;  // distance.near.max <= 0.5 fails
+}
+
+TEST(Json, NamesAndNull) {
+    Measurement m;
+    m.mesh = "a \"quoted\" name";
+    m.rays.agreement = std::numeric_limits<double>::quiet_NaN();
+    std::string j = to_json(m);
+    for (const char* key : {"\"mesh\"", "\"triangles\"", "\"cascade\"", "\"resolution\"", "\"voxel_size\"",
+                            "\"brixel_size\"", "\"min\"", "\"bricks\"", "\"gpu_bytes\"", "\"distance\"", "\"near\"",
+                            "\"local\"", "\"count\"", "\"p50\"", "\"p99\"", "\"max\"", "\"rays\"", "\"clean\"",
+                            "\"agreement\": null", "\"dt_p50\"", "\"dt_p99\"", "\"normal_deg_p50\"",
+                            "\"validation_errors\"", "\"device\"", "\"timings_ms\"", "\"bake\"", "\"trace\""})
+        EXPECT_NE(j.find(key), std::string::npos) << key;
+    EXPECT_NE(j.find("a \\\"quoted\\\" name"), std::string::npos);
+}

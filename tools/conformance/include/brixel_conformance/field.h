@@ -1,0 +1,44 @@
+// field.h - a read-only view of one baked cascade on the host (voxel map + atlas), as read back with
+// bx_read_voxel_map / bx_read_atlas, or built on the CPU (reference_field.h).
+#ifndef BRIXEL_CONFORMANCE_FIELD_H
+#define BRIXEL_CONFORMANCE_FIELD_H
+
+#include <cstdint>
+
+#include "brixel/brixel_shared.h"
+#include "brixel_conformance/fit.h"
+
+namespace bxc {
+
+struct FieldView {
+    const uint32_t* voxel_map = nullptr;  // BX_CASCADE_VOXELS entries (x fastest): brick id or BX_VOXEL_*
+    const uint8_t* atlas = nullptr;       // atlas texels, x fastest: (8 ax) * (8 ay) * (8 az) bytes
+    uint32_t atlas_bricks[3] = {0, 0, 0}; // atlas size in bricks per axis
+    Grid grid;                            // the cascade's grid_min and voxel_size
+
+    uint32_t brick_capacity() const { return atlas_bricks[0] * atlas_bricks[1] * atlas_bricks[2]; }
+    // Stored byte of sample (i, j, k) in [0, 8)^3 of brick b (b < brick_capacity()).
+    uint8_t texel(uint32_t b, uint32_t i, uint32_t j, uint32_t k) const {
+        uint32_t bx = b % atlas_bricks[0], by = (b / atlas_bricks[0]) % atlas_bricks[1];
+        uint32_t bz = b / (atlas_bricks[0] * atlas_bricks[1]);
+        uint64_t w = 8ull * atlas_bricks[0], h = 8ull * atlas_bricks[1];
+        uint64_t x = bx * 8 + i, y = by * 8 + j, z = bz * 8 + k;
+        return atlas[x + w * (y + h * z)];
+    }
+};
+
+// Is a voxel map entry a brick id (not BX_VOXEL_EMPTY, BX_VOXEL_UNBUILT or BX_INVALID_BRICK)?
+inline bool is_brick(uint32_t entry) { return entry < BX_INVALID_BRICK; }
+
+// Signed distance (world) that stored byte v stands for: (v / 255 * 2 - 1) * voxel_size.
+inline float decode_distance(uint8_t v, float voxel_size) {
+    return (float(v) / 255.0f * 2.0f - 1.0f) * BX_ATLAS_RANGE_VOXELS * voxel_size;
+}
+// Stored byte for signed distance d (world): round(255 * saturate(0.5 + 0.5 d / voxel_size)).
+uint8_t encode_distance(float d, float voxel_size);
+// Saturated bytes stand for |d| >= one voxel, not a distance.
+inline bool is_saturated(uint8_t v) { return v == 0 || v == 255; }
+
+}  // namespace bxc
+
+#endif

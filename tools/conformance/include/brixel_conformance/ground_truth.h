@@ -1,0 +1,72 @@
+// ground_truth.h - exact answers about a scene from Embree 3: closest distances, ray hits and the
+// closest approach of a segment.
+//
+// Built once (RTC_SCENE_FLAG_ROBUST, high build quality); every query is const and thread-safe, so
+// one GroundTruth serves all worker threads of a measurement.
+#ifndef BRIXEL_CONFORMANCE_GROUND_TRUTH_H
+#define BRIXEL_CONFORMANCE_GROUND_TRUTH_H
+
+#include <cstdint>
+#include <memory>
+
+#include <glm/vec3.hpp>
+
+#include "brixel_conformance/scene.h"
+
+namespace bxc {
+
+struct GroundTruthHit {
+    float t = -1.0f;             // world distance along the unit direction; < 0 on a miss
+    glm::vec3 normal{0.0f};      // unit geometric normal (b - a) x (c - a) of the hit triangle (not flipped)
+    uint32_t prim = UINT32_MAX;  // triangle index, UINT32_MAX on a miss
+
+    bool hit() const { return t >= 0.0f; }
+};
+
+class GroundTruth {
+public:
+    // Copies the scene's triangles into Embree and builds the BVH. The scene need not outlive this.
+    // Throws std::runtime_error when Embree fails or the scene is empty.
+    explicit GroundTruth(const Scene& scene);
+    ~GroundTruth();
+    GroundTruth(const GroundTruth&) = delete;
+    GroundTruth& operator=(const GroundTruth&) = delete;
+
+    // Exact unsigned distance (world) from p to the nearest triangle, or +inf when no triangle is
+    // within `radius` (world, > 0, finite: always bound it, unbounded queries are 10-60x slower).
+    float closest_distance(glm::vec3 p, float radius) const;
+
+    // First hit of origin + t dir for t in [tnear, tfar] (dir unit length; t world).
+    GroundTruthHit intersect(glm::vec3 origin, glm::vec3 dir, float tnear, float tfar) const;
+
+    // Exact minimum distance (world) between segment [a, b] and the scene, needed only up to `limit`
+    // (world, > 0): returns the exact distance when it is < limit, otherwise some value >= limit.
+    float segment_closest_approach(glm::vec3 a, glm::vec3 b, float limit) const;
+
+    // Triangle i's vertices (world).
+    void triangle(uint32_t i, glm::vec3& a, glm::vec3& b, glm::vec3& c) const;
+    uint32_t triangle_count() const;
+
+    struct Impl;  // opaque (Embree objects and a copy of the triangles)
+
+private:
+    std::unique_ptr<Impl> impl_;
+};
+
+// Exact distance between segment [p, q] and triangle (a, b, c), in double: 0 if the segment crosses
+// the triangle, else the minimum over the 3 edge-segment distances and the 2 endpoint-triangle
+// distances.
+double segment_triangle_distance(glm::dvec3 p, glm::dvec3 q, glm::dvec3 a, glm::dvec3 b, glm::dvec3 c);
+
+// Squared distance (world^2) from p to triangle (a, b, c), in double (closest point after Ericson,
+// Real-Time Collision Detection 5.1.5; degenerate triangles handled as segments/points). The float
+// version shared with the GPU (bx_hlsl::bx_closest_point_triangle) loses ~1e-3 brixel and more on
+// long slivers; the ground truth must not.
+double point_triangle_distance2(glm::dvec3 p, glm::dvec3 a, glm::dvec3 b, glm::dvec3 c);
+
+// Exact distance between segments [p0, p1] and [q0, q1], in double (degenerate segments allowed).
+double segment_segment_distance(glm::dvec3 p0, glm::dvec3 p1, glm::dvec3 q0, glm::dvec3 q1);
+
+}  // namespace bxc
+
+#endif

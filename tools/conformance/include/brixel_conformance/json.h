@@ -1,0 +1,24 @@
+// json.h - the Measurement as JSON (issue 2's names, plus extra fields).
+#ifndef BRIXEL_CONFORMANCE_JSON_H
+#define BRIXEL_CONFORMANCE_JSON_H
+
+#include <string>
+
+#include "brixel_conformance/measure.h"
+
+namespace bxc {
+
+// {"mesh", "triangles", "cascade": {"resolution", "voxel_size", "brixel_size", "min"}, "bricks",
+//  "gpu_bytes", "distance": {"near": {...}, "local": {...}}, "rays": {...}, "validation_errors",
+//  "device", "timings_ms": {"bake", "trace"}, ...}. Non-finite numbers are written as null.
+std::string to_json(const Measurement& m);
+
+// Write text to a file. Throws std::runtime_error when it cannot be written.
+void write_text_file(const std::string& path, const std::string& text);
+
+// JSON string literal of s (quotes and escapes).
+std::string json_quote(const std::string& s);
+
+}  // namespace bxc
+
+#endif

@@ -1,0 +1,58 @@
+// scene.h - the scenes the conformance suite measures: one merged world-space triangle list.
+//
+// Scenes come from mesh files (assimp) or are made in code ("proc:NAME"). Every procedural scene is
+// deterministic: the same name gives the same triangles, bit for bit, on every run.
+#ifndef BRIXEL_CONFORMANCE_SCENE_H
+#define BRIXEL_CONFORMANCE_SCENE_H
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+namespace bxc {
+
+struct Scene {
+    std::string name;                  // file path or "proc:NAME"
+    std::vector<glm::vec3> positions;  // world
+    std::vector<uint32_t> indices;     // 3 per triangle, each < positions.size()
+    float suggested_voxel_size = 0;    // world; 0: let fit_cascade choose from the extent
+    bool camera_inside = false;        // the scene is meant to be seen from inside (proc:room)
+
+    size_t triangle_count() const { return indices.size() / 3; }
+};
+
+struct Aabb {
+    glm::vec3 min;  // world
+    glm::vec3 max;  // world
+};
+
+// Bounds of every vertex referenced by the indices. Throws std::invalid_argument on an empty scene.
+Aabb scene_bounds(const Scene& scene);
+
+// Load every mesh of a file (OBJ, PLY, OFF, glTF, anything assimp reads) with its node transform
+// accumulated down the node hierarchy, triangulated, identical vertices joined, as one scene.
+// Throws std::runtime_error with the file name and assimp's reason when the file cannot be read or
+// holds no triangles.
+Scene load_mesh(const std::string& path);
+
+// Names of the procedural scenes: "room", "spheres", "wall", "smalltris".
+std::vector<std::string> procedural_scene_names();
+
+// Make a procedural scene by NAME (without "proc:"):
+//  room      - closed box room (normals face inward, seen from inside) holding closed boxes and spheres.
+//  spheres   - closed icospheres of several radii, apart from each other.
+//  wall      - a closed box slab exactly one brixel thick at its suggested_voxel_size (0.1 world units;
+//              the wall is 4 x 4 world units, so one 64-voxel cascade holds it with margin).
+//  smalltris - an icosphere finer than a brixel at the fitted voxel size, plus a seeded soup of tiny
+//              triangles around it.
+// Throws std::invalid_argument for an unknown name.
+Scene make_procedural(const std::string& name);
+
+// "proc:NAME" -> make_procedural(NAME); anything else is a path -> load_mesh(spec).
+Scene load_scene(const std::string& spec);
+
+}  // namespace bxc
+
+#endif

@@ -1,0 +1,291 @@
+// ground_truth.cpp - Embree 3 wrapper (ground_truth.h).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <embree3/rtcore.h>
+#include <glm/glm.hpp>
+
+#include "brixel_conformance/ground_truth.h"
+
+namespace bxc {
+
+struct GroundTruth::Impl {
+    RTCDevice device = nullptr;
+    RTCScene scene = nullptr;
+    std::vector<glm::vec3> positions;
+    std::vector<uint32_t> indices;
+    std::string error;  // first Embree error, filled by the device's error function
+
+    ~Impl() {
+        if (scene) rtcReleaseScene(scene);
+        if (device) rtcReleaseDevice(device);
+    }
+    void tri(uint32_t i, glm::vec3& a, glm::vec3& b, glm::vec3& c) const {
+        a = positions[indices[3 * i]];
+        b = positions[indices[3 * i + 1]];
+        c = positions[indices[3 * i + 2]];
+    }
+};
+
+namespace {
+
+void on_embree_error(void* user, RTCError code, const char* message) {
+    auto* impl = static_cast<GroundTruth::Impl*>(user);
+    if (impl->error.empty()) impl->error = "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "");
+}
+
+double distance2_to_triangle(glm::dvec3 p, glm::dvec3 a, glm::dvec3 b, glm::dvec3 c) {
+    return point_triangle_distance2(p, a, b, c);
+}
+
+// Closest point on segment [a, b] to p.
+glm::dvec3 closest_on_segment(glm::dvec3 p, glm::dvec3 a, glm::dvec3 b) {
+    glm::dvec3 ab = b - a;
+    double l2 = glm::dot(ab, ab);
+    double t = l2 > 0.0 ? glm::clamp(glm::dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
+    return a + t * ab;
+}
+
+struct ClosestQuery {
+    const GroundTruth::Impl* impl;
+    glm::dvec3 p;
+    double best2;
+    bool found;
+};
+
+bool closest_callback(RTCPointQueryFunctionArguments* args) {
+    auto* q = static_cast<ClosestQuery*>(args->userPtr);
+    glm::vec3 a, b, c;
+    q->impl->tri(args->primID, a, b, c);
+    double d2 = distance2_to_triangle(q->p, a, b, c);
+    if (d2 < q->best2) {
+        q->best2 = d2;
+        q->found = true;
+        args->query->radius = float(std::sqrt(d2));
+        return true;
+    }
+    return false;
+}
+
+struct CollectQuery {
+    std::vector<uint32_t>* prims;
+};
+
+bool collect_callback(RTCPointQueryFunctionArguments* args) {
+    static_cast<CollectQuery*>(args->userPtr)->prims->push_back(args->primID);
+    return false;
+}
+
+}  // namespace
+
+GroundTruth::GroundTruth(const Scene& scene) : impl_(new Impl) {
+    if (scene.indices.empty() || scene.indices.size() % 3 != 0)
+        throw std::runtime_error("GroundTruth: scene '" + scene.name + "' has no triangles");
+    impl_->positions = scene.positions;
+    impl_->indices = scene.indices;
+    for (uint32_t i : impl_->indices)
+        if (i >= impl_->positions.size()) throw std::runtime_error("GroundTruth: index out of range");
+    impl_->device = rtcNewDevice(nullptr);
+    if (!impl_->device) throw std::runtime_error("GroundTruth: rtcNewDevice failed");
+    rtcSetDeviceErrorFunction(impl_->device, on_embree_error, impl_.get());
+    impl_->scene = rtcNewScene(impl_->device);
+    rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+    RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), impl_->positions.size()));
+    auto* ix = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                              3 * sizeof(uint32_t), impl_->indices.size() / 3));
+    if (v && ix) {
+        for (size_t i = 0; i < impl_->positions.size(); ++i) {
+            v[3 * i] = impl_->positions[i].x;
+            v[3 * i + 1] = impl_->positions[i].y;
+            v[3 * i + 2] = impl_->positions[i].z;
+        }
+        std::copy(impl_->indices.begin(), impl_->indices.end(), ix);
+        rtcCommitGeometry(geom);
+        rtcAttachGeometry(impl_->scene, geom);
+    }
+    rtcReleaseGeometry(geom);
+    rtcCommitScene(impl_->scene);
+    if (!impl_->error.empty() || !v || !ix) throw std::runtime_error("GroundTruth: " + impl_->error);
+}
+
+GroundTruth::~GroundTruth() = default;
+
+uint32_t GroundTruth::triangle_count() const { return uint32_t(impl_->indices.size() / 3); }
+
+void GroundTruth::triangle(uint32_t i, glm::vec3& a, glm::vec3& b, glm::vec3& c) const { impl_->tri(i, a, b, c); }
+
+float GroundTruth::closest_distance(glm::vec3 p, float radius) const {
+    RTCPointQuery query;
+    query.x = p.x;
+    query.y = p.y;
+    query.z = p.z;
+    query.time = 0.0f;
+    query.radius = radius;
+    RTCPointQueryContext context;
+    rtcInitPointQueryContext(&context);
+    ClosestQuery q{impl_.get(), glm::dvec3(p), double(radius) * double(radius), false};
+    rtcPointQuery(impl_->scene, &query, &context, closest_callback, &q);
+    return q.found ? float(std::sqrt(q.best2)) : std::numeric_limits<float>::infinity();
+}
+
+GroundTruthHit GroundTruth::intersect(glm::vec3 origin, glm::vec3 dir, float tnear, float tfar) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit rh;
+    rh.ray.org_x = origin.x;
+    rh.ray.org_y = origin.y;
+    rh.ray.org_z = origin.z;
+    rh.ray.tnear = tnear;
+    rh.ray.dir_x = dir.x;
+    rh.ray.dir_y = dir.y;
+    rh.ray.dir_z = dir.z;
+    rh.ray.time = 0.0f;
+    rh.ray.tfar = tfar;
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.ray.id = 0;
+    rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(impl_->scene, &context, &rh);
+    GroundTruthHit hit;
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
+    hit.t = rh.ray.tfar;
+    hit.prim = rh.hit.primID;
+    glm::vec3 a, b, c;
+    impl_->tri(hit.prim, a, b, c);
+    glm::dvec3 n = glm::cross(glm::dvec3(b) - glm::dvec3(a), glm::dvec3(c) - glm::dvec3(a));
+    double len = glm::length(n);
+    hit.normal = len > 0.0 ? glm::vec3(n / len) : -dir;
+    return hit;
+}
+
+float GroundTruth::segment_closest_approach(glm::vec3 a, glm::vec3 b, float limit) const {
+    std::vector<uint32_t> prims;
+    CollectQuery collect{&prims};
+    double len = glm::length(glm::dvec3(b) - glm::dvec3(a));
+    int samples = std::max(1, int(std::ceil(len / double(limit))));
+    RTCPointQueryContext context;
+    rtcInitPointQueryContext(&context);
+    for (int i = 0; i <= samples; ++i) {
+        glm::dvec3 p = glm::dvec3(a) + (glm::dvec3(b) - glm::dvec3(a)) * (double(i) / samples);
+        RTCPointQuery query;
+        query.x = float(p.x);
+        query.y = float(p.y);
+        query.z = float(p.z);
+        query.time = 0.0f;
+        query.radius = 1.5f * limit;  // covers every point within `limit` of the segment
+        rtcPointQuery(impl_->scene, &query, &context, collect_callback, &collect);
+    }
+    std::sort(prims.begin(), prims.end());
+    prims.erase(std::unique(prims.begin(), prims.end()), prims.end());
+    double best = std::numeric_limits<double>::infinity();
+    for (uint32_t prim : prims) {
+        glm::vec3 ta, tb, tc;
+        impl_->tri(prim, ta, tb, tc);
+        best = std::min(best, segment_triangle_distance(a, b, ta, tb, tc));
+        if (best == 0.0) break;
+    }
+    return float(best);
+}
+
+double point_triangle_distance2(glm::dvec3 p, glm::dvec3 a, glm::dvec3 b, glm::dvec3 c) {
+    // Work relative to a so that the arithmetic scales with the triangle, not with the coordinates.
+    p -= a;
+    b -= a;
+    c -= a;
+    a = glm::dvec3(0.0);
+    glm::dvec3 ab = b, ac = c, ap = p;
+    double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+    glm::dvec3 q;
+    if (d1 <= 0.0 && d2 <= 0.0) {
+        q = a;
+    } else {
+        glm::dvec3 bp = p - b;
+        double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+        glm::dvec3 cp = p - c;
+        double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+        double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
+        if (d3 >= 0.0 && d4 <= d3) {
+            q = b;
+        } else if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+            q = a + (d1 / (d1 - d3)) * ab;
+        } else if (d6 >= 0.0 && d5 <= d6) {
+            q = c;
+        } else if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+            q = a + (d2 / (d2 - d6)) * ac;
+        } else if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
+            q = b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+        } else {
+            double denom = va + vb + vc;
+            if (!(std::fabs(denom) > 0.0)) {
+                // Degenerate (collinear) triangle: nearest of its three edges.
+                glm::dvec3 q1 = closest_on_segment(p, a, b), q2 = closest_on_segment(p, b, c),
+                           q3 = closest_on_segment(p, c, a);
+                double e1 = glm::dot(p - q1, p - q1), e2 = glm::dot(p - q2, p - q2), e3 = glm::dot(p - q3, p - q3);
+                return std::min(e1, std::min(e2, e3));
+            }
+            q = a + ab * (vb / denom) + ac * (vc / denom);
+        }
+    }
+    glm::dvec3 d = p - q;
+    return glm::dot(d, d);
+}
+
+double segment_segment_distance(glm::dvec3 p0, glm::dvec3 p1, glm::dvec3 q0, glm::dvec3 q1) {
+    glm::dvec3 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+    double a = glm::dot(d1, d1), e = glm::dot(d2, d2), f = glm::dot(d2, r);
+    double s = 0.0, t = 0.0;
+    const double eps = 1e-30;
+    if (a <= eps && e <= eps) return glm::length(r);
+    if (a <= eps) {
+        t = glm::clamp(f / e, 0.0, 1.0);
+    } else {
+        double c = glm::dot(d1, r);
+        if (e <= eps) {
+            s = glm::clamp(-c / a, 0.0, 1.0);
+        } else {
+            double b = glm::dot(d1, d2);
+            double denom = a * e - b * b;
+            s = denom > 0.0 ? glm::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+            t = (b * s + f) / e;
+            if (t < 0.0) {
+                t = 0.0;
+                s = glm::clamp(-c / a, 0.0, 1.0);
+            } else if (t > 1.0) {
+                t = 1.0;
+                s = glm::clamp((b - c) / a, 0.0, 1.0);
+            }
+        }
+    }
+    return glm::length((p0 + d1 * s) - (q0 + d2 * t));
+}
+
+double segment_triangle_distance(glm::dvec3 p, glm::dvec3 q, glm::dvec3 a, glm::dvec3 b, glm::dvec3 c) {
+    // Does the segment cross the triangle? (Moeller-Trumbore with the segment parameter in [0, 1].)
+    glm::dvec3 d = q - p, e1 = b - a, e2 = c - a;
+    glm::dvec3 h = glm::cross(d, e2);
+    double det = glm::dot(e1, h);
+    if (std::fabs(det) > 0.0) {
+        glm::dvec3 s = p - a;
+        double u = glm::dot(s, h) / det;
+        glm::dvec3 k = glm::cross(s, e1);
+        double v = glm::dot(d, k) / det;
+        double t = glm::dot(e2, k) / det;
+        if (u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t >= 0.0 && t <= 1.0) return 0.0;
+    }
+    double best = std::min(segment_segment_distance(p, q, a, b),
+                           std::min(segment_segment_distance(p, q, b, c), segment_segment_distance(p, q, c, a)));
+    best = std::min(best, std::sqrt(distance2_to_triangle(p, a, b, c)));
+    best = std::min(best, std::sqrt(distance2_to_triangle(q, a, b, c)));
+    return best;
+}
+
+}  // namespace bxc

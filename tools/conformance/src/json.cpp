@@ -1,0 +1,93 @@
+// json.cpp - hand-written JSON for the Measurement (json.h).
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "brixel_conformance/json.h"
+
+namespace bxc {
+namespace {
+
+std::string num(double v) {
+    if (!std::isfinite(v)) return "null";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return buf;
+}
+
+std::string summary(const Summary& s) {
+    return "{\"count\": " + std::to_string(s.count) + ", \"p50\": " + num(s.p50) + ", \"p99\": " + num(s.p99) +
+           ", \"max\": " + num(s.max) + "}";
+}
+
+}  // namespace
+
+std::string json_quote(const std::string& s) {
+    std::string out = "\"";
+    for (unsigned char c : s) {
+        switch (c) {
+            case '"': out += "\\\""; break;
+            case '\\': out += "\\\\"; break;
+            case '\n': out += "\\n"; break;
+            case '\r': out += "\\r"; break;
+            case '\t': out += "\\t"; break;
+            default:
+                if (c < 0x20) {
+                    char buf[8];
+                    std::snprintf(buf, sizeof buf, "\\u%04x", c);
+                    out += buf;
+                } else {
+                    out += char(c);
+                }
+        }
+    }
+    return out + "\"";
+}
+
+std::string to_json(const Measurement& m) {
+    std::ostringstream o;
+    o << "{\n";
+    o << "  \"mesh\": " << json_quote(m.mesh) << ",\n";
+    o << "  \"triangles\": " << m.triangles << ",\n";
+    o << "  \"cascade\": {\"resolution\": " << m.resolution << ", \"voxel_size\": " << num(m.voxel_size)
+      << ", \"brixel_size\": " << num(m.brixel_size) << ", \"min\": [" << num(m.grid_min[0]) << ", "
+      << num(m.grid_min[1]) << ", " << num(m.grid_min[2]) << "]},\n";
+    o << "  \"bricks\": " << m.bricks << ",\n";
+    o << "  \"gpu_bytes\": " << m.gpu_bytes << ",\n";
+    o << "  \"distance\": {\n    \"near\": " << summary(m.distance.near) << ",\n    \"local\": "
+      << summary(m.distance.local) << ",\n    \"bricks_in_voxel_map\": " << m.distance.bricks
+      << ", \"bad_brick_ids\": " << m.distance.bad_brick_ids << ", \"local_unmatched\": " << m.distance.local_unmatched
+      << "\n  },\n";
+    const RayMeasures& r = m.rays;
+    o << "  \"rays\": {\"count\": " << r.count << ", \"clean\": " << r.clean << ", \"agreement\": " << num(r.agreement)
+      << ", \"dt_p50\": " << num(r.dt.p50) << ", \"dt_p99\": " << num(r.dt.p99) << ", \"normal_deg_p50\": "
+      << num(r.normal_deg.p50) << ",\n           \"clean_hits\": " << r.clean_hits << ", \"agree\": " << r.agree
+      << ", \"false_misses\": " << r.false_misses << ", \"false_hits\": " << r.false_hits << ", \"far_hits\": "
+      << r.far_hits << ", \"dt_max\": " << num(r.dt.max) << ", \"normal_deg_p99\": " << num(r.normal_deg.p99)
+      << ", \"seed\": " << m.seed << "},\n";
+    o << "  \"validation_errors\": " << m.validation_errors << ",\n";
+    o << "  \"device\": " << json_quote(m.device) << ",\n";
+    o << "  \"timings_ms\": {\"bake\": " << num(m.bake_ms) << ", \"trace\": " << num(m.trace_ms)
+      << ", \"source\": " << json_quote(m.timing_source) << "},\n";
+    o << "  \"update\": {\"updates\": " << m.updates << ", \"references\": " << m.stat_references
+      << ", \"references_deferred\": " << m.stat_references_deferred << ", \"allocation_failures\": "
+      << m.stat_allocation_failures << ", \"bad_triangles\": " << m.stat_bad_triangles << ", \"bricks_freed\": "
+      << m.stat_bricks_freed << "},\n";
+    o << "  \"bounds\": {";
+    std::vector<BoundCheck> bounds = check_bounds(m);
+    for (size_t i = 0; i < bounds.size(); ++i)
+        o << (i ? ", " : "") << json_quote(bounds[i].name) << ": " << (bounds[i].pass ? "true" : "false");
+    o << "}\n}\n";
+    return o.str();
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+    std::ofstream f(path, std::ios::binary);
+    f << text;
+    f.close();
+    if (!f) throw std::runtime_error("cannot write '" + path + "'");
+}
+
+}  // namespace bxc

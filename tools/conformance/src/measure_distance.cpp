@@ -1,0 +1,136 @@
+// measure_distance.cpp - distance.near and distance.local (measure.h).
+#include <cmath>
+
+#include <glm/glm.hpp>
+
+#include "brixel_conformance/measure.h"
+#include "brixel_conformance/triangle_bins.h"
+#include "parallel.h"
+
+namespace bxc {
+namespace {
+
+const uint32_t kRes = BX_CASCADE_RES;
+
+struct BrickRef {
+    uint32_t voxel;  // linear voxel index
+    uint32_t brick;  // brick id
+};
+
+std::vector<BrickRef> allocated_bricks(const FieldView& field, uint64_t* bad_brick_ids) {
+    std::vector<BrickRef> out;
+    uint64_t bad = 0;
+    uint32_t capacity = field.brick_capacity();
+    for (uint32_t v = 0; v < BX_CASCADE_VOXELS; ++v) {
+        uint32_t e = field.voxel_map[v];
+        if (!is_brick(e)) continue;
+        if (e >= capacity) {
+            ++bad;
+            continue;
+        }
+        out.push_back({v, e});
+    }
+    if (bad_brick_ids) *bad_brick_ids = bad;
+    return out;
+}
+
+glm::uvec3 voxel_coords(uint32_t v) { return {v % kRes, (v / kRes) % kRes, v / (kRes * kRes)}; }
+
+// Run fn(brick, worker, errors) over all bricks on all cores; concatenate the per-worker error samples.
+template <typename Fn>
+std::vector<double> gather(const std::vector<BrickRef>& bricks, Fn&& fn) {
+    std::vector<std::vector<double>> per_worker(worker_count());
+    parallel_for(bricks.size(), 16, [&](size_t begin, size_t end, unsigned worker) {
+        for (size_t i = begin; i < end; ++i) fn(i, per_worker[worker]);
+    });
+    std::vector<double> all;
+    for (auto& w : per_worker) all.insert(all.end(), w.begin(), w.end());
+    return all;
+}
+
+}  // namespace
+
+uint8_t encode_distance(float d, float voxel_size) {
+    float v = 0.5f + 0.5f * d / (BX_ATLAS_RANGE_VOXELS * voxel_size);
+    v = v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v);
+    return uint8_t(std::lround(v * 255.0f));
+}
+
+Summary measure_distance_near(const FieldView& field, const GroundTruth& truth, uint64_t* bad_brick_ids) {
+    std::vector<BrickRef> bricks = allocated_bricks(field, bad_brick_ids);
+    const Grid& g = field.grid;
+    const float brixel = g.brixel();
+    const float radius = brixel * (1.0f + 1e-3f);
+    std::vector<double> errors = gather(bricks, [&](size_t i, std::vector<double>& out) {
+        glm::uvec3 v = voxel_coords(bricks[i].voxel);
+        for (uint32_t k = 0; k < BX_BRICK_RES; ++k)
+            for (uint32_t j = 0; j < BX_BRICK_RES; ++j)
+                for (uint32_t s = 0; s < BX_BRICK_RES; ++s) {
+                    glm::dvec3 cell = glm::dvec3(v) + glm::dvec3(s, j, k) / double(BX_BRICK_CELLS);
+                    glm::vec3 p(glm::dvec3(g.grid_min) + cell * double(g.voxel_size));
+                    float exact = truth.closest_distance(p, radius);
+                    if (!(exact <= brixel)) continue;
+                    float stored = std::fabs(decode_distance(field.texel(bricks[i].brick, s, j, k), g.voxel_size));
+                    out.push_back(std::fabs(double(stored) - double(exact)) / double(brixel));
+                }
+    });
+    return summarize(errors);
+}
+
+Summary measure_distance_local(const FieldView& field, const Scene& scene, uint64_t* unmatched) {
+    std::vector<BrickRef> bricks = allocated_bricks(field, nullptr);
+    std::vector<uint32_t> voxels;
+    voxels.reserve(bricks.size());
+    for (const auto& b : bricks) voxels.push_back(b.voxel);
+    const float grow = 1.0f / float(BX_BRICK_CELLS);
+    VoxelTriangles bins = bin_triangles(scene, field.grid, voxels, grow);
+    std::vector<glm::vec3> vs = to_voxel_space(scene, field.grid);
+    std::vector<uint64_t> unmatched_per_worker(worker_count(), 0);
+    std::vector<std::vector<double>> per_worker(worker_count());
+    parallel_for(bricks.size(), 16, [&](size_t begin, size_t end, unsigned worker) {
+        std::vector<double>& out = per_worker[worker];
+        for (size_t i = begin; i < end; ++i) {
+            glm::uvec3 v = voxel_coords(bricks[i].voxel);
+            uint32_t t0 = bins.offsets[i], t1 = bins.offsets[i + 1];
+            for (uint32_t k = 0; k < BX_BRICK_RES; ++k)
+                for (uint32_t j = 0; j < BX_BRICK_RES; ++j)
+                    for (uint32_t s = 0; s < BX_BRICK_RES; ++s) {
+                        uint8_t byte = field.texel(bricks[i].brick, s, j, k);
+                        if (is_saturated(byte)) continue;
+                        if (t0 == t1) {
+                            ++unmatched_per_worker[worker];
+                            continue;
+                        }
+                        glm::dvec3 p = glm::dvec3(v) + glm::dvec3(s, j, k) / double(BX_BRICK_CELLS);
+                        double best2 = INFINITY;
+                        for (uint32_t t = t0; t < t1; ++t) {
+                            uint32_t tri = bins.triangles[t];
+                            best2 = std::min(best2, point_triangle_distance2(p, vs[scene.indices[3 * tri]],
+                                                                             vs[scene.indices[3 * tri + 1]],
+                                                                             vs[scene.indices[3 * tri + 2]]));
+                        }
+                        float stored_voxels = std::fabs(decode_distance(byte, 1.0f));
+                        out.push_back(std::fabs(double(stored_voxels) - std::sqrt(double(best2))) *
+                                      double(BX_BRICK_CELLS));
+                    }
+        }
+    });
+    std::vector<double> errors;
+    uint64_t missing = 0;
+    for (unsigned w = 0; w < per_worker.size(); ++w) {
+        errors.insert(errors.end(), per_worker[w].begin(), per_worker[w].end());
+        missing += unmatched_per_worker[w];
+    }
+    if (unmatched) *unmatched = missing;
+    return summarize(errors);
+}
+
+DistanceMeasures measure_distances(const FieldView& field, const Scene& scene, const GroundTruth& truth) {
+    DistanceMeasures m;
+    m.bricks = allocated_bricks(field, nullptr).size();
+    m.near = measure_distance_near(field, truth, &m.bad_brick_ids);
+    m.local = measure_distance_local(field, scene, &m.local_unmatched);
+    return m;
+}
+
+}  // namespace bxc

@@ -1,0 +1,74 @@
+// measure_rays.cpp - ray agreement, dt and normal angle (measure.h), and the bounds of issue 2.
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <glm/glm.hpp>
+
+#include "brixel_conformance/measure.h"
+
+namespace bxc {
+
+RayMeasures measure_rays(const std::vector<bx_ray>& rays, const std::vector<RayTruth>& truth,
+                         const std::vector<bx_hit>& hits, const Grid& grid) {
+    if (rays.size() != truth.size() || rays.size() != hits.size())
+        throw std::invalid_argument("measure_rays: rays, truth and hits differ in size");
+    const double brixel = grid.brixel();
+    RayMeasures m;
+    m.count = rays.size();
+    std::vector<double> dts, angles;
+    for (size_t i = 0; i < rays.size(); ++i) {
+        const RayTruth& rt = truth[i];
+        if (!rt.clean) continue;
+        ++m.clean;
+        bool field_hit = hits[i].t >= 0.0f && std::isfinite(hits[i].t);
+        if (!rt.hit.hit()) {
+            if (field_hit) ++m.false_hits;
+            else ++m.agree;
+            continue;
+        }
+        ++m.clean_hits;
+        if (!field_hit) {
+            ++m.false_misses;
+            continue;
+        }
+        double dt = std::fabs(double(hits[i].t) - double(rt.hit.t)) / brixel;
+        dts.push_back(dt);
+        if (dt <= 2.0) ++m.agree;
+        else ++m.far_hits;
+        glm::dvec3 dir(rays[i].direction.x, rays[i].direction.y, rays[i].direction.z);
+        glm::dvec3 ng(rt.hit.normal);
+        if (glm::dot(ng, dir) > 0.0) ng = -ng;  // face the ray
+        glm::dvec3 nf(hits[i].normal.x, hits[i].normal.y, hits[i].normal.z);
+        double len = glm::length(nf);
+        double c = len > 0.0 ? glm::dot(nf / len, ng) : -1.0;
+        angles.push_back(std::acos(glm::clamp(c, -1.0, 1.0)) * (180.0 / 3.14159265358979323846));
+    }
+    m.agreement = m.clean ? double(m.agree) / double(m.clean) : std::numeric_limits<double>::quiet_NaN();
+    m.dt = summarize(dts);
+    m.normal_deg = summarize(angles);
+    return m;
+}
+
+std::vector<BoundCheck> check_bounds(const Measurement& m) {
+    auto bound = [](const char* name, double value, double limit, bool at_least) {
+        BoundCheck b;
+        b.name = name;
+        b.value = value;
+        b.limit = limit;
+        b.at_least = at_least;
+        b.pass = at_least ? (value >= limit) : (value <= limit);  // NaN compares false: fails
+        return b;
+    };
+    return {bound("distance.near.p99", m.distance.near.p99, 0.1, false),
+            bound("distance.near.max", m.distance.near.max, 0.5, false),
+            bound("distance.local.p99", m.distance.local.p99, 0.5, false),
+            bound("distance.local.max", m.distance.local.max, 1.5, false),
+            bound("rays.agreement", m.rays.agreement, 0.995, true),
+            bound("rays.dt_p50", m.rays.dt.p50, 0.25, false),
+            bound("rays.dt_p99", m.rays.dt.p99, 1.0, false),
+            bound("rays.normal_deg_p50", m.rays.normal_deg.p50, 10.0, false),
+            bound("validation_errors", double(m.validation_errors), 0.0, false)};
+}
+
+}  // namespace bxc

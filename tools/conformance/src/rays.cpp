@@ -1,0 +1,138 @@
+// rays.cpp - seeded measurement rays and their Embree classification (rays.h).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <glm/glm.hpp>
+
+#include "brixel_conformance/random.h"
+#include "brixel_conformance/rays.h"
+#include "parallel.h"
+
+namespace bxc {
+namespace {
+
+// Area-weighted random points on the scene's triangles.
+class SurfaceSampler {
+public:
+    explicit SurfaceSampler(const Scene& scene) : scene_(scene) {
+        double total = 0.0;
+        cdf_.reserve(scene.triangle_count());
+        for (size_t t = 0; t < scene.triangle_count(); ++t) {
+            glm::dvec3 a, b, c;
+            corners(t, a, b, c);
+            total += 0.5 * glm::length(glm::cross(b - a, c - a));
+            cdf_.push_back(total);
+        }
+        if (!(total > 0.0)) throw std::runtime_error("scene '" + scene.name + "' has no area");
+    }
+    glm::dvec3 sample(Rng& rng) const {
+        double u = rng.uniform() * cdf_.back();
+        size_t t = size_t(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin());
+        t = std::min(t, cdf_.size() - 1);
+        double su = std::sqrt(rng.uniform());
+        double v = rng.uniform();
+        glm::dvec3 a, b, c;
+        corners(t, a, b, c);
+        double b0 = 1.0 - su, b1 = v * su;
+        return b0 * a + b1 * b + (1.0 - b0 - b1) * c;
+    }
+
+private:
+    void corners(size_t t, glm::dvec3& a, glm::dvec3& b, glm::dvec3& c) const {
+        a = glm::dvec3(scene_.positions[scene_.indices[3 * t]]);
+        b = glm::dvec3(scene_.positions[scene_.indices[3 * t + 1]]);
+        c = glm::dvec3(scene_.positions[scene_.indices[3 * t + 2]]);
+    }
+    const Scene& scene_;
+    std::vector<double> cdf_;
+};
+
+}  // namespace
+
+bool clip_to_box(glm::vec3 origin, glm::vec3 dir, glm::vec3 lo, glm::vec3 hi, float& t0, float& t1) {
+    float a = 0.0f, b = std::numeric_limits<float>::infinity();
+    for (int k = 0; k < 3; ++k) {
+        if (dir[k] == 0.0f) {
+            if (origin[k] < lo[k] || origin[k] > hi[k]) return false;
+            continue;
+        }
+        float inv = 1.0f / dir[k];
+        float ta = (lo[k] - origin[k]) * inv, tb = (hi[k] - origin[k]) * inv;
+        if (ta > tb) std::swap(ta, tb);
+        a = std::max(a, ta);
+        b = std::min(b, tb);
+    }
+    if (!(a < b)) return false;
+    t0 = a;
+    t1 = b;
+    return true;
+}
+
+std::vector<bx_ray> make_rays(const Scene& scene, const GroundTruth& truth, const Grid& grid, uint32_t count,
+                              uint64_t seed) {
+    Aabb box = scene_bounds(scene);
+    glm::dvec3 center = 0.5 * (glm::dvec3(box.min) + glm::dvec3(box.max));
+    double brixel = grid.brixel();
+    double radius = 0.5 * glm::length(glm::dvec3(box.max) - glm::dvec3(box.min)) + 2.0 * brixel;
+    SurfaceSampler surface(scene);
+    Rng rng(seed);
+    glm::vec3 lo = grid.grid_min, hi = grid.grid_max();
+    const float clearance = float(2.0 * brixel);
+    std::vector<bx_ray> rays;
+    rays.reserve(count);
+    for (uint32_t i = 0; i < count; ++i) {
+        bool outside = i < count / 2;
+        for (int attempt = 0;; ++attempt) {
+            if (attempt == 100000)
+                throw std::runtime_error("make_rays: no ray start 2 brixels from the surface in the cascade");
+            glm::dvec3 origin, dir;
+            if (outside) {
+                origin = center + radius * rng.unit_vector();
+                dir = surface.sample(rng) - origin;
+                double len = glm::length(dir);
+                if (!(len > 0.0)) continue;
+                dir /= len;
+            } else {
+                origin = rng.in_box(glm::dvec3(lo), glm::dvec3(hi));
+                dir = rng.unit_vector();
+            }
+            glm::vec3 o(origin), d(dir);
+            float t0, t1;
+            if (!clip_to_box(o, d, lo, hi, t0, t1)) continue;
+            if (truth.closest_distance(o + t0 * d, clearance) < clearance) continue;
+            bx_ray ray;
+            ray.origin = {o.x, o.y, o.z};
+            ray.t_min = t0;
+            ray.direction = {d.x, d.y, d.z};
+            ray.t_max = t1;
+            rays.push_back(ray);
+            break;
+        }
+    }
+    return rays;
+}
+
+std::vector<RayTruth> classify_rays(const GroundTruth& truth, const std::vector<bx_ray>& rays, const Grid& grid) {
+    std::vector<RayTruth> out(rays.size());
+    const float brixel = grid.brixel();
+    parallel_for(rays.size(), 64, [&](size_t begin, size_t end, unsigned) {
+        for (size_t i = begin; i < end; ++i) {
+            const bx_ray& r = rays[i];
+            glm::vec3 o(r.origin.x, r.origin.y, r.origin.z), d(r.direction.x, r.direction.y, r.direction.z);
+            RayTruth& rt = out[i];
+            rt.hit = truth.intersect(o, d, r.t_min, r.t_max);
+            if (rt.hit.hit()) {
+                rt.clean = std::fabs(glm::dot(d, rt.hit.normal)) >= 0.1f;
+            } else {
+                float approach = truth.segment_closest_approach(o + r.t_min * d, o + r.t_max * d, 2.0f * brixel);
+                rt.approach_brixels = approach / brixel;
+                rt.clean = approach >= 2.0f * brixel;
+            }
+        }
+    });
+    return out;
+}
+
+}  // namespace bxc

@@ -1,0 +1,63 @@
+// scene_file.cpp - mesh files through assimp, every mesh with its accumulated node transform.
+#include <stdexcept>
+
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <glm/glm.hpp>
+
+#include "brixel_conformance/scene.h"
+
+namespace bxc {
+namespace {
+
+void add_node(const aiScene& ai, const aiNode& node, const aiMatrix4x4& parent, Scene& out) {
+    aiMatrix4x4 world = parent * node.mTransformation;
+    for (unsigned m = 0; m < node.mNumMeshes; ++m) {
+        const aiMesh& mesh = *ai.mMeshes[node.mMeshes[m]];
+        uint32_t base = uint32_t(out.positions.size());
+        for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
+            aiVector3D p = world * mesh.mVertices[v];
+            out.positions.emplace_back(p.x, p.y, p.z);
+        }
+        for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+            const aiFace& face = mesh.mFaces[f];
+            if (face.mNumIndices != 3) continue;  // points and lines left by triangulation
+            for (int k = 0; k < 3; ++k) out.indices.push_back(base + face.mIndices[k]);
+        }
+    }
+    for (unsigned c = 0; c < node.mNumChildren; ++c) add_node(ai, *node.mChildren[c], world, out);
+}
+
+}  // namespace
+
+Scene load_mesh(const std::string& path) {
+    Assimp::Importer importer;
+    const aiScene* ai = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+    if (!ai || !ai->mRootNode)
+        throw std::runtime_error("cannot load mesh '" + path + "': " + importer.GetErrorString());
+    Scene scene;
+    scene.name = path;
+    add_node(*ai, *ai->mRootNode, aiMatrix4x4(), scene);
+    if (scene.indices.empty()) throw std::runtime_error("mesh '" + path + "' holds no triangles");
+    return scene;
+}
+
+Scene load_scene(const std::string& spec) {
+    const std::string prefix = "proc:";
+    if (spec.compare(0, prefix.size(), prefix) == 0) return make_procedural(spec.substr(prefix.size()));
+    return load_mesh(spec);
+}
+
+Aabb scene_bounds(const Scene& scene) {
+    if (scene.indices.empty()) throw std::invalid_argument("scene '" + scene.name + "' is empty");
+    Aabb box{scene.positions[scene.indices[0]], scene.positions[scene.indices[0]]};
+    for (uint32_t i : scene.indices) {
+        box.min = glm::min(box.min, scene.positions.at(i));
+        box.max = glm::max(box.max, scene.positions.at(i));
+    }
+    return box;
+}
+
+}  // namespace bxc

@@ -1,0 +1,87 @@
+// triangle_bins.cpp - exact triangle/voxel overlap on the CPU (triangle_bins.h).
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <glm/glm.hpp>
+
+#include "brixel_conformance/triangle_bins.h"
+#include "geometry.h"
+
+namespace bxc {
+namespace {
+
+const int kRes = int(BX_CASCADE_RES);
+
+// Calls fn(linear voxel, voxel coords) for each voxel whose box grown by `grow` overlaps triangle t
+// (only voxels with `wanted`[linear] >= 0).
+template <typename Fn>
+void for_overlapping_voxels(const std::vector<glm::vec3>& vs, const std::vector<uint32_t>& indices, size_t t,
+                            float grow, Fn&& fn) {
+    glm::vec3 a = vs[indices[3 * t]], b = vs[indices[3 * t + 1]], c = vs[indices[3 * t + 2]];
+    glm::vec3 lo = glm::min(a, glm::min(b, c)) - grow, hi = glm::max(a, glm::max(b, c)) + grow;
+    int x0[3] = {0, 0, 0}, x1[3] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k) {
+        if (!std::isfinite(lo[k]) || !std::isfinite(hi[k])) return;
+        lo[k] = std::max(lo[k], -2.0f);  // keep the int conversions in range
+        hi[k] = std::min(hi[k], float(kRes + 2));
+        // Voxel v spans [v, v + 1]; touching counts, so take both neighbours of an integer bound.
+        x0[k] = std::max(0, int(std::floor(lo[k])) - (std::floor(lo[k]) == lo[k] ? 1 : 0));
+        x1[k] = std::min(kRes - 1, int(std::floor(hi[k])));
+        if (x0[k] > x1[k]) return;
+    }
+    for (int z = x0[2]; z <= x1[2]; ++z)
+        for (int y = x0[1]; y <= x1[1]; ++y)
+            for (int x = x0[0]; x <= x1[0]; ++x) {
+                glm::vec3 bmin(float(x) - grow, float(y) - grow, float(z) - grow);
+                glm::vec3 bmax(float(x + 1) + grow, float(y + 1) + grow, float(z + 1) + grow);
+                if (bx_hlsl::bx_triangle_box_overlap(a, b, c, bmin, bmax))
+                    fn(uint32_t(x + kRes * (y + kRes * z)));
+            }
+}
+
+}  // namespace
+
+std::vector<glm::vec3> to_voxel_space(const Scene& scene, const Grid& grid) {
+    std::vector<glm::vec3> out(scene.positions.size());
+    float inv = 1.0f / grid.voxel_size;
+    for (size_t i = 0; i < out.size(); ++i) out[i] = (scene.positions[i] - grid.grid_min) * inv;
+    return out;
+}
+
+std::vector<uint32_t> touched_voxels(const Scene& scene, const Grid& grid) {
+    std::vector<glm::vec3> vs = to_voxel_space(scene, grid);
+    std::vector<uint8_t> touched(BX_CASCADE_VOXELS, 0);
+    for (size_t t = 0; t < scene.triangle_count(); ++t)
+        for_overlapping_voxels(vs, scene.indices, t, 0.0f, [&](uint32_t v) { touched[v] = 1; });
+    std::vector<uint32_t> out;
+    for (uint32_t v = 0; v < BX_CASCADE_VOXELS; ++v)
+        if (touched[v]) out.push_back(v);
+    return out;
+}
+
+VoxelTriangles bin_triangles(const Scene& scene, const Grid& grid, const std::vector<uint32_t>& voxels,
+                             float grow_voxels) {
+    std::vector<glm::vec3> vs = to_voxel_space(scene, grid);
+    std::vector<int32_t> slot(BX_CASCADE_VOXELS, -1);
+    for (size_t s = 0; s < voxels.size(); ++s) {
+        if (voxels[s] >= BX_CASCADE_VOXELS) throw std::invalid_argument("bin_triangles: voxel out of range");
+        slot[voxels[s]] = int32_t(s);
+    }
+    std::vector<std::vector<uint32_t>> lists(voxels.size());
+    for (size_t t = 0; t < scene.triangle_count(); ++t)
+        for_overlapping_voxels(vs, scene.indices, t, grow_voxels, [&](uint32_t v) {
+            if (slot[v] >= 0) lists[size_t(slot[v])].push_back(uint32_t(t));
+        });
+    VoxelTriangles out;
+    out.voxels = voxels;
+    out.offsets.reserve(voxels.size() + 1);
+    out.offsets.push_back(0);
+    for (auto& l : lists) {
+        out.triangles.insert(out.triangles.end(), l.begin(), l.end());
+        out.offsets.push_back(uint32_t(out.triangles.size()));
+    }
+    return out;
+}
+
+}  // namespace bxc
