@@ -1,0 +1,60 @@
+# Tests, in layers (see docs/): the core's contract on the recording backend (no GPU), the C99 header
+# check, then the GPU tests (Vulkan backend, conformance) where their sources and targets exist.
+# Expects GTest (find_package(GTest CONFIG)) and the `brixel` target from the top level.
+include(GoogleTest)
+
+# ---- CPU: the core against the recording (null) backend ----------------------------------------------
+add_executable(core_api_test core_api_test.cpp recording_backend.cpp recording_backend_test.cpp)
+target_link_libraries(core_api_test PRIVATE brixel GTest::gtest_main)
+target_compile_options(core_api_test PRIVATE -Wall -Wextra)
+# PRE_TEST: tests are listed when ctest runs, so a build does not need to run the binary.
+gtest_discover_tests(core_api_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 120)
+
+# ---- CPU: the public header is strict C99 ------------------------------------------------------------
+add_executable(c99_header_test c99_header_test.c)
+target_include_directories(c99_header_test PRIVATE ${PROJECT_SOURCE_DIR}/sdk/include)
+set_target_properties(c99_header_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(c99_header_test PRIVATE -std=c99 -pedantic -Werror -Wall)
+add_test(NAME c99_header_test COMMAND c99_header_test)
+set_tests_properties(c99_header_test PROPERTIES TIMEOUT 30)
+
+# ---- GPU tests ---------------------------------------------------------------------------------------
+# Each runs with VK_INSTANCE_LAYERS unset (the headless helper enables validation itself and fails the
+# test on any validation message), holds the `gpu` lock so that two never share the device under
+# `ctest -j`, and has a timeout. One ctest entry per binary: the binary's own GoogleTest output names
+# the failing cases.
+function(brixel_gpu_test name timeout)
+  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} -E env --unset=VK_INSTANCE_LAYERS $<TARGET_FILE:${name}>)
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} RESOURCE_LOCK gpu LABELS gpu)
+endfunction()
+
+set(BXVK_TEST_SOURCE ${PROJECT_SOURCE_DIR}/backends/vulkan/vulkan_backend_test.cpp)
+if(EXISTS ${BXVK_TEST_SOURCE} AND TARGET brixel_vulkan)
+  add_executable(vulkan_backend_test ${BXVK_TEST_SOURCE})
+  target_link_libraries(vulkan_backend_test PRIVATE brixel_vulkan GTest::gtest_main)
+  if(TARGET bxvk_test_spirv)
+    # Gives BXVK_TEST_SPV / BXVK_TEST_IMAGE_SPV and builds the test shaders first.
+    target_link_libraries(vulkan_backend_test PRIVATE bxvk_test_spirv)
+  elseif(DEFINED BXVK_TEST_SPV)
+    target_compile_definitions(vulkan_backend_test PRIVATE BXVK_TEST_SPV="${BXVK_TEST_SPV}")
+  endif()
+  target_compile_options(vulkan_backend_test PRIVATE -Wall -Wextra)
+  brixel_gpu_test(vulkan_backend_test 300)
+endif()
+
+if(TARGET brixel_conformance AND TARGET brixel_vulkan)
+  foreach(name conformance_lib_test conformance_test)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
+      add_executable(${name} ${name}.cpp)
+      target_link_libraries(${name} PRIVATE brixel_conformance brixel brixel_vulkan GTest::gtest_main)
+      target_compile_definitions(${name} PRIVATE BRIXEL_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes")
+      target_compile_options(${name} PRIVATE -Wall -Wextra)
+    endif()
+  endforeach()
+  if(TARGET conformance_lib_test)
+    brixel_gpu_test(conformance_lib_test 300)
+  endif()
+  if(TARGET conformance_test)
+    brixel_gpu_test(conformance_test 900)
+  endif()
+endif()
