@@ -1,0 +1,142 @@
+/* brixel_vulkan.h - the Vulkan backend of Brixel: implements the bx_backend table (brixel_backend.h)
+ * on a VkDevice that the caller owns.
+ *
+ * C99 and C++. One bxvk_backend per (device, queue); it owns every Vulkan object it creates (buffers,
+ * images, memory, pipelines, a pipeline cache, a command pool for its own synchronous submits, a
+ * timestamp query pool and a staging buffer) and frees them in bxvk_destroy. No global state: any
+ * number of backends may coexist, on one device or on several.
+ *
+ * Command lists: every cmd_* entry of the table takes `command_list` = a VkCommandBuffer in the
+ * recording state, allocated from a pool of `queue_family` (see bxvk_desc), outside a render pass.
+ * The caller submits it to `queue` (or another queue of the same family).
+ *
+ * Synchronisation inside Brixel's work: before every job (dispatch, copy, fill, update) the backend
+ * records one global VkMemoryBarrier from (COMPUTE_SHADER | TRANSFER; SHADER_WRITE | TRANSFER_WRITE) to
+ * (COMPUTE_SHADER | TRANSFER | DRAW_INDIRECT; SHADER_READ | SHADER_WRITE | TRANSFER_READ | TRANSFER_WRITE |
+ * INDIRECT_COMMAND_READ). Because a pipeline barrier orders against everything earlier in submission
+ * order on the queue, this also orders a job after Brixel jobs of earlier command lists. The caller
+ * inserts its own barrier between Brixel's last job and its own shaders that read Brixel's resources,
+ * and between its own writes and Brixel jobs that read them.
+ *
+ * Resource states: buffers need no layout. Images are 3D VK_FORMAT_R8_UNORM, usage STORAGE | SAMPLED |
+ * TRANSFER_SRC | TRANSFER_DST, and stay in VK_IMAGE_LAYOUT_GENERAL for their whole life (bind their
+ * view with that layout in your own descriptors).
+ *
+ * Table entries, beyond brixel_backend.h:
+ *  - Handles are (generation << 32 | slot + 1): a destroyed handle is never accepted again.
+ *  - create_buffer: device-local, usage STORAGE_BUFFER | TRANSFER_SRC | TRANSFER_DST, plus INDIRECT_BUFFER
+ *    for BX_BUFFER_USAGE_INDIRECT. Unknown usage bits: BX_ERROR_INVALID_ARGUMENT.
+ *  - create_image: submits the layout transition and waits for it.
+ *  - create_pipeline: push-descriptor set layout (set 0, binding i = desc.bindings[i]), one push constant
+ *    range of push_constant_bytes (none when 0), entry point "main", the backend's VkPipelineCache.
+ *    BX_ERROR_INVALID_ARGUMENT for a bad desc (SPIR-V size not a positive multiple of 4, more than
+ *    BX_MAX_BINDINGS bindings, unknown binding type, push_constant_bytes over 128 or maxPushConstantsSize
+ *    or not a multiple of 4, more bindings than maxPushDescriptors); BX_ERROR_UNSUPPORTED when the
+ *    bindings exceed the device's per-stage / per-set descriptor limits.
+ *  - cmd_dispatch, cmd_copy_buffer, cmd_fill_buffer, cmd_update_buffer validate everything before recording
+ *    and record nothing on error: BX_ERROR_NULL_POINTER (command_list, desc, or push_constants when the
+ *    pipeline has constants), BX_ERROR_INVALID_ARGUMENT (unknown or destroyed handle, a buffer where an
+ *    image is bound or the reverse, binding count different from the pipeline's, a group count over
+ *    maxComputeWorkGroupCount of its dimension, a misaligned offset, a range outside the buffer, a binding
+ *    range over maxStorageBufferRange, an indirect buffer created without BX_BUFFER_USAGE_INDIRECT,
+ *    overlapping copy regions). A zero group count records an empty dispatch; a zero size copy/fill/update
+ *    records nothing and returns BX_OK. Group counts read by an indirect dispatch cannot be checked: they
+ *    must be within maxComputeWorkGroupCount. cmd_update_buffer takes any size (split into 64 KiB updates).
+ *  - cmd_timestamp resets its slot and writes it at BOTTOM_OF_PIPE. read_timestamps returns
+ *    BX_ERROR_INVALID_ARGUMENT when a slot in the range holds no timestamp (never written, or the command
+ *    list was not submitted). Nanoseconds are ticks * timestampPeriod, on the device's own time base.
+ *  - read_buffer and read_image wait for the queue to be idle and copy through a staging buffer (at most
+ *    32 MiB at a time), so they see every job submitted to `queue` before the call. read_image moves the
+ *    image to TRANSFER_SRC_OPTIMAL for its copy and back to GENERAL inside its own submit.
+ *  - destroy_resource / destroy_pipeline ignore 0 and print a warning for unknown handles.
+ *
+ * Threading: a backend is not thread-safe. Call it (and the table it returns) from one thread at a
+ * time. Functions that submit work (bxvk_create, create_image, read_buffer, read_image, bxvk_upload,
+ * bxvk_destroy) use `queue`; the caller must not use that queue from another thread meanwhile
+ * (Vulkan requires external synchronisation of a VkQueue).
+ */
+#ifndef BRIXEL_VULKAN_H
+#define BRIXEL_VULKAN_H
+
+#include <stdint.h>
+
+#include <vulkan/vulkan.h>
+
+#include "brixel/brixel_backend.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct bxvk_backend bxvk_backend;
+
+/* What the backend runs on. All handles are owned by the caller and must outlive the backend. */
+typedef struct bxvk_desc {
+    VkInstance instance;              /* required; created with apiVersion >= VK_API_VERSION_1_1 */
+    VkPhysicalDevice physical_device; /* required; the device's physical device, Vulkan >= 1.1 */
+    VkDevice device;                  /* required; created from physical_device with every extension of
+                                         bxvk_required_device_extensions() enabled, and the feature
+                                         shaderStorageImageWriteWithoutFormat when the Brixel passes that
+                                         write the atlas will run on it */
+    VkQueue queue;                    /* required; a queue of queue_family from device; used by the
+                                         backend's own synchronous submits (see Threading above) */
+    uint32_t queue_family;            /* index of the queue family of `queue`; it must support COMPUTE */
+} bxvk_desc;
+
+/* Device extensions the VkDevice must have been created with (currently VK_KHR_push_descriptor).
+ * Returns a static array of `*count` extension names, never NULL; count may be NULL.
+ * Thread-safe (pure). */
+const char* const* bxvk_required_device_extensions(uint32_t* count);
+
+/* Create a backend on the caller's device. desc and out must not be NULL; *out is set only on success.
+ * Errors: BX_ERROR_NULL_POINTER (desc, out or a required handle is NULL), BX_ERROR_UNSUPPORTED (Vulkan
+ * < 1.1, the push descriptor extension is not enabled, queue_family lacks COMPUTE or is out of range,
+ * R8_UNORM 3D images lack STORAGE or SAMPLED support), BX_ERROR_OUT_OF_MEMORY, BX_ERROR_BACKEND (another
+ * Vulkan failure). On error a reason is printed to stderr. Submits one command buffer to the queue and
+ * waits for it (to reset the timestamp query pool). */
+bx_result bxvk_create(const bxvk_desc* desc, bxvk_backend** out);
+
+/* Destroy a backend and every Vulkan object it created. Resources and pipelines that were not destroyed
+ * through the table are destroyed too, and their count is printed to stderr. Imported buffers are
+ * forgotten, never destroyed. Waits for the queue to be idle first; the caller must not have command
+ * buffers that reference the backend's objects pending on another queue. NULL is ignored.
+ * The bx_backend table of this backend is invalid afterwards. */
+void bxvk_destroy(bxvk_backend* backend);
+
+/* The backend's function table (version BX_BACKEND_VERSION, user = backend), valid until bxvk_destroy.
+ * cmd_timestamp and read_timestamps are NULL when the queue family has no timestamp support
+ * (caps.timestamps == 0). Returns NULL when backend is NULL. */
+const bx_backend* bxvk_table(bxvk_backend* backend);
+
+/* Wrap a caller-owned buffer as a bx_resource, e.g. a mesh's vertex or index buffer for
+ * bx_instance_desc. The buffer must have been created on the backend's device with usage
+ * STORAGE_BUFFER (to be bound to passes), plus TRANSFER_SRC / TRANSFER_DST / INDIRECT_BUFFER for the jobs
+ * that need them (the backend cannot check imported usage; validation layers will); `size` (bytes,
+ * > 0) must not exceed the buffer's size. destroy_resource on the handle forgets it and leaves the
+ * VkBuffer alive; the caller destroys the VkBuffer after that (or after bxvk_destroy).
+ * Returns 0 when backend is NULL, buffer is VK_NULL_HANDLE, size is 0, or host memory runs out. */
+bx_resource bxvk_import_buffer(bxvk_backend* backend, VkBuffer buffer, VkDeviceSize size);
+
+/* The VkBuffer of a buffer resource (created or imported), for binding it in the caller's own
+ * descriptors. VK_NULL_HANDLE when backend is NULL or the handle is not a live buffer of this backend. */
+VkBuffer bxvk_buffer(bxvk_backend* backend, bx_resource buffer);
+
+/* The VkImageView (3D, R8_UNORM, whole image, layout VK_IMAGE_LAYOUT_GENERAL) of an image resource.
+ * VK_NULL_HANDLE when backend is NULL or the handle is not a live image of this backend. */
+VkImageView bxvk_image_view(bxvk_backend* backend, bx_resource image);
+
+/* Copy `size` bytes from host memory `data` into `buffer` at byte `offset`, through a staging buffer,
+ * and wait until the copy finished (for tools and tests; slow). offset and size must be multiples of 4,
+ * size > 0 and offset + size <= the buffer's size; the buffer must allow TRANSFER_DST (created buffers
+ * always do). Waits for the queue to be idle first, so it sees and does not race any earlier work.
+ * Errors: BX_ERROR_NULL_POINTER (backend or data NULL), BX_ERROR_INVALID_ARGUMENT (unknown handle,
+ * range or alignment; nothing is copied), BX_ERROR_OUT_OF_MEMORY (staging buffer), BX_ERROR_BACKEND.
+ * Uploads over 32 MiB go in several submits; after a Vulkan failure part of the range may be written. */
+bx_result bxvk_upload(bxvk_backend* backend, bx_resource buffer, uint64_t offset, const void* data,
+                      uint64_t size);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* BRIXEL_VULKAN_H */

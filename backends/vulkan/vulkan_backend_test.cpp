@@ -1,0 +1,537 @@
+// vulkan_backend_test.cpp - tests the Vulkan backend (brixel_vulkan.h) and the headless helper
+// (bxvk_headless.h) on the first suitable Vulkan device (lavapipe on CI), with the validation layer on.
+// Synchronization validation is on too unless BRIXEL_SYNC_VALIDATION is set to something else than 1.
+// Every test fails on any validation warning or error.
+//
+// Build target: link brixel_vulkan, bxvk_test_spirv (compile definitions BXVK_TEST_SPV and BXVK_TEST_IMAGE_SPV:
+// the SPIR-V of backends/vulkan/test_shaders/*.hlsl, built by backends/vulkan/CMakeLists.txt; without
+// BXVK_TEST_IMAGE_SPV the image shader test is skipped) and GTest::gtest_main, e.g.
+//   add_executable(vulkan_backend_test ${PROJECT_SOURCE_DIR}/backends/vulkan/vulkan_backend_test.cpp)
+//   target_link_libraries(vulkan_backend_test PRIVATE brixel_vulkan bxvk_test_spirv GTest::gtest_main)
+//   add_test(NAME vulkan_backend_test COMMAND vulkan_backend_test)
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "brixel_vulkan.h"
+#include "bxvk_headless.h"
+
+#ifndef BXVK_TEST_SPV
+#error "BXVK_TEST_SPV (path of fill_index.spv) must be defined; link bxvk_test_spirv"
+#endif
+
+namespace {
+
+std::vector<uint32_t> load_spirv(const char* path) {
+    std::vector<uint32_t> words;
+    FILE* f = std::fopen(path, "rb");
+    if (!f) return words;
+    std::fseek(f, 0, SEEK_END);
+    long bytes = std::ftell(f);
+    std::fseek(f, 0, SEEK_SET);
+    if (bytes > 0 && bytes % 4 == 0) {
+        words.resize(size_t(bytes) / 4);
+        if (std::fread(words.data(), 1, size_t(bytes), f) != size_t(bytes)) words.clear();
+    }
+    std::fclose(f);
+    return words;
+}
+
+struct FillIndexConstants {  // push constants of fill_index.hlsl
+    uint32_t value;
+    uint32_t count;
+};
+
+struct ImageOpsConstants {  // push constants of image_ops.hlsl
+    uint32_t size[3];
+    uint32_t seed;
+};
+
+uint8_t image_ops_value(uint32_t x, uint32_t y, uint32_t z, uint32_t seed) {
+    return uint8_t((x + 2 * y + 3 * z + seed) % 256);
+}
+
+// One headless device with validation per test; fails the test on any validation message.
+class VulkanBackend : public ::testing::Test {
+protected:
+    void SetUp() override {
+        setenv("BRIXEL_SYNC_VALIDATION", "1", 0);  // keep the caller's choice when set
+        headless_ = create_headless();
+        ASSERT_NE(headless_, nullptr);
+        backend_ = bxvk_headless_backend(headless_);
+        table_ = bxvk_headless_table(headless_);
+        ASSERT_NE(table_, nullptr);
+        ASSERT_EQ(table_->get_caps(table_->user, &caps_), BX_OK);
+    }
+
+    void TearDown() override {
+        if (!headless_) return;
+        for (bx_resource r : resources_) table_->destroy_resource(table_->user, r);
+        for (bx_pipeline p : pipelines_) table_->destroy_pipeline(table_->user, p);
+        EXPECT_EQ(bxvk_headless_validation_messages(headless_), 0u) << "validation messages (see stderr)";
+        bxvk_headless_destroy(headless_);
+    }
+
+    static bxvk_headless* create_headless() {
+        bxvk_headless_desc desc = {};
+        desc.enable_validation = 1;
+        desc.verbose = 0;
+        bxvk_headless* h = nullptr;
+        bx_result r = bxvk_headless_create(&desc, &h);
+        EXPECT_EQ(r, BX_OK) << "bxvk_headless_create failed (reason on stderr)";
+        return r == BX_OK ? h : nullptr;
+    }
+
+    bx_resource buffer(uint64_t size, uint32_t usage = BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK) {
+        bx_buffer_desc desc = {size, usage, "test buffer"};
+        bx_resource r = 0;
+        EXPECT_EQ(table_->create_buffer(table_->user, &desc, &r), BX_OK);
+        EXPECT_NE(r, 0u);
+        if (r) resources_.push_back(r);
+        return r;
+    }
+
+    bx_resource image(uint32_t w, uint32_t h, uint32_t d) {
+        bx_image_desc desc = {w, h, d, "test image"};
+        bx_resource r = 0;
+        EXPECT_EQ(table_->create_image(table_->user, &desc, &r), BX_OK);
+        EXPECT_NE(r, 0u);
+        if (r) resources_.push_back(r);
+        return r;
+    }
+
+    bx_pipeline fill_index_pipeline() {
+        std::vector<uint32_t> spirv = load_spirv(BXVK_TEST_SPV);
+        EXPECT_FALSE(spirv.empty()) << "cannot read " << BXVK_TEST_SPV;
+        bx_pipeline_desc desc = {};
+        desc.pass = BX_PASS_INIT_FREE_LIST;
+        desc.spirv = spirv.data();
+        desc.spirv_size = spirv.size() * 4;
+        desc.binding_count = 1;
+        desc.bindings[0] = BX_BINDING_STORAGE_BUFFER;
+        desc.push_constant_bytes = sizeof(FillIndexConstants);
+        bx_pipeline p = 0;
+        EXPECT_EQ(table_->create_pipeline(table_->user, &desc, &p), BX_OK);
+        if (p) pipelines_.push_back(p);
+        return p;
+    }
+
+    bx_dispatch_desc fill_index_dispatch(bx_pipeline p, bx_resource buf, const FillIndexConstants* pc,
+                                         uint32_t groups) {
+        bx_dispatch_desc d = {};
+        d.pipeline = p;
+        d.binding_count = 1;
+        d.bindings[0] = {buf, 0, 0};
+        d.push_constants = pc;
+        d.groups[0] = groups;
+        d.groups[1] = 1;
+        d.groups[2] = 1;
+        return d;
+    }
+
+    std::vector<uint32_t> read_u32(bx_resource buf, uint64_t offset, size_t count) {
+        std::vector<uint32_t> out(count, 0u);
+        EXPECT_EQ(table_->read_buffer(table_->user, buf, offset, count * 4, out.data()), BX_OK);
+        return out;
+    }
+
+    void submit(VkCommandBuffer cb) { ASSERT_EQ(bxvk_headless_submit_wait(headless_, cb), BX_OK); }
+
+    bxvk_headless* headless_ = nullptr;
+    bxvk_backend* backend_ = nullptr;
+    const bx_backend* table_ = nullptr;
+    bx_backend_caps caps_ = {};
+    std::vector<bx_resource> resources_;
+    std::vector<bx_pipeline> pipelines_;
+};
+
+TEST_F(VulkanBackend, TableAndCaps) {
+    EXPECT_EQ(table_->version, BX_BACKEND_VERSION);
+    EXPECT_EQ(table_->user, static_cast<void*>(backend_));
+    EXPECT_EQ(table_, bxvk_table(backend_));
+    EXPECT_GE(caps_.max_group_count, 65535u);  // Vulkan minimum
+    EXPECT_GE(caps_.max_push_constant_bytes, 128u);
+    EXPECT_GE(caps_.storage_buffer_offset_alignment, 1u);
+    EXPECT_GE(caps_.max_storage_buffer_bytes, uint64_t(1) << 27);
+    EXPECT_GE(caps_.max_image_dimension_3d, 256u);
+    EXPECT_GE(caps_.subgroup_size_min, 1u);
+    EXPECT_LE(caps_.subgroup_size_min, caps_.subgroup_size_max);
+    EXPECT_STREQ(caps_.device_name, bxvk_headless_device_name(headless_));
+    EXPECT_GT(std::strlen(caps_.device_name), 0u);
+    EXPECT_EQ(table_->cmd_timestamp != nullptr, caps_.timestamps != 0);
+    EXPECT_EQ(table_->read_timestamps != nullptr, caps_.timestamps != 0);
+    uint32_t count = 0;
+    const char* const* ext = bxvk_required_device_extensions(&count);
+    ASSERT_EQ(count, 1u);
+    EXPECT_STREQ(ext[0], VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME);
+}
+
+TEST_F(VulkanBackend, BufferFillUpdateCopyRead) {
+    const size_t n = 50000;  // 200000 bytes: the update below needs 3 vkCmdUpdateBuffer chunks
+    bx_resource a = buffer(n * 4);
+    bx_resource b = buffer(n * 4);
+    std::vector<uint32_t> pattern(n - 1000);
+    for (size_t i = 0; i < pattern.size(); ++i) pattern[i] = uint32_t(i * 2654435761u);
+
+    VkCommandBuffer cb = bxvk_headless_begin(headless_);
+    ASSERT_NE(cb, VK_NULL_HANDLE);
+    ASSERT_EQ(table_->cmd_fill_buffer(table_->user, cb, a, 0, n * 4, 0xdeadbeefu), BX_OK);
+    // Overwrites elements [500, n - 500) of the fill (write after write, one barrier apart).
+    ASSERT_EQ(table_->cmd_update_buffer(table_->user, cb, a, 500 * 4, pattern.size() * 4, pattern.data()), BX_OK);
+    ASSERT_EQ(table_->cmd_fill_buffer(table_->user, cb, b, 0, n * 4, 0u), BX_OK);
+    ASSERT_EQ(table_->cmd_copy_buffer(table_->user, cb, a, 0, b, 0, n * 4), BX_OK);
+    pattern[0] ^= 1u;  // data is copied at record time: changing it now must not matter
+    submit(cb);
+    pattern[0] ^= 1u;
+
+    std::vector<uint32_t> got = read_u32(b, 0, n);
+    for (size_t i = 0; i < n; ++i) {
+        uint32_t want = (i >= 500 && i < n - 500) ? pattern[i - 500] : 0xdeadbeefu;
+        ASSERT_EQ(got[i], want) << "element " << i;
+    }
+    // A partial read at an unaligned offset and odd size.
+    unsigned char bytes[7];
+    ASSERT_EQ(table_->read_buffer(table_->user, b, 4 * 500 + 1, sizeof(bytes), bytes), BX_OK);
+    EXPECT_EQ(0, std::memcmp(bytes, reinterpret_cast<const unsigned char*>(pattern.data()) + 1, sizeof(bytes)));
+
+    // bxvk_upload round trip.
+    std::vector<uint32_t> up(100);
+    for (size_t i = 0; i < up.size(); ++i) up[i] = uint32_t(1000 + i);
+    ASSERT_EQ(bxvk_upload(backend_, a, 64, up.data(), up.size() * 4), BX_OK);
+    std::vector<uint32_t> back = read_u32(a, 64, up.size());
+    EXPECT_EQ(back, up);
+    EXPECT_EQ(read_u32(a, 0, 1)[0], 0xdeadbeefu);  // bytes before the upload are untouched
+}
+
+TEST_F(VulkanBackend, ImageCreateAndRead) {
+    bx_resource img = image(5, 3, 7);
+    EXPECT_NE(bxvk_image_view(backend_, img), VK_NULL_HANDLE);
+    EXPECT_EQ(bxvk_buffer(backend_, img), VK_NULL_HANDLE);
+    std::vector<uint8_t> texels(5 * 3 * 7, 0);
+    EXPECT_EQ(table_->read_image(table_->user, img, texels.data()), BX_OK);  // contents undefined, call valid
+
+    bx_image_desc bad = {0, 4, 4, nullptr};
+    bx_resource r = 0;
+    EXPECT_EQ(table_->create_image(table_->user, &bad, &r), BX_ERROR_INVALID_ARGUMENT);
+    bad = {caps_.max_image_dimension_3d + 1, 4, 4, nullptr};
+    EXPECT_EQ(table_->create_image(table_->user, &bad, &r), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(r, 0u);
+}
+
+TEST_F(VulkanBackend, StorageAndSampledImages) {
+#ifndef BXVK_TEST_IMAGE_SPV
+    GTEST_SKIP() << "BXVK_TEST_IMAGE_SPV (path of image_ops.spv) is not defined; link bxvk_test_spirv";
+#else
+    const uint32_t w = 9, h = 6, d = 5, n = w * h * d;  // not multiples of the 4^3 group
+    std::vector<uint32_t> spirv = load_spirv(BXVK_TEST_IMAGE_SPV);
+    ASSERT_FALSE(spirv.empty()) << "cannot read " << BXVK_TEST_IMAGE_SPV;
+    bx_pipeline_desc pd = {};
+    pd.pass = BX_PASS_FILL;
+    pd.spirv = spirv.data();
+    pd.spirv_size = spirv.size() * 4;
+    pd.binding_count = 3;
+    pd.bindings[0] = BX_BINDING_STORAGE_IMAGE;
+    pd.bindings[1] = BX_BINDING_SAMPLED_IMAGE;
+    pd.bindings[2] = BX_BINDING_STORAGE_BUFFER;
+    pd.push_constant_bytes = sizeof(ImageOpsConstants);
+    bx_pipeline p = 0;
+    ASSERT_EQ(table_->create_pipeline(table_->user, &pd, &p), BX_OK);
+    pipelines_.push_back(p);
+
+    bx_resource img_a = image(w, h, d);
+    bx_resource img_b = image(w, h, d);
+    bx_resource out = buffer(n * 4);
+    ImageOpsConstants pc0 = {{w, h, d}, 0};
+    ImageOpsConstants pc1 = {{w, h, d}, 1};
+    bx_dispatch_desc job = {};
+    job.pipeline = p;
+    job.binding_count = 3;
+    job.groups[0] = (w + 3) / 4;
+    job.groups[1] = (h + 3) / 4;
+    job.groups[2] = (d + 3) / 4;
+
+    VkCommandBuffer cb = bxvk_headless_begin(headless_);
+    ASSERT_NE(cb, VK_NULL_HANDLE);
+    // Job 1 writes A (seed 0) and reads B (undefined, result discarded); job 2 writes B (seed 1) and reads A.
+    job.bindings[0] = {img_a, 0, 0};
+    job.bindings[1] = {img_b, 0, 0};
+    job.bindings[2] = {out, 0, 0};
+    job.push_constants = &pc0;
+    ASSERT_EQ(table_->cmd_dispatch(table_->user, cb, &job), BX_OK);
+    job.bindings[0] = {img_b, 0, 0};
+    job.bindings[1] = {img_a, 0, 0};
+    job.push_constants = &pc1;
+    ASSERT_EQ(table_->cmd_dispatch(table_->user, cb, &job), BX_OK);
+    submit(cb);
+
+    std::vector<uint32_t> values = read_u32(out, 0, n);
+    std::vector<uint8_t> a(n), b(n);
+    ASSERT_EQ(table_->read_image(table_->user, img_a, a.data()), BX_OK);
+    ASSERT_EQ(table_->read_image(table_->user, img_b, b.data()), BX_OK);
+    for (uint32_t z = 0; z < d; ++z)
+        for (uint32_t y = 0; y < h; ++y)
+            for (uint32_t x = 0; x < w; ++x) {
+                uint32_t i = x + w * (y + h * z);
+                ASSERT_EQ(a[i], image_ops_value(x, y, z, 0)) << x << "," << y << "," << z;
+                ASSERT_EQ(b[i], image_ops_value(x, y, z, 1)) << x << "," << y << "," << z;
+                ASSERT_EQ(values[i], image_ops_value(x, y, z, 0)) << x << "," << y << "," << z;
+            }
+#endif
+}
+
+TEST_F(VulkanBackend, DirectDispatch) {
+    bx_pipeline p = fill_index_pipeline();
+    const uint32_t count = 1000;
+    const uint64_t offset = caps_.storage_buffer_offset_alignment * 4;  // an aligned, nonzero binding offset
+    bx_resource buf = buffer(offset + 1024 * 4);
+    FillIndexConstants pc = {7, count};
+    bx_dispatch_desc d = fill_index_dispatch(p, buf, &pc, (count + 63) / 64);
+    d.bindings[0] = {buf, offset, count * 4};
+
+    VkCommandBuffer cb = bxvk_headless_begin(headless_);
+    ASSERT_NE(cb, VK_NULL_HANDLE);
+    ASSERT_EQ(table_->cmd_fill_buffer(table_->user, cb, buf, 0, offset + 1024 * 4, 0xffffffffu), BX_OK);
+    ASSERT_EQ(table_->cmd_dispatch(table_->user, cb, &d), BX_OK);
+    pc.value = 1000000;  // push constants are copied at record time
+    submit(cb);
+
+    std::vector<uint32_t> got = read_u32(buf, offset, 1024);
+    for (uint32_t i = 0; i < 1024; ++i) ASSERT_EQ(got[i], i < count ? i + 7 : 0xffffffffu) << i;
+    EXPECT_EQ(read_u32(buf, 0, 1)[0], 0xffffffffu);  // before the binding offset: untouched
+
+    // Zero groups: a valid, empty dispatch.
+    cb = bxvk_headless_begin(headless_);
+    ASSERT_NE(cb, VK_NULL_HANDLE);
+    d.groups[0] = 0;
+    ASSERT_EQ(table_->cmd_dispatch(table_->user, cb, &d), BX_OK);
+    submit(cb);
+    EXPECT_EQ(read_u32(buf, offset, 1)[0], 7u);
+}
+
+TEST_F(VulkanBackend, IndirectDispatch) {
+    bx_pipeline p = fill_index_pipeline();
+    const uint32_t count = 300;
+    bx_resource buf = buffer(count * 4);
+    bx_resource args = buffer(64, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT);
+    const uint32_t groups[3] = {(count + 63) / 64, 1, 1};
+    FillIndexConstants pc = {11, count};
+    bx_dispatch_desc d = fill_index_dispatch(p, buf, &pc, 0);
+    d.indirect_buffer = args;
+    d.indirect_offset = 16;
+
+    VkCommandBuffer cb = bxvk_headless_begin(headless_);
+    ASSERT_NE(cb, VK_NULL_HANDLE);
+    ASSERT_EQ(table_->cmd_fill_buffer(table_->user, cb, args, 0, 64, 0u), BX_OK);
+    // The arguments are written by a transfer job and read as indirect arguments by the next one.
+    ASSERT_EQ(table_->cmd_update_buffer(table_->user, cb, args, 16, sizeof(groups), groups), BX_OK);
+    ASSERT_EQ(table_->cmd_dispatch(table_->user, cb, &d), BX_OK);
+    submit(cb);
+    std::vector<uint32_t> got = read_u32(buf, 0, count);
+    for (uint32_t i = 0; i < count; ++i) ASSERT_EQ(got[i], i + 11) << i;
+
+    // Arguments written by a compute job: fill_index on the argument buffer itself gives {5, 6, 7} groups
+    // (5 * 64 threads cover the 300 elements; the y and z groups rewrite the same values).
+    bx_resource args2 = buffer(16, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT);
+    FillIndexConstants pc_args = {5, 3};
+    bx_dispatch_desc write_args = fill_index_dispatch(p, args2, &pc_args, 1);
+    FillIndexConstants pc2 = {100, count};
+    bx_dispatch_desc d2 = fill_index_dispatch(p, buf, &pc2, 0);
+    d2.indirect_buffer = args2;
+    d2.indirect_offset = 0;
+    cb = bxvk_headless_begin(headless_);
+    ASSERT_NE(cb, VK_NULL_HANDLE);
+    ASSERT_EQ(table_->cmd_dispatch(table_->user, cb, &write_args), BX_OK);
+    ASSERT_EQ(table_->cmd_dispatch(table_->user, cb, &d2), BX_OK);
+    submit(cb);
+    got = read_u32(buf, 0, count);
+    for (uint32_t i = 0; i < count; ++i) ASSERT_EQ(got[i], i + 100) << i;
+    EXPECT_EQ(read_u32(args2, 0, 3), (std::vector<uint32_t>{5, 6, 7}));
+}
+
+TEST_F(VulkanBackend, Timestamps) {
+    if (!caps_.timestamps) GTEST_SKIP() << "the queue family has no timestamps (timestampValidBits == 0)";
+    bx_pipeline p = fill_index_pipeline();
+    bx_resource buf = buffer(65536 * 4);
+    FillIndexConstants pc = {0, 65536};
+    bx_dispatch_desc d = fill_index_dispatch(p, buf, &pc, 1024);
+    uint64_t ns[3] = {0, 0, 0};
+    EXPECT_EQ(table_->read_timestamps(table_->user, 5, 1, ns), BX_ERROR_INVALID_ARGUMENT);  // never written
+
+    for (int round = 0; round < 2; ++round) {  // slots are rewritten freely
+        VkCommandBuffer cb = bxvk_headless_begin(headless_);
+        ASSERT_NE(cb, VK_NULL_HANDLE);
+        ASSERT_EQ(table_->cmd_timestamp(table_->user, cb, 3), BX_OK);
+        ASSERT_EQ(table_->cmd_dispatch(table_->user, cb, &d), BX_OK);
+        ASSERT_EQ(table_->cmd_timestamp(table_->user, cb, 4), BX_OK);
+        ASSERT_EQ(table_->cmd_timestamp(table_->user, cb, 63), BX_OK);
+        EXPECT_EQ(table_->cmd_timestamp(table_->user, cb, 64), BX_ERROR_INVALID_ARGUMENT);
+        submit(cb);
+        ASSERT_EQ(table_->read_timestamps(table_->user, 3, 2, ns), BX_OK);
+        EXPECT_GT(ns[0], 0u);
+        EXPECT_GE(ns[1], ns[0]);
+        EXPECT_LT(ns[1] - ns[0], 60ull * 1000 * 1000 * 1000) << "a tiny dispatch took over a minute";
+    }
+    EXPECT_EQ(table_->read_timestamps(table_->user, 60, 5, ns), BX_ERROR_INVALID_ARGUMENT);  // past slot 63
+    EXPECT_EQ(table_->read_timestamps(table_->user, 3, 3, ns), BX_ERROR_INVALID_ARGUMENT);   // slot 5 unwritten
+}
+
+TEST_F(VulkanBackend, InvalidArgumentsRecordNothing) {
+    bx_pipeline p = fill_index_pipeline();
+    const uint32_t n = 256;
+    bx_resource buf = buffer(n * 4);
+    bx_resource args = buffer(16, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT);
+    bx_resource gone = buffer(16);
+    bx_resource img = image(4, 4, 4);
+    std::vector<uint32_t> init(n, 0x12345678u);
+    ASSERT_EQ(bxvk_upload(backend_, buf, 0, init.data(), n * 4), BX_OK);
+    table_->destroy_resource(table_->user, gone);
+    resources_.erase(std::find(resources_.begin(), resources_.end(), gone));
+    EXPECT_EQ(bxvk_buffer(backend_, gone), VK_NULL_HANDLE);
+    table_->destroy_resource(table_->user, 0);  // ignored
+
+    FillIndexConstants pc = {1, n};
+    void* user = table_->user;
+    VkCommandBuffer cb = bxvk_headless_begin(headless_);
+    ASSERT_NE(cb, VK_NULL_HANDLE);
+    bx_dispatch_desc d;
+
+    d = fill_index_dispatch(p, buf, &pc, caps_.max_group_count + 1);  // group count over the limit
+    EXPECT_EQ(table_->cmd_dispatch(user, cb, &d), BX_ERROR_INVALID_ARGUMENT);
+    d = fill_index_dispatch(p, buf, &pc, 1);
+    d.groups[1] = 0xffffffffu;
+    EXPECT_EQ(table_->cmd_dispatch(user, cb, &d), BX_ERROR_INVALID_ARGUMENT);
+    d = fill_index_dispatch(p, buf, &pc, 1);  // misaligned binding offset (or, with alignment 1, out of range)
+    d.bindings[0].offset = caps_.storage_buffer_offset_alignment > 1 ? caps_.storage_buffer_offset_alignment / 2 : n * 4;
+    EXPECT_EQ(table_->cmd_dispatch(user, cb, &d), BX_ERROR_INVALID_ARGUMENT);
+    d = fill_index_dispatch(p, buf, &pc, 1);  // binding range past the end
+    d.bindings[0].size = n * 4 + 4;
+    EXPECT_EQ(table_->cmd_dispatch(user, cb, &d), BX_ERROR_INVALID_ARGUMENT);
+    d = fill_index_dispatch(p, gone, &pc, 1);  // destroyed handle
+    EXPECT_EQ(table_->cmd_dispatch(user, cb, &d), BX_ERROR_INVALID_ARGUMENT);
+    d = fill_index_dispatch(p, 0x0000beef00000042ull, &pc, 1);  // handle never created
+    EXPECT_EQ(table_->cmd_dispatch(user, cb, &d), BX_ERROR_INVALID_ARGUMENT);
+    d = fill_index_dispatch(p, img, &pc, 1);  // an image bound as a buffer
+    EXPECT_EQ(table_->cmd_dispatch(user, cb, &d), BX_ERROR_INVALID_ARGUMENT);
+    d = fill_index_dispatch(p + 1, buf, &pc, 1);  // unknown pipeline
+    EXPECT_EQ(table_->cmd_dispatch(user, cb, &d), BX_ERROR_INVALID_ARGUMENT);
+    d = fill_index_dispatch(p, buf, &pc, 1);  // binding count mismatch
+    d.binding_count = 2;
+    d.bindings[1] = {buf, 0, 0};
+    EXPECT_EQ(table_->cmd_dispatch(user, cb, &d), BX_ERROR_INVALID_ARGUMENT);
+    d = fill_index_dispatch(p, buf, nullptr, 1);  // missing push constants
+    EXPECT_EQ(table_->cmd_dispatch(user, cb, &d), BX_ERROR_NULL_POINTER);
+    d = fill_index_dispatch(p, buf, &pc, 0);  // misaligned indirect offset
+    d.indirect_buffer = args;
+    d.indirect_offset = 2;
+    EXPECT_EQ(table_->cmd_dispatch(user, cb, &d), BX_ERROR_INVALID_ARGUMENT);
+    d.indirect_offset = 8;  // 3 uints past the end of a 16-byte buffer
+    EXPECT_EQ(table_->cmd_dispatch(user, cb, &d), BX_ERROR_INVALID_ARGUMENT);
+    d.indirect_buffer = buf;  // created without BX_BUFFER_USAGE_INDIRECT
+    d.indirect_offset = 0;
+    EXPECT_EQ(table_->cmd_dispatch(user, cb, &d), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(table_->cmd_dispatch(user, nullptr, &d), BX_ERROR_NULL_POINTER);
+
+    const uint32_t word = 7;
+    EXPECT_EQ(table_->cmd_fill_buffer(user, cb, buf, 2, 4, 0u), BX_ERROR_INVALID_ARGUMENT);       // misaligned
+    EXPECT_EQ(table_->cmd_fill_buffer(user, cb, buf, 0, n * 4 + 4, 0u), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(table_->cmd_fill_buffer(user, cb, gone, 0, 4, 0u), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(table_->cmd_update_buffer(user, cb, buf, 1, 4, &word), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(table_->cmd_update_buffer(user, cb, buf, n * 4, 4, &word), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(table_->cmd_update_buffer(user, cb, buf, 0, 4, nullptr), BX_ERROR_NULL_POINTER);
+    EXPECT_EQ(table_->cmd_copy_buffer(user, cb, buf, 0, buf, 8, 16), BX_ERROR_INVALID_ARGUMENT);  // overlap
+    EXPECT_EQ(table_->cmd_copy_buffer(user, cb, buf, 2, args, 0, 4), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(table_->cmd_copy_buffer(user, cb, buf, 0, args, 0, 20), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(table_->cmd_copy_buffer(user, cb, img, 0, args, 0, 4), BX_ERROR_INVALID_ARGUMENT);
+    if (table_->cmd_timestamp) {
+        EXPECT_EQ(table_->cmd_timestamp(user, cb, 64), BX_ERROR_INVALID_ARGUMENT);
+    }
+    submit(cb);  // had anything been recorded, validation would flag it or the buffer would change
+    EXPECT_EQ(read_u32(buf, 0, n), init);
+
+    // Creation errors.
+    bx_buffer_desc bd = {6, BX_BUFFER_USAGE_STORAGE, nullptr};
+    bx_resource r = 0;
+    EXPECT_EQ(table_->create_buffer(user, &bd, &r), BX_ERROR_INVALID_ARGUMENT);
+    bd = {0, BX_BUFFER_USAGE_STORAGE, nullptr};
+    EXPECT_EQ(table_->create_buffer(user, &bd, &r), BX_ERROR_INVALID_ARGUMENT);
+    bd = {16, 0x80u, nullptr};
+    EXPECT_EQ(table_->create_buffer(user, &bd, &r), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(r, 0u);
+    bx_pipeline_desc pd = {};
+    const uint32_t junk[4] = {0, 0, 0, 0};
+    pd.spirv = junk;
+    pd.spirv_size = 6;
+    bx_pipeline pp = 0;
+    EXPECT_EQ(table_->create_pipeline(user, &pd, &pp), BX_ERROR_INVALID_ARGUMENT);
+    pd.spirv_size = 16;
+    pd.push_constant_bytes = 132;
+    EXPECT_EQ(table_->create_pipeline(user, &pd, &pp), BX_ERROR_INVALID_ARGUMENT);
+    pd.push_constant_bytes = 0;
+    pd.binding_count = BX_MAX_BINDINGS + 1;
+    EXPECT_EQ(table_->create_pipeline(user, &pd, &pp), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(pp, 0u);
+    uint8_t dst[4];
+    EXPECT_EQ(table_->read_buffer(user, buf, n * 4 - 2, 4, dst), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(table_->read_image(user, buf, dst), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(bxvk_upload(backend_, buf, 2, &word, 4), BX_ERROR_INVALID_ARGUMENT);
+}
+
+TEST_F(VulkanBackend, ImportedBufferIsNotDestroyed) {
+    bx_resource owned = buffer(64 * 4);
+    VkBuffer vk_buffer = bxvk_buffer(backend_, owned);
+    ASSERT_NE(vk_buffer, VK_NULL_HANDLE);
+    bx_resource imported = bxvk_import_buffer(backend_, vk_buffer, 64 * 4);
+    ASSERT_NE(imported, 0u);
+    EXPECT_NE(imported, owned);
+    EXPECT_EQ(bxvk_buffer(backend_, imported), vk_buffer);
+    EXPECT_EQ(bxvk_image_view(backend_, imported), VK_NULL_HANDLE);
+    EXPECT_EQ(bxvk_import_buffer(backend_, VK_NULL_HANDLE, 16), 0u);
+    EXPECT_EQ(bxvk_import_buffer(backend_, vk_buffer, 0), 0u);
+
+    bx_pipeline p = fill_index_pipeline();
+    FillIndexConstants pc = {5, 64};
+    bx_dispatch_desc d = fill_index_dispatch(p, imported, &pc, 1);
+    VkCommandBuffer cb = bxvk_headless_begin(headless_);
+    ASSERT_NE(cb, VK_NULL_HANDLE);
+    ASSERT_EQ(table_->cmd_dispatch(table_->user, cb, &d), BX_OK);
+    submit(cb);
+    table_->destroy_resource(table_->user, imported);  // forgets the handle only
+    EXPECT_EQ(bxvk_buffer(backend_, imported), VK_NULL_HANDLE);
+    std::vector<uint32_t> got = read_u32(owned, 0, 64);  // validation flags a destroyed VkBuffer here
+    for (uint32_t i = 0; i < 64; ++i) ASSERT_EQ(got[i], i + 5);
+}
+
+TEST_F(VulkanBackend, TwoBackendsCoexistAndLeaksAreFreed) {
+    bxvk_headless* other = create_headless();
+    ASSERT_NE(other, nullptr);
+    const bx_backend* t2 = bxvk_headless_table(other);
+    ASSERT_NE(t2, table_);
+    bx_buffer_desc bd = {256, BX_BUFFER_USAGE_STORAGE, "leaked"};
+    bx_resource leaked = 0;
+    ASSERT_EQ(t2->create_buffer(t2->user, &bd, &leaked), BX_OK);
+    bx_resource mine = buffer(256);
+    // Handles are per backend (equal values may name different buffers); the objects are distinct.
+    EXPECT_NE(bxvk_buffer(bxvk_headless_backend(other), leaked), bxvk_buffer(backend_, mine));
+
+    VkCommandBuffer cb = bxvk_headless_begin(other);
+    ASSERT_NE(cb, VK_NULL_HANDLE);
+    ASSERT_EQ(t2->cmd_fill_buffer(t2->user, cb, leaked, 0, 256, 42u), BX_OK);
+    ASSERT_EQ(bxvk_headless_submit_wait(other, cb), BX_OK);
+    uint32_t v = 0;
+    ASSERT_EQ(t2->read_buffer(t2->user, leaked, 252, 4, &v), BX_OK);
+    EXPECT_EQ(v, 42u);
+    EXPECT_EQ(bxvk_headless_validation_messages(other), 0u);
+
+    testing::internal::CaptureStderr();
+    bxvk_headless_destroy(other);  // the leaked buffer is destroyed and reported
+    std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_NE(err.find("1 resource(s) and 0 pipeline(s)"), std::string::npos) << err;
+    EXPECT_EQ(err.find("[vulkan"), std::string::npos) << err;  // no validation message on destroy
+}
+
+}  // namespace
