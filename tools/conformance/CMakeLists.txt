@@ -28,7 +28,7 @@ target_link_libraries(brixel_conformance_core
 target_compile_options(brixel_conformance_core PRIVATE -Wall -Wextra)
 
 if(TARGET brixel_vulkan)
-  add_library(brixel_conformance STATIC src/bake.cpp src/vulkan_host.cpp)
+  add_library(brixel_conformance STATIC src/bake.cpp src/conform.cpp src/vulkan_host.cpp)
   target_link_libraries(brixel_conformance PUBLIC brixel_conformance_core brixel brixel_vulkan)
   target_compile_options(brixel_conformance PRIVATE -Wall -Wextra)
 endif()

@@ -1,0 +1,120 @@
+// brixel_cli.cpp - the `brixel` command line tool.
+//
+//   brixel conform MESH [--voxel-size S] [--rays N] [--seed K] [--json FILE] [--image FILE]
+//
+// MESH is a mesh file (OBJ, PLY, OFF, glTF, ...) or proc:room|spheres|wall|smalltris. Bakes one 64^3
+// cascade on the Vulkan backend (headless device, validation on), measures it against Embree, prints a
+// summary with PASS/FAIL per bound of issue 2, writes JSON and a PNG of the traced field.
+// Exit status: 0 when the run completed (even if a bound failed), 1 on an error, 2 on bad arguments.
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <exception>
+#include <iostream>
+#include <string>
+
+#include "brixel_conformance/conform.h"
+#include "brixel_conformance/json.h"
+#include "brixel_conformance/vulkan_host.h"
+
+namespace {
+
+const char* kUsage =
+    "usage: brixel conform MESH [--voxel-size S] [--rays N] [--seed K] [--json FILE] [--image FILE]\n"
+    "  MESH            mesh file (OBJ, PLY, OFF, glTF) or proc:room | proc:spheres | proc:wall | proc:smalltris\n"
+    "  --voxel-size S  voxel edge in world units (default: fit the scene in one 64^3 cascade)\n"
+    "  --rays N        measurement rays (default 20000)\n"
+    "  --seed K        ray seed (default 1)\n"
+    "  --json FILE     write the measurement as JSON\n"
+    "  --image FILE    write a PNG of the traced field (normals as colours)\n";
+
+struct UsageError {
+    std::string message;
+};
+
+double parse_number(const std::string& flag, const std::string& text, bool integer) {
+    errno = 0;
+    char* end = nullptr;
+    double v = integer ? double(std::strtoull(text.c_str(), &end, 10)) : std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || errno != 0 || !std::isfinite(v) || (integer && text[0] == '-'))
+        throw UsageError{flag + " expects " + (integer ? "a non-negative integer" : "a number") + ", got '" + text + "'"};
+    return v;
+}
+
+struct Args {
+    std::string mesh, json, image;
+    bxc::ConformOptions options;
+};
+
+Args parse_conform(int argc, char** argv) {
+    Args a;
+    for (int i = 2; i < argc; ++i) {
+        std::string arg = argv[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= argc) throw UsageError{arg + " needs a value"};
+            return argv[++i];
+        };
+        if (arg == "--voxel-size") {
+            double v = parse_number(arg, value(), false);
+            if (!(v > 0)) throw UsageError{"--voxel-size must be > 0"};
+            a.options.voxel_size = float(v);
+        } else if (arg == "--rays") {
+            double v = parse_number(arg, value(), true);
+            if (v < 1 || v > 100000000) throw UsageError{"--rays must be in 1..100000000"};
+            a.options.rays = uint32_t(v);
+        } else if (arg == "--seed") {
+            a.options.seed = uint64_t(parse_number(arg, value(), true));
+        } else if (arg == "--json") {
+            a.json = value();
+        } else if (arg == "--image") {
+            a.image = value();
+        } else if (arg == "-h" || arg == "--help") {
+            std::cout << kUsage;
+            std::exit(0);
+        } else if (!arg.empty() && arg[0] == '-') {
+            throw UsageError{"unknown option '" + arg + "'"};
+        } else if (a.mesh.empty()) {
+            a.mesh = arg;
+        } else {
+            throw UsageError{"more than one MESH given ('" + a.mesh + "' and '" + arg + "')"};
+        }
+    }
+    if (a.mesh.empty()) throw UsageError{"conform needs a MESH"};
+    a.options.image_path = a.image;
+    return a;
+}
+
+int conform(const Args& a) {
+    bxc::Scene scene = bxc::load_scene(a.mesh);
+    std::cerr << "scene: " << scene.name << ", " << scene.triangle_count() << " triangles\n";
+    bxc::VulkanHeadless vk(/*enable_validation=*/true);
+    bxc::Measurement m = bxc::run_conformance(scene, vk.host(), a.options, &std::cerr);
+    bxc::print_summary(m, std::cout);
+    if (!a.json.empty()) {
+        bxc::write_text_file(a.json, bxc::to_json(m));
+        std::cout << "wrote " << a.json << "\n";
+    }
+    if (!a.image.empty()) std::cout << "wrote " << a.image << "\n";
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    try {
+        if (argc < 2) throw UsageError{"no command given"};
+        std::string cmd = argv[1];
+        if (cmd == "-h" || cmd == "--help" || cmd == "help") {
+            std::cout << kUsage;
+            return 0;
+        }
+        if (cmd != "conform") throw UsageError{"unknown command '" + cmd + "'"};
+        return conform(parse_conform(argc, argv));
+    } catch (const UsageError& e) {
+        std::cerr << "brixel: " << e.message << "\n" << kUsage;
+        return 2;
+    } catch (const std::exception& e) {
+        std::cerr << "brixel: error: " << e.what() << "\n";
+        return 1;
+    }
+}

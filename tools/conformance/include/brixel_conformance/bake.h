@@ -1,0 +1,93 @@
+// bake.h - the GPU side of a measurement, through the backend table only: upload a scene, bake one
+// static cascade with bx_update, read the field back, trace rays with bx_trace.
+//
+// Backend-agnostic: everything goes through a const bx_backend* plus the few host operations the table
+// does not have (GpuHost). vulkan_host.h fills a GpuHost for the Vulkan headless device; an integrator
+// fills one for their own backend and runs the same measurements.
+#ifndef BRIXEL_CONFORMANCE_BAKE_H
+#define BRIXEL_CONFORMANCE_BAKE_H
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "brixel/brixel.h"
+#include "brixel_conformance/field.h"
+#include "brixel_conformance/fit.h"
+#include "brixel_conformance/scene.h"
+
+namespace bxc {
+
+// What a bake needs besides the backend table. Function pointers receive `user` unchanged.
+struct GpuHost {
+    const bx_backend* backend = nullptr;  // required, valid for the GpuHost's life
+    void* user = nullptr;
+    // Optional: synchronous copy of size bytes (multiple of 4) into buffer at offset (bytes). When NULL,
+    // uploads are recorded with the table's cmd_update_buffer in 64 KiB pieces and submitted.
+    bx_result (*upload)(void* user, bx_resource buffer, uint64_t offset, const void* data, uint64_t size) = nullptr;
+    // Required: a new command list in the recording state (NULL on failure).
+    void* (*begin)(void* user) = nullptr;
+    // Required: end, submit and wait for a command list from begin; it is invalid afterwards.
+    bx_result (*submit_wait)(void* user, void* command_list) = nullptr;
+    // Optional: validation messages so far (0 when NULL).
+    uint32_t (*validation_messages)(void* user) = nullptr;
+    std::string device_name;  // human-readable
+};
+
+struct BakeOptions {
+    uint32_t max_updates = 8;        // bx_update calls until nothing is deferred
+    uint32_t max_iterations = 1024;  // bx_trace_desc.max_iterations
+};
+
+// The baked cascade, read back.
+struct BakeReadback {
+    std::vector<uint32_t> voxel_map;  // BX_CASCADE_VOXELS entries
+    std::vector<uint8_t> atlas;       // bx_atlas_bytes texels
+    uint32_t atlas_bricks[3] = {0, 0, 0};
+    bx_cascade_info info{};           // as the tracer sees it
+    bx_update_stats last_stats{};     // of the last update
+    uint64_t references = 0, references_deferred = 0, allocation_failures = 0, bad_triangles = 0,
+             bricks_freed = 0;        // summed over the updates
+    uint64_t gpu_bytes = 0;           // bx_gpu_bytes
+    uint32_t updates = 0;             // bx_update calls made
+    double bake_ms = 0;               // GPU time of the updates when timestamps work, else wall clock
+    double bake_wall_ms = 0;          // wall clock of the update submits
+    bool gpu_timestamps = false;
+
+    Grid grid() const { return grid_from_info(info); }
+    FieldView view() const;  // valid while this BakeReadback lives
+};
+
+class GpuField {
+public:
+    // Upload the scene (vertex and index buffers through create_buffer + upload), create a context with
+    // one static cascade (fit.voxel_size, centre fit.center) sized for the scene, one static instance
+    // (identity transform), run bx_update until nothing is deferred (at most max_updates), read back.
+    // Throws std::runtime_error with the call, bx_result name and the context's message on failure.
+    GpuField(const GpuHost& host, const Scene& scene, const CascadeFit& fit, const BakeOptions& options = {});
+    ~GpuField();
+    GpuField(const GpuField&) = delete;
+    GpuField& operator=(const GpuField&) = delete;
+
+    const BakeReadback& readback() const { return readback_; }
+    bx_context* context() { return context_; }
+
+    // Trace rays (world, unit directions) through the cascade with bx_trace; one bx_hit per ray.
+    // out_ms (may be NULL) receives the trace time (GPU timestamps when available, else wall clock).
+    std::vector<bx_hit> trace(const std::vector<bx_ray>& rays, double* out_ms);
+
+private:
+    void upload(bx_resource buffer, const void* data, uint64_t size);
+    bx_resource create_buffer(uint64_t size, uint32_t usage, const char* name);
+
+    GpuHost host_;
+    BakeOptions options_;
+    bx_context* context_ = nullptr;
+    bx_resource vertices_ = 0, indices_ = 0;
+    bool timestamps_ = false;
+    BakeReadback readback_;
+};
+
+}  // namespace bxc
+
+#endif

@@ -1,0 +1,36 @@
+// conform.h - one whole measurement (what `brixel conform` and tests/conformance_test.cpp run):
+// fit, bake on the GPU, ground truth, rays, measures, optional picture.
+#ifndef BRIXEL_CONFORMANCE_CONFORM_H
+#define BRIXEL_CONFORMANCE_CONFORM_H
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+
+#include "brixel_conformance/bake.h"
+#include "brixel_conformance/measure.h"
+#include "brixel_conformance/scene.h"
+
+namespace bxc {
+
+struct ConformOptions {
+    float voxel_size = 0;      // world; 0: fit_cascade's default
+    uint32_t rays = 20000;     // measurement rays, > 0
+    uint64_t seed = 1;
+    std::string image_path;    // "": no picture
+    uint32_t image_size = 512; // pixels per side
+    BakeOptions bake;
+};
+
+// Run the measurement of `scene` on `host`. Progress lines go to `log` (may be NULL).
+// validation_errors is the host's count of validation messages at the end (all of this session's).
+// Throws std::runtime_error / std::invalid_argument on errors (a failed bound is not an error).
+Measurement run_conformance(const Scene& scene, const GpuHost& host, const ConformOptions& options,
+                            std::ostream* log);
+
+// The short human summary with PASS/FAIL per bound.
+void print_summary(const Measurement& m, std::ostream& out);
+
+}  // namespace bxc
+
+#endif

@@ -1,0 +1,229 @@
+// bake.cpp - upload, bake, read back and trace through the backend table (bake.h).
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "brixel_conformance/bake.h"
+#include "brixel_conformance/triangle_bins.h"
+
+namespace bxc {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+void check(bx_result r, const char* what, const bx_context* context) {
+    if (r == BX_OK) return;
+    std::string msg = std::string(what) + " failed: " + bx_result_name(r);
+    if (context && bx_context_last_error(context)[0]) msg += ": " + std::string(bx_context_last_error(context));
+    throw std::runtime_error(msg);
+}
+
+// Query slots of the timestamps (bx_backend.cmd_timestamp).
+const uint32_t kQueryBakeBegin = 0, kQueryBakeEnd = 1, kQueryTraceBegin = 2, kQueryTraceEnd = 3;
+
+}  // namespace
+
+FieldView BakeReadback::view() const {
+    FieldView v;
+    v.voxel_map = voxel_map.data();
+    v.atlas = atlas.data();
+    for (int k = 0; k < 3; ++k) v.atlas_bricks[k] = atlas_bricks[k];
+    v.grid = grid();
+    return v;
+}
+
+bx_resource GpuField::create_buffer(uint64_t size, uint32_t usage, const char* name) {
+    bx_buffer_desc desc;
+    desc.size = (std::max<uint64_t>(size, 4) + 3) & ~uint64_t(3);
+    desc.usage = usage;
+    desc.name = name;
+    bx_resource r = 0;
+    check(host_.backend->create_buffer(host_.backend->user, &desc, &r), "create_buffer", nullptr);
+    return r;
+}
+
+void GpuField::upload(bx_resource buffer, const void* data, uint64_t size) {
+    if (host_.upload) {
+        check(host_.upload(host_.user, buffer, 0, data, size), "upload", nullptr);
+        return;
+    }
+    const uint64_t piece = 65536;
+    void* cmd = host_.begin(host_.user);
+    if (!cmd) throw std::runtime_error("GpuHost.begin returned no command list");
+    for (uint64_t off = 0; off < size; off += piece) {
+        uint64_t n = std::min(piece, size - off);
+        check(host_.backend->cmd_update_buffer(host_.backend->user, cmd, buffer, off, n,
+                                               static_cast<const uint8_t*>(data) + off),
+              "cmd_update_buffer", nullptr);
+    }
+    check(host_.submit_wait(host_.user, cmd), "submit_wait", nullptr);
+}
+
+GpuField::GpuField(const GpuHost& host, const Scene& scene, const CascadeFit& fit, const BakeOptions& options)
+    : host_(host), options_(options) {
+    if (!host_.backend || !host_.begin || !host_.submit_wait)
+        throw std::invalid_argument("GpuHost needs backend, begin and submit_wait");
+    const bx_backend& be = *host_.backend;
+    bx_backend_caps caps;
+    std::memset(&caps, 0, sizeof caps);
+    check(be.get_caps(be.user, &caps), "get_caps", nullptr);
+    timestamps_ = caps.timestamps && be.cmd_timestamp && be.read_timestamps;
+
+    // Size the context from a CPU estimate of the bricks and references (exact box test, grown box).
+    std::vector<uint32_t> voxels = touched_voxels(scene, fit.grid);
+    VoxelTriangles bins = bin_triangles(scene, fit.grid, voxels, 1.0f / float(BX_BRICK_CELLS));
+    uint32_t bricks = uint32_t(voxels.size());
+    uint64_t refs = bins.triangles.size();
+    uint32_t tris = uint32_t(scene.triangle_count());
+
+    // Mesh buffers: float3 positions (stride 12), uint32 indices.
+    vertices_ = create_buffer(scene.positions.size() * 12, BX_BUFFER_USAGE_STORAGE, "conformance vertices");
+    indices_ = create_buffer(scene.indices.size() * 4, BX_BUFFER_USAGE_STORAGE, "conformance indices");
+    std::vector<float> packed(scene.positions.size() * 3);
+    for (size_t i = 0; i < scene.positions.size(); ++i)
+        for (int k = 0; k < 3; ++k) packed[3 * i + k] = scene.positions[i][k];
+    upload(vertices_, packed.data(), packed.size() * 4);
+    upload(indices_, scene.indices.data(), scene.indices.size() * 4);
+
+    bx_context_desc desc;
+    bx_context_desc_defaults(&desc);
+    desc.backend = host_.backend;
+    for (int k = 0; k < 3; ++k) desc.center[k] = fit.center[k];
+    desc.cascade_count = 1;
+    desc.cascades[0].voxel_size = fit.voxel_size;
+    desc.cascades[0].flags = BX_CASCADE_STATIC;
+    desc.max_instances = 1;
+    desc.max_triangles_per_update = std::max(desc.max_triangles_per_update, tris);
+    desc.max_references_per_update =
+        uint32_t(std::max<uint64_t>(desc.max_references_per_update, refs * 2 + 65536));
+    uint32_t brick_room = bricks + bricks / 4 + 256;
+    desc.max_bricks_per_update = std::max(desc.max_bricks_per_update, brick_room);
+    desc.atlas_brick_capacity = std::max(desc.atlas_brick_capacity, brick_room);
+    char message[512] = {0};
+    bx_result r = bx_context_create(&desc, &context_, message, sizeof message);
+    if (r != BX_OK)
+        throw std::runtime_error(std::string("bx_context_create failed: ") + bx_result_name(r) + ": " + message);
+
+    bx_instance_desc inst;
+    std::memset(&inst, 0, sizeof inst);
+    inst.flags = BX_INSTANCE_STATIC;
+    inst.vertex_buffer = vertices_;
+    inst.vertex_offset = 0;
+    inst.vertex_stride = 12;
+    inst.vertex_count = uint32_t(scene.positions.size());
+    inst.vertex_format = BX_VERTEX_FORMAT_FLOAT3;
+    inst.index_buffer = indices_;
+    inst.index_offset = 0;
+    inst.index_format = BX_INDEX_FORMAT_UINT32;
+    inst.triangle_count = tris;
+    const float identity[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+    std::memcpy(inst.transform, identity, sizeof identity);
+    Aabb box = scene_bounds(scene);
+    for (int k = 0; k < 3; ++k) {
+        inst.aabb_min[k] = box.min[k];
+        inst.aabb_max[k] = box.max[k];
+    }
+    bx_instance_id id = BX_INVALID_INSTANCE;
+    check(bx_instance_create(context_, &inst, &id), "bx_instance_create", context_);
+
+    // Update until nothing is left unbuilt.
+    BakeReadback& rb = readback_;
+    rb.gpu_timestamps = timestamps_;
+    for (uint32_t u = 0; u < options_.max_updates; ++u) {
+        void* cmd = host_.begin(host_.user);
+        if (!cmd) throw std::runtime_error("GpuHost.begin returned no command list");
+        if (timestamps_) check(be.cmd_timestamp(be.user, cmd, kQueryBakeBegin), "cmd_timestamp", nullptr);
+        check(bx_update(context_, cmd), "bx_update", context_);
+        if (timestamps_) check(be.cmd_timestamp(be.user, cmd, kQueryBakeEnd), "cmd_timestamp", nullptr);
+        Clock::time_point t0 = Clock::now();
+        check(host_.submit_wait(host_.user, cmd), "submit_wait (bx_update)", nullptr);
+        rb.bake_wall_ms += ms_since(t0);
+        if (timestamps_) {
+            uint64_t ns[2] = {0, 0};
+            check(be.read_timestamps(be.user, kQueryBakeBegin, 2, ns), "read_timestamps", nullptr);
+            rb.bake_ms += double(ns[1] - ns[0]) * 1e-6;
+        }
+        check(bx_read_stats(context_, &rb.last_stats), "bx_read_stats", context_);
+        ++rb.updates;
+        rb.references += rb.last_stats.references;
+        rb.references_deferred = rb.last_stats.references_deferred;
+        rb.allocation_failures = rb.last_stats.allocation_failures;
+        rb.bad_triangles += rb.last_stats.bad_triangles;
+        rb.bricks_freed += rb.last_stats.bricks_freed;
+        if (rb.last_stats.references_deferred == 0 && rb.last_stats.allocation_failures == 0) break;
+    }
+    if (!timestamps_) rb.bake_ms = rb.bake_wall_ms;
+
+    bx_trace_resources res;
+    check(bx_get_trace_resources(context_, &res), "bx_get_trace_resources", context_);
+    for (int k = 0; k < 3; ++k) rb.atlas_bricks[k] = res.atlas_bricks[k];
+    check(bx_get_cascade_info(context_, 0, &rb.info), "bx_get_cascade_info", context_);
+    rb.voxel_map.resize(BX_CASCADE_VOXELS);
+    check(bx_read_voxel_map(context_, 0, rb.voxel_map.data()), "bx_read_voxel_map", context_);
+    rb.atlas.resize(size_t(bx_atlas_bytes(context_)));
+    check(bx_read_atlas(context_, rb.atlas.data(), rb.atlas.size()), "bx_read_atlas", context_);
+    uint64_t expected = 512ull * rb.atlas_bricks[0] * rb.atlas_bricks[1] * rb.atlas_bricks[2];
+    if (rb.atlas.size() != expected)
+        throw std::runtime_error("bx_atlas_bytes (" + std::to_string(rb.atlas.size()) +
+                                 ") != 512 * atlas bricks (" + std::to_string(expected) + ")");
+    rb.gpu_bytes = bx_gpu_bytes(context_);
+}
+
+GpuField::~GpuField() {
+    bx_context_destroy(context_);
+    if (host_.backend) {
+        host_.backend->destroy_resource(host_.backend->user, vertices_);
+        host_.backend->destroy_resource(host_.backend->user, indices_);
+    }
+}
+
+std::vector<bx_hit> GpuField::trace(const std::vector<bx_ray>& rays, double* out_ms) {
+    if (rays.empty()) throw std::invalid_argument("trace: no rays");
+    const bx_backend& be = *host_.backend;
+    uint64_t ray_bytes = rays.size() * sizeof(bx_ray), hit_bytes = rays.size() * sizeof(bx_hit);
+    bx_resource ray_buf = create_buffer(ray_bytes, BX_BUFFER_USAGE_STORAGE, "conformance rays");
+    bx_resource hit_buf = 0;
+    std::vector<bx_hit> hits(rays.size());
+    try {
+        hit_buf = create_buffer(hit_bytes, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK, "conformance hits");
+        upload(ray_buf, rays.data(), ray_bytes);
+        void* cmd = host_.begin(host_.user);
+        if (!cmd) throw std::runtime_error("GpuHost.begin returned no command list");
+        if (timestamps_) check(be.cmd_timestamp(be.user, cmd, kQueryTraceBegin), "cmd_timestamp", nullptr);
+        bx_trace_desc td;
+        td.command_list = cmd;
+        td.rays = ray_buf;
+        td.hits = hit_buf;
+        td.ray_count = uint32_t(rays.size());
+        td.cascade_first = 0;
+        td.cascade_last = 0;
+        td.max_iterations = options_.max_iterations;
+        check(bx_trace(context_, &td), "bx_trace", context_);
+        if (timestamps_) check(be.cmd_timestamp(be.user, cmd, kQueryTraceEnd), "cmd_timestamp", nullptr);
+        Clock::time_point t0 = Clock::now();
+        check(host_.submit_wait(host_.user, cmd), "submit_wait (bx_trace)", nullptr);
+        double ms = ms_since(t0);
+        if (timestamps_) {
+            uint64_t ns[2] = {0, 0};
+            check(be.read_timestamps(be.user, kQueryTraceBegin, 2, ns), "read_timestamps", nullptr);
+            ms = double(ns[1] - ns[0]) * 1e-6;
+        }
+        if (out_ms) *out_ms = ms;
+        check(be.read_buffer(be.user, hit_buf, 0, hit_bytes, hits.data()), "read_buffer (hits)", nullptr);
+    } catch (...) {
+        be.destroy_resource(be.user, ray_buf);
+        be.destroy_resource(be.user, hit_buf);
+        throw;
+    }
+    be.destroy_resource(be.user, ray_buf);
+    be.destroy_resource(be.user, hit_buf);
+    return hits;
+}
+
+}  // namespace bxc

@@ -1,0 +1,128 @@
+// conform.cpp - one whole measurement and its human summary (conform.h).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "brixel_conformance/conform.h"
+#include "brixel_conformance/fit.h"
+#include "brixel_conformance/ground_truth.h"
+#include "brixel_conformance/image.h"
+#include "brixel_conformance/rays.h"
+
+namespace bxc {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string fmt(double v, const char* f = "%.4f") {
+    if (!std::isfinite(v)) return "n/a";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, f, v);
+    return buf;
+}
+
+}  // namespace
+
+Measurement run_conformance(const Scene& scene, const GpuHost& host, const ConformOptions& options,
+                            std::ostream* log) {
+    if (options.rays == 0) throw std::invalid_argument("--rays must be > 0");
+    Clock::time_point t0 = Clock::now();
+    CascadeFit fit = fit_cascade(scene, options.voxel_size);
+    GroundTruth truth(scene);
+    if (log) *log << "ground truth: Embree BVH over " << scene.triangle_count() << " triangles ("
+                  << fmt(seconds_since(t0), "%.2f") << " s)\n";
+
+    t0 = Clock::now();
+    GpuField field(host, scene, fit, options.bake);
+    const BakeReadback& rb = field.readback();
+    Grid grid = rb.grid();  // the SDK's placement is the truth
+    if (log) {
+        *log << "bake: " << rb.last_stats.bricks_in_use << " bricks in " << rb.updates << " update(s) ("
+             << fmt(seconds_since(t0), "%.2f") << " s)\n";
+        for (int k = 0; k < 3; ++k)
+            if (std::fabs(grid.grid_min[k] - fit.grid.grid_min[k]) > 1e-4f * grid.voxel_size) {
+                *log << "note: the SDK placed the cascade at a grid_min other than the fit predicted\n";
+                break;
+            }
+    }
+
+    Measurement m;
+    m.mesh = scene.name;
+    m.triangles = scene.triangle_count();
+    m.voxel_size = grid.voxel_size;
+    m.brixel_size = grid.brixel();
+    for (int k = 0; k < 3; ++k) m.grid_min[k] = grid.grid_min[k];
+    m.bricks = rb.last_stats.bricks_in_use;
+    m.gpu_bytes = rb.gpu_bytes;
+    m.bake_ms = rb.bake_ms;
+    m.timing_source = rb.gpu_timestamps ? "gpu_timestamps" : "wall_clock";
+    m.seed = uint32_t(options.seed);
+    m.updates = rb.updates;
+    m.stat_references = rb.references;
+    m.stat_references_deferred = rb.references_deferred;
+    m.stat_allocation_failures = rb.allocation_failures;
+    m.stat_bad_triangles = rb.bad_triangles;
+    m.stat_bricks_freed = rb.bricks_freed;
+    m.device = host.device_name;
+
+    t0 = Clock::now();
+    std::vector<bx_ray> rays = make_rays(scene, truth, grid, options.rays, options.seed);
+    std::vector<RayTruth> ray_truth = classify_rays(truth, rays, grid);
+    std::vector<bx_hit> hits = field.trace(rays, &m.trace_ms);
+    m.rays = measure_rays(rays, ray_truth, hits, grid);
+    if (log) *log << "rays: " << rays.size() << " traced and classified (" << fmt(seconds_since(t0), "%.2f") << " s)\n";
+
+    t0 = Clock::now();
+    m.distance = measure_distances(rb.view(), scene, truth);
+    if (log) *log << "distances: " << m.distance.near.count << " near, " << m.distance.local.count << " local samples ("
+                  << fmt(seconds_since(t0), "%.2f") << " s)\n";
+
+    if (!options.image_path.empty()) {
+        CameraRays cam = camera_rays(default_camera(scene), grid, options.image_size, options.image_size);
+        std::vector<bx_hit> cam_hits;
+        if (!cam.rays.empty()) cam_hits = field.trace(cam.rays, nullptr);
+        write_png(options.image_path, cam.width, cam.height, shade_normals(cam, cam_hits));
+        if (log) *log << "image: " << options.image_path << "\n";
+    }
+    m.validation_errors = host.validation_messages ? host.validation_messages(host.user) : 0;
+    return m;
+}
+
+void print_summary(const Measurement& m, std::ostream& out) {
+    out << "mesh        " << m.mesh << "\n";
+    out << "device      " << m.device << "\n";
+    out << "triangles   " << m.triangles << "\n";
+    out << "cascade     64^3, voxel " << fmt(m.voxel_size, "%.6g") << ", brixel " << fmt(m.brixel_size, "%.6g")
+        << ", min (" << fmt(m.grid_min[0], "%.6g") << ", " << fmt(m.grid_min[1], "%.6g") << ", "
+        << fmt(m.grid_min[2], "%.6g") << ")\n";
+    out << "bricks      " << m.bricks << " (" << fmt(double(m.gpu_bytes) / (1024.0 * 1024.0), "%.1f")
+        << " MiB GPU), updates " << m.updates << ", deferred refs " << m.stat_references_deferred
+        << ", allocation failures " << m.stat_allocation_failures << "\n";
+    out << "timings     bake " << fmt(m.bake_ms, "%.1f") << " ms, trace " << fmt(m.trace_ms, "%.1f") << " ms ("
+        << m.timing_source << ")\n";
+    out << "near        count " << m.distance.near.count << "  p50 " << fmt(m.distance.near.p50) << "  p99 "
+        << fmt(m.distance.near.p99) << "  max " << fmt(m.distance.near.max) << "  (brixels)\n";
+    out << "local       count " << m.distance.local.count << "  p50 " << fmt(m.distance.local.p50) << "  p99 "
+        << fmt(m.distance.local.p99) << "  max " << fmt(m.distance.local.max) << "  (brixels)\n";
+    const RayMeasures& r = m.rays;
+    out << "rays        " << r.count << " rays, " << r.clean << " clean (" << r.clean_hits << " hits), agreement "
+        << fmt(r.agreement, "%.5f") << " (false misses " << r.false_misses << ", false hits " << r.false_hits
+        << ", far hits " << r.far_hits << ")\n";
+    out << "            dt p50 " << fmt(r.dt.p50) << "  p99 " << fmt(r.dt.p99) << " brixels, normal p50 "
+        << fmt(r.normal_deg.p50, "%.2f") << " deg\n";
+    out << "validation  " << m.validation_errors << " messages\n";
+    int failed = 0;
+    for (const BoundCheck& b : check_bounds(m)) {
+        char line[160];
+        std::snprintf(line, sizeof line, "  %-4s %-22s %10s %s %g\n", b.pass ? "PASS" : "FAIL", b.name.c_str(),
+                      fmt(b.value).c_str(), b.at_least ? ">=" : "<=", b.limit);
+        out << line;
+        failed += b.pass ? 0 : 1;
+    }
+    out << (failed ? "RESULT: FAIL (" + std::to_string(failed) + " bound(s))" : std::string("RESULT: PASS")) << "\n";
+}
+
+}  // namespace bxc
