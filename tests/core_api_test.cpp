@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -608,7 +609,13 @@ std::vector<BadInstance> bad_instances() {
         {"vertex_format 0", BX_ERROR_INVALID_ARGUMENT,
          [](bx_instance_desc& d) { d.vertex_format = static_cast<bx_vertex_format>(0); }},
         {"vertex_format 2", BX_ERROR_INVALID_ARGUMENT,
-         [](bx_instance_desc& d) { d.vertex_format = static_cast<bx_vertex_format>(2); }},
+         [](bx_instance_desc& d) {
+             // 2 is outside the C++ range of bx_vertex_format (0..1); a C caller may store it, so store
+             // the int as C would instead of a UB static_cast.
+             const int two = 2;
+             static_assert(sizeof(d.vertex_format) == sizeof(two), "C enum is an int");
+             std::memcpy(&d.vertex_format, &two, sizeof(two));
+         }},
         {"index_format 8", BX_ERROR_INVALID_ARGUMENT,
          [](bx_instance_desc& d) { d.index_format = static_cast<bx_index_format>(8); }},
         {"index_format 0", BX_ERROR_INVALID_ARGUMENT,
@@ -790,11 +797,19 @@ TEST_F(CoreTest, UpdateRecordsTheBakeInPipelineOrder) {
     EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 2u) << "one transform dispatch per instance";
     EXPECT_EQ(count_pass(passes, BX_PASS_TRACE), 0u);
 
-    // The per-brick passes take their group counts from build_args.
+    // The per-brick passes take their group counts from the arguments the last build_args wrote: an
+    // indirect dispatch whose arguments lie in a buffer that build_args had bound.
+    const Job* build_args = nullptr;
     for (const Job& job : backend.jobs()) {
         if (job.type != Job::DISPATCH) continue;
+        if (job.pass == BX_PASS_BUILD_ARGS) build_args = &job;
         if (job.pass == BX_PASS_EMIT_SDF || job.pass == BX_PASS_FILL || job.pass == BX_PASS_BRICK_AABB) {
             EXPECT_TRUE(job.indirect) << bx_pass_name(job.pass) << " is a per-brick pass: indirect";
+            ASSERT_NE(build_args, nullptr) << bx_pass_name(job.pass) << " before build_args";
+            bool written_by_build_args = false;
+            for (const bx_binding& binding : build_args->bindings)
+                written_by_build_args |= binding.resource == job.indirect_buffer;
+            EXPECT_TRUE(written_by_build_args) << bx_pass_name(job.pass) << "'s indirect buffer is not bound by build_args";
         }
     }
 }
@@ -951,11 +966,27 @@ TEST_F(CoreTest, FailingBackendJobFailsTheUpdateAndKeepsItPending) {
 
 class GroupLimitTest : public CoreTest, public ::testing::WithParamInterface<uint32_t> {};
 
+// brixel_backend.h: "the core never dispatches more than caps.max_group_count groups per dimension".
+// A cascade has 64^3 voxels = 4096 groups of 64, which a 2D split covers for limits >= 64. Below that
+// (8 here: 8 x 8 = 64 groups in 2D, 512 in 3D) the core must loop or split into several dispatches, or
+// refuse the device with BX_ERROR_UNSUPPORTED ("the device lacks a required ... limit"); recording an
+// oversized dispatch is the one wrong answer.
 TEST_P(GroupLimitTest, UpdateAndTraceStayWithinMaxGroupCount) {
     backend.caps().max_group_count = GetParam();
     desc.cascade_count = 2;
     desc.cascades[1] = {4.0f, BX_CASCADE_STATIC};
-    create();
+    if (GetParam() < 64) {
+        char message[256] = "";
+        const bx_result result = bx_context_create(&desc, &context, message, sizeof(message));
+        if (result == BX_ERROR_UNSUPPORTED) {
+            context = nullptr;
+            std::printf("note: max_group_count %u refused with BX_ERROR_UNSUPPORTED: %s\n", GetParam(), message);
+            return;
+        }
+        ASSERT_EQ(result, BX_OK) << message;
+    } else {
+        create();
+    }
     Mesh& big = mesh(3000);  // 47 groups of 64 triangles: more than 8 in one dimension
     add_instance(big.instance());
     add_instance(big.instance(5.0f));
