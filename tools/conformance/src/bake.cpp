@@ -67,6 +67,25 @@ void GpuField::upload(bx_resource buffer, const void* data, uint64_t size) {
 
 GpuField::GpuField(const GpuHost& host, const Scene& scene, const CascadeFit& fit, const BakeOptions& options)
     : host_(host), options_(options) {
+    try {
+        bake(scene, fit);
+    } catch (...) {
+        release();
+        throw;
+    }
+}
+
+void GpuField::release() {
+    bx_context_destroy(context_);
+    context_ = nullptr;
+    if (host_.backend) {
+        host_.backend->destroy_resource(host_.backend->user, vertices_);
+        host_.backend->destroy_resource(host_.backend->user, indices_);
+    }
+    vertices_ = indices_ = 0;
+}
+
+void GpuField::bake(const Scene& scene, const CascadeFit& fit) {
     if (!host_.backend || !host_.begin || !host_.submit_wait)
         throw std::invalid_argument("GpuHost needs backend, begin and submit_wait");
     const bx_backend& be = *host_.backend;
@@ -99,16 +118,27 @@ GpuField::GpuField(const GpuHost& host, const Scene& scene, const CascadeFit& fi
     desc.cascades[0].voxel_size = fit.voxel_size;
     desc.cascades[0].flags = BX_CASCADE_STATIC;
     desc.max_instances = 1;
-    desc.max_triangles_per_update = std::max(desc.max_triangles_per_update, tris);
-    desc.max_references_per_update =
-        uint32_t(std::max<uint64_t>(desc.max_references_per_update, refs * 2 + 65536));
+    // Budgets from the CPU estimate (not the larger defaults: scratch buffers must fit the device's
+    // largest storage binding). When the device still cannot bind them, halve the per-update budgets
+    // and let several updates build the cascade.
+    desc.max_triangles_per_update = std::max<uint32_t>(tris, 1024);
+    desc.max_references_per_update = uint32_t(std::min<uint64_t>(refs * 2 + 65536, 0xFFFFFFFFull));
     uint32_t brick_room = bricks + bricks / 4 + 256;
-    desc.max_bricks_per_update = std::max(desc.max_bricks_per_update, brick_room);
-    desc.atlas_brick_capacity = std::max(desc.atlas_brick_capacity, brick_room);
+    desc.max_bricks_per_update = brick_room;
+    desc.atlas_brick_capacity = brick_room;
     char message[512] = {0};
-    bx_result r = bx_context_create(&desc, &context_, message, sizeof message);
+    bx_result r = BX_OK;
+    for (int attempt = 0; attempt < 6; ++attempt) {
+        message[0] = 0;
+        r = bx_context_create(&desc, &context_, message, sizeof message);
+        if (r != BX_ERROR_UNSUPPORTED && r != BX_ERROR_OUT_OF_MEMORY) break;
+        desc.max_bricks_per_update = std::max(256u, desc.max_bricks_per_update / 2);
+        desc.max_references_per_update = std::max(65536u, desc.max_references_per_update / 2);
+    }
     if (r != BX_OK)
         throw std::runtime_error(std::string("bx_context_create failed: ") + bx_result_name(r) + ": " + message);
+    options_.max_updates = std::max(options_.max_updates,
+                                    2 * ((bricks + desc.max_bricks_per_update - 1) / desc.max_bricks_per_update));
 
     bx_instance_desc inst;
     std::memset(&inst, 0, sizeof inst);
@@ -175,13 +205,7 @@ GpuField::GpuField(const GpuHost& host, const Scene& scene, const CascadeFit& fi
     rb.gpu_bytes = bx_gpu_bytes(context_);
 }
 
-GpuField::~GpuField() {
-    bx_context_destroy(context_);
-    if (host_.backend) {
-        host_.backend->destroy_resource(host_.backend->user, vertices_);
-        host_.backend->destroy_resource(host_.backend->user, indices_);
-    }
-}
+GpuField::~GpuField() { release(); }
 
 std::vector<bx_hit> GpuField::trace(const std::vector<bx_ray>& rays, double* out_ms) {
     if (rays.empty()) throw std::invalid_argument("trace: no rays");

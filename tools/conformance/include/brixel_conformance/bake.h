@@ -77,6 +77,8 @@ public:
     std::vector<bx_hit> trace(const std::vector<bx_ray>& rays, double* out_ms);
 
 private:
+    void bake(const Scene& scene, const CascadeFit& fit);
+    void release();
     void upload(bx_resource buffer, const void* data, uint64_t size);
     bx_resource create_buffer(uint64_t size, uint32_t usage, const char* name);
 
