@@ -39,7 +39,11 @@ void bx_voxelize(uint3 gid, uint tid)
     for (int y = vlo.y; y <= vhi.y; ++y)
     for (int x = vlo.x; x <= vhi.x; ++x) {
         uint v = bx_voxel_index(uint3(x, y, z));
-        if (voxel_map[pc.voxel_map_offset + v] != BX_VOXEL_UNBUILT) continue;
+#if BX_VOXELIZE_PHASE == 0
+        if (voxel_map[pc.voxel_map_offset + v] != BX_VOXEL_UNBUILT) continue;  // built already
+#else
+        if (voxel_ref_offset[v] == 0xFFFFFFFFu) continue;  // not built by this update (allocate decided)
+#endif
         float3 vmin = float3(x, y, z);
         if (!bx_triangle_box_overlap(a, b, c, vmin - grow, vmin + 1.0f + grow)) continue;
         ++kept;
@@ -48,7 +52,6 @@ void bx_voxelize(uint3 gid, uint tid)
         if (bx_triangle_box_overlap(a, b, c, vmin, vmin + 1.0f)) InterlockedOr(voxel_count[v], BX_CORE_FLAG);
 #else
         uint offset = voxel_ref_offset[v];
-        if (offset == 0xFFFFFFFFu) continue;  // voxel not built in this update
         uint slot;
         InterlockedAdd(voxel_cursor[v], 1u, slot);
         if (slot < (voxel_count[v] & ~BX_CORE_FLAG)) refs[offset + slot] = t;

@@ -967,15 +967,14 @@ TEST_F(CoreTest, FailingBackendJobFailsTheUpdateAndKeepsItPending) {
 class GroupLimitTest : public CoreTest, public ::testing::WithParamInterface<uint32_t> {};
 
 // brixel_backend.h: "the core never dispatches more than caps.max_group_count groups per dimension".
-// A cascade has 64^3 voxels = 4096 groups of 64, which a 2D split covers for limits >= 64. Below that
-// (8 here: 8 x 8 = 64 groups in 2D, 512 in 3D) the core must loop or split into several dispatches, or
-// refuse the device with BX_ERROR_UNSUPPORTED ("the device lacks a required ... limit"); recording an
-// oversized dispatch is the one wrong answer.
+// The core splits dispatches into 2D grids and documents BX_MIN_GROUP_COUNT (4096; Vulkan and D3D12
+// guarantee 65535). Below it the core must refuse the device with BX_ERROR_UNSUPPORTED; at or above it,
+// no recorded dispatch may exceed the limit. Recording an oversized dispatch is the one wrong answer.
 TEST_P(GroupLimitTest, UpdateAndTraceStayWithinMaxGroupCount) {
     backend.caps().max_group_count = GetParam();
     desc.cascade_count = 2;
     desc.cascades[1] = {4.0f, BX_CASCADE_STATIC};
-    if (GetParam() < 64) {
+    if (GetParam() < BX_MIN_GROUP_COUNT) {
         char message[256] = "";
         const bx_result result = bx_context_create(&desc, &context, message, sizeof(message));
         if (result == BX_ERROR_UNSUPPORTED) {
@@ -1013,7 +1012,7 @@ TEST_P(GroupLimitTest, UpdateAndTraceStayWithinMaxGroupCount) {
     // TearDown checks that no dispatch exceeded caps.max_group_count.
 }
 
-INSTANTIATE_TEST_SUITE_P(Limits, GroupLimitTest, ::testing::Values(8u, 64u, 65535u));
+INSTANTIATE_TEST_SUITE_P(Limits, GroupLimitTest, ::testing::Values(8u, 64u, BX_MIN_GROUP_COUNT, 65535u));
 
 TEST_F(CoreTest, ReadStatsAfterAnUpdate) {
     create();

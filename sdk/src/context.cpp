@@ -204,10 +204,15 @@ extern "C" bx_result bx_context_create(const bx_context_desc* desc, bx_context**
         if (r != BX_OK) r = bx_fail(ctx, r, "backend get_caps failed");
     }
     if (r == BX_OK) {
-        if (ctx->caps.max_group_count == 0 || ctx->caps.max_push_constant_bytes < BX_MAX_PUSH_CONSTANT_BYTES ||
+        // Vulkan and D3D12 guarantee 65535 groups per dimension; the core splits dispatches into 2D grids
+        // and needs 4096 (one cascade's 64^3 voxels are 4096 groups, and 4096^2 groups cover 2^30 threads).
+        if (ctx->caps.max_group_count < BX_MIN_GROUP_COUNT ||
+            ctx->caps.max_push_constant_bytes < BX_MAX_PUSH_CONSTANT_BYTES ||
             ctx->caps.storage_buffer_offset_alignment == 0)
-            r = bx_fail(ctx, BX_ERROR_UNSUPPORTED, "device limits too small (group count %u, push constants %u)",
-                        ctx->caps.max_group_count, ctx->caps.max_push_constant_bytes);
+            r = bx_fail(ctx, BX_ERROR_UNSUPPORTED,
+                        "device limits too small (max_group_count %u < %u or push constants %u < %u)",
+                        ctx->caps.max_group_count, BX_MIN_GROUP_COUNT, ctx->caps.max_push_constant_bytes,
+                        BX_MAX_PUSH_CONSTANT_BYTES);
         if (ctx->backend.cmd_timestamp == nullptr || ctx->backend.read_timestamps == nullptr) ctx->caps.timestamps = 0;
     }
     Sizes s{};

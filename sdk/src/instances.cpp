@@ -1,4 +1,6 @@
 // instances.cpp - instance creation and deletion: input validation and the persistent id table.
+#include <cstring>
+
 #include "context_internal.h"
 
 namespace {
@@ -8,10 +10,14 @@ bx_result validate_instance(bx_context* ctx, const bx_instance_desc* d)
         return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "flags 0x%x: must be BX_INSTANCE_STATIC", d->flags);
     if (!d->vertex_buffer) return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "vertex_buffer is 0");
     if (!d->index_buffer) return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "index_buffer is 0");
-    if (d->vertex_format != BX_VERTEX_FORMAT_FLOAT3)
-        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "unknown vertex_format %d", (int)d->vertex_format);
-    if (d->index_format != BX_INDEX_FORMAT_UINT16 && d->index_format != BX_INDEX_FORMAT_UINT32)
-        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "unknown index_format %d", (int)d->index_format);
+    // Read the enums as integers: a C caller may store any value, which is out of range for a C++ enum.
+    uint32_t vertex_format, index_format;
+    memcpy(&vertex_format, &d->vertex_format, sizeof vertex_format);
+    memcpy(&index_format, &d->index_format, sizeof index_format);
+    if (vertex_format != BX_VERTEX_FORMAT_FLOAT3)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "unknown vertex_format %u", vertex_format);
+    if (index_format != BX_INDEX_FORMAT_UINT16 && index_format != BX_INDEX_FORMAT_UINT32)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "unknown index_format %u", index_format);
     if (d->vertex_stride < 12 || d->vertex_stride > 252 || d->vertex_stride % 4)
         return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "vertex_stride %u: must be a multiple of 4 in 12..252",
                        d->vertex_stride);
