@@ -53,8 +53,14 @@ float bx_key_distance(uint key)  // signed distance (voxels)
     return (key & 1u) ? -d : d;
 }
 
-// Stored atlas value <-> signed distance (voxels).
-float bx_encode_distance(float d_voxels) { return saturate(0.5f + 0.5f * d_voxels / BX_ATLAS_RANGE_VOXELS); }
-float bx_decode_distance(float v) { return (v * 2.0f - 1.0f) * BX_ATLAS_RANGE_VOXELS; }
+// Stored atlas value <-> signed distance (voxels), see BX_ATLAS_DECODE_VOXELS. `negative` gives the side
+// (also for d == 0): codes 0..127 are behind the triangle, 128..255 in front.
+float bx_encode_distance(float d_voxels, bool negative)
+{
+    float c = floor(128.0f + 128.0f * d_voxels);
+    c = negative ? clamp(c, 0.0f, 127.0f) : clamp(c, 128.0f, 255.0f);
+    return c / 255.0f;  // the R8_UNORM store rounds c / 255 back to exactly c
+}
+float bx_decode_distance(float v) { return BX_ATLAS_DECODE_VOXELS(round(v * 255.0f)); }
 
 #endif // BX_COMMON_HLSLI

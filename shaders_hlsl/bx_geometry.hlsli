@@ -58,6 +58,28 @@ inline float3 bx_closest_point_triangle(float3 p, float3 a, float3 b, float3 c)
     return a + ab * v + ac * w;
 }
 
+// Separating-axis test of the triangle (v0, v1, v2, relative to the box centre) against the box of half
+// extents h along one axis. A tiny relative slack keeps touching cases (shared faces) on the "overlap" side.
+inline bool bx_sat_axis(float3 v0, float3 v1, float3 v2, float3 h, float3 ax)
+{
+    float p0 = dot(v0, ax);
+    float p1 = dot(v1, ax);
+    float p2 = dot(v2, ax);
+    float r = h.x * abs(ax.x) + h.y * abs(ax.y) + h.z * abs(ax.z);
+    float lo = min(p0, min(p1, p2));
+    float hi = max(p0, max(p1, p2));
+    float slack = 1e-6f * (r + abs(lo) + abs(hi));
+    return !(lo > r + slack || hi < -r - slack);
+}
+
+// The three axes box_axis x e for one triangle edge e.
+inline bool bx_sat_edge_axes(float3 v0, float3 v1, float3 v2, float3 e, float3 h)
+{
+    return bx_sat_axis(v0, v1, v2, h, float3(0.0f, -e.z, e.y)) &&
+           bx_sat_axis(v0, v1, v2, h, float3(e.z, 0.0f, -e.x)) &&
+           bx_sat_axis(v0, v1, v2, h, float3(-e.y, e.x, 0.0f));
+}
+
 // Does triangle (a, b, c) intersect the axis-aligned box [bmin, bmax]? Exact separating axis test
 // (Akenine-Moeller): 3 box axes, the triangle normal, 9 edge cross products. Touching counts as
 // intersecting. Degenerate triangles are tested as the segment/point they are (the normal axis vanishes).
@@ -84,25 +106,9 @@ inline bool bx_triangle_box_overlap(float3 a, float3 b, float3 c, float3 bmin, f
         float r = h.x * abs(n.x) + h.y * abs(n.y) + h.z * abs(n.z);
         if (abs(d) > r) return false;
     }
-    // Edge cross products with the box axes: axis = box_axis x edge.
-    float3 edges[3] = { e0, e1, e2 };
-    for (int i = 0; i < 3; ++i) {
-        float3 e = edges[i];
-        float3 axes[3] = { float3(0.0f, -e.z, e.y), float3(e.z, 0.0f, -e.x), float3(-e.y, e.x, 0.0f) };
-        for (int j = 0; j < 3; ++j) {
-            float3 ax = axes[j];
-            float p0 = dot(v0, ax);
-            float p1 = dot(v1, ax);
-            float p2 = dot(v2, ax);
-            float r = h.x * abs(ax.x) + h.y * abs(ax.y) + h.z * abs(ax.z);
-            float lo = min(p0, min(p1, p2));
-            float hi = max(p0, max(p1, p2));
-            // A tiny relative slack keeps touching cases (shared faces) on the "overlap" side.
-            float slack = 1e-6f * (r + abs(lo) + abs(hi));
-            if (lo > r + slack || hi < -r - slack) return false;
-        }
-    }
-    return true;
+    // Edge cross products with the box axes: axis = box_axis x edge (written out: no local arrays).
+    return bx_sat_edge_axes(v0, v1, v2, e0, h) && bx_sat_edge_axes(v0, v1, v2, e1, h) &&
+           bx_sat_edge_axes(v0, v1, v2, e2, h);
 }
 
 // Locally oriented distance from p to triangle (a, b, c), exact in magnitude: positive on the side the

@@ -69,6 +69,6 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         uint s = tid + k3 * BX_GROUP_1D;
         uint key = cells[src][s].x;
         float d = key == BX_KEY_NONE ? BX_ATLAS_RANGE_VOXELS : bx_key_distance(key);
-        atlas[origin + bx_sample_coord(s)] = bx_encode_distance(d);
+        atlas[origin + bx_sample_coord(s)] = bx_encode_distance(d, key != BX_KEY_NONE && (key & 1u) != 0u);
     }
 }

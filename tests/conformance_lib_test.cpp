@@ -363,8 +363,8 @@ TEST(DistanceMeasures, ExactFieldHasOnlyQuantisationError) {
     EXPECT_EQ(m.local_unmatched, 0u);
     EXPECT_GT(m.near.count, 100000u);
     EXPECT_GT(m.local.count, m.near.count);
-    // Rounding to R8 costs at most half a step: 1/255 voxel = 0.0275 brixel (+ float slack).
-    const double q = 7.0 / 255.0 + 1e-3;
+    // Rounding to R8 costs at most half a step: 1/256 voxel = 0.0273 brixel (+ float slack).
+    const double q = 7.0 / 256.0 + 1e-3;
     EXPECT_LE(m.near.max, q);
     EXPECT_LE(m.local.max, q);
 }
@@ -375,8 +375,8 @@ TEST(DistanceMeasures, PerturbedFieldIsDetected) {
     Grid grid = fit_cascade(s, 0.0f).grid;
     ReferenceField f = make_reference_field(s, grid);
     DistanceMeasures clean = measure_distances(f.view(), s, gt);
-    EXPECT_LE(clean.near.max, 7.0 / 255.0 + 1e-3);
-    // Shift every non-saturated texel of one brick by 20 steps = 20 * 2/255 voxel = 1.1 brixel.
+    EXPECT_LE(clean.near.max, 7.0 / 256.0 + 1e-3);
+    // Shift every non-saturated texel of one brick by 20 steps = 20/128 voxel = 1.1 brixel.
     FieldView v = f.view();
     uint32_t brick = BX_VOXEL_EMPTY;
     for (uint32_t e : f.voxel_map)

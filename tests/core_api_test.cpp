@@ -110,6 +110,15 @@ void expect_no_violations(const RecordingBackend& backend) {
                                               << backend.violation_report();
 }
 
+// Reads the stats of the last update; the recording backend runs no dispatch, so its counters show
+// nothing deferred and the core learns that nothing is pending.
+void expect_nothing_pending(bx_context* context) {
+    bx_update_stats stats;
+    ASSERT_EQ(bx_read_stats(context, &stats), BX_OK) << bx_context_last_error(context);
+    EXPECT_EQ(stats.references_deferred, 0u);
+    EXPECT_EQ(stats.allocation_failures, 0u);
+}
+
 class CoreTest : public ::testing::Test {
 protected:
     void SetUp() override { desc = small_desc(backend.table()); }
@@ -223,12 +232,9 @@ TEST(ContextDesc, DefaultsAreTheDocumentedValues) {
     EXPECT_EQ(desc.cascades[0].voxel_size, 1.0f);
     EXPECT_EQ(desc.cascades[0].flags, BX_CASCADE_STATIC);
     EXPECT_EQ(desc.max_instances, 1024u);
-    // "1M triangles, 4M references": binary or decimal millions are both a fair reading of the header.
-    EXPECT_TRUE(desc.max_triangles_per_update == (1u << 20) || desc.max_triangles_per_update == 1000000u)
-        << desc.max_triangles_per_update;
-    EXPECT_TRUE(desc.max_references_per_update == (4u << 20) || desc.max_references_per_update == 4000000u)
-        << desc.max_references_per_update;
-    EXPECT_EQ(desc.max_bricks_per_update, 16384u);
+    EXPECT_EQ(desc.max_triangles_per_update, 1u << 19);
+    EXPECT_EQ(desc.max_references_per_update, 1u << 21);
+    EXPECT_EQ(desc.max_bricks_per_update, 8192u);
     EXPECT_EQ(desc.atlas_brick_capacity, 32768u);
 }
 
@@ -657,6 +663,7 @@ TEST_F(CoreTest, InstanceCreateRejectsInvalidDescriptions) {
     }
     // Nothing changed: the next update has nothing to rebuild (the one instance was baked before).
     update();
+    expect_nothing_pending(context);
     EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 0u) << "a rejected instance_create changed the scene";
 }
 
@@ -879,11 +886,27 @@ TEST_F(CoreTest, TransformDispatchReadsTheInstance) {
     }
 }
 
+TEST_F(CoreTest, UpdateAfterABuildRevisitsUnbuiltVoxelsUntilStatsShowNoneLeft) {
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    update();
+    // Without reading the stats the core cannot know whether the build left work over budget, so the
+    // next update visits the unbuilt voxels again (incrementally: no reset of the free list).
+    std::vector<bx_pass> passes = update();
+    EXPECT_EQ(count_pass(passes, BX_PASS_VOXELIZE_COUNT), 1u);
+    EXPECT_EQ(count_pass(passes, BX_PASS_INIT_FREE_LIST), 0u);
+    expect_nothing_pending(context);
+    passes = update();
+    EXPECT_EQ(count_pass(passes, BX_PASS_VOXELIZE_COUNT), 0u);
+}
+
 TEST_F(CoreTest, SecondUpdateWithoutChangesReusesTheStaticCascade) {
     create();
     Mesh& cube = mesh();
     add_instance(cube.instance());
     update();
+    expect_nothing_pending(context);
     for (int round = 0; round < 3; ++round) {
         const std::vector<bx_pass> passes = update();
         SCOPED_TRACE("dispatched: " + pass_list(passes));
@@ -899,12 +922,14 @@ TEST_F(CoreTest, CreatingAnInstanceRebuilds) {
     Mesh& cube = mesh();
     add_instance(cube.instance());
     update();
+    expect_nothing_pending(context);
     update();
     add_instance(cube.instance(3.0f));
     const std::vector<bx_pass> passes = update();
     SCOPED_TRACE("dispatched: " + pass_list(passes));
     EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 2u) << "rebuilt from scratch: both instances";
     for (bx_pass pass : kBakePasses) EXPECT_GT(count_pass(passes, pass), 0u) << bx_pass_name(pass);
+    expect_nothing_pending(context);
     EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 0u) << "and cached again afterwards";
 }
 
@@ -920,6 +945,7 @@ TEST_F(CoreTest, DestroyingAnInstanceRebuilds) {
     SCOPED_TRACE("dispatched: " + pass_list(passes));
     EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 1u) << "rebuilt from scratch: the remaining instance";
     for (bx_pass pass : kBakePasses) EXPECT_GT(count_pass(passes, pass), 0u) << bx_pass_name(pass);
+    expect_nothing_pending(context);
     EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 0u);
 }
 

@@ -21,8 +21,11 @@ namespace {
 
 const char* kUsage =
     "usage: brixel conform MESH [--voxel-size S] [--rays N] [--seed K] [--json FILE] [--image FILE]\n"
+    "                      [--max-bricks-per-update N]\n"
     "  MESH            mesh file (OBJ, PLY, OFF, glTF) or proc:room | proc:spheres | proc:wall | proc:smalltris\n"
     "  --voxel-size S  voxel edge in world units (default: fit the scene in one 64^3 cascade)\n"
+    "  --max-bricks-per-update N  brick budget of one update (default: sized to the scene); smaller\n"
+    "                  budgets defer work to later updates\n"
     "  --rays N        measurement rays (default 20000)\n"
     "  --seed K        ray seed (default 1)\n"
     "  --json FILE     write the measurement as JSON\n"
@@ -58,6 +61,10 @@ Args parse_conform(int argc, char** argv) {
             double v = parse_number(arg, value(), false);
             if (!(v > 0)) throw UsageError{"--voxel-size must be > 0"};
             a.options.voxel_size = float(v);
+        } else if (arg == "--max-bricks-per-update") {
+            double v = parse_number(arg, value(), true);
+            if (v < 1 || v > 16777216) throw UsageError{"--max-bricks-per-update must be in 1..16777216"};
+            a.options.bake.max_bricks_per_update = uint32_t(v);
         } else if (arg == "--rays") {
             double v = parse_number(arg, value(), true);
             if (v < 1 || v > 100000000) throw UsageError{"--rays must be in 1..100000000"};

@@ -158,9 +158,9 @@ extern "C" void bx_context_desc_defaults(bx_context_desc* desc)
     desc->cascades[0].voxel_size = 1.0f;
     desc->cascades[0].flags = BX_CASCADE_STATIC;
     desc->max_instances = 1024;
-    desc->max_triangles_per_update = 1u << 20;
-    desc->max_references_per_update = 4u << 20;
-    desc->max_bricks_per_update = 16384;
+    desc->max_triangles_per_update = 1u << 19;
+    desc->max_references_per_update = 1u << 21;
+    desc->max_bricks_per_update = 8192;
     desc->atlas_brick_capacity = 32768;
 }
 

@@ -39,6 +39,7 @@ struct bx_context {
     bool gpu_initialised = false;  // free list and voxel maps written by an update
     bool static_dirty = true;      // static instances changed since the last bake
     bool has_stats = false;        // an update has run, counters hold its stats
+    bool maybe_pending = false;    // the last build may have left voxels unbuilt (cleared by bx_read_stats)
 };
 
 // Every buffer of the context, for loops that treat them alike (destroy, memory accounting).

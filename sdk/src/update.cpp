@@ -2,6 +2,7 @@
 //
 // Job sequence of a rebuild (every job sees the writes of the previous ones, see brixel_backend.h):
 //   reset:    voxel maps := UNBUILT, free list := all bricks                       (first update / change)
+//   (the per-cascade jobs below also run, without the reset, while earlier work may still be pending)
 //   stats:    counters := 0 (but the free count)
 //   per cascade: voxel scratch := 0, transform (one dispatch per instance), voxelize_count, allocate,
 //             voxelize_scatter, build_args, emit_sdf, fill, brick_aabb (indirect, one group per brick),
@@ -223,17 +224,19 @@ extern "C" bx_result bx_update(bx_context* ctx, void* command_list)
                            (unsigned long long)triangles[c], ctx->desc.max_triangles_per_update);
     Recorder rec(ctx, command_list);
     bool rebuild = !ctx->gpu_initialised || ctx->static_dirty;
+    bool build = rebuild || ctx->maybe_pending;  // an incremental build only visits UNBUILT voxels
     // Stats of this update: clear every counter but the free count (which persists).
     BX_TRY(rec.fill(ctx->counters, 0, BX_COUNTER_FREE_COUNT * 4, 0));
     BX_TRY(rec.fill(ctx->counters, (BX_COUNTER_FREE_COUNT + 1) * 4, (BX_COUNTER_COUNT - BX_COUNTER_FREE_COUNT - 1) * 4, 0));
-    if (rebuild) {
-        BX_TRY(record_reset(ctx, rec));
+    if (rebuild) BX_TRY(record_reset(ctx, rec));
+    if (build) {
         for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
             BX_TRY(record_cascade(ctx, rec, c, culled[c], (uint32_t)triangles[c]));
     }
     BX_TRY(record_cascade_infos(ctx, rec));
     ctx->gpu_initialised = true;
     ctx->static_dirty = false;
+    ctx->maybe_pending = build;
     ctx->has_stats = true;
     return bx_ok(ctx);
 }
@@ -257,6 +260,9 @@ extern "C" bx_result bx_read_stats(bx_context* ctx, bx_update_stats* out)
         s.bad_triangles = c[BX_COUNTER_BAD_TRIANGLES];
         int32_t free_count = (int32_t)c[BX_COUNTER_FREE_COUNT];
         s.bricks_in_use = ctx->desc.atlas_brick_capacity - (uint32_t)(free_count < 0 ? 0 : free_count);
+        // The stats are those of the last update: if it left nothing unbuilt, later updates can skip the
+        // voxelizer until instances change.
+        ctx->maybe_pending = s.references_deferred != 0 || s.allocation_failures != 0;
     }
     *out = s;
     return bx_ok(ctx);

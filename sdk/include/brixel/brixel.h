@@ -69,7 +69,8 @@ typedef struct bx_context_desc {
 } bx_context_desc;
 
 /* Fill desc with defaults: one static cascade of voxel_size 1 at the origin, 1024 instances,
- * 1M triangles, 4M references and 16384 bricks per update, 32768 atlas bricks. backend is set to NULL. */
+ * 2^19 triangles, 2^21 references and 8192 bricks per update, 32768 atlas bricks (about 86 MiB of GPU
+ * memory, see bx_context_gpu_bytes). backend is set to NULL. */
 void bx_context_desc_defaults(bx_context_desc* desc);
 
 /* GPU memory (bytes) a context created from desc allocates, or 0 when desc is invalid. desc may be NULL (0). */
@@ -134,10 +135,12 @@ uint32_t bx_instance_count(const bx_context* context);
 
 /* Record the work that brings every cascade up to date into command_list (a VkCommandBuffer for the
  * Vulkan backend, in the recording state). Changing the set of static instances rebuilds the static
- * cascades from scratch on the next update; an update with no change records only bookkeeping.
+ * cascades from scratch on the next update. Work over the reference or brick budget (or a full atlas)
+ * stays unbuilt, is counted in the stats and is built by the following updates: after an update that
+ * built anything, the next update visits the voxels still unbuilt again, unless bx_read_stats has shown
+ * that nothing was left; then an update with no change records only bookkeeping.
  * Errors: BX_ERROR_CAPACITY when the instances in a cascade hold more than max_triangles_per_update
- * triangles (nothing is recorded). Work over the reference or brick budget stays unbuilt and is
- * counted in the stats. */
+ * triangles (nothing is recorded). */
 bx_result bx_update(bx_context* context, void* command_list);
 
 typedef struct bx_update_stats {
@@ -151,7 +154,8 @@ typedef struct bx_update_stats {
     uint32_t bricks_in_use;        /* bricks allocated in the atlas after the last update */
 } bx_update_stats;
 
-/* Read the stats of the last update synchronously (waits for the GPU through the backend). */
+/* Read the stats of the last update synchronously (waits for the GPU through the backend). When they show
+ * nothing left unbuilt, later updates without changes skip the voxelizer (see bx_update). */
 bx_result bx_read_stats(bx_context* context, bx_update_stats* out_stats);
 
 /* ---- Tracing -------------------------------------------------------------------------------- */

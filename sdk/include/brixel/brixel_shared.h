@@ -55,10 +55,15 @@ typedef struct bx_uint3 { uint32_t x, y, z; } bx_uint3;
 #define BX_AABB_EMPTY 0xFFFFFFFFu
 #define BX_AABB_BITS 9u
 
-/* Stored brixel value (R8_UNORM): v = saturate(0.5 + 0.5 * d / voxel_size), d the locally oriented
- * distance (positive on the side the nearest triangle faces). |d| is the unsigned distance; |d| >= one voxel
- * is saturated. Quantisation step: 2/255 voxel = 0.0549 brixel. */
+/* Stored brixel value (R8_UNORM, code c = round(255 v) of the texel value v): the locally oriented distance
+ * d (positive on the side the nearest triangle faces), in voxels, is
+ *     d = (c + 0.5) / 128 - 1          (BX_ATLAS_DECODE_VOXELS)
+ * Codes 0..127 lie behind the nearest triangle, 128..255 in front: zero is not a code, so every sample keeps
+ * its side, even one lying on the surface. |d| is the unsigned distance. Step 1/128 voxel (0.0547 brixel):
+ * a decoded value is within half a step (0.0273 brixel) of the true one. Codes 0 and 255 are saturated:
+ * the distance is at least 127.5/128 voxel. */
 #define BX_ATLAS_RANGE_VOXELS 1.0f
+#define BX_ATLAS_DECODE_VOXELS(code) ((((float)(code)) + 0.5f) / 128.0f - 1.0f)
 
 /* Group sizes of the passes. */
 #define BX_GROUP_1D 64u

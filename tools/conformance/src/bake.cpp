@@ -124,8 +124,10 @@ void GpuField::bake(const Scene& scene, const CascadeFit& fit) {
     desc.max_triangles_per_update = std::max<uint32_t>(tris, 1024);
     desc.max_references_per_update = uint32_t(std::min<uint64_t>(refs * 2 + 65536, 0xFFFFFFFFull));
     uint32_t brick_room = bricks + bricks / 4 + 256;
-    desc.max_bricks_per_update = brick_room;
-    desc.atlas_brick_capacity = brick_room;
+    desc.max_bricks_per_update = options_.max_bricks_per_update ? options_.max_bricks_per_update : brick_room;
+    // The atlas gets twice the estimate: surfaces that lie exactly on voxel faces give bricks to the voxels
+    // on both sides, and the CPU grid may round such faces differently from the GPU's.
+    desc.atlas_brick_capacity = 2 * bricks + 1024;
     char message[512] = {0};
     bx_result r = BX_OK;
     for (int attempt = 0; attempt < 6; ++attempt) {

@@ -51,9 +51,10 @@ std::vector<double> gather(const std::vector<BrickRef>& bricks, Fn&& fn) {
 }  // namespace
 
 uint8_t encode_distance(float d, float voxel_size) {
-    float v = 0.5f + 0.5f * d / (BX_ATLAS_RANGE_VOXELS * voxel_size);
-    v = v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v);
-    return uint8_t(std::lround(v * 255.0f));
+    float c = std::floor(128.0f + 128.0f * d / (BX_ATLAS_RANGE_VOXELS * voxel_size));
+    bool negative = std::signbit(d);
+    c = negative ? std::min(std::max(c, 0.0f), 127.0f) : std::min(std::max(c, 128.0f), 255.0f);
+    return uint8_t(c);
 }
 
 Summary measure_distance_near(const FieldView& field, const GroundTruth& truth, uint64_t* bad_brick_ids) {

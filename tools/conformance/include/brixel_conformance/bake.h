@@ -37,6 +37,7 @@ struct GpuHost {
 struct BakeOptions {
     uint32_t max_updates = 8;        // bx_update calls until nothing is deferred
     uint32_t max_iterations = 1024;  // bx_trace_desc.max_iterations
+    uint32_t max_bricks_per_update = 0;  // 0: sized from the scene; else forces deferral over updates
 };
 
 // The baked cascade, read back.

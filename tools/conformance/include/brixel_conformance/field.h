@@ -30,11 +30,11 @@ struct FieldView {
 // Is a voxel map entry a brick id (not BX_VOXEL_EMPTY, BX_VOXEL_UNBUILT or BX_INVALID_BRICK)?
 inline bool is_brick(uint32_t entry) { return entry < BX_INVALID_BRICK; }
 
-// Signed distance (world) that stored byte v stands for: (v / 255 * 2 - 1) * voxel_size.
+// Signed distance (world) that stored byte v stands for (BX_ATLAS_DECODE_VOXELS, brixel_shared.h).
 inline float decode_distance(uint8_t v, float voxel_size) {
-    return (float(v) / 255.0f * 2.0f - 1.0f) * BX_ATLAS_RANGE_VOXELS * voxel_size;
+    return BX_ATLAS_DECODE_VOXELS(v) * BX_ATLAS_RANGE_VOXELS * voxel_size;
 }
-// Stored byte for signed distance d (world): round(255 * saturate(0.5 + 0.5 d / voxel_size)).
+// Stored byte for signed distance d (world), as the fill pass writes it (d == -0 counts as behind).
 uint8_t encode_distance(float d, float voxel_size);
 // Saturated bytes stand for |d| >= one voxel, not a distance.
 inline bool is_saturated(uint8_t v) { return v == 0 || v == 255; }
