@@ -68,7 +68,8 @@ TEST_P(Conformance, MeetsIssue2Bounds) {
     try {
         scene = bxc::load_scene(spec);
     } catch (const std::runtime_error& e) {
-        GTEST_SKIP() << e.what() << " (run scripts/setup.sh to fetch the test meshes)";
+        // A missing mesh is a failure, not a skip: `make test` fetches the meshes first (scripts/setup.sh).
+        FAIL() << e.what() << " (run scripts/setup.sh to fetch the test meshes)";
     }
     bxc::ConformOptions options;  // default fit, 20000 rays, seed 1: the issue's measurement
     bxc::Measurement m;
