@@ -53,6 +53,10 @@ float bx_key_distance(uint key)  // signed distance (voxels)
     return (key & 1u) ? -d : d;
 }
 
+// Bricks with at most this many triangles are computed exactly, every brixel against every triangle,
+// by the fill pass (cheaper than one jump-flood step); emit_sdf and the flood handle heavier bricks.
+#define BX_LIGHT_BRICK_TRIANGLES 32u
+
 // Stored atlas value <-> signed distance (voxels), see BX_ATLAS_DECODE_VOXELS. `negative` gives the side
 // (also for d == 0): codes 0..127 are behind the triangle, 128..255 in front.
 float bx_encode_distance(float d_voxels, bool negative)

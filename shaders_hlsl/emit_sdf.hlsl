@@ -2,8 +2,9 @@
 // (references of its voxel, gathered with the voxel box grown by one brixel so that neighbouring bricks
 // see the same triangles near their shared face) are staged through groupshared memory in tiles of 64;
 // every brixel within BX_EMIT_BAND brixels of a triangle's box gets the exact locally oriented distance
-// to it. Each brixel keeps the smallest key (bx_make_key) and its triangle in the scratch buffer; brixels
-// near no triangle keep BX_KEY_NONE and are filled by the fill pass.
+// to it. Each brixel keeps the smallest key (bx_make_key) and the index of its triangle in the brick's
+// reference list in the scratch buffer; brixels near no triangle keep BX_KEY_NONE for the fill pass.
+// Light bricks (BX_LIGHT_BRICK_TRIANGLES or fewer) are skipped: the fill pass computes them exactly.
 #include "bx_common.hlsli"
 
 [[vk::binding(0, 0)]] StructuredBuffer<bx_build_entry> build_list;
@@ -32,6 +33,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     bx_build_entry e = build_list[slot];
     if (e.brick == BX_INVALID_BRICK) return;  // uniform per group
     uint n = min(e.ref_count, voxel_cursor[e.voxel]);
+    if (n <= BX_LIGHT_BRICK_TRIANGLES) return;  // uniform per group: the fill pass computes it exactly
     float3 voxel = (float3)bx_voxel_coord(e.voxel);
     const float inv_cells = 1.0f / (float)BX_BRICK_CELLS;
 
@@ -56,7 +58,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             tile_c[tid] = c;
             tile_lo[tid] = min(a, min(b, c)) - band;
             tile_hi[tid] = max(a, max(b, c)) + band;
-            tile_id[tid] = t;
+            tile_id[tid] = base + tid;  // index in the brick's reference list
         }
         GroupMemoryBarrierWithGroupSync();
         uint count = min(n - base, BX_GROUP_1D);

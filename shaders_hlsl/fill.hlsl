@@ -1,9 +1,12 @@
-// fill: one group per brick of the build list. Brixels that emit_sdf left without a distance are filled
-// by a jump flood over the brick (steps 4, 2, 1 and one more 1): every brixel looks at its 26 neighbours
-// at the step distance and measures its exact distance to the triangles they hold, keeping the closest.
-// So every filled value is an exact distance to a real triangle of the brick (never below the true
-// local distance); the flood only risks picking a slightly farther triangle. Finally the signed distances
-// are written to the R8 atlas (format-less storage image writes, compiled with --nsf).
+// fill: one group per brick of the build list. Fills the brixels that emit_sdf left without a distance,
+// then writes the brick to the R8 atlas (format-less storage image writes, compiled with --nsf).
+//  - Light bricks (at most BX_LIGHT_BRICK_TRIANGLES, fewer than the evaluations of one flood step): every
+//    brixel gets its exact distance to all of the brick's triangles (emit_sdf left them alone).
+//  - Heavy bricks: a jump flood (steps 4, 2, 1 and one more 1): every brixel looks at its 26 neighbours
+//    at the step distance and measures its exact distance to the triangles they hold, keeping the
+//    closest. Every filled value is an exact distance to a real triangle of the brick (never below the
+//    true local distance); the flood only risks picking a slightly farther triangle.
+// The brick's first BX_FILL_SHARED_TRIS triangles are staged in groupshared memory.
 #include "bx_common.hlsli"
 
 [[vk::binding(0, 0)]] StructuredBuffer<bx_build_entry> build_list;
@@ -11,17 +14,34 @@
 [[vk::binding(2, 0)]] StructuredBuffer<uint2> scratch;
 [[vk::binding(3, 0)]] RWTexture3D<float> atlas;
 [[vk::binding(4, 0)]] StructuredBuffer<uint> counters;
+[[vk::binding(5, 0)]] StructuredBuffer<uint> refs;
+[[vk::binding(6, 0)]] StructuredBuffer<uint> voxel_cursor;
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
 
 #define PER_THREAD 8u
+#define BX_FILL_SHARED_TRIS 128u
 
 groupshared uint2 cells[2][BX_BRICK_SAMPLES];
+groupshared float3 tri_a[BX_FILL_SHARED_TRIS];
+groupshared float3 tri_b[BX_FILL_SHARED_TRIS];
+groupshared float3 tri_c[BX_FILL_SHARED_TRIS];
 
-uint key_to(float3 p, uint t)
+// Key of point p against triangle `local` of the brick's reference list.
+uint key_to(float3 p, uint local, bx_build_entry e)
 {
+    float3 a, b, c;
+    if (local < BX_FILL_SHARED_TRIS) {
+        a = tri_a[local];
+        b = tri_b[local];
+        c = tri_c[local];
+    } else {
+        uint t = refs[e.ref_offset + local];
+        a = triangles[3u * t + 0u].xyz;
+        b = triangles[3u * t + 1u].xyz;
+        c = triangles[3u * t + 2u].xyz;
+    }
     float facing;
-    float d = bx_oriented_distance(p, triangles[3u * t + 0u].xyz, triangles[3u * t + 1u].xyz,
-                                   triangles[3u * t + 2u].xyz, facing);
+    float d = bx_oriented_distance(p, a, b, c, facing);
     return bx_make_key(d, facing);
 }
 
@@ -35,13 +55,36 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     float3 voxel = (float3)bx_voxel_coord(e.voxel);
     const float inv_cells = 1.0f / (float)BX_BRICK_CELLS;
 
-    for (uint k = 0; k < PER_THREAD; ++k) {
-        uint s = tid + k * BX_GROUP_1D;
-        cells[0][s] = scratch[slot * BX_BRICK_SAMPLES + s];
+    uint n = min(e.ref_count, voxel_cursor[e.voxel]);
+    for (uint i = tid; i < min(n, BX_FILL_SHARED_TRIS); i += BX_GROUP_1D) {
+        uint t = refs[e.ref_offset + i];
+        tri_a[i] = triangles[3u * t + 0u].xyz;
+        tri_b[i] = triangles[3u * t + 1u].xyz;
+        tri_c[i] = triangles[3u * t + 2u].xyz;
     }
+    if (n > BX_LIGHT_BRICK_TRIANGLES) {
+        for (uint k = 0; k < PER_THREAD; ++k) {
+            uint s = tid + k * BX_GROUP_1D;
+            cells[0][s] = scratch[slot * BX_BRICK_SAMPLES + s];
+        }
+    }
+    GroupMemoryBarrierWithGroupSync();
     uint src = 0;
+    bool light = n <= BX_LIGHT_BRICK_TRIANGLES;  // uniform per group
+    if (light) {
+        for (uint k1 = 0; k1 < PER_THREAD; ++k1) {
+            uint s = tid + k1 * BX_GROUP_1D;
+            uint2 best = uint2(BX_KEY_NONE, 0u);
+            float3 p = voxel + (float3)bx_sample_coord(s) * inv_cells;
+            for (uint i = 0; i < n; ++i) {
+                uint key = key_to(p, i, e);
+                if (key < best.x) best = uint2(key, i);
+            }
+            cells[0][s] = best;
+        }
+    }
     const int steps[4] = { 4, 2, 1, 1 };
-    for (uint r = 0; r < 4u; ++r) {
+    for (uint r = 0; r < (light ? 0u : 4u); ++r) {
         GroupMemoryBarrierWithGroupSync();
         int step = steps[r];
         for (uint k2 = 0; k2 < PER_THREAD; ++k2) {
@@ -56,7 +99,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
                 if (any(q < 0) || any(q > 7)) continue;
                 uint2 other = cells[src][bx_sample_index((uint3)q)];
                 if (other.x == BX_KEY_NONE || (best.x != BX_KEY_NONE && other.y == best.y)) continue;
-                uint key = key_to(p, other.y);
+                uint key = key_to(p, other.y, e);
                 if (key < best.x) best = uint2(key, other.y);
             }
             cells[1u - src][s] = best;

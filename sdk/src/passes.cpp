@@ -38,7 +38,7 @@ const bx_pass_info kPasses[BX_PASS_COUNT] = {
     BX_PASS(voxelize_scatter, CASCADE_PC, SB, SB, SB, SB, SB, SB, SB),
     BX_PASS(build_args, CASCADE_PC, SB, SB),
     BX_PASS(emit_sdf, CASCADE_PC, SB, SB, SB, SB, SB, SB),
-    BX_PASS(fill, CASCADE_PC, SB, SB, SB, SI, SB),
+    BX_PASS(fill, CASCADE_PC, SB, SB, SB, SI, SB, SB, SB),
     BX_PASS(brick_aabb, CASCADE_PC, SB, TX, SB, SB, SB, SB),
     BX_PASS(tree_bottom, CASCADE_PC, SB, SB, SB),
     BX_PASS(tree_top, CASCADE_PC, SB),
@@ -53,7 +53,7 @@ const size_t* const kSizes[BX_PASS_COUNT] = {
 };
 
 // Bindings per pass (the lists above are zero-padded to BX_MAX_BINDINGS, so the count is kept here).
-const uint32_t kBindingCounts[BX_PASS_COUNT] = {2, 4, 7, 6, 7, 2, 6, 5, 6, 3, 1, 7};
+const uint32_t kBindingCounts[BX_PASS_COUNT] = {2, 4, 7, 6, 7, 2, 6, 7, 6, 3, 1, 7};
 }  // namespace
 
 const bx_pass_info& bx_get_pass_info(bx_pass pass)

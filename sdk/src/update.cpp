@@ -178,7 +178,8 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const s
                          bx_bind(ctx->voxel_cursor), bx_bind(ctx->scratch), bx_bind(ctx->counters)};
     BX_TRY(rec.indirect(BX_PASS_EMIT_SDF, emit, BX_N(emit), pc));
     bx_binding fill[] = {bx_bind(ctx->build_list), bx_bind(ctx->triangles), bx_bind(ctx->scratch),
-                         bx_bind_resource(ctx->atlas), bx_bind(ctx->counters)};
+                         bx_bind_resource(ctx->atlas), bx_bind(ctx->counters), bx_bind(ctx->refs),
+                         bx_bind(ctx->voxel_cursor)};
     BX_TRY(rec.indirect(BX_PASS_FILL, fill, BX_N(fill), pc));
     bx_binding box[] = {bx_bind(ctx->build_list), bx_bind_resource(ctx->atlas), bx_bind(ctx->brick_aabbs),
                         bx_bind(ctx->voxel_map),  bx_bind(ctx->free_list),      bx_bind(ctx->counters)};
