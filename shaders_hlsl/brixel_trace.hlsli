@@ -68,6 +68,16 @@ float bx_exit(float3 o, float3 inv_d, float3 lo, float3 hi)
     return min(b.x, min(b.y, b.z));
 }
 
+// Packed box (brixels of the cascade) -> voxel units, padded by 1e-4 voxel: boxes only cull, and a ray
+// lying in the plane of a box face (axis-aligned rays on grid lines) must not miss it by a rounding error.
+float2 bx_ray_packed_box(float3 o, float3 inv_d, uint2 box)
+{
+    const float pad = 1e-4f;
+    float3 lo = (float3)bx_unpack_lo(box) / (float)BX_BRICK_CELLS - pad;
+    float3 hi = (float3)bx_unpack_hi(box) / (float)BX_BRICK_CELLS + pad;
+    return bx_ray_box(o, inv_d, lo, hi);
+}
+
 float bx_trilinear(float s[8], float3 f)
 {
     float x00 = lerp(s[0], s[1], f.x), x10 = lerp(s[2], s[3], f.x);
@@ -154,7 +164,6 @@ bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float
     bx_atlas.GetDimensions(dims_x, dims_y, dims_z);
     uint3 atlas_bricks = uint3(dims_x, dims_y, dims_z) / BX_BRICK_RES;
     const float res = (float)BX_CASCADE_RES;
-    const float to_voxels = 1.0f / (float)BX_BRICK_CELLS;  // packed boxes are in brixels
     float t_start = t_min;
     for (uint ci = cascade_first; ci <= cascade_last; ++ci) {
         bx_cascade_info info = bx_cascades[ci];
@@ -171,7 +180,7 @@ bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float
         float t = span.x;
         float t_end = span.y;
         if (root.x != BX_AABB_EMPTY) {
-            float2 rs = bx_ray_box(o, inv_d, (float3)bx_unpack_lo(root) * to_voxels, (float3)bx_unpack_hi(root) * to_voxels);
+            float2 rs = bx_ray_packed_box(o, inv_d, root);
             t = max(t, rs.x);
             t_end = min(t_end, rs.y);
         } else {
@@ -187,7 +196,7 @@ bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float
             float3 mlo = (float3)(m * 16u);
             float m_exit = max(t, bx_exit(o, inv_d, mlo, mlo + 16.0f));
             float2 ms = mbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f)
-                : bx_ray_box(o, inv_d, (float3)bx_unpack_lo(mbox) * to_voxels, (float3)bx_unpack_hi(mbox) * to_voxels);
+                : bx_ray_packed_box(o, inv_d, mbox);
             if (ms.x > ms.y || ms.y < t || ms.x > m_exit) { t = m_exit + eps_t; continue; }
             // Bottom node (4^3 voxels).
             uint3 bn = v >> 2;
@@ -195,7 +204,7 @@ bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float
             float3 blo = (float3)(bn * 4u);
             float b_exit = max(t, bx_exit(o, inv_d, blo, blo + 4.0f));
             float2 bs = bbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f)
-                : bx_ray_box(o, inv_d, (float3)bx_unpack_lo(bbox) * to_voxels, (float3)bx_unpack_hi(bbox) * to_voxels);
+                : bx_ray_packed_box(o, inv_d, bbox);
             if (bs.x > bs.y || bs.y < t || bs.x > b_exit) { t = b_exit + eps_t; continue; }
             // Voxel.
             float3 vlo = (float3)v;
@@ -203,7 +212,7 @@ bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float
             uint entry = bx_voxel_map[info.voxel_map_offset + bx_voxel_index(v)];
             if (entry < BX_INVALID_BRICK) {
                 uint2 box = bx_brick_aabbs[entry];
-                float2 s = bx_ray_box(o, inv_d, (float3)bx_unpack_lo(box) * to_voxels, (float3)bx_unpack_hi(box) * to_voxels);
+                float2 s = bx_ray_packed_box(o, inv_d, box);
                 float ta = max(s.x, t);
                 float tb = min(min(s.y, v_exit), t_end);
                 float t_hit;
