@@ -38,14 +38,14 @@ uint2 bx_union_aabb(uint2 a, uint2 b)
 // Distance keys: a 32-bit value whose unsigned order is (|d|, then how squarely the triangle faces the
 // point), so an atomic or plain min picks the closest triangle and breaks ties at shared edges by the
 // triangle that gives the most reliable sign. Bits: |d| in voxel/16384 units (15 bits, saturated at
-// 2 voxels) | (1 - facing) in 1/65535 (16 bits) | sign (1 = behind the triangle).
+// 2 voxels) | (1 - facing) in 1/65535 (16 bits) | sign bit of the distance (1 = behind, also for -0).
 #define BX_KEY_NONE 0xFFFFFFFFu
 #define BX_KEY_SCALE 16384.0f
 uint bx_make_key(float signed_dist_voxels, float facing)
 {
     uint dq = (uint)min(abs(signed_dist_voxels) * BX_KEY_SCALE + 0.5f, 32767.0f);
     uint fq = (uint)(saturate(1.0f - facing) * 65535.0f + 0.5f);
-    return (dq << 17) | (fq << 1) | (signed_dist_voxels < 0.0f ? 1u : 0u);
+    return (dq << 17) | (fq << 1) | (asuint(signed_dist_voxels) >> 31);  // the sign bit: -0 is behind
 }
 float bx_key_distance(uint key)  // signed distance (voxels)
 {

@@ -112,7 +112,8 @@ inline bool bx_triangle_box_overlap(float3 a, float3 b, float3 c, float3 bmin, f
 }
 
 // Locally oriented distance from p to triangle (a, b, c), exact in magnitude: positive on the side the
-// triangle's normal (b - a) x (c - a) faces, negative behind it. out_facing receives |cos| between
+// triangle's normal (b - a) x (c - a) faces, negative behind it; a point on the triangle's plane (also one
+// on the triangle) counts as behind and gets -0, so features one sample thick keep their inner samples. out_facing receives |cos| between
 // (p - closest) and the normal, which breaks ties between equidistant triangles (edges and vertices):
 // the triangle that faces p most squarely gives the sign.
 inline float bx_oriented_distance(float3 p, float3 a, float3 b, float3 c, BX_OUT(float) out_facing)
@@ -125,7 +126,7 @@ inline float bx_oriented_distance(float3 p, float3 a, float3 b, float3 c, BX_OUT
     float nlen2 = bx_dot2(n);
     float s = dot(d, n);
     out_facing = (len2 > 0.0f && nlen2 > 0.0f) ? abs(s) / sqrt(len2 * nlen2) : 1.0f;
-    return (s < 0.0f) ? -dist : dist;
+    return (s <= 0.0f) ? -dist : dist;
 }
 
 #endif // BX_GEOMETRY_HLSLI
