@@ -1,0 +1,563 @@
+// hard_cases_test.cpp - the hard cases of the bake and the tracer, each its own test, measured against
+// Embree (tools/conformance) where it fits: degenerate and bad triangles, huge world coordinates, a wall
+// one brixel thick, grazing rays, rays just beyond an open border.
+//
+// All distances in brixels (brixel = voxel_size / 7); every tolerance is stated next to its assertion.
+// Randomness is seeded (bxc::Rng). Every test asserts zero validation messages.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <gtest/gtest.h>
+
+#include "brixel_conformance/ground_truth.h"
+#include "brixel_conformance/measure.h"
+#include "brixel_conformance/random.h"
+#include "brixel_conformance/rays.h"
+#include "brixel_conformance/scene.h"
+#include "brixel_conformance/triangle_bins.h"
+#include "gpu_test_support.h"
+
+namespace {
+
+std::string mesh_path(const std::string& name) {
+#ifdef BRIXEL_DATA_DIR
+    return std::string(BRIXEL_DATA_DIR) + "/" + name;
+#else
+    return "data/meshes/" + name;
+#endif
+}
+
+bxc::Scene load_or_fail(const std::string& spec) {
+    try {
+        return bxc::load_scene(spec);
+    } catch (const std::runtime_error& e) {
+        ADD_FAILURE() << e.what() << " (run scripts/setup.sh to fetch the test meshes)";
+        throw;
+    }
+}
+
+std::vector<float> xyz_of(const bxc::Scene& s) {
+    std::vector<float> out;
+    for (const auto& p : s.positions) out.insert(out.end(), {p.x, p.y, p.z});
+    return out;
+}
+
+// A Bench sized for `scene` fitted as the conformance suite fits it; center_offset (world) is added to
+// the fitted centre (for scenes moved by their instance transform).
+bxt::BenchDesc desc_for(const bxc::Scene& scene, const bxc::CascadeFit& fit, glm::dvec3 center_offset = {}) {
+    std::vector<uint32_t> touched = bxc::touched_voxels(scene, fit.grid);
+    bxt::BenchDesc d;
+    for (int k = 0; k < 3; ++k) d.center[k] = float(double(fit.center[k]) + center_offset[k]);
+    d.voxel_size = fit.voxel_size;
+    d.max_triangles = uint32_t(scene.triangle_count() + 1024);
+    d.max_references = 1u << 20;
+    d.max_bricks = uint32_t(2 * touched.size() + 1024);
+    d.atlas_capacity = uint32_t(2 * touched.size() + 1024);
+    return d;
+}
+
+struct Readback {
+    std::vector<uint32_t> map;
+    std::vector<uint8_t> atlas;
+};
+Readback read(bxt::Bench& b) { return {b.voxel_map(), b.atlas()}; }
+
+// Area-weighted random surface points (double).
+class SurfacePoints {
+public:
+    explicit SurfacePoints(const bxc::Scene& s) : s_(s) {
+        double total = 0;
+        for (size_t t = 0; t < s.triangle_count(); ++t) {
+            glm::dvec3 a, b, c;
+            corners(t, a, b, c);
+            total += 0.5 * glm::length(glm::cross(b - a, c - a));
+            cdf_.push_back(total);
+        }
+    }
+    // Point and the triangle it lies on.
+    glm::dvec3 sample(bxc::Rng& rng, size_t* tri = nullptr) const {
+        double u = rng.uniform() * cdf_.back();
+        size_t t = std::min(size_t(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin()), cdf_.size() - 1);
+        double su = std::sqrt(rng.uniform()), v = rng.uniform();
+        glm::dvec3 a, b, c;
+        corners(t, a, b, c);
+        if (tri) *tri = t;
+        double b0 = 1.0 - su, b1 = v * su;
+        return b0 * a + b1 * b + (1.0 - b0 - b1) * c;
+    }
+    void corners(size_t t, glm::dvec3& a, glm::dvec3& b, glm::dvec3& c) const {
+        a = glm::dvec3(s_.positions[s_.indices[3 * t]]);
+        b = glm::dvec3(s_.positions[s_.indices[3 * t + 1]]);
+        c = glm::dvec3(s_.positions[s_.indices[3 * t + 2]]);
+    }
+
+private:
+    const bxc::Scene& s_;
+    std::vector<double> cdf_;
+};
+
+class HardCases : public ::testing::Test {
+protected:
+    void TearDown() override {
+        // The validation layer catches real bugs that lavapipe tolerates: none is allowed.
+        EXPECT_EQ(bxt::gpu()->validation_messages(), 0u);
+    }
+};
+
+void print_rays(const char* what, const bxc::RayMeasures& r) {
+    std::printf("[ %s ] %llu rays, %llu clean (%llu hits), agreement %.5f (false misses %llu, false hits %llu, far %llu), "
+                "dt p50 %.4f p99 %.4f max %.4f, normal p50 %.2f deg\n",
+                what, (unsigned long long)r.count, (unsigned long long)r.clean, (unsigned long long)r.clean_hits,
+                r.agreement, (unsigned long long)r.false_misses, (unsigned long long)r.false_hits,
+                (unsigned long long)r.far_hits, r.dt.p50, r.dt.p99, r.dt.max, r.normal_deg.p50);
+}
+
+// ---- Degenerate and bad triangles ----------------------------------------------------------------------
+
+// proc:spheres plus zero-area triangles on its own edges: (a, a, b) with a repeated vertex, and (a, m, b)
+// with m the float midpoint of the edge (collinear up to float rounding). They lie on the surface, so the
+// exact unsigned distance (Embree, good triangles only) is unchanged, and so must the traced surface be.
+TEST_F(HardCases, DegenerateTrianglesMixedWithAGoodMesh) {
+    bxc::Scene good = bxc::make_procedural("spheres");
+    bxc::Scene mixed = good;
+    size_t added = 0;
+    for (size_t t = 0; t < good.triangle_count(); t += 3) {
+        uint32_t a = good.indices[3 * t], b = good.indices[3 * t + 1];
+        mixed.indices.insert(mixed.indices.end(), {a, a, b});
+        uint32_t m = uint32_t(mixed.positions.size());
+        mixed.positions.push_back(0.5f * (good.positions[a] + good.positions[b]));
+        mixed.indices.insert(mixed.indices.end(), {a, m, b});
+        added += 2;
+    }
+    bxc::CascadeFit fit = bxc::fit_cascade(good, 0.0f);
+    bxt::Bench bench(desc_for(mixed, fit));
+    bench.add_instance(xyz_of(mixed), mixed.indices);
+    bx_update_stats st{};
+    ASSERT_EQ(bench.bake(4, &st), 1u);
+    EXPECT_EQ(st.bad_triangles, 0u) << "zero-area triangles are kept as segments, not bad";
+    EXPECT_EQ(st.triangles, mixed.triangle_count());
+    Readback rb = read(bench);
+    bxc::FieldView view = bench.view(rb.map, rb.atlas);
+    bxc::GroundTruth truth(good);
+    uint64_t bad_ids = 0;
+    bxc::Summary near = bxc::measure_distance_near(view, truth, &bad_ids);
+    std::printf("[ degenerate ] %zu added, near count %zu p50 %.4f p99 %.4f max %.4f\n", added, near.count, near.p50,
+                near.p99, near.max);
+    EXPECT_EQ(bad_ids, 0u);
+    ASSERT_GT(near.count, 0u);
+    // Issue 2's near bounds: p99 <= 0.1 (R8 rounding 0.0275 plus float error), max <= 0.5 brixel.
+    EXPECT_LE(near.p99, 0.1);
+    EXPECT_LE(near.max, 0.5);
+    // The surface is that of the good mesh: the rays of the issue agree with Embree on it (>= 0.995 on
+    // clean rays, issue 2), so the segments must not flip the sides the tracer sees.
+    std::vector<bx_ray> rays = bxc::make_rays(good, truth, view.grid, 4000, 7);
+    std::vector<bxc::RayTruth> rt = bxc::classify_rays(truth, rays, view.grid);
+    bxc::RayMeasures rm = bxc::measure_rays(rays, rt, bench.trace(rays), view.grid);
+    print_rays("degenerate", rm);
+    EXPECT_GE(rm.agreement, 0.995);
+}
+
+// The good bake the bad-triangle tests compare with: proc:spheres, same triangle ids.
+struct GoodSpheres {
+    bxc::Scene scene;
+    bxc::CascadeFit fit;
+};
+GoodSpheres good_spheres() {
+    GoodSpheres g{bxc::make_procedural("spheres"), {}};
+    g.fit = bxc::fit_cascade(g.scene, 0.0f);
+    return g;
+}
+
+// Per voxel the same classification and the same 512 bytes (atlas placement may differ).
+void expect_same_field(const Readback& a, const bxc::FieldView& va, const Readback& b, const bxc::FieldView& vb) {
+    size_t diff = 0, bricks = 0;
+    uint32_t first = UINT32_MAX;
+    for (uint32_t v = 0; v < BX_CASCADE_VOXELS; ++v) {
+        bool ba = bxc::is_brick(a.map[v]), bb = bxc::is_brick(b.map[v]);
+        bool same = ba == bb && (ba || a.map[v] == b.map[v]);
+        if (same && ba) {
+            ++bricks;
+            for (uint32_t k = 0; k < 8 && same; ++k)
+                for (uint32_t j = 0; j < 8 && same; ++j)
+                    for (uint32_t i = 0; i < 8 && same; ++i) same = va.texel(a.map[v], i, j, k) == vb.texel(b.map[v], i, j, k);
+        }
+        if (!same && !diff++) first = v;
+    }
+    EXPECT_GT(bricks, 0u);
+    EXPECT_EQ(diff, 0u) << "voxels that differ from the bake without bad triangles, first " << first;
+}
+
+// Out-of-range indices: those triangles are skipped and counted exactly; the rest bakes as if they were not
+// there (appended after the good triangles, so the good ones keep their ids: bit-identical content).
+TEST_F(HardCases, OutOfRangeIndicesAreSkippedAndCounted) {
+    GoodSpheres g = good_spheres();
+    uint32_t n = uint32_t(g.scene.positions.size());
+    std::vector<uint32_t> idx = g.scene.indices;
+    const uint32_t bad[][3] = {{n, 0, 1}, {0, n + 5, 1}, {0, 1, 0xFFFFFFFFu}, {n, n, n}, {2, 3, 2 * n}};
+    for (const auto& t : bad) idx.insert(idx.end(), {t[0], t[1], t[2]});
+    bxt::Bench ref(desc_for(g.scene, g.fit)), bench(desc_for(g.scene, g.fit));
+    ref.add_instance(xyz_of(g.scene), g.scene.indices);
+    bench.add_instance(xyz_of(g.scene), idx);
+    bx_update_stats sr{}, sb{};
+    ASSERT_EQ(ref.bake(4, &sr), 1u);
+    ASSERT_EQ(bench.bake(4, &sb), 1u);
+    EXPECT_EQ(sb.bad_triangles, 5u);
+    EXPECT_EQ(sr.bad_triangles, 0u);
+    EXPECT_EQ(sb.references, sr.references);
+    EXPECT_EQ(sb.bricks_in_use, sr.bricks_in_use);
+    Readback a = read(bench), b = read(ref);
+    expect_same_field(a, bench.view(a.map, a.atlas), b, ref.view(b.map, b.atlas));
+}
+
+// A NaN (and an Inf) vertex: the triangles using it are skipped and counted; the rest bakes unchanged.
+TEST_F(HardCases, NonFiniteVerticesAreSkippedAndCounted) {
+    GoodSpheres g = good_spheres();
+    std::vector<float> xyz = xyz_of(g.scene);
+    uint32_t nan_v = uint32_t(xyz.size() / 3), inf_v = nan_v + 1;
+    xyz.insert(xyz.end(), {std::nanf(""), 0.0f, 0.0f, 0.0f, INFINITY, 0.0f});
+    std::vector<uint32_t> idx = g.scene.indices;
+    idx.insert(idx.end(), {nan_v, 0, 1, 2, nan_v, 3, 4, 5, inf_v});
+    bxt::Bench ref(desc_for(g.scene, g.fit)), bench(desc_for(g.scene, g.fit));
+    ref.add_instance(xyz_of(g.scene), g.scene.indices);
+    bench.add_instance(xyz, idx);
+    bx_update_stats sr{}, sb{};
+    ASSERT_EQ(ref.bake(4, &sr), 1u);
+    ASSERT_EQ(bench.bake(4, &sb), 1u);
+    EXPECT_EQ(sb.bad_triangles, 3u);
+    EXPECT_EQ(sb.bricks_in_use, sr.bricks_in_use);
+    Readback a = read(bench), b = read(ref);
+    expect_same_field(a, bench.view(a.map, a.atlas), b, ref.view(b.map, b.atlas));
+}
+
+// ---- Huge coordinates ----------------------------------------------------------------------------------
+
+// Rays for a scene moved by `offset` (world): origins on a sphere around the scene, rounded to world floats
+// (at 3e5 floats are 1/32 apart, more than a brixel), aimed at area-weighted surface points (half) or at
+// uniform points of the cascade (half), clipped to the cascade, starting >= 2 brixels from the surface.
+// local[i] is world[i] minus the offset, exact in float (a world float near the offset minus an integer
+// offset has few significant bits), so Embree answers in the untranslated frame about the same ray.
+void offset_rays(const bxc::Scene& scene, const bxc::GroundTruth& truth, const bxc::Grid& local_grid,
+                 glm::dvec3 offset, uint32_t count, uint64_t seed, std::vector<bx_ray>& world,
+                 std::vector<bx_ray>& local) {
+    bxc::Aabb box = bxc::scene_bounds(scene);
+    glm::dvec3 center = 0.5 * (glm::dvec3(box.min) + glm::dvec3(box.max));
+    double radius = glm::length(glm::dvec3(box.max) - glm::dvec3(box.min));
+    SurfacePoints surface(scene);
+    bxc::Rng rng(seed);
+    glm::vec3 lo = local_grid.grid_min, hi = local_grid.grid_max();
+    const float clearance = 2.0f * local_grid.brixel();
+    for (uint32_t i = 0; i < count; ++i) {
+        for (int attempt = 0; attempt < 10000; ++attempt) {
+            glm::vec3 ow(offset + center + radius * rng.unit_vector());
+            glm::vec3 ol(glm::dvec3(ow) - offset);
+            ASSERT_EQ(double(ol.x), double(ow.x) - offset.x) << "local origin not exact";
+            glm::dvec3 target = (i % 2 == 0) ? surface.sample(rng) : rng.in_box(glm::dvec3(lo), glm::dvec3(hi));
+            glm::dvec3 dd = target - glm::dvec3(ol);
+            if (!(glm::length(dd) > 0)) continue;
+            glm::vec3 d(dd / glm::length(dd));
+            float t0, t1;
+            if (!bxc::clip_to_box(ol, d, lo, hi, t0, t1)) continue;
+            if (truth.closest_distance(ol + t0 * d, clearance) < clearance) continue;
+            bx_ray r;
+            r.origin = {ol.x, ol.y, ol.z};
+            r.t_min = t0;
+            r.direction = {d.x, d.y, d.z};
+            r.t_max = t1;
+            local.push_back(r);
+            r.origin = {ow.x, ow.y, ow.z};
+            world.push_back(r);
+            break;
+        }
+    }
+}
+
+struct OffsetResult {
+    bxc::DistanceMeasures dist;
+    bxc::RayMeasures rays;
+    bx_update_stats stats{};
+};
+
+// Bake `scene` moved by `offset` through the instance transform (vertex buffer unchanged), the cascade
+// centred on the moved scene; measure in the untranslated frame (grid_min - offset, exact in float).
+OffsetResult bake_offset(const bxc::Scene& scene, const bxc::GroundTruth& truth, glm::dvec3 offset) {
+    bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.0f);
+    bxt::Bench bench(desc_for(scene, fit, offset));
+    const double transform[12] = {1, 0, 0, offset.x, 0, 1, 0, offset.y, 0, 0, 1, offset.z};
+    bench.add_instance(xyz_of(scene), scene.indices, transform);
+    OffsetResult out;
+    EXPECT_EQ(bench.bake(4, &out.stats), 1u);
+    Readback rb = read(bench);
+    bxc::FieldView view = bench.view(rb.map, rb.atlas);
+    bxc::Grid local = view.grid;
+    for (int k = 0; k < 3; ++k) {
+        local.grid_min[k] = float(double(view.grid.grid_min[k]) - offset[k]);
+        EXPECT_EQ(double(local.grid_min[k]), double(view.grid.grid_min[k]) - offset[k]) << "grid_min - offset not exact";
+    }
+    view.grid = local;
+    out.dist = bxc::measure_distances(view, scene, truth);
+    std::vector<bx_ray> world, local_rays;
+    offset_rays(scene, truth, local, offset, 4000, 11, world, local_rays);
+    std::vector<bxc::RayTruth> rt = bxc::classify_rays(truth, local_rays, local);
+    out.rays = bxc::measure_rays(local_rays, rt, bench.trace(world), local);
+    return out;
+}
+
+// The bunny at world offset (1e5, -2e5, 3e5): the transform pass composes object -> world -> voxel in double,
+// so the field must be as good as at the origin. Measured in the untranslated frame (Embree on the
+// untranslated bunny; the grid and the ray origins shifted back by the offset in double, exactly).
+TEST_F(HardCases, HugeCoordinatesBunnyMatchesUntranslated) {
+    bxc::Scene scene = load_or_fail(mesh_path("bunny.obj"));
+    bxc::GroundTruth truth(scene);
+    OffsetResult base = bake_offset(scene, truth, glm::dvec3(0.0));
+    OffsetResult huge = bake_offset(scene, truth, glm::dvec3(1e5, -2e5, 3e5));
+    for (const auto* r : {&base, &huge}) {
+        const char* name = r == &base ? "bunny at origin" : "bunny at (1e5,-2e5,3e5)";
+        std::printf("[ %s ] bricks %u, near p99 %.4f max %.4f, local p99 %.4f max %.4f\n", name, r->stats.bricks_in_use,
+                    r->dist.near.p99, r->dist.near.max, r->dist.local.p99, r->dist.local.max);
+        print_rays(name, r->rays);
+    }
+    ASSERT_GT(huge.dist.near.count, 0u);
+    EXPECT_EQ(huge.dist.bad_brick_ids, 0u);
+    // Issue 2's bounds (see conformance_test.cpp for the reasons): near p99 <= 0.1, max <= 0.5 brixel;
+    // agreement >= 0.995; dt p50 <= 0.25, p99 <= 1.0 brixel; normal p50 <= 10 degrees.
+    EXPECT_LE(huge.dist.near.p99, 0.1);
+    EXPECT_LE(huge.dist.near.max, 0.5);
+    EXPECT_GE(huge.rays.agreement, 0.995);
+    EXPECT_LE(huge.rays.dt.p50, 0.25);
+    EXPECT_LE(huge.rays.dt.p99, 1.0);
+    EXPECT_LE(huge.rays.normal_deg.p50, 10.0);
+    // distance.local (the fill) is held to issue 2 by conformance_test; here: the offset must not make it
+    // worse than at the origin by more than 0.05 brixel (a different sub-voxel placement of the grid
+    // changes the samples a little, float error at 3e5 would change them by brixels).
+    EXPECT_LE(huge.dist.local.p99, base.dist.local.p99 + 0.05);
+    EXPECT_LE(huge.dist.local.max, std::max(1.5, base.dist.local.max + 0.05));
+    // The bake at the origin, for comparison (the same bounds).
+    EXPECT_LE(base.dist.near.p99, 0.1);
+    EXPECT_GE(base.rays.agreement, 0.995);
+}
+
+// ---- Thin features -------------------------------------------------------------------------------------
+
+// proc:wall, a closed slab exactly one brixel thick: rays from either side must find it.
+TEST_F(HardCases, ThinWallHitFromBothSides) {
+    bxc::Scene scene = bxc::make_procedural("wall");
+    bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.0f);
+    bxc::GroundTruth truth(scene);
+    bxc::GpuField field(bxt::gpu()->host(), scene, fit);
+    bxc::Grid grid = field.readback().grid();
+    const float half = 0.5f * 0.1f / 7.0f;  // the wall's half thickness (world)
+    for (int side : {+1, -1}) {
+        bxc::Rng rng(side > 0 ? 21 : 22);
+        std::vector<bx_ray> rays;
+        while (rays.size() < 3000) {
+            glm::dvec3 o(side * rng.uniform(0.5, 2.5), rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5));
+            glm::dvec3 target(side * half, rng.uniform(-1.8, 1.8), rng.uniform(-1.8, 1.8));
+            glm::vec3 d(glm::normalize(target - o)), of(o);
+            float t0, t1;
+            if (!bxc::clip_to_box(of, d, grid.grid_min, grid.grid_max(), t0, t1)) continue;
+            if (truth.closest_distance(of + t0 * d, 2.0f * grid.brixel()) < 2.0f * grid.brixel()) continue;
+            rays.push_back({{of.x, of.y, of.z}, t0, {d.x, d.y, d.z}, t1});
+        }
+        std::vector<bxc::RayTruth> rt = bxc::classify_rays(truth, rays, grid);
+        bxc::RayMeasures m = bxc::measure_rays(rays, rt, field.trace(rays, nullptr), grid);
+        print_rays(side > 0 ? "wall from +x" : "wall from -x", m);
+        ASSERT_GT(m.clean_hits, 2000u);
+        // Issue 2's agreement bound on clean rays (a hit within 2 brixels of Embree's, or both miss): the
+        // wall is one brixel thick, so every sample row across it sees both faces' signs.
+        EXPECT_GE(m.agreement, 0.995);
+    }
+}
+
+// ---- Grazing rays --------------------------------------------------------------------------------------
+
+struct GrazingReport {
+    size_t rays = 0, embree_hits = 0, field_hits = 0, both = 0, agree = 0, false_far = 0;
+    double worst_surface = 0;  // brixels: largest distance of a field hit point to the surface
+    std::vector<double> dt;    // brixels, rays both hit
+};
+
+// Compare field hits of grazing rays with Embree; every field hit point is measured against the exact
+// distance to the surface (Embree closest point).
+GrazingReport grazing(const bxc::GroundTruth& truth, const std::vector<bx_ray>& rays, const std::vector<bx_hit>& hits,
+                      const bxc::Grid& grid, double far_brixels) {
+    GrazingReport r;
+    const float b = grid.brixel();
+    for (size_t i = 0; i < rays.size(); ++i) {
+        glm::vec3 o(rays[i].origin.x, rays[i].origin.y, rays[i].origin.z);
+        glm::vec3 d(rays[i].direction.x, rays[i].direction.y, rays[i].direction.z);
+        bxc::GroundTruthHit e = truth.intersect(o, d, rays[i].t_min, rays[i].t_max);
+        bool fh = hits[i].t >= 0.0f && std::isfinite(hits[i].t);
+        ++r.rays;
+        r.embree_hits += e.hit() ? 1 : 0;
+        r.field_hits += fh ? 1 : 0;
+        if (fh) {
+            float dist = truth.closest_distance(o + hits[i].t * d, 10.0f * b);
+            double s = std::isfinite(dist) ? dist / b : 10.0;
+            r.worst_surface = std::max(r.worst_surface, s);
+            if (s > far_brixels) ++r.false_far;
+        }
+        if (fh && e.hit()) {
+            ++r.both;
+            double dt = std::fabs(double(hits[i].t) - double(e.t)) / b;
+            r.dt.push_back(dt);
+            if (dt <= 2.0) ++r.agree;
+        } else if (!fh && !e.hit()) {
+            ++r.agree;
+        }
+    }
+    return r;
+}
+
+void print_grazing(const char* what, GrazingReport& r) {
+    bxc::Summary s = bxc::summarize(r.dt);
+    std::printf("[ %s ] %zu rays: Embree hits %zu, field hits %zu, both %zu, agreement %.4f, dt p50 %.3f p99 %.3f "
+                "max %.3f brixels, worst hit-to-surface %.3f brixels\n",
+                what, r.rays, r.embree_hits, r.field_hits, r.both, double(r.agree) / double(r.rays), s.p50, s.p99,
+                s.max, r.worst_surface);
+}
+
+// Grazing rays, |cos(dir, normal)| in [0.02, 0.1] (not clean in issue 2's sense): the field may miss them
+// or hit a little along the ray from Embree's point (a normal error e moves the hit by e / cos along the
+// ray), but it must never report a hit where there is no surface. Bound: every field hit point lies
+// within 2 brixels of the surface. Reason: a hit is a zero crossing inside a brixel cell (diagonal
+// sqrt(3) = 1.73 brixel) whose corners bracket the surface (mixed signs, gradient <= 1.6), and the
+// samples are exact distances to within 0.03 brixel; 2 brixels is that diagonal plus margin.
+TEST_F(HardCases, GrazingRaysOnALargeQuad) {
+    bxc::Scene scene;
+    scene.name = "grazing quad";
+    const float z = 0.0123f;  // inside a voxel (voxel 0.1)
+    scene.positions = {{-2, -2, z}, {2, -2, z}, {2, 2, z}, {-2, 2, z}};
+    scene.indices = {0, 1, 2, 0, 2, 3};
+    bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.1f);
+    bxc::GroundTruth truth(scene);
+    bxc::GpuField field(bxt::gpu()->host(), scene, fit);
+    bxc::Grid grid = field.readback().grid();
+    bxc::Rng rng(31);
+    std::vector<bx_ray> rays;
+    while (rays.size() < 4000) {
+        double c = rng.uniform(0.02, 0.1), phi = rng.uniform(0, 2 * 3.14159265358979);
+        double up = rays.size() % 2 ? 1.0 : -1.0;  // from above and from below
+        glm::dvec3 target(rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5), z);
+        glm::dvec3 d = glm::dvec3(std::sqrt(1 - c * c) * std::cos(phi), std::sqrt(1 - c * c) * std::sin(phi), -up * c);
+        glm::dvec3 o = target - 4.0 * d;
+        glm::vec3 of(o), df(d);
+        float t0, t1;
+        if (!bxc::clip_to_box(of, df, grid.grid_min, grid.grid_max(), t0, t1)) continue;
+        if (truth.closest_distance(of + t0 * df, 2.0f * grid.brixel()) < 2.0f * grid.brixel()) continue;
+        rays.push_back({{of.x, of.y, of.z}, t0, {df.x, df.y, df.z}, t1});
+    }
+    GrazingReport r = grazing(truth, rays, field.trace(rays, nullptr), grid, 2.0);
+    print_grazing("grazing quad", r);
+    ASSERT_GT(r.field_hits, 0u);
+    EXPECT_EQ(r.false_far, 0u) << "field hits more than 2 brixels from any surface (worst " << r.worst_surface << ")";
+}
+
+TEST_F(HardCases, GrazingRaysOnTheBunny) {
+    bxc::Scene scene = load_or_fail(mesh_path("bunny.obj"));
+    bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.0f);
+    bxc::GroundTruth truth(scene);
+    bxc::GpuField field(bxt::gpu()->host(), scene, fit);
+    bxc::Grid grid = field.readback().grid();
+    SurfacePoints surface(scene);
+    bxc::Aabb box = bxc::scene_bounds(scene);
+    double reach = glm::length(glm::dvec3(box.max) - glm::dvec3(box.min));
+    bxc::Rng rng(41);
+    std::vector<bx_ray> rays;
+    while (rays.size() < 4000) {
+        size_t tri = 0;
+        glm::dvec3 p = surface.sample(rng, &tri), a, b, c;
+        surface.corners(tri, a, b, c);
+        glm::dvec3 n = glm::cross(b - a, c - a);
+        if (!(glm::length(n) > 0)) continue;
+        n = glm::normalize(n);
+        glm::dvec3 t = glm::normalize(glm::cross(n, std::fabs(n.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0)));
+        glm::dvec3 bt = glm::cross(n, t);
+        double cs = rng.uniform(0.02, 0.1), phi = rng.uniform(0, 2 * 3.14159265358979);
+        glm::dvec3 d = -cs * n + std::sqrt(1 - cs * cs) * (std::cos(phi) * t + std::sin(phi) * bt);
+        glm::dvec3 o = p - reach * d;
+        glm::vec3 of(o), df(d);
+        float t0, t1;
+        if (!bxc::clip_to_box(of, df, grid.grid_min, grid.grid_max(), t0, t1)) continue;
+        if (truth.closest_distance(of + t0 * df, 2.0f * grid.brixel()) < 2.0f * grid.brixel()) continue;
+        rays.push_back({{of.x, of.y, of.z}, t0, {df.x, df.y, df.z}, t1});
+    }
+    GrazingReport r = grazing(truth, rays, field.trace(rays, nullptr), grid, 2.0);
+    print_grazing("grazing bunny", r);
+    ASSERT_GT(r.field_hits, 0u);
+    EXPECT_EQ(r.false_far, 0u) << "field hits more than 2 brixels from any surface (worst " << r.worst_surface << ")";
+}
+
+// ---- Open mesh -----------------------------------------------------------------------------------------
+
+// The teapot's open borders (edges used by one triangle): short rays crossing the plane of a border
+// triangle 2..3 brixels beyond the border, with no other surface within 1.9 brixels of the ray, must not
+// hit: beyond an open border the nearest triangle is the border edge, whose side flips across the plane
+// with a gradient far above 1 (the tracer rejects cells steeper than 1.6; docs/tracing.md allows the
+// surface to extend ~0.8 brixel past the border, not 2).
+TEST_F(HardCases, NoHitsBeyondTheTeapotsOpenBorder) {
+    bxc::Scene scene = load_or_fail(mesh_path("teapot.obj"));
+    bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.0f);
+    bxc::GroundTruth truth(scene);
+    bxc::GpuField field(bxt::gpu()->host(), scene, fit);
+    bxc::Grid grid = field.readback().grid();
+    const double b = grid.brixel();
+    std::map<std::pair<uint32_t, uint32_t>, std::vector<size_t>> edges;
+    for (size_t t = 0; t < scene.triangle_count(); ++t)
+        for (int e = 0; e < 3; ++e) {
+            uint32_t i = scene.indices[3 * t + e], j = scene.indices[3 * t + (e + 1) % 3];
+            edges[{std::min(i, j), std::max(i, j)}].push_back(t);
+        }
+    bxc::Rng rng(51);
+    std::vector<bx_ray> rays;
+    size_t border_edges = 0;
+    for (const auto& kv : edges) {
+        if (kv.second.size() != 1) continue;
+        ++border_edges;
+        size_t t = kv.second[0];
+        glm::dvec3 a(scene.positions[kv.first.first]), bb(scene.positions[kv.first.second]), c(0.0);
+        for (int k = 0; k < 3; ++k) {
+            uint32_t v = scene.indices[3 * t + k];
+            if (v != kv.first.first && v != kv.first.second) c = glm::dvec3(scene.positions[v]);
+        }
+        glm::dvec3 n = glm::cross(bb - a, c - a);
+        if (!(glm::length(n) > 0)) continue;
+        n = glm::normalize(n);
+        glm::dvec3 e = glm::normalize(bb - a);
+        glm::dvec3 out = glm::cross(e, n);
+        if (glm::dot(out, c - a) > 0) out = -out;  // away from the triangle
+        for (double u : {0.2, 0.5, 0.8}) {
+            double s = rng.uniform(2.0, 3.0) * b;
+            glm::dvec3 q = a + u * (bb - a) + s * out;
+            double tilt = rng.uniform(-0.5, 0.5);  // radians, along the edge: the distance to the border stays s
+            glm::dvec3 d = glm::normalize(-std::cos(tilt) * n + std::sin(tilt) * e);
+            if (rng.uniform() < 0.5) d = -d;       // both sides of the plane
+            glm::dvec3 o = q - 1.5 * b * d;
+            glm::vec3 of(o), df(d);
+            float limit = float(1.9 * b);
+            if (truth.segment_closest_approach(of, of + float(3.0 * b) * df, limit) < limit) continue;
+            rays.push_back({{of.x, of.y, of.z}, 0.0f, {df.x, df.y, df.z}, float(3.0 * b)});
+        }
+    }
+    std::vector<bx_hit> hits = field.trace(rays, nullptr);
+    size_t false_hits = 0;
+    std::string first;
+    for (size_t i = 0; i < rays.size(); ++i)
+        if (hits[i].t >= 0.0f && !false_hits++)
+            first = "ray " + std::to_string(i) + " hit at t " + std::to_string(hits[i].t / b) + " brixels";
+    std::printf("[ teapot border ] %zu border edges, %zu rays 2..3 brixels beyond, %zu hits\n", border_edges,
+                rays.size(), false_hits);
+    ASSERT_GT(border_edges, 0u);
+    ASSERT_GT(rays.size(), 50u);
+    EXPECT_EQ(false_hits, 0u) << "hits beyond the open border, first: " << first;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return bxt::run_gpu_tests(argc, argv); }
