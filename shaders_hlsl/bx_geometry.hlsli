@@ -111,19 +111,47 @@ inline bool bx_triangle_box_overlap(float3 a, float3 b, float3 c, float3 bmin, f
            bx_sat_edge_axes(v0, v1, v2, e2, h);
 }
 
+// Closest point to p on the segment a + t ab, t in [0, 1]. Exact.
+inline float3 bx_closest_point_segment(float3 p, float3 a, float3 ab)
+{
+    float len2 = bx_dot2(ab);
+    float t = len2 > 0.0f ? clamp(dot(p - a, ab) / len2, 0.0f, 1.0f) : 0.0f;
+    return a + ab * t;
+}
+
 // Locally oriented distance from p to triangle (a, b, c), exact in magnitude: positive on the side the
 // triangle's normal (b - a) x (c - a) faces, negative behind it; a point on the triangle's plane (also one
-// on the triangle) counts as behind and gets -0, so features one sample thick keep their inner samples. out_facing receives |cos| between
-// (p - closest) and the normal, which breaks ties between equidistant triangles (edges and vertices):
-// the triangle that faces p most squarely gives the sign.
+// on the triangle) counts as behind and gets -0, so features one sample thick keep their inner samples.
+// out_facing receives |cos| between (p - closest) and the normal, which breaks ties between equidistant
+// triangles (edges and vertices): the triangle that faces p most squarely gives the sign.
+// Numerically robust for slivers (long thin triangles): when p projects inside the triangle the distance
+// is the plane distance; otherwise the nearest of the three edges. No products of two long edges are
+// compared, unlike the barycentric closest-point formula above (which loses ~0.2 brixel on a 40 x 0.14
+// voxel sliver in float). Degenerate triangles fall through to their edges (segments and points).
 inline float bx_oriented_distance(float3 p, float3 a, float3 b, float3 c, BX_OUT(float) out_facing)
 {
-    float3 q = bx_closest_point_triangle(p, a, b, c);
-    float3 d = p - q;
-    float len2 = bx_dot2(d);
-    float dist = sqrt(len2);
-    float3 n = cross(b - a, c - a);
+    float3 ab = b - a, bc = c - b, ca = a - c;
+    float3 pa = p - a, pb = p - b, pc = p - c;
+    float3 n = cross(ab, c - a);
     float nlen2 = bx_dot2(n);
+    // Inside the prism over the triangle: p lies on the inner side of all three edge planes.
+    // n x edge points from the edge into the triangle.
+    bool inside = nlen2 > 0.0f && dot(cross(n, ab), pa) >= 0.0f && dot(cross(n, bc), pb) >= 0.0f &&
+                  dot(cross(n, ca), pc) >= 0.0f;
+    if (inside) {
+        float s = dot(n, pa);
+        float dist = abs(s) / sqrt(nlen2);
+        out_facing = 1.0f;
+        return (s <= 0.0f) ? -dist : dist;
+    }
+    float3 q0 = bx_closest_point_segment(p, a, ab);
+    float3 q1 = bx_closest_point_segment(p, b, bc);
+    float3 q2 = bx_closest_point_segment(p, c, ca);
+    float d0 = bx_dot2(p - q0), d1 = bx_dot2(p - q1), d2 = bx_dot2(p - q2);
+    float3 q = (d0 <= d1 && d0 <= d2) ? q0 : ((d1 <= d2) ? q1 : q2);
+    float len2 = min(d0, min(d1, d2));
+    float3 d = p - q;
+    float dist = sqrt(len2);
     float s = dot(d, n);
     out_facing = (len2 > 0.0f && nlen2 > 0.0f) ? abs(s) / sqrt(len2 * nlen2) : 1.0f;
     return (s <= 0.0f) ? -dist : dist;
