@@ -153,7 +153,8 @@ inline float bx_oriented_distance(float3 p, float3 a, float3 b, float3 c, BX_OUT
     float3 d = p - q;
     float dist = sqrt(len2);
     float s = dot(d, n);
-    out_facing = (len2 > 0.0f && nlen2 > 0.0f) ? abs(s) / sqrt(len2 * nlen2) : 1.0f;
+    // A degenerate triangle has no side: facing 0 lets any real triangle at the same distance give the sign.
+    out_facing = nlen2 > 0.0f ? (len2 > 0.0f ? abs(s) / sqrt(len2 * nlen2) : 1.0f) : 0.0f;
     return (s <= 0.0f) ? -dist : dist;
 }
 
