@@ -150,7 +150,81 @@ bool bx_march_brick(float3 o, float3 d, float ta, float tb, float3 voxel, uint b
     return false;
 }
 
-// Trace one ray (world space) through cascades cascade_first..cascade_last, fine to coarse.
+// Walk one cascade along the ray for t in [t0, t1] (o, d, inv_d: the ray in this cascade's voxel units).
+// Returns true on a hit (t_hit, normal, brick). *complete is cleared when the walk met a voxel that is not
+// built yet (BX_VOXEL_UNBUILT) or ran out of iterations: a coarser cascade must then cover this span.
+bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, float t0, float t1,
+                     uint3 atlas_bricks, uint max_iterations, inout uint iterations, inout bool complete,
+                     out float t_hit, out float3 normal, out uint brick)
+{
+    t_hit = -1.0f;
+    normal = float3(0.0f, 0.0f, 0.0f);
+    brick = BX_INVALID_BRICK;
+    const float res = (float)BX_CASCADE_RES;
+    float eps_t = 1e-4f / max(length(d), 1e-30f);  // 1e-4 voxel along the ray
+    uint2 root = bx_tree[info.tree_offset + BX_TREE_ROOT];
+    float t = t0;
+    float t_end = t1;
+    // A node's box bounds its bricks only; nodes flagged BX_TREE_UNBUILT_BIT are entered anyway, so the walk
+    // sees the unbuilt voxels on the ray and can hand their part to a coarser cascade.
+    if ((root.y & BX_TREE_UNBUILT_BIT) == 0u) {
+        if (root.x != BX_AABB_EMPTY) {
+            float2 rs = bx_ray_packed_box(o, inv_d, root);
+            t = max(t, rs.x);
+            t_end = min(t_end, rs.y);
+        } else {
+            t = t_end + 1.0f;
+        }
+    }
+    while (t <= t_end) {
+        if (iterations >= max_iterations) {
+            complete = false;
+            return false;
+        }
+        ++iterations;
+        float3 p = o + d * (t + eps_t);
+        uint3 v = (uint3)clamp(floor(p), 0.0f, res - 1.0f);
+        // Middle node (16^3 voxels).
+        uint3 m = v >> 4;
+        uint2 mbox = bx_tree[info.tree_offset + BX_TREE_MIDDLE_BASE + m.x + 4u * (m.y + 4u * m.z)];
+        float3 mlo = (float3)(m * 16u);
+        float m_exit = max(t, bx_exit(o, inv_d, mlo, mlo + 16.0f));
+        float2 ms = mbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f) : bx_ray_packed_box(o, inv_d, mbox);
+        bool m_skip = ms.x > ms.y || ms.y < t || ms.x > m_exit;
+        if (m_skip && (mbox.y & BX_TREE_UNBUILT_BIT) == 0u) { t = m_exit + eps_t; continue; }
+        // Bottom node (4^3 voxels).
+        uint3 bn = v >> 2;
+        uint2 bbox = bx_tree[info.tree_offset + bn.x + BX_TREE_BOTTOM_RES * (bn.y + BX_TREE_BOTTOM_RES * bn.z)];
+        float3 blo = (float3)(bn * 4u);
+        float b_exit = max(t, bx_exit(o, inv_d, blo, blo + 4.0f));
+        float2 bs = bbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f) : bx_ray_packed_box(o, inv_d, bbox);
+        bool b_skip = bs.x > bs.y || bs.y < t || bs.x > b_exit;
+        if (b_skip && (bbox.y & BX_TREE_UNBUILT_BIT) == 0u) { t = b_exit + eps_t; continue; }
+        // Voxel.
+        float3 vlo = (float3)v;
+        float v_exit = max(t, bx_exit(o, inv_d, vlo, vlo + 1.0f));
+        uint entry = bx_voxel_map[info.voxel_map_offset + bx_voxel_index(v)];
+        if (entry == BX_VOXEL_UNBUILT) complete = false;
+        if (entry < BX_INVALID_BRICK) {
+            uint2 box = bx_brick_aabbs[entry];
+            float2 s = bx_ray_packed_box(o, inv_d, box);
+            float ta = max(s.x, t);
+            float tb = min(min(s.y, v_exit), t_end);
+            if (ta <= tb && bx_march_brick(o, d, ta, tb, vlo, entry, atlas_bricks, eps_t, iterations,
+                                           max_iterations, t_hit, normal)) {
+                brick = entry;
+                return true;
+            }
+        }
+        t = v_exit + eps_t;
+    }
+    return false;
+}
+
+// Trace one ray (world space) through cascades cascade_first..cascade_last, fine to coarse. Cascades are
+// nested: a coarser cascade walks only the parts of the ray outside the next finer cascade (before it and,
+// while nothing was hit, after it), unless the finer walk met unbuilt voxels, in which case it walks its
+// whole span. The first hit along the ray wins.
 bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float t_max, uint cascade_first,
                              uint cascade_last, uint max_iterations)
 {
@@ -164,7 +238,8 @@ bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float
     bx_atlas.GetDimensions(dims_x, dims_y, dims_z);
     uint3 atlas_bricks = uint3(dims_x, dims_y, dims_z) / BX_BRICK_RES;
     const float res = (float)BX_CASCADE_RES;
-    float t_start = t_min;
+    float t_best = t_max;
+    float2 covered = float2(1.0f, 0.0f);  // span walked completely by finer cascades (empty: none)
     for (uint ci = cascade_first; ci <= cascade_last; ++ci) {
         bx_cascade_info info = bx_cascades[ci];
         if ((info.flags & BX_CASCADE_INFO_VALID) == 0u) continue;
@@ -172,64 +247,39 @@ bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float
         float3 d = direction / info.voxel_size;
         float3 inv_d = bx_safe_inverse(d);
         float2 span = bx_ray_box(o, inv_d, float3(0.0f, 0.0f, 0.0f), float3(res, res, res));
-        span.x = max(span.x, t_start);
-        span.y = min(span.y, t_max);
+        span.x = max(span.x, t_min);
+        span.y = min(span.y, t_best);
         if (span.x > span.y) continue;
-        float eps_t = 1e-4f / max(length(d), 1e-30f);  // 1e-4 voxel along the ray
-        uint2 root = bx_tree[info.tree_offset + BX_TREE_ROOT];
-        float t = span.x;
-        float t_end = span.y;
-        if (root.x != BX_AABB_EMPTY) {
-            float2 rs = bx_ray_packed_box(o, inv_d, root);
-            t = max(t, rs.x);
-            t_end = min(t_end, rs.y);
-        } else {
-            t = t_end + 1.0f;
-        }
-        while (t <= t_end && r.iterations < max_iterations) {
-            ++r.iterations;
-            float3 p = o + d * (t + eps_t);
-            uint3 v = (uint3)clamp(floor(p), 0.0f, res - 1.0f);
-            // Middle node (16^3 voxels).
-            uint3 m = v >> 4;
-            uint2 mbox = bx_tree[info.tree_offset + BX_TREE_MIDDLE_BASE + m.x + 4u * (m.y + 4u * m.z)];
-            float3 mlo = (float3)(m * 16u);
-            float m_exit = max(t, bx_exit(o, inv_d, mlo, mlo + 16.0f));
-            float2 ms = mbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f)
-                : bx_ray_packed_box(o, inv_d, mbox);
-            if (ms.x > ms.y || ms.y < t || ms.x > m_exit) { t = m_exit + eps_t; continue; }
-            // Bottom node (4^3 voxels).
-            uint3 bn = v >> 2;
-            uint2 bbox = bx_tree[info.tree_offset + bn.x + BX_TREE_BOTTOM_RES * (bn.y + BX_TREE_BOTTOM_RES * bn.z)];
-            float3 blo = (float3)(bn * 4u);
-            float b_exit = max(t, bx_exit(o, inv_d, blo, blo + 4.0f));
-            float2 bs = bbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f)
-                : bx_ray_packed_box(o, inv_d, bbox);
-            if (bs.x > bs.y || bs.y < t || bs.x > b_exit) { t = b_exit + eps_t; continue; }
-            // Voxel.
-            float3 vlo = (float3)v;
-            float v_exit = max(t, bx_exit(o, inv_d, vlo, vlo + 1.0f));
-            uint entry = bx_voxel_map[info.voxel_map_offset + bx_voxel_index(v)];
-            if (entry < BX_INVALID_BRICK) {
-                uint2 box = bx_brick_aabbs[entry];
-                float2 s = bx_ray_packed_box(o, inv_d, box);
-                float ta = max(s.x, t);
-                float tb = min(min(s.y, v_exit), t_end);
-                float t_hit;
-                float3 n;
-                if (ta <= tb && bx_march_brick(o, d, ta, tb, vlo, entry, atlas_bricks, eps_t, r.iterations,
-                                               max_iterations, t_hit, n)) {
+        bool complete = true;
+        // Two pieces: before the covered span and after it (one piece when nothing is covered).
+        bool has_cover = covered.x <= covered.y;
+        float2 pieces[2];
+        pieces[0] = float2(span.x, has_cover ? min(span.y, covered.x) : span.y);
+        pieces[1] = has_cover ? float2(max(span.x, covered.y), span.y) : float2(1.0f, 0.0f);
+        for (uint k = 0; k < 2u; ++k) {
+            float2 piece = pieces[k];
+            piece.y = min(piece.y, t_best);
+            if (piece.x > piece.y) continue;
+            float t_hit;
+            float3 n;
+            uint brick;
+            if (bx_walk_cascade(info, o, d, inv_d, piece.x, piece.y, atlas_bricks, max_iterations, r.iterations,
+                                complete, t_hit, n, brick)) {
+                if (t_hit < t_best || r.cascade == 0xFFFFFFFFu) {
+                    t_best = t_hit;
                     r.t = t_hit;
                     r.normal = n;
-                    r.brick = entry;
+                    r.brick = brick;
                     r.cascade = ci;
-                    return r;
                 }
+                break;  // a later piece cannot hold an earlier hit
             }
-            t = v_exit + eps_t;
         }
-        // Everything of this cascade along the ray was seen: coarser cascades start where it ends.
-        t_start = max(t_start, span.y);
+        // What this cascade covered: its span if the walk was complete (the covered part inside came from
+        // the finer cascades), otherwise only what the finer cascades covered.
+        float2 full = bx_ray_box(o, inv_d, float3(0.0f, 0.0f, 0.0f), float3(res, res, res));
+        full.x = max(full.x, t_min);
+        if (complete) covered = full;
     }
     return r;
 }

@@ -1,4 +1,5 @@
-// tree_bottom: one thread per bottom node (4^3 voxels). Its box is the union of its bricks' surface boxes.
+// tree_bottom: one thread per bottom node (4^3 voxels). Its box is the union of its bricks' surface boxes;
+// BX_TREE_UNBUILT_BIT marks a node with unbuilt voxels.
 #include "bx_common.hlsli"
 
 [[vk::binding(0, 0)]] StructuredBuffer<uint> voxel_map;
@@ -14,10 +15,13 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     if (node >= n * n * n) return;
     uint3 base = uint3(node % n, (node / n) % n, node / (n * n)) * 4u;
     uint2 box = uint2(BX_AABB_EMPTY, 0u);
+    uint unbuilt = 0u;
     for (uint i = 0; i < 64u; ++i) {
         uint3 v = base + uint3(i & 3u, (i >> 2) & 3u, i >> 4);
         uint entry = voxel_map[pc.voxel_map_offset + bx_voxel_index(v)];
         if (entry < BX_INVALID_BRICK) box = bx_union_aabb(box, brick_aabbs[entry]);
+        if (entry == BX_VOXEL_UNBUILT) unbuilt = BX_TREE_UNBUILT_BIT;
     }
+    box.y |= unbuilt;
     tree[pc.tree_offset + node] = box;
 }

@@ -54,6 +54,9 @@ typedef struct bx_uint3 { uint32_t x, y, z; } bx_uint3;
  * An empty box has x == BX_AABB_EMPTY. */
 #define BX_AABB_EMPTY 0xFFFFFFFFu
 #define BX_AABB_BITS 9u
+/* Tree nodes only: bit 31 of y is set when a voxel below the node is BX_VOXEL_UNBUILT (also on an empty
+ * box), so the tracer knows a coarser cascade must cover that part of the ray. */
+#define BX_TREE_UNBUILT_BIT 0x80000000u
 
 /* Stored brixel value (R8_UNORM, code c = round(255 v) of the texel value v): the locally oriented distance
  * d (positive on the side the nearest triangle faces), in voxels, is
