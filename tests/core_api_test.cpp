@@ -199,7 +199,7 @@ TEST(ResultName, UnknownCodeIsNotNull) {
 TEST(PassName, EveryPassIsNamedAfterItsShader) {
     const char* names[BX_PASS_COUNT] = {"init_free_list", "transform", "voxelize_count", "allocate",
                                         "voxelize_scatter", "build_args", "emit_sdf", "fill",
-                                        "brick_aabb", "tree_bottom", "tree_top", "trace"};
+                                        "brick_aabb", "tree_bottom", "tree_top", "trace", "invalidate"};
     for (uint32_t pass = 0; pass < BX_PASS_COUNT; ++pass) {
         const char* name = bx_pass_name(static_cast<bx_pass>(pass));
         ASSERT_NE(name, nullptr) << pass;
@@ -931,6 +931,28 @@ TEST_F(CoreTest, CreatingAnInstanceRebuilds) {
     for (bx_pass pass : kBakePasses) EXPECT_GT(count_pass(passes, pass), 0u) << bx_pass_name(pass);
     expect_nothing_pending(context);
     EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 0u) << "and cached again afterwards";
+}
+
+// brixel.h: a created or deleted instance invalidates the voxels it touches (one invalidate dispatch per
+// change and cascade, no reset of the free list); more than 64 changes between updates clear instead.
+TEST_F(CoreTest, InstanceChangesInvalidateUntilTheThresholdThenClear) {
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    update();
+    expect_nothing_pending(context);
+    add_instance(cube.instance(3.0f));
+    std::vector<bx_pass> passes = update();
+    EXPECT_EQ(count_pass(passes, BX_PASS_INVALIDATE), 1u);
+    EXPECT_EQ(count_pass(passes, BX_PASS_INIT_FREE_LIST), 0u) << "cached voxels are kept";
+    expect_nothing_pending(context);
+    for (int i = 0; i < 33; ++i) {  // 66 changes (create + delete), never more than 3 live instances
+        bx_instance_id id = add_instance(cube.instance(0.01f * float(i)));
+        ASSERT_EQ(bx_instance_destroy(context, id), BX_OK);
+    }
+    passes = update();
+    EXPECT_EQ(count_pass(passes, BX_PASS_INVALIDATE), 0u);
+    EXPECT_EQ(count_pass(passes, BX_PASS_INIT_FREE_LIST), 1u) << "past the threshold the cascade is cleared";
 }
 
 TEST_F(CoreTest, DestroyingAnInstanceRebuilds) {

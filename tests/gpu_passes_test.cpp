@@ -550,6 +550,50 @@ TEST_F(PassesOther, TooSmallAtlasFailsCleanly) {
     EXPECT_EQ(bench.atlas(), atlas);
 }
 
+// Static caching with invalidation ("a cat without a head"): creating an instance on a built cascade
+// rebuilds only the voxels its AABB touches, from all instances; deleting it rebuilds them again. Either
+// way the result equals a fresh bake of the same instances, voxel by voxel (placement may differ), and
+// no brick leaks or is owned twice. The second instance is the first one moved by (3.5, 2.25, 1.75)
+// voxels, so the two overlap partly (their grown boxes share voxels) and far voxels stay cached.
+TEST_F(PassesOther, CreateAndDeleteInvalidateOnlyWhatTheyTouch) {
+    TestScene s = make_scene("boxes");
+    const Baked& ref_a = baked("boxes");
+    const double shift[12] = {1, 0, 0, 3.5 * kVoxel, 0, 1, 0, 2.25 * kVoxel, 0, 0, 1, 1.75 * kVoxel};
+    // Reference: a fresh context that sees both instances before its first update.
+    bxt::Bench ref_ab(bench_desc());
+    ref_ab.add_instance(world_xyz(s), s.idx);
+    ref_ab.add_instance(world_xyz(s), s.idx, shift);
+    ref_ab.bake(4);
+    std::vector<uint32_t> map_ab = ref_ab.voxel_map();
+    std::vector<uint8_t> atlas_ab = ref_ab.atlas();
+
+    bxt::Bench bench(bench_desc());
+    bench.add_instance(world_xyz(s), s.idx);
+    bench.bake(4);
+    size_t bricks_a = brick_entries(bench.voxel_map()).size();
+    bx_instance_id b = bench.add_instance(world_xyz(s), s.idx, shift);
+    bx_update_stats st = bench.update();
+    std::vector<uint32_t> map = bench.voxel_map();
+    std::vector<uint8_t> atlas = bench.atlas();
+    EXPECT_GT(st.bricks_invalidated, 0u) << "voxels under the new instance were rebuilt";
+    EXPECT_LT(st.bricks_invalidated, bricks_a) << "voxels far from it stayed cached";
+    EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
+    std::set<uint32_t> ids;
+    for (const BrickRef& r : brick_entries(map)) EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick;
+    expect_same_content(map, bench.view(map, atlas), map_ab, ref_ab.view(map_ab, atlas_ab), false);
+    check_tree(map, bench.brick_aabbs(), bench.tree());
+
+    ASSERT_EQ(bx_instance_destroy(bench.ctx(), b), BX_OK);
+    EXPECT_EQ(bx_instance_destroy(bench.ctx(), b), BX_ERROR_UNKNOWN_ID) << "deleted twice";
+    st = bench.update();
+    map = bench.voxel_map();
+    atlas = bench.atlas();
+    EXPECT_GT(st.bricks_invalidated, 0u);
+    EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
+    expect_same_content(map, bench.view(map, atlas), ref_a.map, ref_a.view(), false);
+    check_tree(map, bench.brick_aabbs(), bench.tree());
+}
+
 // Caching: an update without changes leaves everything bit-identical; destroying the instance and updating
 // empties the cascade.
 TEST_F(PassesOther, UnchangedUpdateKeepsEverythingAndDestroyEmpties) {

@@ -19,12 +19,7 @@ std::string hex(uint64_t value) {
 std::string num(uint64_t value) { return std::to_string(value); }
 
 // Pass names of the job log's messages (kept here so that the checker does not depend on the core).
-const char* pass_label(bx_pass pass) {
-    static const char* const names[BX_PASS_COUNT] = {
-        "init_free_list", "transform", "voxelize_count", "allocate", "voxelize_scatter", "build_args",
-        "emit_sdf", "fill", "brick_aabb", "tree_bottom", "tree_top", "trace"};
-    return static_cast<uint32_t>(pass) < BX_PASS_COUNT ? names[pass] : "unknown pass";
-}
+const char* pass_label(bx_pass pass) { return bx_pass_name(pass); }  // "unknown" out of range
 
 }  // namespace
 

@@ -4,6 +4,7 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 #include "brixel/brixel.h"
 
@@ -37,10 +38,19 @@ struct bx_context {
     bx_pipeline pipelines[BX_PASS_COUNT] = {};
 
     bool gpu_initialised = false;  // free list and voxel maps written by an update
-    bool static_dirty = true;      // static instances changed since the last bake
+    bool static_dirty = true;      // rebuild every static cascade from scratch on the next update
+    // World AABBs of static instances created or deleted since the last update: their voxels are
+    // invalidated (made unbuilt) by the next update. Past BX_INVALIDATION_CLEAR_THRESHOLD boxes the
+    // cascades are cleared instead (static_dirty).
+    std::vector<float> invalidations;  // 6 floats per box: min xyz, max xyz
     bool has_stats = false;        // an update has run, counters hold its stats
     bool maybe_pending = false;    // the last build may have left voxels unbuilt (cleared by bx_read_stats)
 };
+
+#define BX_INVALIDATION_CLEAR_THRESHOLD 64u
+
+// Record that the voxels touched by a static instance's world AABB must be rebuilt.
+void bx_invalidate_box(bx_context* ctx, const float aabb_min[3], const float aabb_max[3]);
 
 // Every buffer of the context, for loops that treat them alike (destroy, memory accounting).
 #define BX_CONTEXT_BUFFER_COUNT 14

@@ -56,7 +56,7 @@ extern "C" bx_result bx_instance_create(bx_context* ctx, const bx_instance_desc*
     if (ctx->next_id == 0xFFFFFFFFu) return bx_fail(ctx, BX_ERROR_CAPACITY, "instance ids exhausted");
     bx_instance_id id = ctx->next_id++;
     ctx->instances.emplace(id, *desc);
-    ctx->static_dirty = true;
+    bx_invalidate_box(ctx, desc->aabb_min, desc->aabb_max);
     *out_id = id;
     return bx_ok(ctx);
 }
@@ -67,9 +67,21 @@ extern "C" bx_result bx_instance_destroy(bx_context* ctx, bx_instance_id id)
     auto it = ctx->instances.find(id);
     if (it == ctx->instances.end())
         return bx_fail(ctx, BX_ERROR_UNKNOWN_ID, "instance id %u does not exist (never created or deleted)", id);
+    bx_invalidate_box(ctx, it->second.aabb_min, it->second.aabb_max);
     ctx->instances.erase(it);
-    ctx->static_dirty = true;
     return bx_ok(ctx);
+}
+
+void bx_invalidate_box(bx_context* ctx, const float aabb_min[3], const float aabb_max[3])
+{
+    if (ctx->static_dirty) return;  // everything is rebuilt anyway
+    if (ctx->invalidations.size() / 6 >= BX_INVALIDATION_CLEAR_THRESHOLD) {
+        ctx->invalidations.clear();
+        ctx->static_dirty = true;  // cheaper to clear the cascades than to invalidate box by box
+        return;
+    }
+    ctx->invalidations.insert(ctx->invalidations.end(), aabb_min, aabb_min + 3);
+    ctx->invalidations.insert(ctx->invalidations.end(), aabb_max, aabb_max + 3);
 }
 
 extern "C" uint32_t bx_instance_count(const bx_context* ctx) { return ctx ? (uint32_t)ctx->instances.size() : 0; }

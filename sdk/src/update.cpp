@@ -1,8 +1,10 @@
 // update.cpp - bx_update: records the bake of every static cascade into the caller's command list.
 //
 // Job sequence of a rebuild (every job sees the writes of the previous ones, see brixel_backend.h):
-//   reset:    voxel maps := UNBUILT, free list := all bricks                       (first update / change)
-//   (the per-cascade jobs below also run, without the reset, while earlier work may still be pending)
+//   reset:    voxel maps := UNBUILT, free list := all bricks     (first update, or too many invalidations)
+//   invalidate: per changed static instance and cascade, the voxels its AABB touches := UNBUILT
+//   (the per-cascade jobs below run after a reset or invalidation, and while earlier work may be pending;
+//    they only visit UNBUILT voxels)
 //   stats:    counters := 0 (but the free count)
 //   per cascade: voxel scratch := 0, transform (one dispatch per instance), voxelize_count, allocate,
 //             voxelize_scatter, build_args, emit_sdf, fill, brick_aabb (indirect, one group per brick),
@@ -124,6 +126,35 @@ bx_result record_reset(bx_context* ctx, Recorder& rec)
     return rec.dispatch_1d(BX_PASS_INIT_FREE_LIST, b, BX_N(b), pc, ctx->desc.atlas_brick_capacity);
 }
 
+// Mark unbuilt the voxels of cascade `index` whose grown box (one brixel) the world box touches.
+bx_result record_invalidate(bx_context* ctx, Recorder& rec, uint32_t index, const float* box)
+{
+    const bx_cascade_state& cs = ctx->cascades[index];
+    double vs = cs.desc.voxel_size, grow = 1.0 / BX_BRICK_CELLS;
+    int64_t lo[3], hi[3];
+    for (int i = 0; i < 3; ++i) {
+        lo[i] = (int64_t)std::floor(((double)box[i] - cs.grid_min[i]) / vs - grow);
+        hi[i] = (int64_t)std::floor(((double)box[3 + i] - cs.grid_min[i]) / vs + grow);
+        if (hi[i] < 0 || lo[i] >= (int64_t)BX_CASCADE_RES) return BX_OK;  // misses this cascade
+        lo[i] = lo[i] < 0 ? 0 : lo[i];
+        hi[i] = hi[i] >= (int64_t)BX_CASCADE_RES ? BX_CASCADE_RES - 1 : hi[i];
+    }
+    bx_invalidate_constants pc;
+    memset(&pc, 0, sizeof pc);
+    pc.voxel_min.x = (uint32_t)lo[0];
+    pc.voxel_min.y = (uint32_t)lo[1];
+    pc.voxel_min.z = (uint32_t)lo[2];
+    pc.voxel_count.x = (uint32_t)(hi[0] - lo[0] + 1);
+    pc.voxel_count.y = (uint32_t)(hi[1] - lo[1] + 1);
+    pc.voxel_count.z = (uint32_t)(hi[2] - lo[2] + 1);
+    pc.voxel_map_offset = index * BX_CASCADE_VOXELS;
+    uint32_t groups[3];
+    bx_groups_2d(ctx, (uint64_t)pc.voxel_count.x * pc.voxel_count.y * pc.voxel_count.z, BX_GROUP_1D, groups);
+    pc.groups_x = groups[0];
+    bx_binding b[] = {bx_bind(ctx->voxel_map), bx_bind(ctx->free_list), bx_bind(ctx->counters)};
+    return rec.dispatch(BX_PASS_INVALIDATE, b, BX_N(b), &pc, groups);
+}
+
 bx_result record_transform(bx_context* ctx, Recorder& rec, const bx_cascade_state& cs, const CulledInstance& ci)
 {
     const bx_instance_desc& d = *ci.desc;
@@ -225,11 +256,16 @@ extern "C" bx_result bx_update(bx_context* ctx, void* command_list)
                            (unsigned long long)triangles[c], ctx->desc.max_triangles_per_update);
     Recorder rec(ctx, command_list);
     bool rebuild = !ctx->gpu_initialised || ctx->static_dirty;
-    bool build = rebuild || ctx->maybe_pending;  // an incremental build only visits UNBUILT voxels
+    bool invalidate = !rebuild && !ctx->invalidations.empty();
+    bool build = rebuild || invalidate || ctx->maybe_pending;  // an incremental build only visits UNBUILT voxels
     // Stats of this update: clear every counter but the free count (which persists).
     BX_TRY(rec.fill(ctx->counters, 0, BX_COUNTER_FREE_COUNT * 4, 0));
     BX_TRY(rec.fill(ctx->counters, (BX_COUNTER_FREE_COUNT + 1) * 4, (BX_COUNTER_COUNT - BX_COUNTER_FREE_COUNT - 1) * 4, 0));
     if (rebuild) BX_TRY(record_reset(ctx, rec));
+    if (invalidate)
+        for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
+            for (size_t i = 0; i < ctx->invalidations.size(); i += 6)
+                BX_TRY(record_invalidate(ctx, rec, c, &ctx->invalidations[i]));
     if (build) {
         for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
             BX_TRY(record_cascade(ctx, rec, c, culled[c], (uint32_t)triangles[c]));
@@ -237,6 +273,7 @@ extern "C" bx_result bx_update(bx_context* ctx, void* command_list)
     BX_TRY(record_cascade_infos(ctx, rec));
     ctx->gpu_initialised = true;
     ctx->static_dirty = false;
+    ctx->invalidations.clear();
     ctx->maybe_pending = build;
     ctx->has_stats = true;
     return bx_ok(ctx);
@@ -257,6 +294,7 @@ extern "C" bx_result bx_read_stats(bx_context* ctx, bx_update_stats* out)
         s.references_deferred = c[BX_COUNTER_REFS_DEFERRED];
         s.bricks_allocated = c[BX_COUNTER_BRICKS_ALLOCATED];
         s.bricks_freed = c[BX_COUNTER_BRICKS_FREED];
+        s.bricks_invalidated = c[BX_COUNTER_BRICKS_INVALIDATED];
         s.allocation_failures = c[BX_COUNTER_ALLOC_FAILED];
         s.bad_triangles = c[BX_COUNTER_BAD_TRIANGLES];
         int32_t free_count = (int32_t)c[BX_COUNTER_FREE_COUNT];

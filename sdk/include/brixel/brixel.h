@@ -119,13 +119,15 @@ typedef struct bx_instance_desc {
     float aabb_max[3];
 } bx_instance_desc;
 
-/* Create an instance. The mesh is read on the GPU by later updates (triangles whose indices are out of
+/* Create an instance. Its AABB must contain the transformed mesh: the voxels it touches are the ones the
+ * next update rebuilds. The mesh is read on the GPU by later updates (triangles whose indices are out of
  * range are skipped and counted in bx_update_stats.bad_triangles). out_id must not be NULL.
  * Errors: NULL pointers, non-finite transform or AABB, zero counts, bad alignment or stride, unknown
  * format, more than max_instances live instances (BX_ERROR_CAPACITY). */
 bx_result bx_instance_create(bx_context* context, const bx_instance_desc* desc, bx_instance_id* out_id);
 
-/* Delete an instance; its id is never reused by this context. Unknown or deleted ids: BX_ERROR_UNKNOWN_ID. */
+/* Delete an instance; its id is never reused by this context. The voxels its AABB touches are rebuilt
+ * by the next update. Unknown or deleted ids: BX_ERROR_UNKNOWN_ID (nothing changes). */
 bx_result bx_instance_destroy(bx_context* context, bx_instance_id id);
 
 /* Number of live instances. */
@@ -134,8 +136,10 @@ uint32_t bx_instance_count(const bx_context* context);
 /* ---- Update --------------------------------------------------------------------------------- */
 
 /* Record the work that brings every cascade up to date into command_list (a VkCommandBuffer for the
- * Vulkan backend, in the recording state). Changing the set of static instances rebuilds the static
- * cascades from scratch on the next update. Work over the reference or brick budget (or a full atlas)
+ * Vulkan backend, in the recording state). Static cascades keep what they built: creating or deleting a
+ * static instance invalidates, in every cascade, the voxels its AABB touches (grown by one brixel), and
+ * the next update rebuilds just those, from all current instances; after more than 64 such changes
+ * between two updates the cascades are cleared and rebuilt instead. Work over the reference or brick budget (or a full atlas)
  * stays unbuilt, is counted in the stats and is built by the following updates: after an update that
  * built anything, the next update visits the voxels still unbuilt again, unless bx_read_stats has shown
  * that nothing was left; then an update with no change records only bookkeeping.
@@ -149,6 +153,7 @@ typedef struct bx_update_stats {
     uint32_t references_deferred;  /* references over budget, left unbuilt */
     uint32_t bricks_allocated;     /* bricks allocated by the last update */
     uint32_t bricks_freed;         /* bricks freed because they turned out empty */
+    uint32_t bricks_invalidated;   /* bricks freed because a created or deleted instance touched their voxel */
     uint32_t allocation_failures;  /* voxels left unbuilt because the atlas or build list was full */
     uint32_t bad_triangles;        /* triangles skipped: index out of range or non-finite vertex */
     uint32_t bricks_in_use;        /* bricks allocated in the atlas after the last update */

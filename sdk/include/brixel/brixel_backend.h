@@ -54,6 +54,7 @@ typedef enum bx_pass {
     BX_PASS_TREE_BOTTOM,          /* bottom AABB tree nodes (4^3 voxels each) */
     BX_PASS_TREE_TOP,             /* middle nodes and root */
     BX_PASS_TRACE,                /* trace a buffer of rays */
+    BX_PASS_INVALIDATE,           /* mark the voxels a changed instance touches unbuilt, free their bricks */
     BX_PASS_COUNT
 } bx_pass;
 

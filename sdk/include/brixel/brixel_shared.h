@@ -122,6 +122,7 @@ struct bx_build_entry {
 #define BX_COUNTER_REF_CURSOR 8u       /* allocation cursor in the reference buffer */
 #define BX_COUNTER_BAD_TRIANGLES 9u    /* triangles skipped: index out of range or non-finite vertex */
 #define BX_COUNTER_DEGENERATE 10u      /* zero-area triangles (kept as segments/points) */
+#define BX_COUNTER_BRICKS_INVALIDATED 12u /* bricks freed because an instance change invalidated their voxel */
 #define BX_COUNTER_BRICK_GROUPS_X 11u /* dispatch width of the per-brick passes (set by build_args) */
 #define BX_COUNTER_COUNT 16u
 
@@ -154,6 +155,14 @@ struct bx_cascade_constants {
     BX_UINT pad0;
 };
 
+/* Push constants of the invalidate pass: a box of voxels to mark unbuilt. */
+struct bx_invalidate_constants {
+    BX_UINT3 voxel_min;         /* first voxel of the box (voxels), inclusive */
+    BX_UINT voxel_map_offset;   /* this cascade's first voxel map entry */
+    BX_UINT3 voxel_count;       /* voxels of the box per axis, each >= 1 */
+    BX_UINT groups_x;           /* dispatch width (one thread per voxel of the box) */
+};
+
 /* Push constants of the trace pass. */
 struct bx_trace_constants {
     BX_UINT ray_count;
@@ -172,6 +181,7 @@ typedef struct bx_build_entry bx_build_entry;
 typedef struct bx_transform_constants bx_transform_constants;
 typedef struct bx_cascade_constants bx_cascade_constants;
 typedef struct bx_trace_constants bx_trace_constants;
+typedef struct bx_invalidate_constants bx_invalidate_constants;
 #endif
 
 #endif /* BRIXEL_SHARED_H */
