@@ -1,9 +1,9 @@
 // brixel_cli.cpp - the `brixel` command line tool.
 //
-//   brixel conform MESH [--voxel-size S] [--rays N] [--seed K] [--json FILE] [--image FILE]
+//   brixel conform MESH [--voxel-size S] [--rays N] [--seed K] [--json FILE] [--image FILE] [--cascades N]
 //
 // MESH is a mesh file (OBJ, PLY, OFF, glTF, ...) or proc:room|spheres|wall|smalltris. Bakes one 64^3
-// cascade on the Vulkan backend (headless device, validation on), measures it against Embree, prints a
+// cascade (or N nested ones) on the Vulkan backend (headless device, validation on), measures it against Embree, prints a
 // summary with PASS/FAIL per bound of issue 2, writes JSON and a PNG of the traced field.
 // Exit status: 0 when the run completed (even if a bound failed), 1 on an error, 2 on bad arguments.
 #include <cerrno>
@@ -21,9 +21,12 @@ namespace {
 
 const char* kUsage =
     "usage: brixel conform MESH [--voxel-size S] [--rays N] [--seed K] [--json FILE] [--image FILE]\n"
-    "                      [--max-bricks-per-update N]\n"
+    "                      [--cascades N] [--max-bricks-per-update N]\n"
     "  MESH            mesh file (OBJ, PLY, OFF, glTF) or proc:room | proc:spheres | proc:wall | proc:smalltris\n"
-    "  --voxel-size S  voxel edge in world units (default: fit the scene in one 64^3 cascade)\n"
+    "  --voxel-size S  voxel edge in world units (default: fit the scene in one 64^3 cascade); with\n"
+    "                  --cascades, of the coarsest cascade\n"
+    "  --cascades N    N static cascades (1..8, default 1) nested around the scene's centre: the coarsest is\n"
+    "                  the one-cascade fit, each finer one has half the voxel size; 0 is the finest\n"
     "  --max-bricks-per-update N  brick budget of one update (default: sized to the scene); smaller\n"
     "                  budgets defer work to later updates\n"
     "  --rays N        measurement rays (default 20000)\n"
@@ -61,6 +64,10 @@ Args parse_conform(int argc, char** argv) {
             double v = parse_number(arg, value(), false);
             if (!(v > 0)) throw UsageError{"--voxel-size must be > 0"};
             a.options.voxel_size = float(v);
+        } else if (arg == "--cascades") {
+            double v = parse_number(arg, value(), true);
+            if (v < 1 || v > BX_MAX_CASCADES) throw UsageError{"--cascades must be in 1..8"};
+            a.options.cascades = uint32_t(v);
         } else if (arg == "--max-bricks-per-update") {
             double v = parse_number(arg, value(), true);
             if (v < 1 || v > 16777216) throw UsageError{"--max-bricks-per-update must be in 1..16777216"};

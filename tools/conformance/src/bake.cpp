@@ -29,13 +29,21 @@ const uint32_t kQueryBakeBegin = 0, kQueryBakeEnd = 1, kQueryTraceBegin = 2, kQu
 
 }  // namespace
 
-FieldView BakeReadback::view() const {
+FieldView BakeReadback::view(uint32_t cascade) const {
+    if (cascade >= cascade_count() || voxel_map.size() < size_t(cascade + 1) * BX_CASCADE_VOXELS)
+        throw std::out_of_range("BakeReadback::view: no cascade " + std::to_string(cascade));
     FieldView v;
-    v.voxel_map = voxel_map.data();
+    v.voxel_map = voxel_map.data() + size_t(cascade) * BX_CASCADE_VOXELS;
     v.atlas = atlas.data();
     for (int k = 0; k < 3; ++k) v.atlas_bricks[k] = atlas_bricks[k];
-    v.grid = grid();
+    v.grid = grid(cascade);
     return v;
+}
+
+std::vector<Grid> BakeReadback::grids() const {
+    std::vector<Grid> out;
+    for (const bx_cascade_info& i : infos) out.push_back(grid_from_info(i));
+    return out;
 }
 
 bx_resource GpuField::create_buffer(uint64_t size, uint32_t usage, const char* name) {
@@ -66,9 +74,13 @@ void GpuField::upload(bx_resource buffer, const void* data, uint64_t size) {
 }
 
 GpuField::GpuField(const GpuHost& host, const Scene& scene, const CascadeFit& fit, const BakeOptions& options)
+    : GpuField(host, scene, std::vector<CascadeFit>{fit}, options) {}
+
+GpuField::GpuField(const GpuHost& host, const Scene& scene, const std::vector<CascadeFit>& fits,
+                   const BakeOptions& options)
     : host_(host), options_(options) {
     try {
-        bake(scene, fit);
+        bake(scene, fits);
     } catch (...) {
         release();
         throw;
@@ -85,21 +97,30 @@ void GpuField::release() {
     vertices_ = indices_ = 0;
 }
 
-void GpuField::bake(const Scene& scene, const CascadeFit& fit) {
+void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
     if (!host_.backend || !host_.begin || !host_.submit_wait)
         throw std::invalid_argument("GpuHost needs backend, begin and submit_wait");
+    if (fits.empty() || fits.size() > BX_MAX_CASCADES)
+        throw std::invalid_argument("GpuField needs 1.." + std::to_string(BX_MAX_CASCADES) + " cascade fits");
+    const uint32_t cascade_count = uint32_t(fits.size());
     const bx_backend& be = *host_.backend;
     bx_backend_caps caps;
     std::memset(&caps, 0, sizeof caps);
     check(be.get_caps(be.user, &caps), "get_caps", nullptr);
     timestamps_ = caps.timestamps && be.cmd_timestamp && be.read_timestamps;
 
-    // Size the context from a CPU estimate of the bricks and references (exact box test, grown box).
-    std::vector<uint32_t> voxels = touched_voxels(scene, fit.grid);
-    VoxelTriangles bins = bin_triangles(scene, fit.grid, voxels, 1.0f / float(BX_BRICK_CELLS));
-    uint32_t bricks = uint32_t(voxels.size());
-    uint64_t refs = bins.triangles.size();
+    // Size the context from a CPU estimate of the bricks and references (exact box test, grown box), per
+    // cascade, summed over the cascades (each cascade update reads every triangle of the instance).
+    uint32_t bricks = 0;
+    uint64_t refs = 0;
+    for (const CascadeFit& fit : fits) {
+        std::vector<uint32_t> voxels = touched_voxels(scene, fit.grid);
+        VoxelTriangles bins = bin_triangles(scene, fit.grid, voxels, 1.0f / float(BX_BRICK_CELLS));
+        bricks += uint32_t(voxels.size());
+        refs += bins.triangles.size();
+    }
     uint32_t tris = uint32_t(scene.triangle_count());
+    uint32_t tris_all = uint32_t(std::min<uint64_t>(uint64_t(tris) * cascade_count, 0xFFFFFFFFull));
 
     // Mesh buffers: float3 positions (stride 12), uint32 indices.
     vertices_ = create_buffer(scene.positions.size() * 12, BX_BUFFER_USAGE_STORAGE, "conformance vertices");
@@ -113,15 +134,17 @@ void GpuField::bake(const Scene& scene, const CascadeFit& fit) {
     bx_context_desc desc;
     bx_context_desc_defaults(&desc);
     desc.backend = host_.backend;
-    for (int k = 0; k < 3; ++k) desc.center[k] = fit.center[k];
-    desc.cascade_count = 1;
-    desc.cascades[0].voxel_size = fit.voxel_size;
-    desc.cascades[0].flags = BX_CASCADE_STATIC;
+    for (int k = 0; k < 3; ++k) desc.center[k] = fits.back().center[k];
+    desc.cascade_count = cascade_count;
+    for (uint32_t c = 0; c < cascade_count; ++c) {
+        desc.cascades[c].voxel_size = fits[c].voxel_size;
+        desc.cascades[c].flags = BX_CASCADE_STATIC;
+    }
     desc.max_instances = 1;
     // Budgets from the CPU estimate (not the larger defaults: scratch buffers must fit the device's
     // largest storage binding). When the device still cannot bind them, halve the per-update budgets
     // and let several updates build the cascade.
-    desc.max_triangles_per_update = std::max<uint32_t>(tris, 1024);
+    desc.max_triangles_per_update = std::max<uint32_t>(tris_all, 1024);
     desc.max_references_per_update = uint32_t(std::min<uint64_t>(refs * 2 + 65536, 0xFFFFFFFFull));
     uint32_t brick_room = bricks + bricks / 4 + 256;
     desc.max_bricks_per_update = options_.max_bricks_per_update ? options_.max_bricks_per_update : brick_room;
@@ -195,9 +218,14 @@ void GpuField::bake(const Scene& scene, const CascadeFit& fit) {
     bx_trace_resources res;
     check(bx_get_trace_resources(context_, &res), "bx_get_trace_resources", context_);
     for (int k = 0; k < 3; ++k) rb.atlas_bricks[k] = res.atlas_bricks[k];
-    check(bx_get_cascade_info(context_, 0, &rb.info), "bx_get_cascade_info", context_);
-    rb.voxel_map.resize(BX_CASCADE_VOXELS);
-    check(bx_read_voxel_map(context_, 0, rb.voxel_map.data()), "bx_read_voxel_map", context_);
+    rb.infos.resize(cascade_count);
+    rb.voxel_map.resize(size_t(cascade_count) * BX_CASCADE_VOXELS);
+    for (uint32_t c = 0; c < cascade_count; ++c) {
+        check(bx_get_cascade_info(context_, c, &rb.infos[c]), "bx_get_cascade_info", context_);
+        check(bx_read_voxel_map(context_, c, rb.voxel_map.data() + size_t(c) * BX_CASCADE_VOXELS),
+              "bx_read_voxel_map", context_);
+    }
+    rb.info = rb.infos.back();
     rb.atlas.resize(size_t(bx_atlas_bytes(context_)));
     check(bx_read_atlas(context_, rb.atlas.data(), rb.atlas.size()), "bx_read_atlas", context_);
     uint64_t expected = 512ull * rb.atlas_bricks[0] * rb.atlas_bricks[1] * rb.atlas_bricks[2];
@@ -228,7 +256,7 @@ std::vector<bx_hit> GpuField::trace(const std::vector<bx_ray>& rays, double* out
         td.hits = hit_buf;
         td.ray_count = uint32_t(rays.size());
         td.cascade_first = 0;
-        td.cascade_last = 0;
+        td.cascade_last = readback_.cascade_count() - 1;
         td.max_iterations = options_.max_iterations;
         check(bx_trace(context_, &td), "bx_trace", context_);
         if (timestamps_) check(be.cmd_timestamp(be.user, cmd, kQueryTraceEnd), "cmd_timestamp", nullptr);

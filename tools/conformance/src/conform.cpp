@@ -30,23 +30,25 @@ Measurement run_conformance(const Scene& scene, const GpuHost& host, const Confo
                             std::ostream* log) {
     if (options.rays == 0) throw std::invalid_argument("--rays must be > 0");
     Clock::time_point t0 = Clock::now();
-    CascadeFit fit = fit_cascade(scene, options.voxel_size);
+    std::vector<CascadeFit> fits = fit_cascades(scene, options.voxel_size, options.cascades);
     GroundTruth truth(scene);
     if (log) *log << "ground truth: Embree BVH over " << scene.triangle_count() << " triangles ("
                   << fmt(seconds_since(t0), "%.2f") << " s)\n";
 
     t0 = Clock::now();
-    GpuField field(host, scene, fit, options.bake);
+    GpuField field(host, scene, fits, options.bake);
     const BakeReadback& rb = field.readback();
-    Grid grid = rb.grid();  // the SDK's placement is the truth
+    Grid grid = rb.grid();                    // the coarsest; the SDK's placement is the truth
+    std::vector<Grid> grids = rb.grids();     // all, finest first
     if (log) {
         *log << "bake: " << rb.last_stats.bricks_in_use << " bricks in " << rb.updates << " update(s) ("
              << fmt(seconds_since(t0), "%.2f") << " s)\n";
-        for (int k = 0; k < 3; ++k)
-            if (std::fabs(grid.grid_min[k] - fit.grid.grid_min[k]) > 1e-4f * grid.voxel_size) {
-                *log << "note: the SDK placed the cascade at a grid_min other than the fit predicted\n";
-                break;
-            }
+        for (size_t c = 0; c < grids.size(); ++c)
+            for (int k = 0; k < 3; ++k)
+                if (std::fabs(grids[c].grid_min[k] - fits[c].grid.grid_min[k]) > 1e-4f * grids[c].voxel_size) {
+                    *log << "note: the SDK placed cascade " << c << " at a grid_min other than the fit predicted\n";
+                    break;
+                }
     }
 
     Measurement m;
@@ -67,16 +69,35 @@ Measurement run_conformance(const Scene& scene, const GpuHost& host, const Confo
     m.stat_bad_triangles = rb.bad_triangles;
     m.stat_bricks_freed = rb.bricks_freed;
     m.device = host.device_name;
+    m.cascade_count = uint32_t(grids.size());
 
     t0 = Clock::now();
     std::vector<bx_ray> rays = make_rays(scene, truth, grid, options.rays, options.seed);
-    std::vector<RayTruth> ray_truth = classify_rays(truth, rays, grid);
+    std::vector<RayTruth> ray_truth = classify_rays(truth, rays, grids);
     std::vector<bx_hit> hits = field.trace(rays, &m.trace_ms);
-    m.rays = measure_rays(rays, ray_truth, hits, grid);
+    m.rays = measure_rays(rays, ray_truth, hits, grids);
     if (log) *log << "rays: " << rays.size() << " traced and classified (" << fmt(seconds_since(t0), "%.2f") << " s)\n";
 
     t0 = Clock::now();
-    m.distance = measure_distances(rb.view(), scene, truth);
+    std::vector<FieldView> views;
+    for (uint32_t c = 0; c < rb.cascade_count(); ++c) views.push_back(rb.view(c));
+    if (views.size() == 1) {
+        m.distance = measure_distances(views[0], scene, truth);
+        m.cascades.resize(1);
+        m.cascades[0].distance = m.distance;
+    } else {
+        CascadeDistances cd = measure_cascade_distances(views, scene, truth);
+        m.distance = cd.total;
+        m.cascades.resize(views.size());
+        for (size_t c = 0; c < views.size(); ++c) m.cascades[c].distance = cd.cascades[c];
+    }
+    for (size_t c = 0; c < grids.size(); ++c) {
+        CascadeMeasurement& cm = m.cascades[c];
+        cm.index = uint32_t(c);
+        cm.voxel_size = grids[c].voxel_size;
+        cm.brixel_size = grids[c].brixel();
+        for (int k = 0; k < 3; ++k) cm.grid_min[k] = grids[c].grid_min[k];
+    }
     if (log) *log << "distances: " << m.distance.near.count << " near, " << m.distance.local.count << " local samples ("
                   << fmt(seconds_since(t0), "%.2f") << " s)\n";
 
@@ -85,7 +106,11 @@ Measurement run_conformance(const Scene& scene, const GpuHost& host, const Confo
         std::vector<bx_hit> cam_hits;
         if (!cam.rays.empty()) cam_hits = field.trace(cam.rays, nullptr);
         write_png(options.image_path, cam.width, cam.height, shade_normals(cam, cam_hits));
-        if (log) *log << "image: " << options.image_path << "\n";
+        if (log) {
+            size_t hit = 0;
+            for (const bx_hit& h : cam_hits) hit += h.t >= 0.0f ? 1 : 0;
+            *log << "image: " << options.image_path << " (" << hit << " of " << cam.rays.size() << " camera rays hit)\n";
+        }
     }
     m.validation_errors = host.validation_messages ? host.validation_messages(host.user) : 0;
     return m;
@@ -98,6 +123,24 @@ void print_summary(const Measurement& m, std::ostream& out) {
     out << "cascade     64^3, voxel " << fmt(m.voxel_size, "%.6g") << ", brixel " << fmt(m.brixel_size, "%.6g")
         << ", min (" << fmt(m.grid_min[0], "%.6g") << ", " << fmt(m.grid_min[1], "%.6g") << ", "
         << fmt(m.grid_min[2], "%.6g") << ")\n";
+    if (m.cascade_count > 1) {
+        out << "cascades    " << m.cascade_count << " nested (0 finest; 'cascade' above is the coarsest); near/local pool\n"
+            << "            all cascades, each sample in its cascade's brixels; rays in the brixels of the finest\n"
+            << "            cascade containing the Embree hit (misses: of the cascade around each segment piece)\n";
+        for (const CascadeMeasurement& c : m.cascades) {
+            out << "  [" << c.index << "] voxel " << fmt(c.voxel_size, "%.6g") << ", min (" << fmt(c.grid_min[0], "%.6g")
+                << ", " << fmt(c.grid_min[1], "%.6g") << ", " << fmt(c.grid_min[2], "%.6g") << "), bricks "
+                << c.distance.bricks << ", near p99 " << fmt(c.distance.near.p99) << " max "
+                << fmt(c.distance.near.max) << ", local p99 " << fmt(c.distance.local.p99) << " max "
+                << fmt(c.distance.local.max);
+            if (c.index < m.rays.cascades.size()) {
+                const RayMeasures::PerCascade& r = m.rays.cascades[c.index];
+                out << ", clean hits " << r.clean_hits << " (agree " << r.agree << ", dt p99 " << fmt(r.dt.p99)
+                    << "), field hits " << r.field_hits;
+            }
+            out << "\n";
+        }
+    }
     out << "bricks      " << m.bricks << " (" << fmt(double(m.gpu_bytes) / (1024.0 * 1024.0), "%.1f")
         << " MiB GPU), updates " << m.updates << ", deferred refs " << m.stat_references_deferred
         << ", allocation failures " << m.stat_allocation_failures << "\n";

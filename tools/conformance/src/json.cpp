@@ -54,6 +54,7 @@ std::string to_json(const Measurement& m) {
     o << "  \"cascade\": {\"resolution\": " << m.resolution << ", \"voxel_size\": " << num(m.voxel_size)
       << ", \"brixel_size\": " << num(m.brixel_size) << ", \"min\": [" << num(m.grid_min[0]) << ", "
       << num(m.grid_min[1]) << ", " << num(m.grid_min[2]) << "]},\n";
+    o << "  \"cascade_count\": " << m.cascade_count << ",\n";
     o << "  \"bricks\": " << m.bricks << ",\n";
     o << "  \"gpu_bytes\": " << m.gpu_bytes << ",\n";
     o << "  \"distance\": {\n    \"near\": " << summary(m.distance.near) << ",\n    \"local\": "
@@ -66,7 +67,26 @@ std::string to_json(const Measurement& m) {
       << num(r.normal_deg.p50) << ",\n           \"clean_hits\": " << r.clean_hits << ", \"agree\": " << r.agree
       << ", \"false_misses\": " << r.false_misses << ", \"false_hits\": " << r.false_hits << ", \"far_hits\": "
       << r.far_hits << ", \"dt_max\": " << num(r.dt.max) << ", \"normal_deg_p99\": " << num(r.normal_deg.p99)
-      << ", \"seed\": " << m.seed << "},\n";
+      << ", \"seed\": " << m.seed << ",\n           \"iterations_p99\": " << num(r.iterations.p99)
+      << ", \"iterations_max\": " << num(r.iterations.max) << ", \"brixel\": \"finest cascade containing the hit\"},\n";
+    o << "  \"cascades\": [";
+    for (size_t i = 0; i < m.cascades.size(); ++i) {
+        const CascadeMeasurement& c = m.cascades[i];
+        o << (i ? ",\n    " : "\n    ") << "{\"index\": " << c.index << ", \"voxel_size\": " << num(c.voxel_size)
+          << ", \"brixel_size\": " << num(c.brixel_size) << ", \"min\": [" << num(c.grid_min[0]) << ", "
+          << num(c.grid_min[1]) << ", " << num(c.grid_min[2]) << "], \"bricks\": " << c.distance.bricks
+          << ",\n     \"distance\": {\"near\": " << summary(c.distance.near) << ", \"local\": "
+          << summary(c.distance.local) << ", \"bad_brick_ids\": " << c.distance.bad_brick_ids
+          << ", \"local_unmatched\": " << c.distance.local_unmatched << "}";
+        if (c.index < r.cascades.size()) {
+            const RayMeasures::PerCascade& pc = r.cascades[c.index];
+            o << ",\n     \"rays\": {\"clean_hits\": " << pc.clean_hits << ", \"agree\": " << pc.agree
+              << ", \"dt_p50\": " << num(pc.dt.p50) << ", \"dt_p99\": " << num(pc.dt.p99) << ", \"dt_max\": "
+              << num(pc.dt.max) << ", \"field_hits\": " << pc.field_hits << "}";
+        }
+        o << "}";
+    }
+    o << "\n  ],\n";
     o << "  \"validation_errors\": " << m.validation_errors << ",\n";
     o << "  \"device\": " << json_quote(m.device) << ",\n";
     o << "  \"timings_ms\": {\"bake\": " << num(m.bake_ms) << ", \"trace\": " << num(m.trace_ms)

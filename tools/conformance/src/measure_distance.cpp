@@ -48,6 +48,13 @@ std::vector<double> gather(const std::vector<BrickRef>& bricks, Fn&& fn) {
     return all;
 }
 
+// summarize(errors), then errors appended to *samples (when not NULL).
+Summary summarize_into(std::vector<double>& errors, std::vector<double>* samples) {
+    Summary s = summarize(errors);
+    if (samples) samples->insert(samples->end(), errors.begin(), errors.end());
+    return s;
+}
+
 }  // namespace
 
 uint8_t encode_distance(float d, float voxel_size) {
@@ -57,7 +64,11 @@ uint8_t encode_distance(float d, float voxel_size) {
     return uint8_t(c);
 }
 
-Summary measure_distance_near(const FieldView& field, const GroundTruth& truth, uint64_t* bad_brick_ids) {
+namespace {
+
+// The error samples of distance.near; appended to *samples (when not NULL) after summarising.
+Summary near_errors(const FieldView& field, const GroundTruth& truth, uint64_t* bad_brick_ids,
+                    std::vector<double>* samples) {
     std::vector<BrickRef> bricks = allocated_bricks(field, bad_brick_ids);
     const Grid& g = field.grid;
     const float brixel = g.brixel();
@@ -75,10 +86,11 @@ Summary measure_distance_near(const FieldView& field, const GroundTruth& truth, 
                     out.push_back(std::fabs(double(stored) - double(exact)) / double(brixel));
                 }
     });
-    return summarize(errors);
+    return summarize_into(errors, samples);
 }
 
-Summary measure_distance_local(const FieldView& field, const Scene& scene, uint64_t* unmatched) {
+// The error samples of distance.local; appended to *samples (when not NULL) after summarising.
+Summary local_errors(const FieldView& field, const Scene& scene, uint64_t* unmatched, std::vector<double>* samples) {
     std::vector<BrickRef> bricks = allocated_bricks(field, nullptr);
     std::vector<uint32_t> voxels;
     voxels.reserve(bricks.size());
@@ -123,15 +135,42 @@ Summary measure_distance_local(const FieldView& field, const Scene& scene, uint6
         missing += unmatched_per_worker[w];
     }
     if (unmatched) *unmatched = missing;
-    return summarize(errors);
+    return summarize_into(errors, samples);
 }
 
-DistanceMeasures measure_distances(const FieldView& field, const Scene& scene, const GroundTruth& truth) {
+}  // namespace
+
+Summary measure_distance_near(const FieldView& field, const GroundTruth& truth, uint64_t* bad_brick_ids) {
+    return near_errors(field, truth, bad_brick_ids, nullptr);
+}
+
+Summary measure_distance_local(const FieldView& field, const Scene& scene, uint64_t* unmatched) {
+    return local_errors(field, scene, unmatched, nullptr);
+}
+
+DistanceMeasures measure_distances(const FieldView& field, const Scene& scene, const GroundTruth& truth,
+                                   std::vector<double>* samples_near, std::vector<double>* samples_local) {
     DistanceMeasures m;
     m.bricks = allocated_bricks(field, nullptr).size();
-    m.near = measure_distance_near(field, truth, &m.bad_brick_ids);
-    m.local = measure_distance_local(field, scene, &m.local_unmatched);
+    m.near = near_errors(field, truth, &m.bad_brick_ids, samples_near);
+    m.local = local_errors(field, scene, &m.local_unmatched, samples_local);
     return m;
+}
+
+CascadeDistances measure_cascade_distances(const std::vector<FieldView>& fields, const Scene& scene,
+                                           const GroundTruth& truth) {
+    CascadeDistances out;
+    std::vector<double> near_all, local_all;
+    for (const FieldView& f : fields) {
+        out.cascades.push_back(measure_distances(f, scene, truth, &near_all, &local_all));
+        const DistanceMeasures& c = out.cascades.back();
+        out.total.bricks += c.bricks;
+        out.total.bad_brick_ids += c.bad_brick_ids;
+        out.total.local_unmatched += c.local_unmatched;
+    }
+    out.total.near = summarize(near_all);
+    out.total.local = summarize(local_all);
+    return out;
 }
 
 }  // namespace bxc

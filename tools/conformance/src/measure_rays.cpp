@@ -11,12 +11,25 @@ namespace bxc {
 
 RayMeasures measure_rays(const std::vector<bx_ray>& rays, const std::vector<RayTruth>& truth,
                          const std::vector<bx_hit>& hits, const Grid& grid) {
+    return measure_rays(rays, truth, hits, std::vector<Grid>{grid});
+}
+
+RayMeasures measure_rays(const std::vector<bx_ray>& rays, const std::vector<RayTruth>& truth,
+                         const std::vector<bx_hit>& hits, const std::vector<Grid>& grids) {
     if (rays.size() != truth.size() || rays.size() != hits.size())
         throw std::invalid_argument("measure_rays: rays, truth and hits differ in size");
-    const double brixel = grid.brixel();
+    if (grids.empty()) throw std::invalid_argument("measure_rays: no grid");
     RayMeasures m;
     m.count = rays.size();
+    m.cascades.resize(grids.size());
     std::vector<double> dts, angles;
+    std::vector<std::vector<double>> cascade_dts(grids.size());
+    std::vector<double> iterations(rays.size());
+    for (size_t i = 0; i < rays.size(); ++i) {
+        iterations[i] = double(hits[i].iterations);
+        if (hits[i].t >= 0.0f && std::isfinite(hits[i].t) && hits[i].cascade < grids.size())
+            ++m.cascades[hits[i].cascade].field_hits;
+    }
     for (size_t i = 0; i < rays.size(); ++i) {
         const RayTruth& rt = truth[i];
         if (!rt.clean) continue;
@@ -28,14 +41,25 @@ RayMeasures measure_rays(const std::vector<bx_ray>& rays, const std::vector<RayT
             continue;
         }
         ++m.clean_hits;
+        glm::vec3 o(rays[i].origin.x, rays[i].origin.y, rays[i].origin.z);
+        glm::vec3 d(rays[i].direction.x, rays[i].direction.y, rays[i].direction.z);
+        uint32_t ci = grids.size() == 1 ? 0 : finest_containing(grids, o + rt.hit.t * d);
+        RayMeasures::PerCascade& pc = m.cascades[ci];
+        ++pc.clean_hits;
         if (!field_hit) {
             ++m.false_misses;
             continue;
         }
+        const double brixel = grids[ci].brixel();
         double dt = std::fabs(double(hits[i].t) - double(rt.hit.t)) / brixel;
         dts.push_back(dt);
-        if (dt <= 2.0) ++m.agree;
-        else ++m.far_hits;
+        cascade_dts[ci].push_back(dt);
+        if (dt <= 2.0) {
+            ++m.agree;
+            ++pc.agree;
+        } else {
+            ++m.far_hits;
+        }
         glm::dvec3 dir(rays[i].direction.x, rays[i].direction.y, rays[i].direction.z);
         glm::dvec3 ng(rt.hit.normal);
         if (glm::dot(ng, dir) > 0.0) ng = -ng;  // face the ray
@@ -47,6 +71,8 @@ RayMeasures measure_rays(const std::vector<bx_ray>& rays, const std::vector<RayT
     m.agreement = m.clean ? double(m.agree) / double(m.clean) : std::numeric_limits<double>::quiet_NaN();
     m.dt = summarize(dts);
     m.normal_deg = summarize(angles);
+    m.iterations = summarize(iterations);
+    for (size_t c = 0; c < grids.size(); ++c) m.cascades[c].dt = summarize(cascade_dts[c]);
     return m;
 }
 

@@ -115,8 +115,14 @@ std::vector<bx_ray> make_rays(const Scene& scene, const GroundTruth& truth, cons
 }
 
 std::vector<RayTruth> classify_rays(const GroundTruth& truth, const std::vector<bx_ray>& rays, const Grid& grid) {
+    return classify_rays(truth, rays, std::vector<Grid>{grid});
+}
+
+std::vector<RayTruth> classify_rays(const GroundTruth& truth, const std::vector<bx_ray>& rays,
+                                    const std::vector<Grid>& grids) {
+    if (grids.empty()) throw std::invalid_argument("classify_rays: no grid");
     std::vector<RayTruth> out(rays.size());
-    const float brixel = grid.brixel();
+    const float brixel = grids.back().brixel();  // the coarsest: the largest brixel
     parallel_for(rays.size(), 64, [&](size_t begin, size_t end, unsigned) {
         for (size_t i = begin; i < end; ++i) {
             const bx_ray& r = rays[i];
@@ -125,11 +131,52 @@ std::vector<RayTruth> classify_rays(const GroundTruth& truth, const std::vector<
             rt.hit = truth.intersect(o, d, r.t_min, r.t_max);
             if (rt.hit.hit()) {
                 rt.clean = std::fabs(glm::dot(d, rt.hit.normal)) >= 0.1f;
-            } else {
-                float approach = truth.segment_closest_approach(o + r.t_min * d, o + r.t_max * d, 2.0f * brixel);
-                rt.approach_brixels = approach / brixel;
-                rt.clean = approach >= 2.0f * brixel;
+                continue;
             }
+            float approach = truth.segment_closest_approach(o + r.t_min * d, o + r.t_max * d, 2.0f * brixel);
+            rt.approach_brixels = approach / brixel;
+            rt.clean = approach >= 2.0f * brixel;
+            if (rt.clean || grids.size() == 1) continue;
+            // Within 2 coarsest brixels somewhere: judge each piece of the segment in the brixels of the
+            // finest cascade containing it. Piece of cascade k: inside box k, outside box k-1 (nested boxes),
+            // i.e. [a_k, b_k] minus [a_{k-1}, b_{k-1}]: at most two intervals.
+            float worst = INFINITY;
+            float prev0 = 0, prev1 = -1;  // interval of the next finer cascade (empty at first)
+            for (size_t k = 0; k < grids.size(); ++k) {
+                float t0, t1;
+                bool inside = clip_to_box(o, d, grids[k].grid_min, grids[k].grid_max(), t0, t1);
+                if (k + 1 == grids.size()) inside = true;  // the coarsest takes everything left over
+                if (!inside) continue;
+                t0 = std::max(t0, r.t_min);
+                t1 = std::min(t1, r.t_max);
+                if (k + 1 == grids.size()) {
+                    t0 = r.t_min;
+                    t1 = r.t_max;
+                }
+                if (!(t0 < t1)) continue;
+                const float b = grids[k].brixel();
+                float pieces[2][2] = {{t0, t1}, {1, 0}};
+                if (prev0 < prev1) {  // cut out the finer cascade's interval
+                    pieces[0][0] = t0;
+                    pieces[0][1] = std::min(t1, prev0);
+                    pieces[1][0] = std::max(t0, prev1);
+                    pieces[1][1] = t1;
+                }
+                for (auto& p : pieces) {
+                    if (!(p[0] < p[1])) continue;
+                    float a = truth.segment_closest_approach(o + p[0] * d, o + p[1] * d, 2.0f * b);
+                    worst = std::min(worst, a / b);
+                }
+                if (prev0 < prev1) {
+                    prev0 = std::min(prev0, t0);
+                    prev1 = std::max(prev1, t1);
+                } else {
+                    prev0 = t0;
+                    prev1 = t1;
+                }
+            }
+            rt.approach_brixels = worst;
+            rt.clean = worst >= 2.0f;
         }
     });
     return out;

@@ -40,12 +40,14 @@ struct BakeOptions {
     uint32_t max_bricks_per_update = 0;  // 0: sized from the scene; else forces deferral over updates
 };
 
-// The baked cascade, read back.
+// The baked cascades, read back (index 0 the finest, as in the context).
 struct BakeReadback {
-    std::vector<uint32_t> voxel_map;  // BX_CASCADE_VOXELS entries
-    std::vector<uint8_t> atlas;       // bx_atlas_bytes texels
+    std::vector<uint32_t> voxel_map;  // cascade_count() * BX_CASCADE_VOXELS entries: cascade c's map
+                                      // starts at entry c * BX_CASCADE_VOXELS (one cascade: just its map)
+    std::vector<uint8_t> atlas;       // bx_atlas_bytes texels (shared by all cascades)
     uint32_t atlas_bricks[3] = {0, 0, 0};
-    bx_cascade_info info{};           // as the tracer sees it
+    std::vector<bx_cascade_info> infos;  // per cascade, as the tracer sees them
+    bx_cascade_info info{};           // the coarsest cascade's (infos.back()): the only one with one cascade
     bx_update_stats last_stats{};     // of the last update
     uint64_t references = 0, references_deferred = 0, allocation_failures = 0, bad_triangles = 0,
              bricks_freed = 0;        // summed over the updates
@@ -55,8 +57,12 @@ struct BakeReadback {
     double bake_wall_ms = 0;          // wall clock of the update submits
     bool gpu_timestamps = false;
 
-    Grid grid() const { return grid_from_info(info); }
-    FieldView view() const;  // valid while this BakeReadback lives
+    uint32_t cascade_count() const { return uint32_t(infos.size()); }
+    Grid grid() const { return grid_from_info(info); }              // the coarsest cascade's
+    Grid grid(uint32_t cascade) const { return grid_from_info(infos.at(cascade)); }
+    std::vector<Grid> grids() const;                                // all, finest first
+    FieldView view() const { return view(cascade_count() - 1); }   // the coarsest; valid while this lives
+    FieldView view(uint32_t cascade) const;                         // valid while this BakeReadback lives
 };
 
 class GpuField {
@@ -66,6 +72,11 @@ public:
     // (identity transform), run bx_update until nothing is deferred (at most max_updates), read back.
     // Throws std::runtime_error with the call, bx_result name and the context's message on failure.
     GpuField(const GpuHost& host, const Scene& scene, const CascadeFit& fit, const BakeOptions& options = {});
+    // The same with fits.size() (1..BX_MAX_CASCADES) static cascades in one context, cascade k from fits[k]
+    // (finest first, as fit_cascades returns them; the context's centre is fits.back().center). The
+    // budgets and the atlas are the sums of the per-cascade CPU estimates.
+    GpuField(const GpuHost& host, const Scene& scene, const std::vector<CascadeFit>& fits,
+             const BakeOptions& options = {});
     ~GpuField();
     GpuField(const GpuField&) = delete;
     GpuField& operator=(const GpuField&) = delete;
@@ -73,12 +84,13 @@ public:
     const BakeReadback& readback() const { return readback_; }
     bx_context* context() { return context_; }
 
-    // Trace rays (world, unit directions) through the cascade with bx_trace; one bx_hit per ray.
+    // Trace rays (world, unit directions) through every cascade with bx_trace (cascade_first 0,
+    // cascade_last cascade_count - 1: fine to coarse); one bx_hit per ray.
     // out_ms (may be NULL) receives the trace time (GPU timestamps when available, else wall clock).
     std::vector<bx_hit> trace(const std::vector<bx_ray>& rays, double* out_ms);
 
 private:
-    void bake(const Scene& scene, const CascadeFit& fit);
+    void bake(const Scene& scene, const std::vector<CascadeFit>& fits);
     void release();
     void upload(bx_resource buffer, const void* data, uint64_t size);
     bx_resource create_buffer(uint64_t size, uint32_t usage, const char* name);

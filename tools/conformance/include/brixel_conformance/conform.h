@@ -1,5 +1,6 @@
 // conform.h - one whole measurement (what `brixel conform` and tests/conformance_test.cpp run):
-// fit, bake on the GPU, ground truth, rays, measures, optional picture.
+// fit, bake on the GPU, ground truth, rays, measures, optional picture. With several cascades
+// (ConformOptions.cascades) see docs/conformance.md for how each figure is measured.
 #ifndef BRIXEL_CONFORMANCE_CONFORM_H
 #define BRIXEL_CONFORMANCE_CONFORM_H
 
@@ -14,7 +15,10 @@
 namespace bxc {
 
 struct ConformOptions {
-    float voxel_size = 0;      // world; 0: fit_cascade's default
+    float voxel_size = 0;      // world, of the coarsest cascade; 0: fit_cascade's default
+    uint32_t cascades = 1;     // 1..BX_MAX_CASCADES static cascades nested around the scene's centre
+                               // (fit_cascades): the coarsest is the one-cascade fit, each finer one halves
+                               // the voxel size; rays are traced through all of them
     uint32_t rays = 20000;     // measurement rays, > 0
     uint64_t seed = 1;
     std::string image_path;    // "": no picture

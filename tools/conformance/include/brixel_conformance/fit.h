@@ -1,6 +1,10 @@
-// fit.h - one 64^3-voxel cascade placed around a scene, and the cascade grid the measures use.
+// fit.h - 64^3-voxel cascades placed around a scene (one, or several nested around the scene's centre),
+// and the cascade grid the measures use.
 #ifndef BRIXEL_CONFORMANCE_FIT_H
 #define BRIXEL_CONFORMANCE_FIT_H
+
+#include <cstdint>
+#include <vector>
 
 #include <glm/vec3.hpp>
 
@@ -31,6 +35,21 @@ struct CascadeFit {
 // suggested_voxel_size, or else max_extent / (64 - 4) (2 voxels of margin per side).
 // Throws std::invalid_argument on an empty scene or a negative / non-finite voxel_size.
 CascadeFit fit_cascade(const Scene& scene, float voxel_size);
+
+// `count` (1..BX_MAX_CASCADES) cascades nested around the scene's centre, index 0 the finest: the coarsest
+// (index count-1) is fit_cascade(scene, voxel_size); cascade k has voxel size coarsest / 2^(count-1-k) and
+// the same centre, so each finer cascade covers the middle half (per axis) of the next coarser one and the
+// finest covers only part of the scene. Each grid is snapped as the SDK snaps it (grid_min = (round(center /
+// vs) - 32) vs). count == 1 gives {fit_cascade(scene, voxel_size)}.
+// Throws std::invalid_argument as fit_cascade, or when count is out of range.
+std::vector<CascadeFit> fit_cascades(const Scene& scene, float voxel_size, uint32_t count);
+
+// Is p inside the grid's box [grid_min, grid_max] (closed)?
+bool grid_contains(const Grid& grid, glm::vec3 p);
+
+// Index of the finest cascade (grids ordered finest first, as fit_cascades returns them) whose box
+// contains p; the last (coarsest) index when none does. grids must not be empty.
+uint32_t finest_containing(const std::vector<Grid>& grids, glm::vec3 p);
 
 }  // namespace bxc
 

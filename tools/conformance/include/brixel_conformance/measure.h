@@ -32,8 +32,20 @@ Summary measure_distance_near(const FieldView& field, const GroundTruth& truth, 
 // its brick's voxel box grown by 1 brixel (exact box test on the CPU). All cores.
 Summary measure_distance_local(const FieldView& field, const Scene& scene, uint64_t* unmatched);
 
-// Both, plus the brick count.
-DistanceMeasures measure_distances(const FieldView& field, const Scene& scene, const GroundTruth& truth);
+// Both, plus the brick count. samples_near / samples_local (may be NULL) receive the raw error samples
+// (brixels, in no particular order) that the summaries were made of: several cascades pool them.
+DistanceMeasures measure_distances(const FieldView& field, const Scene& scene, const GroundTruth& truth,
+                                   std::vector<double>* samples_near = nullptr,
+                                   std::vector<double>* samples_local = nullptr);
+
+// Several cascades: per cascade as measure_distances with that cascade's grid and brixel, and the aggregate
+// (`total`): every sample of every cascade pooled, each error in its own cascade's brixels; counts summed.
+struct CascadeDistances {
+    std::vector<DistanceMeasures> cascades;  // one per field, same order
+    DistanceMeasures total;
+};
+CascadeDistances measure_cascade_distances(const std::vector<FieldView>& fields, const Scene& scene,
+                                           const GroundTruth& truth);
 
 struct RayMeasures {
     uint64_t count = 0;          // rays traced
@@ -46,6 +58,14 @@ struct RayMeasures {
     double agreement = 0;        // agree / clean, [0, 1]; NaN when no ray is clean
     Summary dt;                  // brixels: |t_field - t_embree| over clean Embree hits the field hit too
     Summary normal_deg;          // degrees: field normal vs Ng facing the ray, over the same rays
+    Summary iterations;          // bx_hit.iterations over all rays (traversal steps)
+    struct PerCascade {
+        uint64_t clean_hits = 0;   // clean Embree hits whose hit point's finest containing cascade is this
+        uint64_t agree = 0;        // of those, hit by the field within 2 of this cascade's brixels
+        uint64_t field_hits = 0;   // field hits (any ray) that bx_hit.cascade reports in this cascade
+        Summary dt;                // brixels of this cascade, over its clean hits hit by both
+    };
+    std::vector<PerCascade> cascades;  // one per grid given to measure_rays
 };
 
 // Compare the field's hits (bx_hit per ray: t < 0 is a miss; t world since directions are unit) with
@@ -53,16 +73,33 @@ struct RayMeasures {
 RayMeasures measure_rays(const std::vector<bx_ray>& rays, const std::vector<RayTruth>& truth,
                          const std::vector<bx_hit>& hits, const Grid& grid);
 
+// The same with several nested cascades (grids finest first): a clean hit is judged (2-brixel agreement,
+// dt) in the brixels of the finest cascade that contains Embree's hit point (finest_containing). With one
+// grid this is measure_rays(rays, truth, hits, grid).
+RayMeasures measure_rays(const std::vector<bx_ray>& rays, const std::vector<RayTruth>& truth,
+                         const std::vector<bx_hit>& hits, const std::vector<Grid>& grids);
+
+// One cascade of a multi-cascade measurement (index 0 the finest).
+struct CascadeMeasurement {
+    uint32_t index = 0;
+    float voxel_size = 0;          // world
+    float brixel_size = 0;         // world
+    float grid_min[3] = {0, 0, 0}; // world
+    DistanceMeasures distance;     // this cascade's samples, in its brixels
+};
+
 struct Measurement {
     std::string mesh;              // scene name (path or proc:NAME)
     uint64_t triangles = 0;
     uint32_t resolution = BX_CASCADE_RES;
-    float voxel_size = 0;          // world
-    float brixel_size = 0;         // world
-    float grid_min[3] = {0, 0, 0}; // world ("cascade.min")
-    uint64_t bricks = 0;           // bricks in use after the bake
+    float voxel_size = 0;          // world, of the coarsest cascade ("cascade": the only one with one cascade)
+    float brixel_size = 0;         // world, of the coarsest cascade
+    float grid_min[3] = {0, 0, 0}; // world ("cascade.min"), of the coarsest cascade
+    uint64_t bricks = 0;           // bricks in use after the bake (all cascades)
     uint64_t gpu_bytes = 0;        // bx_gpu_bytes
-    DistanceMeasures distance;
+    uint32_t cascade_count = 1;
+    std::vector<CascadeMeasurement> cascades;  // cascade_count entries, finest first
+    DistanceMeasures distance;     // all cascades' samples pooled, each in its own cascade's brixels
     RayMeasures rays;
     uint64_t validation_errors = 0;
     std::string device;

@@ -35,6 +35,14 @@ struct RayTruth {
 // Classify every ray (all cores). Rays must have unit directions.
 std::vector<RayTruth> classify_rays(const GroundTruth& truth, const std::vector<bx_ray>& rays, const Grid& grid);
 
+// The same with several nested cascades (grids finest first, the last one the whole field). A miss is
+// clean when every point of its clipped segment stays at least 2 brixels from the scene, each point in the
+// brixels of the finest cascade that contains it (finest_containing): the segment is cut at the cascade
+// boxes and each piece is checked against its own cascade's brixel. approach_brixels is the smallest
+// approach of the pieces, each in its own brixels. With one grid this is classify_rays(truth, rays, grid).
+std::vector<RayTruth> classify_rays(const GroundTruth& truth, const std::vector<bx_ray>& rays,
+                                    const std::vector<Grid>& grids);
+
 }  // namespace bxc
 
 #endif
