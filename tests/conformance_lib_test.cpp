@@ -262,6 +262,72 @@ TEST(Fit, DefaultVoxelSizeAndSnapping) {
     EXPECT_THROW(fit_cascade(s, -1.0f), std::invalid_argument);
 }
 
+// Nested cascades (brixel conform --cascades N): coarsest = the one-cascade fit, cascade k has voxel size
+// coarsest / 2^(N-1-k), all around the same centre and snapped as the SDK snaps them, each inside the next
+// coarser one, the finest covering only part of the scene. CPU only.
+TEST(Fit, NestedCascades) {
+    for (const char* name : {"spheres", "room"}) {
+        Scene s = make_procedural(name);
+        Aabb b = scene_bounds(s);
+        CascadeFit one = fit_cascade(s, 0.0f);
+        for (uint32_t n = 1; n <= 8; ++n) {
+            SCOPED_TRACE(std::string(name) + ", " + std::to_string(n) + " cascades");
+            std::vector<CascadeFit> fits = fit_cascades(s, 0.0f, n);
+            ASSERT_EQ(fits.size(), size_t(n));
+            const CascadeFit& coarsest = fits.back();
+            EXPECT_EQ(coarsest.voxel_size, one.voxel_size);  // today's fit, bit for bit
+            for (int k = 0; k < 3; ++k) {
+                EXPECT_EQ(coarsest.center[k], one.center[k]);
+                EXPECT_EQ(coarsest.grid.grid_min[k], one.grid.grid_min[k]);
+            }
+            std::vector<Grid> grids;
+            for (uint32_t c = 0; c < n; ++c) {
+                const CascadeFit& f = fits[c];
+                grids.push_back(f.grid);
+                EXPECT_EQ(f.voxel_size, one.voxel_size / float(1u << (n - 1 - c)));
+                EXPECT_EQ(f.grid.voxel_size, f.voxel_size);
+                for (int k = 0; k < 3; ++k) {
+                    EXPECT_EQ(f.center[k], one.center[k]);  // one shared centre (bx_context_desc.center)
+                    float snapped = (std::round(f.center[k] / f.voxel_size) - 32.0f) * f.voxel_size;
+                    EXPECT_FLOAT_EQ(f.grid.grid_min[k], snapped);
+                    // The centre lies within a voxel of the cascade's middle.
+                    EXPECT_NEAR(f.grid.grid_min[k] + 32.0f * f.voxel_size, f.center[k], 0.5f * f.voxel_size + 1e-6f);
+                }
+                if (c == 0) continue;
+                const Grid& finer = fits[c - 1].grid;
+                for (int k = 0; k < 3; ++k) {  // strictly inside the next coarser cascade
+                    EXPECT_GT(finer.grid_min[k], f.grid.grid_min[k]);
+                    EXPECT_LT(finer.grid_max()[k], f.grid.grid_max()[k]);
+                }
+            }
+            // The finest: inside the coarsest, around the centre, covering only part of the scene when n > 1.
+            const Grid& finest = fits[0].grid;
+            for (int k = 0; k < 3; ++k) {
+                EXPECT_GE(finest.grid_min[k], coarsest.grid.grid_min[k]);
+                EXPECT_LE(finest.grid_max()[k], coarsest.grid.grid_max()[k]);
+            }
+            EXPECT_TRUE(grid_contains(finest, one.center));
+            bool covers_scene = grid_contains(finest, b.min) && grid_contains(finest, b.max);
+            EXPECT_EQ(covers_scene, n == 1);
+            // finest_containing: the centre is in cascade 0, the scene's corners only in the coarsest, a
+            // point outside everything is given to the coarsest.
+            EXPECT_EQ(finest_containing(grids, one.center), 0u);
+            EXPECT_EQ(finest_containing(grids, b.min), n - 1);
+            EXPECT_EQ(finest_containing(grids, coarsest.grid.grid_max() + glm::vec3(1.0f)), n - 1);
+            if (n > 1) {  // just outside the finest, inside the next
+                glm::vec3 p = one.center;
+                p.x = finest.grid_max().x + 0.25f * fits[0].voxel_size;
+                EXPECT_EQ(finest_containing(grids, p), 1u);
+            }
+        }
+    }
+    Scene s = make_procedural("spheres");
+    EXPECT_EQ(fit_cascades(s, 0.25f, 3).back().voxel_size, 0.25f);  // --voxel-size sets the coarsest
+    EXPECT_EQ(fit_cascades(s, 0.25f, 3)[0].voxel_size, 0.0625f);
+    EXPECT_THROW(fit_cascades(s, 0.0f, 0), std::invalid_argument);
+    EXPECT_THROW(fit_cascades(s, 0.0f, 9), std::invalid_argument);
+}
+
 // ---- rays ------------------------------------------------------------------------------------------
 
 TEST(Rays, DeterministicAndRespectTheRules) {
@@ -348,6 +414,75 @@ TEST(Rays, Classification) {
     EXPECT_EQ(m.far_hits, 1u);
     EXPECT_NEAR(m.dt.p50, 3.0, 1e-3);
     EXPECT_NEAR(m.normal_deg.p50, 0.3 * 180.0 / 3.14159265358979, 1e-3);
+}
+
+// With nested cascades, clean misses and hit agreement are judged in the brixels of the finest cascade
+// around the point (rays.h, measure.h).
+TEST(Rays, ClassificationAcrossCascades) {
+    Scene s = unit_quad();
+    GroundTruth gt(s);
+    Grid coarse, fine;  // fine: brixel 1/4 of coarse, around the quad's corner (1, 1, 0)
+    coarse.grid_min = {-1, -1, -1};
+    coarse.voxel_size = 3.0f / 64.0f;
+    fine.voxel_size = coarse.voxel_size / 4.0f;
+    fine.grid_min = glm::vec3(1.0f, 1.0f, 0.0f) - 32.0f * fine.voxel_size;
+    std::vector<Grid> grids = {fine, coarse};
+    const float bc = coarse.brixel(), bf = fine.brixel();
+    auto ray = [](glm::vec3 o, glm::vec3 d) {
+        bx_ray r;
+        d = glm::normalize(d);
+        r.origin = {o.x, o.y, o.z};
+        r.direction = {d.x, d.y, d.z};
+        r.t_min = 0.0f;
+        r.t_max = 1.0f;
+        return r;
+    };
+    std::vector<bx_ray> rays = {
+        ray({0.9f, 0.9f, 0.5f}, {0, 0, -1}),                 // hit at (0.9, 0.9, 0): in the fine cascade
+        ray({0.2f, 0.2f, 0.5f}, {0, 0, -1}),                 // hit at (0.2, 0.2, 0): coarse only
+        ray({1.0f + 1.0f * bc, 0.95f, 0.5f}, {0, 0, -1}),    // passes 1 coarse = 4 fine brixels beside the
+                                                             // corner edge, inside the fine cascade: clean
+        ray({1.0f + 1.0f * bc, -0.4f, 0.0f}, {0, 1, 0}),     // 1 coarse brixel beside the edge x = 1, ends at
+                                                             // y = 0.6 before the fine cascade: not clean
+    };
+    std::vector<RayTruth> one = classify_rays(gt, rays, coarse), two = classify_rays(gt, rays, grids);
+    for (size_t i = 0; i < 2; ++i) EXPECT_TRUE(two[i].hit.hit() && two[i].clean) << i;
+    EXPECT_FALSE(one[2].clean);  // one cascade: 1 brixel away
+    EXPECT_TRUE(two[2].clean);   // in the fine cascade: 4 of its brixels
+    EXPECT_NEAR(two[2].approach_brixels, 4.0f, 1e-2f);
+    EXPECT_FALSE(two[3].clean);
+    EXPECT_NEAR(two[3].approach_brixels, 1.0f, 1e-2f);
+    // One grid in a vector is the one-grid classification.
+    std::vector<RayTruth> same = classify_rays(gt, rays, std::vector<Grid>{coarse});
+    for (size_t i = 0; i < rays.size(); ++i) {
+        EXPECT_EQ(same[i].clean, one[i].clean);
+        EXPECT_EQ(same[i].approach_brixels, one[i].approach_brixels);
+    }
+
+    // Both hits 1.5 coarse brixels late (= 6 fine brixels): the fine one disagrees, the coarse one agrees.
+    std::vector<bx_hit> hits(rays.size());
+    for (auto& h : hits) {
+        h.t = -1.0f;
+        h.normal = {0, 0, 1};
+        h.cascade = 0xFFFFFFFFu;
+    }
+    hits[0].t = 0.5f + 1.5f * bc;
+    hits[0].cascade = 0;
+    hits[1].t = 0.5f + 1.5f * bc;
+    hits[1].cascade = 1;
+    RayMeasures m = measure_rays(rays, two, hits, grids);
+    EXPECT_EQ(m.clean, 3u);
+    EXPECT_EQ(m.agree, 2u);  // ray 1 and the clean miss 2
+    EXPECT_EQ(m.far_hits, 1u);
+    ASSERT_EQ(m.cascades.size(), 2u);
+    EXPECT_EQ(m.cascades[0].clean_hits, 1u);
+    EXPECT_EQ(m.cascades[0].agree, 0u);
+    EXPECT_NEAR(m.cascades[0].dt.p50, 1.5 * bc / bf, 1e-2);
+    EXPECT_EQ(m.cascades[1].clean_hits, 1u);
+    EXPECT_EQ(m.cascades[1].agree, 1u);
+    EXPECT_NEAR(m.cascades[1].dt.p50, 1.5, 1e-3);
+    EXPECT_EQ(m.cascades[0].field_hits, 1u);
+    EXPECT_EQ(m.cascades[1].field_hits, 1u);
 }
 
 // ---- distance measures on fields built on the CPU ----------------------------------------------------

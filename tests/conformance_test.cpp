@@ -16,6 +16,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -60,23 +61,20 @@ std::string scene_spec(const std::string& name) {
 #endif
 }
 
-class Conformance : public ::testing::TestWithParam<std::string> {};
-
-TEST_P(Conformance, MeetsIssue2Bounds) {
-    std::string spec = scene_spec(GetParam());
-    bxc::Scene scene;
+// Load a scene; a missing mesh is a failure, not a skip: `make test` fetches the meshes first
+// (scripts/setup.sh).
+::testing::AssertionResult load(const std::string& name, bxc::Scene& scene) {
     try {
-        scene = bxc::load_scene(spec);
+        scene = bxc::load_scene(scene_spec(name));
     } catch (const std::runtime_error& e) {
-        // A missing mesh is a failure, not a skip: `make test` fetches the meshes first (scripts/setup.sh).
-        FAIL() << e.what() << " (run scripts/setup.sh to fetch the test meshes)";
+        return ::testing::AssertionFailure() << e.what() << " (run scripts/setup.sh to fetch the test meshes)";
     }
-    bxc::ConformOptions options;  // default fit, 20000 rays, seed 1: the issue's measurement
-    bxc::Measurement m;
-    ASSERT_NO_THROW(m = bxc::run_conformance(scene, g_backend->host(), options, nullptr));
-    bxc::print_summary(m, std::cout);
-    std::cout << bxc::to_json(m);
+    return ::testing::AssertionSuccess();
+}
 
+// Every bound of issue 2 on one measurement (with several cascades: the pooled distances and the rays
+// judged in the brixels of the finest cascade containing each hit, docs/conformance.md).
+void expect_issue2_bounds(const bxc::Measurement& m) {
     // Nothing may be left unbuilt: every bound below assumes the whole cascade was baked.
     EXPECT_EQ(m.stat_references_deferred, 0u);
     EXPECT_EQ(m.stat_allocation_failures, 0u);
@@ -113,6 +111,19 @@ TEST_P(Conformance, MeetsIssue2Bounds) {
     EXPECT_EQ(m.validation_errors, 0u);
 }
 
+class Conformance : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Conformance, MeetsIssue2Bounds) {
+    bxc::Scene scene;
+    ASSERT_TRUE(load(GetParam(), scene));
+    bxc::ConformOptions options;  // default fit, 20000 rays, seed 1: the issue's measurement
+    bxc::Measurement m;
+    ASSERT_NO_THROW(m = bxc::run_conformance(scene, g_backend->host(), options, nullptr));
+    bxc::print_summary(m, std::cout);
+    std::cout << bxc::to_json(m);
+    expect_issue2_bounds(m);
+}
+
 INSTANTIATE_TEST_SUITE_P(Scenes, Conformance,
                          ::testing::Values("bunny.obj", "teapot.obj", "proc:room", "proc:spheres", "proc:wall",
                                            "proc:smalltris"),
@@ -121,6 +132,64 @@ INSTANTIATE_TEST_SUITE_P(Scenes, Conformance,
                              for (char& c : n)
                                  if (!isalnum(static_cast<unsigned char>(c))) c = '_';
                              return n;
+                         });
+
+// Several static cascades nested around the scene's centre (issue 3, "Done when": `brixel conform
+// --cascades 4` on the bunny meets issue 2's bounds). The bunny's centre lies inside its body: with 4
+// cascades the finest (1/8 of the coarsest per axis) holds no surface, so it is traced through but has
+// nothing to measure; with 3 the finest holds surface and every cascade is measured.
+class ConformanceCascades : public ::testing::TestWithParam<std::pair<std::string, uint32_t>> {};
+
+TEST_P(ConformanceCascades, MeetsIssue2Bounds) {
+    bxc::Scene scene;
+    ASSERT_TRUE(load(GetParam().first, scene));
+    bxc::ConformOptions options;  // the issue's measurement, with N cascades
+    options.cascades = GetParam().second;
+    bxc::Measurement m;
+    ASSERT_NO_THROW(m = bxc::run_conformance(scene, g_backend->host(), options, nullptr));
+    bxc::print_summary(m, std::cout);
+    std::cout << bxc::to_json(m);
+
+    ASSERT_EQ(m.cascade_count, options.cascades);
+    ASSERT_EQ(m.cascades.size(), size_t(options.cascades));
+    // "cascade" stays the coarsest cascade, which is the one-cascade fit.
+    EXPECT_FLOAT_EQ(m.voxel_size, m.cascades.back().voxel_size);
+    for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(m.grid_min[k], m.cascades.back().grid_min[k]);
+    expect_issue2_bounds(m);
+
+    // The pooled distances hold every cascade's samples; each cascade with bricks meets the bounds on its own
+    // too (same limits and reasons as above, in that cascade's brixels).
+    uint64_t near = 0, local = 0, bricks = 0;
+    for (const bxc::CascadeMeasurement& c : m.cascades) {
+        SCOPED_TRACE("cascade " + std::to_string(c.index));
+        EXPECT_FLOAT_EQ(c.voxel_size, m.cascades.back().voxel_size / float(1u << (m.cascade_count - 1 - c.index)));
+        near += c.distance.near.count;
+        local += c.distance.local.count;
+        bricks += c.distance.bricks;
+        EXPECT_EQ(c.distance.bad_brick_ids, 0u);
+        if (c.distance.bricks == 0) continue;
+        EXPECT_LE(c.distance.near.p99, 0.1);
+        EXPECT_LE(c.distance.near.max, 0.5);
+        EXPECT_LE(c.distance.local.p99, 0.5);
+        EXPECT_LE(c.distance.local.max, 1.5);
+    }
+    EXPECT_EQ(m.distance.near.count, near);
+    EXPECT_EQ(m.distance.local.count, local);
+    EXPECT_EQ(m.distance.bricks, bricks);
+    EXPECT_EQ(m.bricks, bricks) << "bricks in use should be the bricks of all voxel maps";
+    // Every cascade but the finest holds surface on the bunny; with 3 cascades the finest does too.
+    for (uint32_t c = options.cascades == 4 ? 1 : 0; c < m.cascade_count; ++c) {
+        EXPECT_GT(m.cascades[c].distance.bricks, 0u) << "cascade " << c;
+        ASSERT_LT(c, m.rays.cascades.size());
+        EXPECT_GT(m.rays.cascades[c].clean_hits, 0u) << "cascade " << c << ": no clean hit judged in it";
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Bunny, ConformanceCascades,
+                         ::testing::Values(std::make_pair(std::string("bunny.obj"), 4u),
+                                           std::make_pair(std::string("bunny.obj"), 3u)),
+                         [](const ::testing::TestParamInfo<std::pair<std::string, uint32_t>>& info) {
+                             return "bunny_cascades" + std::to_string(info.param.second);
                          });
 
 }  // namespace
