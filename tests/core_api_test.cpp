@@ -199,7 +199,7 @@ TEST(ResultName, UnknownCodeIsNotNull) {
 TEST(PassName, EveryPassIsNamedAfterItsShader) {
     const char* names[BX_PASS_COUNT] = {"init_free_list", "transform", "voxelize_count", "allocate",
                                         "voxelize_scatter", "build_args", "emit_sdf", "fill",
-                                        "brick_aabb", "tree_bottom", "tree_top", "trace", "invalidate"};
+                                        "brick_aabb", "tree_bottom", "tree_top", "trace", "invalidate", "gate"};
     for (uint32_t pass = 0; pass < BX_PASS_COUNT; ++pass) {
         const char* name = bx_pass_name(static_cast<bx_pass>(pass));
         ASSERT_NE(name, nullptr) << pass;

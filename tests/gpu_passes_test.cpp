@@ -550,6 +550,32 @@ TEST_F(PassesOther, TooSmallAtlasFailsCleanly) {
     EXPECT_EQ(bench.atlas(), atlas);
 }
 
+// Deferred work is resumed without any readback: updates that never read the stats finish a bake over
+// budget (the gate pass keeps the build's indirect arguments while the previous update left work), and
+// once nothing is left the gate closes: the build voxelizes no triangle and changes nothing.
+TEST_F(PassesOther, PendingWorkIsDecidedOnTheGpuWithoutReadback) {
+    TestScene s = make_scene("boxes");
+    const Baked& ref = baked("boxes");
+    size_t total = brick_entries(ref.map).size();
+    bxt::BenchDesc d = bench_desc();
+    d.max_bricks = 256;
+    bxt::Bench bench(d);
+    bench.add_instance(world_xyz(s), s.idx);
+    const uint32_t updates = uint32_t((total + 255) / 256) + 1;
+    for (uint32_t u = 0; u < updates; ++u) bench.update_no_stats();
+    std::vector<uint32_t> map = bench.voxel_map();
+    std::vector<uint8_t> atlas = bench.atlas();
+    EXPECT_EQ(count_entries(map, BX_VOXEL_UNBUILT), 0u) << "unfinished after " << updates << " updates";
+    expect_same_content(map, bench.view(map, atlas), ref.map, ref.view(), false);
+    bench.update_no_stats();  // the previous update left nothing: the gate closes
+    bx_update_stats st = bench.stats();
+    EXPECT_EQ(st.triangles, 0u) << "a closed gate voxelizes nothing";
+    EXPECT_EQ(st.bricks_allocated, 0u);
+    EXPECT_EQ(st.bricks_in_use, total);
+    EXPECT_EQ(bench.voxel_map(), map);
+    EXPECT_EQ(bench.atlas(), atlas);
+}
+
 // Static caching with invalidation ("a cat without a head"): creating an instance on a built cascade
 // rebuilds only the voxels its AABB touches, from all instances; deleting it rebuilds them again. Either
 // way the result equals a fresh bake of the same instances, voxel by voxel (placement may differ), and

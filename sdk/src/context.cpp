@@ -12,7 +12,7 @@ constexpr uint64_t kTriangleBytes = 48;  // 3 float4 per triangle (transform.hls
 
 struct Sizes {
     uint64_t counters, triangles, voxel_scratch, refs, build_list, args, scratch, voxel_map, free_list,
-        brick_aabbs, tree, cascade_infos, atlas;
+        brick_aabbs, tree, cascade_infos, gate_args, atlas;
     uint32_t atlas_bricks[3];
 };
 
@@ -53,6 +53,8 @@ void compute_sizes(const bx_context_desc& d, uint32_t max_dim, Sizes& s, bool& a
     s.brick_aabbs = (uint64_t)d.atlas_brick_capacity * 8ull;
     s.tree = (uint64_t)d.cascade_count * BX_TREE_NODES * 8ull;
     s.cascade_infos = (uint64_t)d.cascade_count * sizeof(bx_cascade_info);
+    // Gate table: per cascade one transform dispatch per instance plus the voxelize/allocate/tree passes.
+    s.gate_args = (uint64_t)d.cascade_count * (d.max_instances + 8ull) * 16ull;
     atlas_ok = atlas_layout(d.atlas_brick_capacity, max_dim, s.atlas_bricks);
     s.atlas = atlas_ok ? (uint64_t)s.atlas_bricks[0] * s.atlas_bricks[1] * s.atlas_bricks[2] * BX_BRICK_SAMPLES : 0;
 }
@@ -60,7 +62,7 @@ void compute_sizes(const bx_context_desc& d, uint32_t max_dim, Sizes& s, bool& a
 uint64_t total_bytes(const Sizes& s)
 {
     return s.counters + s.triangles + 3 * s.voxel_scratch + s.refs + s.build_list + s.args + s.scratch + s.voxel_map +
-           s.free_list + s.brick_aabbs + s.tree + s.cascade_infos + s.atlas;
+           s.free_list + s.brick_aabbs + s.tree + s.cascade_infos + s.gate_args + s.atlas;
 }
 
 bx_result validate_desc(bx_context* err, const bx_context_desc* d)
@@ -244,6 +246,7 @@ extern "C" bx_result bx_context_create(const bx_context_desc* desc, bx_context**
         {&ctx->brick_aabbs, s.brick_aabbs, S | R, "brixel.brick_aabbs"},
         {&ctx->tree, s.tree, S | R, "brixel.tree"},
         {&ctx->cascade_infos, s.cascade_infos, S | R, "brixel.cascades"},
+        {&ctx->gate_args, s.gate_args, S | BX_BUFFER_USAGE_INDIRECT, "brixel.gate_args"},
     };
     for (auto& b : buffers) {
         if (r != BX_OK) break;

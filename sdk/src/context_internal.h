@@ -31,7 +31,7 @@ struct bx_context {
 
     // GPU resources, all created at context creation (sizes from the desc's budgets).
     bx_buffer_slot counters, triangles, voxel_count, voxel_ref_offset, voxel_cursor, refs, build_list,
-        dispatch_args, scratch, voxel_map, free_list, brick_aabbs, tree, cascade_infos;
+        dispatch_args, scratch, voxel_map, free_list, brick_aabbs, tree, cascade_infos, gate_args;
     bx_resource atlas = 0;
     uint32_t atlas_bricks[3] = {0, 0, 0};
     uint64_t atlas_bytes = 0;
@@ -53,13 +53,13 @@ struct bx_context {
 void bx_invalidate_box(bx_context* ctx, const float aabb_min[3], const float aabb_max[3]);
 
 // Every buffer of the context, for loops that treat them alike (destroy, memory accounting).
-#define BX_CONTEXT_BUFFER_COUNT 14
+#define BX_CONTEXT_BUFFER_COUNT 15
 inline void bx_context_buffers(bx_context* c, bx_buffer_slot* out[BX_CONTEXT_BUFFER_COUNT])
 {
     bx_buffer_slot* all[BX_CONTEXT_BUFFER_COUNT] = {
         &c->counters, &c->triangles, &c->voxel_count, &c->voxel_ref_offset, &c->voxel_cursor,
         &c->refs,     &c->build_list, &c->dispatch_args, &c->scratch,    &c->voxel_map,
-        &c->free_list, &c->brick_aabbs, &c->tree,     &c->cascade_infos};
+        &c->free_list, &c->brick_aabbs, &c->tree,     &c->cascade_infos, &c->gate_args};
     for (int i = 0; i < BX_CONTEXT_BUFFER_COUNT; ++i) out[i] = all[i];
 }
 

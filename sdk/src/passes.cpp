@@ -21,6 +21,7 @@ BX_DECLARE_SPIRV(tree_bottom)
 BX_DECLARE_SPIRV(tree_top)
 BX_DECLARE_SPIRV(trace)
 BX_DECLARE_SPIRV(invalidate)
+BX_DECLARE_SPIRV(gate)
 
 namespace {
 constexpr bx_binding_type SB = BX_BINDING_STORAGE_BUFFER;
@@ -45,6 +46,7 @@ const bx_pass_info kPasses[BX_PASS_COUNT] = {
     BX_PASS(tree_top, CASCADE_PC, SB),
     BX_PASS(trace, sizeof(bx_trace_constants), SB, SB, SB, SB, TX, SB, SB),
     BX_PASS(invalidate, sizeof(bx_invalidate_constants), SB, SB, SB),
+    BX_PASS(gate, sizeof(bx_gate_constants), SB, SB),
 };
 
 const size_t* const kSizes[BX_PASS_COUNT] = {
@@ -52,11 +54,11 @@ const size_t* const kSizes[BX_PASS_COUNT] = {
     &bx_spirv_allocate_size,       &bx_spirv_voxelize_scatter_size, &bx_spirv_build_args_size,
     &bx_spirv_emit_sdf_size,       &bx_spirv_fill_size,       &bx_spirv_brick_aabb_size,
     &bx_spirv_tree_bottom_size,    &bx_spirv_tree_top_size,   &bx_spirv_trace_size,
-    &bx_spirv_invalidate_size,
+    &bx_spirv_invalidate_size,     &bx_spirv_gate_size,
 };
 
 // Bindings per pass (the lists above are zero-padded to BX_MAX_BINDINGS, so the count is kept here).
-const uint32_t kBindingCounts[BX_PASS_COUNT] = {2, 4, 7, 6, 7, 2, 6, 7, 6, 3, 1, 7, 3};
+const uint32_t kBindingCounts[BX_PASS_COUNT] = {2, 4, 7, 6, 7, 2, 6, 7, 6, 3, 1, 7, 3, 2};
 }  // namespace
 
 const bx_pass_info& bx_get_pass_info(bx_pass pass)

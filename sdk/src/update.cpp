@@ -10,6 +10,9 @@
 //             voxelize_scatter, build_args, emit_sdf, fill, brick_aabb (indirect, one group per brick),
 //             tree_bottom, tree_top
 //   cascades: upload the cascade infos the tracer reads
+// While the previous build may have left work (see bx_update in brixel.h), the per-cascade jobs are
+// recorded as indirect dispatches whose group counts the gate pass zeroes on the GPU when the previous
+// update left nothing unbuilt: no readback, no stall.
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -74,17 +77,26 @@ bx_binding bind_range(const bx_context* ctx, bx_resource res, uint64_t offset, u
     return b;
 }
 
+// Records jobs into the command list. Three modes:
+//  - kDirect: every job as given.
+//  - kDry: records nothing, only collects the group counts of the direct dispatches (in order).
+//  - kGated: direct dispatches become indirect ones reading their group counts from the gate table,
+//    which the gate pass zeroed on the GPU when the previous update left nothing unbuilt. A dry run of
+//    the same recording code fills the table, so the slots match by construction.
 class Recorder {
 public:
-    Recorder(bx_context* ctx, void* cmd) : ctx_(ctx), cmd_(cmd) {}
+    enum Mode { kDirect, kDry, kGated };
+    Recorder(bx_context* ctx, void* cmd, Mode mode = kDirect) : ctx_(ctx), cmd_(cmd), mode_(mode) {}
 
     bx_result fill(const bx_buffer_slot& b, uint64_t offset, uint64_t size, uint32_t value)
     {
+        if (mode_ == kDry) return BX_OK;
         bx_result r = ctx_->backend.cmd_fill_buffer(ctx_->backend.user, cmd_, b.handle, offset, size, value);
         return r == BX_OK ? r : bx_fail(ctx_, r, "backend failed to record a fill job");
     }
     bx_result update(const bx_buffer_slot& b, uint64_t offset, uint64_t size, const void* data)
     {
+        if (mode_ == kDry) return BX_OK;
         bx_result r = ctx_->backend.cmd_update_buffer(ctx_->backend.user, cmd_, b.handle, offset, size, data);
         return r == BX_OK ? r : bx_fail(ctx_, r, "backend failed to record an update job");
     }
@@ -94,21 +106,34 @@ public:
         uint32_t groups[3];
         bx_groups_2d(ctx_, threads, BX_GROUP_1D, groups);
         pc.groups_x = groups[0];
-        return bx_record_dispatch(ctx_, cmd_, pass, bindings, count, &pc, groups);
+        return dispatch(pass, bindings, count, &pc, groups);
     }
     bx_result dispatch(bx_pass pass, const bx_binding* bindings, uint32_t count, const void* pc,
                        const uint32_t groups[3])
     {
+        if (groups[0] == 0 || groups[1] == 0 || groups[2] == 0) return BX_OK;  // nothing to do
+        if (mode_ == kDry) {
+            table_.insert(table_.end(), {groups[0], groups[1], groups[2], 0u});
+            return BX_OK;
+        }
+        if (mode_ == kGated)
+            return bx_record_indirect(ctx_, cmd_, pass, bindings, count, pc, ctx_->gate_args.handle, 16ull * slot_++);
         return bx_record_dispatch(ctx_, cmd_, pass, bindings, count, pc, groups);
     }
     bx_result indirect(bx_pass pass, const bx_binding* bindings, uint32_t count, const bx_cascade_constants& pc)
     {
+        if (mode_ == kDry) return BX_OK;
         return bx_record_indirect(ctx_, cmd_, pass, bindings, count, &pc, ctx_->dispatch_args.handle, 0);
     }
+    // Group counts collected by a dry run, 4 uints per dispatch.
+    const std::vector<uint32_t>& table() const { return table_; }
 
 private:
     bx_context* ctx_;
     void* cmd_;
+    Mode mode_;
+    std::vector<uint32_t> table_;
+    uint64_t slot_ = 0;
 };
 
 #define BX_TRY(expr)                     \
@@ -254,23 +279,53 @@ extern "C" bx_result bx_update(bx_context* ctx, void* command_list)
             return bx_fail(ctx, BX_ERROR_CAPACITY,
                            "cascade %u: instances hold %llu triangles, max_triangles_per_update is %u", c,
                            (unsigned long long)triangles[c], ctx->desc.max_triangles_per_update);
-    Recorder rec(ctx, command_list);
     bool rebuild = !ctx->gpu_initialised || ctx->static_dirty;
     bool invalidate = !rebuild && !ctx->invalidations.empty();
-    bool build = rebuild || invalidate || ctx->maybe_pending;  // an incremental build only visits UNBUILT voxels
-    // Stats of this update: clear every counter but the free count (which persists).
-    BX_TRY(rec.fill(ctx->counters, 0, BX_COUNTER_FREE_COUNT * 4, 0));
-    BX_TRY(rec.fill(ctx->counters, (BX_COUNTER_FREE_COUNT + 1) * 4, (BX_COUNTER_COUNT - BX_COUNTER_FREE_COUNT - 1) * 4, 0));
-    if (rebuild) BX_TRY(record_reset(ctx, rec));
-    if (invalidate)
-        for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
-            for (size_t i = 0; i < ctx->invalidations.size(); i += 6)
-                BX_TRY(record_invalidate(ctx, rec, c, &ctx->invalidations[i]));
-    if (build) {
-        for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
-            BX_TRY(record_cascade(ctx, rec, c, culled[c], (uint32_t)triangles[c]));
+    // Work the previous build may have left (over budget, atlas full): decided on the GPU, no readback.
+    bool gated = !rebuild && !invalidate && ctx->maybe_pending;
+    bool build = rebuild || invalidate || gated;  // a build only visits UNBUILT voxels
+    auto record_all = [&](Recorder& rec) -> bx_result {
+        // Stats of this update: clear every counter but the free count (which persists).
+        BX_TRY(rec.fill(ctx->counters, 0, BX_COUNTER_FREE_COUNT * 4, 0));
+        BX_TRY(rec.fill(ctx->counters, (BX_COUNTER_FREE_COUNT + 1) * 4,
+                        (BX_COUNTER_COUNT - BX_COUNTER_FREE_COUNT - 1) * 4, 0));
+        if (rebuild) BX_TRY(record_reset(ctx, rec));
+        if (invalidate)
+            for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
+                for (size_t i = 0; i < ctx->invalidations.size(); i += 6)
+                    BX_TRY(record_invalidate(ctx, rec, c, &ctx->invalidations[i]));
+        if (build)
+            for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
+                BX_TRY(record_cascade(ctx, rec, c, culled[c], (uint32_t)triangles[c]));
+        return record_cascade_infos(ctx, rec);
+    };
+    if (gated) {
+        Recorder dry(ctx, command_list, Recorder::kDry);
+        BX_TRY(record_all(dry));
+        const std::vector<uint32_t>& table = dry.table();
+        uint64_t bytes = table.size() * 4ull;
+        if (bytes > ctx->gate_args.bytes)
+            return bx_fail(ctx, BX_ERROR_CAPACITY, "internal: %llu gated dispatches exceed the gate table",
+                           (unsigned long long)(table.size() / 4));
+        // Before the stats are cleared: the gate reads what the previous update left unbuilt.
+        Recorder direct(ctx, command_list);
+        if (bytes) {
+            BX_TRY(direct.update(ctx->gate_args, 0, bytes, table.data()));
+            bx_gate_constants gc;
+            memset(&gc, 0, sizeof gc);
+            gc.entry_count = (uint32_t)(table.size() / 4);
+            uint32_t groups[3];
+            bx_groups_2d(ctx, gc.entry_count, BX_GROUP_1D, groups);
+            gc.groups_x = groups[0];
+            bx_binding b[] = {bx_bind(ctx->counters), bx_bind(ctx->gate_args)};
+            BX_TRY(direct.dispatch(BX_PASS_GATE, b, BX_N(b), &gc, groups));
+        }
+        Recorder rec(ctx, command_list, Recorder::kGated);
+        BX_TRY(record_all(rec));
+    } else {
+        Recorder rec(ctx, command_list);
+        BX_TRY(record_all(rec));
     }
-    BX_TRY(record_cascade_infos(ctx, rec));
     ctx->gpu_initialised = true;
     ctx->static_dirty = false;
     ctx->invalidations.clear();

@@ -139,10 +139,11 @@ uint32_t bx_instance_count(const bx_context* context);
  * Vulkan backend, in the recording state). Static cascades keep what they built: creating or deleting a
  * static instance invalidates, in every cascade, the voxels its AABB touches (grown by one brixel), and
  * the next update rebuilds just those, from all current instances; after more than 64 such changes
- * between two updates the cascades are cleared and rebuilt instead. Work over the reference or brick budget (or a full atlas)
- * stays unbuilt, is counted in the stats and is built by the following updates: after an update that
- * built anything, the next update visits the voxels still unbuilt again, unless bx_read_stats has shown
- * that nothing was left; then an update with no change records only bookkeeping.
+ * between two updates the cascades are cleared and rebuilt instead. Work over the reference or brick
+ * budget (or a full atlas) stays unbuilt, is counted in the stats and is built by the following updates,
+ * without any readback: after an update that built anything, the next one records the build as indirect
+ * dispatches that a gate pass empties on the GPU when nothing was left. Once bx_read_stats has shown that
+ * nothing was left, updates without changes record only bookkeeping (a stats reset and the cascade infos).
  * Errors: BX_ERROR_CAPACITY when the instances in a cascade hold more than max_triangles_per_update
  * triangles (nothing is recorded). */
 bx_result bx_update(bx_context* context, void* command_list);
@@ -159,8 +160,8 @@ typedef struct bx_update_stats {
     uint32_t bricks_in_use;        /* bricks allocated in the atlas after the last update */
 } bx_update_stats;
 
-/* Read the stats of the last update synchronously (waits for the GPU through the backend). When they show
- * nothing left unbuilt, later updates without changes skip the voxelizer (see bx_update). */
+/* Read the stats of the last update synchronously (waits for the GPU through the backend). Optional: when
+ * they show nothing left unbuilt, later updates without changes also skip the (empty) gated build. */
 bx_result bx_read_stats(bx_context* context, bx_update_stats* out_stats);
 
 /* ---- Tracing -------------------------------------------------------------------------------- */

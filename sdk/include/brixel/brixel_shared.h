@@ -163,6 +163,14 @@ struct bx_invalidate_constants {
     BX_UINT groups_x;           /* dispatch width (one thread per voxel of the box) */
 };
 
+/* Push constants of the gate pass. */
+struct bx_gate_constants {
+    BX_UINT entry_count;        /* indirect argument entries (4 uints each) in the gate table */
+    BX_UINT groups_x;           /* dispatch width */
+    BX_UINT pad0;
+    BX_UINT pad1;
+};
+
 /* Push constants of the trace pass. */
 struct bx_trace_constants {
     BX_UINT ray_count;
@@ -182,6 +190,7 @@ typedef struct bx_transform_constants bx_transform_constants;
 typedef struct bx_cascade_constants bx_cascade_constants;
 typedef struct bx_trace_constants bx_trace_constants;
 typedef struct bx_invalidate_constants bx_invalidate_constants;
+typedef struct bx_gate_constants bx_gate_constants;
 #endif
 
 #endif /* BRIXEL_SHARED_H */
