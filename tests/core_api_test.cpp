@@ -325,13 +325,13 @@ TEST(ContextCreate, RejectsInvalidDescriptions) {
          [](bx_context_desc& d, bx_backend&) { d.max_bricks_per_update = 0; }},
         {"atlas_brick_capacity 0", BX_ERROR_INVALID_ARGUMENT,
          [](bx_context_desc& d, bx_backend&) { d.atlas_brick_capacity = 0; }},
-        {"BX_CASCADE_DYNAMIC", BX_ERROR_UNSUPPORTED,
-         [](bx_context_desc& d, bx_backend&) { d.cascades[0].flags = BX_CASCADE_DYNAMIC; }},
-        {"BX_CASCADE_DYNAMIC on the second cascade", BX_ERROR_UNSUPPORTED,
+        {"cascade flags 0 (holds nothing)", BX_ERROR_INVALID_ARGUMENT,
+         [](bx_context_desc& d, bx_backend&) { d.cascades[0].flags = 0; }},
+        {"unknown flags on the second cascade", BX_ERROR_INVALID_ARGUMENT,
          [](bx_context_desc& d, bx_backend&) {
              d.cascade_count = 2;
              d.cascades[1].voxel_size = 2.0f;
-             d.cascades[1].flags = BX_CASCADE_DYNAMIC;
+             d.cascades[1].flags = BX_CASCADE_DYNAMIC | 8u;
          }},
     };
     for (const BadDesc& bad : cases) {
@@ -953,6 +953,31 @@ TEST_F(CoreTest, InstanceChangesInvalidateUntilTheThresholdThenClear) {
     passes = update();
     EXPECT_EQ(count_pass(passes, BX_PASS_INVALIDATE), 0u);
     EXPECT_EQ(count_pass(passes, BX_PASS_INIT_FREE_LIST), 1u) << "past the threshold the cascade is cleared";
+}
+
+// brixel.h: a dynamic instance lasts one update; the update after it rebuilds the voxels it touched.
+TEST_F(CoreTest, DynamicInstancesLastOneUpdate) {
+    desc.cascades[0].flags = BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC;
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    update();
+    expect_nothing_pending(context);
+    bx_instance_desc dyn = cube.instance(2.0f);
+    dyn.flags = BX_INSTANCE_DYNAMIC;
+    bx_instance_id id = add_instance(dyn);
+    EXPECT_EQ(bx_instance_count(context), 2u);
+    std::vector<bx_pass> passes = update();
+    EXPECT_EQ(count_pass(passes, BX_PASS_INVALIDATE), 1u) << "its voxels are rebuilt with it";
+    EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 2u) << "static and dynamic instance";
+    EXPECT_EQ(bx_instance_count(context), 1u) << "gone after the update";
+    EXPECT_EQ(bx_instance_destroy(context, id), BX_ERROR_UNKNOWN_ID);
+    expect_nothing_pending(context);
+    passes = update();
+    EXPECT_EQ(count_pass(passes, BX_PASS_INVALIDATE), 1u) << "and rebuilt without it by the next update";
+    EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 1u);
+    expect_nothing_pending(context);
+    EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 0u) << "then cached again";
 }
 
 TEST_F(CoreTest, DestroyingAnInstanceRebuilds) {

@@ -576,6 +576,63 @@ TEST_F(PassesOther, PendingWorkIsDecidedOnTheGpuWithoutReadback) {
     EXPECT_EQ(bench.atlas(), atlas);
 }
 
+// Dynamic instances last one update and are merged with the static ones: a cascade holding both shows,
+// after each update, exactly the field of a fresh bake of the static instance plus the dynamic instance
+// where it is now; when the dynamic instance is not re-created, the next update shows the static one only.
+TEST_F(PassesOther, DynamicInstanceMovesAndExpires) {
+    TestScene s = make_scene("boxes");
+    TestScene t = make_scene("triangle");
+    const Baked& ref_static = baked("boxes");
+    bxt::BenchDesc d = bench_desc();
+    d.cascade_flags = BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC;
+    bxt::Bench bench(d);
+    bench.add_instance(world_xyz(s), s.idx);
+    bench.bake(4);
+    for (int frame = 0; frame < 3; ++frame) {
+        const double step = 2.5 * frame * kVoxel;  // the dynamic triangle moves 2.5 voxels per frame
+        const double move[12] = {1, 0, 0, step, 0, 1, 0, 0.5 * step, 0, 0, 1, 0};
+        bx_instance_id dyn = bench.add_instance(world_xyz(t), t.idx, move, 0, BX_INSTANCE_DYNAMIC);
+        bench.update();
+        EXPECT_EQ(bx_instance_destroy(bench.ctx(), dyn), BX_ERROR_UNKNOWN_ID) << "a dynamic instance lasts one update";
+        std::vector<uint32_t> map = bench.voxel_map();
+        std::vector<uint8_t> atlas = bench.atlas();
+        bxt::Bench ref(bench_desc());
+        ref.add_instance(world_xyz(s), s.idx);
+        ref.add_instance(world_xyz(t), t.idx, move);
+        ref.bake(4);
+        std::vector<uint32_t> ref_map = ref.voxel_map();
+        std::vector<uint8_t> ref_atlas = ref.atlas();
+        SCOPED_TRACE("frame " + std::to_string(frame));
+        expect_same_content(map, bench.view(map, atlas), ref_map, ref.view(ref_map, ref_atlas), false);
+        bx_update_stats st = bench.stats();
+        EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
+    }
+    bench.update();  // no dynamic instance this time
+    std::vector<uint32_t> map = bench.voxel_map();
+    std::vector<uint8_t> atlas = bench.atlas();
+    expect_same_content(map, bench.view(map, atlas), ref_static.map, ref_static.view(), false);
+    check_tree(map, bench.brick_aabbs(), bench.tree());
+}
+
+// A cascade that holds static instances only ignores dynamic ones (and the other way round).
+TEST_F(PassesOther, CascadesHoldOnlyTheirKindOfInstance) {
+    TestScene s = make_scene("boxes");
+    const Baked& ref_static = baked("boxes");
+    bxt::BenchDesc d = bench_desc();
+    bxt::Bench static_only(d);
+    static_only.add_instance(world_xyz(s), s.idx);
+    static_only.add_instance(world_xyz(s), s.idx, nullptr, 0, BX_INSTANCE_DYNAMIC);
+    static_only.bake(4);
+    std::vector<uint32_t> map = static_only.voxel_map();
+    std::vector<uint8_t> atlas = static_only.atlas();
+    expect_same_content(map, static_only.view(map, atlas), ref_static.map, ref_static.view(), false);
+    d.cascade_flags = BX_CASCADE_DYNAMIC;
+    bxt::Bench dynamic_only(d);
+    dynamic_only.add_instance(world_xyz(s), s.idx);
+    dynamic_only.bake(4);
+    EXPECT_TRUE(brick_entries(dynamic_only.voxel_map()).empty()) << "a dynamic-only cascade ignores static instances";
+}
+
 // Static caching with invalidation ("a cat without a head"): creating an instance on a built cascade
 // rebuilds only the voxels its AABB touches, from all instances; deleting it rebuilds them again. Either
 // way the result equals a fresh bake of the same instances, voxel by voxel (placement may differ), and

@@ -93,6 +93,7 @@ struct BenchDesc {
     uint32_t max_references = 1u << 20;
     uint32_t max_bricks = 8192;
     uint32_t atlas_capacity = 8192;
+    uint32_t cascade_flags = BX_CASCADE_STATIC;  // which instances the one cascade holds
 };
 
 // One context with one static cascade on the shared device.
@@ -105,7 +106,7 @@ public:
         for (int k = 0; k < 3; ++k) desc.center[k] = d.center[k];
         desc.cascade_count = 1;
         desc.cascades[0].voxel_size = d.voxel_size;
-        desc.cascades[0].flags = BX_CASCADE_STATIC;
+        desc.cascades[0].flags = d.cascade_flags;
         desc.max_instances = 16;
         desc.max_triangles_per_update = d.max_triangles;
         desc.max_references_per_update = d.max_references;
@@ -137,11 +138,12 @@ public:
     // the instance declares (0: positions.size() / 3). transform: row-major 3x4 (nullptr: identity).
     // The world AABB is computed in double from the finite vertices the indices reference (rounded outward).
     bx_instance_id add_instance(const std::vector<float>& xyz, const std::vector<uint32_t>& indices,
-                                const double* transform = nullptr, uint32_t vertex_count = 0) {
+                                const double* transform = nullptr, uint32_t vertex_count = 0,
+                                uint32_t flags = BX_INSTANCE_STATIC) {
         bx_resource vb = upload(xyz.data(), xyz.size() * 4), ib = upload(indices.data(), indices.size() * 4);
         bx_instance_desc inst;
         std::memset(&inst, 0, sizeof inst);
-        inst.flags = BX_INSTANCE_STATIC;
+        inst.flags = flags;
         inst.vertex_buffer = vb;
         inst.vertex_stride = 12;
         inst.vertex_count = vertex_count ? vertex_count : uint32_t(xyz.size() / 3);

@@ -87,10 +87,9 @@ bx_result validate_desc(bx_context* err, const bx_context_desc* d)
             return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "cascades[%u].voxel_size must be finite and > 0", c);
         if (cd.flags & ~(BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC))
             return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "cascades[%u].flags has unknown bits 0x%x", c, cd.flags);
-        if (cd.flags & BX_CASCADE_DYNAMIC)
-            return bx_fail(err, BX_ERROR_UNSUPPORTED, "cascades[%u]: dynamic cascades are not supported yet", c);
-        if (!(cd.flags & BX_CASCADE_STATIC))
-            return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "cascades[%u].flags must include BX_CASCADE_STATIC", c);
+        if (!(cd.flags & (BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC)))
+            return bx_fail(err, BX_ERROR_INVALID_ARGUMENT,
+                           "cascades[%u].flags must include BX_CASCADE_STATIC and/or BX_CASCADE_DYNAMIC", c);
         // The grid origin must be representable: |center / voxel_size| well inside float's integer range.
         for (int i = 0; i < 3; ++i)
             if (std::fabs((double)d->center[i] / cd.voxel_size) > 1.0e7)

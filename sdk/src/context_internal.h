@@ -14,6 +14,11 @@ struct bx_buffer_slot {
     uint64_t bytes = 0;
 };
 
+struct bx_invalidation {
+    float aabb_min[3], aabb_max[3];  // world
+    uint32_t instance_flags;         // BX_INSTANCE_STATIC or BX_INSTANCE_DYNAMIC: which cascades it concerns
+};
+
 struct bx_cascade_state {
     bx_cascade_desc desc{};
     float grid_min[3] = {0, 0, 0};  // world position of voxel (0,0,0), snapped to the voxel grid
@@ -39,18 +44,26 @@ struct bx_context {
 
     bool gpu_initialised = false;  // free list and voxel maps written by an update
     bool static_dirty = true;      // rebuild every static cascade from scratch on the next update
-    // World AABBs of static instances created or deleted since the last update: their voxels are
-    // invalidated (made unbuilt) by the next update. Past BX_INVALIDATION_CLEAR_THRESHOLD boxes the
-    // cascades are cleared instead (static_dirty).
-    std::vector<float> invalidations;  // 6 floats per box: min xyz, max xyz
+    // World AABBs of instances created or deleted since the last update (and of the dynamic instances the
+    // last update baked): their voxels are invalidated (made unbuilt) by the next update, in the cascades
+    // that hold that kind of instance. Past max(64, 2 x live instances) boxes the cascades are cleared
+    // instead (static_dirty).
+    std::vector<bx_invalidation> invalidations;
     bool has_stats = false;        // an update has run, counters hold its stats
     bool maybe_pending = false;    // the last build may have left voxels unbuilt (cleared by bx_read_stats)
 };
 
 #define BX_INVALIDATION_CLEAR_THRESHOLD 64u
 
-// Record that the voxels touched by a static instance's world AABB must be rebuilt.
-void bx_invalidate_box(bx_context* ctx, const float aabb_min[3], const float aabb_max[3]);
+// Record that the voxels touched by an instance's world AABB must be rebuilt by the next update.
+void bx_invalidate_instance(bx_context* ctx, const bx_instance_desc& d);
+
+// Does cascade `flags` hold instances of `instance_flags`?
+inline bool bx_cascade_holds(uint32_t cascade_flags, uint32_t instance_flags)
+{
+    return ((cascade_flags & BX_CASCADE_STATIC) && (instance_flags & BX_INSTANCE_STATIC)) ||
+           ((cascade_flags & BX_CASCADE_DYNAMIC) && (instance_flags & BX_INSTANCE_DYNAMIC));
+}
 
 // Every buffer of the context, for loops that treat them alike (destroy, memory accounting).
 #define BX_CONTEXT_BUFFER_COUNT 15

@@ -6,8 +6,9 @@
 namespace {
 bx_result validate_instance(bx_context* ctx, const bx_instance_desc* d)
 {
-    if (d->flags != BX_INSTANCE_STATIC)
-        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "flags 0x%x: must be BX_INSTANCE_STATIC", d->flags);
+    if (d->flags != BX_INSTANCE_STATIC && d->flags != BX_INSTANCE_DYNAMIC)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "flags 0x%x: must be BX_INSTANCE_STATIC or BX_INSTANCE_DYNAMIC",
+                       d->flags);
     if (!d->vertex_buffer) return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "vertex_buffer is 0");
     if (!d->index_buffer) return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "index_buffer is 0");
     // Read the enums as integers: a C caller may store any value, which is out of range for a C++ enum.
@@ -56,7 +57,7 @@ extern "C" bx_result bx_instance_create(bx_context* ctx, const bx_instance_desc*
     if (ctx->next_id == 0xFFFFFFFFu) return bx_fail(ctx, BX_ERROR_CAPACITY, "instance ids exhausted");
     bx_instance_id id = ctx->next_id++;
     ctx->instances.emplace(id, *desc);
-    bx_invalidate_box(ctx, desc->aabb_min, desc->aabb_max);
+    bx_invalidate_instance(ctx, *desc);
     *out_id = id;
     return bx_ok(ctx);
 }
@@ -67,21 +68,19 @@ extern "C" bx_result bx_instance_destroy(bx_context* ctx, bx_instance_id id)
     auto it = ctx->instances.find(id);
     if (it == ctx->instances.end())
         return bx_fail(ctx, BX_ERROR_UNKNOWN_ID, "instance id %u does not exist (never created or deleted)", id);
-    bx_invalidate_box(ctx, it->second.aabb_min, it->second.aabb_max);
+    bx_invalidate_instance(ctx, it->second);
     ctx->instances.erase(it);
     return bx_ok(ctx);
 }
 
-void bx_invalidate_box(bx_context* ctx, const float aabb_min[3], const float aabb_max[3])
+void bx_invalidate_instance(bx_context* ctx, const bx_instance_desc& d)
 {
     if (ctx->static_dirty) return;  // everything is rebuilt anyway
-    if (ctx->invalidations.size() / 6 >= BX_INVALIDATION_CLEAR_THRESHOLD) {
-        ctx->invalidations.clear();
-        ctx->static_dirty = true;  // cheaper to clear the cascades than to invalidate box by box
-        return;
-    }
-    ctx->invalidations.insert(ctx->invalidations.end(), aabb_min, aabb_min + 3);
-    ctx->invalidations.insert(ctx->invalidations.end(), aabb_max, aabb_max + 3);
+    bx_invalidation inv;
+    memcpy(inv.aabb_min, d.aabb_min, sizeof inv.aabb_min);
+    memcpy(inv.aabb_max, d.aabb_max, sizeof inv.aabb_max);
+    inv.instance_flags = d.flags;
+    ctx->invalidations.push_back(inv);
 }
 
 extern "C" uint32_t bx_instance_count(const bx_context* ctx) { return ctx ? (uint32_t)ctx->instances.size() : 0; }

@@ -35,6 +35,7 @@ bool cull(const bx_context* ctx, const bx_cascade_state& cs, std::vector<CulledI
     double grow = vs / BX_BRICK_CELLS;
     for (const auto& kv : ctx->instances) {
         const bx_instance_desc& d = kv.second;
+        if (!bx_cascade_holds(cs.desc.flags, d.flags)) continue;
         bool inside = true;
         for (int i = 0; i < 3; ++i) {
             double lo = cs.grid_min[i] - grow, hi = cs.grid_min[i] + BX_CASCADE_RES * vs + grow;
@@ -152,9 +153,12 @@ bx_result record_reset(bx_context* ctx, Recorder& rec)
 }
 
 // Mark unbuilt the voxels of cascade `index` whose grown box (one brixel) the world box touches.
-bx_result record_invalidate(bx_context* ctx, Recorder& rec, uint32_t index, const float* box)
+bx_result record_invalidate(bx_context* ctx, Recorder& rec, uint32_t index, const bx_invalidation& inv)
 {
     const bx_cascade_state& cs = ctx->cascades[index];
+    if (!bx_cascade_holds(cs.desc.flags, inv.instance_flags)) return BX_OK;
+    const float box[6] = {inv.aabb_min[0], inv.aabb_min[1], inv.aabb_min[2],
+                          inv.aabb_max[0], inv.aabb_max[1], inv.aabb_max[2]};
     double vs = cs.desc.voxel_size, grow = 1.0 / BX_BRICK_CELLS;
     int64_t lo[3], hi[3];
     for (int i = 0; i < 3; ++i) {
@@ -279,7 +283,10 @@ extern "C" bx_result bx_update(bx_context* ctx, void* command_list)
             return bx_fail(ctx, BX_ERROR_CAPACITY,
                            "cascade %u: instances hold %llu triangles, max_triangles_per_update is %u", c,
                            (unsigned long long)triangles[c], ctx->desc.max_triangles_per_update);
-    bool rebuild = !ctx->gpu_initialised || ctx->static_dirty;
+    size_t threshold = BX_INVALIDATION_CLEAR_THRESHOLD;
+    if (2 * ctx->instances.size() > threshold) threshold = 2 * ctx->instances.size();
+    // Past the threshold, clearing the cascades is cheaper than invalidating box by box.
+    bool rebuild = !ctx->gpu_initialised || ctx->static_dirty || ctx->invalidations.size() > threshold;
     bool invalidate = !rebuild && !ctx->invalidations.empty();
     // Work the previous build may have left (over budget, atlas full): decided on the GPU, no readback.
     bool gated = !rebuild && !invalidate && ctx->maybe_pending;
@@ -292,8 +299,8 @@ extern "C" bx_result bx_update(bx_context* ctx, void* command_list)
         if (rebuild) BX_TRY(record_reset(ctx, rec));
         if (invalidate)
             for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
-                for (size_t i = 0; i < ctx->invalidations.size(); i += 6)
-                    BX_TRY(record_invalidate(ctx, rec, c, &ctx->invalidations[i]));
+                for (const bx_invalidation& inv : ctx->invalidations)
+                    BX_TRY(record_invalidate(ctx, rec, c, inv));
         if (build)
             for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
                 BX_TRY(record_cascade(ctx, rec, c, culled[c], (uint32_t)triangles[c]));
@@ -329,6 +336,15 @@ extern "C" bx_result bx_update(bx_context* ctx, void* command_list)
     ctx->gpu_initialised = true;
     ctx->static_dirty = false;
     ctx->invalidations.clear();
+    // Dynamic instances last one update: the next update rebuilds the voxels they touched without them.
+    for (auto it = ctx->instances.begin(); it != ctx->instances.end();) {
+        if (it->second.flags & BX_INSTANCE_DYNAMIC) {
+            bx_invalidate_instance(ctx, it->second);
+            it = ctx->instances.erase(it);
+        } else {
+            ++it;
+        }
+    }
     ctx->maybe_pending = build;
     ctx->has_stats = true;
     return bx_ok(ctx);

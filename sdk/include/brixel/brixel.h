@@ -46,10 +46,12 @@ typedef struct bx_context bx_context;
 typedef uint32_t bx_instance_id;  /* persistent id of an instance; BX_INVALID_INSTANCE is never returned */
 #define BX_INVALID_INSTANCE 0u
 
-/* Cascade flags. This version builds static cascades; BX_CASCADE_DYNAMIC is reserved and rejected
- * with BX_ERROR_UNSUPPORTED. */
-#define BX_CASCADE_STATIC 1u
-#define BX_CASCADE_DYNAMIC 2u
+/* Cascade flags: which instances a cascade level holds. A level with both holds one merged field, the
+ * distance to the union of its static and dynamic triangles (what a per-brixel min of a static and a
+ * dynamic field gives), without a second set of bricks: the voxels under dynamic instances are rebuilt
+ * every update from all of the level's instances, everything else stays cached. */
+#define BX_CASCADE_STATIC 1u   /* holds static instances */
+#define BX_CASCADE_DYNAMIC 2u  /* holds dynamic instances */
 
 typedef struct bx_cascade_desc {
     float voxel_size;  /* edge of a voxel (world units), finite, > 0 */
@@ -101,10 +103,13 @@ typedef enum bx_index_format {
     BX_INDEX_FORMAT_UINT32 = 32
 } bx_index_format;
 
-#define BX_INSTANCE_STATIC 1u   /* baked once and kept by static cascades */
+#define BX_INSTANCE_STATIC 1u   /* baked once and kept by cascades with BX_CASCADE_STATIC */
+#define BX_INSTANCE_DYNAMIC 2u  /* lasts one update: baked by the next bx_update into cascades with
+                                   BX_CASCADE_DYNAMIC, then deleted (its id becomes unknown); the update after
+                                   rebuilds the voxels it touched without it */
 
 typedef struct bx_instance_desc {
-    uint32_t flags;                  /* BX_INSTANCE_STATIC */
+    uint32_t flags;                  /* BX_INSTANCE_STATIC or BX_INSTANCE_DYNAMIC */
     bx_resource vertex_buffer;       /* backend buffer, nonzero; must outlive the instance */
     uint64_t vertex_offset;          /* bytes to the first vertex, multiple of 4 */
     uint32_t vertex_stride;          /* bytes between vertices, multiple of 4, 12..252 */
@@ -138,8 +143,9 @@ uint32_t bx_instance_count(const bx_context* context);
 /* Record the work that brings every cascade up to date into command_list (a VkCommandBuffer for the
  * Vulkan backend, in the recording state). Static cascades keep what they built: creating or deleting a
  * static instance invalidates, in every cascade, the voxels its AABB touches (grown by one brixel), and
- * the next update rebuilds just those, from all current instances; after more than 64 such changes
- * between two updates the cascades are cleared and rebuilt instead. Work over the reference or brick
+ * the next update rebuilds just those, from all current instances (dynamic instances invalidate the
+ * voxels they touch in the update that bakes them and in the next one); after more than
+ * max(64, 2 x live instances) such changes between two updates the cascades are cleared and rebuilt. Work over the reference or brick
  * budget (or a full atlas) stays unbuilt, is counted in the stats and is built by the following updates,
  * without any readback: after an update that built anything, the next one records the build as indirect
  * dispatches that a gate pass empties on the GPU when nothing was left. Once bx_read_stats has shown that
