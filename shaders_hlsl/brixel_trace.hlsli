@@ -203,10 +203,13 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
         // Voxel.
         float3 vlo = (float3)v;
         float v_exit = max(t, bx_exit(o, inv_d, vlo, vlo + 1.0f));
-        uint entry = bx_voxel_map[info.voxel_map_offset + bx_voxel_index(v)];
+        uint3 slot = bx_storage_voxel(v, info.voxel_offset);
+        uint entry = bx_voxel_map[info.voxel_map_offset + bx_voxel_index(slot)];
         if (entry == BX_VOXEL_UNBUILT) complete = false;
         if (entry < BX_INVALID_BRICK) {
-            uint2 box = bx_brick_aabbs[entry];
+            uint2 b = bx_brick_aabbs[entry];
+            uint3 shift = (v - slot) * BX_BRICK_CELLS;  // storage brixels -> logical brixels (wrapping)
+            uint2 box = bx_pack_aabb(bx_unpack_lo(b) + shift, bx_unpack_hi(b) + shift);
             float2 s = bx_ray_packed_box(o, inv_d, box);
             float ta = max(s.x, t);
             float tb = min(min(s.y, v_exit), t_end);
@@ -243,7 +246,8 @@ bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float
     for (uint ci = cascade_first; ci <= cascade_last; ++ci) {
         bx_cascade_info info = bx_cascades[ci];
         if ((info.flags & BX_CASCADE_INFO_VALID) == 0u) continue;
-        float3 o = (origin - info.grid_min) / info.voxel_size;
+        // Frame coordinates minus the grid origin: exact placement even where grid_min rounds (huge worlds).
+        float3 o = (origin - info.frame_min) / info.voxel_size - (float3)info.grid_origin;
         float3 d = direction / info.voxel_size;
         float3 inv_d = bx_safe_inverse(d);
         float2 span = bx_ray_box(o, inv_d, float3(0.0f, 0.0f, 0.0f), float3(res, res, res));

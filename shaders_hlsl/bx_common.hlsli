@@ -12,6 +12,10 @@ uint bx_flat_group(uint3 group_id, uint groups_x) { return group_id.y * groups_x
 uint bx_voxel_index(uint3 v) { return v.x + BX_CASCADE_RES * (v.y + BX_CASCADE_RES * v.z); }
 uint3 bx_voxel_coord(uint i) { return uint3(i % BX_CASCADE_RES, (i / BX_CASCADE_RES) % BX_CASCADE_RES, i / (BX_CASCADE_RES * BX_CASCADE_RES)); }
 
+// Toroidal addressing (see brixel_shared.h): logical voxel <-> storage slot.
+uint3 bx_storage_voxel(uint3 logical, uint3 offset) { return (logical + offset) & (BX_CASCADE_RES - 1u); }
+uint3 bx_logical_voxel(uint3 storage, uint3 offset) { return (storage - offset) & (BX_CASCADE_RES - 1u); }
+
 uint bx_sample_index(uint3 s) { return s.x + BX_BRICK_RES * (s.y + BX_BRICK_RES * s.z); }
 uint3 bx_sample_coord(uint i) { return uint3(i & 7u, (i >> 3) & 7u, i >> 6); }
 

@@ -34,7 +34,8 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     if (e.brick == BX_INVALID_BRICK) return;  // uniform per group
     uint n = min(e.ref_count, voxel_cursor[e.voxel]);
     if (n <= BX_LIGHT_BRICK_TRIANGLES) return;  // uniform per group: the fill pass computes it exactly
-    float3 voxel = (float3)bx_voxel_coord(e.voxel);
+    // The brick's voxel in the anchored frame (where the triangles are): storage slot -> logical -> frame.
+    float3 voxel = (float3)((int3)bx_logical_voxel(bx_voxel_coord(e.voxel), pc.voxel_offset) + pc.grid_origin);
     const float inv_cells = 1.0f / (float)BX_BRICK_CELLS;
 
     float3 p[PER_THREAD];

@@ -52,7 +52,8 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     if (slot >= counters[BX_COUNTER_BUILD_COUNT]) return;  // uniform per group
     bx_build_entry e = build_list[slot];
     if (e.brick == BX_INVALID_BRICK) return;  // uniform per group
-    float3 voxel = (float3)bx_voxel_coord(e.voxel);
+    // The brick's voxel in the anchored frame (where the triangles are): storage slot -> logical -> frame.
+    float3 voxel = (float3)((int3)bx_logical_voxel(bx_voxel_coord(e.voxel), pc.voxel_offset) + pc.grid_origin);
     const float inv_cells = 1.0f / (float)BX_BRICK_CELLS;
 
     uint n = min(e.ref_count, voxel_cursor[e.voxel]);
@@ -92,10 +93,8 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             int3 c = (int3)bx_sample_coord(s);
             float3 p = voxel + (float3)c * inv_cells;
             uint2 best = cells[src][s];
-            for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-                int3 q = c + int3(dx, dy, dz) * step;
+            for (int n = 0; n < 27; ++n) {  // one flat loop (see voxelize.hlsli)
+                int3 q = c + (int3(n % 3, (n / 3) % 3, n / 9) - 1) * step;
                 if (any(q < 0) || any(q > 7)) continue;
                 uint2 other = cells[src][bx_sample_index((uint3)q)];
                 if (other.x == BX_KEY_NONE || (best.x != BX_KEY_NONE && other.y == best.y)) continue;

@@ -1,4 +1,5 @@
-// invalidate: one thread per voxel of a box (the voxels an instance's AABB touches, grown by one brixel).
+// invalidate: one thread per voxel of a box of logical voxels (the voxels an instance's AABB touches, grown
+// by one brixel, or a slab that scrolled into the cascade).
 // Every voxel of the box becomes BX_VOXEL_UNBUILT, so the next build redoes it with all current instances;
 // its brick, if any, goes back to the free list. Runs before allocate, never concurrently with pops.
 #include "bx_common.hlsli"
@@ -15,7 +16,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     uint3 n = pc.voxel_count;
     if (i >= n.x * n.y * n.z) return;
     uint3 v = pc.voxel_min + uint3(i % n.x, (i / n.x) % n.y, i / (n.x * n.y));
-    uint index = pc.voxel_map_offset + bx_voxel_index(v);
+    uint index = pc.voxel_map_offset + bx_voxel_index(bx_storage_voxel(v, pc.voxel_offset));
     uint entry = voxel_map[index];
     if (entry == BX_VOXEL_UNBUILT) return;
     voxel_map[index] = BX_VOXEL_UNBUILT;

@@ -18,8 +18,14 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     uint unbuilt = 0u;
     for (uint i = 0; i < 64u; ++i) {
         uint3 v = base + uint3(i & 3u, (i >> 2) & 3u, i >> 4);
-        uint entry = voxel_map[pc.voxel_map_offset + bx_voxel_index(v)];
-        if (entry < BX_INVALID_BRICK) box = bx_union_aabb(box, brick_aabbs[entry]);
+        uint3 slot = bx_storage_voxel(v, pc.voxel_offset);
+        uint entry = voxel_map[pc.voxel_map_offset + bx_voxel_index(slot)];
+        if (entry < BX_INVALID_BRICK) {
+            // Brick boxes are in brixels of the storage slot; the tree is in logical brixels.
+            uint2 b = brick_aabbs[entry];
+            uint3 shift = (v - slot) * BX_BRICK_CELLS;  // wraps, and the sums below wrap back
+            box = bx_union_aabb(box, bx_pack_aabb(bx_unpack_lo(b) + shift, bx_unpack_hi(b) + shift));
+        }
         if (entry == BX_VOXEL_UNBUILT) unbuilt = BX_TREE_UNBUILT_BIT;
     }
     box.y |= unbuilt;

@@ -27,24 +27,31 @@ void bx_voxelize(uint3 gid, uint tid)
     float3 a = a4.xyz;
     float3 b = triangles[3u * t + 1u].xyz;
     float3 c = triangles[3u * t + 2u].xyz;
+    // Triangles are in the context's anchored voxel frame; logical voxel v of this cascade spans
+    // [grid_origin + v, grid_origin + v + 1] there, and is stored at slot (v + voxel_offset) & 63.
     const float grow = 1.0f / (float)BX_BRICK_CELLS;
-    float3 lo = min(a, min(b, c)) - grow;
-    float3 hi = max(a, max(b, c)) + grow;
+    float3 origin = (float3)pc.grid_origin;
+    float3 lo = min(a, min(b, c)) - grow - origin;
+    float3 hi = max(a, max(b, c)) + grow - origin;
     const float res = (float)BX_CASCADE_RES;
     if (any(hi < 0.0f) || any(lo > res)) return;
     int3 vlo = (int3)clamp(floor(lo), 0.0f, res - 1.0f);
     int3 vhi = (int3)clamp(floor(hi), 0.0f, res - 1.0f);
     uint kept = 0;
-    for (int z = vlo.z; z <= vhi.z; ++z)
-    for (int y = vlo.y; y <= vhi.y; ++y)
-    for (int x = vlo.x; x <= vhi.x; ++x) {
-        uint v = bx_voxel_index(uint3(x, y, z));
+    // One flat loop over the candidate box (x fastest). Written as three nested loops with early
+    // continues, lavapipe (LLVM 15) skipped iterations for large triangles (a miscompile found by
+    // gpu_passes_test's scroll test, which compares against the CPU count).
+    uint3 n = (uint3)(vhi - vlo + 1);
+    uint candidates = n.x * n.y * n.z;
+    for (uint i = 0; i < candidates; ++i) {
+        int3 cell = vlo + int3(i % n.x, (i / n.x) % n.y, i / (n.x * n.y));
+        uint v = bx_voxel_index(bx_storage_voxel((uint3)cell, pc.voxel_offset));
 #if BX_VOXELIZE_PHASE == 0
         if (voxel_map[pc.voxel_map_offset + v] != BX_VOXEL_UNBUILT) continue;  // built already
 #else
         if (voxel_ref_offset[v] == 0xFFFFFFFFu) continue;  // not built by this update (allocate decided)
 #endif
-        float3 vmin = float3(x, y, z);
+        float3 vmin = float3(cell + pc.grid_origin);  // exact: integers below 2^24
         if (!bx_triangle_box_overlap(a, b, c, vmin - grow, vmin + 1.0f + grow)) continue;
         ++kept;
 #if BX_VOXELIZE_PHASE == 0

@@ -51,7 +51,7 @@ static int check_declarations(void)
     if (sizeof(dispatch.bindings) / sizeof(dispatch.bindings[0]) != BX_MAX_BINDINGS) ++failures;
 
     /* Shared GPU structs: 32-bit scalars only, sizes as the HLSL side sees them. */
-    if (sizeof(bx_cascade_info) != 32 || sizeof(bx_ray) != 32 || sizeof(bx_hit) != 32) ++failures;
+    if (sizeof(bx_cascade_info) != 80 || sizeof(bx_ray) != 32 || sizeof(bx_hit) != 32) ++failures;
     if (sizeof(bx_build_entry) != 16) ++failures;
     if (sizeof(bx_transform_constants) > BX_MAX_PUSH_CONSTANT_BYTES) ++failures;
     if (sizeof(bx_cascade_constants) > BX_MAX_PUSH_CONSTANT_BYTES) ++failures;

@@ -368,13 +368,25 @@ TEST_P(Passes, BrickBoxHoldsNearSurfaceSamplesInsideItsVoxel) {
 
 // tree: bottom = union of its 4^3 voxels' brick boxes, middle = union of its 4^3 bottom nodes,
 // root = union of the middles; empty nodes are BX_AABB_EMPTY. Recomputed on the CPU, compared exactly.
-void check_tree(const std::vector<uint32_t>& map, const std::vector<uint32_t>& boxes, const std::vector<uint32_t>& tree) {
+// map is in logical order (bx_read_voxel_map); brick boxes are in brixels of the voxel's storage slot,
+// (logical + voxel_offset) & 63, and the tree in logical brixels (brixel_shared.h).
+void check_tree(const std::vector<uint32_t>& map, const std::vector<uint32_t>& boxes, const std::vector<uint32_t>& tree,
+                glm::uvec3 voxel_offset = glm::uvec3(0)) {
     std::vector<bxt::Box> bottom(BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES), middle(64);
     bxt::Box root;
     for (uint32_t v = 0; v < BX_CASCADE_VOXELS; ++v) {
         if (!bxc::is_brick(map[v])) continue;
-        glm::uvec3 c = voxel_coords(v) / 4u;
-        bxt::unite(bottom[c.x + 16 * (c.y + 16 * c.z)], bxt::unpack_box(boxes[2 * map[v]], boxes[2 * map[v] + 1]));
+        glm::uvec3 logical = voxel_coords(v);
+        glm::uvec3 slot = (logical + voxel_offset) & glm::uvec3(BX_CASCADE_RES - 1);
+        glm::uvec3 c = logical / 4u;
+        bxt::Box b = bxt::unpack_box(boxes[2 * map[v]], boxes[2 * map[v] + 1]);
+        if (!b.empty)
+            for (int k = 0; k < 3; ++k) {
+                int shift = 7 * (int(logical[k]) - int(slot[k]));
+                b.lo[k] += shift;
+                b.hi[k] += shift;
+            }
+        bxt::unite(bottom[c.x + 16 * (c.y + 16 * c.z)], b);
     }
     for (uint32_t n = 0; n < bottom.size(); ++n) {
         glm::uvec3 c(n % 16, (n / 16) % 16, n / 256);
@@ -470,7 +482,9 @@ void expect_same_content(const std::vector<uint32_t>& map_a, const bxc::FieldVie
         if (!same && !content_diff++) first = v;
     }
     EXPECT_GT(compared, 0u);
-    EXPECT_EQ(class_diff, 0u) << "voxels classified differently, first " << first;
+    EXPECT_EQ(class_diff, 0u) << "voxels classified differently, first " << first << " ("
+                              << (first < map_a.size() ? map_a[first] : 0) << " vs "
+                              << (first < map_b.size() ? map_b[first] : 0) << ")";
     EXPECT_EQ(content_diff, 0u) << "bricks with different content, first voxel " << first;
 }
 
@@ -631,6 +645,116 @@ TEST_F(PassesOther, CascadesHoldOnlyTheirKindOfInstance) {
     dynamic_only.add_instance(world_xyz(s), s.idx);
     dynamic_only.bake(4);
     EXPECT_TRUE(brick_entries(dynamic_only.voxel_map()).empty()) << "a dynamic-only cascade ignores static instances";
+}
+
+// Large triangles: a triangle far larger than the grid (a tilted plane through it) keeps every reference
+// the CPU's exact test finds. The voxelizer's loop over the candidate box once skipped iterations on
+// lavapipe for such triangles (see voxelize.hlsli); this counts them exactly.
+TEST_F(PassesOther, LargeTrianglesKeepEveryReference) {
+    const std::vector<float> xyz = {0.9f, -30, -30, 2.1f, 30, -30, 1.7f, 30, 30, 1.1f, -30, 30,
+                                    -30, -30, 2.0f, 30, -30, 3.5f, 30, 30, 2.9f, -30, 30, 1.4f};
+    const std::vector<uint32_t> idx = {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
+    bxt::BenchDesc d = bench_desc();
+    d.max_bricks = 16384;
+    d.atlas_capacity = 16384;
+    bxt::Bench bench(d);
+    bench.add_instance(xyz, idx);
+    bx_update_stats st;
+    bench.bake(4, &st);
+    bxc::Scene world;
+    for (size_t i = 0; i < xyz.size(); i += 3) world.positions.push_back(glm::vec3(xyz[i], xyz[i + 1], xyz[i + 2]));
+    world.indices = idx;
+    bx_cascade_info info = bench.info();
+    bxc::Grid grid;
+    grid.grid_min = glm::vec3(info.grid_min.x, info.grid_min.y, info.grid_min.z);
+    grid.voxel_size = info.voxel_size;
+    bxc::VoxelTriangles all = bxc::bin_triangles(world, grid, all_voxels(), 1.0f / float(BX_BRICK_CELLS));
+    EXPECT_GT(all.triangles.size(), 10000u);
+    EXPECT_EQ(st.references, all.triangles.size()) << "(triangle, voxel) references lost or invented";
+    EXPECT_EQ(brick_entries(bench.voxel_map()).size(), bxc::touched_voxels(world, grid).size());
+}
+
+// Scrolling: moving the centre moves the grid by whole voxels; storage scrolls toroidally and only the
+// slabs that enter the grid are rebuilt. After every move the cascade holds, per logical voxel, the same
+// bricks as a fresh context created at the first centre and moved there in one jump (same frame), and
+// traces like a context created at the new centre directly (other frame: within 0.1 brixel, float
+// rounding of the frame). Moves: one voxel along each axis both ways, a diagonal move, a teleport away
+// (the scene leaves the grid) and one back.
+TEST_F(PassesOther, ScrollingMatchesAFreshBakeAtTheNewCentre) {
+    TestScene s = make_scene("boxes");
+    const std::vector<float> xyz = world_xyz(s);
+    // Two large tilted planes (world units; the grid spans 16 x 16 x 16 around the centre) reach past every
+    // face of the grid, so every slab that scrolls in or out holds surface; tilted, so no two voxels hold
+    // the same brick (a brick left over from the slab that scrolled out cannot pass for the new one).
+    auto zp = [](float x, float y) { return 2.3f + 0.05f * x + 0.03f * y; };
+    auto xp = [](float y, float z) { return 1.3f + 0.04f * y + 0.02f * z; };
+    const std::vector<float> planes = {-30, -30, zp(-30, -30), 30, -30, zp(30, -30), 30, 30, zp(30, 30),
+                                       -30, 30, zp(-30, 30), xp(-30, -30), -30, -30, xp(30, -30), 30, -30,
+                                       xp(30, 30), 30, 30, xp(-30, 30), -30, 30};
+    const std::vector<uint32_t> plane_idx = {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
+    bxt::BenchDesc big = bench_desc();  // the planes need ~8300 bricks
+    big.max_bricks = 16384;
+    big.atlas_capacity = 16384;
+    bxt::Bench bench(big);
+    bench.add_instance(xyz, s.idx);
+    bench.add_instance(planes, plane_idx);
+    bench.bake(4);
+    const int moves[][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1},
+                            {5, -3, 2}, {100, 0, 0}, {-100, 0, 0}};
+    int at[3] = {0, 0, 0};  // grid position in voxels from the first centre
+    for (const auto& m : moves) {
+        for (int i = 0; i < 3; ++i) at[i] += m[i];
+        SCOPED_TRACE("grid moved to (" + std::to_string(at[0]) + ", " + std::to_string(at[1]) + ", " +
+                     std::to_string(at[2]) + ") voxels");
+        const float center[3] = {at[0] * kVoxel, at[1] * kVoxel, at[2] * kVoxel};
+        ASSERT_EQ(bx_set_center(bench.ctx(), center), BX_OK);
+        bx_update_stats st = bench.update();
+        EXPECT_EQ(st.allocation_failures, 0u);
+        std::vector<uint32_t> map = bench.voxel_map();
+        std::vector<uint8_t> atlas = bench.atlas();
+        EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
+        std::set<uint32_t> ids;
+        for (const BrickRef& r : brick_entries(map)) EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick;
+        bxt::Bench jump(big);  // created at the first centre, moved in one jump before its bake
+        ASSERT_EQ(bx_set_center(jump.ctx(), center), BX_OK);
+        jump.add_instance(xyz, s.idx);
+        jump.add_instance(planes, plane_idx);
+        jump.bake(4);
+        std::vector<uint32_t> jmap = jump.voxel_map();
+        std::vector<uint8_t> jatlas = jump.atlas();
+        expect_same_content(map, bench.view(map, atlas), jmap, jump.view(jmap, jatlas), false);
+        bx_cascade_info info = bench.info();
+        if (!brick_entries(map).empty())
+            check_tree(map, bench.brick_aabbs(), bench.tree(),
+                       glm::uvec3(info.voxel_offset.x, info.voxel_offset.y, info.voxel_offset.z));
+        // Trace against a context baked at the new centre in its own frame.
+        bxt::BenchDesc d = big;
+        for (int i = 0; i < 3; ++i) d.center[i] = center[i];
+        bxt::Bench direct(d);
+        direct.add_instance(xyz, s.idx);
+        direct.add_instance(planes, plane_idx);
+        direct.bake(4);
+        std::vector<bx_ray> rays;
+        for (int k = 0; k < 400; ++k) {  // rays across the grid, seeded by k
+            bx_ray r{};
+            r.origin = {center[0] - 7.5f, center[1] + 0.037f * (k % 20) - 0.4f, center[2] + 0.041f * (k / 20) - 0.4f};
+            r.direction = {1.0f, 0.05f * ((k % 7) - 3), 0.04f * ((k % 5) - 2)};
+            r.t_min = 0;
+            r.t_max = 15.0f;
+            rays.push_back(r);
+        }
+        std::vector<bx_hit> a = bench.trace(rays), b = direct.trace(rays);
+        size_t both = 0, differ = 0;
+        for (size_t k = 0; k < rays.size(); ++k) {
+            if ((a[k].t >= 0) != (b[k].t >= 0)) ++differ;
+            if (a[k].t >= 0 && b[k].t >= 0) {
+                ++both;
+                EXPECT_NEAR(a[k].t, b[k].t, 0.1 * kVoxel / 7) << "ray " << k;  // 0.1 brixel
+            }
+        }
+        EXPECT_EQ(differ, 0u) << "rays that hit in one context and miss in the other";
+        if (at[0] < 50) EXPECT_GT(both, 50u) << "rays that hit the boxes in both";  // not after the teleport away
+    }
 }
 
 // Static caching with invalidation ("a cat without a head"): creating an instance on a built cascade

@@ -176,15 +176,30 @@ extern "C" uint64_t bx_context_gpu_bytes(const bx_context_desc* desc)
     return atlas_ok ? total_bytes(s) : 0;
 }
 
-static void snap_cascades(bx_context* ctx)
+void bx_place_cascade(bx_cascade_state& cs, const float center[3])
+{
+    double vs = cs.desc.voxel_size;
+    for (int i = 0; i < 3; ++i) {
+        cs.origin[i] = (int64_t)std::llround((double)center[i] / vs) - BX_CASCADE_RES / 2 - cs.anchor[i];
+        cs.voxel_offset[i] = (uint32_t)(cs.origin[i] & (BX_CASCADE_RES - 1));
+        cs.grid_min[i] = (float)(cs.frame_min[i] + (double)cs.origin[i] * vs);
+    }
+}
+
+// Anchor every cascade's frame at `center` and lay its storage out from there (voxel_offset 0).
+void bx_anchor_cascades(bx_context* ctx, const float center[3])
 {
     for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
         bx_cascade_state& cs = ctx->cascades[c];
         cs.desc = ctx->desc.cascades[c];
         double vs = cs.desc.voxel_size;
-        for (int i = 0; i < 3; ++i)
-            cs.grid_min[i] = (float)((std::round((double)ctx->desc.center[i] / vs) - BX_CASCADE_RES / 2) * vs);
+        for (int i = 0; i < 3; ++i) {
+            cs.anchor[i] = (int64_t)std::llround((double)center[i] / vs) - BX_CASCADE_RES / 2;
+            cs.frame_min[i] = (double)(float)((double)cs.anchor[i] * vs);
+        }
+        bx_place_cascade(cs, center);
     }
+    memcpy(ctx->center, center, sizeof ctx->center);
 }
 
 extern "C" bx_result bx_context_create(const bx_context_desc* desc, bx_context** out_context, char* message,
@@ -285,11 +300,26 @@ extern "C" bx_result bx_context_create(const bx_context_desc* desc, bx_context**
         delete ctx;
         return r;
     }
-    snap_cascades(ctx);
+    bx_anchor_cascades(ctx, ctx->desc.center);
     ctx->last_error.clear();
     copy_message(ctx, message, message_size);
     *out_context = ctx;
     return BX_OK;
+}
+
+extern "C" bx_result bx_set_center(bx_context* ctx, const float center[3])
+{
+    if (!ctx) return BX_ERROR_NULL_POINTER;
+    if (!center) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "center is NULL");
+    for (int i = 0; i < 3; ++i)
+        if (!bx_finite(center[i])) return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "center[%d] is not finite", i);
+    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
+        for (int i = 0; i < 3; ++i)
+            if (std::fabs((double)center[i] / ctx->desc.cascades[c].voxel_size) > 1.0e7)
+                return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT,
+                               "cascades[%u]: center is more than 1e7 voxels from the origin", c);
+    memcpy(ctx->center, center, sizeof ctx->center);
+    return bx_ok(ctx);
 }
 
 extern "C" void bx_context_destroy(bx_context* context)

@@ -19,10 +19,30 @@ struct bx_invalidation {
     uint32_t instance_flags;         // BX_INSTANCE_STATIC or BX_INSTANCE_DYNAMIC: which cascades it concerns
 };
 
+// A cascade's placement. Triangles and samples are computed in the cascade's anchored voxel frame:
+// world = frame_min + a * voxel_size for frame coordinates a; frame_min is the (float) grid_min of the
+// grid placed around the context's centre at creation (or at the last re-anchoring). The grid's logical voxel 0 is frame voxel
+// origin; moving the centre moves origin by whole voxels, so every brick keeps its frame coordinates and
+// its content: scrolling copies nothing, and a cascade that reached the same place by scrolling holds the
+// same bricks as one baked there from scratch with the same anchor.
 struct bx_cascade_state {
     bx_cascade_desc desc{};
-    float grid_min[3] = {0, 0, 0};  // world position of voxel (0,0,0), snapped to the voxel grid
+    int64_t anchor[3] = {0, 0, 0};       // world voxel index of the frame's voxel 0
+    double frame_min[3] = {0, 0, 0};     // (float)(anchor * voxel_size): world position of frame voxel 0
+    int64_t origin[3] = {0, 0, 0};       // logical voxel 0 in the frame (voxels); 0 until the grid moves
+    float grid_min[3] = {0, 0, 0};       // world position of logical voxel (0,0,0)
+    uint32_t voxel_offset[3] = {0, 0, 0};// toroidal offset: origin & 63
 };
+
+// Set origin, voxel_offset and grid_min of a cascade for a centre (world).
+void bx_place_cascade(bx_cascade_state& cs, const float center[3]);
+struct bx_context;
+// Anchor every cascade's frame at `center` and lay its storage out from there (voxel_offset 0).
+void bx_anchor_cascades(bx_context* ctx, const float center[3]);
+
+// Frames are re-anchored (and the cascades rebuilt) when the grid has moved this far from the anchor,
+// which keeps frame coordinates small enough for float precision (ulp <= 1.2e-4 voxel).
+#define BX_REANCHOR_VOXELS 1024
 
 struct bx_context {
     bx_backend backend{};
@@ -50,6 +70,7 @@ struct bx_context {
     // instead (static_dirty).
     std::vector<bx_invalidation> invalidations;
     bool has_stats = false;        // an update has run, counters hold its stats
+    float center[3] = {0, 0, 0};   // centre the next update moves the cascades to (bx_set_center)
     bool maybe_pending = false;    // the last build may have left voxels unbuilt (cleared by bx_read_stats)
 };
 

@@ -1,4 +1,6 @@
 // inspect.cpp - synchronous readback of the field for tests and tools.
+#include <vector>
+
 #include "context_internal.h"
 
 extern "C" bx_result bx_read_voxel_map(bx_context* ctx, uint32_t index, uint32_t* out_entries)
@@ -8,10 +10,22 @@ extern "C" bx_result bx_read_voxel_map(bx_context* ctx, uint32_t index, uint32_t
     if (index >= ctx->desc.cascade_count)
         return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "cascade %u does not exist", index);
     if (!ctx->gpu_initialised) return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "no update has been recorded yet");
+    std::vector<uint32_t> slots(BX_CASCADE_VOXELS);
     bx_result r = ctx->backend.read_buffer(ctx->backend.user, ctx->voxel_map.handle,
                                            (uint64_t)index * BX_CASCADE_VOXELS * 4, BX_CASCADE_VOXELS * 4ull,
-                                           out_entries);
-    return r == BX_OK ? bx_ok(ctx) : bx_fail(ctx, r, "backend could not read the voxel map");
+                                           slots.data());
+    if (r != BX_OK) return bx_fail(ctx, r, "backend could not read the voxel map");
+    // Storage is toroidal (brixel_shared.h); hand out logical order.
+    const uint32_t* off = ctx->cascades[index].voxel_offset;
+    const uint32_t m = BX_CASCADE_RES - 1;
+    for (uint32_t z = 0; z < BX_CASCADE_RES; ++z)
+        for (uint32_t y = 0; y < BX_CASCADE_RES; ++y)
+            for (uint32_t x = 0; x < BX_CASCADE_RES; ++x) {
+                uint32_t sx = (x + off[0]) & m, sy = (y + off[1]) & m, sz = (z + off[2]) & m;
+                out_entries[x + BX_CASCADE_RES * (y + BX_CASCADE_RES * z)] =
+                    slots[sx + BX_CASCADE_RES * (sy + BX_CASCADE_RES * sz)];
+            }
+    return bx_ok(ctx);
 }
 
 extern "C" uint64_t bx_atlas_bytes(const bx_context* ctx) { return ctx ? ctx->atlas_bytes : 0; }

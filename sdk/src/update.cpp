@@ -38,7 +38,8 @@ bool cull(const bx_context* ctx, const bx_cascade_state& cs, std::vector<CulledI
         if (!bx_cascade_holds(cs.desc.flags, d.flags)) continue;
         bool inside = true;
         for (int i = 0; i < 3; ++i) {
-            double lo = cs.grid_min[i] - grow, hi = cs.grid_min[i] + BX_CASCADE_RES * vs + grow;
+            double gmin = cs.frame_min[i] + (double)cs.origin[i] * vs;
+            double lo = gmin - grow, hi = gmin + BX_CASCADE_RES * vs + grow;
             if (d.aabb_max[i] < lo || d.aabb_min[i] > hi) inside = false;
         }
         if (!inside) continue;
@@ -62,6 +63,13 @@ bx_cascade_constants cascade_constants(const bx_context* ctx, uint32_t cascade, 
     c.voxel_map_offset = cascade * BX_CASCADE_VOXELS;
     c.tree_offset = cascade * BX_TREE_NODES;
     c.max_group_count = ctx->caps.max_group_count;
+    const bx_cascade_state& cs = ctx->cascades[cascade];
+    c.voxel_offset.x = cs.voxel_offset[0];
+    c.voxel_offset.y = cs.voxel_offset[1];
+    c.voxel_offset.z = cs.voxel_offset[2];
+    c.grid_origin.x = (int32_t)cs.origin[0];
+    c.grid_origin.y = (int32_t)cs.origin[1];
+    c.grid_origin.z = (int32_t)cs.origin[2];
     return c;
 }
 
@@ -152,21 +160,16 @@ bx_result record_reset(bx_context* ctx, Recorder& rec)
     return rec.dispatch_1d(BX_PASS_INIT_FREE_LIST, b, BX_N(b), pc, ctx->desc.atlas_brick_capacity);
 }
 
-// Mark unbuilt the voxels of cascade `index` whose grown box (one brixel) the world box touches.
-bx_result record_invalidate(bx_context* ctx, Recorder& rec, uint32_t index, const bx_invalidation& inv)
+// Mark unbuilt the logical voxels lo..hi (inclusive, clamped to the grid) of cascade `index`.
+bx_result record_invalidate_range(bx_context* ctx, Recorder& rec, uint32_t index, const int64_t lo_in[3],
+                                  const int64_t hi_in[3])
 {
     const bx_cascade_state& cs = ctx->cascades[index];
-    if (!bx_cascade_holds(cs.desc.flags, inv.instance_flags)) return BX_OK;
-    const float box[6] = {inv.aabb_min[0], inv.aabb_min[1], inv.aabb_min[2],
-                          inv.aabb_max[0], inv.aabb_max[1], inv.aabb_max[2]};
-    double vs = cs.desc.voxel_size, grow = 1.0 / BX_BRICK_CELLS;
     int64_t lo[3], hi[3];
     for (int i = 0; i < 3; ++i) {
-        lo[i] = (int64_t)std::floor(((double)box[i] - cs.grid_min[i]) / vs - grow);
-        hi[i] = (int64_t)std::floor(((double)box[3 + i] - cs.grid_min[i]) / vs + grow);
-        if (hi[i] < 0 || lo[i] >= (int64_t)BX_CASCADE_RES) return BX_OK;  // misses this cascade
-        lo[i] = lo[i] < 0 ? 0 : lo[i];
-        hi[i] = hi[i] >= (int64_t)BX_CASCADE_RES ? BX_CASCADE_RES - 1 : hi[i];
+        if (hi_in[i] < 0 || lo_in[i] >= (int64_t)BX_CASCADE_RES || hi_in[i] < lo_in[i]) return BX_OK;
+        lo[i] = lo_in[i] < 0 ? 0 : lo_in[i];
+        hi[i] = hi_in[i] >= (int64_t)BX_CASCADE_RES ? BX_CASCADE_RES - 1 : hi_in[i];
     }
     bx_invalidate_constants pc;
     memset(&pc, 0, sizeof pc);
@@ -177,6 +180,9 @@ bx_result record_invalidate(bx_context* ctx, Recorder& rec, uint32_t index, cons
     pc.voxel_count.y = (uint32_t)(hi[1] - lo[1] + 1);
     pc.voxel_count.z = (uint32_t)(hi[2] - lo[2] + 1);
     pc.voxel_map_offset = index * BX_CASCADE_VOXELS;
+    pc.voxel_offset.x = cs.voxel_offset[0];
+    pc.voxel_offset.y = cs.voxel_offset[1];
+    pc.voxel_offset.z = cs.voxel_offset[2];
     uint32_t groups[3];
     bx_groups_2d(ctx, (uint64_t)pc.voxel_count.x * pc.voxel_count.y * pc.voxel_count.z, BX_GROUP_1D, groups);
     pc.groups_x = groups[0];
@@ -184,17 +190,53 @@ bx_result record_invalidate(bx_context* ctx, Recorder& rec, uint32_t index, cons
     return rec.dispatch(BX_PASS_INVALIDATE, b, BX_N(b), &pc, groups);
 }
 
+// Mark unbuilt the voxels of cascade `index` whose grown box (one brixel) an instance's world box touches.
+bx_result record_invalidate(bx_context* ctx, Recorder& rec, uint32_t index, const bx_invalidation& inv)
+{
+    const bx_cascade_state& cs = ctx->cascades[index];
+    if (!bx_cascade_holds(cs.desc.flags, inv.instance_flags)) return BX_OK;
+    double vs = cs.desc.voxel_size, grow = 1.0 / BX_BRICK_CELLS;
+    int64_t lo[3], hi[3];
+    for (int i = 0; i < 3; ++i) {
+        // Logical voxel coordinates: frame coordinates minus the grid's origin.
+        lo[i] = (int64_t)std::floor(((double)inv.aabb_min[i] - cs.frame_min[i]) / vs - (double)cs.origin[i] - grow);
+        hi[i] = (int64_t)std::floor(((double)inv.aabb_max[i] - cs.frame_min[i]) / vs - (double)cs.origin[i] + grow);
+    }
+    return record_invalidate_range(ctx, rec, index, lo, hi);
+}
+
+// Logical voxel ranges of a cascade that a move of its grid by `delta` voxels exposes (the slabs that
+// entered the grid); the whole grid when the move is a teleport (64 voxels or more on an axis).
+void scroll_slabs(const int64_t delta[3], std::vector<int64_t>& out)
+{
+    const int64_t n = BX_CASCADE_RES;
+    bool teleport = false;
+    for (int i = 0; i < 3; ++i) teleport = teleport || delta[i] >= n || delta[i] <= -n;
+    if (teleport) {
+        out.insert(out.end(), {0, 0, 0, n - 1, n - 1, n - 1});
+        return;
+    }
+    for (int i = 0; i < 3; ++i) {
+        if (delta[i] == 0) continue;
+        int64_t lo[3] = {0, 0, 0}, hi[3] = {n - 1, n - 1, n - 1};
+        if (delta[i] > 0) lo[i] = n - delta[i];
+        else hi[i] = -delta[i] - 1;
+        out.insert(out.end(), {lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]});
+    }
+}
+
 bx_result record_transform(bx_context* ctx, Recorder& rec, const bx_cascade_state& cs, const CulledInstance& ci)
 {
     const bx_instance_desc& d = *ci.desc;
     bx_transform_constants pc;
     memset(&pc, 0, sizeof pc);
-    // object -> world -> cascade voxels, composed in double so huge world coordinates keep their precision.
+    // object -> world -> the cascade's anchored voxel frame, composed in double so huge world coordinates
+    // keep their precision.
     double inv = 1.0 / cs.desc.voxel_size;
     float* rows[3] = {&pc.row0.x, &pc.row1.x, &pc.row2.x};
     for (int r = 0; r < 3; ++r) {
         for (int c = 0; c < 3; ++c) rows[r][c] = (float)(d.transform[r * 4 + c] * inv);
-        rows[r][3] = (float)(((double)d.transform[r * 4 + 3] - cs.grid_min[r]) * inv);
+        rows[r][3] = (float)(((double)d.transform[r * 4 + 3] - cs.frame_min[r]) * inv);  // anchored frame
     }
     pc.triangle_offset = ci.triangle_offset;
     pc.triangle_count = d.triangle_count;
@@ -265,6 +307,15 @@ bx_result record_cascade_infos(bx_context* ctx, Recorder& rec)
         infos[c].voxel_map_offset = c * BX_CASCADE_VOXELS;
         infos[c].tree_offset = c * BX_TREE_NODES;
         infos[c].flags = BX_CASCADE_INFO_VALID;
+        infos[c].voxel_offset.x = cs.voxel_offset[0];
+        infos[c].voxel_offset.y = cs.voxel_offset[1];
+        infos[c].voxel_offset.z = cs.voxel_offset[2];
+        infos[c].frame_min.x = (float)cs.frame_min[0];
+        infos[c].frame_min.y = (float)cs.frame_min[1];
+        infos[c].frame_min.z = (float)cs.frame_min[2];
+        infos[c].grid_origin.x = (int32_t)cs.origin[0];
+        infos[c].grid_origin.y = (int32_t)cs.origin[1];
+        infos[c].grid_origin.z = (int32_t)cs.origin[2];
     }
     return rec.update(ctx->cascade_infos, 0, ctx->cascade_infos.bytes, infos);
 }
@@ -275,19 +326,43 @@ extern "C" bx_result bx_update(bx_context* ctx, void* command_list)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!command_list) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "command_list is NULL");
+    // Move the cascades to the centre (bx_set_center): the slabs that enter a grid are rebuilt. Far from
+    // the anchor the frames are re-anchored and everything is rebuilt. Placement is computed on copies
+    // first, so an error below changes nothing.
+    bx_cascade_state placed[BX_MAX_CASCADES];
+    std::vector<int64_t> slabs[BX_MAX_CASCADES];
+    bool reanchor = false;
+    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
+        placed[c] = ctx->cascades[c];
+        bx_place_cascade(placed[c], ctx->center);
+        int64_t delta[3];
+        for (int i = 0; i < 3; ++i) {
+            delta[i] = placed[c].origin[i] - ctx->cascades[c].origin[i];
+            int64_t travel = placed[c].origin[i];
+            reanchor = reanchor || travel > BX_REANCHOR_VOXELS || travel < -BX_REANCHOR_VOXELS;
+        }
+        scroll_slabs(delta, slabs[c]);
+    }
     // Validate everything before recording anything.
     std::vector<CulledInstance> culled[BX_MAX_CASCADES];
     uint64_t triangles[BX_MAX_CASCADES] = {};
     for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
-        if (!cull(ctx, ctx->cascades[c], culled[c], triangles[c]))
+        if (!cull(ctx, placed[c], culled[c], triangles[c]))
             return bx_fail(ctx, BX_ERROR_CAPACITY,
                            "cascade %u: instances hold %llu triangles, max_triangles_per_update is %u", c,
                            (unsigned long long)triangles[c], ctx->desc.max_triangles_per_update);
+    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) ctx->cascades[c] = placed[c];
+    if (reanchor) {
+        bx_anchor_cascades(ctx, ctx->center);
+        ctx->static_dirty = true;
+    }
+    bool scrolled = false;
+    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) scrolled = scrolled || !slabs[c].empty();
     size_t threshold = BX_INVALIDATION_CLEAR_THRESHOLD;
     if (2 * ctx->instances.size() > threshold) threshold = 2 * ctx->instances.size();
     // Past the threshold, clearing the cascades is cheaper than invalidating box by box.
     bool rebuild = !ctx->gpu_initialised || ctx->static_dirty || ctx->invalidations.size() > threshold;
-    bool invalidate = !rebuild && !ctx->invalidations.empty();
+    bool invalidate = !rebuild && (!ctx->invalidations.empty() || scrolled);
     // Work the previous build may have left (over budget, atlas full): decided on the GPU, no readback.
     bool gated = !rebuild && !invalidate && ctx->maybe_pending;
     bool build = rebuild || invalidate || gated;  // a build only visits UNBUILT voxels
@@ -298,9 +373,12 @@ extern "C" bx_result bx_update(bx_context* ctx, void* command_list)
                         (BX_COUNTER_COUNT - BX_COUNTER_FREE_COUNT - 1) * 4, 0));
         if (rebuild) BX_TRY(record_reset(ctx, rec));
         if (invalidate)
-            for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
+            for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
+                for (size_t i = 0; i < slabs[c].size(); i += 6)
+                    BX_TRY(record_invalidate_range(ctx, rec, c, &slabs[c][i], &slabs[c][i + 3]));
                 for (const bx_invalidation& inv : ctx->invalidations)
                     BX_TRY(record_invalidate(ctx, rec, c, inv));
+            }
         if (build)
             for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
                 BX_TRY(record_cascade(ctx, rec, c, culled[c], (uint32_t)triangles[c]));

@@ -166,6 +166,13 @@ typedef struct bx_update_stats {
     uint32_t bricks_in_use;        /* bricks allocated in the atlas after the last update */
 } bx_update_stats;
 
+/* Move the shared centre of the cascades (world; finite). Takes effect at the next bx_update: every
+ * cascade's grid moves by whole voxels, its storage scrolls toroidally (nothing is copied) and only the
+ * slabs that enter the grid are rebuilt; a move of 64 voxels or more (a teleport) rebuilds the cascade.
+ * Bricks depend only on where they are: a cascade that scrolled to a place holds the same bricks as a
+ * context created with the same centre, cascades and instances that was moved there in one jump. */
+bx_result bx_set_center(bx_context* context, const float center[3]);
+
 /* Read the stats of the last update synchronously (waits for the GPU through the backend). Optional: when
  * they show nothing left unbuilt, later updates without changes also skip the (empty) gated build. */
 bx_result bx_read_stats(bx_context* context, bx_update_stats* out_stats);
@@ -203,7 +210,8 @@ bx_result bx_trace(bx_context* context, const bx_trace_desc* desc);
 
 /* ---- Inspection (synchronous; for tests and tools) -------------------------------------------- */
 
-/* Copy cascade `index`'s voxel map (BX_CASCADE_VOXELS entries, x fastest) into out_entries. */
+/* Copy cascade `index`'s voxel map (BX_CASCADE_VOXELS entries, x fastest) into out_entries, in logical
+ * order (entry 0 is the voxel at grid_min), whatever the toroidal storage. */
 bx_result bx_read_voxel_map(bx_context* context, uint32_t index, uint32_t* out_entries);
 
 /* Bytes of the atlas (width*height*depth texels, one byte each). */

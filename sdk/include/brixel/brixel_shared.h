@@ -20,6 +20,7 @@
 #define BX_FLOAT3 float3
 #define BX_FLOAT4 float4
 #define BX_UINT3 uint3
+#define BX_INT3 int3
 #else
 #include <stdint.h>
 #define BX_UINT uint32_t
@@ -27,9 +28,11 @@
 typedef struct bx_float3 { float x, y, z; } bx_float3;
 typedef struct bx_float4 { float x, y, z, w; } bx_float4;
 typedef struct bx_uint3 { uint32_t x, y, z; } bx_uint3;
+typedef struct bx_int3 { int32_t x, y, z; } bx_int3;
 #define BX_FLOAT3 bx_float3
 #define BX_FLOAT4 bx_float4
 #define BX_UINT3 bx_uint3
+#define BX_INT3 bx_int3
 #endif
 
 /* ---- Grid constants ------------------------------------------------------------------------ */
@@ -43,6 +46,11 @@ typedef struct bx_uint3 { uint32_t x, y, z; } bx_uint3;
 #define BX_TREE_NODES 4161u                /* 16^3 bottom + 4^3 middle + 1 root, per cascade */
 #define BX_TREE_MIDDLE_BASE 4096u          /* index of the first middle node in a cascade's tree */
 #define BX_TREE_ROOT 4160u                 /* index of the root node in a cascade's tree */
+
+/* Scrolling: a cascade's voxels are addressed toroidally. Logical voxel v (0..63 per axis from the
+ * cascade's grid_min) is stored at voxel map slot (v + voxel_offset) & 63 per axis; moving the centre
+ * changes grid_min and voxel_offset, and only the slabs that enter the cascade are rebuilt. Packed brick
+ * boxes are in brixels of the storage slot (slot * 7 + 0..7), tree boxes in logical brixels. */
 
 /* Voxel map entries: a brick id, or one of these. */
 #define BX_VOXEL_EMPTY 0xFFFFFFFFu         /* built, holds no surface */
@@ -81,6 +89,13 @@ struct bx_cascade_info {
     BX_UINT tree_offset;        /* first node of this cascade in the tree buffer (nodes) */
     BX_UINT flags;              /* BX_CASCADE_INFO_* */
     BX_UINT pad0;
+    BX_UINT3 voxel_offset;      /* toroidal scroll: logical voxel v is stored at (v + voxel_offset) & 63 */
+    BX_UINT pad1;
+    BX_FLOAT3 frame_min;        /* world position of the cascade's frame: grid_min = frame_min + grid_origin *
+                                   voxel_size exactly, without the float rounding of grid_min (tracing uses it) */
+    BX_FLOAT pad2;
+    BX_INT3 grid_origin;        /* logical voxel (0,0,0) in voxels of the frame */
+    BX_UINT pad3;
 };
 #define BX_CASCADE_INFO_VALID 1u
 
@@ -153,14 +168,20 @@ struct bx_cascade_constants {
     BX_UINT tree_offset;        /* this cascade's first tree node */
     BX_UINT max_group_count;    /* device limit on groups per dispatch dimension */
     BX_UINT pad0;
+    BX_UINT3 voxel_offset;      /* toroidal scroll: logical voxel v is stored at (v + voxel_offset) & 63 */
+    BX_UINT pad1;
+    BX_INT3 grid_origin;        /* logical voxel (0,0,0) in the context's anchored voxel frame (voxels) */
+    BX_UINT pad2;
 };
 
 /* Push constants of the invalidate pass: a box of voxels to mark unbuilt. */
 struct bx_invalidate_constants {
-    BX_UINT3 voxel_min;         /* first voxel of the box (voxels), inclusive */
+    BX_UINT3 voxel_min;         /* first logical voxel of the box (voxels), inclusive */
     BX_UINT voxel_map_offset;   /* this cascade's first voxel map entry */
     BX_UINT3 voxel_count;       /* voxels of the box per axis, each >= 1 */
     BX_UINT groups_x;           /* dispatch width (one thread per voxel of the box) */
+    BX_UINT3 voxel_offset;      /* toroidal scroll of the cascade */
+    BX_UINT pad0;
 };
 
 /* Push constants of the gate pass. */
