@@ -29,14 +29,17 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     }
     uint offset;
     InterlockedAdd(counters[BX_COUNTER_REF_CURSOR], count, offset);
+    uint pending = BX_COUNTER_CASCADE_PENDING + pc.voxel_map_offset / BX_CASCADE_VOXELS;
     if (offset + count > pc.reference_capacity || offset + count < offset) {
         InterlockedAdd(counters[BX_COUNTER_REFS_DEFERRED], count);
+        InterlockedAdd(counters[pending], 1u);
         return;
     }
     uint slot;
     InterlockedAdd(counters[BX_COUNTER_BUILD_COUNT], 1u, slot);
     if (slot >= pc.build_capacity) {
         InterlockedAdd(counters[BX_COUNTER_ALLOC_FAILED], 1u);
+        InterlockedAdd(counters[pending], 1u);
         return;
     }
     // Pop a brick. Pops never run concurrently with pushes (those happen in brick_aabb), so a failed
@@ -50,6 +53,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     if (old <= 0) {
         InterlockedAdd(counters[BX_COUNTER_FREE_COUNT], 1u);
         InterlockedAdd(counters[BX_COUNTER_ALLOC_FAILED], 1u);
+        InterlockedAdd(counters[pending], 1u);
         e.brick = BX_INVALID_BRICK;
         build_list[slot] = e;
         return;

@@ -934,7 +934,8 @@ TEST_F(CoreTest, CreatingAnInstanceRebuilds) {
 }
 
 // brixel.h: a created or deleted instance invalidates the voxels it touches (one invalidate dispatch per
-// change and cascade, no reset of the free list); more than 64 changes between updates clear instead.
+// change and cascade, no reset of the free list); more than 64 changes between updates clear the cascade
+// instead (one invalidation of all its voxels).
 TEST_F(CoreTest, InstanceChangesInvalidateUntilTheThresholdThenClear) {
     create();
     Mesh& cube = mesh();
@@ -951,8 +952,14 @@ TEST_F(CoreTest, InstanceChangesInvalidateUntilTheThresholdThenClear) {
         ASSERT_EQ(bx_instance_destroy(context, id), BX_OK);
     }
     passes = update();
-    EXPECT_EQ(count_pass(passes, BX_PASS_INVALIDATE), 0u);
-    EXPECT_EQ(count_pass(passes, BX_PASS_INIT_FREE_LIST), 1u) << "past the threshold the cascade is cleared";
+    EXPECT_EQ(count_pass(passes, BX_PASS_INVALIDATE), 1u) << "past the threshold: one invalidation of the cascade";
+    EXPECT_EQ(count_pass(passes, BX_PASS_INIT_FREE_LIST), 0u) << "other cascades keep their bricks";
+    for (const Job& job : backend.jobs()) {
+        if (job.type != Job::DISPATCH || job.pass != BX_PASS_INVALIDATE) continue;
+        const bx_invalidate_constants pc = job.constants<bx_invalidate_constants>();
+        EXPECT_EQ(uint64_t(pc.voxel_count.x) * pc.voxel_count.y * pc.voxel_count.z, uint64_t(BX_CASCADE_VOXELS))
+            << "the whole cascade is cleared";
+    }
 }
 
 // brixel.h: a dynamic instance lasts one update; the update after it rebuilds the voxels it touched.
@@ -978,6 +985,50 @@ TEST_F(CoreTest, DynamicInstancesLastOneUpdate) {
     EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 1u);
     expect_nothing_pending(context);
     EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 0u) << "then cached again";
+}
+
+// brixel.h: the alternating policy updates cascade k every 2^(k+1) frames, one cascade per frame; the
+// dynamic policy adds every cascade that holds dynamic instances.
+TEST(TimeSlicing, AlternatingAndDynamicPolicies) {
+    const uint32_t expected[16] = {0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0, 3};
+    for (uint64_t f = 0; f < 16; ++f) EXPECT_EQ(bx_time_slice_alternating(f, 4), 1u << expected[f]) << "frame " << f;
+    for (uint64_t f = 0; f < 64; ++f) EXPECT_EQ(bx_time_slice_alternating(f, 1), 1u);
+    EXPECT_EQ(bx_time_slice_alternating(7, 2), 2u) << "the coarsest takes the remaining frames";
+    EXPECT_EQ(bx_time_slice_alternating(3, 0), 0u);
+    RecordingBackend backend;
+    bx_context_desc desc;
+    bx_context_desc_defaults(&desc);
+    desc.backend = backend.table();
+    desc.cascade_count = 3;
+    desc.cascades[1] = {2.0f, BX_CASCADE_STATIC};
+    desc.cascades[2] = {4.0f, BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC};
+    bx_context* context = nullptr;
+    ASSERT_EQ(bx_context_create(&desc, &context, nullptr, 0), BX_OK);
+    for (uint64_t f = 0; f < 8; ++f)
+        EXPECT_EQ(bx_time_slice_dynamic(context, f), bx_time_slice_alternating(f, 3) | 4u) << "frame " << f;
+    EXPECT_EQ(bx_time_slice_dynamic(nullptr, 0), 0u);
+    bx_context_destroy(context);
+}
+
+// bx_update_cascades records the build of the selected cascades only and rejects empty or foreign masks.
+TEST_F(CoreTest, UpdateCascadesBuildsOnlyTheSelectedCascades) {
+    desc.cascade_count = 2;
+    desc.cascades[1] = {4.0f, BX_CASCADE_STATIC};
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    EXPECT_EQ(bx_update_cascades(context, command_list, 0u), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(bx_update_cascades(context, command_list, 4u), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u);
+    backend.clear_jobs();
+    ASSERT_EQ(bx_update_cascades(context, command_list, 2u), BX_OK) << bx_context_last_error(context);
+    size_t voxelized = 0;
+    for (const Job& job : backend.jobs()) {
+        if (job.type != Job::DISPATCH || job.pass != BX_PASS_VOXELIZE_COUNT) continue;
+        ++voxelized;
+        EXPECT_EQ(job.constants<bx_cascade_constants>().voxel_map_offset, BX_CASCADE_VOXELS) << "cascade 1 only";
+    }
+    EXPECT_EQ(voxelized, 1u);
 }
 
 TEST_F(CoreTest, DestroyingAnInstanceRebuilds) {

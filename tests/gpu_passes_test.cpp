@@ -674,6 +674,49 @@ TEST_F(PassesOther, LargeTrianglesKeepEveryReference) {
     EXPECT_EQ(brick_entries(bench.voxel_map()).size(), bxc::touched_voxels(world, grid).size());
 }
 
+// Time slicing: a cascade left out of an update keeps its voxels unbuilt, and tracing falls back to the
+// next coarser cascade over them (nested cascades of 0.25 and 0.5 world units). Rays then hit where the
+// coarse cascade says (within 2 coarse brixels of the fine result, the conformance tolerance); once the
+// fine cascade is updated, the hits come from it.
+TEST_F(PassesOther, LeftOutCascadesFallBackToCoarserOnes) {
+    TestScene s = make_scene("boxes");
+    bxt::BenchDesc d = bench_desc();
+    d.cascade_count = 2;
+    bxt::Bench bench(d);
+    bench.add_instance(world_xyz(s), s.idx);
+    std::vector<bx_ray> rays;
+    // A 20 x 20 grid of rays from -x across the middle 80% of each box's face (voxel -> world), so no ray
+    // passes within 2 coarse brixels of an edge (where the coarse field cannot promise a hit).
+    for (const auto& box : s.boxes) {
+        glm::dvec3 lo = box.first * double(kVoxel) - 8.0, hi = box.second * double(kVoxel) - 8.0;
+        for (int k = 0; k < 400; ++k) {
+            bx_ray r{};
+            r.origin = {-7.9f, float(lo.y + (hi.y - lo.y) * (0.1 + 0.8 * (0.5 + k % 20) / 20)),
+                        float(lo.z + (hi.z - lo.z) * (0.1 + 0.8 * (0.5 + k / 20) / 20))};
+            r.direction = {1.0f, 0.002f * ((k % 7) - 3), 0.002f * ((k % 5) - 2)};
+            r.t_max = 16.0f;
+            rays.push_back(r);
+        }
+    }
+    bench.update_mask(2u);  // the coarse cascade only
+    std::vector<uint32_t> fine = bench.voxel_map();
+    EXPECT_EQ(count_entries(fine, BX_VOXEL_UNBUILT), BX_CASCADE_VOXELS) << "the fine cascade was left out";
+    std::vector<bx_hit> coarse_hits = bench.trace(rays);
+    bench.update_mask(1u);  // now the fine one
+    std::vector<bx_hit> fine_hits = bench.trace(rays);
+    size_t hits = 0, from_fine = 0;
+    for (size_t k = 0; k < rays.size(); ++k) {
+        EXPECT_EQ(coarse_hits[k].t >= 0, fine_hits[k].t >= 0) << "ray " << k;
+        if (coarse_hits[k].t < 0 || fine_hits[k].t < 0) continue;
+        ++hits;
+        EXPECT_EQ(coarse_hits[k].cascade, 1u) << "ray " << k << ": only the coarse cascade was built";
+        from_fine += fine_hits[k].cascade == 0u;
+        EXPECT_NEAR(coarse_hits[k].t, fine_hits[k].t, 2.0 * 2 * kVoxel / 7) << "ray " << k;  // 2 coarse brixels
+    }
+    EXPECT_GT(hits, 100u);
+    EXPECT_EQ(from_fine, hits) << "inside the fine cascade the fine field answers";
+}
+
 // Scrolling: moving the centre moves the grid by whole voxels; storage scrolls toroidally and only the
 // slabs that enter the grid are rebuilt. After every move the cascade holds, per logical voxel, the same
 // bricks as a fresh context created at the first centre and moved there in one jump (same frame), and

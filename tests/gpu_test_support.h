@@ -93,7 +93,8 @@ struct BenchDesc {
     uint32_t max_references = 1u << 20;
     uint32_t max_bricks = 8192;
     uint32_t atlas_capacity = 8192;
-    uint32_t cascade_flags = BX_CASCADE_STATIC;  // which instances the one cascade holds
+    uint32_t cascade_flags = BX_CASCADE_STATIC;  // which instances the cascades hold
+    uint32_t cascade_count = 1;                  // cascade i has voxel_size * 2^i (nested, same centre)
 };
 
 // One context with one static cascade on the shared device.
@@ -104,9 +105,12 @@ public:
         bx_context_desc_defaults(&desc);
         desc.backend = host_.backend;
         for (int k = 0; k < 3; ++k) desc.center[k] = d.center[k];
-        desc.cascade_count = 1;
-        desc.cascades[0].voxel_size = d.voxel_size;
-        desc.cascades[0].flags = d.cascade_flags;
+        desc.cascade_count = d.cascade_count;
+        for (uint32_t c = 0; c < d.cascade_count; ++c) {
+            desc.cascades[c].voxel_size = d.voxel_size * float(1u << c);
+            desc.cascades[c].flags = d.cascade_flags;
+        }
+        cascades_ = d.cascade_count;
         desc.max_instances = 16;
         desc.max_triangles_per_update = d.max_triangles;
         desc.max_references_per_update = d.max_references;
@@ -128,6 +132,7 @@ public:
 
     bx_context* ctx() { return ctx_; }
     uint32_t capacity() const { return capacity_; }
+    uint32_t cascades_ = 1;
     const bx_trace_resources& resources() const { return res_; }
     bx_cascade_info info() {
         check(bx_get_cascade_info(ctx_, 0, &info_), "bx_get_cascade_info", ctx_);
@@ -184,6 +189,13 @@ public:
         return stats();
     }
     // One bx_update without reading the stats afterwards.
+    // One bx_update_cascades of the cascades in `mask`, submitted and waited for; returns its stats.
+    bx_update_stats update_mask(uint32_t mask) {
+        void* cmd = host_.begin(host_.user);
+        check(bx_update_cascades(ctx_, cmd, mask), "bx_update_cascades", ctx_);
+        check(host_.submit_wait(host_.user, cmd), "submit_wait", nullptr);
+        return stats();
+    }
     void update_no_stats() {
         void* cmd = host_.begin(host_.user);
         if (!cmd) throw std::runtime_error("begin failed");
@@ -249,7 +261,7 @@ public:
         td.hits = hb;
         td.ray_count = uint32_t(rays.size());
         td.cascade_first = 0;
-        td.cascade_last = 0;
+        td.cascade_last = cascades_ - 1;
         td.max_iterations = max_iterations;
         check(bx_trace(ctx_, &td), "bx_trace", ctx_);
         check(host_.submit_wait(host_.user, cmd), "submit_wait (trace)");

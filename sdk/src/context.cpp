@@ -186,18 +186,22 @@ void bx_place_cascade(bx_cascade_state& cs, const float center[3])
     }
 }
 
-// Anchor every cascade's frame at `center` and lay its storage out from there (voxel_offset 0).
-void bx_anchor_cascades(bx_context* ctx, const float center[3])
+void bx_anchor_cascade(bx_cascade_state& cs, const float center[3])
+{
+    double vs = cs.desc.voxel_size;
+    for (int i = 0; i < 3; ++i) {
+        cs.anchor[i] = (int64_t)std::llround((double)center[i] / vs) - BX_CASCADE_RES / 2;
+        cs.frame_min[i] = (double)(float)((double)cs.anchor[i] * vs);
+    }
+    bx_place_cascade(cs, center);
+}
+
+// Anchor every cascade's frame at `center` (at context creation).
+static void anchor_cascades(bx_context* ctx, const float center[3])
 {
     for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
-        bx_cascade_state& cs = ctx->cascades[c];
-        cs.desc = ctx->desc.cascades[c];
-        double vs = cs.desc.voxel_size;
-        for (int i = 0; i < 3; ++i) {
-            cs.anchor[i] = (int64_t)std::llround((double)center[i] / vs) - BX_CASCADE_RES / 2;
-            cs.frame_min[i] = (double)(float)((double)cs.anchor[i] * vs);
-        }
-        bx_place_cascade(cs, center);
+        ctx->cascades[c].desc = ctx->desc.cascades[c];
+        bx_anchor_cascade(ctx->cascades[c], center);
     }
     memcpy(ctx->center, center, sizeof ctx->center);
 }
@@ -300,7 +304,7 @@ extern "C" bx_result bx_context_create(const bx_context_desc* desc, bx_context**
         delete ctx;
         return r;
     }
-    bx_anchor_cascades(ctx, ctx->desc.center);
+    anchor_cascades(ctx, ctx->desc.center);
     ctx->last_error.clear();
     copy_message(ctx, message, message_size);
     *out_context = ctx;

@@ -32,13 +32,17 @@ struct bx_cascade_state {
     int64_t origin[3] = {0, 0, 0};       // logical voxel 0 in the frame (voxels); 0 until the grid moves
     float grid_min[3] = {0, 0, 0};       // world position of logical voxel (0,0,0)
     uint32_t voxel_offset[3] = {0, 0, 0};// toroidal offset: origin & 63
+    // World AABBs of instances created or deleted (and of dynamic instances this cascade baked) since the
+    // cascade's last update: their voxels are invalidated by its next update. Past
+    // max(64, 2 x live instances) boxes the cascade is cleared instead.
+    std::vector<bx_invalidation> invalidations;
+    bool maybe_pending = false;  // its last build may have left work (cleared by bx_read_stats)
 };
 
 // Set origin, voxel_offset and grid_min of a cascade for a centre (world).
 void bx_place_cascade(bx_cascade_state& cs, const float center[3]);
-struct bx_context;
-// Anchor every cascade's frame at `center` and lay its storage out from there (voxel_offset 0).
-void bx_anchor_cascades(bx_context* ctx, const float center[3]);
+// Anchor a cascade's frame at `center` and lay its storage out from there (voxel_offset 0).
+void bx_anchor_cascade(bx_cascade_state& cs, const float center[3]);
 
 // Frames are re-anchored (and the cascades rebuilt) when the grid has moved this far from the anchor,
 // which keeps frame coordinates small enough for float precision (ulp <= 1.2e-4 voxel).
@@ -63,15 +67,9 @@ struct bx_context {
     bx_pipeline pipelines[BX_PASS_COUNT] = {};
 
     bool gpu_initialised = false;  // free list and voxel maps written by an update
-    bool static_dirty = true;      // rebuild every static cascade from scratch on the next update
-    // World AABBs of instances created or deleted since the last update (and of the dynamic instances the
-    // last update baked): their voxels are invalidated (made unbuilt) by the next update, in the cascades
-    // that hold that kind of instance. Past max(64, 2 x live instances) boxes the cascades are cleared
-    // instead (static_dirty).
-    std::vector<bx_invalidation> invalidations;
+    uint32_t last_mask = 0;        // cascades the last update included
     bool has_stats = false;        // an update has run, counters hold its stats
     float center[3] = {0, 0, 0};   // centre the next update moves the cascades to (bx_set_center)
-    bool maybe_pending = false;    // the last build may have left voxels unbuilt (cleared by bx_read_stats)
 };
 
 #define BX_INVALIDATION_CLEAR_THRESHOLD 64u

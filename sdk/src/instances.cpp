@@ -75,12 +75,15 @@ extern "C" bx_result bx_instance_destroy(bx_context* ctx, bx_instance_id id)
 
 void bx_invalidate_instance(bx_context* ctx, const bx_instance_desc& d)
 {
-    if (ctx->static_dirty) return;  // everything is rebuilt anyway
     bx_invalidation inv;
     memcpy(inv.aabb_min, d.aabb_min, sizeof inv.aabb_min);
     memcpy(inv.aabb_max, d.aabb_max, sizeof inv.aabb_max);
     inv.instance_flags = d.flags;
-    ctx->invalidations.push_back(inv);
+    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
+        bx_cascade_state& cs = ctx->cascades[c];
+        if (!ctx->gpu_initialised || !bx_cascade_holds(cs.desc.flags, d.flags)) continue;
+        cs.invalidations.push_back(inv);
+    }
 }
 
 extern "C" uint32_t bx_instance_count(const bx_context* ctx) { return ctx ? (uint32_t)ctx->instances.size() : 0; }

@@ -122,7 +122,7 @@ public:
     {
         if (groups[0] == 0 || groups[1] == 0 || groups[2] == 0) return BX_OK;  // nothing to do
         if (mode_ == kDry) {
-            table_.insert(table_.end(), {groups[0], groups[1], groups[2], 0u});
+            table_.insert(table_.end(), {groups[0], groups[1], groups[2], cascade_});
             return BX_OK;
         }
         if (mode_ == kGated)
@@ -134,8 +134,9 @@ public:
         if (mode_ == kDry) return BX_OK;
         return bx_record_indirect(ctx_, cmd_, pass, bindings, count, &pc, ctx_->dispatch_args.handle, 0);
     }
-    // Group counts collected by a dry run, 4 uints per dispatch.
+    // Group counts collected by a dry run, 4 uints per dispatch: x, y, z and the cascade recorded.
     const std::vector<uint32_t>& table() const { return table_; }
+    void set_cascade(uint32_t c) { cascade_ = c; }
 
 private:
     bx_context* ctx_;
@@ -143,6 +144,7 @@ private:
     Mode mode_;
     std::vector<uint32_t> table_;
     uint64_t slot_ = 0;
+    uint32_t cascade_ = 0;
 };
 
 #define BX_TRY(expr)                     \
@@ -254,10 +256,24 @@ bx_result record_transform(bx_context* ctx, Recorder& rec, const bx_cascade_stat
     return rec.dispatch(BX_PASS_TRANSFORM, b, BX_N(b), &pc, groups);
 }
 
+// The 3-level tree of cascade `index`, bottom up, from its voxel map.
+bx_result record_tree(bx_context* ctx, Recorder& rec, uint32_t index)
+{
+    bx_cascade_constants pc = cascade_constants(ctx, index, 0);
+    bx_binding bottom[] = {bx_bind(ctx->voxel_map), bx_bind(ctx->brick_aabbs), bx_bind(ctx->tree)};
+    const uint32_t bottom_nodes = BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES;
+    BX_TRY(rec.dispatch_1d(BX_PASS_TREE_BOTTOM, bottom, BX_N(bottom), pc, bottom_nodes));
+    bx_binding top[] = {bx_bind(ctx->tree)};
+    uint32_t one[3] = {1, 1, 1};
+    return rec.dispatch(BX_PASS_TREE_TOP, top, BX_N(top), &pc, one);
+}
+
 bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const std::vector<CulledInstance>& culled,
                          uint32_t triangles)
 {
     const bx_cascade_state& cs = ctx->cascades[index];
+    rec.set_cascade(index);
+    BX_TRY(rec.fill(ctx->counters, (BX_COUNTER_CASCADE_PENDING + index) * 4, 4, 0));  // this build's shortfall
     BX_TRY(rec.fill(ctx->voxel_count, 0, ctx->voxel_count.bytes, 0));
     BX_TRY(rec.fill(ctx->voxel_cursor, 0, ctx->voxel_cursor.bytes, 0));
     BX_TRY(rec.fill(ctx->counters, BX_COUNTER_BUILD_COUNT * 4, 4, 0));
@@ -286,12 +302,7 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const s
     bx_binding box[] = {bx_bind(ctx->build_list), bx_bind_resource(ctx->atlas), bx_bind(ctx->brick_aabbs),
                         bx_bind(ctx->voxel_map),  bx_bind(ctx->free_list),      bx_bind(ctx->counters)};
     BX_TRY(rec.indirect(BX_PASS_BRICK_AABB, box, BX_N(box), pc));
-    bx_binding bottom[] = {bx_bind(ctx->voxel_map), bx_bind(ctx->brick_aabbs), bx_bind(ctx->tree)};
-    const uint32_t bottom_nodes = BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES;
-    BX_TRY(rec.dispatch_1d(BX_PASS_TREE_BOTTOM, bottom, BX_N(bottom), pc, bottom_nodes));
-    bx_binding top[] = {bx_bind(ctx->tree)};
-    BX_TRY(rec.dispatch(BX_PASS_TREE_TOP, top, BX_N(top), &pc, one));
-    return BX_OK;
+    return record_tree(ctx, rec, index);
 }
 
 bx_result record_cascade_infos(bx_context* ctx, Recorder& rec)
@@ -325,63 +336,89 @@ bx_result record_cascade_infos(bx_context* ctx, Recorder& rec)
 extern "C" bx_result bx_update(bx_context* ctx, void* command_list)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
+    return bx_update_cascades(ctx, command_list, (1u << ctx->desc.cascade_count) - 1u);
+}
+
+extern "C" bx_result bx_update_cascades(bx_context* ctx, void* command_list, uint32_t cascade_mask)
+{
+    if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!command_list) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "command_list is NULL");
-    // Move the cascades to the centre (bx_set_center): the slabs that enter a grid are rebuilt. Far from
-    // the anchor the frames are re-anchored and everything is rebuilt. Placement is computed on copies
-    // first, so an error below changes nothing.
+    const uint32_t count = ctx->desc.cascade_count;
+    if (cascade_mask == 0 || (cascade_mask >> count) != 0)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "cascade_mask 0x%x: must select cascades below %u",
+                       cascade_mask, count);
+    auto included = [&](uint32_t c) { return ((cascade_mask >> c) & 1u) != 0; };
+    // Move the included cascades to the centre (bx_set_center): the slabs that enter a grid are rebuilt.
+    // Placement is computed on copies first, so an error below changes nothing.
     bx_cascade_state placed[BX_MAX_CASCADES];
     std::vector<int64_t> slabs[BX_MAX_CASCADES];
-    bool reanchor = false;
-    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
+    bool reanchor[BX_MAX_CASCADES] = {};
+    for (uint32_t c = 0; c < count; ++c) {
         placed[c] = ctx->cascades[c];
+        if (!included(c)) continue;
         bx_place_cascade(placed[c], ctx->center);
         int64_t delta[3];
         for (int i = 0; i < 3; ++i) {
             delta[i] = placed[c].origin[i] - ctx->cascades[c].origin[i];
-            int64_t travel = placed[c].origin[i];
-            reanchor = reanchor || travel > BX_REANCHOR_VOXELS || travel < -BX_REANCHOR_VOXELS;
+            reanchor[c] = reanchor[c] || placed[c].origin[i] > BX_REANCHOR_VOXELS ||
+                          placed[c].origin[i] < -BX_REANCHOR_VOXELS;
         }
-        scroll_slabs(delta, slabs[c]);
+        if (reanchor[c]) bx_anchor_cascade(placed[c], ctx->center);  // far from the anchor: a new frame
+        else scroll_slabs(delta, slabs[c]);
     }
     // Validate everything before recording anything.
     std::vector<CulledInstance> culled[BX_MAX_CASCADES];
     uint64_t triangles[BX_MAX_CASCADES] = {};
-    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
-        if (!cull(ctx, placed[c], culled[c], triangles[c]))
+    for (uint32_t c = 0; c < count; ++c)
+        if (included(c) && !cull(ctx, placed[c], culled[c], triangles[c]))
             return bx_fail(ctx, BX_ERROR_CAPACITY,
                            "cascade %u: instances hold %llu triangles, max_triangles_per_update is %u", c,
                            (unsigned long long)triangles[c], ctx->desc.max_triangles_per_update);
-    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) ctx->cascades[c] = placed[c];
-    if (reanchor) {
-        bx_anchor_cascades(ctx, ctx->center);
-        ctx->static_dirty = true;
-    }
-    bool scrolled = false;
-    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) scrolled = scrolled || !slabs[c].empty();
+    const bool first = !ctx->gpu_initialised;
     size_t threshold = BX_INVALIDATION_CLEAR_THRESHOLD;
     if (2 * ctx->instances.size() > threshold) threshold = 2 * ctx->instances.size();
-    // Past the threshold, clearing the cascades is cheaper than invalidating box by box.
-    bool rebuild = !ctx->gpu_initialised || ctx->static_dirty || ctx->invalidations.size() > threshold;
-    bool invalidate = !rebuild && (!ctx->invalidations.empty() || scrolled);
-    // Work the previous build may have left (over budget, atlas full): decided on the GPU, no readback.
-    bool gated = !rebuild && !invalidate && ctx->maybe_pending;
-    bool build = rebuild || invalidate || gated;  // a build only visits UNBUILT voxels
+    bool clear[BX_MAX_CASCADES] = {}, invalidate[BX_MAX_CASCADES] = {}, build[BX_MAX_CASCADES] = {};
+    bool any_direct = first, any_pending = false;
+    for (uint32_t c = 0; c < count; ++c) {
+        if (!included(c)) continue;
+        ctx->cascades[c] = placed[c];
+        bx_cascade_state& cs = ctx->cascades[c];
+        // Past the threshold, clearing the cascade is cheaper than invalidating box by box.
+        clear[c] = !first && (reanchor[c] || cs.invalidations.size() > threshold);
+        invalidate[c] = !first && !clear[c] && (!cs.invalidations.empty() || !slabs[c].empty());
+        build[c] = first || clear[c] || invalidate[c] || cs.maybe_pending;
+        any_direct = any_direct || clear[c] || invalidate[c];
+        any_pending = any_pending || cs.maybe_pending;
+    }
+    // A build with nothing invalidated only resumes work a previous build may have left: it is gated on
+    // the GPU (no readback). When some cascade needs a direct build, every build of the update is direct.
+    const bool gated = !any_direct && any_pending;
     auto record_all = [&](Recorder& rec) -> bx_result {
-        // Stats of this update: clear every counter but the free count (which persists).
+        // Stats of this update: clear every counter but the free count and the per-cascade shortfalls.
         BX_TRY(rec.fill(ctx->counters, 0, BX_COUNTER_FREE_COUNT * 4, 0));
         BX_TRY(rec.fill(ctx->counters, (BX_COUNTER_FREE_COUNT + 1) * 4,
-                        (BX_COUNTER_COUNT - BX_COUNTER_FREE_COUNT - 1) * 4, 0));
-        if (rebuild) BX_TRY(record_reset(ctx, rec));
-        if (invalidate)
-            for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
-                for (size_t i = 0; i < slabs[c].size(); i += 6)
-                    BX_TRY(record_invalidate_range(ctx, rec, c, &slabs[c][i], &slabs[c][i + 3]));
-                for (const bx_invalidation& inv : ctx->invalidations)
-                    BX_TRY(record_invalidate(ctx, rec, c, inv));
-            }
-        if (build)
-            for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
-                BX_TRY(record_cascade(ctx, rec, c, culled[c], (uint32_t)triangles[c]));
+                        (BX_COUNTER_CASCADE_PENDING - BX_COUNTER_FREE_COUNT - 1) * 4, 0));
+        if (first) {
+            // Every cascade starts unbuilt: pending until its first build says otherwise.
+            BX_TRY(rec.fill(ctx->counters, BX_COUNTER_CASCADE_PENDING * 4,
+                            (BX_COUNTER_COUNT - BX_COUNTER_CASCADE_PENDING) * 4, 1));
+            BX_TRY(record_reset(ctx, rec));
+        }
+        const int64_t all_lo[3] = {0, 0, 0};
+        const int64_t all_hi[3] = {BX_CASCADE_RES - 1, BX_CASCADE_RES - 1, BX_CASCADE_RES - 1};
+        for (uint32_t c = 0; c < count; ++c) {
+            if (clear[c]) BX_TRY(record_invalidate_range(ctx, rec, c, all_lo, all_hi));
+            if (!invalidate[c]) continue;
+            for (size_t i = 0; i < slabs[c].size(); i += 6)
+                BX_TRY(record_invalidate_range(ctx, rec, c, &slabs[c][i], &slabs[c][i + 3]));
+            for (const bx_invalidation& inv : ctx->cascades[c].invalidations)
+                BX_TRY(record_invalidate(ctx, rec, c, inv));
+        }
+        for (uint32_t c = 0; c < count; ++c) {
+            if (build[c]) BX_TRY(record_cascade(ctx, rec, c, culled[c], (uint32_t)triangles[c]));
+            // A cascade the first update leaves out still needs a tree: all unbuilt, so tracing falls back.
+            else if (first) BX_TRY(record_tree(ctx, rec, c));
+        }
         return record_cascade_infos(ctx, rec);
     };
     if (gated) {
@@ -392,7 +429,7 @@ extern "C" bx_result bx_update(bx_context* ctx, void* command_list)
         if (bytes > ctx->gate_args.bytes)
             return bx_fail(ctx, BX_ERROR_CAPACITY, "internal: %llu gated dispatches exceed the gate table",
                            (unsigned long long)(table.size() / 4));
-        // Before the stats are cleared: the gate reads what the previous update left unbuilt.
+        // Before the builds reset them: the gate reads what each cascade's previous build left unbuilt.
         Recorder direct(ctx, command_list);
         if (bytes) {
             BX_TRY(direct.update(ctx->gate_args, 0, bytes, table.data()));
@@ -412,18 +449,30 @@ extern "C" bx_result bx_update(bx_context* ctx, void* command_list)
         BX_TRY(record_all(rec));
     }
     ctx->gpu_initialised = true;
-    ctx->static_dirty = false;
-    ctx->invalidations.clear();
-    // Dynamic instances last one update: the next update rebuilds the voxels they touched without them.
-    for (auto it = ctx->instances.begin(); it != ctx->instances.end();) {
-        if (it->second.flags & BX_INSTANCE_DYNAMIC) {
-            bx_invalidate_instance(ctx, it->second);
-            it = ctx->instances.erase(it);
-        } else {
-            ++it;
-        }
+    for (uint32_t c = 0; c < count; ++c) {
+        if (first && !included(c)) ctx->cascades[c].maybe_pending = true;  // all unbuilt
+        if (!included(c)) continue;
+        bx_cascade_state& cs = ctx->cascades[c];
+        cs.invalidations.clear();
+        cs.maybe_pending = build[c];
     }
-    ctx->maybe_pending = build;
+    // Dynamic instances last one update: the next update of each cascade that baked one rebuilds the
+    // voxels it touched without it.
+    for (auto it = ctx->instances.begin(); it != ctx->instances.end();) {
+        if (!(it->second.flags & BX_INSTANCE_DYNAMIC)) {
+            ++it;
+            continue;
+        }
+        bx_invalidation inv;
+        memcpy(inv.aabb_min, it->second.aabb_min, sizeof inv.aabb_min);
+        memcpy(inv.aabb_max, it->second.aabb_max, sizeof inv.aabb_max);
+        inv.instance_flags = BX_INSTANCE_DYNAMIC;
+        for (uint32_t c = 0; c < count; ++c)
+            if (included(c) && bx_cascade_holds(ctx->cascades[c].desc.flags, BX_INSTANCE_DYNAMIC))
+                ctx->cascades[c].invalidations.push_back(inv);
+        it = ctx->instances.erase(it);
+    }
+    ctx->last_mask = cascade_mask;
     ctx->has_stats = true;
     return bx_ok(ctx);
 }
@@ -450,8 +499,32 @@ extern "C" bx_result bx_read_stats(bx_context* ctx, bx_update_stats* out)
         s.bricks_in_use = ctx->desc.atlas_brick_capacity - (uint32_t)(free_count < 0 ? 0 : free_count);
         // The stats are those of the last update: if it left nothing unbuilt, later updates can skip the
         // voxelizer until instances change.
-        ctx->maybe_pending = s.references_deferred != 0 || s.allocation_failures != 0;
+        if (s.references_deferred == 0 && s.allocation_failures == 0)
+            for (uint32_t k = 0; k < ctx->desc.cascade_count; ++k)
+                if ((ctx->last_mask >> k) & 1u) ctx->cascades[k].maybe_pending = false;
     }
     *out = s;
     return bx_ok(ctx);
+}
+
+extern "C" uint32_t bx_time_slice_alternating(uint64_t frame, uint32_t cascade_count)
+{
+    if (cascade_count == 0) return 0;
+    if (cascade_count > BX_MAX_CASCADES) cascade_count = BX_MAX_CASCADES;
+    uint32_t k = 0;
+    uint64_t f = frame + 1;
+    while ((f & 1u) == 0 && k + 1 < cascade_count) {  // trailing zeros of frame + 1
+        f >>= 1;
+        ++k;
+    }
+    return 1u << k;
+}
+
+extern "C" uint32_t bx_time_slice_dynamic(const bx_context* ctx, uint64_t frame)
+{
+    if (!ctx) return 0;
+    uint32_t mask = bx_time_slice_alternating(frame, ctx->desc.cascade_count);
+    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
+        if (ctx->desc.cascades[c].flags & BX_CASCADE_DYNAMIC) mask |= 1u << c;
+    return mask;
 }

@@ -154,6 +154,23 @@ uint32_t bx_instance_count(const bx_context* context);
  * triangles (nothing is recorded). */
 bx_result bx_update(bx_context* context, void* command_list);
 
+/* bx_update for the cascades whose bit is set in cascade_mask (bit i: cascade i; nonzero, below
+ * 1 << cascade_count). Cascades left out keep their field, grid position and pending work until an update
+ * includes them; tracing falls back to coarser cascades over their unbuilt voxels. Dynamic instances are
+ * consumed by this update: cascades left out never see them. Errors: as bx_update, and
+ * BX_ERROR_INVALID_ARGUMENT for a bad mask. */
+bx_result bx_update_cascades(bx_context* context, void* command_list, uint32_t cascade_mask);
+
+/* Time slicing (which cascades to update in a frame), two policies:
+ * bx_time_slice_alternating: the reference design's, one cascade per frame, cascade k every 2^(k+1)
+ * frames (0 1 0 2 0 1 0 3 ...; the coarsest takes the remaining frames). Coarse cascades see dynamic
+ * instances only every few frames.
+ * bx_time_slice_dynamic: every cascade that holds dynamic instances in every frame (so dynamic geometry is
+ * never more than one update old), plus the alternating pick for the others. Costs more per frame when
+ * several cascades hold dynamic instances; budgets (max_bricks_per_update, ...) bound each update. */
+uint32_t bx_time_slice_alternating(uint64_t frame, uint32_t cascade_count);
+uint32_t bx_time_slice_dynamic(const bx_context* context, uint64_t frame);
+
 typedef struct bx_update_stats {
     uint32_t triangles;            /* triangles voxelized by the last update (all cascades) */
     uint32_t references;           /* (triangle, voxel) references that passed the exact test */
