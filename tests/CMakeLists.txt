@@ -64,3 +64,13 @@ if(TARGET brixel_conformance AND TARGET brixel_vulkan)
     endif()
   endforeach()
 endif()
+
+# The soak (issue 3): `brixel soak --frames 200 --seed 3` exits 0 and its JSON shows no mismatched brixel,
+# no leaked or double-owned brick and no validation message (tests/soak_check.cmake).
+if(TARGET brixel_cli)
+  add_test(NAME soak_test
+           COMMAND ${CMAKE_COMMAND} -E env --unset=VK_INSTANCE_LAYERS
+                   ${CMAKE_COMMAND} -DBRIXEL=$<TARGET_FILE:brixel_cli> -DFRAMES=200 -DSEED=3
+                   -DJSON=${CMAKE_CURRENT_BINARY_DIR}/soak_test.json -P ${CMAKE_CURRENT_SOURCE_DIR}/soak_check.cmake)
+  set_tests_properties(soak_test PROPERTIES TIMEOUT 120 RESOURCE_LOCK gpu LABELS gpu)
+endif()

@@ -879,7 +879,8 @@ TEST_F(CoreTest, TransformDispatchReadsTheInstance) {
     const float rows[3][4] = {{pc.row0.x, pc.row0.y, pc.row0.z, pc.row0.w},
                               {pc.row1.x, pc.row1.y, pc.row1.z, pc.row1.w},
                               {pc.row2.x, pc.row2.y, pc.row2.z, pc.row2.w}};
-    const float grid_min[3] = {info.grid_min.x, info.grid_min.y, info.grid_min.z};
+    // The transform maps into the cascade's anchored frame: frame_min (bx_cascade_info).
+    const float grid_min[3] = {info.frame_min.x, info.frame_min.y, info.frame_min.z};
     for (int r = 0; r < 3; ++r) {
         for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(rows[r][c], instance.transform[4 * r + c] / 0.5f) << r << c;
         EXPECT_NEAR(rows[r][3], (instance.transform[4 * r + 3] - grid_min[r]) / 0.5f, 1e-4f) << "row " << r;

@@ -296,9 +296,16 @@ OffsetResult bake_offset(const bxc::Scene& scene, const bxc::GroundTruth& truth,
     Readback rb = read(bench);
     bxc::FieldView view = bench.view(rb.map, rb.atlas);
     bxc::Grid local = view.grid;
+    // The exact placement is frame_min + grid_origin * voxel_size (bx_cascade_info); grid_min is its float
+    // rounding, which at 3e5 world units is coarser than a brixel.
+    bx_cascade_info info = bench.info();
+    const float frame_min[3] = {info.frame_min.x, info.frame_min.y, info.frame_min.z};
+    const int32_t grid_origin[3] = {info.grid_origin.x, info.grid_origin.y, info.grid_origin.z};
     for (int k = 0; k < 3; ++k) {
-        local.grid_min[k] = float(double(view.grid.grid_min[k]) - offset[k]);
-        EXPECT_EQ(double(local.grid_min[k]), double(view.grid.grid_min[k]) - offset[k]) << "grid_min - offset not exact";
+        double exact = double(frame_min[k]) + double(grid_origin[k]) * double(info.voxel_size) - offset[k];
+        local.grid_min[k] = float(exact);
+        // float rounding of a small number: far below a brixel (voxel_size / 7)
+        EXPECT_LT(std::fabs(double(local.grid_min[k]) - exact), 1e-5 * double(info.voxel_size)) << "grid_min - offset";
     }
     view.grid = local;
     out.dist = bxc::measure_distances(view, scene, truth);

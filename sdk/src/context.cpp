@@ -181,17 +181,26 @@ void bx_place_cascade(bx_cascade_state& cs, const float center[3])
     double vs = cs.desc.voxel_size;
     for (int i = 0; i < 3; ++i) {
         cs.origin[i] = (int64_t)std::llround((double)center[i] / vs) - BX_CASCADE_RES / 2 - cs.anchor[i];
-        cs.voxel_offset[i] = (uint32_t)(cs.origin[i] & (BX_CASCADE_RES - 1));
+        cs.voxel_offset[i] = (uint32_t)((cs.origin[i] - cs.first_origin[i]) & (BX_CASCADE_RES - 1));
         cs.grid_min[i] = (float)(cs.frame_min[i] + (double)cs.origin[i] * vs);
     }
+}
+
+int64_t bx_anchor_for(double center, double voxel_size)
+{
+    int64_t c = (int64_t)std::llround(center / voxel_size);
+    const int64_t L = BX_ANCHOR_LATTICE_VOXELS;
+    int64_t lattice = (int64_t)std::llround((double)c / (double)L) * L;
+    return lattice - BX_CASCADE_RES / 2;
 }
 
 void bx_anchor_cascade(bx_cascade_state& cs, const float center[3])
 {
     double vs = cs.desc.voxel_size;
     for (int i = 0; i < 3; ++i) {
-        cs.anchor[i] = (int64_t)std::llround((double)center[i] / vs) - BX_CASCADE_RES / 2;
+        cs.anchor[i] = bx_anchor_for(center[i], vs);
         cs.frame_min[i] = (double)(float)((double)cs.anchor[i] * vs);
+        cs.first_origin[i] = (int64_t)std::llround((double)center[i] / vs) - BX_CASCADE_RES / 2 - cs.anchor[i];
     }
     bx_place_cascade(cs, center);
 }

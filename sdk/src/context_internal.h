@@ -20,8 +20,7 @@ struct bx_invalidation {
 };
 
 // A cascade's placement. Triangles and samples are computed in the cascade's anchored voxel frame:
-// world = frame_min + a * voxel_size for frame coordinates a; frame_min is the (float) grid_min of the
-// grid placed around the context's centre at creation (or at the last re-anchoring). The grid's logical voxel 0 is frame voxel
+// world = frame_min + a * voxel_size for frame coordinates a, frame_min = (float)(anchor * voxel_size). The grid's logical voxel 0 is frame voxel
 // origin; moving the centre moves origin by whole voxels, so every brick keeps its frame coordinates and
 // its content: scrolling copies nothing, and a cascade that reached the same place by scrolling holds the
 // same bricks as one baked there from scratch with the same anchor.
@@ -29,9 +28,10 @@ struct bx_cascade_state {
     bx_cascade_desc desc{};
     int64_t anchor[3] = {0, 0, 0};       // world voxel index of the frame's voxel 0
     double frame_min[3] = {0, 0, 0};     // (float)(anchor * voxel_size): world position of frame voxel 0
-    int64_t origin[3] = {0, 0, 0};       // logical voxel 0 in the frame (voxels); 0 until the grid moves
+    int64_t origin[3] = {0, 0, 0};       // logical voxel 0 in the frame (voxels)
+    int64_t first_origin[3] = {0, 0, 0}; // origin when the frame was anchored: storage starts untwisted
     float grid_min[3] = {0, 0, 0};       // world position of logical voxel (0,0,0)
-    uint32_t voxel_offset[3] = {0, 0, 0};// toroidal offset: origin & 63
+    uint32_t voxel_offset[3] = {0, 0, 0};// toroidal offset: (origin - first_origin) & 63
     // World AABBs of instances created or deleted (and of dynamic instances this cascade baked) since the
     // cascade's last update: their voxels are invalidated by its next update. Past
     // max(64, 2 x live instances) boxes the cascade is cleared instead.
@@ -41,12 +41,16 @@ struct bx_cascade_state {
 
 // Set origin, voxel_offset and grid_min of a cascade for a centre (world).
 void bx_place_cascade(bx_cascade_state& cs, const float center[3]);
-// Anchor a cascade's frame at `center` and lay its storage out from there (voxel_offset 0).
+// Anchor a cascade's frame at the lattice point nearest `center` and place the grid.
 void bx_anchor_cascade(bx_cascade_state& cs, const float center[3]);
+// The frame anchor (world voxel index of frame voxel 0) that `center` calls for, per axis.
+int64_t bx_anchor_for(double center, double voxel_size);
 
-// Frames are re-anchored (and the cascades rebuilt) when the grid has moved this far from the anchor,
-// which keeps frame coordinates small enough for float precision (ulp <= 1.2e-4 voxel).
-#define BX_REANCHOR_VOXELS 1024
+// Frames are anchored on a lattice of this many voxels: the anchor is the lattice point nearest the centre,
+// a pure function of the centre, so two contexts at the same centre share the frame (and the bricks);
+// frame coordinates stay within ~300 voxels (float ulp <= 3e-5 voxel). Crossing to another lattice cell
+// re-anchors and rebuilds the cascade.
+#define BX_ANCHOR_LATTICE_VOXELS 512
 
 struct bx_context {
     bx_backend backend{};

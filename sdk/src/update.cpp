@@ -360,10 +360,10 @@ extern "C" bx_result bx_update_cascades(bx_context* ctx, void* command_list, uin
         int64_t delta[3];
         for (int i = 0; i < 3; ++i) {
             delta[i] = placed[c].origin[i] - ctx->cascades[c].origin[i];
-            reanchor[c] = reanchor[c] || placed[c].origin[i] > BX_REANCHOR_VOXELS ||
-                          placed[c].origin[i] < -BX_REANCHOR_VOXELS;
+            reanchor[c] = reanchor[c] ||
+                          bx_anchor_for(ctx->center[i], placed[c].desc.voxel_size) != placed[c].anchor[i];
         }
-        if (reanchor[c]) bx_anchor_cascade(placed[c], ctx->center);  // far from the anchor: a new frame
+        if (reanchor[c]) bx_anchor_cascade(placed[c], ctx->center);  // another lattice cell: a new frame
         else scroll_slabs(delta, slabs[c]);
     }
     // Validate everything before recording anything.

@@ -187,7 +187,8 @@ typedef struct bx_update_stats {
  * cascade's grid moves by whole voxels, its storage scrolls toroidally (nothing is copied) and only the
  * slabs that enter the grid are rebuilt; a move of 64 voxels or more (a teleport) rebuilds the cascade.
  * Bricks depend only on where they are: a cascade that scrolled to a place holds the same bricks as a
- * context created with the same centre, cascades and instances that was moved there in one jump. */
+ * context with the same cascades and instances baked at that centre. (Each cascade computes in a voxel
+ * frame anchored on a 512-voxel lattice near the centre; crossing to another lattice cell rebuilds it.) */
 bx_result bx_set_center(bx_context* context, const float center[3]);
 
 /* Read the stats of the last update synchronously (waits for the GPU through the backend). Optional: when
