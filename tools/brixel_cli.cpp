@@ -1,6 +1,7 @@
 // brixel_cli.cpp - the `brixel` command line tool.
 //
 //   brixel conform MESH [--voxel-size S] [--rays N] [--seed K] [--json FILE] [--image FILE] [--cascades N]
+//   brixel soak [--frames N] [--seed K] [--json FILE]   (tools/soak.h)
 //
 // MESH is a mesh file (OBJ, PLY, OFF, glTF, ...) or proc:room|spheres|wall|smalltris. Bakes one 64^3
 // cascade (or N nested ones) on the Vulkan backend (headless device, validation on), measures it against Embree, prints a
@@ -16,6 +17,11 @@
 #include "brixel_conformance/conform.h"
 #include "brixel_conformance/json.h"
 #include "brixel_conformance/vulkan_host.h"
+#include "soak.h"
+
+#ifndef BRIXEL_DATA_DIR
+#define BRIXEL_DATA_DIR "data/meshes"
+#endif
 
 namespace {
 
@@ -32,7 +38,14 @@ const char* kUsage =
     "  --rays N        measurement rays (default 20000)\n"
     "  --seed K        ray seed (default 1)\n"
     "  --json FILE     write the measurement as JSON\n"
-    "  --image FILE    write a PNG of the traced field (normals as colours)\n";
+    "  --image FILE    write a PNG of the traced field (normals as colours)\n"
+    "usage: brixel soak [--frames N] [--seed K] [--json FILE]\n"
+    "  seeded scenario on 3 cascades (static and dynamic instances of the bunny, the teapot and a sphere,\n"
+    "  centre steps and teleports, small budgets); every 100 frames the field is compared with a fresh bake\n"
+    "  --frames N      frames (default 2000)\n"
+    "  --seed K        scenario seed (default 1)\n"
+    "  --json FILE     write the report as JSON\n"
+    "  exit status of both: 0 when the run completed (even if a bound failed), 1 on an error, 2 on bad arguments\n";
 
 struct UsageError {
     std::string message;
@@ -112,6 +125,49 @@ int conform(const Args& a) {
     return 0;
 }
 
+struct SoakArgs {
+    bxsoak::SoakOptions options;
+    std::string json;
+};
+
+SoakArgs parse_soak(int argc, char** argv) {
+    SoakArgs a;
+    a.options.data_dir = BRIXEL_DATA_DIR;
+    if (const char* d = std::getenv("BRIXEL_DATA_DIR")) a.options.data_dir = d;
+    for (int i = 2; i < argc; ++i) {
+        std::string arg = argv[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= argc) throw UsageError{arg + " needs a value"};
+            return argv[++i];
+        };
+        if (arg == "--frames") {
+            double v = parse_number(arg, value(), true);
+            if (v < 1 || v > 10000000) throw UsageError{"--frames must be in 1..10000000"};
+            a.options.frames = uint32_t(v);
+        } else if (arg == "--seed") {
+            a.options.seed = uint64_t(parse_number(arg, value(), true));
+        } else if (arg == "--json") {
+            a.json = value();
+        } else if (arg == "-h" || arg == "--help") {
+            std::cout << kUsage;
+            std::exit(0);
+        } else {
+            throw UsageError{"unknown soak argument '" + arg + "'"};
+        }
+    }
+    return a;
+}
+
+int soak(const SoakArgs& a) {
+    bxc::VulkanHeadless vk(/*enable_validation=*/true);
+    bxsoak::SoakResult r = bxsoak::run_soak(vk.host(), a.options, std::cout, std::cerr);
+    if (!a.json.empty()) {
+        bxc::write_text_file(a.json, r.json);
+        std::cout << "wrote " << a.json << "\n";
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -122,6 +178,7 @@ int main(int argc, char** argv) {
             std::cout << kUsage;
             return 0;
         }
+        if (cmd == "soak") return soak(parse_soak(argc, argv));
         if (cmd != "conform") throw UsageError{"unknown command '" + cmd + "'"};
         return conform(parse_conform(argc, argv));
     } catch (const UsageError& e) {

@@ -1,0 +1,40 @@
+// soak.h - `brixel soak`: a seeded long-running scenario on one multi-cascade context (issue 3, item 9).
+//
+// Static instances of a small mesh pool (bunny, teapot, a sphere) are created, deleted and moved at random
+// frames, 1-2 dynamic instances are re-created every frame, the centre moves by small steps and teleports,
+// and the budgets are small enough that work is deferred. Every 100 frames the field is compared, voxel by
+// voxel and brixel by brixel, with a fresh bake of the same scene at the same centre, and the brick
+// bookkeeping (leaked / double-owned bricks) is checked. GPU timings of the basic update kinds are measured
+// once at the start on a separate context.
+#ifndef BRIXEL_TOOLS_SOAK_H
+#define BRIXEL_TOOLS_SOAK_H
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+
+namespace bxc {
+struct GpuHost;
+}
+
+namespace bxsoak {
+
+struct SoakOptions {
+    uint32_t frames = 2000;
+    uint64_t seed = 1;
+    uint32_t check_every = 100;
+    std::string data_dir;  // folder holding bunny.obj and teapot.obj
+};
+
+struct SoakResult {
+    std::string json;  // the whole report
+    bool correct = false;  // mismatched, leaked, double owned and validation all 0
+};
+
+// Runs the soak on `host` (validation counter read from host.validation_messages). Progress goes to log.
+// Prints the human summary to out. Throws std::runtime_error on an API failure.
+SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& options, std::ostream& out, std::ostream& log);
+
+}  // namespace bxsoak
+
+#endif
