@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <random>
@@ -143,6 +144,18 @@ struct Pool {
         }
     }
 
+    // World AABB of a placement (as create computes it).
+    void aabb(const Placement& p, double lo[3], double hi[3]) const {
+        const Mesh& m = meshes[p.mesh];
+        for (int r = 0; r < 3; ++r) lo[r] = 1e300, hi[r] = -1e300;
+        for (size_t v = 0; v + 2 < m.xyz.size(); v += 3)
+            for (int r = 0; r < 3; ++r) {
+                double w = double(p.transform[4 * r + 3]);
+                for (int c = 0; c < 3; ++c) w += double(p.transform[4 * r + c]) * double(m.xyz[v + c]);
+                lo[r] = std::min(lo[r], w);
+                hi[r] = std::max(hi[r], w);
+            }
+    }
     bx_instance_id create(bx_context* ctx, const Placement& p, uint32_t flags) const {
         const Mesh& m = meshes[p.mesh];
         bx_instance_desc d;
@@ -302,6 +315,7 @@ struct CheckRecord {
     bool drain_incomplete = false, check_update_deferred = false, reference_deferred = false;
     float center[3] = {0, 0, 0};
     std::string first_mismatch;  // "cascade c voxel (x,y,z): ..."
+    int64_t reference_repeat_diff = -1, soak_vs_repeat_diff = -1;  // diagnostics when mismatched (-1: not run)
 };
 
 }  // namespace
@@ -525,9 +539,58 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
                         rec.first_mismatch = "cascade " + std::to_string(c) + " voxel (" + std::to_string(i % R) +
                                              "," + std::to_string(i / R % R) + "," + std::to_string(i / (R * R)) +
                                              "): " + what;
+                        // Gap (in voxels of this cascade, per axis max) between the voxel and each dynamic
+                        // instance's AABB: <= 1/7 means the voxel is under it (AABB grown by one brixel).
+                        bx_cascade_info info;
+                        check(bx_get_cascade_info(ctx, c, &info), "bx_get_cascade_info", ctx);
+                        const float gmin[3] = {info.grid_min.x, info.grid_min.y, info.grid_min.z};
+                        const uint32_t vi[3] = {i % R, i / R % R, i / (R * R)};
+                        for (const Placement& p : dyn) {
+                            double lo[3], hi[3], gap = 0;
+                            pool.aabb(p, lo, hi);
+                            for (int k = 0; k < 3; ++k) {
+                                double a0 = gmin[k] + vi[k] * info.voxel_size, a1 = a0 + info.voxel_size;
+                                gap = std::max(gap, std::max(lo[k] - a1, a0 - hi[k]) / info.voxel_size);
+                            }
+                            rec.first_mismatch += "; gap to dynamic " + pool.meshes[p.mesh].name + " AABB " +
+                                                  num(gap) + " voxels";
+                        }
                     }
                 }
             }
+        }
+        if (rec.mismatched > 0) {
+            // Diagnostics: is a fresh bake repeatable, and does a fresh bake under the soak's budget agree?
+            auto fresh = [&](const Budgets& bud) {
+                bx_context* r2 = make_context(host, first_center, bud);
+                check(bx_set_center(r2, center), "bx_set_center", r2);
+                for (const Placement& p : statics) pool.create(r2, p, BX_INSTANCE_STATIC);
+                for (const Placement& p : dyn) pool.create(r2, p, BX_INSTANCE_DYNAMIC);
+                run.update(r2);
+                Snapshot sn = snapshot(r2);
+                bx_context_destroy(r2);
+                return sn;
+            };
+            auto diff = [&](const Snapshot& x, const Snapshot& y) {
+                uint64_t n = 0;
+                uint8_t bx_[BX_BRICK_SAMPLES], by_[BX_BRICK_SAMPLES];
+                for (size_t i = 0; i < x.maps.size(); ++i) {
+                    uint32_t ex = x.maps[i], ey = y.maps[i];
+                    if (is_brick(ex) != is_brick(ey) || (!is_brick(ex) && ex != ey)) {
+                        n += BX_BRICK_SAMPLES;
+                    } else if (is_brick(ex)) {
+                        brick_bytes(x, ex, bx_);
+                        brick_bytes(y, ey, by_);
+                        for (uint32_t k = 0; k < BX_BRICK_SAMPLES; ++k) n += bx_[k] != by_[k];
+                    }
+                }
+                return n;
+            };
+            Snapshot again = fresh(ample);
+            rec.reference_repeat_diff = int64_t(diff(b, again));
+            rec.soak_vs_repeat_diff = int64_t(diff(a, again));
+            log << "soak:   diagnostics: fresh bake vs a second fresh bake: " << rec.reference_repeat_diff
+                << " brixels differ; soak vs the second fresh bake: " << rec.soak_vs_repeat_diff << "\n";
         }
         rec.owned = uint32_t(owners.size());
         for (const auto& o : owners)
@@ -546,6 +609,11 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
         checks.push_back(rec);
     };
 
+    // Debugging knobs (environment): BRIXEL_SOAK_CHECK_EVERY=N checks every N frames; BRIXEL_SOAK_NO_DYNAMIC=1
+    // leaves the dynamic instances out (the random draws stay the same).
+    uint32_t check_every = opt.check_every;
+    if (const char* e = std::getenv("BRIXEL_SOAK_CHECK_EVERY")) check_every = std::max(1, std::atoi(e));
+    const bool no_dynamic = std::getenv("BRIXEL_SOAK_NO_DYNAMIC") != nullptr;
     log << "soak: " << opt.frames << " frames, seed " << opt.seed << "\n";
     for (uint32_t frame = 1; frame <= opt.frames; ++frame) {
         // Static changes.
@@ -594,12 +662,13 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
         // Dynamic instances: 1-2, moving.
         if (frame % 97 == 0) n_dynamic = 1 + pick(2);
         std::vector<Placement> dyn = dynamic_placements(frame);
+        if (no_dynamic) dyn.clear();
         for (const Placement& p : dyn) pool.create(ctx, p, BX_INSTANCE_DYNAMIC);
         uint32_t mask = bx_time_slice_dynamic(ctx, frame);
         run.update(ctx, mask);
         account(mask, run.stats(ctx));
 
-        if (frame % opt.check_every == 0 || frame == opt.frames) run_check(frame, dyn);
+        if (frame % check_every == 0 || frame == opt.frames) run_check(frame, dyn);
         if (frame % 250 == 0)
             log << "soak: frame " << frame << ", " << statics.size() << " statics, deferred updates "
                 << deferred_updates << ", "
@@ -645,6 +714,7 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
           << ", \"check_update_deferred\": " << (c.check_update_deferred ? "true" : "false")
           << ", \"reference_updates\": " << c.reference_updates << ", \"center\": [" << num(c.center[0]) << ", "
           << num(c.center[1]) << ", " << num(c.center[2]) << "], \"first_mismatch\": " << bxc::json_quote(c.first_mismatch)
+          << ", \"reference_repeat_diff\": " << c.reference_repeat_diff << ", \"soak_vs_repeat_diff\": " << c.soak_vs_repeat_diff
           << "}";
     }
     j << "\n  ]\n}\n";
