@@ -610,10 +610,12 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
     };
 
     // Debugging knobs (environment): BRIXEL_SOAK_CHECK_EVERY=N checks every N frames; BRIXEL_SOAK_NO_DYNAMIC=1
-    // leaves the dynamic instances out (the random draws stay the same).
+    // leaves the dynamic instances out, BRIXEL_SOAK_FIXED_CENTER=1 keeps the centre still (the random draws stay
+    // the same).
     uint32_t check_every = opt.check_every;
     if (const char* e = std::getenv("BRIXEL_SOAK_CHECK_EVERY")) check_every = std::max(1, std::atoi(e));
     const bool no_dynamic = std::getenv("BRIXEL_SOAK_NO_DYNAMIC") != nullptr;
+    const bool fixed_center = std::getenv("BRIXEL_SOAK_FIXED_CENTER") != nullptr;  // the centre never moves
     log << "soak: " << opt.frames << " frames, seed " << opt.seed << "\n";
     for (uint32_t frame = 1; frame <= opt.frames; ++frame) {
         // Static changes.
@@ -658,6 +660,7 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
             center[1] += float(len * std::cos(th) * 0.3);
             center[2] += float(len * std::sin(th) * std::sin(ph));
         }
+        if (fixed_center) std::memcpy(center, first_center, sizeof center);
         check(bx_set_center(ctx, center), "bx_set_center", ctx);
         // Dynamic instances: 1-2, moving.
         if (frame % 97 == 0) n_dynamic = 1 + pick(2);
