@@ -40,16 +40,31 @@ uint2 bx_union_aabb(uint2 a, uint2 b)
 }
 
 // Distance keys: a 32-bit value whose unsigned order is (|d|, then how squarely the triangle faces the
-// point), so an atomic or plain min picks the closest triangle and breaks ties at shared edges by the
-// triangle that gives the most reliable sign. Bits: |d| in voxel/16384 units (15 bits, saturated at
-// 2 voxels) | (1 - facing) in 1/65535 (16 bits) | sign bit of the distance (1 = behind, also for -0).
+// point, then a hash of the triangle), so a min picks the closest triangle, breaks ties at shared edges by
+// the triangle that gives the most reliable sign, and never depends on the order triangles were seen in
+// (the jump flood propagates the winners, so an order-dependent choice would change far samples).
+// Bits: |d| in voxel/16384 units (15 bits, saturated at 2 voxels) | (1 - facing) in 1/255 (8 bits) |
+// triangle hash (8 bits) | sign bit of the distance (1 = behind, also for -0).
 #define BX_KEY_NONE 0xFFFFFFFFu
 #define BX_KEY_SCALE 16384.0f
-uint bx_make_key(float signed_dist_voxels, float facing)
+uint bx_triangle_hash(float3 a, float3 b, float3 c)
+{
+    uint h = asuint(a.x) * 0x9E3779B1u;
+    h = (h ^ asuint(a.y)) * 0x85EBCA77u;
+    h = (h ^ asuint(a.z)) * 0xC2B2AE3Du;
+    h = (h ^ asuint(b.x)) * 0x9E3779B1u;
+    h = (h ^ asuint(b.y)) * 0x85EBCA77u;
+    h = (h ^ asuint(b.z)) * 0xC2B2AE3Du;
+    h = (h ^ asuint(c.x)) * 0x9E3779B1u;
+    h = (h ^ asuint(c.y)) * 0x85EBCA77u;
+    h = (h ^ asuint(c.z)) * 0xC2B2AE3Du;
+    return h >> 24;  // 8 bits
+}
+uint bx_make_key(float signed_dist_voxels, float facing, uint tri_hash)
 {
     uint dq = (uint)min(abs(signed_dist_voxels) * BX_KEY_SCALE + 0.5f, 32767.0f);
-    uint fq = (uint)(saturate(1.0f - facing) * 65535.0f + 0.5f);
-    return (dq << 17) | (fq << 1) | (asuint(signed_dist_voxels) >> 31);  // the sign bit: -0 is behind
+    uint fq = (uint)(saturate(1.0f - facing) * 255.0f + 0.5f);
+    return (dq << 17) | (fq << 9) | ((tri_hash & 255u) << 1) | (asuint(signed_dist_voxels) >> 31);
 }
 float bx_key_distance(uint key)  // signed distance (voxels)
 {

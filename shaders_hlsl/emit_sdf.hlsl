@@ -24,6 +24,7 @@ groupshared float3 tile_c[BX_GROUP_1D];
 groupshared float3 tile_lo[BX_GROUP_1D];
 groupshared float3 tile_hi[BX_GROUP_1D];
 groupshared uint tile_id[BX_GROUP_1D];
+groupshared uint tile_hash[BX_GROUP_1D];
 
 [numthreads(BX_GROUP_1D, 1, 1)]
 void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
@@ -60,6 +61,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             tile_lo[tid] = min(a, min(b, c)) - band;
             tile_hi[tid] = max(a, max(b, c)) + band;
             tile_id[tid] = base + tid;  // index in the brick's reference list
+            tile_hash[tid] = bx_triangle_hash(a, b, c);
         }
         GroupMemoryBarrierWithGroupSync();
         uint count = min(n - base, BX_GROUP_1D);
@@ -70,7 +72,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
                 if (any(p[k2] < lo) || any(p[k2] > hi)) continue;
                 float facing;
                 float d = bx_oriented_distance(p[k2], tile_a[i], tile_b[i], tile_c[i], facing);
-                uint key = bx_make_key(d, facing);
+                uint key = bx_make_key(d, facing, tile_hash[i]);
                 if (key < best_key[k2]) {
                     best_key[k2] = key;
                     best_tri[k2] = tile_id[i];

@@ -42,7 +42,7 @@ uint key_to(float3 p, uint local, bx_build_entry e)
     }
     float facing;
     float d = bx_oriented_distance(p, a, b, c, facing);
-    return bx_make_key(d, facing);
+    return bx_make_key(d, facing, bx_triangle_hash(a, b, c));
 }
 
 [numthreads(BX_GROUP_1D, 1, 1)]
