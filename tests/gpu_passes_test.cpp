@@ -844,6 +844,34 @@ TEST_F(PassesOther, CreateAndDeleteInvalidateOnlyWhatTheyTouch) {
     check_tree(map, bench.brick_aabbs(), bench.tree());
 }
 
+// Atlas exhausted, then freed: with two instances and an atlas too small for both, the update reports
+// allocation failures and leaves voxels unbuilt; deleting one instance frees its bricks, and the next
+// updates finish the other, ending with exactly a fresh bake of it, no leaked or double-owned brick.
+TEST_F(PassesOther, AtlasExhaustedThenFreedFinishesTheBake) {
+    TestScene s = make_scene("boxes");
+    const Baked& ref = baked("boxes");
+    size_t total = brick_entries(ref.map).size();
+    const double shift[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 5.0 * kVoxel};  // a copy 5 voxels up
+    bxt::BenchDesc d = bench_desc();
+    d.atlas_capacity = uint32_t(total + total / 2);  // room for one copy and a half
+    bxt::Bench bench(d);
+    bench.add_instance(world_xyz(s), s.idx);
+    bx_instance_id copy = bench.add_instance(world_xyz(s), s.idx, shift);
+    bx_update_stats st = bench.update();
+    EXPECT_GT(st.allocation_failures, 0u) << "the atlas is exhausted";
+    EXPECT_EQ(st.bricks_in_use, d.atlas_capacity);
+    ASSERT_EQ(bx_instance_destroy(bench.ctx(), copy), BX_OK);
+    bench.bake(4, &st);
+    std::vector<uint32_t> map = bench.voxel_map();
+    std::vector<uint8_t> atlas = bench.atlas();
+    EXPECT_EQ(st.allocation_failures, 0u);
+    EXPECT_EQ(count_entries(map, BX_VOXEL_UNBUILT), 0u);
+    EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
+    std::set<uint32_t> ids;
+    for (const BrickRef& r : brick_entries(map)) EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick;
+    expect_same_content(map, bench.view(map, atlas), ref.map, ref.view(), false);
+}
+
 // Caching: an update without changes leaves everything bit-identical; destroying the instance and updating
 // empties the cascade.
 TEST_F(PassesOther, UnchangedUpdateKeepsEverythingAndDestroyEmpties) {
