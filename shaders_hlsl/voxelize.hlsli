@@ -1,5 +1,7 @@
-// voxelize.hlsli - the voxelizer, shared by voxelize_count (phase 0) and voxelize_scatter (phase 1) so
-// both phases run the same exact test. One thread per triangle: the triangle's AABB, grown by one brixel,
+// voxelize.hlsli - the voxelizer, both phases in one SPIR-V module (the phase is a push constant): the
+// count and the scatter pipelines are built from the very same code, so the exact test decides alike in
+// both (two separately compiled modules could contract floating point differently on a borderline case,
+// and a reference counted once but written twice would push out another triangle). One thread per triangle: the triangle's AABB, grown by one brixel,
 // gives its candidate voxels (references); the exact triangle/box test against the voxel box grown by one
 // brixel keeps the real ones. Only voxels that are not built yet are considered.
 //  phase 0: count references per voxel (voxel_count low 31 bits) and flag voxels whose own box (not
@@ -46,26 +48,26 @@ void bx_voxelize(uint3 gid, uint tid)
     for (uint i = 0; i < candidates; ++i) {
         int3 cell = vlo + int3(i % n.x, (i / n.x) % n.y, i / (n.x * n.y));
         uint v = bx_voxel_index(bx_storage_voxel((uint3)cell, pc.voxel_offset));
-#if BX_VOXELIZE_PHASE == 0
-        if (voxel_map[pc.voxel_map_offset + v] != BX_VOXEL_UNBUILT) continue;  // built already
-#else
-        if (voxel_ref_offset[v] == 0xFFFFFFFFu) continue;  // not built by this update (allocate decided)
-#endif
+        if (pc.phase == 0u) {
+            if (voxel_map[pc.voxel_map_offset + v] != BX_VOXEL_UNBUILT) continue;  // built already
+        } else {
+            if (voxel_ref_offset[v] == 0xFFFFFFFFu) continue;  // not built by this update (allocate decided)
+        }
         float3 vmin = float3(cell + pc.grid_origin);  // exact: integers below 2^24
         if (!bx_triangle_box_overlap(a, b, c, vmin - grow, vmin + 1.0f + grow)) continue;
         ++kept;
-#if BX_VOXELIZE_PHASE == 0
-        InterlockedAdd(voxel_count[v], 1u);
-        if (bx_triangle_box_overlap(a, b, c, vmin, vmin + 1.0f)) InterlockedOr(voxel_count[v], BX_CORE_FLAG);
-#else
-        uint offset = voxel_ref_offset[v];
-        uint slot;
-        InterlockedAdd(voxel_cursor[v], 1u, slot);
-        if (slot < (voxel_count[v] & ~BX_CORE_FLAG)) refs[offset + slot] = t;
-#endif
+        if (pc.phase == 0u) {
+            InterlockedAdd(voxel_count[v], 1u);
+            if (bx_triangle_box_overlap(a, b, c, vmin, vmin + 1.0f)) InterlockedOr(voxel_count[v], BX_CORE_FLAG);
+        } else {
+            uint offset = voxel_ref_offset[v];
+            uint slot;
+            InterlockedAdd(voxel_cursor[v], 1u, slot);
+            if (slot < (voxel_count[v] & ~BX_CORE_FLAG)) refs[offset + slot] = t;
+        }
     }
-#if BX_VOXELIZE_PHASE == 0
-    InterlockedAdd(counters[BX_COUNTER_TRIANGLES], 1u);
-    if (kept) InterlockedAdd(counters[BX_COUNTER_REFERENCES], kept);
-#endif
+    if (pc.phase == 0u) {
+        InterlockedAdd(counters[BX_COUNTER_TRIANGLES], 1u);
+        if (kept) InterlockedAdd(counters[BX_COUNTER_REFERENCES], kept);
+    }
 }

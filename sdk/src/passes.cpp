@@ -12,7 +12,6 @@ BX_DECLARE_SPIRV(init_free_list)
 BX_DECLARE_SPIRV(transform)
 BX_DECLARE_SPIRV(voxelize_count)
 BX_DECLARE_SPIRV(allocate)
-BX_DECLARE_SPIRV(voxelize_scatter)
 BX_DECLARE_SPIRV(build_args)
 BX_DECLARE_SPIRV(emit_sdf)
 BX_DECLARE_SPIRV(fill)
@@ -37,7 +36,8 @@ const bx_pass_info kPasses[BX_PASS_COUNT] = {
     BX_PASS(transform, sizeof(bx_transform_constants), SB, SB, SB, SB),
     BX_PASS(voxelize_count, CASCADE_PC, SB, SB, SB, SB, SB, SB, SB),
     BX_PASS(allocate, CASCADE_PC, SB, SB, SB, SB, SB, SB),
-    BX_PASS(voxelize_scatter, CASCADE_PC, SB, SB, SB, SB, SB, SB, SB),
+    // Same module as voxelize_count (phase 1, see voxelize.hlsli).
+    {"voxelize_scatter", bx_spirv_voxelize_count, 0, 0, {SB, SB, SB, SB, SB, SB, SB}, CASCADE_PC},
     BX_PASS(build_args, CASCADE_PC, SB, SB),
     BX_PASS(emit_sdf, CASCADE_PC, SB, SB, SB, SB, SB, SB),
     BX_PASS(fill, CASCADE_PC, SB, SB, SB, SI, SB, SB, SB),
@@ -51,7 +51,7 @@ const bx_pass_info kPasses[BX_PASS_COUNT] = {
 
 const size_t* const kSizes[BX_PASS_COUNT] = {
     &bx_spirv_init_free_list_size, &bx_spirv_transform_size, &bx_spirv_voxelize_count_size,
-    &bx_spirv_allocate_size,       &bx_spirv_voxelize_scatter_size, &bx_spirv_build_args_size,
+    &bx_spirv_allocate_size,       &bx_spirv_voxelize_count_size, &bx_spirv_build_args_size,
     &bx_spirv_emit_sdf_size,       &bx_spirv_fill_size,       &bx_spirv_brick_aabb_size,
     &bx_spirv_tree_bottom_size,    &bx_spirv_tree_top_size,   &bx_spirv_trace_size,
     &bx_spirv_invalidate_size,     &bx_spirv_gate_size,

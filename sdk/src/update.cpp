@@ -288,7 +288,9 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const s
     bx_binding alloc[] = {bx_bind(ctx->voxel_count), bx_bind(ctx->voxel_map),  bx_bind(ctx->voxel_ref_offset),
                           bx_bind(ctx->free_list),   bx_bind(ctx->build_list), bx_bind(ctx->counters)};
     BX_TRY(rec.dispatch_1d(BX_PASS_ALLOCATE, alloc, BX_N(alloc), pc, BX_CASCADE_VOXELS));
-    BX_TRY(rec.dispatch_1d(BX_PASS_VOXELIZE_SCATTER, vox, BX_N(vox), pc, triangles));
+    bx_cascade_constants scatter = pc;
+    scatter.phase = 1;
+    BX_TRY(rec.dispatch_1d(BX_PASS_VOXELIZE_SCATTER, vox, BX_N(vox), scatter, triangles));
     bx_binding args[] = {bx_bind(ctx->counters), bx_bind(ctx->dispatch_args)};
     uint32_t one[3] = {1, 1, 1};
     BX_TRY(rec.dispatch(BX_PASS_BUILD_ARGS, args, BX_N(args), &pc, one));

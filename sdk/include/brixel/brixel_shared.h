@@ -168,7 +168,7 @@ struct bx_cascade_constants {
     BX_UINT voxel_map_offset;   /* this cascade's first voxel map entry */
     BX_UINT tree_offset;        /* this cascade's first tree node */
     BX_UINT max_group_count;    /* device limit on groups per dispatch dimension */
-    BX_UINT pad0;
+    BX_UINT phase;              /* voxelizer: 0 counts references, 1 writes them */
     BX_UINT3 voxel_offset;      /* toroidal scroll: logical voxel v is stored at (v + voxel_offset) & 63 */
     BX_UINT pad1;
     BX_INT3 grid_origin;        /* logical voxel (0,0,0) in the context's anchored voxel frame (voxels) */
