@@ -66,6 +66,19 @@ uint bx_make_key(float signed_dist_voxels, float facing, uint tri_hash)
     uint fq = (uint)(saturate(1.0f - facing) * 255.0f + 0.5f);
     return (dq << 17) | (fq << 9) | ((tri_hash & 255u) << 1) | (asuint(signed_dist_voxels) >> 31);
 }
+// Strict total order on triangles by their vertex bits: the last tie-break between equal keys (hash
+// collisions), so no choice ever depends on the order triangles were seen in.
+// (Written out: local arrays built from variables miscompile on lavapipe, see docs/shaders.md.)
+#define BX_TRI_CMP(A, B) if (asuint(A) != asuint(B)) return asuint(A) < asuint(B);
+bool bx_triangle_less(float3 a0, float3 b0, float3 c0, float3 a1, float3 b1, float3 c1)
+{
+    BX_TRI_CMP(a0.x, a1.x) BX_TRI_CMP(a0.y, a1.y) BX_TRI_CMP(a0.z, a1.z)
+    BX_TRI_CMP(b0.x, b1.x) BX_TRI_CMP(b0.y, b1.y) BX_TRI_CMP(b0.z, b1.z)
+    BX_TRI_CMP(c0.x, c1.x) BX_TRI_CMP(c0.y, c1.y) BX_TRI_CMP(c0.z, c1.z)
+    return false;
+}
+#undef BX_TRI_CMP
+
 float bx_key_distance(uint key)  // signed distance (voxels)
 {
     float d = (float)(key >> 17) / BX_KEY_SCALE;

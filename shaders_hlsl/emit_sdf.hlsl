@@ -73,7 +73,13 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
                 float facing;
                 float d = bx_oriented_distance(p[k2], tile_a[i], tile_b[i], tile_c[i], facing);
                 uint key = bx_make_key(d, facing, tile_hash[i]);
-                if (key < best_key[k2]) {
+                bool wins = key < best_key[k2];
+                if (key == best_key[k2] && key != BX_KEY_NONE) {  // hash collision: the triangles' order decides
+                    uint t = refs[e.ref_offset + best_tri[k2]];
+                    wins = bx_triangle_less(tile_a[i], tile_b[i], tile_c[i], triangles[3u * t + 0u].xyz,
+                                            triangles[3u * t + 1u].xyz, triangles[3u * t + 2u].xyz);
+                }
+                if (wins) {
                     best_key[k2] = key;
                     best_tri[k2] = tile_id[i];
                 }

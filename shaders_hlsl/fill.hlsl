@@ -26,10 +26,9 @@ groupshared float3 tri_a[BX_FILL_SHARED_TRIS];
 groupshared float3 tri_b[BX_FILL_SHARED_TRIS];
 groupshared float3 tri_c[BX_FILL_SHARED_TRIS];
 
-// Key of point p against triangle `local` of the brick's reference list.
-uint key_to(float3 p, uint local, bx_build_entry e)
+// Triangle `local` of the brick's reference list.
+void load_triangle(uint local, bx_build_entry e, out float3 a, out float3 b, out float3 c)
 {
-    float3 a, b, c;
     if (local < BX_FILL_SHARED_TRIS) {
         a = tri_a[local];
         b = tri_b[local];
@@ -40,6 +39,24 @@ uint key_to(float3 p, uint local, bx_build_entry e)
         b = triangles[3u * t + 1u].xyz;
         c = triangles[3u * t + 2u].xyz;
     }
+}
+
+// Does (key, local) beat best? Equal keys (hash collisions) fall back to the triangles' order.
+bool better(uint key, uint local, uint2 best, bx_build_entry e)
+{
+    if (key != best.x) return key < best.x;
+    if (best.x == BX_KEY_NONE || local == best.y) return false;
+    float3 a0, b0, c0, a1, b1, c1;
+    load_triangle(local, e, a0, b0, c0);
+    load_triangle(best.y, e, a1, b1, c1);
+    return bx_triangle_less(a0, b0, c0, a1, b1, c1);
+}
+
+// Key of point p against triangle `local` of the brick's reference list.
+uint key_to(float3 p, uint local, bx_build_entry e)
+{
+    float3 a, b, c;
+    load_triangle(local, e, a, b, c);
     float facing;
     float d = bx_oriented_distance(p, a, b, c, facing);
     return bx_make_key(d, facing, bx_triangle_hash(a, b, c));
@@ -79,7 +96,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             float3 p = voxel + (float3)bx_sample_coord(s) * inv_cells;
             for (uint i = 0; i < n; ++i) {
                 uint key = key_to(p, i, e);
-                if (key < best.x) best = uint2(key, i);
+                if (better(key, i, best, e)) best = uint2(key, i);
             }
             cells[0][s] = best;
         }
@@ -93,13 +110,13 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             int3 c = (int3)bx_sample_coord(s);
             float3 p = voxel + (float3)c * inv_cells;
             uint2 best = cells[src][s];
-            for (int n = 0; n < 27; ++n) {  // one flat loop (see voxelize.hlsli)
-                int3 q = c + (int3(n % 3, (n / 3) % 3, n / 9) - 1) * step;
+            for (int nb = 0; nb < 27; ++nb) {  // one flat loop (see voxelize.hlsli)
+                int3 q = c + (int3(nb % 3, (nb / 3) % 3, nb / 9) - 1) * step;
                 if (any(q < 0) || any(q > 7)) continue;
                 uint2 other = cells[src][bx_sample_index((uint3)q)];
                 if (other.x == BX_KEY_NONE || (best.x != BX_KEY_NONE && other.y == best.y)) continue;
                 uint key = key_to(p, other.y, e);
-                if (key < best.x) best = uint2(key, other.y);
+                if (better(key, other.y, best, e)) best = uint2(key, other.y);
             }
             cells[1u - src][s] = best;
         }
