@@ -72,7 +72,6 @@ struct bx_context {
 
     bool gpu_initialised = false;  // free list and voxel maps written by an update
     uint32_t last_mask = 0;        // cascades the last update included
-    bool has_stats = false;        // an update has run, counters hold its stats
     float center[3] = {0, 0, 0};   // centre the next update moves the cascades to (bx_set_center)
 };
 

@@ -259,6 +259,7 @@ bx_result record_transform(bx_context* ctx, Recorder& rec, const bx_cascade_stat
 // The 3-level tree of cascade `index`, bottom up, from its voxel map.
 bx_result record_tree(bx_context* ctx, Recorder& rec, uint32_t index)
 {
+    rec.set_cascade(index);
     bx_cascade_constants pc = cascade_constants(ctx, index, 0);
     bx_binding bottom[] = {bx_bind(ctx->voxel_map), bx_bind(ctx->brick_aabbs), bx_bind(ctx->tree)};
     const uint32_t bottom_nodes = BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES;
@@ -475,7 +476,6 @@ extern "C" bx_result bx_update_cascades(bx_context* ctx, void* command_list, uin
         it = ctx->instances.erase(it);
     }
     ctx->last_mask = cascade_mask;
-    ctx->has_stats = true;
     return bx_ok(ctx);
 }
 
@@ -485,7 +485,7 @@ extern "C" bx_result bx_read_stats(bx_context* ctx, bx_update_stats* out)
     if (!out) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out_stats is NULL");
     bx_update_stats s;
     memset(&s, 0, sizeof s);
-    if (ctx->has_stats) {
+    if (ctx->gpu_initialised) {  // an update has run: the counters hold its stats
         uint32_t c[BX_COUNTER_COUNT];
         bx_result r = ctx->backend.read_buffer(ctx->backend.user, ctx->counters.handle, 0, sizeof c, c);
         if (r != BX_OK) return bx_fail(ctx, r, "backend could not read the counters");
