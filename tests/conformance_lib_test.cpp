@@ -3,6 +3,7 @@
 // Links: brixel_conformance_core (or brixel_conformance, which contains it), GTest::gtest_main.
 // Compile definition: BRIXEL_DATA_DIR="<source>/data/meshes" (tests that need a mesh file skip without it).
 // Tolerances are in brixels (voxel_size / 7) unless stated.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -11,6 +12,7 @@
 #include <map>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <glm/glm.hpp>
 #include <gtest/gtest.h>
@@ -211,6 +213,128 @@ TEST(Scenes, Deterministic) {
         EXPECT_EQ(a.indices, b.indices);
     }
     EXPECT_THROW(load_scene("proc:nope"), std::invalid_argument);
+}
+
+// ---- blob-N (scaling benchmarks) --------------------------------------------------------------------
+
+TEST(Scenes, BlobClosedAndOriented) {
+    for (const char* name : {"blob-2k", "blob-12", "blob-300"}) {
+        Scene s = make_procedural(name);
+        ASSERT_FALSE(s.indices.empty()) << name;
+        EXPECT_EQ(s.name, std::string("proc:") + name);
+        for (uint32_t i : s.indices) ASSERT_LT(i, s.positions.size()) << name;
+        expect_closed_consistent(s);
+        EXPECT_GT(signed_volume(s), 0.0) << name;  // normals outward
+        // Every vertex used (no orphan), every triangle non-degenerate and facing away from the centre
+        // (the blob is star-shaped about 0).
+        std::vector<int> used(s.positions.size(), 0);
+        size_t inward = 0;
+        for (size_t t = 0; t < s.triangle_count(); ++t) {
+            glm::dvec3 a(s.positions[s.indices[3 * t]]), b(s.positions[s.indices[3 * t + 1]]),
+                c(s.positions[s.indices[3 * t + 2]]);
+            for (int k = 0; k < 3; ++k) used[s.indices[3 * t + k]] = 1;
+            if (!(glm::dot(glm::cross(b - a, c - a), a + b + c) > 0.0)) ++inward;
+        }
+        EXPECT_EQ(inward, 0u) << name;
+        EXPECT_EQ(std::count(used.begin(), used.end(), 0), 0) << name;
+    }
+}
+
+TEST(Scenes, BlobTriangleCounts) {
+    const std::pair<const char*, double> cases[] = {{"blob-4k", 4e3},     {"blob-16k", 16e3},
+                                                    {"blob-64k", 64e3},   {"blob-256k", 256e3},
+                                                    {"blob-1m", 1e6},     {"blob-1000000", 1e6},
+                                                    {"blob-100000", 1e5}};
+    for (const auto& c : cases) {
+        Scene s = make_procedural(c.first);
+        double tris = double(s.triangle_count());
+        EXPECT_NEAR(tris / c.second, 1.0, 0.05) << c.first << ": " << s.triangle_count() << " triangles";
+        // Cube-sphere: 12 n^2 triangles on 6 n^2 + 2 shared vertices.
+        EXPECT_EQ(s.positions.size() * 2, s.triangle_count() + 4) << c.first;
+        std::printf("  %-13s %8zu triangles %8zu vertices\n", c.first, s.triangle_count(), s.positions.size());
+    }
+    Scene a = make_procedural("blob-1m"), b = make_procedural("blob-1000000");
+    EXPECT_EQ(a.indices, b.indices);
+    ASSERT_EQ(a.positions.size(), b.positions.size());
+    EXPECT_EQ(0, std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(glm::vec3)));
+}
+
+TEST(Scenes, BlobDeterministicAndNotListed) {
+    Scene a = make_procedural("blob-64k"), b = make_procedural("blob-64k");
+    ASSERT_EQ(a.positions.size(), b.positions.size());
+    EXPECT_EQ(0, std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(glm::vec3)));
+    EXPECT_EQ(a.indices, b.indices);
+    // The conformance suite iterates over procedural_scene_names(): no blob there.
+    for (const std::string& name : procedural_scene_names()) EXPECT_NE(name.compare(0, 4, "blob"), 0) << name;
+    EXPECT_EQ(load_scene("proc:blob-4k").triangle_count(), make_procedural("blob-4k").triangle_count());
+}
+
+TEST(Scenes, BlobBadNamesThrow) {
+    for (const char* name : {"blob-", "blob-k", "blob-m", "blob-4x", "blob-4K", "blob--4k", "blob-+4k",
+                             "blob- 4k", "blob-4k ", "blob-4.5k", "blob-4km", "blob-11", "blob-0",
+                             "blob-16000001", "blob-17m", "blob-99999999999999999999", "blob-1e6", "blob"}) {
+        EXPECT_THROW(make_procedural(name), std::invalid_argument) << name;
+    }
+    EXPECT_NO_THROW(make_procedural("blob-12"));
+    try {
+        make_procedural("blob-4x");
+        FAIL() << "blob-4x accepted";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("proc:blob-N"), std::string::npos) << e.what();
+    }
+}
+
+// Every blob-N gets the same fitted grid: a fixed suggested voxel size, and bounds centred on 0 (the
+// vertices are mirror-symmetric), so the snapped grid_min is the same; the shape sits inside with
+// at least 2 voxels of margin.
+TEST(Scenes, BlobSameFittedGrid) {
+    CascadeFit ref = fit_cascade(make_procedural("blob-4k"), 0.0f);
+    for (const char* name : {"blob-4k", "blob-16k", "blob-64k", "blob-256k", "blob-1m", "blob-1000"}) {
+        Scene s = make_procedural(name);
+        CascadeFit fit = fit_cascade(s, 0.0f);
+        EXPECT_EQ(fit.voxel_size, ref.voxel_size) << name;
+        Aabb b = scene_bounds(s);
+        for (int k = 0; k < 3; ++k) {
+            EXPECT_EQ(b.min[k], -b.max[k]) << name << " axis " << k;
+            EXPECT_EQ(fit.center[k], ref.center[k]) << name << " axis " << k;
+            EXPECT_EQ(fit.grid.grid_min[k], ref.grid.grid_min[k]) << name << " axis " << k;
+            EXPECT_EQ(fit.grid.voxel_size, ref.grid.voxel_size) << name;
+            EXPECT_LE(fit.grid.grid_min[k] + 2.0f * fit.voxel_size, b.min[k]) << name << " axis " << k;
+            EXPECT_GE(fit.grid.grid_max()[k] - 2.0f * fit.voxel_size, b.max[k]) << name << " axis " << k;
+        }
+    }
+    std::printf("  fitted voxel size %.9g, grid_min (%g, %g, %g)\n", ref.voxel_size, ref.grid.grid_min.x,
+                ref.grid.grid_min.y, ref.grid.grid_min.z);
+}
+
+// The tessellations converge to one surface: the vertices of blob-1m lie on the smooth surface (to float
+// rounding), so their distance to blob-64k is blob-64k's chordal error there, ~ h^2 kappa / 8 for cells of
+// size h on a surface of curvature kappa. blob-64k's longest edge (a cell diagonal) is h = 0.036 world and
+// the blob's curvature is at most ~4 /world (1 from the sphere, the rest from the displacement's bends), so
+// the error is at most ~0.11 brixel (brixel = 0.04 / 7), less in practice because the longest cells and
+// the sharpest bends are not in the same place: measured max 0.044 brixel (mean 0.012). Tolerance 0.1
+// brixel (~2x headroom, a tenth of a brixel, far inside the field's 0.5 brixel bounds). The error must
+// shrink ~4x per halving of h: blob-16k (h twice as long) measures 0.177, and must exceed twice blob-64k's.
+TEST(Scenes, BlobSurfacesConverge) {
+    Scene fine = make_procedural("blob-1m");
+    Scene mid = make_procedural("blob-64k"), coarse = make_procedural("blob-16k");
+    const float brixel = fit_cascade(fine, 0.0f).grid.brixel();
+    GroundTruth gt_mid(mid), gt_coarse(coarse);
+    const size_t samples = 2000, stride = fine.positions.size() / samples;
+    double max_mid = 0, max_coarse = 0, sum_mid = 0;
+    for (size_t k = 0; k < samples; ++k) {
+        glm::vec3 p = fine.positions[k * stride + k % stride];  // spread over the faces and within the rows
+        float d_mid = gt_mid.closest_distance(p, brixel), d_coarse = gt_coarse.closest_distance(p, brixel);
+        ASSERT_TRUE(std::isfinite(d_mid)) << k;
+        ASSERT_TRUE(std::isfinite(d_coarse)) << k;
+        max_mid = std::max(max_mid, double(d_mid));
+        max_coarse = std::max(max_coarse, double(d_coarse));
+        sum_mid += d_mid;
+    }
+    std::printf("  1m vertices -> 64k: mean %.5f max %.5f brixel; -> 16k: max %.5f brixel\n",
+                sum_mid / samples / brixel, max_mid / brixel, max_coarse / brixel);
+    EXPECT_LT(max_mid, 0.1 * brixel);
+    EXPECT_GT(max_coarse, 2.0 * max_mid);  // the error shrinks with the cell size
 }
 
 TEST(Scenes, LoadMeshErrors) { EXPECT_THROW(load_mesh("/nonexistent/mesh.obj"), std::runtime_error); }

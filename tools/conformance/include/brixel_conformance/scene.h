@@ -37,7 +37,8 @@ Aabb scene_bounds(const Scene& scene);
 // holds no triangles.
 Scene load_mesh(const std::string& path);
 
-// Names of the procedural scenes: "room", "spheres", "wall", "smalltris".
+// Names of the fixed procedural scenes: "room", "spheres", "wall", "smalltris" (the ones the conformance
+// suite iterates over). The blob-N family below is not listed.
 std::vector<std::string> procedural_scene_names();
 
 // Make a procedural scene by NAME (without "proc:"):
@@ -47,7 +48,17 @@ std::vector<std::string> procedural_scene_names();
 //              the wall is 4 x 4 world units, so one 64-voxel cascade holds it with margin).
 //  smalltris - an icosphere finer than a brixel at the fitted voxel size, plus a seeded soup of tiny
 //              triangles around it.
-// Throws std::invalid_argument for an unknown name.
+//  blob-N    - for scaling benchmarks: one smooth closed star-shaped blob (a radius-1 sphere displaced
+//              radially by up to +-0.19 by a low-frequency sum of cosines of the direction's components)
+//              tessellated with about N triangles. N is digits with an optional k (x1000) or m (x1000000)
+//              suffix, 12 <= N <= 16m: blob-4k, blob-64k, blob-1m = blob-1000000. Tessellated as an
+//              equiangular cube-sphere, 6 faces of n x n quads, n = round(sqrt(N / 12)), so exactly
+//              12 n^2 triangles and 6 n^2 + 2 shared vertices (closed, each edge used once in each
+//              direction, normals outward); vertices lie on the smooth surface, so the tessellations
+//              converge to the same surface as N grows. The vertices are mirror-symmetric about the three
+//              coordinate planes (bounds centred exactly on 0) and suggested_voxel_size is a fixed 0.04
+//              (64 voxels = 2.56 around |p| <= 1.193), so fit_cascade gives every blob-N the same grid.
+// Throws std::invalid_argument for an unknown name, or a blob-N whose N is malformed or out of range.
 Scene make_procedural(const std::string& name);
 
 // "proc:NAME" -> make_procedural(NAME); anything else is a path -> load_mesh(spec).
