@@ -1,6 +1,7 @@
 # The backend-agnostic core. No graphics API headers; GLM only in .cpp files.
 add_library(brixel STATIC
   src/context.cpp
+  src/profile.cpp
   src/instances.cpp
   src/update.cpp
   src/trace.cpp

@@ -1,7 +1,8 @@
 // allocate: one thread per voxel. Every voxel that is not built yet becomes either EMPTY (no triangle
 // touches its own box) or gets, in this order, a range in the reference buffer, a build-list entry and a
 // brick from the free list. When any of the three is over budget the voxel stays UNBUILT (it is retried
-// by a later update) and the shortfall is counted.
+// by a later update) and the shortfall is counted. Bricks with more than BX_LIGHT_BRICK_TRIANGLES references
+// also go on the heavy list, the only bricks emit_sdf visits.
 #include "bx_common.hlsli"
 
 [[vk::binding(0, 0)]] StructuredBuffer<uint> voxel_count;
@@ -10,6 +11,7 @@
 [[vk::binding(3, 0)]] StructuredBuffer<uint> free_list;
 [[vk::binding(4, 0)]] RWStructuredBuffer<bx_build_entry> build_list;
 [[vk::binding(5, 0)]] RWStructuredBuffer<uint> counters;
+[[vk::binding(6, 0)]] RWStructuredBuffer<uint> heavy_list;
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
 
 #define BX_CORE_FLAG 0x80000000u
@@ -42,7 +44,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         InterlockedAdd(counters[pending], 1u);
         return;
     }
-    // Pop a brick. Pops never run concurrently with pushes (those happen in brick_aabb), so a failed
+    // Pop a brick. Pops never run concurrently with pushes (those happen in fill), so a failed
     // pop can simply give its decrement back.
     int old;
     InterlockedAdd(counters[BX_COUNTER_FREE_COUNT], 0xFFFFFFFFu, old);
@@ -63,4 +65,9 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     voxel_ref_offset[v] = offset;
     voxel_map[pc.voxel_map_offset + v] = e.brick;
     InterlockedAdd(counters[BX_COUNTER_BRICKS_ALLOCATED], 1u);
+    if (count > BX_LIGHT_BRICK_TRIANGLES) {
+        uint h;
+        InterlockedAdd(counters[BX_COUNTER_HEAVY_COUNT], 1u, h);
+        heavy_list[h] = slot;  // h <= slot < build_capacity
+    }
 }

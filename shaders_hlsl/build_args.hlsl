@@ -1,5 +1,6 @@
 // build_args: one thread. Turns the build-list count into indirect dispatch arguments for the per-brick
-// passes (one group per brick), split into a 2D grid when it exceeds the device's group count limit.
+// passes (one group per brick: args[0..3]) and for emit_sdf (one group per heavy brick: args[4..7]), split
+// into a 2D grid when it exceeds the device's group count limit.
 #include "bx_common.hlsli"
 
 [[vk::binding(0, 0)]] RWStructuredBuffer<uint> counters;
@@ -18,4 +19,13 @@ void main()
     args[2] = 1u;
     args[3] = 0u;
     counters[BX_COUNTER_BRICK_GROUPS_X] = max(x, 1u);
+    // The heavy list (emit_sdf): arguments at args[4..7].
+    uint h = min(counters[BX_COUNTER_HEAVY_COUNT], n);
+    counters[BX_COUNTER_HEAVY_COUNT] = h;
+    uint hx = min(h, pc.max_group_count);
+    args[4] = hx;
+    args[5] = hx == 0u ? 1u : (h + hx - 1u) / hx;
+    args[6] = 1u;
+    args[7] = 0u;
+    counters[BX_COUNTER_HEAVY_GROUPS_X] = max(hx, 1u);
 }

@@ -1,10 +1,11 @@
-// emit_sdf: one group per brick of the build list, one thread per 8 brixels. The brick's triangles
+// emit_sdf: one group per brick of the heavy list (build slots of bricks with more than
+// BX_LIGHT_BRICK_TRIANGLES references, written by allocate), one thread per 8 brixels. The brick's triangles
 // (references of its voxel, gathered with the voxel box grown by one brixel so that neighbouring bricks
 // see the same triangles near their shared face) are staged through groupshared memory in tiles of 64;
 // every brixel within BX_EMIT_BAND brixels of a triangle's box gets the exact locally oriented distance
 // to it. Each brixel keeps the smallest key (bx_make_key) and the index of its triangle in the brick's
 // reference list in the scratch buffer; brixels near no triangle keep BX_KEY_NONE for the fill pass.
-// Light bricks (BX_LIGHT_BRICK_TRIANGLES or fewer) are skipped: the fill pass computes them exactly.
+// Light bricks never reach it (and a heavy one whose scatter fell short returns): fill computes them exactly.
 #include "bx_common.hlsli"
 
 [[vk::binding(0, 0)]] StructuredBuffer<bx_build_entry> build_list;
@@ -13,6 +14,7 @@
 [[vk::binding(3, 0)]] StructuredBuffer<uint> voxel_cursor;
 [[vk::binding(4, 0)]] RWStructuredBuffer<uint2> scratch;
 [[vk::binding(5, 0)]] StructuredBuffer<uint> counters;
+[[vk::binding(6, 0)]] StructuredBuffer<uint> heavy_list;
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
 
 #define BX_EMIT_BAND 2.0f  // brixels
@@ -29,8 +31,9 @@ groupshared uint tile_hash[BX_GROUP_1D];
 [numthreads(BX_GROUP_1D, 1, 1)]
 void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
 {
-    uint slot = bx_flat_group(gid, counters[BX_COUNTER_BRICK_GROUPS_X]);
-    if (slot >= counters[BX_COUNTER_BUILD_COUNT]) return;  // uniform per group
+    uint h = bx_flat_group(gid, counters[BX_COUNTER_HEAVY_GROUPS_X]);
+    if (h >= counters[BX_COUNTER_HEAVY_COUNT]) return;  // uniform per group
+    uint slot = heavy_list[h];
     bx_build_entry e = build_list[slot];
     if (e.brick == BX_INVALID_BRICK) return;  // uniform per group
     uint n = min(e.ref_count, voxel_cursor[e.voxel]);

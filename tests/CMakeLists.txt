@@ -74,3 +74,11 @@ if(TARGET brixel_cli)
                    -DJSON=${CMAKE_CURRENT_BINARY_DIR}/soak_test.json -P ${CMAKE_CURRENT_SOURCE_DIR}/soak_check.cmake)
   set_tests_properties(soak_test PROPERTIES TIMEOUT 120 RESOURCE_LOCK gpu LABELS gpu)
 endif()
+
+# ---- CPU: the benchmark peers (OpenVDB, Embree), where tools/bench made them ---------------------------
+if(TARGET brixel_peers)
+  add_executable(peers_test peers_test.cpp)
+  target_link_libraries(peers_test PRIVATE brixel_peers GTest::gtest_main)
+  target_compile_options(peers_test PRIVATE -Wall -Wextra)
+  gtest_discover_tests(peers_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 120)
+endif()

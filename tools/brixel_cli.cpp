@@ -2,6 +2,7 @@
 //
 //   brixel conform MESH [--voxel-size S] [--rays N] [--seed K] [--json FILE] [--image FILE] [--cascades N]
 //   brixel soak [--frames N] [--seed K] [--json FILE]   (tools/soak.h)
+//   brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--json FILE]   (tools/bench.h)
 //
 // MESH is a mesh file (OBJ, PLY, OFF, glTF, ...) or proc:room|spheres|wall|smalltris. Bakes one 64^3
 // cascade (or N nested ones) on the Vulkan backend (headless device, validation on), measures it against Embree, prints a
@@ -17,6 +18,7 @@
 #include "brixel_conformance/conform.h"
 #include "brixel_conformance/json.h"
 #include "brixel_conformance/vulkan_host.h"
+#include "bench.h"
 #include "soak.h"
 
 #ifndef BRIXEL_DATA_DIR
@@ -45,7 +47,15 @@ const char* kUsage =
     "  --frames N      frames (default 2000)\n"
     "  --seed K        scenario seed (default 1)\n"
     "  --json FILE     write the report as JSON\n"
-    "  exit status of both: 0 when the run completed (even if a bound failed), 1 on an error, 2 on bad arguments\n";
+    "usage: brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N] [--no-peers]\n"
+    "                    [--no-accuracy] [--json FILE]\n"
+    "  Brixel's bake (GPU timestamps per pass) and trace against OpenVDB meshToLevelSet (voxel = brixel,\n"
+    "  half width 3, all cores) and Embree rtcIntersect1 (all cores) on the same mesh and rays; ratios\n"
+    "  --repeat R      timed runs of each after one warm-up, medians reported (default 5)\n"
+    "  --rays N        conformance rays traced by Brixel and Embree (default 20000)\n"
+    "  --max-iterations N  bx_trace_desc.max_iterations (default 1024)\n"
+    "  --no-peers      Brixel only;  --no-accuracy  skip the distance measures (large meshes)\n"
+    "  exit status of all: 0 when the run completed (even if a bound failed), 1 on an error, 2 on bad arguments\n";
 
 struct UsageError {
     std::string message;
@@ -158,6 +168,71 @@ SoakArgs parse_soak(int argc, char** argv) {
     return a;
 }
 
+struct BenchArgs {
+    std::string mesh, json;
+    bxbench::BenchOptions options;
+};
+
+BenchArgs parse_bench(int argc, char** argv) {
+    BenchArgs a;
+    for (int i = 2; i < argc; ++i) {
+        std::string arg = argv[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= argc) throw UsageError{arg + " needs a value"};
+            return argv[++i];
+        };
+        if (arg == "--voxel-size") {
+            double v = parse_number(arg, value(), false);
+            if (!(v > 0)) throw UsageError{"--voxel-size must be > 0"};
+            a.options.voxel_size = float(v);
+        } else if (arg == "--rays") {
+            double v = parse_number(arg, value(), true);
+            if (v < 1 || v > 100000000) throw UsageError{"--rays must be in 1..100000000"};
+            a.options.rays = uint32_t(v);
+        } else if (arg == "--repeat") {
+            double v = parse_number(arg, value(), true);
+            if (v < 1 || v > 1000) throw UsageError{"--repeat must be in 1..1000"};
+            a.options.repeat = uint32_t(v);
+        } else if (arg == "--max-iterations") {
+            double v = parse_number(arg, value(), true);
+            if (v < 1 || v > 1000000) throw UsageError{"--max-iterations must be in 1..1000000"};
+            a.options.bake.max_iterations = uint32_t(v);
+        } else if (arg == "--seed") {
+            a.options.seed = uint64_t(parse_number(arg, value(), true));
+        } else if (arg == "--no-peers") {
+            a.options.peers = false;
+        } else if (arg == "--no-accuracy") {
+            a.options.accuracy = false;
+        } else if (arg == "--json") {
+            a.json = value();
+        } else if (arg == "-h" || arg == "--help") {
+            std::cout << kUsage;
+            std::exit(0);
+        } else if (!arg.empty() && arg[0] == '-') {
+            throw UsageError{"unknown bench option '" + arg + "'"};
+        } else if (a.mesh.empty()) {
+            a.mesh = arg;
+        } else {
+            throw UsageError{"more than one MESH given ('" + a.mesh + "' and '" + arg + "')"};
+        }
+    }
+    if (a.mesh.empty()) throw UsageError{"bench needs a MESH"};
+    return a;
+}
+
+int bench(const BenchArgs& a) {
+    bxc::Scene scene = bxc::load_scene(a.mesh);
+    std::cerr << "scene: " << scene.name << ", " << scene.triangle_count() << " triangles\n";
+    bxc::VulkanHeadless vk(/*enable_validation=*/true);
+    bxbench::BenchResult r = bxbench::run_bench(scene, vk.host(), a.options, &std::cerr);
+    bxbench::print_bench(r, std::cout);
+    if (!a.json.empty()) {
+        bxc::write_text_file(a.json, bxbench::to_json(r));
+        std::cout << "wrote " << a.json << "\n";
+    }
+    return 0;
+}
+
 int soak(const SoakArgs& a) {
     bxc::VulkanHeadless vk(/*enable_validation=*/true);
     bxsoak::SoakResult r = bxsoak::run_soak(vk.host(), a.options, std::cout, std::cerr);
@@ -179,6 +254,7 @@ int main(int argc, char** argv) {
             return 0;
         }
         if (cmd == "soak") return soak(parse_soak(argc, argv));
+        if (cmd == "bench") return bench(parse_bench(argc, argv));
         if (cmd != "conform") throw UsageError{"unknown command '" + cmd + "'"};
         return conform(parse_conform(argc, argv));
     } catch (const UsageError& e) {

@@ -11,7 +11,7 @@ namespace {
 constexpr uint64_t kTriangleBytes = 48;  // 3 float4 per triangle (transform.hlsl)
 
 struct Sizes {
-    uint64_t counters, triangles, voxel_scratch, refs, build_list, args, scratch, voxel_map, free_list,
+    uint64_t counters, triangles, voxel_scratch, refs, build_list, heavy_list, args, scratch, voxel_map, free_list,
         brick_aabbs, tree, cascade_infos, gate_args, atlas;
     uint32_t atlas_bricks[3];
 };
@@ -46,7 +46,8 @@ void compute_sizes(const bx_context_desc& d, uint32_t max_dim, Sizes& s, bool& a
     s.voxel_scratch = BX_CASCADE_VOXELS * 4ull;
     s.refs = (uint64_t)d.max_references_per_update * 4ull;
     s.build_list = (uint64_t)d.max_bricks_per_update * sizeof(bx_build_entry);
-    s.args = 16;
+    s.heavy_list = (uint64_t)d.max_bricks_per_update * 4ull;
+    s.args = 32;  // two indirect argument sets: per brick, per heavy brick
     s.scratch = (uint64_t)d.max_bricks_per_update * BX_BRICK_SAMPLES * 8ull;
     s.voxel_map = (uint64_t)d.cascade_count * BX_CASCADE_VOXELS * 4ull;
     s.free_list = (uint64_t)d.atlas_brick_capacity * 4ull;
@@ -61,7 +62,7 @@ void compute_sizes(const bx_context_desc& d, uint32_t max_dim, Sizes& s, bool& a
 
 uint64_t total_bytes(const Sizes& s)
 {
-    return s.counters + s.triangles + 3 * s.voxel_scratch + s.refs + s.build_list + s.args + s.scratch + s.voxel_map +
+    return s.counters + s.triangles + 3 * s.voxel_scratch + s.refs + s.build_list + s.heavy_list + s.args + s.scratch + s.voxel_map +
            s.free_list + s.brick_aabbs + s.tree + s.cascade_infos + s.gate_args + s.atlas;
 }
 
@@ -267,6 +268,7 @@ extern "C" bx_result bx_context_create(const bx_context_desc* desc, bx_context**
         {&ctx->refs, s.refs, S, "brixel.refs"},
         {&ctx->build_list, s.build_list, S, "brixel.build_list"},
         {&ctx->dispatch_args, s.args, S | BX_BUFFER_USAGE_INDIRECT, "brixel.dispatch_args"},
+        {&ctx->heavy_list, s.heavy_list, S, "brixel.heavy_list"},
         {&ctx->scratch, s.scratch, S, "brixel.scratch"},
         {&ctx->voxel_map, s.voxel_map, S | R, "brixel.voxel_map"},
         {&ctx->free_list, s.free_list, S | R, "brixel.free_list"},
@@ -350,4 +352,11 @@ extern "C" uint64_t bx_gpu_bytes(const bx_context* ctx)
     bx_context_buffers(const_cast<bx_context*>(ctx), slots);
     for (const bx_buffer_slot* s : slots) total += s->bytes;
     return total;
+}
+
+extern "C" uint64_t bx_field_bytes(const bx_context* ctx, uint32_t bricks_in_use)
+{
+    if (!ctx) return 0;
+    uint64_t per_brick = BX_BRICK_SAMPLES + 8ull;  // one byte per sample + the brick AABB (uint2)
+    return bricks_in_use * per_brick + ctx->voxel_map.bytes + ctx->tree.bytes + ctx->cascade_infos.bytes;
 }

@@ -64,11 +64,18 @@ struct bx_context {
 
     // GPU resources, all created at context creation (sizes from the desc's budgets).
     bx_buffer_slot counters, triangles, voxel_count, voxel_ref_offset, voxel_cursor, refs, build_list,
-        dispatch_args, scratch, voxel_map, free_list, brick_aabbs, tree, cascade_infos, gate_args;
+        dispatch_args, heavy_list, scratch, voxel_map, free_list, brick_aabbs, tree, cascade_infos, gate_args;
     bx_resource atlas = 0;
     uint32_t atlas_bricks[3] = {0, 0, 0};
     uint64_t atlas_bytes = 0;
     bx_pipeline pipelines[BX_PASS_COUNT] = {};
+
+    // bx_profile_begin .. bx_profile_end: the query slots used so far and the pass each one closes.
+    struct Profile {
+        bool active = false;
+        uint32_t first_query = 0, query_count = 0, used = 0, untimed = 0;
+        std::vector<int32_t> slot_pass;  // per used slot: the pass whose dispatch it ends, -1: a recording's start
+    } profile;
 
     bool gpu_initialised = false;  // free list and voxel maps written by an update
     uint32_t last_mask = 0;        // cascades the last update included
@@ -88,15 +95,20 @@ inline bool bx_cascade_holds(uint32_t cascade_flags, uint32_t instance_flags)
 }
 
 // Every buffer of the context, for loops that treat them alike (destroy, memory accounting).
-#define BX_CONTEXT_BUFFER_COUNT 15
+#define BX_CONTEXT_BUFFER_COUNT 16
 inline void bx_context_buffers(bx_context* c, bx_buffer_slot* out[BX_CONTEXT_BUFFER_COUNT])
 {
     bx_buffer_slot* all[BX_CONTEXT_BUFFER_COUNT] = {
         &c->counters, &c->triangles, &c->voxel_count, &c->voxel_ref_offset, &c->voxel_cursor,
-        &c->refs,     &c->build_list, &c->dispatch_args, &c->scratch,    &c->voxel_map,
+        &c->refs,     &c->build_list, &c->dispatch_args, &c->heavy_list, &c->scratch,    &c->voxel_map,
         &c->free_list, &c->brick_aabbs, &c->tree,     &c->cascade_infos, &c->gate_args};
     for (int i = 0; i < BX_CONTEXT_BUFFER_COUNT; ++i) out[i] = all[i];
 }
+
+// Profiling (profile.cpp): a timestamp at the start of a recording (bx_update, bx_trace) and one after
+// each dispatch, while bx_profile_begin is in effect and query slots remain.
+bx_result bx_profile_recording_start(bx_context* ctx, void* cmd);
+bx_result bx_profile_dispatch_end(bx_context* ctx, void* cmd, bx_pass pass);
 
 // Store a message and return code (printf-style).
 bx_result bx_fail(bx_context* ctx, bx_result code, const char* fmt, ...)

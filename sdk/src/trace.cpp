@@ -75,6 +75,8 @@ extern "C" bx_result bx_trace(bx_context* ctx, const bx_trace_desc* d)
                       bx_bind_resource(d->hits)};
     b[5].size = (uint64_t)d->ray_count * sizeof(bx_ray);
     b[6].size = (uint64_t)d->ray_count * sizeof(bx_hit);
-    bx_result r = bx_record_dispatch(ctx, d->command_list, BX_PASS_TRACE, b, 7, &pc, groups);
+    bx_result r = bx_profile_recording_start(ctx, d->command_list);
+    if (r != BX_OK) return r;
+    r = bx_record_dispatch(ctx, d->command_list, BX_PASS_TRACE, b, 7, &pc, groups);
     return r == BX_OK ? bx_ok(ctx) : r;
 }

@@ -7,7 +7,8 @@
 //    they only visit UNBUILT voxels)
 //   stats:    counters := 0 (but the free count)
 //   per cascade: voxel scratch := 0, transform (one dispatch per instance), voxelize_count, allocate,
-//             voxelize_scatter, build_args, emit_sdf, fill, brick_aabb (indirect, one group per brick),
+//             voxelize_scatter, build_args, emit_sdf (indirect, one group per heavy brick), fill (indirect,
+//             one group per brick),
 //             tree_bottom, tree_top
 //   cascades: upload the cascade infos the tracer reads
 // While the previous build may have left work (see bx_update in brixel.h), the per-cascade jobs are
@@ -129,10 +130,12 @@ public:
             return bx_record_indirect(ctx_, cmd_, pass, bindings, count, pc, ctx_->gate_args.handle, 16ull * slot_++);
         return bx_record_dispatch(ctx_, cmd_, pass, bindings, count, pc, groups);
     }
-    bx_result indirect(bx_pass pass, const bx_binding* bindings, uint32_t count, const bx_cascade_constants& pc)
+    // An indirect dispatch reading the arguments build_args wrote at byte args_offset of dispatch_args.
+    bx_result indirect(bx_pass pass, const bx_binding* bindings, uint32_t count, const bx_cascade_constants& pc,
+                       uint64_t args_offset)
     {
         if (mode_ == kDry) return BX_OK;
-        return bx_record_indirect(ctx_, cmd_, pass, bindings, count, &pc, ctx_->dispatch_args.handle, 0);
+        return bx_record_indirect(ctx_, cmd_, pass, bindings, count, &pc, ctx_->dispatch_args.handle, args_offset);
     }
     // Group counts collected by a dry run, 4 uints per dispatch: x, y, z and the cascade recorded.
     const std::vector<uint32_t>& table() const { return table_; }
@@ -278,6 +281,7 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const s
     BX_TRY(rec.fill(ctx->voxel_count, 0, ctx->voxel_count.bytes, 0));
     BX_TRY(rec.fill(ctx->voxel_cursor, 0, ctx->voxel_cursor.bytes, 0));
     BX_TRY(rec.fill(ctx->counters, BX_COUNTER_BUILD_COUNT * 4, 4, 0));
+    BX_TRY(rec.fill(ctx->counters, BX_COUNTER_HEAVY_COUNT * 4, 4, 0));
     BX_TRY(rec.fill(ctx->counters, BX_COUNTER_REF_CURSOR * 4, 4, 0));
     for (const CulledInstance& ci : culled) BX_TRY(record_transform(ctx, rec, cs, ci));
 
@@ -287,7 +291,8 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const s
                         bx_bind(ctx->counters)};
     BX_TRY(rec.dispatch_1d(BX_PASS_VOXELIZE_COUNT, vox, BX_N(vox), pc, triangles));
     bx_binding alloc[] = {bx_bind(ctx->voxel_count), bx_bind(ctx->voxel_map),  bx_bind(ctx->voxel_ref_offset),
-                          bx_bind(ctx->free_list),   bx_bind(ctx->build_list), bx_bind(ctx->counters)};
+                          bx_bind(ctx->free_list),   bx_bind(ctx->build_list), bx_bind(ctx->counters),
+                          bx_bind(ctx->heavy_list)};
     BX_TRY(rec.dispatch_1d(BX_PASS_ALLOCATE, alloc, BX_N(alloc), pc, BX_CASCADE_VOXELS));
     bx_cascade_constants scatter = pc;
     scatter.phase = 1;
@@ -296,15 +301,14 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const s
     uint32_t one[3] = {1, 1, 1};
     BX_TRY(rec.dispatch(BX_PASS_BUILD_ARGS, args, BX_N(args), &pc, one));
     bx_binding emit[] = {bx_bind(ctx->build_list),   bx_bind(ctx->refs),    bx_bind(ctx->triangles),
-                         bx_bind(ctx->voxel_cursor), bx_bind(ctx->scratch), bx_bind(ctx->counters)};
-    BX_TRY(rec.indirect(BX_PASS_EMIT_SDF, emit, BX_N(emit), pc));
-    bx_binding fill[] = {bx_bind(ctx->build_list), bx_bind(ctx->triangles), bx_bind(ctx->scratch),
+                         bx_bind(ctx->voxel_cursor), bx_bind(ctx->scratch), bx_bind(ctx->counters),
+                         bx_bind(ctx->heavy_list)};
+    BX_TRY(rec.indirect(BX_PASS_EMIT_SDF, emit, BX_N(emit), pc, 16));
+    bx_binding fill[] = {bx_bind(ctx->build_list), bx_bind(ctx->triangles),    bx_bind(ctx->scratch),
                          bx_bind_resource(ctx->atlas), bx_bind(ctx->counters), bx_bind(ctx->refs),
-                         bx_bind(ctx->voxel_cursor)};
-    BX_TRY(rec.indirect(BX_PASS_FILL, fill, BX_N(fill), pc));
-    bx_binding box[] = {bx_bind(ctx->build_list), bx_bind_resource(ctx->atlas), bx_bind(ctx->brick_aabbs),
-                        bx_bind(ctx->voxel_map),  bx_bind(ctx->free_list),      bx_bind(ctx->counters)};
-    BX_TRY(rec.indirect(BX_PASS_BRICK_AABB, box, BX_N(box), pc));
+                         bx_bind(ctx->voxel_cursor), bx_bind(ctx->brick_aabbs), bx_bind(ctx->voxel_map),
+                         bx_bind(ctx->free_list)};
+    BX_TRY(rec.indirect(BX_PASS_FILL, fill, BX_N(fill), pc, 0));
     return record_tree(ctx, rec, index);
 }
 
@@ -424,6 +428,7 @@ extern "C" bx_result bx_update_cascades(bx_context* ctx, void* command_list, uin
         }
         return record_cascade_infos(ctx, rec);
     };
+    BX_TRY(bx_profile_recording_start(ctx, command_list));
     if (gated) {
         Recorder dry(ctx, command_list, Recorder::kDry);
         BX_TRY(record_all(dry));

@@ -244,6 +244,42 @@ bx_result bx_read_brick_aabbs(bx_context* context, uint32_t* out_boxes, uint64_t
 /* GPU memory the context holds (bytes). */
 uint64_t bx_gpu_bytes(const bx_context* context);
 
+/* GPU memory (bytes) of what a tracer reads: the bricks in use (512 bytes each, as reported by
+ * bricks_in_use; the atlas's unused capacity is not counted), the voxel maps, the AABB trees, the brick
+ * AABBs of the bricks in use and the cascade infos. Everything else bx_gpu_bytes counts is build scratch
+ * sized by the per-update budgets. */
+uint64_t bx_field_bytes(const bx_context* context, uint32_t bricks_in_use);
+
+/* ---- Profiling ------------------------------------------------------------------------------ */
+
+/* GPU time per pass of the recordings made between bx_profile_begin and bx_profile_end. */
+typedef struct bx_profile {
+    double pass_ms[BX_PASS_COUNT];       /* milliseconds attributed to each pass (bx_pass), summed over its
+                                            dispatches: from the previous timestamp of the same recording (the
+                                            previous dispatch's end, or the recording's start) to the end of
+                                            this dispatch, so fills and barriers recorded before a dispatch
+                                            count towards it */
+    uint32_t dispatches[BX_PASS_COUNT];  /* timed dispatches of each pass */
+    double total_ms;                     /* sum of pass_ms: GPU time of the timed recordings */
+    uint32_t recordings;                 /* bx_update / bx_update_cascades / bx_trace calls timed */
+    uint32_t untimed_dispatches;         /* dispatches recorded after the query slots ran out (not in
+                                            pass_ms; give more slots or profile fewer recordings) */
+} bx_profile;
+
+/* Start profiling: every later bx_update, bx_update_cascades and bx_trace writes a GPU timestamp at its
+ * start and one after each dispatch it records, into the backend's query slots first_query ..
+ * first_query + query_count - 1 (the caller must not write those until bx_profile_end). Costs one
+ * timestamp per dispatch; off by default. Errors: BX_ERROR_UNSUPPORTED without caps.timestamps,
+ * BX_ERROR_INVALID_ARGUMENT when query_count < 2 or first_query + query_count > 64, or when profiling
+ * is already on. */
+bx_result bx_profile_begin(bx_context* context, uint32_t first_query, uint32_t query_count);
+
+/* Stop profiling and fill out_profile (not NULL) from the timestamps: call once every command list
+ * recorded since bx_profile_begin has finished on the GPU (read_timestamps waits for the device).
+ * Errors: BX_ERROR_INVALID_ARGUMENT when profiling is off; BX_ERROR_BACKEND when the read fails
+ * (profiling is off afterwards in every case). */
+bx_result bx_profile_end(bx_context* context, bx_profile* out_profile);
+
 #ifdef __cplusplus
 }
 #endif

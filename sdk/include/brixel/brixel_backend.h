@@ -32,7 +32,7 @@
 extern "C" {
 #endif
 
-#define BX_BACKEND_VERSION 1u          /* bump on any change of bx_backend's layout or contract */
+#define BX_BACKEND_VERSION 2u          /* bump on any change of bx_backend's layout or contract */
 #define BX_MAX_PUSH_CONSTANT_BYTES 128u
 #define BX_MAX_BINDINGS 12u            /* bindings per pipeline */
 #define BX_MIN_GROUP_COUNT 4096u       /* smallest caps.max_group_count the core accepts (Vulkan guarantees 65535) */
@@ -48,9 +48,9 @@ typedef enum bx_pass {
     BX_PASS_ALLOCATE,             /* reference ranges and bricks for voxels with references */
     BX_PASS_VOXELIZE_SCATTER,     /* write each voxel's triangle references */
     BX_PASS_BUILD_ARGS,           /* indirect dispatch arguments for the per-brick passes */
-    BX_PASS_EMIT_SDF,             /* exact distances for brixels near the brick's triangles */
-    BX_PASS_FILL,                 /* jump flood fill of the remaining brixels, write the atlas */
-    BX_PASS_BRICK_AABB,           /* surface box per brick; free bricks that turned out empty */
+    BX_PASS_EMIT_SDF,             /* heavy bricks: exact distances for brixels near the brick's triangles */
+    BX_PASS_FILL,                 /* light bricks exactly, heavy ones by jump flood; write the atlas, the
+                                     brick's surface box, free bricks that turned out empty */
     BX_PASS_TREE_BOTTOM,          /* bottom AABB tree nodes (4^3 voxels each) */
     BX_PASS_TREE_TOP,             /* middle nodes and root */
     BX_PASS_TRACE,                /* trace a buffer of rays */

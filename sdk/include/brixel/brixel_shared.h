@@ -139,6 +139,8 @@ struct bx_build_entry {
 #define BX_COUNTER_DEGENERATE 10u      /* zero-area triangles (kept as segments/points) */
 #define BX_COUNTER_BRICKS_INVALIDATED 12u /* bricks freed because an instance change invalidated their voxel */
 #define BX_COUNTER_BRICK_GROUPS_X 11u /* dispatch width of the per-brick passes (set by build_args) */
+#define BX_COUNTER_HEAVY_COUNT 13u     /* entries in the heavy list (build slots of bricks over BX_LIGHT_BRICK_TRIANGLES) */
+#define BX_COUNTER_HEAVY_GROUPS_X 14u  /* dispatch width of emit_sdf over the heavy list (set by build_args) */
 #define BX_COUNTER_CASCADE_PENDING 16u /* + cascade: work its last build left unbuilt (persists) */
 #define BX_COUNTER_COUNT 24u
 

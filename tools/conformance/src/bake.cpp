@@ -26,6 +26,8 @@ void check(bx_result r, const char* what, const bx_context* context) {
 
 // Query slots of the timestamps (bx_backend.cmd_timestamp).
 const uint32_t kQueryBakeBegin = 0, kQueryBakeEnd = 1, kQueryTraceBegin = 2, kQueryTraceEnd = 3;
+// The rest are bx_profile_begin's (per-pass times of the bake).
+const uint32_t kQueryProfileFirst = 4, kQueryProfileCount = 60;
 
 }  // namespace
 
@@ -190,6 +192,7 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
     // Update until nothing is left unbuilt.
     BakeReadback& rb = readback_;
     rb.gpu_timestamps = timestamps_;
+    if (timestamps_) check(bx_profile_begin(context_, kQueryProfileFirst, kQueryProfileCount), "bx_profile_begin", context_);
     for (uint32_t u = 0; u < options_.max_updates; ++u) {
         void* cmd = host_.begin(host_.user);
         if (!cmd) throw std::runtime_error("GpuHost.begin returned no command list");
@@ -213,6 +216,7 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
         rb.bricks_freed += rb.last_stats.bricks_freed;
         if (rb.last_stats.references_deferred == 0 && rb.last_stats.allocation_failures == 0) break;
     }
+    if (timestamps_) check(bx_profile_end(context_, &rb.profile), "bx_profile_end", context_);
     if (!timestamps_) rb.bake_ms = rb.bake_wall_ms;
 
     bx_trace_resources res;
@@ -233,6 +237,7 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
         throw std::runtime_error("bx_atlas_bytes (" + std::to_string(rb.atlas.size()) +
                                  ") != 512 * atlas bricks (" + std::to_string(expected) + ")");
     rb.gpu_bytes = bx_gpu_bytes(context_);
+    rb.field_bytes = bx_field_bytes(context_, rb.last_stats.bricks_in_use);
 }
 
 GpuField::~GpuField() { release(); }

@@ -10,19 +10,22 @@
 namespace bxc {
 namespace {
 
-std::string num(double v) {
+std::string num(double v) { return json_number(v); }
+std::string summary(const Summary& s) { return json_summary(s); }
+
+}  // namespace
+
+std::string json_number(double v) {
     if (!std::isfinite(v)) return "null";
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.9g", v);
     return buf;
 }
 
-std::string summary(const Summary& s) {
-    return "{\"count\": " + std::to_string(s.count) + ", \"p50\": " + num(s.p50) + ", \"p99\": " + num(s.p99) +
-           ", \"max\": " + num(s.max) + "}";
+std::string json_summary(const Summary& s) {
+    return "{\"count\": " + std::to_string(s.count) + ", \"p50\": " + json_number(s.p50) +
+           ", \"p99\": " + json_number(s.p99) + ", \"max\": " + json_number(s.max) + "}";
 }
-
-}  // namespace
 
 std::string json_quote(const std::string& s) {
     std::string out = "\"";

@@ -51,7 +51,9 @@ struct BakeReadback {
     bx_update_stats last_stats{};     // of the last update
     uint64_t references = 0, references_deferred = 0, allocation_failures = 0, bad_triangles = 0,
              bricks_freed = 0;        // summed over the updates
-    uint64_t gpu_bytes = 0;           // bx_gpu_bytes
+    uint64_t gpu_bytes = 0;           // bx_gpu_bytes (field + build scratch)
+    uint64_t field_bytes = 0;         // bx_field_bytes: what a tracer reads
+    bx_profile profile{};             // GPU time per pass of the updates (bx_profile_end; zero without timestamps)
     uint32_t updates = 0;             // bx_update calls made
     double bake_ms = 0;               // GPU time of the updates when timestamps work, else wall clock
     double bake_wall_ms = 0;          // wall clock of the update submits

@@ -19,6 +19,12 @@ void write_text_file(const std::string& path, const std::string& text);
 // JSON string literal of s (quotes and escapes).
 std::string json_quote(const std::string& s);
 
+// JSON number of v (%.9g), or null when v is not finite.
+std::string json_number(double v);
+
+// {"count", "p50", "p99", "max"} of a Summary (null for non-finite values).
+std::string json_summary(const Summary& s);
+
 }  // namespace bxc
 
 #endif

@@ -1,0 +1,268 @@
+// bench.cpp - `brixel bench` (bench.h).
+#include "bench.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include "brixel_conformance/fit.h"
+#include "brixel_conformance/ground_truth.h"
+#include "brixel_conformance/json.h"
+#include "brixel_conformance/rays.h"
+#if BRIXEL_BENCH_PEERS
+#include "brixel_bench/peers.h"
+#endif
+
+namespace bxbench {
+namespace {
+
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double median(std::vector<double> v) {
+    if (v.empty()) return kNaN;
+    std::sort(v.begin(), v.end());
+    size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string fmt(double v, const char* f = "%.3f") {
+    if (!std::isfinite(v)) return "n/a";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, f, v);
+    return buf;
+}
+
+}  // namespace
+
+BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const BenchOptions& o, std::ostream* log) {
+    if (o.rays == 0) throw std::invalid_argument("--rays must be > 0");
+    if (o.repeat == 0) throw std::invalid_argument("--repeat must be > 0");
+    BenchResult r;
+    r.mesh = scene.name;
+    r.device = host.device_name;
+    r.setting = o.setting.empty() ? "default" : o.setting;
+    r.triangles = scene.triangle_count();
+    r.rays = o.rays;
+    r.repeat = o.repeat;
+    r.max_iterations = o.bake.max_iterations;
+    bxc::CascadeFit fit = bxc::fit_cascade(scene, o.voxel_size);
+    bxc::GroundTruth truth(scene);
+
+    // Brixel bakes: one warm-up, then `repeat` timed ones, each on a fresh context.
+    std::map<std::string, std::vector<double>> pass_runs;
+    std::unique_ptr<bxc::GpuField> field;
+    for (uint32_t run = 0; run <= o.repeat; ++run) {
+        field.reset();  // one context at a time
+        field.reset(new bxc::GpuField(host, scene, fit, o.bake));
+        const bxc::BakeReadback& rb = field->readback();
+        if (log) *log << "brixel bake " << (run == 0 ? "warm-up" : std::to_string(run)) << ": "
+                      << fmt(rb.bake_ms, "%.1f") << " ms, " << rb.last_stats.bricks_in_use << " bricks\n";
+        if (run == 0) continue;
+        r.bake_runs_ms.push_back(rb.bake_ms);
+        r.untimed_dispatches = std::max(r.untimed_dispatches, rb.profile.untimed_dispatches);
+        for (uint32_t p = 0; p < BX_PASS_COUNT; ++p)
+            if (rb.profile.dispatches[p]) pass_runs[bx_pass_name(bx_pass(p))].push_back(rb.profile.pass_ms[p]);
+    }
+    const bxc::BakeReadback& rb = field->readback();
+    r.bake_ms = median(r.bake_runs_ms);
+    for (auto& kv : pass_runs) r.bake_passes_ms[kv.first] = median(kv.second);
+    r.updates = rb.updates;
+    r.bricks = rb.last_stats.bricks_in_use;
+    r.field_bytes = rb.field_bytes;
+    r.gpu_bytes = rb.gpu_bytes;
+    bxc::Grid grid = rb.grid();
+    r.voxel_size = grid.voxel_size;
+    r.brixel_size = grid.brixel();
+
+    // Trace: the conformance rays, warm-up then `repeat` timed traces of all of them.
+    std::vector<bx_ray> rays = bxc::make_rays(scene, truth, grid, o.rays, o.seed);
+    std::vector<double> trace_runs;
+    std::vector<bx_hit> hits;
+    for (uint32_t run = 0; run <= o.repeat; ++run) {
+        double ms = 0;
+        hits = field->trace(rays, &ms);
+        if (run > 0) trace_runs.push_back(ms);
+    }
+    r.trace_ms = median(trace_runs);
+    r.trace_mrays = double(rays.size()) / r.trace_ms / 1000.0;
+    if (log) *log << "brixel trace: " << fmt(r.trace_ms, "%.2f") << " ms for " << rays.size() << " rays\n";
+
+    // Accuracy of the last bake, as `brixel conform` measures it.
+    std::vector<bxc::RayTruth> ray_truth = bxc::classify_rays(truth, rays, grid);
+    bxc::RayMeasures rm = bxc::measure_rays(rays, ray_truth, hits, grid);
+    r.agreement = rm.agreement;
+    r.dt = rm.dt;
+    r.iterations_p50 = rm.iterations.p50;
+    if (o.accuracy) {
+        bxc::DistanceMeasures dm = bxc::measure_distances(rb.view(), scene, truth);
+        r.distance_near = dm.near;
+        r.distance_local = dm.local;
+    } else {
+        r.distance_near.p50 = r.distance_near.p99 = r.distance_near.max = kNaN;
+        r.distance_local = r.distance_near;
+    }
+    r.validation_errors = host.validation_messages ? host.validation_messages(host.user) : 0;
+
+    r.bake_vs_openvdb = r.trace_vs_embree = r.bytes_vs_openvdb = kNaN;
+#if BRIXEL_BENCH_PEERS
+    if (o.peers) {
+        bxb::OpenVdbOptions vo;
+        vo.voxel_size = r.brixel_size;
+        vo.half_width = 3.0f;
+        vo.repeat = o.repeat;
+        bxb::OpenVdbResult v = bxb::run_openvdb(scene, truth, vo, r.brixel_size);
+        r.has_openvdb = true;
+        r.openvdb_ms = v.ms;
+        r.openvdb_runs_ms = v.runs_ms;
+        r.openvdb_bytes = v.bytes;
+        r.openvdb_active_voxels = v.active_voxels;
+        r.openvdb_error_near = v.error_near;
+        r.openvdb_error_band = v.error_band;
+        r.peer_threads = v.threads;
+        if (log) *log << "openvdb meshToLevelSet: " << fmt(v.ms, "%.1f") << " ms, " << v.bytes << " bytes\n";
+
+        bxb::EmbreeOptions eo;
+        eo.repeat = o.repeat;
+        bxb::EmbreeResult e = bxb::run_embree(scene, rays, eo);
+        r.has_embree = true;
+        r.embree_ms = e.ms;
+        r.embree_mrays = e.mrays;
+        r.embree_build_ms = e.build_ms;
+        if (log) *log << "embree rtcIntersect1: " << fmt(e.ms, "%.2f") << " ms for " << rays.size() << " rays\n";
+
+        r.bake_vs_openvdb = r.bake_ms / r.openvdb_ms;
+        r.trace_vs_embree = r.trace_mrays / r.embree_mrays;
+        r.bytes_vs_openvdb = double(r.field_bytes) / double(r.openvdb_bytes);
+    }
+#endif
+    return r;
+}
+
+std::string to_json(const BenchResult& r) {
+    using bxc::json_number;
+    using bxc::json_quote;
+    using bxc::json_summary;
+    auto list = [](const std::vector<double>& v) {
+        std::string s = "[";
+        for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + json_number(v[i]);
+        return s + "]";
+    };
+    std::ostringstream o;
+    o << "{\n";
+    o << "  \"mesh\": " << json_quote(r.mesh) << ",\n";
+    o << "  \"triangles\": " << r.triangles << ",\n";
+    o << "  \"voxel_size\": " << json_number(r.voxel_size) << ",\n";
+    o << "  \"brixel_size\": " << json_number(r.brixel_size) << ",\n";
+    o << "  \"device\": " << json_quote(r.device) << ",\n";
+    o << "  \"setting\": " << json_quote(r.setting) << ",\n";
+    o << "  \"rays\": " << r.rays << ",\n";
+    o << "  \"repeat\": " << r.repeat << ",\n";
+    o << "  \"max_iterations\": " << r.max_iterations << ",\n";
+    o << "  \"brixel\": {\n";
+    o << "    \"bake_ms\": " << json_number(r.bake_ms) << ",\n";
+    o << "    \"bake_runs_ms\": " << list(r.bake_runs_ms) << ",\n";
+    o << "    \"bake_passes_ms\": {";
+    bool first = true;
+    for (const auto& kv : r.bake_passes_ms) {
+        o << (first ? "" : ", ") << json_quote(kv.first) << ": " << json_number(kv.second);
+        first = false;
+    }
+    o << "},\n";
+    o << "    \"untimed_dispatches\": " << r.untimed_dispatches << ",\n";
+    o << "    \"updates\": " << r.updates << ",\n";
+    o << "    \"bricks\": " << r.bricks << ",\n";
+    o << "    \"field_bytes\": " << r.field_bytes << ",\n";
+    o << "    \"gpu_bytes\": " << r.gpu_bytes << ",\n";
+    o << "    \"trace_ms\": " << json_number(r.trace_ms) << ",\n";
+    o << "    \"trace_mrays\": " << json_number(r.trace_mrays) << ",\n";
+    o << "    \"iterations_p50\": " << json_number(r.iterations_p50) << ",\n";
+    o << "    \"distance_near_p99\": " << json_number(r.distance_near.p99) << ",\n";
+    o << "    \"distance_near\": " << json_summary(r.distance_near) << ",\n";
+    o << "    \"distance_local\": " << json_summary(r.distance_local) << ",\n";
+    o << "    \"agreement\": " << json_number(r.agreement) << ",\n";
+    o << "    \"dt_p99\": " << json_number(r.dt.p99) << ",\n";
+    o << "    \"dt\": " << json_summary(r.dt) << ",\n";
+    o << "    \"validation_errors\": " << r.validation_errors << "\n";
+    o << "  },\n";
+    if (r.has_openvdb) {
+        o << "  \"openvdb\": {\"ms\": " << json_number(r.openvdb_ms) << ", \"runs_ms\": " << list(r.openvdb_runs_ms)
+          << ", \"bytes\": " << r.openvdb_bytes << ", \"active_voxels\": " << r.openvdb_active_voxels
+          << ", \"error_p99\": " << json_number(r.openvdb_error_near.p99)
+          << ", \"error_near\": " << json_summary(r.openvdb_error_near)
+          << ", \"error_band\": " << json_summary(r.openvdb_error_band) << ", \"half_width\": 3"
+          << ", \"threads\": " << r.peer_threads << "},\n";
+    } else {
+        o << "  \"openvdb\": null,\n";
+    }
+    if (r.has_embree) {
+        o << "  \"embree\": {\"mrays\": " << json_number(r.embree_mrays) << ", \"ms\": " << json_number(r.embree_ms)
+          << ", \"build_ms\": " << json_number(r.embree_build_ms) << ", \"threads\": " << r.peer_threads << "},\n";
+    } else {
+        o << "  \"embree\": null,\n";
+    }
+    o << "  \"ratios\": {\"bake_vs_openvdb\": " << json_number(r.bake_vs_openvdb)
+      << ", \"trace_vs_embree\": " << json_number(r.trace_vs_embree)
+      << ", \"bytes_vs_openvdb\": " << json_number(r.bytes_vs_openvdb) << "}\n";
+    o << "}\n";
+    return o.str();
+}
+
+void print_bench(const BenchResult& r, std::ostream& out) {
+    out << "mesh        " << r.mesh << " (" << r.triangles << " triangles)\n";
+    out << "device      " << r.device << "\n";
+    out << "settings    " << r.setting << ", voxel " << fmt(r.voxel_size, "%.6g") << ", brixel "
+        << fmt(r.brixel_size, "%.6g") << ", " << r.rays << " rays, median of " << r.repeat << " after a warm-up\n";
+    out << "brixel      bake " << fmt(r.bake_ms, "%.1f") << " ms (" << r.updates << " update(s)), " << r.bricks
+        << " bricks, field " << fmt(r.field_bytes / 1048576.0, "%.2f") << " MiB (GPU total "
+        << fmt(r.gpu_bytes / 1048576.0, "%.1f") << " MiB)\n";
+    out << "  passes   ";
+    for (const auto& kv : r.bake_passes_ms) out << " " << kv.first << " " << fmt(kv.second, "%.1f");
+    out << " (ms)\n";
+    out << "            trace " << fmt(r.trace_ms, "%.2f") << " ms = " << fmt(r.trace_mrays, "%.3f")
+        << " Mrays/s (iterations p50 " << fmt(r.iterations_p50, "%.0f") << ")\n";
+    out << "            near p99 " << fmt(r.distance_near.p99, "%.4f") << " max " << fmt(r.distance_near.max, "%.4f")
+        << ", local p99 " << fmt(r.distance_local.p99, "%.4f") << " max " << fmt(r.distance_local.max, "%.4f")
+        << ", agreement " << fmt(r.agreement, "%.4f") << ", dt p99 " << fmt(r.dt.p99, "%.4f")
+        << " (brixels), validation " << r.validation_errors << "\n";
+    if (r.has_openvdb)
+        out << "openvdb     meshToLevelSet " << fmt(r.openvdb_ms, "%.1f") << " ms (" << r.peer_threads << " threads), "
+            << fmt(r.openvdb_bytes / 1048576.0, "%.2f") << " MiB, " << r.openvdb_active_voxels
+            << " active voxels, error near p99 " << fmt(r.openvdb_error_near.p99, "%.4f") << " band p99 "
+            << fmt(r.openvdb_error_band.p99, "%.4f") << " (brixels)\n";
+    else
+        out << "openvdb     not run\n";
+    if (r.has_embree)
+        out << "embree      rtcIntersect1 " << fmt(r.embree_ms, "%.2f") << " ms = " << fmt(r.embree_mrays, "%.3f")
+            << " Mrays/s (" << r.peer_threads << " threads; BVH build " << fmt(r.embree_build_ms, "%.1f") << " ms)\n";
+    else
+        out << "embree      not run\n";
+    out << "ratios      bake_vs_openvdb " << fmt(r.bake_vs_openvdb, "%.3f") << " (<= 0.5), trace_vs_embree "
+        << fmt(r.trace_vs_embree, "%.3f") << " (>= 0.5), bytes_vs_openvdb " << fmt(r.bytes_vs_openvdb, "%.3f")
+        << " (<= 0.25)\n";
+}
+
+std::string csv_header() {
+    return "mesh,setting,triangles,voxel_size,brixel_size,max_iterations,bake_ms,trace_ms,trace_mrays,bricks,"
+           "field_bytes,near_p99,near_max,local_p99,agreement,dt_p50,dt_p99,openvdb_ms,openvdb_bytes,"
+           "openvdb_error_p99,embree_mrays,bake_vs_openvdb,trace_vs_embree,bytes_vs_openvdb\n";
+}
+
+std::string csv_row(const BenchResult& r) {
+    using bxc::json_number;
+    auto n = [](double v) { return std::isfinite(v) ? json_number(v) : std::string(); };
+    std::ostringstream o;
+    o << r.mesh << "," << r.setting << "," << r.triangles << "," << n(r.voxel_size) << "," << n(r.brixel_size) << ","
+      << r.max_iterations << "," << n(r.bake_ms) << "," << n(r.trace_ms) << "," << n(r.trace_mrays) << "," << r.bricks << ","
+      << r.field_bytes << "," << n(r.distance_near.p99) << "," << n(r.distance_near.max) << ","
+      << n(r.distance_local.p99) << "," << n(r.agreement) << "," << n(r.dt.p50) << "," << n(r.dt.p99) << ","
+      << (r.has_openvdb ? n(r.openvdb_ms) : "") << "," << (r.has_openvdb ? std::to_string(r.openvdb_bytes) : "")
+      << "," << (r.has_openvdb ? n(r.openvdb_error_near.p99) : "") << "," << (r.has_embree ? n(r.embree_mrays) : "")
+      << "," << n(r.bake_vs_openvdb) << "," << n(r.trace_vs_embree) << "," << n(r.bytes_vs_openvdb) << "\n";
+    return o.str();
+}
+
+}  // namespace bxbench
