@@ -1,7 +1,7 @@
 // allocate: one thread per voxel. Every voxel that is not built yet becomes either EMPTY (no triangle
 // touches its own box) or gets, in this order, a range in the reference buffer, a build-list entry and a
 // brick from the free list. When any of the three is over budget the voxel stays UNBUILT (it is retried
-// by a later update) and the shortfall is counted. Bricks with more than BX_LIGHT_BRICK_TRIANGLES references
+// by a later update) and the shortfall is counted. Bricks with more than pc.light_brick_triangles references
 // also go on the heavy list, the only bricks emit_sdf visits.
 #include "bx_common.hlsli"
 
@@ -12,6 +12,7 @@
 [[vk::binding(4, 0)]] RWStructuredBuffer<bx_build_entry> build_list;
 [[vk::binding(5, 0)]] RWStructuredBuffer<uint> counters;
 [[vk::binding(6, 0)]] RWStructuredBuffer<uint> heavy_list;
+[[vk::binding(7, 0)]] RWStructuredBuffer<uint> brick_boxes;
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
 
 #define BX_CORE_FLAG 0x80000000u
@@ -65,7 +66,8 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     voxel_ref_offset[v] = offset;
     voxel_map[pc.voxel_map_offset + v] = e.brick;
     InterlockedAdd(counters[BX_COUNTER_BRICKS_ALLOCATED], 1u);
-    if (count > BX_LIGHT_BRICK_TRIANGLES) {
+    for (uint k = 0; k < BX_BRICK_BOX_UINTS; ++k) brick_boxes[slot * BX_BRICK_BOX_UINTS + k] = 0u;  // no surface yet
+    if (count > pc.light_brick_triangles) {
         uint h;
         InterlockedAdd(counters[BX_COUNTER_HEAVY_COUNT], 1u, h);
         heavy_list[h] = slot;  // h <= slot < build_capacity

@@ -1,6 +1,7 @@
 // build_args: one thread. Turns the build-list count into indirect dispatch arguments for the per-brick
 // passes (one group per brick: args[0..3]) and for emit_sdf (one group per heavy brick: args[4..7]), split
-// into a 2D grid when it exceeds the device's group count limit.
+// into a 2D grid when it exceeds the device's group count limit; and for brick_aabb (one thread per brick:
+// args[8..11]).
 #include "bx_common.hlsli"
 
 [[vk::binding(0, 0)]] RWStructuredBuffer<uint> counters;
@@ -28,4 +29,12 @@ void main()
     args[6] = 1u;
     args[7] = 0u;
     counters[BX_COUNTER_HEAVY_GROUPS_X] = max(hx, 1u);
+    // brick_aabb, one thread per build slot: args[8..11].
+    uint g = (n + BX_GROUP_1D - 1u) / BX_GROUP_1D;
+    uint gx = min(g, pc.max_group_count);
+    args[8] = gx;
+    args[9] = gx == 0u ? 1u : (g + gx - 1u) / gx;
+    args[10] = 1u;
+    args[11] = 0u;
+    counters[BX_COUNTER_SLOT_GROUPS_X] = max(gx, 1u);
 }

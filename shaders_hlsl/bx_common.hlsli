@@ -85,9 +85,10 @@ float bx_key_distance(uint key)  // signed distance (voxels)
     return (key & 1u) ? -d : d;
 }
 
-// Bricks with at most this many triangles are computed exactly, every brixel against every triangle,
-// by the fill pass (cheaper than one jump-flood step); emit_sdf and the flood handle heavier bricks.
-#define BX_LIGHT_BRICK_TRIANGLES 32u
+
+// The triangle buffer's hash: transform stores bx_triangle_hash (8 bits) as a float in w of the second
+// vertex, so the per-brick passes do not recompute it per sample.
+uint bx_stored_triangle_hash(float4 second_vertex) { return (uint)second_vertex.w; }
 
 // Stored atlas value <-> signed distance (voxels), see BX_ATLAS_DECODE_VOXELS. `negative` gives the side
 // (also for d == 0): codes 0..127 are behind the triangle, 128..255 in front.
@@ -98,5 +99,32 @@ float bx_encode_distance(float d_voxels, bool negative)
     return c / 255.0f;  // the R8_UNORM store rounds c / 255 back to exactly c
 }
 float bx_decode_distance(float v) { return BX_ATLAS_DECODE_VOXELS(round(v * 255.0f)); }
+
+// Atlas value of a sample's winning key (BX_KEY_NONE: saturated, in front).
+float bx_encode_key(uint key)
+{
+    float d = key == BX_KEY_NONE ? BX_ATLAS_RANGE_VOXELS : bx_key_distance(key);
+    return bx_encode_distance(d, key != BX_KEY_NONE && (key & 1u) != 0u);
+}
+
+// Is a sample (its atlas value v, as any reader decodes it) within sqrt(3)/2 brixel plus half a
+// quantisation step of the surface? Every surface point inside a voxel lies in a brixel cell with such a
+// corner, so the box of these samples (grown by one brixel) holds the voxel's surface.
+#define BX_SURFACE_SAMPLE_BRIXELS 0.9f
+bool bx_is_surface_sample(float v) { return abs(bx_decode_distance(v)) * (float)BX_BRICK_CELLS <= BX_SURFACE_SAMPLE_BRIXELS; }
+
+// Box scratch of the per-brick passes: BX_BRICK_BOX_UINTS per build slot, zeroed by allocate. Entries
+// 0..2 hold max(BX_BRICK_RES - lo), entries 3..5 max(hi + 1) over the brick's surface samples (sample
+// coordinates 0..7), so 0 means "no surface sample" and every merge is an InterlockedMax.
+#define BX_MERGE_BRICK_BOX(boxes, slot, lo, hi)                                   \
+    {                                                                             \
+        uint bx_base_ = (slot) * BX_BRICK_BOX_UINTS;                              \
+        InterlockedMax(boxes[bx_base_ + 0u], BX_BRICK_RES - (lo).x);              \
+        InterlockedMax(boxes[bx_base_ + 1u], BX_BRICK_RES - (lo).y);              \
+        InterlockedMax(boxes[bx_base_ + 2u], BX_BRICK_RES - (lo).z);              \
+        InterlockedMax(boxes[bx_base_ + 3u], (hi).x + 1u);                        \
+        InterlockedMax(boxes[bx_base_ + 4u], (hi).y + 1u);                        \
+        InterlockedMax(boxes[bx_base_ + 5u], (hi).z + 1u);                        \
+    }
 
 #endif // BX_COMMON_HLSLI

@@ -1,6 +1,7 @@
 // transform: reads one instance's triangles from its vertex and index buffers and writes them, in
 // cascade voxel space, to the triangle buffer (3 float4 per triangle; w of the first is a flag:
-// 0 = valid, 1 = bad: index out of range or non-finite vertex). One thread per triangle.
+// 0 = valid, 1 = bad: index out of range or non-finite vertex; w of the second is the triangle's hash,
+// bx_stored_triangle_hash). One thread per triangle.
 #include "bx_common.hlsli"
 
 [[vk::binding(0, 0)]] ByteAddressBuffer vertices;
@@ -45,7 +46,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     }
     uint out_index = 3u * (pc.triangle_offset + t);
     triangles[out_index + 0u] = float4(a, bad ? 1.0f : 0.0f);
-    triangles[out_index + 1u] = float4(b, 0.0f);
+    triangles[out_index + 1u] = float4(b, (float)bx_triangle_hash(a, b, c));  // bx_stored_triangle_hash
     triangles[out_index + 2u] = float4(c, 0.0f);
     if (bad) {
         InterlockedAdd(counters[BX_COUNTER_BAD_TRIANGLES], 1u);

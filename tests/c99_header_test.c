@@ -56,7 +56,7 @@ static int check_declarations(void)
     if (sizeof(bx_transform_constants) > BX_MAX_PUSH_CONSTANT_BYTES) ++failures;
     if (sizeof(bx_cascade_constants) > BX_MAX_PUSH_CONSTANT_BYTES) ++failures;
     if (sizeof(bx_trace_constants) > BX_MAX_PUSH_CONSTANT_BYTES) ++failures;
-    if (BX_PASS_COUNT != 13) ++failures;
+    if (BX_PASS_COUNT != 14) ++failures;
 
     if (context != NULL || id != 0u || name_of != NULL) ++failures;
     return failures;

@@ -27,8 +27,9 @@ const float kInf = std::numeric_limits<float>::infinity();
 
 // The bake of one static cascade, in pipeline order (brixel_backend.h, bx_pass).
 const bx_pass kBakePasses[] = {BX_PASS_TRANSFORM,   BX_PASS_VOXELIZE_COUNT, BX_PASS_ALLOCATE,
-                               BX_PASS_VOXELIZE_SCATTER, BX_PASS_BUILD_ARGS, BX_PASS_EMIT_SDF,
-                               BX_PASS_FILL,        BX_PASS_TREE_BOTTOM,    BX_PASS_TREE_TOP};
+                               BX_PASS_VOXELIZE_SCATTER, BX_PASS_BUILD_ARGS, BX_PASS_EMIT_LIGHT,
+                               BX_PASS_EMIT_SDF,    BX_PASS_BRICK_AABB,     BX_PASS_TREE_BOTTOM,
+                               BX_PASS_TREE_TOP};
 
 size_t count_pass(const std::vector<bx_pass>& passes, bx_pass pass) {
     return static_cast<size_t>(std::count(passes.begin(), passes.end(), pass));
@@ -197,8 +198,8 @@ TEST(ResultName, UnknownCodeIsNotNull) {
 
 TEST(PassName, EveryPassIsNamedAfterItsShader) {
     const char* names[BX_PASS_COUNT] = {"init_free_list", "transform", "voxelize_count", "allocate",
-                                        "voxelize_scatter", "build_args", "emit_sdf", "fill",
-                                        "tree_bottom", "tree_top", "trace", "invalidate", "gate"};
+                                        "voxelize_scatter", "build_args", "emit_light", "emit_sdf",
+                                        "brick_aabb", "tree_bottom", "tree_top", "trace", "invalidate", "gate"};
     for (uint32_t pass = 0; pass < BX_PASS_COUNT; ++pass) {
         const char* name = bx_pass_name(static_cast<bx_pass>(pass));
         ASSERT_NE(name, nullptr) << pass;
@@ -809,7 +810,8 @@ TEST_F(CoreTest, UpdateRecordsTheBakeInPipelineOrder) {
     for (const Job& job : backend.jobs()) {
         if (job.type != Job::DISPATCH) continue;
         if (job.pass == BX_PASS_BUILD_ARGS) build_args = &job;
-        if (job.pass == BX_PASS_EMIT_SDF || job.pass == BX_PASS_FILL) {
+        if (job.pass == BX_PASS_EMIT_LIGHT || job.pass == BX_PASS_EMIT_SDF ||
+            job.pass == BX_PASS_BRICK_AABB) {
             EXPECT_TRUE(job.indirect) << bx_pass_name(job.pass) << " is a per-brick pass: indirect";
             ASSERT_NE(build_args, nullptr) << bx_pass_name(job.pass) << " before build_args";
             bool written_by_build_args = false;

@@ -231,7 +231,7 @@ TEST_F(VulkanBackend, StorageAndSampledImages) {
     std::vector<uint32_t> spirv = load_spirv(BXVK_TEST_IMAGE_SPV);
     ASSERT_FALSE(spirv.empty()) << "cannot read " << BXVK_TEST_IMAGE_SPV;
     bx_pipeline_desc pd = {};
-    pd.pass = BX_PASS_FILL;
+    pd.pass = BX_PASS_EMIT_LIGHT;
     pd.spirv = spirv.data();
     pd.spirv_size = spirv.size() * 4;
     pd.binding_count = 3;

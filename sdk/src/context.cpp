@@ -47,8 +47,8 @@ void compute_sizes(const bx_context_desc& d, uint32_t max_dim, Sizes& s, bool& a
     s.refs = (uint64_t)d.max_references_per_update * 4ull;
     s.build_list = (uint64_t)d.max_bricks_per_update * sizeof(bx_build_entry);
     s.heavy_list = (uint64_t)d.max_bricks_per_update * 4ull;
-    s.args = 32;  // two indirect argument sets: per brick, per heavy brick
-    s.scratch = (uint64_t)d.max_bricks_per_update * BX_BRICK_SAMPLES * 8ull;
+    s.args = 48;  // three indirect argument sets: per brick, per heavy brick, per 64 bricks
+    s.scratch = (uint64_t)d.max_bricks_per_update * BX_BRICK_BOX_UINTS * 4ull;  // surface boxes
     s.voxel_map = (uint64_t)d.cascade_count * BX_CASCADE_VOXELS * 4ull;
     s.free_list = (uint64_t)d.atlas_brick_capacity * 4ull;
     s.brick_aabbs = (uint64_t)d.atlas_brick_capacity * 8ull;
@@ -105,6 +105,9 @@ bx_result validate_desc(bx_context* err, const bx_context_desc* d)
         return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "budgets and atlas_brick_capacity must be > 0");
     if (d->atlas_brick_capacity >= BX_INVALID_BRICK)
         return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "atlas_brick_capacity too large");
+    if (d->exact_brick_max_triangles > BX_EXACT_BRICK_MAX_TRIANGLES_LIMIT)
+        return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "exact_brick_max_triangles %u is not in 0..128",
+                       d->exact_brick_max_triangles);
     return BX_OK;
 }
 
@@ -164,6 +167,7 @@ extern "C" void bx_context_desc_defaults(bx_context_desc* desc)
     desc->max_references_per_update = 1u << 21;
     desc->max_bricks_per_update = 8192;
     desc->atlas_brick_capacity = 32768;
+    desc->exact_brick_max_triangles = 32;
 }
 
 extern "C" uint64_t bx_context_gpu_bytes(const bx_context_desc* desc)
@@ -269,7 +273,7 @@ extern "C" bx_result bx_context_create(const bx_context_desc* desc, bx_context**
         {&ctx->build_list, s.build_list, S, "brixel.build_list"},
         {&ctx->dispatch_args, s.args, S | BX_BUFFER_USAGE_INDIRECT, "brixel.dispatch_args"},
         {&ctx->heavy_list, s.heavy_list, S, "brixel.heavy_list"},
-        {&ctx->scratch, s.scratch, S, "brixel.scratch"},
+        {&ctx->box_scratch, s.scratch, S, "brixel.box_scratch"},
         {&ctx->voxel_map, s.voxel_map, S | R, "brixel.voxel_map"},
         {&ctx->free_list, s.free_list, S | R, "brixel.free_list"},
         {&ctx->brick_aabbs, s.brick_aabbs, S | R, "brixel.brick_aabbs"},

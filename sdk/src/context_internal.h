@@ -64,7 +64,7 @@ struct bx_context {
 
     // GPU resources, all created at context creation (sizes from the desc's budgets).
     bx_buffer_slot counters, triangles, voxel_count, voxel_ref_offset, voxel_cursor, refs, build_list,
-        dispatch_args, heavy_list, scratch, voxel_map, free_list, brick_aabbs, tree, cascade_infos, gate_args;
+        dispatch_args, heavy_list, box_scratch, voxel_map, free_list, brick_aabbs, tree, cascade_infos, gate_args;
     bx_resource atlas = 0;
     uint32_t atlas_bricks[3] = {0, 0, 0};
     uint64_t atlas_bytes = 0;
@@ -100,7 +100,7 @@ inline void bx_context_buffers(bx_context* c, bx_buffer_slot* out[BX_CONTEXT_BUF
 {
     bx_buffer_slot* all[BX_CONTEXT_BUFFER_COUNT] = {
         &c->counters, &c->triangles, &c->voxel_count, &c->voxel_ref_offset, &c->voxel_cursor,
-        &c->refs,     &c->build_list, &c->dispatch_args, &c->heavy_list, &c->scratch,    &c->voxel_map,
+        &c->refs,     &c->build_list, &c->dispatch_args, &c->heavy_list, &c->box_scratch,    &c->voxel_map,
         &c->free_list, &c->brick_aabbs, &c->tree,     &c->cascade_infos, &c->gate_args};
     for (int i = 0; i < BX_CONTEXT_BUFFER_COUNT; ++i) out[i] = all[i];
 }

@@ -13,8 +13,9 @@ BX_DECLARE_SPIRV(transform)
 BX_DECLARE_SPIRV(voxelize_count)
 BX_DECLARE_SPIRV(allocate)
 BX_DECLARE_SPIRV(build_args)
+BX_DECLARE_SPIRV(emit_light)
 BX_DECLARE_SPIRV(emit_sdf)
-BX_DECLARE_SPIRV(fill)
+BX_DECLARE_SPIRV(brick_aabb)
 BX_DECLARE_SPIRV(tree_bottom)
 BX_DECLARE_SPIRV(tree_top)
 BX_DECLARE_SPIRV(trace)
@@ -34,12 +35,13 @@ const bx_pass_info kPasses[BX_PASS_COUNT] = {
     BX_PASS(init_free_list, CASCADE_PC, SB, SB),
     BX_PASS(transform, sizeof(bx_transform_constants), SB, SB, SB, SB),
     BX_PASS(voxelize_count, CASCADE_PC, SB, SB, SB, SB, SB, SB, SB),
-    BX_PASS(allocate, CASCADE_PC, SB, SB, SB, SB, SB, SB, SB),
+    BX_PASS(allocate, CASCADE_PC, SB, SB, SB, SB, SB, SB, SB, SB),
     // Same module as voxelize_count (phase 1, see voxelize.hlsli).
     {"voxelize_scatter", bx_spirv_voxelize_count, 0, 0, {SB, SB, SB, SB, SB, SB, SB}, CASCADE_PC},
     BX_PASS(build_args, CASCADE_PC, SB, SB),
-    BX_PASS(emit_sdf, CASCADE_PC, SB, SB, SB, SB, SB, SB, SB),
-    BX_PASS(fill, CASCADE_PC, SB, SB, SB, SI, SB, SB, SB, SB, SB, SB),
+    BX_PASS(emit_light, CASCADE_PC, SB, SB, SB, SB, SI, SB, SB),
+    BX_PASS(emit_sdf, CASCADE_PC, SB, SB, SB, SB, SI, SB, SB, SB),
+    BX_PASS(brick_aabb, CASCADE_PC, SB, SB, SB, SB, SB, SB),
     BX_PASS(tree_bottom, CASCADE_PC, SB, SB, SB),
     BX_PASS(tree_top, CASCADE_PC, SB),
     BX_PASS(trace, sizeof(bx_trace_constants), SB, SB, SB, SB, TX, SB, SB),
@@ -50,13 +52,13 @@ const bx_pass_info kPasses[BX_PASS_COUNT] = {
 const size_t* const kSizes[BX_PASS_COUNT] = {
     &bx_spirv_init_free_list_size, &bx_spirv_transform_size, &bx_spirv_voxelize_count_size,
     &bx_spirv_allocate_size,       &bx_spirv_voxelize_count_size, &bx_spirv_build_args_size,
-    &bx_spirv_emit_sdf_size,       &bx_spirv_fill_size,
+    &bx_spirv_emit_light_size,     &bx_spirv_emit_sdf_size,   &bx_spirv_brick_aabb_size,
     &bx_spirv_tree_bottom_size,    &bx_spirv_tree_top_size,   &bx_spirv_trace_size,
     &bx_spirv_invalidate_size,     &bx_spirv_gate_size,
 };
 
 // Bindings per pass (the lists above are zero-padded to BX_MAX_BINDINGS, so the count is kept here).
-const uint32_t kBindingCounts[BX_PASS_COUNT] = {2, 4, 7, 7, 7, 2, 7, 10, 3, 1, 7, 3, 2};
+const uint32_t kBindingCounts[BX_PASS_COUNT] = {2, 4, 7, 8, 7, 2, 7, 8, 6, 3, 1, 7, 3, 2};
 }  // namespace
 
 const bx_pass_info& bx_get_pass_info(bx_pass pass)

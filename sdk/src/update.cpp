@@ -7,8 +7,8 @@
 //    they only visit UNBUILT voxels)
 //   stats:    counters := 0 (but the free count)
 //   per cascade: voxel scratch := 0, transform (one dispatch per instance), voxelize_count, allocate,
-//             voxelize_scatter, build_args, emit_sdf (indirect, one group per heavy brick), fill (indirect,
-//             one group per brick),
+//             voxelize_scatter, build_args, emit_light (indirect, one group per brick), emit_sdf (indirect,
+//             one group per heavy brick), brick_aabb (indirect, one thread per brick),
 //             tree_bottom, tree_top
 //   cascades: upload the cascade infos the tracer reads
 // While the previous build may have left work (see bx_update in brixel.h), the per-cascade jobs are
@@ -64,6 +64,7 @@ bx_cascade_constants cascade_constants(const bx_context* ctx, uint32_t cascade, 
     c.voxel_map_offset = cascade * BX_CASCADE_VOXELS;
     c.tree_offset = cascade * BX_TREE_NODES;
     c.max_group_count = ctx->caps.max_group_count;
+    c.light_brick_triangles = ctx->desc.exact_brick_max_triangles;
     const bx_cascade_state& cs = ctx->cascades[cascade];
     c.voxel_offset.x = cs.voxel_offset[0];
     c.voxel_offset.y = cs.voxel_offset[1];
@@ -292,7 +293,7 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const s
     BX_TRY(rec.dispatch_1d(BX_PASS_VOXELIZE_COUNT, vox, BX_N(vox), pc, triangles));
     bx_binding alloc[] = {bx_bind(ctx->voxel_count), bx_bind(ctx->voxel_map),  bx_bind(ctx->voxel_ref_offset),
                           bx_bind(ctx->free_list),   bx_bind(ctx->build_list), bx_bind(ctx->counters),
-                          bx_bind(ctx->heavy_list)};
+                          bx_bind(ctx->heavy_list),  bx_bind(ctx->box_scratch)};
     BX_TRY(rec.dispatch_1d(BX_PASS_ALLOCATE, alloc, BX_N(alloc), pc, BX_CASCADE_VOXELS));
     bx_cascade_constants scatter = pc;
     scatter.phase = 1;
@@ -300,15 +301,18 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const s
     bx_binding args[] = {bx_bind(ctx->counters), bx_bind(ctx->dispatch_args)};
     uint32_t one[3] = {1, 1, 1};
     BX_TRY(rec.dispatch(BX_PASS_BUILD_ARGS, args, BX_N(args), &pc, one));
-    bx_binding emit[] = {bx_bind(ctx->build_list),   bx_bind(ctx->refs),    bx_bind(ctx->triangles),
-                         bx_bind(ctx->voxel_cursor), bx_bind(ctx->scratch), bx_bind(ctx->counters),
-                         bx_bind(ctx->heavy_list)};
-    BX_TRY(rec.indirect(BX_PASS_EMIT_SDF, emit, BX_N(emit), pc, 16));
-    bx_binding fill[] = {bx_bind(ctx->build_list), bx_bind(ctx->triangles),    bx_bind(ctx->scratch),
-                         bx_bind_resource(ctx->atlas), bx_bind(ctx->counters), bx_bind(ctx->refs),
-                         bx_bind(ctx->voxel_cursor), bx_bind(ctx->brick_aabbs), bx_bind(ctx->voxel_map),
-                         bx_bind(ctx->free_list)};
-    BX_TRY(rec.indirect(BX_PASS_FILL, fill, BX_N(fill), pc, 0));
+    // Per brick: light bricks (one group each, args[0..3]), heavy bricks (args[4..7]), boxes (args[8..11]).
+    bx_binding light[] = {bx_bind(ctx->build_list),   bx_bind(ctx->refs),        bx_bind(ctx->triangles),
+                          bx_bind(ctx->voxel_cursor), bx_bind_resource(ctx->atlas), bx_bind(ctx->counters),
+                          bx_bind(ctx->box_scratch)};
+    BX_TRY(rec.indirect(BX_PASS_EMIT_LIGHT, light, BX_N(light), pc, 0));
+    bx_binding heavy[] = {bx_bind(ctx->build_list),   bx_bind(ctx->refs),        bx_bind(ctx->triangles),
+                          bx_bind(ctx->voxel_cursor), bx_bind_resource(ctx->atlas), bx_bind(ctx->counters),
+                          bx_bind(ctx->heavy_list),   bx_bind(ctx->box_scratch)};
+    BX_TRY(rec.indirect(BX_PASS_EMIT_SDF, heavy, BX_N(heavy), pc, 16));
+    bx_binding box[] = {bx_bind(ctx->build_list), bx_bind(ctx->box_scratch), bx_bind(ctx->brick_aabbs),
+                        bx_bind(ctx->voxel_map),  bx_bind(ctx->free_list),   bx_bind(ctx->counters)};
+    BX_TRY(rec.indirect(BX_PASS_BRICK_AABB, box, BX_N(box), pc, 32));
     return record_tree(ctx, rec, index);
 }
 

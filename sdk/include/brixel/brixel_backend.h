@@ -48,9 +48,10 @@ typedef enum bx_pass {
     BX_PASS_ALLOCATE,             /* reference ranges and bricks for voxels with references */
     BX_PASS_VOXELIZE_SCATTER,     /* write each voxel's triangle references */
     BX_PASS_BUILD_ARGS,           /* indirect dispatch arguments for the per-brick passes */
-    BX_PASS_EMIT_SDF,             /* heavy bricks: exact distances for brixels near the brick's triangles */
-    BX_PASS_FILL,                 /* light bricks exactly, heavy ones by jump flood; write the atlas, the
-                                     brick's surface box, free bricks that turned out empty */
+    BX_PASS_EMIT_LIGHT,           /* light bricks: exact distance at every brixel, atlas, surface box */
+    BX_PASS_EMIT_SDF,             /* heavy bricks: exact distances near the triangles, jump flood fill of the
+                                     rest, atlas, surface box */
+    BX_PASS_BRICK_AABB,           /* brick AABBs from the surface boxes; free bricks that turned out empty */
     BX_PASS_TREE_BOTTOM,          /* bottom AABB tree nodes (4^3 voxels each) */
     BX_PASS_TREE_TOP,             /* middle nodes and root */
     BX_PASS_TRACE,                /* trace a buffer of rays */

@@ -38,6 +38,7 @@ struct BakeOptions {
     uint32_t max_updates = 8;        // bx_update calls until nothing is deferred
     uint32_t max_iterations = 1024;  // bx_trace_desc.max_iterations
     uint32_t max_bricks_per_update = 0;  // 0: sized from the scene; else forces deferral over updates
+    uint32_t exact_brick_max_triangles = 32;  // bx_context_desc.exact_brick_max_triangles
 };
 
 // The baked cascades, read back (index 0 the finest, as in the context).

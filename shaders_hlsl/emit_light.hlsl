@@ -1,0 +1,80 @@
+// emit_light: one group per brick of the build list, one thread per 8 brixels; bricks with at most
+// pc.light_brick_triangles references (the others are on the heavy list, see emit_sdf.hlsl). Every brixel
+// gets its exact locally oriented distance to all of the brick's triangles (bx_oriented_distance, the
+// smallest key bx_make_key wins), is written to the R8 atlas (format-less storage image writes, compiled
+// with --nsf), and the box of the brick's surface samples is merged into its slot of the box scratch
+// (brick_aabb.hlsl turns it into the brick AABB or frees the brick).
+// No groupshared memory and no barriers: every thread reads the triangles itself (the same few for all
+// threads of a group, so they come from the cache), which keeps a group cheap to start on every device.
+#include "bx_common.hlsli"
+
+[[vk::binding(0, 0)]] StructuredBuffer<bx_build_entry> build_list;
+[[vk::binding(1, 0)]] StructuredBuffer<uint> refs;
+[[vk::binding(2, 0)]] StructuredBuffer<float4> triangles;
+[[vk::binding(3, 0)]] StructuredBuffer<uint> voxel_cursor;
+[[vk::binding(4, 0)]] RWTexture3D<float> atlas;
+[[vk::binding(5, 0)]] StructuredBuffer<uint> counters;
+[[vk::binding(6, 0)]] RWStructuredBuffer<uint> brick_boxes;
+[[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
+
+#define PER_THREAD 8u  // 512 brixels / 64 threads
+
+[numthreads(BX_GROUP_1D, 1, 1)]
+void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
+{
+    uint slot = bx_flat_group(gid, counters[BX_COUNTER_BRICK_GROUPS_X]);
+    if (slot >= counters[BX_COUNTER_BUILD_COUNT]) return;  // uniform per group
+    bx_build_entry e = build_list[slot];
+    if (e.brick == BX_INVALID_BRICK) return;  // uniform per group
+    uint n = min(e.ref_count, voxel_cursor[e.voxel]);
+    if (e.ref_count > pc.light_brick_triangles) return;  // on the heavy list (allocate decides by ref_count)
+    // The brick's voxel in the anchored frame (where the triangles are): storage slot -> logical -> frame.
+    float3 voxel = (float3)((int3)bx_logical_voxel(bx_voxel_coord(e.voxel), pc.voxel_offset) + pc.grid_origin);
+    const float inv_cells = 1.0f / (float)BX_BRICK_CELLS;
+
+    float3 p[PER_THREAD];
+    uint best_key[PER_THREAD];
+    uint best_ref[PER_THREAD];
+    for (uint k = 0; k < PER_THREAD; ++k) {
+        p[k] = voxel + (float3)bx_sample_coord(tid + k * BX_GROUP_1D) * inv_cells;
+        best_key[k] = BX_KEY_NONE;
+        best_ref[k] = 0u;
+    }
+    for (uint i = 0; i < n; ++i) {
+        uint t = refs[e.ref_offset + i];
+        float4 a = triangles[3u * t + 0u];
+        float4 b = triangles[3u * t + 1u];
+        float4 c = triangles[3u * t + 2u];
+        uint hash = bx_stored_triangle_hash(b);
+        for (uint k2 = 0; k2 < PER_THREAD; ++k2) {
+            float facing;
+            float d = bx_oriented_distance(p[k2], a.xyz, b.xyz, c.xyz, facing);
+            uint key = bx_make_key(d, facing, hash);
+            bool wins = key < best_key[k2];
+            if (key == best_key[k2] && key != BX_KEY_NONE) {  // hash collision: the triangles' order decides
+                uint o = refs[e.ref_offset + best_ref[k2]];
+                wins = bx_triangle_less(a.xyz, b.xyz, c.xyz, triangles[3u * o + 0u].xyz, triangles[3u * o + 1u].xyz,
+                                        triangles[3u * o + 2u].xyz);
+            }
+            if (wins) {
+                best_key[k2] = key;
+                best_ref[k2] = i;
+            }
+        }
+    }
+    uint3 origin = bx_brick_origin(e.brick, pc.atlas_bricks);
+    uint3 lo = uint3(BX_BRICK_RES, BX_BRICK_RES, BX_BRICK_RES);
+    uint3 hi = uint3(0u, 0u, 0u);
+    bool any_surface = false;
+    for (uint k3 = 0; k3 < PER_THREAD; ++k3) {
+        uint3 c = bx_sample_coord(tid + k3 * BX_GROUP_1D);
+        float v = bx_encode_key(best_key[k3]);
+        atlas[origin + c] = v;
+        if (bx_is_surface_sample(v)) {
+            lo = min(lo, c);
+            hi = max(hi, c);
+            any_surface = true;
+        }
+    }
+    if (any_surface) BX_MERGE_BRICK_BOX(brick_boxes, slot, lo, hi);
+}
