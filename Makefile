@@ -20,3 +20,18 @@ test: build
 
 clean:
 	rm -rf $(BUILD)
+
+# Benchmarks (docs in tools/bench.h and tools/sweep.h). On lavapipe both take long: blob-1m bakes for
+# minutes at the default --repeat 5; pass e.g. BENCH_ARGS="--repeat 1" or SWEEP_ARGS="--quick".
+.PHONY: sweep bench
+BENCH_ARGS ?=
+SWEEP_ARGS ?=
+
+sweep: build
+	$(BUILD)/bin/brixel bench --sweep --out $(BUILD)/sweep $(SWEEP_ARGS)
+	@echo "wrote $(BUILD)/sweep/sweep.csv, $(BUILD)/sweep/sweep.json and $(BUILD)/sweep/*.png"
+
+bench: build
+	$(BUILD)/bin/brixel bench data/meshes/bunny.obj --json $(BUILD)/bench_bunny.json $(BENCH_ARGS)
+	$(BUILD)/bin/brixel bench proc:blob-1m --json $(BUILD)/bench_blob1m.json $(BENCH_ARGS)
+	@echo "wrote $(BUILD)/bench_bunny.json and $(BUILD)/bench_blob1m.json"

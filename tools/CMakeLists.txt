@@ -6,8 +6,8 @@ add_subdirectory(bench)
 # brixel conform MESH ... and brixel soak ... (see tools/brixel_cli.cpp). The target is brixel_cli (the SDK library owns the
 # name `brixel`); the file is build/bin/brixel via CMAKE_RUNTIME_OUTPUT_DIRECTORY.
 if(TARGET brixel_conformance)
-  add_executable(brixel_cli brixel_cli.cpp soak.cpp bench.cpp)
-  target_compile_definitions(brixel_cli PRIVATE BRIXEL_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes")
+  add_executable(brixel_cli brixel_cli.cpp soak.cpp bench.cpp sweep.cpp)
+  target_compile_definitions(brixel_cli PRIVATE BRIXEL_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes" BRIXEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set_target_properties(brixel_cli PROPERTIES OUTPUT_NAME brixel)
   target_link_libraries(brixel_cli PRIVATE brixel_conformance brixel brixel_vulkan)
   if(TARGET brixel_peers)

@@ -2,6 +2,7 @@
 #include "bench.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -36,11 +37,25 @@ std::string fmt(double v, const char* f = "%.3f") {
     return buf;
 }
 
+double wall_ms_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A CSV cell: quoted (RFC 4180) when it holds a comma, a quote or a line break.
+std::string csv_text(const std::string& s) {
+    if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+    std::string q = "\"";
+    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return q + "\"";
+}
+
 }  // namespace
 
 BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const BenchOptions& o, std::ostream* log) {
     if (o.rays == 0) throw std::invalid_argument("--rays must be > 0");
     if (o.repeat == 0) throw std::invalid_argument("--repeat must be > 0");
+    if (o.bake.exact_brick_max_triangles > 128)
+        throw std::invalid_argument("exact_brick_max_triangles must be in 0..128");
     BenchResult r;
     r.mesh = scene.name;
     r.device = host.device_name;
@@ -48,8 +63,11 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
     r.triangles = scene.triangle_count();
     r.rays = o.rays;
     r.repeat = o.repeat;
+    r.seed = o.seed;
     r.max_iterations = o.bake.max_iterations;
+    r.exact_brick_max_triangles = o.bake.exact_brick_max_triangles;
     bxc::CascadeFit fit = bxc::fit_cascade(scene, o.voxel_size);
+    const float default_voxel = bxc::fit_cascade(scene, 0.0f).voxel_size;
     bxc::GroundTruth truth(scene);
 
     // Brixel bakes: one warm-up, then `repeat` timed ones, each on a fresh context.
@@ -77,6 +95,7 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
     bxc::Grid grid = rb.grid();
     r.voxel_size = grid.voxel_size;
     r.brixel_size = grid.brixel();
+    r.voxel_scale = std::round(double(r.voxel_size) / double(default_voxel) * 1e4) / 1e4;
 
     // Trace: the conformance rays, warm-up then `repeat` timed traces of all of them.
     std::vector<bx_ray> rays = bxc::make_rays(scene, truth, grid, o.rays, o.seed);
@@ -98,10 +117,15 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
     r.dt = rm.dt;
     r.iterations_p50 = rm.iterations.p50;
     if (o.accuracy) {
+        auto t0 = std::chrono::steady_clock::now();
         bxc::DistanceMeasures dm = bxc::measure_distances(rb.view(), scene, truth);
+        r.distance_wall_ms = wall_ms_since(t0);
+        r.accuracy = true;
         r.distance_near = dm.near;
         r.distance_local = dm.local;
+        if (log) *log << "distance measures: " << fmt(r.distance_wall_ms / 1000.0, "%.1f") << " s (wall)\n";
     } else {
+        r.distance_wall_ms = kNaN;
         r.distance_near.p50 = r.distance_near.p99 = r.distance_near.max = kNaN;
         r.distance_local = r.distance_near;
     }
@@ -134,12 +158,40 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
         r.embree_build_ms = e.build_ms;
         if (log) *log << "embree rtcIntersect1: " << fmt(e.ms, "%.2f") << " ms for " << rays.size() << " rays\n";
 
-        r.bake_vs_openvdb = r.bake_ms / r.openvdb_ms;
-        r.trace_vs_embree = r.trace_mrays / r.embree_mrays;
-        r.bytes_vs_openvdb = double(r.field_bytes) / double(r.openvdb_bytes);
+        compute_ratios(r);
     }
 #endif
     return r;
+}
+
+void compute_ratios(BenchResult& r) {
+    r.bake_vs_openvdb = r.has_openvdb ? r.bake_ms / r.openvdb_ms : kNaN;
+    r.bytes_vs_openvdb = r.has_openvdb ? double(r.field_bytes) / double(r.openvdb_bytes) : kNaN;
+    r.trace_vs_embree = r.has_embree ? r.trace_mrays / r.embree_mrays : kNaN;
+}
+
+void attach_peers(BenchResult& r, const BenchResult& from) {
+    if (!from.has_openvdb && !from.has_embree) throw std::invalid_argument("attach_peers: the source run has no peers");
+    if (r.mesh != from.mesh || r.triangles != from.triangles || r.voxel_size != from.voxel_size ||
+        r.brixel_size != from.brixel_size || r.rays != from.rays || r.seed != from.seed)
+        throw std::invalid_argument("attach_peers: '" + from.mesh + "' (voxel " + fmt(from.voxel_size, "%.6g") + ", " +
+                                    std::to_string(from.rays) + " rays) is not the same mesh, grid and rays as '" +
+                                    r.mesh + "' (voxel " + fmt(r.voxel_size, "%.6g") + ", " + std::to_string(r.rays) +
+                                    " rays)");
+    r.has_openvdb = from.has_openvdb;
+    r.openvdb_ms = from.openvdb_ms;
+    r.openvdb_runs_ms = from.openvdb_runs_ms;
+    r.openvdb_bytes = from.openvdb_bytes;
+    r.openvdb_active_voxels = from.openvdb_active_voxels;
+    r.openvdb_error_near = from.openvdb_error_near;
+    r.openvdb_error_band = from.openvdb_error_band;
+    r.peer_threads = from.peer_threads;
+    r.has_embree = from.has_embree;
+    r.embree_ms = from.embree_ms;
+    r.embree_mrays = from.embree_mrays;
+    r.embree_build_ms = from.embree_build_ms;
+    r.peers_reused = true;
+    compute_ratios(r);
 }
 
 std::string to_json(const BenchResult& r) {
@@ -161,7 +213,11 @@ std::string to_json(const BenchResult& r) {
     o << "  \"setting\": " << json_quote(r.setting) << ",\n";
     o << "  \"rays\": " << r.rays << ",\n";
     o << "  \"repeat\": " << r.repeat << ",\n";
+    o << "  \"seed\": " << r.seed << ",\n";
     o << "  \"max_iterations\": " << r.max_iterations << ",\n";
+    o << "  \"exact_brick_max_triangles\": " << r.exact_brick_max_triangles << ",\n";
+    o << "  \"voxel_scale\": " << json_number(r.voxel_scale) << ",\n";
+    o << "  \"peers_reused\": " << (r.peers_reused ? "true" : "false") << ",\n";
     o << "  \"brixel\": {\n";
     o << "    \"bake_ms\": " << json_number(r.bake_ms) << ",\n";
     o << "    \"bake_runs_ms\": " << list(r.bake_runs_ms) << ",\n";
@@ -180,6 +236,8 @@ std::string to_json(const BenchResult& r) {
     o << "    \"trace_ms\": " << json_number(r.trace_ms) << ",\n";
     o << "    \"trace_mrays\": " << json_number(r.trace_mrays) << ",\n";
     o << "    \"iterations_p50\": " << json_number(r.iterations_p50) << ",\n";
+    o << "    \"accuracy\": " << (r.accuracy ? "true" : "false") << ",\n";
+    o << "    \"distance_wall_ms\": " << json_number(r.distance_wall_ms) << ",\n";
     o << "    \"distance_near_p99\": " << json_number(r.distance_near.p99) << ",\n";
     o << "    \"distance_near\": " << json_summary(r.distance_near) << ",\n";
     o << "    \"distance_local\": " << json_summary(r.distance_local) << ",\n";
@@ -214,8 +272,10 @@ std::string to_json(const BenchResult& r) {
 void print_bench(const BenchResult& r, std::ostream& out) {
     out << "mesh        " << r.mesh << " (" << r.triangles << " triangles)\n";
     out << "device      " << r.device << "\n";
-    out << "settings    " << r.setting << ", voxel " << fmt(r.voxel_size, "%.6g") << ", brixel "
-        << fmt(r.brixel_size, "%.6g") << ", " << r.rays << " rays, median of " << r.repeat << " after a warm-up\n";
+    out << "settings    " << r.setting << ", voxel " << fmt(r.voxel_size, "%.6g") << " (" << fmt(r.voxel_scale, "%.4g")
+        << "x fitted), brixel " << fmt(r.brixel_size, "%.6g") << ", exact_brick_max_triangles "
+        << r.exact_brick_max_triangles << ", max_iterations " << r.max_iterations << ", " << r.rays
+        << " rays, median of " << r.repeat << " after a warm-up\n";
     out << "brixel      bake " << fmt(r.bake_ms, "%.1f") << " ms (" << r.updates << " update(s)), " << r.bricks
         << " bricks, field " << fmt(r.field_bytes / 1048576.0, "%.2f") << " MiB (GPU total "
         << fmt(r.gpu_bytes / 1048576.0, "%.1f") << " MiB)\n";
@@ -232,12 +292,13 @@ void print_bench(const BenchResult& r, std::ostream& out) {
         out << "openvdb     meshToLevelSet " << fmt(r.openvdb_ms, "%.1f") << " ms (" << r.peer_threads << " threads), "
             << fmt(r.openvdb_bytes / 1048576.0, "%.2f") << " MiB, " << r.openvdb_active_voxels
             << " active voxels, error near p99 " << fmt(r.openvdb_error_near.p99, "%.4f") << " band p99 "
-            << fmt(r.openvdb_error_band.p99, "%.4f") << " (brixels)\n";
+            << fmt(r.openvdb_error_band.p99, "%.4f") << " (brixels)" << (r.peers_reused ? ", reused" : "") << "\n";
     else
         out << "openvdb     not run\n";
     if (r.has_embree)
         out << "embree      rtcIntersect1 " << fmt(r.embree_ms, "%.2f") << " ms = " << fmt(r.embree_mrays, "%.3f")
-            << " Mrays/s (" << r.peer_threads << " threads; BVH build " << fmt(r.embree_build_ms, "%.1f") << " ms)\n";
+            << " Mrays/s (" << r.peer_threads << " threads; BVH build " << fmt(r.embree_build_ms, "%.1f") << " ms)"
+            << (r.peers_reused ? ", reused" : "") << "\n";
     else
         out << "embree      not run\n";
     out << "ratios      bake_vs_openvdb " << fmt(r.bake_vs_openvdb, "%.3f") << " (<= 0.5), trace_vs_embree "
@@ -246,22 +307,30 @@ void print_bench(const BenchResult& r, std::ostream& out) {
 }
 
 std::string csv_header() {
-    return "mesh,setting,triangles,voxel_size,brixel_size,max_iterations,bake_ms,trace_ms,trace_mrays,bricks,"
-           "field_bytes,near_p99,near_max,local_p99,agreement,dt_p50,dt_p99,openvdb_ms,openvdb_bytes,"
-           "openvdb_error_p99,embree_mrays,bake_vs_openvdb,trace_vs_embree,bytes_vs_openvdb\n";
+    return "mesh,setting,triangles,voxel_size,voxel_scale,brixel_size,max_iterations,exact_brick_max_triangles,"
+           "rays,repeat,bake_ms,updates,trace_ms,trace_mrays,iterations_p50,bricks,field_bytes,gpu_bytes,near_p99,"
+           "near_max,local_p99,local_max,agreement,dt_p50,dt_p99,validation_errors,distance_wall_ms,openvdb_ms,"
+           "openvdb_bytes,openvdb_error_p99,openvdb_error_band_p99,embree_ms,embree_mrays,peer_threads,peers_reused,"
+           "bake_vs_openvdb,trace_vs_embree,bytes_vs_openvdb\n";
 }
 
 std::string csv_row(const BenchResult& r) {
     using bxc::json_number;
     auto n = [](double v) { return std::isfinite(v) ? json_number(v) : std::string(); };
+    const bool v = r.has_openvdb, e = r.has_embree;
     std::ostringstream o;
-    o << r.mesh << "," << r.setting << "," << r.triangles << "," << n(r.voxel_size) << "," << n(r.brixel_size) << ","
-      << r.max_iterations << "," << n(r.bake_ms) << "," << n(r.trace_ms) << "," << n(r.trace_mrays) << "," << r.bricks << ","
-      << r.field_bytes << "," << n(r.distance_near.p99) << "," << n(r.distance_near.max) << ","
-      << n(r.distance_local.p99) << "," << n(r.agreement) << "," << n(r.dt.p50) << "," << n(r.dt.p99) << ","
-      << (r.has_openvdb ? n(r.openvdb_ms) : "") << "," << (r.has_openvdb ? std::to_string(r.openvdb_bytes) : "")
-      << "," << (r.has_openvdb ? n(r.openvdb_error_near.p99) : "") << "," << (r.has_embree ? n(r.embree_mrays) : "")
-      << "," << n(r.bake_vs_openvdb) << "," << n(r.trace_vs_embree) << "," << n(r.bytes_vs_openvdb) << "\n";
+    o << csv_text(r.mesh) << "," << csv_text(r.setting) << "," << r.triangles << "," << n(r.voxel_size) << ","
+      << n(r.voxel_scale) << "," << n(r.brixel_size) << "," << r.max_iterations << "," << r.exact_brick_max_triangles
+      << "," << r.rays << "," << r.repeat << "," << n(r.bake_ms) << "," << r.updates << "," << n(r.trace_ms) << ","
+      << n(r.trace_mrays) << "," << n(r.iterations_p50) << "," << r.bricks << "," << r.field_bytes << ","
+      << r.gpu_bytes << "," << n(r.distance_near.p99) << "," << n(r.distance_near.max) << ","
+      << n(r.distance_local.p99) << "," << n(r.distance_local.max) << "," << n(r.agreement) << "," << n(r.dt.p50)
+      << "," << n(r.dt.p99) << "," << r.validation_errors << "," << n(r.distance_wall_ms) << ","
+      << (v ? n(r.openvdb_ms) : "") << "," << (v ? std::to_string(r.openvdb_bytes) : "") << ","
+      << (v ? n(r.openvdb_error_near.p99) : "") << "," << (v ? n(r.openvdb_error_band.p99) : "") << ","
+      << (e ? n(r.embree_ms) : "") << "," << (e ? n(r.embree_mrays) : "") << ","
+      << (v || e ? std::to_string(r.peer_threads) : "") << "," << (r.peers_reused ? 1 : 0) << ","
+      << n(r.bake_vs_openvdb) << "," << n(r.trace_vs_embree) << "," << n(r.bytes_vs_openvdb) << "\n";
     return o.str();
 }
 

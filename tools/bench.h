@@ -10,6 +10,8 @@
 //  - Embree rtcIntersect1 on the same rays with all cores: rays/s;
 //  - the ratios (Brixel / peer time for the bake, Brixel / peer rays/s for the trace, bytes).
 // The peers are present when the build found OpenVDB (BRIXEL_BENCH_PEERS); otherwise they are null.
+// A run without peers (options.peers = false) can take them from an earlier run on the same mesh, voxel
+// size and rays (attach_peers): the sweep (sweep.h) runs the peers once per (mesh, voxel size).
 #ifndef BRIXEL_TOOLS_BENCH_H
 #define BRIXEL_TOOLS_BENCH_H
 
@@ -40,7 +42,11 @@ struct BenchResult {
     uint64_t triangles = 0;
     float voxel_size = 0, brixel_size = 0;  // world
     uint32_t rays = 0, repeat = 0;
+    uint64_t seed = 0;
     uint32_t max_iterations = 0;                     // bx_trace_desc.max_iterations used
+    uint32_t exact_brick_max_triangles = 0;          // bx_context_desc.exact_brick_max_triangles used
+    double voxel_scale = 0;                          // voxel_size / fit_cascade's default (1: the fitted grid),
+                                                     // rounded to 1e-4
     // Brixel
     double bake_ms = 0;                              // median GPU time of a full bake (all its updates)
     std::vector<double> bake_runs_ms;
@@ -50,7 +56,9 @@ struct BenchResult {
     uint64_t bricks = 0, field_bytes = 0, gpu_bytes = 0;
     double trace_ms = 0, trace_mrays = 0;            // median GPU time of tracing all rays; rays / ms / 1000
     double iterations_p50 = 0;                       // traversal steps per ray
+    bool accuracy = false;                           // the distance figures were measured (else NaN)
     bxc::Summary distance_near, distance_local;      // brixels
+    double distance_wall_ms = 0;                     // wall time of the distance measures (CPU, all cores)
     double agreement = 0;
     bxc::Summary dt;                                 // brixels
     uint64_t validation_errors = 0;
@@ -62,6 +70,7 @@ struct BenchResult {
     bxc::Summary openvdb_error_near, openvdb_error_band;  // brixels
     uint32_t peer_threads = 0;
     double embree_ms = 0, embree_mrays = 0, embree_build_ms = 0;
+    bool peers_reused = false;                       // the peer figures were attached from another run
     // Ratios (NaN without the peer)
     double bake_vs_openvdb = 0, trace_vs_embree = 0, bytes_vs_openvdb = 0;
 };
@@ -71,6 +80,14 @@ struct BenchResult {
 BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const BenchOptions& options,
                       std::ostream* log);
 
+// Copy the peer figures (OpenVDB, Embree) of `from` into r and recompute r's ratios. `from` must be a
+// run on the same mesh, voxel size, brixel size, ray count and seed (so the same rays) with peers; sets r.peers_reused. Throws std::invalid_argument when they differ or `from` has no peers.
+void attach_peers(BenchResult& r, const BenchResult& from);
+
+// r's ratios from its own figures: bake_ms / openvdb_ms, trace_mrays / embree_mrays,
+// field_bytes / openvdb_bytes; NaN where the peer is missing.
+void compute_ratios(BenchResult& r);
+
 // JSON of one result (the names: mesh, triangles, brixel_size, device, brixel{...}, openvdb{...},
 // embree{...}, ratios{...}, plus more).
 std::string to_json(const BenchResult& r);
@@ -78,7 +95,8 @@ std::string to_json(const BenchResult& r);
 // Human summary.
 void print_bench(const BenchResult& r, std::ostream& out);
 
-// One CSV header and one row per result (the sweep's table; plots/plot_bench.py reads it).
+// One CSV header and one row per result (the sweep's table; tools/plot_bench.py reads it). Missing
+// figures (no peer, accuracy not measured) are empty cells; mesh and setting are quoted when needed.
 std::string csv_header();
 std::string csv_row(const BenchResult& r);
 

@@ -2,7 +2,10 @@
 //
 //   brixel conform MESH [--voxel-size S] [--rays N] [--seed K] [--json FILE] [--image FILE] [--cascades N]
 //   brixel soak [--frames N] [--seed K] [--json FILE]   (tools/soak.h)
-//   brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--json FILE]   (tools/bench.h)
+//   brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N] [--exact-max-triangles N]
+//                     [--no-peers] [--no-accuracy] [--json FILE]   (tools/bench.h)
+//   brixel bench --sweep [--out DIR] [--repeat R] [--rays N] [--quick] [--no-peers] [--no-accuracy] [--no-plot]
+//                                                                   (tools/sweep.h)
 //
 // MESH is a mesh file (OBJ, PLY, OFF, glTF, ...) or proc:room|spheres|wall|smalltris. Bakes one 64^3
 // cascade (or N nested ones) on the Vulkan backend (headless device, validation on), measures it against Embree, prints a
@@ -14,15 +17,20 @@
 #include <exception>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "brixel_conformance/conform.h"
 #include "brixel_conformance/json.h"
 #include "brixel_conformance/vulkan_host.h"
 #include "bench.h"
 #include "soak.h"
+#include "sweep.h"
 
 #ifndef BRIXEL_DATA_DIR
 #define BRIXEL_DATA_DIR "data/meshes"
+#endif
+#ifndef BRIXEL_SOURCE_DIR
+#define BRIXEL_SOURCE_DIR "."
 #endif
 
 namespace {
@@ -47,14 +55,27 @@ const char* kUsage =
     "  --frames N      frames (default 2000)\n"
     "  --seed K        scenario seed (default 1)\n"
     "  --json FILE     write the report as JSON\n"
-    "usage: brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N] [--no-peers]\n"
-    "                    [--no-accuracy] [--json FILE]\n"
+    "usage: brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N]\n"
+    "                    [--exact-max-triangles N] [--no-peers] [--no-accuracy] [--json FILE]\n"
     "  Brixel's bake (GPU timestamps per pass) and trace against OpenVDB meshToLevelSet (voxel = brixel,\n"
     "  half width 3, all cores) and Embree rtcIntersect1 (all cores) on the same mesh and rays; ratios\n"
     "  --repeat R      timed runs of each after one warm-up, medians reported (default 5)\n"
     "  --rays N        conformance rays traced by Brixel and Embree (default 20000)\n"
     "  --max-iterations N  bx_trace_desc.max_iterations (default 1024)\n"
+    "  --exact-max-triangles N  bx_context_desc.exact_brick_max_triangles (0..128, default 32): bricks with\n"
+    "                  at most N triangles get exact distances everywhere, heavier ones a jump flood\n"
     "  --no-peers      Brixel only;  --no-accuracy  skip the distance measures (large meshes)\n"
+    "usage: brixel bench --sweep [--out DIR] [--repeat R] [--rays N] [--quick] [--no-peers] [--no-accuracy]\n"
+    "                    [--no-plot]\n"
+    "  the bunny at the defaults and with one of exact=0|8|128, iters=8|16|32|64, voxel=1.5x|2x|3x (x the\n"
+    "  fitted voxel), then proc:blob-4k|16k|64k|256k|1m; peers once per (mesh, voxel size), reused by the\n"
+    "  rows that share them; writes DIR/sweep.csv, DIR/sweep.json and, with tools/plot_bench.py\n"
+    "  (python3 with matplotlib; $BRIXEL_PYTHON picks one), DIR/*.png. Every row measures the distances\n"
+    "  (blob-256k: ~8 s of CPU). The bunny is read from $BRIXEL_DATA_DIR (default: the source tree)\n"
+    "  --out DIR       output folder (default build/sweep)\n"
+    "  --repeat R      as above (default 5; 1 with --quick);  --rays N  (default 20000; 2000 with --quick)\n"
+    "  --quick         the bunny's default, exact=8 and iters=16 rows and proc:blob-4k only\n"
+    "  --no-plot       do not run the plot script\n"
     "  exit status of all: 0 when the run completed (even if a bound failed), 1 on an error, 2 on bad arguments\n";
 
 struct UsageError {
@@ -171,6 +192,10 @@ SoakArgs parse_soak(int argc, char** argv) {
 struct BenchArgs {
     std::string mesh, json;
     bxbench::BenchOptions options;
+    bool sweep = false, plot = true;
+    bxbench::SweepOptions sweep_options;
+    std::vector<std::string> single_only;  // options given that only a single bench takes
+    std::vector<std::string> sweep_only;   // options given that only --sweep takes
 };
 
 BenchArgs parse_bench(int argc, char** argv) {
@@ -185,26 +210,51 @@ BenchArgs parse_bench(int argc, char** argv) {
             double v = parse_number(arg, value(), false);
             if (!(v > 0)) throw UsageError{"--voxel-size must be > 0"};
             a.options.voxel_size = float(v);
+            a.single_only.push_back(arg);
         } else if (arg == "--rays") {
             double v = parse_number(arg, value(), true);
             if (v < 1 || v > 100000000) throw UsageError{"--rays must be in 1..100000000"};
             a.options.rays = uint32_t(v);
+            a.sweep_options.rays = uint32_t(v);
         } else if (arg == "--repeat") {
             double v = parse_number(arg, value(), true);
             if (v < 1 || v > 1000) throw UsageError{"--repeat must be in 1..1000"};
             a.options.repeat = uint32_t(v);
+            a.sweep_options.repeat = uint32_t(v);
         } else if (arg == "--max-iterations") {
             double v = parse_number(arg, value(), true);
             if (v < 1 || v > 1000000) throw UsageError{"--max-iterations must be in 1..1000000"};
             a.options.bake.max_iterations = uint32_t(v);
+            a.single_only.push_back(arg);
+        } else if (arg == "--exact-max-triangles") {
+            double v = parse_number(arg, value(), true);
+            if (v > 128) throw UsageError{"--exact-max-triangles must be in 0..128"};
+            a.options.bake.exact_brick_max_triangles = uint32_t(v);
+            a.single_only.push_back(arg);
         } else if (arg == "--seed") {
             a.options.seed = uint64_t(parse_number(arg, value(), true));
+            a.sweep_options.seed = a.options.seed;
         } else if (arg == "--no-peers") {
             a.options.peers = false;
+            a.sweep_options.peers = false;
         } else if (arg == "--no-accuracy") {
             a.options.accuracy = false;
+            a.sweep_options.accuracy = false;
         } else if (arg == "--json") {
             a.json = value();
+            a.single_only.push_back(arg);
+        } else if (arg == "--sweep") {
+            a.sweep = true;
+        } else if (arg == "--out") {
+            a.sweep_options.out_dir = value();
+            if (a.sweep_options.out_dir.empty()) throw UsageError{"--out needs a folder"};
+            a.sweep_only.push_back(arg);
+        } else if (arg == "--quick") {
+            a.sweep_options.quick = true;
+            a.sweep_only.push_back(arg);
+        } else if (arg == "--no-plot") {
+            a.plot = false;
+            a.sweep_only.push_back(arg);
         } else if (arg == "-h" || arg == "--help") {
             std::cout << kUsage;
             std::exit(0);
@@ -216,11 +266,35 @@ BenchArgs parse_bench(int argc, char** argv) {
             throw UsageError{"more than one MESH given ('" + a.mesh + "' and '" + arg + "')"};
         }
     }
+    if (a.sweep) {
+        if (!a.mesh.empty()) throw UsageError{"bench --sweep takes no MESH (got '" + a.mesh + "')"};
+        if (!a.single_only.empty()) throw UsageError{a.single_only[0] + " is not an option of bench --sweep"};
+        a.sweep_options.data_dir = BRIXEL_DATA_DIR;
+        if (const char* d = std::getenv("BRIXEL_DATA_DIR")) a.sweep_options.data_dir = d;
+        if (a.plot) a.sweep_options.plot_script = std::string(BRIXEL_SOURCE_DIR) + "/tools/plot_bench.py";
+        return a;
+    }
+    if (!a.sweep_only.empty()) throw UsageError{a.sweep_only[0] + " needs --sweep"};
     if (a.mesh.empty()) throw UsageError{"bench needs a MESH"};
     return a;
 }
 
+int sweep(const BenchArgs& a) {
+    bxc::VulkanHeadless vk(/*enable_validation=*/true);
+    bxbench::SweepReport r = bxbench::run_sweep(vk.host(), a.sweep_options, &std::cerr);
+    std::cout << "sweep: " << r.results.size() << " rows in " << r.wall_s << " s\n";
+    std::cout << "wrote " << r.csv_path << "\nwrote " << r.json_path << "\n";
+    if (r.plot_status > 0) {
+        std::cerr << "brixel: error: the plot script failed (exit status " << r.plot_status
+                  << "; needs python3 with matplotlib): " << a.sweep_options.plot_script << "\n";
+        return 1;
+    }
+    if (r.plot_status == 0) std::cout << "wrote the plots into " << a.sweep_options.out_dir << "\n";
+    return 0;
+}
+
 int bench(const BenchArgs& a) {
+    if (a.sweep) return sweep(a);
     bxc::Scene scene = bxc::load_scene(a.mesh);
     std::cerr << "scene: " << scene.name << ", " << scene.triangle_count() << " triangles\n";
     bxc::VulkanHeadless vk(/*enable_validation=*/true);
