@@ -1,18 +1,19 @@
 // emit_sdf: one group per brick of the heavy list (build slots of bricks with more than
-// pc.light_brick_triangles references, written by allocate), one thread per 8 brixels.
-//  1. Emit: the brick's triangles (references of its voxel, gathered with the voxel box grown by one
-//     brixel so that neighbouring bricks see the same triangles near their shared face) are staged through
-//     groupshared memory in tiles of 64; every brixel within BX_EMIT_BAND brixels of a triangle's box gets
-//     the exact locally oriented distance to it. Each brixel keeps the smallest key (bx_make_key) and the
-//     index of its triangle in the brick's reference list.
-//  2. Jump flood (steps 4, 2, 1 and one more 1) over the brixels near no triangle: every brixel looks at
-//     its 26 neighbours at the step distance and measures its exact distance to the triangles they hold,
-//     keeping the closest. Every value is an exact distance to a real triangle of the brick (never below the
-//     true local distance); the flood only risks picking a slightly farther triangle.
+// pc.light_brick_triangles references, written by allocate).
+//  1. Emit: each triangle of the brick (references of its voxel, gathered with the voxel box grown by one
+//     brixel so that neighbouring bricks see the same triangles near their shared face) visits only the
+//     brixels of its box grown by BX_EMIT_BAND brixels and lowers their key
+//     (bx_make_key: distance, facing, hash, sign) by an atomic min in groupshared memory. A brixel whose
+//     distance is at most BX_EMIT_BAND is exact: its nearest triangle's box, grown by the band, holds it.
+//  2. Fill (a jump flood of seeds, steps 4, 2, 1 over the 26 neighbours): the seeds are the exact band
+//     brixels; every other brixel takes the seed q (its neighbours' seeds, or the neighbours themselves)
+//     with the smallest d(q) + |p - q|, and q's side. By the triangle inequality that is never below the
+//     true local distance; when the segment from p to its nearest surface point crosses the band near a
+//     seed, it is within a small fraction of a brixel of it.
 //  3. The R8 atlas (format-less storage image writes, compiled with --nsf) and the brick's surface box in
 //     the box scratch (brick_aabb.hlsl), as emit_light does.
-// A heavy brick whose scatter fell short of its references (over budget) is still built here, from the
-// references it got.
+// Keys decide everything (a min of keys does not depend on the order threads ran in), so a brick is the
+// same bit for bit whatever the order its references were written in.
 #include "bx_common.hlsli"
 
 [[vk::binding(0, 0)]] StructuredBuffer<bx_build_entry> build_list;
@@ -28,35 +29,18 @@
 #define BX_EMIT_BAND 2.0f  // brixels
 #define PER_THREAD 8u      // 512 brixels / 64 threads
 
-groupshared float3 tile_a[BX_GROUP_1D];
-groupshared float3 tile_b[BX_GROUP_1D];
-groupshared float3 tile_c[BX_GROUP_1D];
-groupshared float3 tile_lo[BX_GROUP_1D];
-groupshared float3 tile_hi[BX_GROUP_1D];
-groupshared uint tile_hash[BX_GROUP_1D];
-groupshared uint2 cells[2][BX_BRICK_SAMPLES];  // (key, index in the reference list) per brixel
+groupshared uint cells[2][BX_BRICK_SAMPLES];  // key per brixel (ping-pong for the fill)
+groupshared uint seeds[2][BX_BRICK_SAMPLES];  // the seed brixel a filled key came from; BX_NO_SEED: none
+groupshared uint fill_list[BX_BRICK_SAMPLES];  // the brixels farther than the band (in no particular order)
+groupshared uint fill_count;
 
-// Triangle `local` of the brick's reference list.
-void load_triangle(uint local, bx_build_entry e, out float3 a, out float3 b, out float3 c, out uint hash)
-{
-    uint t = refs[e.ref_offset + local];
-    a = triangles[3u * t + 0u].xyz;
-    float4 b4 = triangles[3u * t + 1u];
-    b = b4.xyz;
-    c = triangles[3u * t + 2u].xyz;
-    hash = bx_stored_triangle_hash(b4);
-}
+#define BX_NO_SEED 0xFFFFFFFFu
 
-// Does (key, local) beat best? Equal keys (hash collisions) fall back to the triangles' order.
-bool better(uint key, uint local, uint2 best, bx_build_entry e)
+// Key with distance d (voxels) and the rest (facing, hash, side) of `from`.
+uint bx_key_with_distance(float d, uint from)
 {
-    if (key != best.x) return key < best.x;
-    if (best.x == BX_KEY_NONE || local == best.y) return false;
-    float3 a0, b0, c0, a1, b1, c1;
-    uint h0, h1;
-    load_triangle(local, e, a0, b0, c0, h0);
-    load_triangle(best.y, e, a1, b1, c1, h1);
-    return bx_triangle_less(a0, b0, c0, a1, b1, c1);
+    uint dq = (uint)min(d * BX_KEY_SCALE + 0.5f, 32767.0f);
+    return (dq << 17) | (from & 0x1FFFFu);
 }
 
 [numthreads(BX_GROUP_1D, 1, 1)]
@@ -71,79 +55,99 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     float3 voxel = (float3)((int3)bx_logical_voxel(bx_voxel_coord(e.voxel), pc.voxel_offset) + pc.grid_origin);
     const float inv_cells = 1.0f / (float)BX_BRICK_CELLS;
 
-    // 1. Emit.
-    float3 p[PER_THREAD];
-    uint best_key[PER_THREAD];
-    uint best_tri[PER_THREAD];
     for (uint k = 0; k < PER_THREAD; ++k) {
-        p[k] = voxel + (float3)bx_sample_coord(tid + k * BX_GROUP_1D) * inv_cells;
-        best_key[k] = BX_KEY_NONE;
-        best_tri[k] = 0u;
+        cells[0][tid + k * BX_GROUP_1D] = BX_KEY_NONE;
+        seeds[0][tid + k * BX_GROUP_1D] = BX_NO_SEED;
     }
+    GroupMemoryBarrierWithGroupSync();
+
+    // 1. Emit: thread tid takes triangles tid, tid + 64, ... and walks each one's brixel box (the triangle's
+    // box grown by the band, clamped to the brick) in one flat loop with running coordinates (no nested
+    // loops with early exits and no integer division: see docs/shaders.md).
     const float band = BX_EMIT_BAND * inv_cells;
-    for (uint base = 0; base < n; base += BX_GROUP_1D) {
-        GroupMemoryBarrierWithGroupSync();
-        if (base + tid < n) {
-            float3 a, b, c;
-            uint hash;
-            load_triangle(base + tid, e, a, b, c, hash);
-            tile_a[tid] = a;
-            tile_b[tid] = b;
-            tile_c[tid] = c;
-            tile_lo[tid] = min(a, min(b, c)) - band;
-            tile_hi[tid] = max(a, max(b, c)) + band;
-            tile_hash[tid] = hash;
-        }
-        GroupMemoryBarrierWithGroupSync();
-        uint count = min(n - base, BX_GROUP_1D);
-        for (uint i = 0; i < count; ++i) {
-            float3 lo = tile_lo[i];
-            float3 hi = tile_hi[i];
-            for (uint k2 = 0; k2 < PER_THREAD; ++k2) {
-                if (any(p[k2] < lo) || any(p[k2] > hi)) continue;
-                float facing;
-                float d = bx_oriented_distance(p[k2], tile_a[i], tile_b[i], tile_c[i], facing);
-                uint key = bx_make_key(d, facing, tile_hash[i]);
-                bool wins = key < best_key[k2];
-                if (key == best_key[k2] && key != BX_KEY_NONE) {  // hash collision: the triangles' order decides
-                    float3 a1, b1, c1;
-                    uint h1;
-                    load_triangle(best_tri[k2], e, a1, b1, c1, h1);
-                    wins = bx_triangle_less(tile_a[i], tile_b[i], tile_c[i], a1, b1, c1);
-                }
-                if (wins) {
-                    best_key[k2] = key;
-                    best_tri[k2] = base + i;
+    for (uint i = tid; i < n; i += BX_GROUP_1D) {
+        uint t = refs[e.ref_offset + i];
+        float3 a = triangles[3u * t + 0u].xyz;
+        float4 b4 = triangles[3u * t + 1u];
+        float3 b = b4.xyz;
+        float3 c = triangles[3u * t + 2u].xyz;
+        uint hash = bx_stored_triangle_hash(b4);
+        float3 lo_f = (min(a, min(b, c)) - band - voxel) * (float)BX_BRICK_CELLS;
+        float3 hi_f = (max(a, max(b, c)) + band - voxel) * (float)BX_BRICK_CELLS;
+        int3 lo = clamp((int3)ceil(lo_f), 0, 7);
+        int3 hi = clamp((int3)floor(hi_f), 0, 7);
+        bool outside = any(hi_f < 0.0f) || any(lo_f > 7.0f) || any(lo > hi);
+        uint3 size = outside ? uint3(0u, 0u, 0u) : (uint3)(hi - lo + 1);
+        uint total = size.x * size.y * size.z;
+        int3 q = lo;
+        for (uint j = 0; j < total; ++j) {
+            float3 p = voxel + (float3)q * inv_cells;
+            float facing;
+            float d = bx_oriented_distance(p, a, b, c, facing);
+            InterlockedMin(cells[0][bx_sample_index((uint3)q)], bx_make_key(d, facing, hash));
+            q.x += 1;
+            if (q.x > hi.x) {
+                q.x = lo.x;
+                q.y += 1;
+                if (q.y > hi.y) {
+                    q.y = lo.y;
+                    q.z += 1;
                 }
             }
         }
     }
-    for (uint k3 = 0; k3 < PER_THREAD; ++k3) cells[0][tid + k3 * BX_GROUP_1D] = uint2(best_key[k3], best_tri[k3]);
 
-    // 2. Jump flood.
+    // 2. Fill: brixels within the band are exact seeds and never change (both ping-pong copies hold them);
+    // the others, listed once, take the seed of a neighbour at the step distance (or the neighbour itself,
+    // when it is a seed) with the smallest d(q) + |p - q|.
+    const float band_voxels = BX_EMIT_BAND * inv_cells;
+    if (tid == 0u) fill_count = 0u;
+    GroupMemoryBarrierWithGroupSync();
+    for (uint k1 = 0; k1 < PER_THREAD; ++k1) {
+        uint s = tid + k1 * BX_GROUP_1D;
+        uint key = cells[0][s];
+        cells[1][s] = key;
+        seeds[1][s] = BX_NO_SEED;
+        if (key == BX_KEY_NONE || abs(bx_key_distance(key)) > band_voxels) {
+            uint at;
+            InterlockedAdd(fill_count, 1u, at);
+            fill_list[at] = s;
+        }
+    }
     uint src = 0;
-    const int steps[4] = { 4, 2, 1, 1 };
-    for (uint r = 0; r < 4u; ++r) {
+    const int steps[3] = { 4, 2, 1 };
+    for (uint r = 0; r < 3u; ++r) {
         GroupMemoryBarrierWithGroupSync();
         int step = steps[r];
-        for (uint k4 = 0; k4 < PER_THREAD; ++k4) {
-            uint s = tid + k4 * BX_GROUP_1D;
+        uint count = fill_count;
+        for (uint j = tid; j < count; j += BX_GROUP_1D) {
+            uint s = fill_list[j];
             int3 c = (int3)bx_sample_coord(s);
-            uint2 best = cells[src][s];
+            uint best = cells[src][s];
+            uint best_seed = seeds[src][s];
+            float best_d = best == BX_KEY_NONE ? 1.0e30f : abs(bx_key_distance(best));
             for (int nb = 0; nb < 27; ++nb) {  // one flat loop (see voxelize.hlsli)
                 int3 q = c + (int3(nb % 3, (nb / 3) % 3, nb / 9) - 1) * step;
-                if (any(q < 0) || any(q > 7)) continue;
-                uint2 other = cells[src][bx_sample_index((uint3)q)];
-                if (other.x == BX_KEY_NONE || (best.x != BX_KEY_NONE && other.y == best.y)) continue;
-                float3 a, b, cc;
-                uint hash;
-                load_triangle(other.y, e, a, b, cc, hash);
-                float facing;
-                float d = bx_oriented_distance(p[k4], a, b, cc, facing);
-                uint key = bx_make_key(d, facing, hash);
-                if (better(key, other.y, best, e)) best = uint2(key, other.y);
+                if (all(q >= 0) && all(q <= 7) && nb != 13) {
+                    uint qi = bx_sample_index((uint3)q);
+                    uint seed = seeds[src][qi];
+                    uint kq = cells[src][qi];
+                    // The neighbour's seed, or the neighbour itself when it is an exact band brixel.
+                    if (seed == BX_NO_SEED && kq != BX_KEY_NONE && abs(bx_key_distance(kq)) <= band_voxels) seed = qi;
+                    if (seed != BX_NO_SEED) {
+                        uint seed_key = cells[src][seed];
+                        float d = abs(bx_key_distance(seed_key)) +
+                                  length((float3)(c - (int3)bx_sample_coord(seed))) * inv_cells;
+                        if (d < best_d) {
+                            best_d = d;
+                            best = bx_key_with_distance(d, seed_key);
+                            best_seed = seed;
+                        }
+                    }
+                }
             }
             cells[1u - src][s] = best;
+            seeds[1u - src][s] = best_seed;
         }
         src = 1u - src;
     }
@@ -151,19 +155,19 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
 
     // 3. Atlas and surface box.
     uint3 origin = bx_brick_origin(e.brick, pc.atlas_bricks);
-    uint3 lo = uint3(BX_BRICK_RES, BX_BRICK_RES, BX_BRICK_RES);
-    uint3 hi = uint3(0u, 0u, 0u);
+    uint3 blo = uint3(BX_BRICK_RES, BX_BRICK_RES, BX_BRICK_RES);
+    uint3 bhi = uint3(0u, 0u, 0u);
     bool any_surface = false;
     for (uint k5 = 0; k5 < PER_THREAD; ++k5) {
         uint s = tid + k5 * BX_GROUP_1D;
         uint3 c = bx_sample_coord(s);
-        float v = bx_encode_key(cells[src][s].x);
+        float v = bx_encode_key(cells[src][s]);
         atlas[origin + c] = v;
         if (bx_is_surface_sample(v)) {
-            lo = min(lo, c);
-            hi = max(hi, c);
+            blo = min(blo, c);
+            bhi = max(bhi, c);
             any_surface = true;
         }
     }
-    if (any_surface) BX_MERGE_BRICK_BOX(brick_boxes, slot, lo, hi);
+    if (any_surface) BX_MERGE_BRICK_BOX(brick_boxes, slot, blo, bhi);
 }
