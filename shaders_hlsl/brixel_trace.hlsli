@@ -40,8 +40,10 @@ struct bx_trace_result {
 
 // Largest gradient (brixels per brixel) a cell may show and still count as a real surface crossing.
 #define BX_TRACE_MAX_GRADIENT 1.6f
-// Bisection steps for the zero crossing inside a cell (each halves the error; 12 -> < 0.001 brixel).
-#define BX_TRACE_BISECTIONS 12
+// Bisection steps for the zero crossing inside a bracket of a quarter cell, followed by one linear
+// interpolation: 3 steps leave a bracket of 1/32 brixel in which the trilinear field is nearly linear
+// (the dt figures of the conformance scenes are the same as with 12 plain bisection steps).
+#define BX_TRACE_BISECTIONS 3
 
 float3 bx_safe_inverse(float3 d)
 {
@@ -128,13 +130,19 @@ bool bx_march_brick(float3 o, float3 d, float ta, float tb, float3 voxel, uint b
                     float t1 = lerp(t, t_out, (float)k * 0.25f);
                     float f1 = bx_trilinear(s, qo + qd * t1 - cell);
                     if ((f0 > 0.0f) != (f1 > 0.0f)) {
-                        float lo = t0, hi = t1;
+                        // Bisect the bracket a few times, then interpolate linearly inside what is left.
+                        float lo = t0, hi = t1, flo = f0, fhi = f1;
                         for (int b = 0; b < BX_TRACE_BISECTIONS; ++b) {
                             float mid = 0.5f * (lo + hi);
                             float fm = bx_trilinear(s, qo + qd * mid - cell);
-                            if ((fm > 0.0f) == (f0 > 0.0f)) lo = mid; else hi = mid;
+                            bool same = (fm > 0.0f) == (flo > 0.0f);
+                            lo = same ? mid : lo;
+                            flo = same ? fm : flo;
+                            hi = same ? hi : mid;
+                            fhi = same ? fhi : fm;
                         }
-                        t_hit = 0.5f * (lo + hi);
+                        float denom = flo - fhi;
+                        t_hit = abs(denom) > 1e-30f ? lo + (hi - lo) * saturate(flo / denom) : 0.5f * (lo + hi);
                         float3 n = bx_trilinear_gradient(s, saturate(qo + qd * t_hit - cell));
                         normal = dot(n, n) > 0.0f ? normalize(n) : -normalize(d);
                         if (dot(normal, d) > 0.0f) normal = -normal;
