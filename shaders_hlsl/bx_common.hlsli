@@ -47,7 +47,7 @@ uint2 bx_union_aabb(uint2 a, uint2 b)
 // triangle hash (8 bits) | sign bit of the distance (1 = behind, also for -0).
 #define BX_KEY_NONE 0xFFFFFFFFu
 #define BX_KEY_SCALE 16384.0f
-uint bx_triangle_hash(float3 a, float3 b, float3 c)
+uint bx_triangle_hash32(float3 a, float3 b, float3 c)
 {
     uint h = asuint(a.x) * 0x9E3779B1u;
     h = (h ^ asuint(a.y)) * 0x85EBCA77u;
@@ -58,8 +58,9 @@ uint bx_triangle_hash(float3 a, float3 b, float3 c)
     h = (h ^ asuint(c.x)) * 0x9E3779B1u;
     h = (h ^ asuint(c.y)) * 0x85EBCA77u;
     h = (h ^ asuint(c.z)) * 0xC2B2AE3Du;
-    return h >> 24;  // 8 bits
+    return h;
 }
+uint bx_triangle_hash(float3 a, float3 b, float3 c) { return bx_triangle_hash32(a, b, c) >> 24; }  // 8 bits
 uint bx_make_key(float signed_dist_voxels, float facing, uint tri_hash)
 {
     uint dq = (uint)min(abs(signed_dist_voxels) * BX_KEY_SCALE + 0.5f, 32767.0f);

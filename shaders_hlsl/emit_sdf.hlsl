@@ -1,19 +1,26 @@
 // emit_sdf: one group per brick of the heavy list (build slots of bricks with more than
-// pc.light_brick_triangles references, written by allocate).
+// pc.light_brick_triangles references, written by allocate). Uses 14 KiB of groupshared memory (the
+// Vulkan minimum of maxComputeSharedMemorySize is 16 KiB).
+//  0. Order: the brick's references (at most BX_SORTED_REFS) are sorted by a 32-bit hash of their
+//     vertices (bitonic sort), so "the first triangle" means the same triangle whatever order the
+//     voxelizer wrote the references in.
 //  1. Emit: each triangle of the brick (references of its voxel, gathered with the voxel box grown by one
 //     brixel so that neighbouring bricks see the same triangles near their shared face) visits only the
-//     brixels of its box grown by BX_EMIT_BAND brixels and lowers their key
-//     (bx_make_key: distance, facing, hash, sign) by an atomic min in groupshared memory. A brixel whose
-//     distance is at most BX_EMIT_BAND is exact: its nearest triangle's box, grown by the band, holds it.
-//  2. Fill (a jump flood of seeds, steps 4, 2, 1 over the 26 neighbours): the seeds are the exact band
-//     brixels; every other brixel takes the seed q (its neighbours' seeds, or the neighbours themselves)
-//     with the smallest d(q) + |p - q|, and q's side. By the triangle inequality that is never below the
-//     true local distance; when the segment from p to its nearest surface point crosses the band near a
-//     seed, it is within a small fraction of a brixel of it.
-//  3. The R8 atlas (format-less storage image writes, compiled with --nsf) and the brick's surface box in
+//     brixels of its box grown by BX_EMIT_BAND brixels. Two atomic mins per brixel in groupshared memory:
+//     the key (bx_make_key: distance, facing, hash, side), which gives the brixel's value, and
+//     (distance, sorted index), which names a nearest triangle. A brixel whose distance is at most
+//     BX_EMIT_BAND is exact: its nearest triangle's box, grown by the band, holds it.
+//  2. Seeds (a jump flood, steps 4, 2, 1 over the 26 neighbours): every brixel outside the band takes the
+//     exact band brixel q (a neighbour's seed, or the neighbour itself) with the smallest d(q) + |p - q|.
+//  3. Finish: a brixel outside the band gets its exact distance to the nearest triangle of its seed (and
+//     keeps its own emitted key when that is smaller). Every value is the exact distance to a real triangle
+//     of the brick, never below the true local distance; the seed only risks picking a slightly farther
+//     triangle. (Bricks with more than BX_SORTED_REFS references skip the sort and finish with d(q) +
+//     |p - q| itself, also an upper bound.)
+//  4. The R8 atlas (format-less storage image writes, compiled with --nsf) and the brick's surface box in
 //     the box scratch (brick_aabb.hlsl), as emit_light does.
-// Keys decide everything (a min of keys does not depend on the order threads ran in), so a brick is the
-// same bit for bit whatever the order its references were written in.
+// Keys and the sorted order decide everything, so a brick is the same bit for bit whatever the order its
+// references were written in.
 #include "bx_common.hlsli"
 
 [[vk::binding(0, 0)]] StructuredBuffer<bx_build_entry> build_list;
@@ -26,21 +33,32 @@
 [[vk::binding(7, 0)]] RWStructuredBuffer<uint> brick_boxes;
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
 
-#define BX_EMIT_BAND 2.0f  // brixels
-#define PER_THREAD 8u      // 512 brixels / 64 threads
-
-groupshared uint cells[2][BX_BRICK_SAMPLES];  // key per brixel (ping-pong for the fill)
-groupshared uint seeds[2][BX_BRICK_SAMPLES];  // the seed brixel a filled key came from; BX_NO_SEED: none
-groupshared uint fill_list[BX_BRICK_SAMPLES];  // the brixels farther than the band (in no particular order)
-groupshared uint fill_count;
-
+#define BX_EMIT_BAND 2.0f      // brixels
+#define PER_THREAD 8u          // 512 brixels / 64 threads
+#define BX_SORTED_REFS 512u    // references sorted in groupshared memory
 #define BX_NO_SEED 0xFFFFFFFFu
+
+groupshared uint cells[2][BX_BRICK_SAMPLES];  // key per brixel (ping-pong for the seeds)
+groupshared uint seeds[2][BX_BRICK_SAMPLES];  // the seed brixel of a brixel outside the band, or BX_NO_SEED
+groupshared uint nearest[BX_BRICK_SAMPLES];   // (distance << 15) | sorted index of a nearest triangle
+groupshared uint order_key[BX_SORTED_REFS];   // sort keys (vertex hashes); then the list of brixels outside the band
+groupshared uint order_tri[BX_SORTED_REFS];   // triangle ids, sorted
+groupshared uint fill_count;
 
 // Key with distance d (voxels) and the rest (facing, hash, side) of `from`.
 uint bx_key_with_distance(float d, uint from)
 {
     uint dq = (uint)min(d * BX_KEY_SCALE + 0.5f, 32767.0f);
     return (dq << 17) | (from & 0x1FFFFu);
+}
+
+// The key of point p against triangle t of the triangle buffer.
+uint bx_key_to_triangle(float3 p, uint t)
+{
+    float4 b4 = triangles[3u * t + 1u];
+    float facing;
+    float d = bx_oriented_distance(p, triangles[3u * t + 0u].xyz, b4.xyz, triangles[3u * t + 2u].xyz, facing);
+    return bx_make_key(d, facing, bx_stored_triangle_hash(b4));
 }
 
 [numthreads(BX_GROUP_1D, 1, 1)]
@@ -54,10 +72,43 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     // The brick's voxel in the anchored frame (where the triangles are): storage slot -> logical -> frame.
     float3 voxel = (float3)((int3)bx_logical_voxel(bx_voxel_coord(e.voxel), pc.voxel_offset) + pc.grid_origin);
     const float inv_cells = 1.0f / (float)BX_BRICK_CELLS;
+    const bool sorted = n <= BX_SORTED_REFS;  // uniform per group
 
+    // 0. Order.
+    uint padded = 1u;
+    while (padded < min(n, BX_SORTED_REFS)) padded <<= 1;
     for (uint k = 0; k < PER_THREAD; ++k) {
-        cells[0][tid + k * BX_GROUP_1D] = BX_KEY_NONE;
-        seeds[0][tid + k * BX_GROUP_1D] = BX_NO_SEED;
+        uint s = tid + k * BX_GROUP_1D;
+        cells[0][s] = BX_KEY_NONE;
+        nearest[s] = 0xFFFFFFFFu;
+        if (s < BX_SORTED_REFS) {
+            uint t = s < n ? refs[e.ref_offset + s] : 0xFFFFFFFFu;
+            order_tri[s] = t;
+            order_key[s] = t == 0xFFFFFFFFu ? 0xFFFFFFFFu
+                                            : bx_triangle_hash32(triangles[3u * t + 0u].xyz, triangles[3u * t + 1u].xyz,
+                                                                 triangles[3u * t + 2u].xyz);
+        }
+    }
+    if (sorted) {
+        for (uint size = 2u; size <= padded; size <<= 1) {
+            for (uint stride = size >> 1; stride > 0u; stride >>= 1) {
+                GroupMemoryBarrierWithGroupSync();
+                for (uint i = tid; i < padded; i += BX_GROUP_1D) {
+                    uint l = i ^ stride;
+                    if (l > i) {
+                        uint ki = order_key[i], kl = order_key[l], ti = order_tri[i], tl = order_tri[l];
+                        bool greater = ki > kl || (ki == kl && ti > tl);  // ids only break exact hash ties
+                        bool ascending = (i & size) == 0u;
+                        if (greater == ascending) {
+                            order_key[i] = kl;
+                            order_key[l] = ki;
+                            order_tri[i] = tl;
+                            order_tri[l] = ti;
+                        }
+                    }
+                }
+            }
+        }
     }
     GroupMemoryBarrierWithGroupSync();
 
@@ -66,7 +117,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     // loops with early exits and no integer division: see docs/shaders.md).
     const float band = BX_EMIT_BAND * inv_cells;
     for (uint i = tid; i < n; i += BX_GROUP_1D) {
-        uint t = refs[e.ref_offset + i];
+        uint t = sorted ? order_tri[i] : refs[e.ref_offset + i];
         float3 a = triangles[3u * t + 0u].xyz;
         float4 b4 = triangles[3u * t + 1u];
         float3 b = b4.xyz;
@@ -84,7 +135,10 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             float3 p = voxel + (float3)q * inv_cells;
             float facing;
             float d = bx_oriented_distance(p, a, b, c, facing);
-            InterlockedMin(cells[0][bx_sample_index((uint3)q)], bx_make_key(d, facing, hash));
+            uint key = bx_make_key(d, facing, hash);
+            uint s = bx_sample_index((uint3)q);
+            InterlockedMin(cells[0][s], key);
+            if (sorted) InterlockedMin(nearest[s], (key >> 17) << 15 | i);
             q.x += 1;
             if (q.x > hi.x) {
                 q.x = lo.x;
@@ -97,9 +151,9 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         }
     }
 
-    // 2. Fill: brixels within the band are exact seeds and never change (both ping-pong copies hold them);
-    // the others, listed once, take the seed of a neighbour at the step distance (or the neighbour itself,
-    // when it is a seed) with the smallest d(q) + |p - q|.
+    // 2. Seeds: band brixels never change (both ping-pong copies hold them); the others, listed once in
+    // order_key (free after the sort), take the seed of a neighbour at the step distance with the smallest
+    // d(seed) + |p - seed|.
     const float band_voxels = BX_EMIT_BAND * inv_cells;
     if (tid == 0u) fill_count = 0u;
     GroupMemoryBarrierWithGroupSync();
@@ -107,21 +161,22 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         uint s = tid + k1 * BX_GROUP_1D;
         uint key = cells[0][s];
         cells[1][s] = key;
+        seeds[0][s] = BX_NO_SEED;
         seeds[1][s] = BX_NO_SEED;
         if (key == BX_KEY_NONE || abs(bx_key_distance(key)) > band_voxels) {
             uint at;
             InterlockedAdd(fill_count, 1u, at);
-            fill_list[at] = s;
+            order_key[at] = s;
         }
     }
     uint src = 0;
     const int steps[3] = { 4, 2, 1 };
-    for (uint r = 0; r < 3u; ++r) {
+    [loop] for (uint r = 0; r < 3u; ++r) {
         GroupMemoryBarrierWithGroupSync();
         int step = steps[r];
         uint count = fill_count;
-        for (uint j = tid; j < count; j += BX_GROUP_1D) {
-            uint s = fill_list[j];
+        for (uint j2 = tid; j2 < count; j2 += BX_GROUP_1D) {
+            uint s = order_key[j2];
             int3 c = (int3)bx_sample_coord(s);
             uint best = cells[src][s];
             uint best_seed = seeds[src][s];
@@ -135,7 +190,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
                     // The neighbour's seed, or the neighbour itself when it is an exact band brixel.
                     if (seed == BX_NO_SEED && kq != BX_KEY_NONE && abs(bx_key_distance(kq)) <= band_voxels) seed = qi;
                     if (seed != BX_NO_SEED) {
-                        uint seed_key = cells[src][seed];
+                        uint seed_key = cells[src][seed];  // band brixels never change
                         float d = abs(bx_key_distance(seed_key)) +
                                   length((float3)(c - (int3)bx_sample_coord(seed))) * inv_cells;
                         if (d < best_d) {
@@ -153,7 +208,23 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     }
     GroupMemoryBarrierWithGroupSync();
 
-    // 3. Atlas and surface box.
+    // 3. Finish: the exact distance to the nearest triangle of the seed, or the emitted key if smaller.
+    if (sorted) {
+        uint count = fill_count;
+        for (uint j3 = tid; j3 < count; j3 += BX_GROUP_1D) {
+            uint s = order_key[j3];
+            uint seed = seeds[src][s];
+            uint key = cells[0][s];  // emitted (a real triangle's, or none)
+            if (seed != BX_NO_SEED && nearest[seed] != 0xFFFFFFFFu) {
+                float3 p = voxel + (float3)bx_sample_coord(s) * inv_cells;
+                key = min(key, bx_key_to_triangle(p, order_tri[nearest[seed] & 0x7FFFu]));
+            }
+            cells[src][s] = key;
+        }
+    }
+    GroupMemoryBarrierWithGroupSync();
+
+    // 4. Atlas and surface box.
     uint3 origin = bx_brick_origin(e.brick, pc.atlas_bricks);
     uint3 blo = uint3(BX_BRICK_RES, BX_BRICK_RES, BX_BRICK_RES);
     uint3 bhi = uint3(0u, 0u, 0u);
