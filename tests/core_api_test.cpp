@@ -236,6 +236,7 @@ TEST(ContextDesc, DefaultsAreTheDocumentedValues) {
     EXPECT_EQ(desc.max_references_per_update, 1u << 21);
     EXPECT_EQ(desc.max_bricks_per_update, 8192u);
     EXPECT_EQ(desc.atlas_brick_capacity, 32768u);
+    EXPECT_EQ(desc.exact_brick_max_triangles, 32u);
 }
 
 TEST(ContextDesc, DefaultsWithABackendCreateAContext) {
@@ -325,6 +326,8 @@ TEST(ContextCreate, RejectsInvalidDescriptions) {
          [](bx_context_desc& d, bx_backend&) { d.max_bricks_per_update = 0; }},
         {"atlas_brick_capacity 0", BX_ERROR_INVALID_ARGUMENT,
          [](bx_context_desc& d, bx_backend&) { d.atlas_brick_capacity = 0; }},
+        {"exact_brick_max_triangles over the limit", BX_ERROR_INVALID_ARGUMENT,
+         [](bx_context_desc& d, bx_backend&) { d.exact_brick_max_triangles = BX_EXACT_BRICK_MAX_TRIANGLES_LIMIT + 1; }},
         {"cascade flags 0 (holds nothing)", BX_ERROR_INVALID_ARGUMENT,
          [](bx_context_desc& d, bx_backend&) { d.cascades[0].flags = 0; }},
         {"unknown flags on the second cascade", BX_ERROR_INVALID_ARGUMENT,
@@ -1340,3 +1343,97 @@ TEST_F(CoreTest, ReadbackValidatesSizes) {
 }
 
 }  // namespace
+
+// ---- bx_profile_begin / bx_profile_end, bx_field_bytes -------------------------------------------
+
+TEST(Profile, NeedsTimestamps) {
+    bx_backend_caps caps = RecordingBackend::default_caps();
+    caps.timestamps = 0;
+    RecordingBackend backend(caps);
+    bx_context_desc desc = small_desc(backend.table());
+    bx_context* context = nullptr;
+    ASSERT_EQ(bx_context_create(&desc, &context, nullptr, 0), BX_OK);
+    EXPECT_EQ(bx_profile_begin(context, 0, 64), BX_ERROR_UNSUPPORTED);
+    bx_profile profile;
+    EXPECT_EQ(bx_profile_end(context, &profile), BX_ERROR_INVALID_ARGUMENT) << "profiling never started";
+    bx_context_destroy(context);
+    expect_no_violations(backend);
+}
+
+TEST_F(CoreTest, ProfileRejectsBadSlotsAndNesting) {
+    create();
+    EXPECT_EQ(bx_profile_begin(nullptr, 0, 64), BX_ERROR_NULL_POINTER);
+    EXPECT_EQ(bx_profile_begin(context, 0, 1), BX_ERROR_INVALID_ARGUMENT) << "one slot times nothing";
+    EXPECT_EQ(bx_profile_begin(context, 60, 5), BX_ERROR_INVALID_ARGUMENT) << "past slot 63";
+    EXPECT_EQ(bx_profile_begin(context, 65, 2), BX_ERROR_INVALID_ARGUMENT);
+    ASSERT_EQ(bx_profile_begin(context, 10, 20), BX_OK);
+    EXPECT_EQ(bx_profile_begin(context, 10, 20), BX_ERROR_INVALID_ARGUMENT) << "already on";
+    EXPECT_EQ(bx_profile_end(context, nullptr), BX_ERROR_NULL_POINTER);
+    bx_profile profile;
+    EXPECT_EQ(bx_profile_end(context, &profile), BX_OK);
+    EXPECT_EQ(profile.recordings, 0u);
+    EXPECT_EQ(profile.total_ms, 0.0);
+    EXPECT_EQ(bx_profile_end(context, &profile), BX_ERROR_INVALID_ARGUMENT) << "already off";
+}
+
+TEST_F(CoreTest, ProfileTimesEveryDispatchOfAnUpdate) {
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    ASSERT_EQ(bx_profile_begin(context, 4, 60), BX_OK);
+    const std::vector<bx_pass> passes = update();
+    // One timestamp at the start, then one right after every dispatch, in consecutive slots from 4.
+    uint32_t expected_query = 4, dispatches = 0;
+    bool previous_was_dispatch = false;
+    for (const Job& job : backend.jobs()) {
+        if (job.type == Job::TIMESTAMP) {
+            EXPECT_EQ(job.query, expected_query++);
+            EXPECT_TRUE(expected_query == 5 || previous_was_dispatch) << "a timestamp that ends no dispatch";
+        }
+        if (job.type == Job::DISPATCH) ++dispatches;
+        previous_was_dispatch = job.type == Job::DISPATCH;
+    }
+    EXPECT_EQ(expected_query - 4, dispatches + 1);
+    // The recording backend's slot i reads i microseconds: every interval is 1 us.
+    bx_profile profile;
+    ASSERT_EQ(bx_profile_end(context, &profile), BX_OK);
+    EXPECT_EQ(profile.recordings, 1u);
+    EXPECT_EQ(profile.untimed_dispatches, 0u);
+    uint32_t counted = 0;
+    for (uint32_t p = 0; p < BX_PASS_COUNT; ++p) {
+        size_t expected = static_cast<size_t>(std::count(passes.begin(), passes.end(), bx_pass(p)));
+        EXPECT_EQ(profile.dispatches[p], expected) << bx_pass_name(bx_pass(p));
+        EXPECT_NEAR(profile.pass_ms[p], 0.001 * double(expected), 1e-9) << bx_pass_name(bx_pass(p));
+        counted += profile.dispatches[p];
+    }
+    EXPECT_EQ(counted, dispatches);
+    EXPECT_NEAR(profile.total_ms, 0.001 * double(dispatches), 1e-9);
+    // Off again: the next update writes no timestamps.
+    update();
+    for (const Job& job : backend.jobs()) EXPECT_NE(job.type, Job::TIMESTAMP);
+}
+
+TEST_F(CoreTest, ProfileCountsWhatDidNotFitItsSlots) {
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    ASSERT_EQ(bx_profile_begin(context, 0, 3), BX_OK);  // the start and two dispatches
+    const std::vector<bx_pass> passes = update();
+    bx_profile profile;
+    ASSERT_EQ(bx_profile_end(context, &profile), BX_OK);
+    uint32_t timed = 0;
+    for (uint32_t p = 0; p < BX_PASS_COUNT; ++p) timed += profile.dispatches[p];
+    EXPECT_EQ(timed, 2u);
+    EXPECT_EQ(profile.untimed_dispatches, passes.size() - 2);
+}
+
+TEST_F(CoreTest, FieldBytesCountWhatATracerReads) {
+    create();
+    EXPECT_EQ(bx_field_bytes(nullptr, 10), 0u);
+    const uint64_t none = bx_field_bytes(context, 0);
+    // The voxel map (4 bytes per voxel), the tree (8 bytes per node) and the cascade infos, per cascade.
+    EXPECT_EQ(none, uint64_t(BX_CASCADE_VOXELS) * 4 + uint64_t(BX_TREE_NODES) * 8 + sizeof(bx_cascade_info));
+    // Each brick in use: 512 one-byte samples and its 8-byte AABB.
+    EXPECT_EQ(bx_field_bytes(context, 100) - none, 100u * (BX_BRICK_SAMPLES + 8u));
+    EXPECT_LT(bx_field_bytes(context, desc.atlas_brick_capacity), bx_gpu_bytes(context));
+}
