@@ -38,7 +38,7 @@
 #define BX_SORTED_REFS 512u    // references sorted in groupshared memory
 #define BX_NO_SEED 0xFFFFFFFFu
 
-groupshared uint cells[2][BX_BRICK_SAMPLES];  // key per brixel (ping-pong for the seeds)
+groupshared uint cells[2][BX_BRICK_SAMPLES];  // [0]: emitted key per brixel; [1]: the final key
 groupshared uint seeds[2][BX_BRICK_SAMPLES];  // the seed brixel of a brixel outside the band, or BX_NO_SEED
 groupshared uint nearest[BX_BRICK_SAMPLES];   // (distance << 15) | sorted index of a nearest triangle
 groupshared uint order_key[BX_SORTED_REFS];   // sort keys (vertex hashes); then the list of brixels outside the band
@@ -151,14 +151,15 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         }
     }
 
-    // 2. Seeds: band brixels never change (both ping-pong copies hold them); the others, listed once in
-    // order_key (free after the sort), take the seed of a neighbour at the step distance with the smallest
-    // d(seed) + |p - seed|.
+    // 2. Seeds: band brixels are the seeds (they never change). Every other brixel, listed once in
+    // order_key (free after the sort), takes the seed of a neighbour at the step distance (or the neighbour
+    // itself, when it is a seed) with the smallest d(seed) + |p - seed|. Only seeds move between rounds;
+    // cells[0] keeps every emitted key.
     const float band_voxels = BX_EMIT_BAND * inv_cells;
     if (tid == 0u) fill_count = 0u;
     GroupMemoryBarrierWithGroupSync();
-    for (uint k1 = 0; k1 < PER_THREAD; ++k1) {
-        uint s = tid + k1 * BX_GROUP_1D;
+    for (uint k3 = 0; k3 < PER_THREAD; ++k3) {
+        uint s = tid + k3 * BX_GROUP_1D;
         uint key = cells[0][s];
         cells[1][s] = key;
         seeds[0][s] = BX_NO_SEED;
@@ -166,7 +167,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         if (key == BX_KEY_NONE || abs(bx_key_distance(key)) > band_voxels) {
             uint at;
             InterlockedAdd(fill_count, 1u, at);
-            order_key[at] = s;
+            order_key[at] = s;  // at < 512: a heavy brick's voxel holds a triangle, so some brixel is in the band
         }
     }
     uint src = 0;
@@ -178,48 +179,70 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         for (uint j2 = tid; j2 < count; j2 += BX_GROUP_1D) {
             uint s = order_key[j2];
             int3 c = (int3)bx_sample_coord(s);
-            uint best = cells[src][s];
             uint best_seed = seeds[src][s];
-            float best_d = best == BX_KEY_NONE ? 1.0e30f : abs(bx_key_distance(best));
+            float best_d = best_seed == BX_NO_SEED
+                               ? 1.0e30f
+                               : abs(bx_key_distance(cells[0][best_seed])) +
+                                     length((float3)(c - (int3)bx_sample_coord(best_seed))) * inv_cells;
             for (int nb = 0; nb < 27; ++nb) {  // one flat loop (see voxelize.hlsli)
                 int3 q = c + (int3(nb % 3, (nb / 3) % 3, nb / 9) - 1) * step;
                 if (all(q >= 0) && all(q <= 7) && nb != 13) {
                     uint qi = bx_sample_index((uint3)q);
                     uint seed = seeds[src][qi];
-                    uint kq = cells[src][qi];
-                    // The neighbour's seed, or the neighbour itself when it is an exact band brixel.
+                    uint kq = cells[0][qi];
+                    // The neighbour's seed, or the neighbour itself when it is a band brixel.
                     if (seed == BX_NO_SEED && kq != BX_KEY_NONE && abs(bx_key_distance(kq)) <= band_voxels) seed = qi;
                     if (seed != BX_NO_SEED) {
-                        uint seed_key = cells[src][seed];  // band brixels never change
-                        float d = abs(bx_key_distance(seed_key)) +
+                        float d = abs(bx_key_distance(cells[0][seed])) +
                                   length((float3)(c - (int3)bx_sample_coord(seed))) * inv_cells;
                         if (d < best_d) {
                             best_d = d;
-                            best = bx_key_with_distance(d, seed_key);
                             best_seed = seed;
                         }
                     }
                 }
             }
-            cells[1u - src][s] = best;
             seeds[1u - src][s] = best_seed;
         }
         src = 1u - src;
     }
     GroupMemoryBarrierWithGroupSync();
 
-    // 3. Finish: the exact distance to the nearest triangle of the seed, or the emitted key if smaller.
-    if (sorted) {
+    // 3. Finish (into cells[1]): the smallest of the emitted key and the exact keys to the nearest triangles
+    // of the seeds around the brixel (its own and its 26 neighbours'; a band neighbour is its own seed).
+    // Neighbouring seeds mostly share their triangle: only a change of triangle costs an evaluation.
+    // Unsorted bricks (more than BX_SORTED_REFS references) take d(seed) + |p - seed| with the seed's side.
+    {
         uint count = fill_count;
         for (uint j3 = tid; j3 < count; j3 += BX_GROUP_1D) {
             uint s = order_key[j3];
-            uint seed = seeds[src][s];
+            int3 c = (int3)bx_sample_coord(s);
+            float3 p = voxel + (float3)c * inv_cells;
             uint key = cells[0][s];  // emitted (a real triangle's, or none)
-            if (seed != BX_NO_SEED && nearest[seed] != 0xFFFFFFFFu) {
-                float3 p = voxel + (float3)bx_sample_coord(s) * inv_cells;
-                key = min(key, bx_key_to_triangle(p, order_tri[nearest[seed] & 0x7FFFu]));
+            uint own = seeds[src][s];
+            if (!sorted && own != BX_NO_SEED) {
+                float d = abs(bx_key_distance(cells[0][own])) +
+                          length((float3)(c - (int3)bx_sample_coord(own))) * inv_cells;
+                key = min(key, bx_key_with_distance(d, cells[0][own]));
             }
-            cells[src][s] = key;
+            uint last0 = 0xFFFFFFFFu, last1 = 0xFFFFFFFFu;
+            for (int nb = 0; nb < (sorted ? 27 : 0); ++nb) {  // one flat loop (see voxelize.hlsli)
+                int3 q = c + (int3(nb % 3, (nb / 3) % 3, nb / 9) - 1);
+                if (all(q >= 0) && all(q <= 7)) {
+                    uint qi = bx_sample_index((uint3)q);
+                    uint seed = seeds[src][qi];
+                    uint kq = cells[0][qi];
+                    if (seed == BX_NO_SEED && kq != BX_KEY_NONE && abs(bx_key_distance(kq)) <= band_voxels) seed = qi;
+                    uint tri = seed == BX_NO_SEED ? 0xFFFFFFFFu : nearest[seed];
+                    tri = tri == 0xFFFFFFFFu ? tri : (tri & 0x7FFFu);
+                    if (tri != 0xFFFFFFFFu && tri != last0 && tri != last1) {
+                        key = min(key, bx_key_to_triangle(p, order_tri[tri]));
+                        last1 = last0;
+                        last0 = tri;
+                    }
+                }
+            }
+            cells[1][s] = key;
         }
     }
     GroupMemoryBarrierWithGroupSync();
@@ -232,7 +255,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     for (uint k5 = 0; k5 < PER_THREAD; ++k5) {
         uint s = tid + k5 * BX_GROUP_1D;
         uint3 c = bx_sample_coord(s);
-        float v = bx_encode_key(cells[src][s]);
+        float v = bx_encode_key(cells[1][s]);
         atlas[origin + c] = v;
         if (bx_is_surface_sample(v)) {
             blo = min(blo, c);
