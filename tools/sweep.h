@@ -8,8 +8,8 @@
 //  (b) scaling with triangle count: proc:blob-4k, -16k, -64k, -256k, -1m at their default (same) voxel
 //      size, "default" (the bunny's "default" row is the bunny of this series);
 //  (c) the voxel rows of (a) with the bunny's "default" row are the scaling against voxel size.
-// Every row measures the distance figures: on proc:blob-256k they take 7.5 s of wall time (2 cores,
-// against a 21.7 s bake on lavapipe), so blob-256k and blob-1m keep them too (SweepRow.accuracy exists
+// Every row measures the distance figures: on proc:blob-1m they take about 10 s of wall time (2 cores,
+// next to six bakes of 3-5 s on lavapipe), so blob-256k and blob-1m keep them too (SweepRow.accuracy exists
 // to turn them off per row; --no-accuracy turns them off for all, as empty CSV cells).
 // The quick plan (sweep_plan(true), for tests): the bunny's "default", "exact=8", "iters=16" and
 // proc:blob-4k, repeat 1 and 2000 rays unless given.
