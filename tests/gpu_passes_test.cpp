@@ -488,6 +488,37 @@ void expect_same_content(const std::vector<uint32_t>& map_a, const bxc::FieldVie
     EXPECT_EQ(content_diff, 0u) << "bricks with different content, first voxel " << first;
 }
 
+// emit_sdf (the heavy bricks) must not depend on the order the voxelizer wrote a brick's references in:
+// the same triangles in reverse order (so the scatter's atomics hand out other positions) give the same
+// bricks, brixel for brixel. exact_brick_max_triangles 0 sends every brick through emit_sdf, and the
+// spheres' shared edges and vertices give many equidistant triangles, the ties a careless tie-break
+// would resolve by order.
+TEST_F(PassesOther, HeavyBricksDoNotDependOnTheOrderOfTheirTriangles) {
+    bxc::Scene scene = bxc::make_procedural("spheres");
+    bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.0f);
+    bxt::BenchDesc d;
+    for (int k = 0; k < 3; ++k) d.center[k] = fit.center[k];
+    d.voxel_size = fit.voxel_size;
+    d.max_triangles = uint32_t(scene.triangle_count());
+    d.max_bricks = 16384;
+    d.atlas_capacity = 16384;
+    d.exact_brick_max_triangles = 0;
+    std::vector<float> xyz;
+    for (const auto& p : scene.positions) xyz.insert(xyz.end(), {p.x, p.y, p.z});
+    std::vector<uint32_t> reversed;
+    for (size_t t = scene.triangle_count(); t-- > 0;)
+        reversed.insert(reversed.end(), {scene.indices[3 * t], scene.indices[3 * t + 1], scene.indices[3 * t + 2]});
+    bxt::Bench forward(d), backward(d);
+    forward.add_instance(xyz, scene.indices);
+    backward.add_instance(xyz, reversed);
+    forward.bake(1);
+    backward.bake(1);
+    std::vector<uint32_t> map_f = forward.voxel_map(), map_b = backward.voxel_map();
+    std::vector<uint8_t> atlas_f = forward.atlas(), atlas_b = backward.atlas();
+    EXPECT_GT(brick_entries(map_f).size(), 5000u);
+    expect_same_content(map_f, forward.view(map_f, atlas_f), map_b, backward.view(map_b, atlas_b), false);
+}
+
 // Budgets: a brick budget below the scene's brick count defers work; later updates (stats read in between,
 // see bx_update) finish the bake, with the same result per voxel as one update with an ample budget.
 TEST_F(PassesOther, BrickBudgetDefersAndLaterUpdatesFinish) {
