@@ -827,7 +827,9 @@ TEST_F(PassesOther, ScrollingMatchesAFreshBakeAtTheNewCentre) {
             }
         }
         EXPECT_EQ(differ, 0u) << "rays that hit in one context and miss in the other";
-        if (at[0] < 50) EXPECT_GT(both, 50u) << "rays that hit the boxes in both";  // not after the teleport away
+        if (at[0] < 50) {  // not after the teleport away
+            EXPECT_GT(both, 50u) << "rays that hit the boxes in both";
+        }
     }
 }
 
