@@ -4,7 +4,8 @@
 usage: python3 tools/plot_bench.py SWEEP.csv OUT_DIR
 
 Writes into OUT_DIR (matplotlib, Agg backend, no display needed):
-  bake_vs_error.png       x: bake ms (log), y: distance near p99 (brixels, log). Brixel: one point per row,
+  bake_vs_error.png       x: bake ms (log), y: distance near p99 (left) and local p99 / OpenVDB band p99
+                          (right) (brixels, log). Brixel: one point per row,
                           labelled by its setting (the bunny) or its mesh; OpenVDB (meshToLevelSet at voxel =
                           brixel): one marker per distinct (mesh, voxel size), x = openvdb_ms, y = openvdb_error_p99.
                           Rows without distance figures (--no-accuracy, empty cells) are left out.
@@ -109,31 +110,39 @@ def no_data(ax, what):
     ax.text(0.5, 0.5, "no %s in this sweep" % what, ha="center", va="center", transform=ax.transAxes, color="0.4")
 
 
-def plot_bake_vs_error(plt, rows, out):
-    fig, ax = plt.subplots(figsize=(9, 6))
-    pts = [r for r in rows if num(r, "bake_ms") and num(r, "near_p99") is not None]
-    xy = [(num(r, "bake_ms"), max(num(r, "near_p99"), FLOOR_NEAR), label(r)) for r in pts]
+def bake_error_panel(ax, rows, brixel_col, vdb_col, ylabel, title):
+    pts = [r for r in rows if num(r, "bake_ms") and num(r, brixel_col) is not None]
+    xy = [(num(r, "bake_ms"), max(num(r, brixel_col), FLOOR_NEAR), label(r)) for r in pts]
     if xy:
         ax.scatter([p[0] for p in xy], [p[1] for p in xy], color="C0", marker="o", zorder=3)
     annotate_all(ax, xy)
     if pts:
         ax.scatter([], [], color="C0", marker="o", label="Brixel (one point per row)")
-    vdb = distinct_peers(rows, "openvdb_ms", "openvdb_error_p99")
+    vdb = distinct_peers(rows, "openvdb_ms", vdb_col)
     for i, r in enumerate(vdb):
-        ax.scatter([num(r, "openvdb_ms")], [max(num(r, "openvdb_error_p99"), FLOOR_NEAR)], color="C3",
+        ax.scatter([num(r, "openvdb_ms")], [max(num(r, vdb_col), FLOOR_NEAR)], color="C3",
                    marker=MARKERS[i % len(MARKERS)], s=50, zorder=3, label="OpenVDB " + peer_name(peer_key(r)))
-    skipped = [label(r) for r in rows if num(r, "near_p99") is None]
     if not pts and not vdb:
         no_data(ax, "bake time with a distance error")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("bake time (ms, log)")
-    ax.set_ylabel("distance near p99 (brixels, log; < %g drawn at %g)" % (FLOOR_NEAR, FLOOR_NEAR))
-    ax.set_title("Bake time vs distance error (OpenVDB: meshToLevelSet at voxel = brixel)" +
-                 ("\nno distance figures (not measured): " + ", ".join(skipped) if skipped else ""), fontsize=10)
+    ax.set_ylabel(ylabel + " (brixels, log; < %g drawn at %g)" % (FLOOR_NEAR, FLOOR_NEAR))
+    ax.set_title(title, fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
     if pts or vdb:
-        ax.legend(fontsize=7, loc="best")
+        ax.legend(fontsize=6, loc="best")
+
+
+def plot_bake_vs_error(plt, rows, out):
+    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(15, 6))
+    bake_error_panel(ax0, rows, "near_p99", "openvdb_error_p99", "distance near p99",
+                     "near: samples within 1 brixel of the surface (Brixel: R8 quantisation floor 0.027)")
+    bake_error_panel(ax1, rows, "local_p99", "openvdb_error_band_p99", "local p99 (Brixel) / band p99 (OpenVDB)",
+                     "every stored sample: Brixel's non-saturated brixels, OpenVDB's narrow band")
+    skipped = [label(r) for r in rows if num(r, "near_p99") is None]
+    fig.suptitle("Bake time vs distance error (OpenVDB: meshToLevelSet at voxel = brixel)" +
+                 ("\nno distance figures (not measured): " + ", ".join(skipped) if skipped else ""), fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "bake_vs_error.png"), dpi=120)
     plt.close(fig)
