@@ -12,8 +12,8 @@
 //     BX_EMIT_BAND is exact: its nearest triangle's box, grown by the band, holds it.
 //  2. Seeds (a jump flood, steps 4, 2, 1 over the 26 neighbours): every brixel outside the band takes the
 //     exact band brixel q (a neighbour's seed, or the neighbour itself) with the smallest d(q) + |p - q|.
-//  3. Finish: a brixel outside the band gets its exact distance to the nearest triangle of its seed (and
-//     keeps its own emitted key when that is smaller). Every value is the exact distance to a real triangle
+//  3. Finish: a brixel outside the band gets the smallest exact distance to the nearest triangles of its
+//     own and its 6 face neighbours' seeds (and keeps its own emitted key when that is smaller). Every value is the exact distance to a real triangle
 //     of the brick, never below the true local distance; the seed only risks picking a slightly farther
 //     triangle. (Bricks with more than BX_SORTED_REFS references skip the sort and finish with d(q) +
 //     |p - q| itself, also an upper bound.)
@@ -209,7 +209,8 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     GroupMemoryBarrierWithGroupSync();
 
     // 3. Finish (into cells[1]): the smallest of the emitted key and the exact keys to the nearest triangles
-    // of the seeds around the brixel (its own and its 26 neighbours'; a band neighbour is its own seed).
+    // of the seeds around the brixel (its own and its 6 face neighbours'; a band neighbour is its own seed;
+    // all 26 neighbours gave the same figures on the conformance and benchmark meshes, 20% slower).
     // Neighbouring seeds mostly share their triangle: only a change of triangle costs an evaluation.
     // Unsorted bricks (more than BX_SORTED_REFS references) take d(seed) + |p - seed| with the seed's side.
     {
@@ -226,8 +227,10 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
                 key = min(key, bx_key_with_distance(d, cells[0][own]));
             }
             uint last0 = 0xFFFFFFFFu, last1 = 0xFFFFFFFFu;
-            for (int nb = 0; nb < (sorted ? 27 : 0); ++nb) {  // one flat loop (see voxelize.hlsli)
-                int3 q = c + (int3(nb % 3, (nb / 3) % 3, nb / 9) - 1);
+            for (int nb = 0; nb < (sorted ? 7 : 0); ++nb) {  // itself and its 6 face neighbours
+                int axis = (nb - 1) >> 1;
+                int3 unit = int3(axis == 0 ? 1 : 0, axis == 1 ? 1 : 0, axis == 2 ? 1 : 0);
+                int3 q = c + (nb == 0 ? int3(0, 0, 0) : ((nb & 1) != 0 ? unit : -unit));
                 if (all(q >= 0) && all(q <= 7)) {
                     uint qi = bx_sample_index((uint3)q);
                     uint seed = seeds[src][qi];
