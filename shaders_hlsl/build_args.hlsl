@@ -8,33 +8,26 @@
 [[vk::binding(1, 0)]] RWStructuredBuffer<uint> args;
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
 
+// Arguments of `groups` groups at args[at..at+3], as a 2D grid within the limit; the grid width goes to
+// counter `width_counter` (at least 1, the passes divide by it).
+void write_args(uint at, uint groups, uint width_counter)
+{
+    uint x = min(groups, pc.max_group_count);
+    args[at + 0u] = x;
+    args[at + 1u] = x == 0u ? 1u : (groups + x - 1u) / x;
+    args[at + 2u] = 1u;
+    args[at + 3u] = 0u;
+    counters[width_counter] = max(x, 1u);
+}
+
 [numthreads(1, 1, 1)]
 void main()
 {
     uint n = min(counters[BX_COUNTER_BUILD_COUNT], pc.build_capacity);
     counters[BX_COUNTER_BUILD_COUNT] = n;
-    uint x = min(n, pc.max_group_count);
-    uint y = x == 0u ? 1u : (n + x - 1u) / x;
-    args[0] = x;
-    args[1] = y;
-    args[2] = 1u;
-    args[3] = 0u;
-    counters[BX_COUNTER_BRICK_GROUPS_X] = max(x, 1u);
-    // The heavy list (emit_sdf): arguments at args[4..7].
-    uint h = min(counters[BX_COUNTER_HEAVY_COUNT], n);
+    write_args(0u, n, BX_COUNTER_BRICK_GROUPS_X);
+    uint h = min(counters[BX_COUNTER_HEAVY_COUNT], n);  // the heavy list (emit_sdf)
     counters[BX_COUNTER_HEAVY_COUNT] = h;
-    uint hx = min(h, pc.max_group_count);
-    args[4] = hx;
-    args[5] = hx == 0u ? 1u : (h + hx - 1u) / hx;
-    args[6] = 1u;
-    args[7] = 0u;
-    counters[BX_COUNTER_HEAVY_GROUPS_X] = max(hx, 1u);
-    // brick_aabb, one thread per build slot: args[8..11].
-    uint g = (n + BX_GROUP_1D - 1u) / BX_GROUP_1D;
-    uint gx = min(g, pc.max_group_count);
-    args[8] = gx;
-    args[9] = gx == 0u ? 1u : (g + gx - 1u) / gx;
-    args[10] = 1u;
-    args[11] = 0u;
-    counters[BX_COUNTER_SLOT_GROUPS_X] = max(gx, 1u);
+    write_args(4u, h, BX_COUNTER_HEAVY_GROUPS_X);
+    write_args(8u, (n + BX_GROUP_1D - 1u) / BX_GROUP_1D, BX_COUNTER_SLOT_GROUPS_X);  // brick_aabb
 }
