@@ -91,6 +91,21 @@ double parse_number(const std::string& flag, const std::string& text, bool integ
     return v;
 }
 
+// An integer option in [lo, hi] (UsageError otherwise).
+uint32_t integer_in(const std::string& flag, const std::string& text, double lo, double hi) {
+    double v = parse_number(flag, text, true);
+    if (v < lo || v > hi)
+        throw UsageError{flag + " must be in " + std::to_string(uint64_t(lo)) + ".." + std::to_string(uint64_t(hi))};
+    return uint32_t(v);
+}
+
+// A number option > 0 (UsageError otherwise).
+float positive(const std::string& flag, const std::string& text) {
+    double v = parse_number(flag, text, false);
+    if (!(v > 0)) throw UsageError{flag + " must be > 0"};
+    return float(v);
+}
+
 struct Args {
     std::string mesh, json, image;
     bxc::ConformOptions options;
@@ -105,21 +120,13 @@ Args parse_conform(int argc, char** argv) {
             return argv[++i];
         };
         if (arg == "--voxel-size") {
-            double v = parse_number(arg, value(), false);
-            if (!(v > 0)) throw UsageError{"--voxel-size must be > 0"};
-            a.options.voxel_size = float(v);
+            a.options.voxel_size = positive(arg, value());
         } else if (arg == "--cascades") {
-            double v = parse_number(arg, value(), true);
-            if (v < 1 || v > BX_MAX_CASCADES) throw UsageError{"--cascades must be in 1..8"};
-            a.options.cascades = uint32_t(v);
+            a.options.cascades = integer_in(arg, value(), 1, BX_MAX_CASCADES);
         } else if (arg == "--max-bricks-per-update") {
-            double v = parse_number(arg, value(), true);
-            if (v < 1 || v > 16777216) throw UsageError{"--max-bricks-per-update must be in 1..16777216"};
-            a.options.bake.max_bricks_per_update = uint32_t(v);
+            a.options.bake.max_bricks_per_update = integer_in(arg, value(), 1, 16777216);
         } else if (arg == "--rays") {
-            double v = parse_number(arg, value(), true);
-            if (v < 1 || v > 100000000) throw UsageError{"--rays must be in 1..100000000"};
-            a.options.rays = uint32_t(v);
+            a.options.rays = integer_in(arg, value(), 1, 100000000);
         } else if (arg == "--seed") {
             a.options.seed = uint64_t(parse_number(arg, value(), true));
         } else if (arg == "--json") {
@@ -172,9 +179,7 @@ SoakArgs parse_soak(int argc, char** argv) {
             return argv[++i];
         };
         if (arg == "--frames") {
-            double v = parse_number(arg, value(), true);
-            if (v < 1 || v > 10000000) throw UsageError{"--frames must be in 1..10000000"};
-            a.options.frames = uint32_t(v);
+            a.options.frames = integer_in(arg, value(), 1, 10000000);
         } else if (arg == "--seed") {
             a.options.seed = uint64_t(parse_number(arg, value(), true));
         } else if (arg == "--json") {
@@ -207,29 +212,19 @@ BenchArgs parse_bench(int argc, char** argv) {
             return argv[++i];
         };
         if (arg == "--voxel-size") {
-            double v = parse_number(arg, value(), false);
-            if (!(v > 0)) throw UsageError{"--voxel-size must be > 0"};
-            a.options.voxel_size = float(v);
+            a.options.voxel_size = positive(arg, value());
             a.single_only.push_back(arg);
         } else if (arg == "--rays") {
-            double v = parse_number(arg, value(), true);
-            if (v < 1 || v > 100000000) throw UsageError{"--rays must be in 1..100000000"};
-            a.options.rays = uint32_t(v);
-            a.sweep_options.rays = uint32_t(v);
+            a.options.rays = integer_in(arg, value(), 1, 100000000);
+            a.sweep_options.rays = a.options.rays;
         } else if (arg == "--repeat") {
-            double v = parse_number(arg, value(), true);
-            if (v < 1 || v > 1000) throw UsageError{"--repeat must be in 1..1000"};
-            a.options.repeat = uint32_t(v);
-            a.sweep_options.repeat = uint32_t(v);
+            a.options.repeat = integer_in(arg, value(), 1, 1000);
+            a.sweep_options.repeat = a.options.repeat;
         } else if (arg == "--max-iterations") {
-            double v = parse_number(arg, value(), true);
-            if (v < 1 || v > 1000000) throw UsageError{"--max-iterations must be in 1..1000000"};
-            a.options.bake.max_iterations = uint32_t(v);
+            a.options.bake.max_iterations = integer_in(arg, value(), 1, 1000000);
             a.single_only.push_back(arg);
         } else if (arg == "--exact-max-triangles") {
-            double v = parse_number(arg, value(), true);
-            if (v > 128) throw UsageError{"--exact-max-triangles must be in 0..128"};
-            a.options.bake.exact_brick_max_triangles = uint32_t(v);
+            a.options.bake.exact_brick_max_triangles = integer_in(arg, value(), 0, BX_EXACT_BRICK_MAX_TRIANGLES_LIMIT);
             a.single_only.push_back(arg);
         } else if (arg == "--seed") {
             a.options.seed = uint64_t(parse_number(arg, value(), true));
