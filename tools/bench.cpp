@@ -14,6 +14,7 @@
 #include "brixel_conformance/ground_truth.h"
 #include "brixel_conformance/json.h"
 #include "brixel_conformance/rays.h"
+#include "brixel_conformance/stats.h"
 #if BRIXEL_BENCH_PEERS
 #include "brixel_bench/peers.h"
 #endif
@@ -22,13 +23,6 @@ namespace bxbench {
 namespace {
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-double median(std::vector<double> v) {
-    if (v.empty()) return kNaN;
-    std::sort(v.begin(), v.end());
-    size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 std::string fmt(double v, const char* f = "%.3f") {
     if (!std::isfinite(v)) return "n/a";
@@ -86,8 +80,8 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
             if (rb.profile.dispatches[p]) pass_runs[bx_pass_name(bx_pass(p))].push_back(rb.profile.pass_ms[p]);
     }
     const bxc::BakeReadback& rb = field->readback();
-    r.bake_ms = median(r.bake_runs_ms);
-    for (auto& kv : pass_runs) r.bake_passes_ms[kv.first] = median(kv.second);
+    r.bake_ms = bxc::median(r.bake_runs_ms);
+    for (auto& kv : pass_runs) r.bake_passes_ms[kv.first] = bxc::median(kv.second);
     r.updates = rb.updates;
     r.bricks = rb.last_stats.bricks_in_use;
     r.field_bytes = rb.field_bytes;
@@ -106,7 +100,7 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
         hits = field->trace(rays, &ms);
         if (run > 0) trace_runs.push_back(ms);
     }
-    r.trace_ms = median(trace_runs);
+    r.trace_ms = bxc::median(trace_runs);
     r.trace_mrays = double(rays.size()) / r.trace_ms / 1000.0;
     if (log) *log << "brixel trace: " << fmt(r.trace_ms, "%.2f") << " ms for " << rays.size() << " rays\n";
 

@@ -18,6 +18,7 @@
 #include "brixel_conformance/bake.h"
 #include "brixel_conformance/json.h"
 #include "brixel_conformance/scene.h"
+#include "brixel_conformance/stats.h"
 
 namespace bxsoak {
 namespace {
@@ -292,13 +293,6 @@ void brick_bytes(const Snapshot& s, uint32_t b, uint8_t out[BX_BRICK_SAMPLES]) {
             }
 }
 
-double median(std::vector<double> v) {
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 std::string num(double v) {
     if (!std::isfinite(v)) return "null";
     std::ostringstream o;
@@ -408,8 +402,8 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
         }
         bx_context_destroy(ctx);
     }
-    const double full_ms = median(full), nochange_ms = median(nochange), scroll_ms = median(scroll),
-                 dynamic_ms = median(dynamic);
+    const double full_ms = bxc::median(full), nochange_ms = bxc::median(nochange), scroll_ms = bxc::median(scroll),
+                 dynamic_ms = bxc::median(dynamic);
 
     // ---- The soak context: small brick budget, atlas for everything ---------------------------------
     Budgets small = ample;

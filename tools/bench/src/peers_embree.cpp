@@ -15,12 +15,6 @@ namespace bxb {
 
 namespace {
 
-double median_of(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 void on_error(void* user, RTCError code, const char* message) {
     auto* error = static_cast<std::string*>(user);
     if (error->empty()) *error = "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "");
@@ -108,7 +102,7 @@ EmbreeResult run_embree(const bxc::Scene& scene, const std::vector<bx_ray>& rays
         rtcReleaseDevice(device);
         throw std::runtime_error("run_embree: " + error);
     }
-    result.build_ms = median_of(build_runs);
+    result.build_ms = bxc::median(build_runs);
 
     result.t.assign(rays.size(), -1.0f);
     size_t workers = std::max<size_t>(1, std::min<size_t>(result.threads, rays.size()));
@@ -129,7 +123,7 @@ EmbreeResult run_embree(const bxc::Scene& scene, const std::vector<bx_ray>& rays
     rtcReleaseDevice(device);
     if (!error.empty()) throw std::runtime_error("run_embree: " + error);
 
-    result.ms = median_of(result.runs_ms);
+    result.ms = bxc::median(result.runs_ms);
     result.mrays = result.ms > 0 ? double(rays.size()) / result.ms / 1000.0 : 0.0;
     for (float t : result.t) result.hits += t >= 0.0f ? 1 : 0;
     return result;

@@ -26,12 +26,6 @@ namespace {
 // At most this many active voxels are checked against the ground truth (peers.h).
 constexpr uint64_t kMaxCheckedVoxels = 4194304;
 
-double median_of(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 uint32_t resolve_threads(uint32_t threads) {
     if (threads) return threads;
     unsigned n = std::thread::hardware_concurrency();
@@ -87,7 +81,7 @@ OpenVdbResult run_openvdb(const bxc::Scene& scene, const bxc::GroundTruth& truth
             if (run > 0) result.runs_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
         }
     }
-    result.ms = median_of(result.runs_ms);
+    result.ms = bxc::median(result.runs_ms);
     result.bytes = uint64_t(grid->memUsage());
     result.active_voxels = uint64_t(grid->activeVoxelCount());
 

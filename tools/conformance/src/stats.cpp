@@ -7,6 +7,8 @@
 
 namespace bxc {
 
+double median(std::vector<double> values) { return percentile(values, 0.5); }
+
 double percentile(std::vector<double>& values, double q) {
     if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
     q = std::min(1.0, std::max(0.0, q));

@@ -18,6 +18,10 @@ struct Summary {
 // (position q * (n - 1) in the sorted samples). `values` is reordered. NaN when empty.
 double percentile(std::vector<double>& values, double q);
 
+// The median (percentile 0.5: the mean of the two middle values for an even count) of a copy of the
+// samples. NaN when empty.
+double median(std::vector<double> values);
+
 // count, p50, p99 and max of the samples (reordered).
 Summary summarize(std::vector<double>& values);
 
