@@ -114,18 +114,48 @@ float bx_encode_key(uint key)
 #define BX_SURFACE_SAMPLE_BRIXELS 0.9f
 bool bx_is_surface_sample(float v) { return abs(bx_decode_distance(v)) * (float)BX_BRICK_CELLS <= BX_SURFACE_SAMPLE_BRIXELS; }
 
+// One thread's share of a brick's surface box (sample coordinates 0..7): the box of the surface samples
+// it wrote (bx_brick_sample); `any` is false while it wrote none.
+struct bx_surface_box {
+    uint3 lo;
+    uint3 hi;
+    bool any;
+};
+bx_surface_box bx_empty_surface_box()
+{
+    bx_surface_box b;
+    b.lo = uint3(BX_BRICK_RES, BX_BRICK_RES, BX_BRICK_RES);
+    b.hi = uint3(0u, 0u, 0u);
+    b.any = false;
+    return b;
+}
+
+// The atlas value of sample c (sample coordinates) whose winning key is `key`; grows the thread's surface
+// box when the sample is a surface sample. The caller stores the value (the atlas is its own binding).
+float bx_brick_sample(uint key, uint3 c, inout bx_surface_box box)
+{
+    float v = bx_encode_key(key);
+    if (bx_is_surface_sample(v)) {
+        box.lo = min(box.lo, c);
+        box.hi = max(box.hi, c);
+        box.any = true;
+    }
+    return v;
+}
+
 // Box scratch of the per-brick passes: BX_BRICK_BOX_UINTS per build slot, zeroed by allocate. Entries
 // 0..2 hold max(BX_BRICK_RES - lo), entries 3..5 max(hi + 1) over the brick's surface samples (sample
-// coordinates 0..7), so 0 means "no surface sample" and every merge is an InterlockedMax.
-#define BX_MERGE_BRICK_BOX(boxes, slot, lo, hi)                                   \
-    {                                                                             \
+// coordinates 0..7), so 0 means "no surface sample" and every merge is an InterlockedMax. Merges a
+// thread's bx_surface_box (nothing when it holds no surface sample).
+#define BX_MERGE_BRICK_BOX(boxes, slot, box)                                      \
+    if ((box).any) {                                                              \
         uint bx_base_ = (slot) * BX_BRICK_BOX_UINTS;                              \
-        InterlockedMax(boxes[bx_base_ + 0u], BX_BRICK_RES - (lo).x);              \
-        InterlockedMax(boxes[bx_base_ + 1u], BX_BRICK_RES - (lo).y);              \
-        InterlockedMax(boxes[bx_base_ + 2u], BX_BRICK_RES - (lo).z);              \
-        InterlockedMax(boxes[bx_base_ + 3u], (hi).x + 1u);                        \
-        InterlockedMax(boxes[bx_base_ + 4u], (hi).y + 1u);                        \
-        InterlockedMax(boxes[bx_base_ + 5u], (hi).z + 1u);                        \
+        InterlockedMax(boxes[bx_base_ + 0u], BX_BRICK_RES - (box).lo.x);          \
+        InterlockedMax(boxes[bx_base_ + 1u], BX_BRICK_RES - (box).lo.y);          \
+        InterlockedMax(boxes[bx_base_ + 2u], BX_BRICK_RES - (box).lo.z);          \
+        InterlockedMax(boxes[bx_base_ + 3u], (box).hi.x + 1u);                    \
+        InterlockedMax(boxes[bx_base_ + 4u], (box).hi.y + 1u);                    \
+        InterlockedMax(boxes[bx_base_ + 5u], (box).hi.z + 1u);                    \
     }
 
 #endif // BX_COMMON_HLSLI

@@ -63,18 +63,10 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         }
     }
     uint3 origin = bx_brick_origin(e.brick, pc.atlas_bricks);
-    uint3 lo = uint3(BX_BRICK_RES, BX_BRICK_RES, BX_BRICK_RES);
-    uint3 hi = uint3(0u, 0u, 0u);
-    bool any_surface = false;
+    bx_surface_box box = bx_empty_surface_box();
     for (uint k3 = 0; k3 < PER_THREAD; ++k3) {
         uint3 c = bx_sample_coord(tid + k3 * BX_GROUP_1D);
-        float v = bx_encode_key(best_key[k3]);
-        atlas[origin + c] = v;
-        if (bx_is_surface_sample(v)) {
-            lo = min(lo, c);
-            hi = max(hi, c);
-            any_surface = true;
-        }
+        atlas[origin + c] = bx_brick_sample(best_key[k3], c, box);
     }
-    if (any_surface) BX_MERGE_BRICK_BOX(brick_boxes, slot, lo, hi);
+    BX_MERGE_BRICK_BOX(brick_boxes, slot, box);
 }

@@ -52,6 +52,25 @@ uint bx_key_with_distance(float d, uint from)
     return (dq << 17) | (from & 0x1FFFFu);
 }
 
+// Is a brixel with emitted key `key` a seed (an exact band brixel)?
+bool bx_is_seed(uint key, float band_voxels)
+{
+    return key != BX_KEY_NONE && abs(bx_key_distance(key)) <= band_voxels;
+}
+
+// The seed that neighbour qi offers in ping-pong copy src: its own seed, or itself when it is a seed.
+uint bx_offered_seed(uint qi, uint src, float band_voxels)
+{
+    uint seed = seeds[src][qi];
+    return seed == BX_NO_SEED && bx_is_seed(cells[0][qi], band_voxels) ? qi : seed;
+}
+
+// d(seed) + |c - seed| (voxels) for brixel c: an upper bound on its distance through seed.
+float bx_seed_distance(int3 c, uint seed)
+{
+    return abs(bx_key_distance(cells[0][seed])) + length((float3)(c - (int3)bx_sample_coord(seed))) * (1.0f / (float)BX_BRICK_CELLS);
+}
+
 // The key of point p against triangle t of the triangle buffer.
 uint bx_key_to_triangle(float3 p, uint t)
 {
@@ -164,7 +183,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         cells[1][s] = key;
         seeds[0][s] = BX_NO_SEED;
         seeds[1][s] = BX_NO_SEED;
-        if (key == BX_KEY_NONE || abs(bx_key_distance(key)) > band_voxels) {
+        if (!bx_is_seed(key, band_voxels)) {
             uint at;
             InterlockedAdd(fill_count, 1u, at);
             order_key[at] = s;  // at < 512: a heavy brick's voxel holds a triangle, so some brixel is in the band
@@ -180,21 +199,13 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             uint s = order_key[j2];
             int3 c = (int3)bx_sample_coord(s);
             uint best_seed = seeds[src][s];
-            float best_d = best_seed == BX_NO_SEED
-                               ? 1.0e30f
-                               : abs(bx_key_distance(cells[0][best_seed])) +
-                                     length((float3)(c - (int3)bx_sample_coord(best_seed))) * inv_cells;
+            float best_d = best_seed == BX_NO_SEED ? 1.0e30f : bx_seed_distance(c, best_seed);
             for (int nb = 0; nb < 27; ++nb) {  // one flat loop (see voxelize.hlsli)
                 int3 q = c + (int3(nb % 3, (nb / 3) % 3, nb / 9) - 1) * step;
                 if (all(q >= 0) && all(q <= 7) && nb != 13) {
-                    uint qi = bx_sample_index((uint3)q);
-                    uint seed = seeds[src][qi];
-                    uint kq = cells[0][qi];
-                    // The neighbour's seed, or the neighbour itself when it is a band brixel.
-                    if (seed == BX_NO_SEED && kq != BX_KEY_NONE && abs(bx_key_distance(kq)) <= band_voxels) seed = qi;
+                    uint seed = bx_offered_seed(bx_sample_index((uint3)q), src, band_voxels);
                     if (seed != BX_NO_SEED) {
-                        float d = abs(bx_key_distance(cells[0][seed])) +
-                                  length((float3)(c - (int3)bx_sample_coord(seed))) * inv_cells;
+                        float d = bx_seed_distance(c, seed);
                         if (d < best_d) {
                             best_d = d;
                             best_seed = seed;
@@ -221,21 +232,14 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             float3 p = voxel + (float3)c * inv_cells;
             uint key = cells[0][s];  // emitted (a real triangle's, or none)
             uint own = seeds[src][s];
-            if (!sorted && own != BX_NO_SEED) {
-                float d = abs(bx_key_distance(cells[0][own])) +
-                          length((float3)(c - (int3)bx_sample_coord(own))) * inv_cells;
-                key = min(key, bx_key_with_distance(d, cells[0][own]));
-            }
+            if (!sorted && own != BX_NO_SEED) key = min(key, bx_key_with_distance(bx_seed_distance(c, own), cells[0][own]));
             uint last0 = 0xFFFFFFFFu, last1 = 0xFFFFFFFFu;
             for (int nb = 0; nb < (sorted ? 7 : 0); ++nb) {  // itself and its 6 face neighbours
                 int axis = (nb - 1) >> 1;
                 int3 unit = int3(axis == 0 ? 1 : 0, axis == 1 ? 1 : 0, axis == 2 ? 1 : 0);
                 int3 q = c + (nb == 0 ? int3(0, 0, 0) : ((nb & 1) != 0 ? unit : -unit));
                 if (all(q >= 0) && all(q <= 7)) {
-                    uint qi = bx_sample_index((uint3)q);
-                    uint seed = seeds[src][qi];
-                    uint kq = cells[0][qi];
-                    if (seed == BX_NO_SEED && kq != BX_KEY_NONE && abs(bx_key_distance(kq)) <= band_voxels) seed = qi;
+                    uint seed = bx_offered_seed(bx_sample_index((uint3)q), src, band_voxels);
                     uint tri = seed == BX_NO_SEED ? 0xFFFFFFFFu : nearest[seed];
                     tri = tri == 0xFFFFFFFFu ? tri : (tri & 0x7FFFu);
                     if (tri != 0xFFFFFFFFu && tri != last0 && tri != last1) {
@@ -252,19 +256,11 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
 
     // 4. Atlas and surface box.
     uint3 origin = bx_brick_origin(e.brick, pc.atlas_bricks);
-    uint3 blo = uint3(BX_BRICK_RES, BX_BRICK_RES, BX_BRICK_RES);
-    uint3 bhi = uint3(0u, 0u, 0u);
-    bool any_surface = false;
+    bx_surface_box box = bx_empty_surface_box();
     for (uint k5 = 0; k5 < PER_THREAD; ++k5) {
         uint s = tid + k5 * BX_GROUP_1D;
         uint3 c = bx_sample_coord(s);
-        float v = bx_encode_key(cells[1][s]);
-        atlas[origin + c] = v;
-        if (bx_is_surface_sample(v)) {
-            blo = min(blo, c);
-            bhi = max(bhi, c);
-            any_surface = true;
-        }
+        atlas[origin + c] = bx_brick_sample(cells[1][s], c, box);
     }
-    if (any_surface) BX_MERGE_BRICK_BOX(brick_boxes, slot, blo, bhi);
+    BX_MERGE_BRICK_BOX(brick_boxes, slot, box);
 }
