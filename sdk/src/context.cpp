@@ -11,7 +11,7 @@ namespace {
 constexpr uint64_t kTriangleBytes = 48;  // 3 float4 per triangle (transform.hlsl)
 
 struct Sizes {
-    uint64_t counters, triangles, voxel_scratch, refs, build_list, heavy_list, args, scratch, voxel_map, free_list,
+    uint64_t counters, triangles, voxel_scratch, refs, build_list, heavy_list, args, box_scratch, voxel_map, free_list,
         brick_aabbs, tree, cascade_infos, gate_args, atlas;
     uint32_t atlas_bricks[3];
 };
@@ -48,7 +48,7 @@ void compute_sizes(const bx_context_desc& d, uint32_t max_dim, Sizes& s, bool& a
     s.build_list = (uint64_t)d.max_bricks_per_update * sizeof(bx_build_entry);
     s.heavy_list = (uint64_t)d.max_bricks_per_update * 4ull;
     s.args = 48;  // three indirect argument sets: per brick, per heavy brick, per 64 bricks
-    s.scratch = (uint64_t)d.max_bricks_per_update * BX_BRICK_BOX_UINTS * 4ull;  // surface boxes
+    s.box_scratch = (uint64_t)d.max_bricks_per_update * BX_BRICK_BOX_UINTS * 4ull;  // surface boxes
     s.voxel_map = (uint64_t)d.cascade_count * BX_CASCADE_VOXELS * 4ull;
     s.free_list = (uint64_t)d.atlas_brick_capacity * 4ull;
     s.brick_aabbs = (uint64_t)d.atlas_brick_capacity * 8ull;
@@ -62,7 +62,7 @@ void compute_sizes(const bx_context_desc& d, uint32_t max_dim, Sizes& s, bool& a
 
 uint64_t total_bytes(const Sizes& s)
 {
-    return s.counters + s.triangles + 3 * s.voxel_scratch + s.refs + s.build_list + s.heavy_list + s.args + s.scratch + s.voxel_map +
+    return s.counters + s.triangles + 3 * s.voxel_scratch + s.refs + s.build_list + s.heavy_list + s.args + s.box_scratch + s.voxel_map +
            s.free_list + s.brick_aabbs + s.tree + s.cascade_infos + s.gate_args + s.atlas;
 }
 
@@ -273,7 +273,7 @@ extern "C" bx_result bx_context_create(const bx_context_desc* desc, bx_context**
         {&ctx->build_list, s.build_list, S, "brixel.build_list"},
         {&ctx->dispatch_args, s.args, S | BX_BUFFER_USAGE_INDIRECT, "brixel.dispatch_args"},
         {&ctx->heavy_list, s.heavy_list, S, "brixel.heavy_list"},
-        {&ctx->box_scratch, s.scratch, S, "brixel.box_scratch"},
+        {&ctx->box_scratch, s.box_scratch, S, "brixel.box_scratch"},
         {&ctx->voxel_map, s.voxel_map, S | R, "brixel.voxel_map"},
         {&ctx->free_list, s.free_list, S | R, "brixel.free_list"},
         {&ctx->brick_aabbs, s.brick_aabbs, S | R, "brixel.brick_aabbs"},
