@@ -75,7 +75,7 @@ typedef struct bx_context_desc {
 } bx_context_desc;
 
 /* Fill desc with defaults: one static cascade of voxel_size 1 at the origin, 1024 instances,
- * 2^19 triangles, 2^21 references and 8192 bricks per update, exact_brick_max_triangles 32, 32768 atlas bricks (about 86 MiB of GPU
+ * 2^19 triangles, 2^21 references and 8192 bricks per update, exact_brick_max_triangles 32, 32768 atlas bricks (about 53 MiB of GPU
  * memory, see bx_context_gpu_bytes). backend is set to NULL. */
 void bx_context_desc_defaults(bx_context_desc* desc);
 
