@@ -80,87 +80,37 @@ float2 bx_ray_packed_box(float3 o, float3 inv_d, uint2 box)
     return bx_ray_box(o, inv_d, lo, hi);
 }
 
-float bx_trilinear(float s[8], float3 f)
+// Trilinear interpolation of a cell's corners: lo = corners 0..3, hi = corners 4..7, corner i at offset
+// (i & 1, (i >> 1) & 1, i >> 2); f: position inside the cell (0..1 per axis).
+float bx_trilinear(float4 lo, float4 hi, float3 f)
 {
-    float x00 = lerp(s[0], s[1], f.x), x10 = lerp(s[2], s[3], f.x);
-    float x01 = lerp(s[4], s[5], f.x), x11 = lerp(s[6], s[7], f.x);
+    float x00 = lerp(lo.x, lo.y, f.x), x10 = lerp(lo.z, lo.w, f.x);
+    float x01 = lerp(hi.x, hi.y, f.x), x11 = lerp(hi.z, hi.w, f.x);
     return lerp(lerp(x00, x10, f.y), lerp(x01, x11, f.y), f.z);
 }
 
-float3 bx_trilinear_gradient(float s[8], float3 f)
+float3 bx_trilinear_gradient(float4 lo, float4 hi, float3 f)
 {
-    float gx = lerp(lerp(s[1] - s[0], s[3] - s[2], f.y), lerp(s[5] - s[4], s[7] - s[6], f.y), f.z);
-    float gy = lerp(lerp(s[2] - s[0], s[3] - s[1], f.x), lerp(s[6] - s[4], s[7] - s[5], f.x), f.z);
-    float gz = lerp(lerp(s[4] - s[0], s[5] - s[1], f.x), lerp(s[6] - s[2], s[7] - s[3], f.x), f.y);
+    float gx = lerp(lerp(lo.y - lo.x, lo.w - lo.z, f.y), lerp(hi.y - hi.x, hi.w - hi.z, f.y), f.z);
+    float gy = lerp(lerp(lo.z - lo.x, lo.w - lo.y, f.x), lerp(hi.z - hi.x, hi.w - hi.y, f.x), f.z);
+    float gz = lerp(lerp(hi.x - lo.x, hi.y - lo.y, f.x), lerp(hi.z - lo.z, hi.w - lo.w, f.x), f.y);
     return float3(gx, gy, gz);
 }
 
-// Walk the brixel cells of one brick along the ray, for t in [ta, tb]. o, d: ray in voxel units.
-bool bx_march_brick(float3 o, float3 d, float ta, float tb, float3 voxel, uint brick, uint3 atlas_bricks,
-                    float eps_t, inout uint iterations, uint max_iterations, out float t_hit, out float3 normal)
+// Distance (brixels) of the atlas texel at `texel`.
+float bx_atlas_brixels(int3 texel)
 {
-    t_hit = -1.0f;
-    normal = float3(0.0f, 0.0f, 1.0f);
-    const float cells = (float)BX_BRICK_CELLS;
-    float3 qo = (o - voxel) * cells;  // ray in brick-local brixel units
-    float3 qd = d * cells;
-    float3 inv_q = bx_safe_inverse(qd);
-    int3 origin = (int3)bx_brick_origin(brick, atlas_bricks);
-    float t = ta;
-    while (t <= tb && iterations < max_iterations) {
-        ++iterations;
-        float3 q = qo + qd * (t + eps_t);
-        float3 cell = clamp(floor(q), 0.0f, cells - 1.0f);
-        float t_out = max(t, min(tb, bx_exit(qo, inv_q, cell, cell + 1.0f)));
-        float s[8];
-        bool any_pos = false, any_neg = false;
-        [unroll] for (uint i = 0; i < 8u; ++i) {
-            int3 c = (int3)cell + int3(i & 1u, (i >> 1) & 1u, i >> 2);
-            s[i] = bx_decode_distance(bx_atlas.Load(int4(origin + c, 0))) * cells;  // brixels
-            any_pos = any_pos || s[i] > 0.0f;
-            any_neg = any_neg || s[i] <= 0.0f;
-        }
-        if (any_pos && any_neg) {
-            float3 g = bx_trilinear_gradient(s, float3(0.5f, 0.5f, 0.5f));
-            if (dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT) {
-                // Look for the first sign change of the field along [t, t_out] (4 pieces), then bisect.
-                float t0 = t;
-                float f0 = bx_trilinear(s, qo + qd * t0 - cell);
-                for (uint k = 1; k <= 4u; ++k) {
-                    float t1 = lerp(t, t_out, (float)k * 0.25f);
-                    float f1 = bx_trilinear(s, qo + qd * t1 - cell);
-                    if ((f0 > 0.0f) != (f1 > 0.0f)) {
-                        // Bisect the bracket a few times, then interpolate linearly inside what is left.
-                        float lo = t0, hi = t1, flo = f0, fhi = f1;
-                        for (int b = 0; b < BX_TRACE_BISECTIONS; ++b) {
-                            float mid = 0.5f * (lo + hi);
-                            float fm = bx_trilinear(s, qo + qd * mid - cell);
-                            bool same = (fm > 0.0f) == (flo > 0.0f);
-                            lo = same ? mid : lo;
-                            flo = same ? fm : flo;
-                            hi = same ? hi : mid;
-                            fhi = same ? fhi : fm;
-                        }
-                        float denom = flo - fhi;
-                        t_hit = abs(denom) > 1e-30f ? lo + (hi - lo) * saturate(flo / denom) : 0.5f * (lo + hi);
-                        float3 n = bx_trilinear_gradient(s, saturate(qo + qd * t_hit - cell));
-                        normal = dot(n, n) > 0.0f ? normalize(n) : -normalize(d);
-                        if (dot(normal, d) > 0.0f) normal = -normal;
-                        return true;
-                    }
-                    t0 = t1;
-                    f0 = f1;
-                }
-            }
-        }
-        t = t_out + eps_t;
-    }
-    return false;
+    return bx_decode_distance(bx_atlas.Load(int4(texel, 0))) * (float)BX_BRICK_CELLS;
 }
 
 // Walk one cascade along the ray for t in [t0, t1] (o, d, inv_d: the ray in this cascade's voxel units).
 // Returns true on a hit (t_hit, normal, brick). *complete is cleared when the walk met a voxel that is not
 // built yet (BX_VOXEL_UNBUILT) or ran out of iterations: a coarser cascade must then cover this span.
+//
+// One flat loop: each iteration is one step, either of the walk (a tree node or a voxel) or of the march
+// through the brixel cells of the brick the walk entered. On SIMD hardware a nested loop (walk, then a
+// march inside) runs its inner loop for the lanes in a brick while the others wait; one flat loop keeps
+// every lane busy with its own next step.
 bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, float t0, float t1,
                      uint3 atlas_bricks, uint max_iterations, inout uint iterations, inout bool complete,
                      out float t_hit, out float3 normal, out uint brick)
@@ -169,6 +119,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
     normal = float3(0.0f, 0.0f, 0.0f);
     brick = BX_INVALID_BRICK;
     const float res = (float)BX_CASCADE_RES;
+    const float cells = (float)BX_BRICK_CELLS;
     float eps_t = 1e-4f / max(length(d), 1e-30f);  // 1e-4 voxel along the ray
     uint2 root = bx_tree[info.tree_offset + BX_TREE_ROOT];
     float t = t0;
@@ -184,52 +135,138 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
             t = t_end + 1.0f;
         }
     }
-    while (t <= t_end) {
+    // March state, valid while in_brick: the ray in brick-local brixel units (qo, qd, inv_q), the brick's
+    // atlas origin, the cell parameter tc, the end of the march tb and the exit of the voxel tv.
+    bool in_brick = false;
+    float3 qo = float3(0.0f, 0.0f, 0.0f), qd = float3(0.0f, 0.0f, 0.0f), inv_q = float3(0.0f, 0.0f, 0.0f);
+    int3 origin = int3(0, 0, 0);
+    float tc = 0.0f, tb = 0.0f, tv = 0.0f;
+    // The bracket of a hit: cell corners, cell, parameters and field values at both ends.
+    bool hit = false;
+    float4 s_lo = float4(0.0f, 0.0f, 0.0f, 0.0f), s_hi = float4(0.0f, 0.0f, 0.0f, 0.0f);
+    float3 hit_cell = float3(0.0f, 0.0f, 0.0f);
+    float lo = 0.0f, hi = 0.0f, flo = 0.0f, fhi = 0.0f;
+    while (in_brick || t <= t_end) {
         if (iterations >= max_iterations) {
             complete = false;
-            return false;
+            break;
         }
         ++iterations;
-        float3 p = o + d * (t + eps_t);
-        uint3 v = (uint3)clamp(floor(p), 0.0f, res - 1.0f);
-        // Middle node (16^3 voxels).
-        uint3 m = v >> 4;
-        uint2 mbox = bx_tree[info.tree_offset + BX_TREE_MIDDLE_BASE + m.x + 4u * (m.y + 4u * m.z)];
-        float3 mlo = (float3)(m * 16u);
-        float m_exit = max(t, bx_exit(o, inv_d, mlo, mlo + 16.0f));
-        float2 ms = mbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f) : bx_ray_packed_box(o, inv_d, mbox);
-        bool m_skip = ms.x > ms.y || ms.y < t || ms.x > m_exit;
-        if (m_skip && (mbox.y & BX_TREE_UNBUILT_BIT) == 0u) { t = m_exit + eps_t; continue; }
-        // Bottom node (4^3 voxels).
-        uint3 bn = v >> 2;
-        uint2 bbox = bx_tree[info.tree_offset + bn.x + BX_TREE_BOTTOM_RES * (bn.y + BX_TREE_BOTTOM_RES * bn.z)];
-        float3 blo = (float3)(bn * 4u);
-        float b_exit = max(t, bx_exit(o, inv_d, blo, blo + 4.0f));
-        float2 bs = bbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f) : bx_ray_packed_box(o, inv_d, bbox);
-        bool b_skip = bs.x > bs.y || bs.y < t || bs.x > b_exit;
-        if (b_skip && (bbox.y & BX_TREE_UNBUILT_BIT) == 0u) { t = b_exit + eps_t; continue; }
-        // Voxel.
-        float3 vlo = (float3)v;
-        float v_exit = max(t, bx_exit(o, inv_d, vlo, vlo + 1.0f));
-        uint3 slot = bx_storage_voxel(v, info.voxel_offset);
-        uint entry = bx_voxel_map[info.voxel_map_offset + bx_voxel_index(slot)];
-        if (entry == BX_VOXEL_UNBUILT) complete = false;
-        if (entry < BX_INVALID_BRICK) {
-            uint2 b = bx_brick_aabbs[entry];
-            uint3 shift = (v - slot) * BX_BRICK_CELLS;  // storage brixels -> logical brixels (wrapping)
-            uint2 box = bx_pack_aabb(bx_unpack_lo(b) + shift, bx_unpack_hi(b) + shift);
-            float2 s = bx_ray_packed_box(o, inv_d, box);
-            float ta = max(s.x, t);
-            float tb = min(min(s.y, v_exit), t_end);
-            if (ta <= tb && bx_march_brick(o, d, ta, tb, vlo, entry, atlas_bricks, eps_t, iterations,
-                                           max_iterations, t_hit, normal)) {
-                brick = entry;
-                return true;
+        if (in_brick) {
+            // One brixel cell: does the trilinear field cross zero inside it, along [tc, t_out]?
+            float3 q = qo + qd * (tc + eps_t);
+            float3 cell = clamp(floor(q), 0.0f, cells - 1.0f);
+            float t_out = max(tc, min(tb, bx_exit(qo, inv_q, cell, cell + 1.0f)));
+            int3 c = origin + (int3)cell;
+            float4 a = float4(bx_atlas_brixels(c), bx_atlas_brixels(c + int3(1, 0, 0)),
+                              bx_atlas_brixels(c + int3(0, 1, 0)), bx_atlas_brixels(c + int3(1, 1, 0)));
+            float4 b = float4(bx_atlas_brixels(c + int3(0, 0, 1)), bx_atlas_brixels(c + int3(1, 0, 1)),
+                              bx_atlas_brixels(c + int3(0, 1, 1)), bx_atlas_brixels(c + int3(1, 1, 1)));
+            bool any_pos = any(a > 0.0f) || any(b > 0.0f);
+            bool any_neg = any(a <= 0.0f) || any(b <= 0.0f);
+            float3 g = bx_trilinear_gradient(a, b, float3(0.5f, 0.5f, 0.5f));
+            if (any_pos && any_neg && dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT) {
+                // The first sign change of the field among 4 equal pieces of [tc, t_out].
+                float ta = tc, tz = t_out;
+                float f0 = bx_trilinear(a, b, qo + qd * ta - cell);
+                float f1 = bx_trilinear(a, b, qo + qd * lerp(ta, tz, 0.25f) - cell);
+                float f2 = bx_trilinear(a, b, qo + qd * lerp(ta, tz, 0.5f) - cell);
+                float f3 = bx_trilinear(a, b, qo + qd * lerp(ta, tz, 0.75f) - cell);
+                float f4 = bx_trilinear(a, b, qo + qd * tz - cell);
+                bool c1 = (f0 > 0.0f) != (f1 > 0.0f), c2 = (f1 > 0.0f) != (f2 > 0.0f);
+                bool c3 = (f2 > 0.0f) != (f3 > 0.0f), c4 = (f3 > 0.0f) != (f4 > 0.0f);
+                if (c1 || c2 || c3 || c4) {
+                    float k = c1 ? 0.0f : (c2 ? 1.0f : (c3 ? 2.0f : 3.0f));  // first piece with a change
+                    lo = lerp(ta, tz, 0.25f * k);
+                    hi = lerp(ta, tz, 0.25f * (k + 1.0f));
+                    flo = c1 ? f0 : (c2 ? f1 : (c3 ? f2 : f3));
+                    fhi = c1 ? f1 : (c2 ? f2 : (c3 ? f3 : f4));
+                    s_lo = a;
+                    s_hi = b;
+                    hit_cell = cell;
+                    hit = true;
+                    break;
+                }
+            }
+            tc = t_out + eps_t;
+            if (tc > tb) {
+                in_brick = false;
+                t = tv + eps_t;
+            }
+        } else {
+            float3 p = o + d * (t + eps_t);
+            uint3 v = (uint3)clamp(floor(p), 0.0f, res - 1.0f);
+            // Middle node (16^3 voxels), then bottom node (4^3 voxels): skip what cannot hold a brick.
+            uint3 m = v >> 4;
+            uint2 mbox = bx_tree[info.tree_offset + BX_TREE_MIDDLE_BASE + m.x + 4u * (m.y + 4u * m.z)];
+            float3 mlo = (float3)(m * 16u);
+            float m_exit = max(t, bx_exit(o, inv_d, mlo, mlo + 16.0f));
+            float2 ms = mbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f) : bx_ray_packed_box(o, inv_d, mbox);
+            bool m_skip = (ms.x > ms.y || ms.y < t || ms.x > m_exit) && (mbox.y & BX_TREE_UNBUILT_BIT) == 0u;
+            if (m_skip) {
+                t = m_exit + eps_t;
+            } else {
+                uint3 bn = v >> 2;
+                uint2 bbox = bx_tree[info.tree_offset + bn.x + BX_TREE_BOTTOM_RES * (bn.y + BX_TREE_BOTTOM_RES * bn.z)];
+                float3 blo = (float3)(bn * 4u);
+                float b_exit = max(t, bx_exit(o, inv_d, blo, blo + 4.0f));
+                float2 bs = bbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f) : bx_ray_packed_box(o, inv_d, bbox);
+                bool b_skip = (bs.x > bs.y || bs.y < t || bs.x > b_exit) && (bbox.y & BX_TREE_UNBUILT_BIT) == 0u;
+                if (b_skip) {
+                    t = b_exit + eps_t;
+                } else {
+                    // Voxel: enter its brick where the ray crosses the brick's box.
+                    float3 vlo = (float3)v;
+                    float v_exit = max(t, bx_exit(o, inv_d, vlo, vlo + 1.0f));
+                    uint3 slot = bx_storage_voxel(v, info.voxel_offset);
+                    uint entry = bx_voxel_map[info.voxel_map_offset + bx_voxel_index(slot)];
+                    if (entry == BX_VOXEL_UNBUILT) complete = false;
+                    float ta = 1.0f, tz = 0.0f;
+                    if (entry < BX_INVALID_BRICK) {
+                        uint2 bb = bx_brick_aabbs[entry];
+                        uint3 shift = (v - slot) * BX_BRICK_CELLS;  // storage -> logical brixels (wrapping)
+                        uint2 box = bx_pack_aabb(bx_unpack_lo(bb) + shift, bx_unpack_hi(bb) + shift);
+                        float2 sb = bx_ray_packed_box(o, inv_d, box);
+                        ta = max(sb.x, t);
+                        tz = min(min(sb.y, v_exit), t_end);
+                    }
+                    if (ta <= tz) {
+                        in_brick = true;
+                        brick = entry;
+                        qo = (o - vlo) * cells;
+                        qd = d * cells;
+                        inv_q = bx_safe_inverse(qd);
+                        origin = (int3)bx_brick_origin(entry, atlas_bricks);
+                        tc = ta;
+                        tb = tz;
+                        tv = v_exit;
+                    } else {
+                        t = v_exit + eps_t;
+                    }
+                }
             }
         }
-        t = v_exit + eps_t;
     }
-    return false;
+    if (!hit) {
+        brick = BX_INVALID_BRICK;
+        return false;
+    }
+    // Bisect the bracket a few times, then interpolate linearly inside what is left.
+    for (int k = 0; k < BX_TRACE_BISECTIONS; ++k) {
+        float mid = 0.5f * (lo + hi);
+        float fm = bx_trilinear(s_lo, s_hi, qo + qd * mid - hit_cell);
+        bool same = (fm > 0.0f) == (flo > 0.0f);
+        lo = same ? mid : lo;
+        flo = same ? fm : flo;
+        hi = same ? hi : mid;
+        fhi = same ? fhi : fm;
+    }
+    float denom = flo - fhi;
+    t_hit = abs(denom) > 1e-30f ? lo + (hi - lo) * saturate(flo / denom) : 0.5f * (lo + hi);
+    float3 n = bx_trilinear_gradient(s_lo, s_hi, saturate(qo + qd * t_hit - hit_cell));
+    normal = dot(n, n) > 0.0f ? normalize(n) : -normalize(d);
+    if (dot(normal, d) > 0.0f) normal = -normal;
+    return true;
 }
 
 // Trace one ray (world space) through cascades cascade_first..cascade_last, fine to coarse. Cascades are

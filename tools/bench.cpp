@@ -110,6 +110,8 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
     r.agreement = rm.agreement;
     r.dt = rm.dt;
     r.iterations_p50 = rm.iterations.p50;
+    r.iterations_p99 = rm.iterations.p99;
+    r.iterations_max = rm.iterations.max;
     if (o.accuracy) {
         auto t0 = std::chrono::steady_clock::now();
         bxc::DistanceMeasures dm = bxc::measure_distances(rb.view(), scene, truth);
@@ -230,6 +232,8 @@ std::string to_json(const BenchResult& r) {
     o << "    \"trace_ms\": " << json_number(r.trace_ms) << ",\n";
     o << "    \"trace_mrays\": " << json_number(r.trace_mrays) << ",\n";
     o << "    \"iterations_p50\": " << json_number(r.iterations_p50) << ",\n";
+    o << "    \"iterations_p99\": " << json_number(r.iterations_p99) << ",\n";
+    o << "    \"iterations_max\": " << json_number(r.iterations_max) << ",\n";
     o << "    \"accuracy\": " << (r.accuracy ? "true" : "false") << ",\n";
     o << "    \"distance_wall_ms\": " << json_number(r.distance_wall_ms) << ",\n";
     o << "    \"distance_near_p99\": " << json_number(r.distance_near.p99) << ",\n";
@@ -277,7 +281,8 @@ void print_bench(const BenchResult& r, std::ostream& out) {
     for (const auto& kv : r.bake_passes_ms) out << " " << kv.first << " " << fmt(kv.second, "%.1f");
     out << " (ms)\n";
     out << "            trace " << fmt(r.trace_ms, "%.2f") << " ms = " << fmt(r.trace_mrays, "%.3f")
-        << " Mrays/s (iterations p50 " << fmt(r.iterations_p50, "%.0f") << ")\n";
+        << " Mrays/s (iterations p50 " << fmt(r.iterations_p50, "%.0f") << ", p99 "
+        << fmt(r.iterations_p99, "%.0f") << ", max " << fmt(r.iterations_max, "%.0f") << ")\n";
     out << "            near p99 " << fmt(r.distance_near.p99, "%.4f") << " max " << fmt(r.distance_near.max, "%.4f")
         << ", local p99 " << fmt(r.distance_local.p99, "%.4f") << " max " << fmt(r.distance_local.max, "%.4f")
         << ", agreement " << fmt(r.agreement, "%.4f") << ", dt p99 " << fmt(r.dt.p99, "%.4f")

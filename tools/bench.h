@@ -56,6 +56,8 @@ struct BenchResult {
     uint64_t bricks = 0, field_bytes = 0, gpu_bytes = 0;
     double trace_ms = 0, trace_mrays = 0;            // median GPU time of tracing all rays; rays / ms / 1000
     double iterations_p50 = 0;                       // traversal steps per ray
+    double iterations_p99 = 0;                       // traversal steps per ray, 99th percentile
+    double iterations_max = 0;                       // traversal steps of the longest ray
     bool accuracy = false;                           // the distance figures were measured (else NaN)
     bxc::Summary distance_near, distance_local;      // brixels
     double distance_wall_ms = 0;                     // wall time of the distance measures (CPU, all cores)
