@@ -2,8 +2,8 @@
 // pc.light_brick_triangles references, written by allocate). Uses 14 KiB of groupshared memory (the
 // Vulkan minimum of maxComputeSharedMemorySize is 16 KiB).
 //  0. Order: the brick's references (at most BX_SORTED_REFS) are sorted by a 32-bit hash of their
-//     vertices (bitonic sort), so "the first triangle" means the same triangle whatever order the
-//     voxelizer wrote the references in.
+//     vertices (a rank sort, one pass over the list per thread), so "the first triangle" means the same
+//     triangle whatever order the voxelizer wrote the references in.
 //  1. Emit: each triangle of the brick (references of its voxel, gathered with the voxel box grown by one
 //     brixel so that neighbouring bricks see the same triangles near their shared face) visits only the
 //     brixels of its box grown by BX_EMIT_BAND brixels. Two atomic mins per brixel in groupshared memory:
@@ -39,7 +39,7 @@
 #define BX_NO_SEED 0xFFFFFFFFu
 
 groupshared uint cells[2][BX_BRICK_SAMPLES];  // [0]: emitted key per brixel; [1]: the final key
-groupshared uint seeds[2][BX_BRICK_SAMPLES];  // the seed brixel of a brixel outside the band, or BX_NO_SEED
+groupshared uint seeds[2][BX_BRICK_SAMPLES];  // a band brixel: itself; any other: its seed so far, or BX_NO_SEED
 groupshared uint nearest[BX_BRICK_SAMPLES];   // (distance << 15) | sorted index of a nearest triangle
 groupshared uint order_key[BX_SORTED_REFS];   // sort keys (vertex hashes); then the list of brixels outside the band
 groupshared uint order_tri[BX_SORTED_REFS];   // triangle ids, sorted
@@ -56,13 +56,6 @@ uint bx_key_with_distance(float d, uint from)
 bool bx_is_seed(uint key, float band_voxels)
 {
     return key != BX_KEY_NONE && abs(bx_key_distance(key)) <= band_voxels;
-}
-
-// The seed that neighbour qi offers in ping-pong copy src: its own seed, or itself when it is a seed.
-uint bx_offered_seed(uint qi, uint src, float band_voxels)
-{
-    uint seed = seeds[src][qi];
-    return seed == BX_NO_SEED && bx_is_seed(cells[0][qi], band_voxels) ? qi : seed;
 }
 
 // d(seed) + |c - seed| (voxels) for brixel c: an upper bound on its distance through seed.
@@ -93,9 +86,9 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     const float inv_cells = 1.0f / (float)BX_BRICK_CELLS;
     const bool sorted = n <= BX_SORTED_REFS;  // uniform per group
 
-    // 0. Order.
-    uint padded = 1u;
-    while (padded < min(n, BX_SORTED_REFS)) padded <<= 1;
+    // 0. Order: a rank sort. Each reference counts the references that come before it in hash order; all
+    // lanes read the same entry at a time, and the whole sort needs two barriers (the bitonic sort it
+    // replaced needed about 40: emit_sdf on blob-1m 17% faster on lavapipe, docs/performance.md).
     for (uint k = 0; k < PER_THREAD; ++k) {
         uint s = tid + k * BX_GROUP_1D;
         cells[0][s] = BX_KEY_NONE;
@@ -108,25 +101,34 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
                                                                  triangles[3u * t + 2u].xyz);
         }
     }
+    GroupMemoryBarrierWithGroupSync();
     if (sorted) {
-        for (uint size = 2u; size <= padded; size <<= 1) {
-            for (uint stride = size >> 1; stride > 0u; stride >>= 1) {
-                GroupMemoryBarrierWithGroupSync();
-                for (uint i = tid; i < padded; i += BX_GROUP_1D) {
-                    uint l = i ^ stride;
-                    if (l > i) {
-                        uint ki = order_key[i], kl = order_key[l], ti = order_tri[i], tl = order_tri[l];
-                        bool greater = ki > kl || (ki == kl && ti > tl);  // ids only break exact hash ties
-                        bool ascending = (i & size) == 0u;
-                        if (greater == ascending) {
-                            order_key[i] = kl;
-                            order_key[l] = ki;
-                            order_tri[i] = tl;
-                            order_tri[l] = ti;
-                        }
-                    }
-                }
-            }
+        // Thread tid holds the keys of references tid + 64 k (k < 8) in registers (written out: local arrays
+        // in loops miscompile on lavapipe, docs/shaders.md) and counts, in one pass over the list, the
+        // references that come before each: a smaller hash, or an equal hash earlier in the list. Equal
+        // 32-bit vertex hashes are the same triangle (a duplicate) short of a 1-in-2^32 collision, so the
+        // order among them does not change the brick. seeds[1] (not used before step 2) holds the sorted
+        // ids until every rank is known.
+#define BX_RANK_KEY(k) (tid + (k) * BX_GROUP_1D < n ? order_key[tid + (k) * BX_GROUP_1D] : 0xFFFFFFFFu)
+        uint k0 = BX_RANK_KEY(0u), k1 = BX_RANK_KEY(1u), k2 = BX_RANK_KEY(2u), k3 = BX_RANK_KEY(3u);
+        uint k4 = BX_RANK_KEY(4u), k5 = BX_RANK_KEY(5u), k6 = BX_RANK_KEY(6u), k7 = BX_RANK_KEY(7u);
+#undef BX_RANK_KEY
+        uint r0 = 0u, r1 = 0u, r2 = 0u, r3 = 0u, r4 = 0u, r5 = 0u, r6 = 0u, r7 = 0u;
+        for (uint j = 0; j < n; ++j) {
+            uint kj = order_key[j];
+#define BX_RANK_STEP(r, key, k) r += (kj < key || (kj == key && j < tid + (k) * BX_GROUP_1D)) ? 1u : 0u
+            BX_RANK_STEP(r0, k0, 0u); BX_RANK_STEP(r1, k1, 1u); BX_RANK_STEP(r2, k2, 2u); BX_RANK_STEP(r3, k3, 3u);
+            BX_RANK_STEP(r4, k4, 4u); BX_RANK_STEP(r5, k5, 5u); BX_RANK_STEP(r6, k6, 6u); BX_RANK_STEP(r7, k7, 7u);
+#undef BX_RANK_STEP
+        }
+#define BX_RANK_PLACE(r, k) if (tid + (k) * BX_GROUP_1D < n) seeds[1][r] = order_tri[tid + (k) * BX_GROUP_1D]
+        BX_RANK_PLACE(r0, 0u); BX_RANK_PLACE(r1, 1u); BX_RANK_PLACE(r2, 2u); BX_RANK_PLACE(r3, 3u);
+        BX_RANK_PLACE(r4, 4u); BX_RANK_PLACE(r5, 5u); BX_RANK_PLACE(r6, 6u); BX_RANK_PLACE(r7, 7u);
+#undef BX_RANK_PLACE
+        GroupMemoryBarrierWithGroupSync();
+        for (uint k8 = 0; k8 < PER_THREAD; ++k8) {
+            uint s = tid + k8 * BX_GROUP_1D;
+            if (s < n) order_tri[s] = seeds[1][s];
         }
     }
     GroupMemoryBarrierWithGroupSync();
@@ -181,9 +183,10 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         uint s = tid + k3 * BX_GROUP_1D;
         uint key = cells[0][s];
         cells[1][s] = key;
-        seeds[0][s] = BX_NO_SEED;
-        seeds[1][s] = BX_NO_SEED;
-        if (!bx_is_seed(key, band_voxels)) {
+        bool is_seed = bx_is_seed(key, band_voxels);
+        seeds[0][s] = is_seed ? s : BX_NO_SEED;  // what the brixel offers its neighbours
+        seeds[1][s] = is_seed ? s : BX_NO_SEED;
+        if (!is_seed) {
             uint at;
             InterlockedAdd(fill_count, 1u, at);
             order_key[at] = s;  // at < 512: a heavy brick's voxel holds a triangle, so some brixel is in the band
@@ -203,7 +206,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             for (int nb = 0; nb < 27; ++nb) {  // one flat loop (see voxelize.hlsli)
                 int3 q = c + (int3(nb % 3, (nb / 3) % 3, nb / 9) - 1) * step;
                 if (all(q >= 0) && all(q <= 7) && nb != 13) {
-                    uint seed = bx_offered_seed(bx_sample_index((uint3)q), src, band_voxels);
+                    uint seed = seeds[src][bx_sample_index((uint3)q)];
                     if (seed != BX_NO_SEED) {
                         float d = bx_seed_distance(c, seed);
                         if (d < best_d) {
@@ -239,7 +242,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
                 int3 unit = int3(axis == 0 ? 1 : 0, axis == 1 ? 1 : 0, axis == 2 ? 1 : 0);
                 int3 q = c + (nb == 0 ? int3(0, 0, 0) : ((nb & 1) != 0 ? unit : -unit));
                 if (all(q >= 0) && all(q <= 7)) {
-                    uint seed = bx_offered_seed(bx_sample_index((uint3)q), src, band_voxels);
+                    uint seed = seeds[src][bx_sample_index((uint3)q)];
                     uint tri = seed == BX_NO_SEED ? 0xFFFFFFFFu : nearest[seed];
                     tri = tri == 0xFFFFFFFFu ? tri : (tri & 0x7FFFu);
                     if (tri != 0xFFFFFFFFu && tri != last0 && tri != last1) {
