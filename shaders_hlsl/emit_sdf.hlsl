@@ -6,16 +6,18 @@
 //     triangle whatever order the voxelizer wrote the references in.
 //  1. Emit: each triangle of the brick (references of its voxel, gathered with the voxel box grown by one
 //     brixel so that neighbouring bricks see the same triangles near their shared face) visits only the
-//     brixels of its box grown by BX_EMIT_BAND brixels. Two atomic mins per brixel in groupshared memory:
-//     the key (bx_make_key: distance, facing, hash, side), which gives the brixel's value, and
-//     (distance, sorted index), which names a nearest triangle. A brixel whose distance is at most
-//     BX_EMIT_BAND is exact: its nearest triangle's box, grown by the band, holds it.
+//     brixels of its box grown by BX_EMIT_BAND brixels, with one atomic min per brixel in groupshared
+//     memory of (distance, facing, sorted index): the order of bx_make_key (distance, facing, hash,
+//     side) with the index, which follows the hash, in place of hash and side. It names a nearest
+//     triangle, whose exact key then gives the brixel's value. A brixel whose distance is at most
+//     BX_EMIT_BAND is exact: its nearest triangle's box, grown by the band, holds it. (Unsorted bricks
+//     take the min of the key itself.)
 //  2. Seeds (a jump flood, steps 4, 2, 1 over the 26 neighbours): every brixel outside the band takes the
 //     exact band brixel q (a neighbour's seed, or the neighbour itself) with the smallest d(q) + |p - q|.
 //  3. Finish: a brixel outside the band gets the smallest exact distance to the nearest triangles of its
-//     own and its 6 face neighbours' seeds (and keeps its own emitted key when that is smaller). Every value is the exact distance to a real triangle
-//     of the brick, never below the true local distance; the seed only risks picking a slightly farther
-//     triangle. (Bricks with more than BX_SORTED_REFS references skip the sort and finish with d(q) +
+//     own and its 6 face neighbours' seeds (and keeps its own emitted key when that is smaller). Every
+//     value is the exact distance to a real triangle of the brick, never below the true local distance;
+//     the seed only risks picking a slightly farther triangle. (Bricks with more than BX_SORTED_REFS references skip the sort and finish with d(q) +
 //     |p - q| itself, also an upper bound.)
 //  4. The R8 atlas (format-less storage image writes, compiled with --nsf) and the brick's surface box in
 //     the box scratch (brick_aabb.hlsl), as emit_light does.
@@ -40,7 +42,8 @@
 
 groupshared uint cells[2][BX_BRICK_SAMPLES];  // [0]: emitted key per brixel; [1]: the final key
 groupshared uint seeds[2][BX_BRICK_SAMPLES];  // a band brixel: itself; any other: its seed so far, or BX_NO_SEED
-groupshared uint nearest[BX_BRICK_SAMPLES];   // (distance << 15) | sorted index of a nearest triangle
+groupshared uint nearest[BX_BRICK_SAMPLES];   // key bits 9..31 (distance, facing) | sorted index of a nearest triangle
+#define BX_NEAREST_INDEX_MASK 511u             // sorted bricks have at most BX_SORTED_REFS = 512 references
 groupshared uint order_key[BX_SORTED_REFS];   // sort keys (vertex hashes); then the list of brixels outside the band
 groupshared uint order_tri[BX_SORTED_REFS];   // triangle ids, sorted
 groupshared uint fill_count;
@@ -158,8 +161,10 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             float d = bx_oriented_distance(p, a, b, c, facing);
             uint key = bx_make_key(d, facing, hash);
             uint s = bx_sample_index((uint3)q);
-            InterlockedMin(cells[0][s], key);
-            if (sorted) InterlockedMin(nearest[s], (key >> 17) << 15 | i);
+            // One atomic per brixel: a sorted brick keeps (distance, facing, sorted index), whose order is
+            // the key's (the index follows the hash), and takes the key from the winner below.
+            if (sorted) InterlockedMin(nearest[s], (key & ~BX_NEAREST_INDEX_MASK) | i);
+            else InterlockedMin(cells[0][s], key);
             q.x += 1;
             if (q.x > hi.x) {
                 q.x = lo.x;
@@ -181,7 +186,12 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     GroupMemoryBarrierWithGroupSync();
     for (uint k3 = 0; k3 < PER_THREAD; ++k3) {
         uint s = tid + k3 * BX_GROUP_1D;
-        uint key = cells[0][s];
+        uint win = nearest[s];
+        uint key = sorted && win != 0xFFFFFFFFu
+                       ? bx_key_to_triangle(voxel + (float3)bx_sample_coord(s) * inv_cells,
+                                            order_tri[win & BX_NEAREST_INDEX_MASK])
+                       : cells[0][s];
+        cells[0][s] = key;
         cells[1][s] = key;
         bool is_seed = bx_is_seed(key, band_voxels);
         seeds[0][s] = is_seed ? s : BX_NO_SEED;  // what the brixel offers its neighbours
@@ -244,7 +254,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
                 if (all(q >= 0) && all(q <= 7)) {
                     uint seed = seeds[src][bx_sample_index((uint3)q)];
                     uint tri = seed == BX_NO_SEED ? 0xFFFFFFFFu : nearest[seed];
-                    tri = tri == 0xFFFFFFFFu ? tri : (tri & 0x7FFFu);
+                    tri = tri == 0xFFFFFFFFu ? tri : (tri & BX_NEAREST_INDEX_MASK);
                     if (tri != 0xFFFFFFFFu && tri != last0 && tri != last1) {
                         key = min(key, bx_key_to_triangle(p, order_tri[tri]));
                         last1 = last0;
