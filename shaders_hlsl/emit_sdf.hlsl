@@ -17,8 +17,8 @@
 //  3. Finish: a brixel outside the band gets the smallest exact distance to the nearest triangles of its
 //     own and its 6 face neighbours' seeds (and keeps its own emitted key when that is smaller). Every
 //     value is the exact distance to a real triangle of the brick, never below the true local distance;
-//     the seed only risks picking a slightly farther triangle. (Bricks with more than BX_SORTED_REFS references skip the sort and finish with d(q) +
-//     |p - q| itself, also an upper bound.)
+//     the seed only risks picking a slightly farther triangle. (Bricks with more than BX_SORTED_REFS
+//     references skip the sort and finish with d(q) + |p - q| itself, also an upper bound.)
 //  4. The R8 atlas (format-less storage image writes, compiled with --nsf) and the brick's surface box in
 //     the box scratch (brick_aabb.hlsl), as emit_light does.
 // Keys and the sorted order decide everything, so a brick is the same bit for bit whatever the order its
@@ -41,7 +41,8 @@
 #define BX_NO_SEED 0xFFFFFFFFu
 
 groupshared uint cells[2][BX_BRICK_SAMPLES];  // [0]: emitted key per brixel; [1]: the final key
-groupshared uint seeds[2][BX_BRICK_SAMPLES];  // a band brixel: itself; any other: its seed so far, or BX_NO_SEED
+groupshared uint seeds[2][BX_BRICK_SAMPLES];  // a band brixel: itself; any other: its seed so far, or BX_NO_SEED;
+                                              // a seed is packed with its distance: bx_pack_seed
 groupshared uint nearest[BX_BRICK_SAMPLES];   // key bits 9..31 (distance, facing) | sorted index of a nearest triangle
 #define BX_NEAREST_INDEX_MASK 511u             // sorted bricks have at most BX_SORTED_REFS = 512 references
 groupshared uint order_key[BX_SORTED_REFS];   // sort keys (vertex hashes); then the list of brixels outside the band
@@ -61,10 +62,16 @@ bool bx_is_seed(uint key, float band_voxels)
     return key != BX_KEY_NONE && abs(bx_key_distance(key)) <= band_voxels;
 }
 
-// d(seed) + |c - seed| (voxels) for brixel c: an upper bound on its distance through seed.
-float bx_seed_distance(int3 c, uint seed)
+// A seed brixel with its key's distance bits (key >> 17, the quantised |d|), so the flood reads one word
+// per neighbour.
+uint bx_pack_seed(uint brixel, uint key) { return (key >> 17) << 9 | brixel; }
+uint bx_seed_brixel(uint packed) { return packed & 511u; }
+
+// d(seed) + |c - seed| (voxels) for brixel c: an upper bound on its distance through the packed seed.
+float bx_seed_distance(int3 c, uint packed)
 {
-    return abs(bx_key_distance(cells[0][seed])) + length((float3)(c - (int3)bx_sample_coord(seed))) * (1.0f / (float)BX_BRICK_CELLS);
+    return (float)(packed >> 9) / BX_KEY_SCALE
+           + length((float3)(c - (int3)bx_sample_coord(bx_seed_brixel(packed)))) * (1.0f / (float)BX_BRICK_CELLS);
 }
 
 // The key of point p against triangle t of the triangle buffer.
@@ -194,8 +201,9 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         cells[0][s] = key;
         cells[1][s] = key;
         bool is_seed = bx_is_seed(key, band_voxels);
-        seeds[0][s] = is_seed ? s : BX_NO_SEED;  // what the brixel offers its neighbours
-        seeds[1][s] = is_seed ? s : BX_NO_SEED;
+        uint offer = is_seed ? bx_pack_seed(s, key) : BX_NO_SEED;  // what the brixel offers its neighbours
+        seeds[0][s] = offer;
+        seeds[1][s] = offer;
         if (!is_seed) {
             uint at;
             InterlockedAdd(fill_count, 1u, at);
@@ -245,7 +253,8 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             float3 p = voxel + (float3)c * inv_cells;
             uint key = cells[0][s];  // emitted (a real triangle's, or none)
             uint own = seeds[src][s];
-            if (!sorted && own != BX_NO_SEED) key = min(key, bx_key_with_distance(bx_seed_distance(c, own), cells[0][own]));
+            if (!sorted && own != BX_NO_SEED)
+                key = min(key, bx_key_with_distance(bx_seed_distance(c, own), cells[0][bx_seed_brixel(own)]));
             uint last0 = 0xFFFFFFFFu, last1 = 0xFFFFFFFFu;
             for (int nb = 0; nb < (sorted ? 7 : 0); ++nb) {  // itself and its 6 face neighbours
                 int axis = (nb - 1) >> 1;
@@ -253,7 +262,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
                 int3 q = c + (nb == 0 ? int3(0, 0, 0) : ((nb & 1) != 0 ? unit : -unit));
                 if (all(q >= 0) && all(q <= 7)) {
                     uint seed = seeds[src][bx_sample_index((uint3)q)];
-                    uint tri = seed == BX_NO_SEED ? 0xFFFFFFFFu : nearest[seed];
+                    uint tri = seed == BX_NO_SEED ? 0xFFFFFFFFu : nearest[bx_seed_brixel(seed)];
                     tri = tri == 0xFFFFFFFFu ? tri : (tri & BX_NEAREST_INDEX_MASK);
                     if (tri != 0xFFFFFFFFu && tri != last0 && tri != last1) {
                         key = min(key, bx_key_to_triangle(p, order_tri[tri]));
