@@ -221,7 +221,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             int3 c = (int3)bx_sample_coord(s);
             uint best_seed = seeds[src][s];
             float best_d = best_seed == BX_NO_SEED ? 1.0e30f : bx_seed_distance(c, best_seed);
-            for (int nb = 0; nb < 27; ++nb) {  // one flat loop (see voxelize.hlsli)
+            [unroll] for (int nb = 0; nb < 27; ++nb) {  // unrolled: the offsets are constants
                 int3 q = c + (int3(nb % 3, (nb / 3) % 3, nb / 9) - 1) * step;
                 if (all(q >= 0) && all(q <= 7) && nb != 13) {
                     uint seed = seeds[src][bx_sample_index((uint3)q)];
