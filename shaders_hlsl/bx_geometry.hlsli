@@ -111,15 +111,46 @@ inline bool bx_triangle_box_overlap(float3 a, float3 b, float3 c, float3 bmin, f
            bx_sat_edge_axes(v0, v1, v2, e2, h);
 }
 
-// Closest point to p on the segment a + t ab, t in [0, 1]. Exact.
-inline float3 bx_closest_point_segment(float3 p, float3 a, float3 ab)
+// What bx_oriented_distance needs of a triangle that does not depend on the point, computed once for the
+// many points a pass measures against one triangle.
+struct bx_triangle_frame {
+    float3 a, b, c;     // vertices
+    float3 ab, bc, ca;  // edges
+    float3 n;           // (b - a) x (c - a), not normalised
+    float nlen2;        // |n|^2 (0: degenerate)
+    float inv_nlen;     // 1 / |n| (0 when degenerate)
+    float3 na, nb, nc;  // n x ab, n x bc, n x ca: each points from its edge into the triangle
+    float3 inv_e2;      // 1 / |edge|^2 of ab, bc, ca (0 for a zero-length edge)
+};
+
+inline bx_triangle_frame bx_make_triangle_frame(float3 a, float3 b, float3 c)
 {
-    float len2 = bx_dot2(ab);
-    float t = len2 > 0.0f ? clamp(dot(p - a, ab) / len2, 0.0f, 1.0f) : 0.0f;
-    return a + ab * t;
+    bx_triangle_frame t;
+    t.a = a;
+    t.b = b;
+    t.c = c;
+    t.ab = b - a;
+    t.bc = c - b;
+    t.ca = a - c;
+    t.n = cross(t.ab, c - a);
+    t.nlen2 = bx_dot2(t.n);
+    t.inv_nlen = t.nlen2 > 0.0f ? 1.0f / sqrt(t.nlen2) : 0.0f;
+    t.na = cross(t.n, t.ab);
+    t.nb = cross(t.n, t.bc);
+    t.nc = cross(t.n, t.ca);
+    float3 e2 = float3(bx_dot2(t.ab), bx_dot2(t.bc), bx_dot2(t.ca));
+    t.inv_e2 = float3(e2.x > 0.0f ? 1.0f / e2.x : 0.0f, e2.y > 0.0f ? 1.0f / e2.y : 0.0f,
+                      e2.z > 0.0f ? 1.0f / e2.z : 0.0f);
+    return t;
 }
 
-// Locally oriented distance from p to triangle (a, b, c), exact in magnitude: positive on the side the
+// Closest point to p on the segment a + t ab, t in [0, 1], given 1 / |ab|^2 (0 for a point). Exact.
+inline float3 bx_closest_point_segment(float3 p, float3 a, float3 ab, float inv_len2)
+{
+    return a + ab * clamp(dot(p - a, ab) * inv_len2, 0.0f, 1.0f);
+}
+
+// Locally oriented distance from p to the triangle, exact in magnitude: positive on the side the
 // triangle's normal (b - a) x (c - a) faces, negative behind it; a point on the triangle's plane (also one
 // on the triangle) counts as behind and gets -0, so features one sample thick keep their inner samples.
 // out_facing receives |cos| between (p - closest) and the normal, which breaks ties between equidistant
@@ -128,34 +159,34 @@ inline float3 bx_closest_point_segment(float3 p, float3 a, float3 ab)
 // is the plane distance; otherwise the nearest of the three edges. No products of two long edges are
 // compared, unlike the barycentric closest-point formula above (which loses ~0.2 brixel on a 40 x 0.14
 // voxel sliver in float). Degenerate triangles fall through to their edges (segments and points).
-inline float bx_oriented_distance(float3 p, float3 a, float3 b, float3 c, BX_OUT(float) out_facing)
+inline float bx_oriented_distance_frame(float3 p, bx_triangle_frame t, BX_OUT(float) out_facing)
 {
-    float3 ab = b - a, bc = c - b, ca = a - c;
-    float3 pa = p - a, pb = p - b, pc = p - c;
-    float3 n = cross(ab, c - a);
-    float nlen2 = bx_dot2(n);
+    float3 pa = p - t.a, pb = p - t.b, pc = p - t.c;
     // Inside the prism over the triangle: p lies on the inner side of all three edge planes.
-    // n x edge points from the edge into the triangle.
-    bool inside = nlen2 > 0.0f && dot(cross(n, ab), pa) >= 0.0f && dot(cross(n, bc), pb) >= 0.0f &&
-                  dot(cross(n, ca), pc) >= 0.0f;
+    bool inside = t.nlen2 > 0.0f && dot(t.na, pa) >= 0.0f && dot(t.nb, pb) >= 0.0f && dot(t.nc, pc) >= 0.0f;
     if (inside) {
-        float s = dot(n, pa);
-        float dist = abs(s) / sqrt(nlen2);
+        float s = dot(t.n, pa);
+        float dist = abs(s) * t.inv_nlen;
         out_facing = 1.0f;
         return (s <= 0.0f) ? -dist : dist;
     }
-    float3 q0 = bx_closest_point_segment(p, a, ab);
-    float3 q1 = bx_closest_point_segment(p, b, bc);
-    float3 q2 = bx_closest_point_segment(p, c, ca);
+    float3 q0 = bx_closest_point_segment(p, t.a, t.ab, t.inv_e2.x);
+    float3 q1 = bx_closest_point_segment(p, t.b, t.bc, t.inv_e2.y);
+    float3 q2 = bx_closest_point_segment(p, t.c, t.ca, t.inv_e2.z);
     float d0 = bx_dot2(p - q0), d1 = bx_dot2(p - q1), d2 = bx_dot2(p - q2);
     float3 q = (d0 <= d1 && d0 <= d2) ? q0 : ((d1 <= d2) ? q1 : q2);
     float len2 = min(d0, min(d1, d2));
-    float3 d = p - q;
     float dist = sqrt(len2);
-    float s = dot(d, n);
+    float s = dot(p - q, t.n);
     // A degenerate triangle has no side: facing 0 lets any real triangle at the same distance give the sign.
-    out_facing = nlen2 > 0.0f ? (len2 > 0.0f ? abs(s) / sqrt(len2 * nlen2) : 1.0f) : 0.0f;
+    out_facing = t.nlen2 > 0.0f ? (len2 > 0.0f ? abs(s) * t.inv_nlen / dist : 1.0f) : 0.0f;
     return (s <= 0.0f) ? -dist : dist;
+}
+
+// bx_oriented_distance_frame for a single point.
+inline float bx_oriented_distance(float3 p, float3 a, float3 b, float3 c, BX_OUT(float) out_facing)
+{
+    return bx_oriented_distance_frame(p, bx_make_triangle_frame(a, b, c), out_facing);
 }
 
 #endif // BX_GEOMETRY_HLSLI

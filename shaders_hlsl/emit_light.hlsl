@@ -46,9 +46,10 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         float4 b = triangles[3u * t + 1u];
         float4 c = triangles[3u * t + 2u];
         uint hash = bx_stored_triangle_hash(b);
+        bx_triangle_frame frame = bx_make_triangle_frame(a.xyz, b.xyz, c.xyz);
         for (uint k2 = 0; k2 < PER_THREAD; ++k2) {
             float facing;
-            float d = bx_oriented_distance(p[k2], a.xyz, b.xyz, c.xyz, facing);
+            float d = bx_oriented_distance_frame(p[k2], frame, facing);
             uint key = bx_make_key(d, facing, hash);
             bool wins = key < best_key[k2];
             if (key == best_key[k2] && key != BX_KEY_NONE) {  // hash collision: the triangles' order decides

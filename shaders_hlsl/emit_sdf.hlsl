@@ -154,6 +154,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         float3 b = b4.xyz;
         float3 c = triangles[3u * t + 2u].xyz;
         uint hash = bx_stored_triangle_hash(b4);
+        bx_triangle_frame frame = bx_make_triangle_frame(a, b, c);
         float3 lo_f = (min(a, min(b, c)) - band - voxel) * (float)BX_BRICK_CELLS;
         float3 hi_f = (max(a, max(b, c)) + band - voxel) * (float)BX_BRICK_CELLS;
         int3 lo = clamp((int3)ceil(lo_f), 0, 7);
@@ -165,7 +166,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         for (uint j = 0; j < total; ++j) {
             float3 p = voxel + (float3)q * inv_cells;
             float facing;
-            float d = bx_oriented_distance(p, a, b, c, facing);
+            float d = bx_oriented_distance_frame(p, frame, facing);
             uint key = bx_make_key(d, facing, hash);
             uint s = bx_sample_index((uint3)q);
             // One atomic per brixel: a sorted brick keeps (distance, facing, sorted index), whose order is
