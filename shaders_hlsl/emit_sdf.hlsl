@@ -1,15 +1,17 @@
 // emit_sdf: one group per brick of the heavy list (build slots of bricks with more than
 // pc.light_brick_triangles references, written by allocate). Uses 14 KiB of groupshared memory (the
 // Vulkan minimum of maxComputeSharedMemorySize is 16 KiB).
-//  0. Order: the brick's references (at most BX_SORTED_REFS) are sorted by a 32-bit hash of their
-//     vertices (a rank sort, one pass over the list per thread), so "the first triangle" means the same
-//     triangle whatever order the voxelizer wrote the references in.
+//  0. Order: the brick's references (at most BX_SORTED_REFS) are sorted by the size of their band box
+//     (16 classes: the 8 lanes of a SIMD group then walk boxes of about the same size, 7-8% faster on
+//     lavapipe) and then a 28-bit hash of their vertices (a rank sort, one pass over the list per
+//     thread), so "the first triangle" means the same triangle whatever order the voxelizer wrote the
+//     references in.
 //  1. Emit: each triangle of the brick (references of its voxel, gathered with the voxel box grown by one
 //     brixel so that neighbouring bricks see the same triangles near their shared face) visits only the
 //     brixels of its box grown by BX_EMIT_BAND brixels, with one atomic min per brixel in groupshared
-//     memory of (distance, facing, sorted index): the order of bx_make_key (distance, facing, hash,
-//     side) with the index, which follows the hash, in place of hash and side. It names a nearest
-//     triangle, whose exact key then gives the brixel's value. A brixel whose distance is at most
+//     memory of (distance, facing, sorted index): the order of bx_make_key (distance, facing) with ties
+//     going to the lower sorted index instead of the hash and side. It names a nearest triangle, whose
+//     exact key then gives the brixel's value. A brixel whose distance is at most
 //     BX_EMIT_BAND is exact: its nearest triangle's box, grown by the band, holds it. (Unsorted bricks
 //     take the min of the key itself.)
 //  2. Seeds (a jump flood, steps 4, 2, 1 over the 26 neighbours): every brixel outside the band takes the
@@ -45,7 +47,7 @@ groupshared uint seeds[2][BX_BRICK_SAMPLES];  // a band brixel: itself; any othe
                                               // a seed is packed with its distance: bx_pack_seed
 groupshared uint nearest[BX_BRICK_SAMPLES];   // key bits 9..31 (distance, facing) | sorted index of a nearest triangle
 #define BX_NEAREST_INDEX_MASK 511u             // sorted bricks have at most BX_SORTED_REFS = 512 references
-groupshared uint order_key[BX_SORTED_REFS];   // sort keys (vertex hashes); then the list of brixels outside the band
+groupshared uint order_key[BX_SORTED_REFS];   // sort keys (box size class, vertex hash); then the list of brixels outside the band
 groupshared uint order_tri[BX_SORTED_REFS];   // triangle ids, sorted
 groupshared uint fill_count;
 
@@ -83,6 +85,19 @@ uint bx_key_to_triangle(float3 p, uint t)
     return bx_make_key(d, facing, bx_stored_triangle_hash(b4));
 }
 
+// The brixels (lo..hi, brick-local, inclusive) of the triangle's box grown by `band` voxels, clamped to
+// the brick; returns their count (0 when the box misses the brick).
+uint bx_band_box(float3 a, float3 b, float3 c, float3 voxel, float band, out int3 lo, out int3 hi)
+{
+    float3 lo_f = (min(a, min(b, c)) - band - voxel) * (float)BX_BRICK_CELLS;
+    float3 hi_f = (max(a, max(b, c)) + band - voxel) * (float)BX_BRICK_CELLS;
+    lo = clamp((int3)ceil(lo_f), 0, 7);
+    hi = clamp((int3)floor(hi_f), 0, 7);
+    bool outside = any(hi_f < 0.0f) || any(lo_f > 7.0f) || any(lo > hi);
+    uint3 size = outside ? uint3(0u, 0u, 0u) : (uint3)(hi - lo + 1);
+    return size.x * size.y * size.z;
+}
+
 [numthreads(BX_GROUP_1D, 1, 1)]
 void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
 {
@@ -96,7 +111,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     const float inv_cells = 1.0f / (float)BX_BRICK_CELLS;
     const bool sorted = n <= BX_SORTED_REFS;  // uniform per group
 
-    // 0. Order: a rank sort. Each reference counts the references that come before it in hash order; all
+    // 0. Order: a rank sort. Each reference counts the references that come before it in key order; all
     // lanes read the same entry at a time, and the whole sort needs two barriers (the bitonic sort it
     // replaced needed about 40: emit_sdf on blob-1m 17% faster on lavapipe, docs/performance.md).
     for (uint k = 0; k < PER_THREAD; ++k) {
@@ -106,19 +121,25 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         if (s < BX_SORTED_REFS) {
             uint t = s < n ? refs[e.ref_offset + s] : 0xFFFFFFFFu;
             order_tri[s] = t;
-            order_key[s] = t == 0xFFFFFFFFu ? 0xFFFFFFFFu
-                                            : bx_triangle_hash32(triangles[3u * t + 0u].xyz, triangles[3u * t + 1u].xyz,
-                                                                 triangles[3u * t + 2u].xyz);
+            uint key = 0xFFFFFFFFu;
+            if (t != 0xFFFFFFFFu) {
+                float3 a = triangles[3u * t + 0u].xyz, b = triangles[3u * t + 1u].xyz, c = triangles[3u * t + 2u].xyz;
+                int3 lo, hi;
+                uint total = bx_band_box(a, b, c, voxel, BX_EMIT_BAND * inv_cells, lo, hi);
+                key = (min(total, 511u) >> 5) << 28 | (bx_triangle_hash32(a, b, c) >> 4);
+            }
+            order_key[s] = key;
         }
     }
     GroupMemoryBarrierWithGroupSync();
     if (sorted) {
         // Thread tid holds the keys of references tid + 64 k (k < 8) in registers (written out: local arrays
         // in loops miscompile on lavapipe, docs/shaders.md) and counts, in one pass over the list, the
-        // references that come before each: a smaller hash, or an equal hash earlier in the list. Equal
-        // 32-bit vertex hashes are the same triangle (a duplicate) short of a 1-in-2^32 collision, so the
-        // order among them does not change the brick. seeds[1] (not used before step 2) holds the sorted
-        // ids until every rank is known.
+        // references that come before each: a smaller key, or an equal key earlier in the list. Equal keys
+        // (size class and 28-bit vertex hash) are the same triangle (a duplicate) short of a 1-in-2^28
+        // collision between two references of the brick, and even then their order changes the brick only
+        // where the two also tie in distance and facing. seeds[1] (not used before step 2) holds the
+        // sorted ids until every rank is known.
 #define BX_RANK_KEY(k) (tid + (k) * BX_GROUP_1D < n ? order_key[tid + (k) * BX_GROUP_1D] : 0xFFFFFFFFu)
         uint k0 = BX_RANK_KEY(0u), k1 = BX_RANK_KEY(1u), k2 = BX_RANK_KEY(2u), k3 = BX_RANK_KEY(3u);
         uint k4 = BX_RANK_KEY(4u), k5 = BX_RANK_KEY(5u), k6 = BX_RANK_KEY(6u), k7 = BX_RANK_KEY(7u);
@@ -155,13 +176,8 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         float3 c = triangles[3u * t + 2u].xyz;
         uint hash = bx_stored_triangle_hash(b4);
         bx_triangle_frame frame = bx_make_triangle_frame(a, b, c);
-        float3 lo_f = (min(a, min(b, c)) - band - voxel) * (float)BX_BRICK_CELLS;
-        float3 hi_f = (max(a, max(b, c)) + band - voxel) * (float)BX_BRICK_CELLS;
-        int3 lo = clamp((int3)ceil(lo_f), 0, 7);
-        int3 hi = clamp((int3)floor(hi_f), 0, 7);
-        bool outside = any(hi_f < 0.0f) || any(lo_f > 7.0f) || any(lo > hi);
-        uint3 size = outside ? uint3(0u, 0u, 0u) : (uint3)(hi - lo + 1);
-        uint total = size.x * size.y * size.z;
+        int3 lo, hi;
+        uint total = bx_band_box(a, b, c, voxel, band, lo, hi);
         int3 q = lo;
         for (uint j = 0; j < total; ++j) {
             float3 p = voxel + (float3)q * inv_cells;
@@ -169,8 +185,8 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             float d = bx_oriented_distance_frame(p, frame, facing);
             uint key = bx_make_key(d, facing, hash);
             uint s = bx_sample_index((uint3)q);
-            // One atomic per brixel: a sorted brick keeps (distance, facing, sorted index), whose order is
-            // the key's (the index follows the hash), and takes the key from the winner below.
+            // One atomic per brixel: a sorted brick keeps (distance, facing, sorted index) and takes the
+            // key from the winner below.
             if (sorted) InterlockedMin(nearest[s], (key & ~BX_NEAREST_INDEX_MASK) | i);
             else InterlockedMin(cells[0][s], key);
             q.x += 1;
