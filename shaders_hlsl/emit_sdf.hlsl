@@ -11,9 +11,9 @@
 //     brixels of its box grown by BX_EMIT_BAND brixels, with one atomic min per brixel in groupshared
 //     memory of (distance, facing, sorted index): the order of bx_make_key (distance, facing) with ties
 //     going to the lower sorted index instead of the hash and side. It names a nearest triangle, whose
-//     exact key then gives the brixel's value. A brixel whose distance is at most
-//     BX_EMIT_BAND is exact: its nearest triangle's box, grown by the band, holds it. (Unsorted bricks
-//     take the min of the key itself.)
+//     exact key then gives the brixel's value. A brixel whose distance is at most BX_EMIT_BAND is exact:
+//     its nearest triangle's box, grown by the band, holds it. (Unsorted bricks take the min of the key
+//     itself.)
 //  2. Seeds (a jump flood, steps 4, 2, 1 over the 26 neighbours): every brixel outside the band takes the
 //     exact band brixel q (a neighbour's seed, or the neighbour itself) with the smallest d(q) + |p - q|.
 //  3. Finish: a brixel outside the band gets the smallest exact distance to the nearest triangles of its
