@@ -106,6 +106,47 @@ float positive(const std::string& flag, const std::string& text) {
     return float(v);
 }
 
+// The arguments after the command, one at a time; value() takes the next one as the current option's value.
+class ArgList {
+public:
+    ArgList(int argc, char** argv) : argc_(argc), argv_(argv) {}
+    bool next() {
+        if (i_ >= argc_) return false;
+        arg_ = argv_[i_++];
+        return true;
+    }
+    const std::string& arg() const { return arg_; }
+    std::string value() {
+        if (i_ >= argc_) throw UsageError{arg_ + " needs a value"};
+        return argv_[i_++];
+    }
+
+private:
+    int argc_;
+    char** argv_;
+    int i_ = 2;  // argv[1] is the command
+    std::string arg_;
+};
+
+// An argument none of a command's options took: -h / --help prints the usage and exits; any other option
+// is an error (`unknown` begins its message); anything else is the MESH, given once (mesh == nullptr: the
+// command takes no MESH, and the argument is an error too).
+void other_argument(const std::string& arg, const std::string& unknown, std::string* mesh) {
+    if (arg == "-h" || arg == "--help") {
+        std::cout << kUsage;
+        std::exit(0);
+    }
+    if (!mesh || (!arg.empty() && arg[0] == '-')) throw UsageError{unknown + " '" + arg + "'"};
+    if (!mesh->empty()) throw UsageError{"more than one MESH given ('" + *mesh + "' and '" + arg + "')"};
+    *mesh = arg;
+}
+
+// Where the bundled meshes are read from: $BRIXEL_DATA_DIR, or the source tree's.
+std::string data_dir() {
+    const char* d = std::getenv("BRIXEL_DATA_DIR");
+    return d ? d : BRIXEL_DATA_DIR;
+}
+
 struct Args {
     std::string mesh, json, image;
     bxc::ConformOptions options;
@@ -113,35 +154,25 @@ struct Args {
 
 Args parse_conform(int argc, char** argv) {
     Args a;
-    for (int i = 2; i < argc; ++i) {
-        std::string arg = argv[i];
-        auto value = [&]() -> std::string {
-            if (i + 1 >= argc) throw UsageError{arg + " needs a value"};
-            return argv[++i];
-        };
+    ArgList args(argc, argv);
+    while (args.next()) {
+        const std::string& arg = args.arg();
         if (arg == "--voxel-size") {
-            a.options.voxel_size = positive(arg, value());
+            a.options.voxel_size = positive(arg, args.value());
         } else if (arg == "--cascades") {
-            a.options.cascades = integer_in(arg, value(), 1, BX_MAX_CASCADES);
+            a.options.cascades = integer_in(arg, args.value(), 1, BX_MAX_CASCADES);
         } else if (arg == "--max-bricks-per-update") {
-            a.options.bake.max_bricks_per_update = integer_in(arg, value(), 1, 16777216);
+            a.options.bake.max_bricks_per_update = integer_in(arg, args.value(), 1, 16777216);
         } else if (arg == "--rays") {
-            a.options.rays = integer_in(arg, value(), 1, 100000000);
+            a.options.rays = integer_in(arg, args.value(), 1, 100000000);
         } else if (arg == "--seed") {
-            a.options.seed = uint64_t(parse_number(arg, value(), true));
+            a.options.seed = uint64_t(parse_number(arg, args.value(), true));
         } else if (arg == "--json") {
-            a.json = value();
+            a.json = args.value();
         } else if (arg == "--image") {
-            a.image = value();
-        } else if (arg == "-h" || arg == "--help") {
-            std::cout << kUsage;
-            std::exit(0);
-        } else if (!arg.empty() && arg[0] == '-') {
-            throw UsageError{"unknown option '" + arg + "'"};
-        } else if (a.mesh.empty()) {
-            a.mesh = arg;
+            a.image = args.value();
         } else {
-            throw UsageError{"more than one MESH given ('" + a.mesh + "' and '" + arg + "')"};
+            other_argument(arg, "unknown option", &a.mesh);
         }
     }
     if (a.mesh.empty()) throw UsageError{"conform needs a MESH"};
@@ -170,25 +201,18 @@ struct SoakArgs {
 
 SoakArgs parse_soak(int argc, char** argv) {
     SoakArgs a;
-    a.options.data_dir = BRIXEL_DATA_DIR;
-    if (const char* d = std::getenv("BRIXEL_DATA_DIR")) a.options.data_dir = d;
-    for (int i = 2; i < argc; ++i) {
-        std::string arg = argv[i];
-        auto value = [&]() -> std::string {
-            if (i + 1 >= argc) throw UsageError{arg + " needs a value"};
-            return argv[++i];
-        };
+    a.options.data_dir = data_dir();
+    ArgList args(argc, argv);
+    while (args.next()) {
+        const std::string& arg = args.arg();
         if (arg == "--frames") {
-            a.options.frames = integer_in(arg, value(), 1, 10000000);
+            a.options.frames = integer_in(arg, args.value(), 1, 10000000);
         } else if (arg == "--seed") {
-            a.options.seed = uint64_t(parse_number(arg, value(), true));
+            a.options.seed = uint64_t(parse_number(arg, args.value(), true));
         } else if (arg == "--json") {
-            a.json = value();
-        } else if (arg == "-h" || arg == "--help") {
-            std::cout << kUsage;
-            std::exit(0);
+            a.json = args.value();
         } else {
-            throw UsageError{"unknown soak argument '" + arg + "'"};
+            other_argument(arg, "unknown soak argument", nullptr);
         }
     }
     return a;
@@ -205,29 +229,26 @@ struct BenchArgs {
 
 BenchArgs parse_bench(int argc, char** argv) {
     BenchArgs a;
-    for (int i = 2; i < argc; ++i) {
-        std::string arg = argv[i];
-        auto value = [&]() -> std::string {
-            if (i + 1 >= argc) throw UsageError{arg + " needs a value"};
-            return argv[++i];
-        };
+    ArgList args(argc, argv);
+    while (args.next()) {
+        const std::string& arg = args.arg();
         if (arg == "--voxel-size") {
-            a.options.voxel_size = positive(arg, value());
+            a.options.voxel_size = positive(arg, args.value());
             a.single_only.push_back(arg);
         } else if (arg == "--rays") {
-            a.options.rays = integer_in(arg, value(), 1, 100000000);
+            a.options.rays = integer_in(arg, args.value(), 1, 100000000);
             a.sweep_options.rays = a.options.rays;
         } else if (arg == "--repeat") {
-            a.options.repeat = integer_in(arg, value(), 1, 1000);
+            a.options.repeat = integer_in(arg, args.value(), 1, 1000);
             a.sweep_options.repeat = a.options.repeat;
         } else if (arg == "--max-iterations") {
-            a.options.bake.max_iterations = integer_in(arg, value(), 1, 1000000);
+            a.options.bake.max_iterations = integer_in(arg, args.value(), 1, 1000000);
             a.single_only.push_back(arg);
         } else if (arg == "--exact-max-triangles") {
-            a.options.bake.exact_brick_max_triangles = integer_in(arg, value(), 0, BX_EXACT_BRICK_MAX_TRIANGLES_LIMIT);
+            a.options.bake.exact_brick_max_triangles = integer_in(arg, args.value(), 0, BX_EXACT_BRICK_MAX_TRIANGLES_LIMIT);
             a.single_only.push_back(arg);
         } else if (arg == "--seed") {
-            a.options.seed = uint64_t(parse_number(arg, value(), true));
+            a.options.seed = uint64_t(parse_number(arg, args.value(), true));
             a.sweep_options.seed = a.options.seed;
         } else if (arg == "--no-peers") {
             a.options.peers = false;
@@ -236,12 +257,12 @@ BenchArgs parse_bench(int argc, char** argv) {
             a.options.accuracy = false;
             a.sweep_options.accuracy = false;
         } else if (arg == "--json") {
-            a.json = value();
+            a.json = args.value();
             a.single_only.push_back(arg);
         } else if (arg == "--sweep") {
             a.sweep = true;
         } else if (arg == "--out") {
-            a.sweep_options.out_dir = value();
+            a.sweep_options.out_dir = args.value();
             if (a.sweep_options.out_dir.empty()) throw UsageError{"--out needs a folder"};
             a.sweep_only.push_back(arg);
         } else if (arg == "--quick") {
@@ -250,22 +271,14 @@ BenchArgs parse_bench(int argc, char** argv) {
         } else if (arg == "--no-plot") {
             a.plot = false;
             a.sweep_only.push_back(arg);
-        } else if (arg == "-h" || arg == "--help") {
-            std::cout << kUsage;
-            std::exit(0);
-        } else if (!arg.empty() && arg[0] == '-') {
-            throw UsageError{"unknown bench option '" + arg + "'"};
-        } else if (a.mesh.empty()) {
-            a.mesh = arg;
         } else {
-            throw UsageError{"more than one MESH given ('" + a.mesh + "' and '" + arg + "')"};
+            other_argument(arg, "unknown bench option", &a.mesh);
         }
     }
     if (a.sweep) {
         if (!a.mesh.empty()) throw UsageError{"bench --sweep takes no MESH (got '" + a.mesh + "')"};
         if (!a.single_only.empty()) throw UsageError{a.single_only[0] + " is not an option of bench --sweep"};
-        a.sweep_options.data_dir = BRIXEL_DATA_DIR;
-        if (const char* d = std::getenv("BRIXEL_DATA_DIR")) a.sweep_options.data_dir = d;
+        a.sweep_options.data_dir = data_dir();
         if (a.plot) a.sweep_options.plot_script = std::string(BRIXEL_SOURCE_DIR) + "/tools/plot_bench.py";
         return a;
     }
