@@ -12,6 +12,7 @@ add_library(brixel_conformance_core STATIC
   src/random.cpp
   src/fit.cpp
   src/ground_truth.cpp
+  src/embree_scene.cpp
   src/rays.cpp
   src/stats.cpp
   src/triangle_bins.cpp

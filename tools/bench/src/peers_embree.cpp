@@ -10,6 +10,7 @@
 #include <embree3/rtcore.h>
 
 #include "brixel_bench/peers.h"
+#include "brixel_conformance/embree_scene.h"
 
 namespace bxb {
 
@@ -24,22 +25,7 @@ void on_error(void* user, RTCError code, const char* message) {
 RTCScene build_scene(RTCDevice device, const bxc::Scene& scene) {
     RTCScene rs = rtcNewScene(device);
     rtcSetSceneBuildQuality(rs, RTC_BUILD_QUALITY_MEDIUM);
-    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                          3 * sizeof(float), scene.positions.size()));
-    auto* ix = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                              3 * sizeof(uint32_t), scene.triangle_count()));
-    if (v && ix) {
-        for (size_t i = 0; i < scene.positions.size(); ++i) {
-            v[3 * i] = scene.positions[i].x;
-            v[3 * i + 1] = scene.positions[i].y;
-            v[3 * i + 2] = scene.positions[i].z;
-        }
-        std::copy(scene.indices.begin(), scene.indices.end(), ix);
-        rtcCommitGeometry(geom);
-        rtcAttachGeometry(rs, geom);
-    }
-    rtcReleaseGeometry(geom);
+    bxc::embree_attach_triangles(device, rs, scene, RTC_BUILD_QUALITY_MEDIUM);  // a failure reaches on_error
     rtcCommitScene(rs);
     return rs;
 }
@@ -49,22 +35,8 @@ void trace_range(RTCScene rs, const bx_ray* rays, float* t, size_t begin, size_t
     rtcInitIntersectContext(&context);
     for (size_t i = begin; i < end; ++i) {
         const bx_ray& r = rays[i];
-        RTCRayHit rh;
-        rh.ray.org_x = r.origin.x;
-        rh.ray.org_y = r.origin.y;
-        rh.ray.org_z = r.origin.z;
-        rh.ray.tnear = r.t_min;
-        rh.ray.dir_x = r.direction.x;
-        rh.ray.dir_y = r.direction.y;
-        rh.ray.dir_z = r.direction.z;
-        rh.ray.time = 0.0f;
-        rh.ray.tfar = r.t_max;
-        rh.ray.mask = 0xFFFFFFFFu;
-        rh.ray.id = 0;
-        rh.ray.flags = 0;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        RTCRayHit rh = bxc::embree_ray_hit(glm::vec3(r.origin.x, r.origin.y, r.origin.z),
+                                           glm::vec3(r.direction.x, r.direction.y, r.direction.z), r.t_min, r.t_max);
         rtcIntersect1(rs, &context, &rh);
         t[i] = rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? -1.0f : rh.ray.tfar;
     }

@@ -8,6 +8,7 @@
 #include <embree3/rtcore.h>
 #include <glm/glm.hpp>
 
+#include "brixel_conformance/embree_scene.h"
 #include "brixel_conformance/ground_truth.h"
 
 namespace bxc {
@@ -94,25 +95,9 @@ GroundTruth::GroundTruth(const Scene& scene) : impl_(new Impl) {
     impl_->scene = rtcNewScene(impl_->device);
     rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
-    RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                          3 * sizeof(float), impl_->positions.size()));
-    auto* ix = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                              3 * sizeof(uint32_t), impl_->indices.size() / 3));
-    if (v && ix) {
-        for (size_t i = 0; i < impl_->positions.size(); ++i) {
-            v[3 * i] = impl_->positions[i].x;
-            v[3 * i + 1] = impl_->positions[i].y;
-            v[3 * i + 2] = impl_->positions[i].z;
-        }
-        std::copy(impl_->indices.begin(), impl_->indices.end(), ix);
-        rtcCommitGeometry(geom);
-        rtcAttachGeometry(impl_->scene, geom);
-    }
-    rtcReleaseGeometry(geom);
+    bool attached = embree_attach_triangles(impl_->device, impl_->scene, scene, RTC_BUILD_QUALITY_HIGH);
     rtcCommitScene(impl_->scene);
-    if (!impl_->error.empty() || !v || !ix) throw std::runtime_error("GroundTruth: " + impl_->error);
+    if (!impl_->error.empty() || !attached) throw std::runtime_error("GroundTruth: " + impl_->error);
 }
 
 GroundTruth::~GroundTruth() = default;
@@ -138,22 +123,7 @@ float GroundTruth::closest_distance(glm::vec3 p, float radius) const {
 GroundTruthHit GroundTruth::intersect(glm::vec3 origin, glm::vec3 dir, float tnear, float tfar) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
-    RTCRayHit rh;
-    rh.ray.org_x = origin.x;
-    rh.ray.org_y = origin.y;
-    rh.ray.org_z = origin.z;
-    rh.ray.tnear = tnear;
-    rh.ray.dir_x = dir.x;
-    rh.ray.dir_y = dir.y;
-    rh.ray.dir_z = dir.z;
-    rh.ray.time = 0.0f;
-    rh.ray.tfar = tfar;
-    rh.ray.mask = 0xFFFFFFFFu;
-    rh.ray.id = 0;
-    rh.ray.flags = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    RTCRayHit rh = embree_ray_hit(origin, dir, tnear, tfar);
     rtcIntersect1(impl_->scene, &context, &rh);
     GroundTruthHit hit;
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
