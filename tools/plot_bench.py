@@ -110,6 +110,31 @@ def no_data(ax, what):
     ax.text(0.5, 0.5, "no %s in this sweep" % what, ha="center", va="center", transform=ax.transAxes, color="0.4")
 
 
+def finish_panel(ax, has_data, missing, xlabel, ylabel, legend_size=7, xlog=True, title=None):
+    """Axes of one panel: its legend, or a note naming the `missing` data; log scales (x only if xlog)."""
+    if has_data:
+        ax.legend(fontsize=legend_size, loc="best")
+    else:
+        no_data(ax, missing)
+    if xlog:
+        ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title, fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+
+
+def save_figure(plt, fig, title, out, name):
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    path = os.path.join(out, name + ".png")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    print("wrote " + path)
+
+
 def bake_error_panel(ax, rows, brixel_col, vdb_col, ylabel, title):
     pts = [r for r in rows if num(r, "bake_ms") and num(r, brixel_col) is not None]
     xy = [(num(r, "bake_ms"), max(num(r, brixel_col), FLOOR_NEAR), label(r)) for r in pts]
@@ -122,16 +147,8 @@ def bake_error_panel(ax, rows, brixel_col, vdb_col, ylabel, title):
     for i, r in enumerate(vdb):
         ax.scatter([num(r, "openvdb_ms")], [max(num(r, vdb_col), FLOOR_NEAR)], color="C3",
                    marker=MARKERS[i % len(MARKERS)], s=50, zorder=3, label="OpenVDB " + peer_name(peer_key(r)))
-    if not pts and not vdb:
-        no_data(ax, "bake time with a distance error")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("bake time (ms, log)")
-    ax.set_ylabel(ylabel + " (brixels, log; < %g drawn at %g)" % (FLOOR_NEAR, FLOOR_NEAR))
-    ax.set_title(title, fontsize=9)
-    ax.grid(True, which="both", alpha=0.3)
-    if pts or vdb:
-        ax.legend(fontsize=6, loc="best")
+    finish_panel(ax, pts or vdb, "bake time with a distance error", "bake time (ms, log)",
+                 ylabel + " (brixels, log; < %g drawn at %g)" % (FLOOR_NEAR, FLOOR_NEAR), legend_size=6, title=title)
 
 
 def plot_bake_vs_error(plt, rows, out):
@@ -141,11 +158,9 @@ def plot_bake_vs_error(plt, rows, out):
     bake_error_panel(ax1, rows, "local_p99", "openvdb_error_band_p99", "local p99 (Brixel) / band p99 (OpenVDB)",
                      "every stored sample: Brixel's non-saturated brixels, OpenVDB's narrow band")
     skipped = [label(r) for r in rows if num(r, "near_p99") is None]
-    fig.suptitle("Bake time vs distance error (OpenVDB: meshToLevelSet at voxel = brixel)" +
-                 ("\nno distance figures (not measured): " + ", ".join(skipped) if skipped else ""), fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "bake_vs_error.png"), dpi=120)
-    plt.close(fig)
+    save_figure(plt, fig, "Bake time vs distance error (OpenVDB: meshToLevelSet at voxel = brixel)" +
+                ("\nno distance figures (not measured): " + ", ".join(skipped) if skipped else ""), out,
+                "bake_vs_error")
 
 
 def plot_trace_vs_error(plt, rows, out):
@@ -165,20 +180,9 @@ def plot_trace_vs_error(plt, rows, out):
         for i, r in enumerate(emb):
             ax.scatter([num(r, "embree_mrays")], [floor], color="C2", marker=MARKERS[i % len(MARKERS)], s=50,
                        zorder=3, label="Embree " + peer_name(peer_key(r)) + " (exact: 0)")
-        if not pts and not emb:
-            no_data(ax, "trace figures")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("trace throughput (Mrays/s, log)")
-        ax.set_ylabel(ylabel)
-        ax.grid(True, which="both", alpha=0.3)
-        if pts or emb:
-            ax.legend(fontsize=7, loc="best")
-    fig.suptitle("Trace throughput vs ray error; log axes, Embree (error 0 by definition) drawn at the floor "
-                 "(%g / %g brixel)" % (FLOOR_RAY_ERROR, FLOOR_DT), fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "trace_vs_error.png"), dpi=120)
-    plt.close(fig)
+        finish_panel(ax, pts or emb, "trace figures", "trace throughput (Mrays/s, log)", ylabel)
+    save_figure(plt, fig, "Trace throughput vs ray error; log axes, Embree (error 0 by definition) drawn at the "
+                "floor (%g / %g brixel)" % (FLOOR_RAY_ERROR, FLOOR_DT), out, "trace_vs_error")
 
 
 def series(ax, rows, xcol, ycol, scale=1.0, **kw):
@@ -212,20 +216,9 @@ def plot_scaling_triangles(plt, rows, out):
                 ax.scatter([num(r, "triangles")], [num(r, peer)], marker="*", s=120, zorder=3,
                            color="C3" if peer == "openvdb_ms" else "C2", label=peer_name_ + ", bunny")
                 n += 1
-        if n == 0:
-            no_data(ax, "blob or bunny rows")
-        else:
-            ax.legend(fontsize=7, loc="best")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("triangles (log)")
-        ax.set_ylabel(ylabel)
-        ax.grid(True, which="both", alpha=0.3)
-    fig.suptitle("Scaling with triangle count (proc:blob-N: one surface, one grid, voxel 0.04; bunny marked)",
-                 fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "scaling_triangles.png"), dpi=120)
-    plt.close(fig)
+        finish_panel(ax, n > 0, "blob or bunny rows", "triangles (log)", ylabel)
+    save_figure(plt, fig, "Scaling with triangle count (proc:blob-N: one surface, one grid, voxel 0.04; bunny "
+                "marked)", out, "scaling_triangles")
 
 
 def plot_scaling_voxel(plt, rows, out):
@@ -245,19 +238,10 @@ def plot_scaling_voxel(plt, rows, out):
         for col, scale, name, color, marker in lines:
             n += series(ax, vox, "voxel_scale", col, scale, marker=marker, color=color, label=name,
                         linestyle="-" if color == "C0" else "--")
-        if n == 0:
-            no_data(ax, "bunny voxel rows")
-        else:
-            ax.legend(fontsize=7, loc="best")
-        ax.set_yscale("log")
-        ax.set_xlabel("voxel size / fitted default (bunny)")
-        ax.set_ylabel(ylabel + ", log")
-        ax.grid(True, which="both", alpha=0.3)
-    fig.suptitle("Scaling with voxel size on the bunny (OpenVDB at voxel = brixel of each row; Embree on each "
-                 "row's rays)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "scaling_voxel_size.png"), dpi=120)
-    plt.close(fig)
+        finish_panel(ax, n > 0, "bunny voxel rows", "voxel size / fitted default (bunny)", ylabel + ", log",
+                     xlog=False)
+    save_figure(plt, fig, "Scaling with voxel size on the bunny (OpenVDB at voxel = brixel of each row; Embree on "
+                "each row's rays)", out, "scaling_voxel_size")
 
 
 def main(argv):
@@ -282,8 +266,6 @@ def main(argv):
     plot_trace_vs_error(plt, rows, out)
     plot_scaling_triangles(plt, rows, out)
     plot_scaling_voxel(plt, rows, out)
-    for name in ("bake_vs_error", "trace_vs_error", "scaling_triangles", "scaling_voxel_size"):
-        print("wrote " + os.path.join(out, name + ".png"))
     return 0
 
 
