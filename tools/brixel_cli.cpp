@@ -147,6 +147,20 @@ std::string data_dir() {
     return d ? d : BRIXEL_DATA_DIR;
 }
 
+// Load MESH (a mesh file or proc:NAME) and say what was loaded.
+bxc::Scene load_mesh(const std::string& mesh) {
+    bxc::Scene scene = bxc::load_scene(mesh);
+    std::cerr << "scene: " << scene.name << ", " << scene.triangle_count() << " triangles\n";
+    return scene;
+}
+
+// Write a command's JSON report to path (--json FILE), if one was given.
+void write_json(const std::string& path, const std::string& json) {
+    if (path.empty()) return;
+    bxc::write_text_file(path, json);
+    std::cout << "wrote " << path << "\n";
+}
+
 struct Args {
     std::string mesh, json, image;
     bxc::ConformOptions options;
@@ -181,15 +195,11 @@ Args parse_conform(int argc, char** argv) {
 }
 
 int conform(const Args& a) {
-    bxc::Scene scene = bxc::load_scene(a.mesh);
-    std::cerr << "scene: " << scene.name << ", " << scene.triangle_count() << " triangles\n";
+    bxc::Scene scene = load_mesh(a.mesh);
     bxc::VulkanHeadless vk(/*enable_validation=*/true);
     bxc::Measurement m = bxc::run_conformance(scene, vk.host(), a.options, &std::cerr);
     bxc::print_summary(m, std::cout);
-    if (!a.json.empty()) {
-        bxc::write_text_file(a.json, bxc::to_json(m));
-        std::cout << "wrote " << a.json << "\n";
-    }
+    write_json(a.json, bxc::to_json(m));
     if (!a.image.empty()) std::cout << "wrote " << a.image << "\n";
     return 0;
 }
@@ -303,25 +313,18 @@ int sweep(const BenchArgs& a) {
 
 int bench(const BenchArgs& a) {
     if (a.sweep) return sweep(a);
-    bxc::Scene scene = bxc::load_scene(a.mesh);
-    std::cerr << "scene: " << scene.name << ", " << scene.triangle_count() << " triangles\n";
+    bxc::Scene scene = load_mesh(a.mesh);
     bxc::VulkanHeadless vk(/*enable_validation=*/true);
     bxbench::BenchResult r = bxbench::run_bench(scene, vk.host(), a.options, &std::cerr);
     bxbench::print_bench(r, std::cout);
-    if (!a.json.empty()) {
-        bxc::write_text_file(a.json, bxbench::to_json(r));
-        std::cout << "wrote " << a.json << "\n";
-    }
+    write_json(a.json, bxbench::to_json(r));
     return 0;
 }
 
 int soak(const SoakArgs& a) {
     bxc::VulkanHeadless vk(/*enable_validation=*/true);
     bxsoak::SoakResult r = bxsoak::run_soak(vk.host(), a.options, std::cout, std::cerr);
-    if (!a.json.empty()) {
-        bxc::write_text_file(a.json, r.json);
-        std::cout << "wrote " << a.json << "\n";
-    }
+    write_json(a.json, r.json);
     return 0;
 }
 
