@@ -103,6 +103,24 @@ float bx_atlas_brixels(int3 texel)
     return bx_decode_distance(bx_atlas.Load(int4(texel, 0))) * (float)BX_BRICK_CELLS;
 }
 
+// bx_brick_origin without integer division (a loop of this tracer pays for every instruction in it on
+// SIMD CPUs, and a vector integer division there is 8 scalar ones): the quotient from a float product with
+// the reciprocal, corrected by one step (exact while brick ids are below 2^24).
+int bx_divide(int n, int divisor, float inv_divisor)
+{
+    int q = (int)((float)n * inv_divisor);
+    int r = n - q * divisor;
+    return q + (r >= divisor ? 1 : (r < 0 ? -1 : 0));
+}
+int3 bx_atlas_brick_origin(uint brick, uint3 atlas_bricks, float2 inv_atlas)
+{
+    int ax = (int)atlas_bricks.x, axy = (int)(atlas_bricks.x * atlas_bricks.y);
+    int z = bx_divide((int)brick, axy, inv_atlas.y);
+    int rest = (int)brick - z * axy;
+    int y = bx_divide(rest, ax, inv_atlas.x);
+    return int3(rest - y * ax, y, z) * (int)BX_BRICK_RES;
+}
+
 // Walk one cascade along the ray for t in [t0, t1] (o, d, inv_d: the ray in this cascade's voxel units).
 // Returns true on a hit (t_hit, normal, brick). *complete is cleared when the walk met a voxel that is not
 // built yet (BX_VOXEL_UNBUILT) or ran out of iterations: a coarser cascade must then cover this span.
@@ -138,9 +156,16 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
     // March state, valid while in_brick: the ray in brick-local brixel units (qo, qd, inv_q), the brick's
     // atlas origin, the cell parameter tc, the end of the march tb and the exit of the voxel tv.
     bool in_brick = false;
-    float3 qo = float3(0.0f, 0.0f, 0.0f), qd = float3(0.0f, 0.0f, 0.0f), inv_q = float3(0.0f, 0.0f, 0.0f);
+    float3 qo = float3(0.0f, 0.0f, 0.0f);
+    const float3 qd = d * cells;
+    const float3 inv_q = bx_safe_inverse(qd);
+    const float2 inv_atlas = float2(1.0f / (float)atlas_bricks.x, 1.0f / (float)(atlas_bricks.x * atlas_bricks.y));
     int3 origin = int3(0, 0, 0);
     float tc = 0.0f, tb = 0.0f, tv = 0.0f;
+    // The cell whose 8 corners (a: z = 0, b: z = 1) the march holds, if held_valid.
+    float4 a = float4(0.0f, 0.0f, 0.0f, 0.0f), b = float4(0.0f, 0.0f, 0.0f, 0.0f);
+    float3 held = float3(0.0f, 0.0f, 0.0f);
+    bool held_valid = false;
     // The bracket of a hit: cell corners, cell, parameters and field values at both ends.
     bool hit = false;
     float4 s_lo = float4(0.0f, 0.0f, 0.0f, 0.0f), s_hi = float4(0.0f, 0.0f, 0.0f, 0.0f);
@@ -152,72 +177,63 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
             break;
         }
         ++iterations;
+        // Each trip reads at most one face of a brixel cell (4 texels), after a step of the march or on
+        // entering a brick: one block of reads serves the lanes of both kinds. (a, b) hold the corners of
+        // cell `held`; a step to a face neighbour keeps the shared face and reads the other one. A cell
+        // that is not a face neighbour of `held` (the first of a brick, or a step across an edge) is read
+        // as the upper z face of the cell below it first, and then entered from there.
+        bool read = false, test = false;
+        float3 cell = float3(0.0f, 0.0f, 0.0f), at = float3(0.0f, 0.0f, 0.0f);
+        uint k = 2u;       // the face read: axis k of cell `at`, on its upper side if `up`
+        bool up = true;
         if (in_brick) {
-            // One brixel cell: does the trilinear field cross zero inside it, along [tc, t_out]?
             float3 q = qo + qd * (tc + eps_t);
-            float3 cell = clamp(floor(q), 0.0f, cells - 1.0f);
-            float t_out = max(tc, min(tb, bx_exit(qo, inv_q, cell, cell + 1.0f)));
-            int3 c = origin + (int3)cell;
-            float4 a = float4(bx_atlas_brixels(c), bx_atlas_brixels(c + int3(1, 0, 0)),
-                              bx_atlas_brixels(c + int3(0, 1, 0)), bx_atlas_brixels(c + int3(1, 1, 0)));
-            float4 b = float4(bx_atlas_brixels(c + int3(0, 0, 1)), bx_atlas_brixels(c + int3(1, 0, 1)),
-                              bx_atlas_brixels(c + int3(0, 1, 1)), bx_atlas_brixels(c + int3(1, 1, 1)));
-            bool any_pos = any(a > 0.0f) || any(b > 0.0f);
-            bool any_neg = any(a <= 0.0f) || any(b <= 0.0f);
-            float3 g = bx_trilinear_gradient(a, b, float3(0.5f, 0.5f, 0.5f));
-            if (any_pos && any_neg && dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT) {
-                // The first sign change of the field among 4 equal pieces of [tc, t_out].
-                float ta = tc, tz = t_out;
-                float f0 = bx_trilinear(a, b, qo + qd * ta - cell);
-                float f1 = bx_trilinear(a, b, qo + qd * lerp(ta, tz, 0.25f) - cell);
-                float f2 = bx_trilinear(a, b, qo + qd * lerp(ta, tz, 0.5f) - cell);
-                float f3 = bx_trilinear(a, b, qo + qd * lerp(ta, tz, 0.75f) - cell);
-                float f4 = bx_trilinear(a, b, qo + qd * tz - cell);
-                bool c1 = (f0 > 0.0f) != (f1 > 0.0f), c2 = (f1 > 0.0f) != (f2 > 0.0f);
-                bool c3 = (f2 > 0.0f) != (f3 > 0.0f), c4 = (f3 > 0.0f) != (f4 > 0.0f);
-                if (c1 || c2 || c3 || c4) {
-                    float k = c1 ? 0.0f : (c2 ? 1.0f : (c3 ? 2.0f : 3.0f));  // first piece with a change
-                    lo = lerp(ta, tz, 0.25f * k);
-                    hi = lerp(ta, tz, 0.25f * (k + 1.0f));
-                    flo = c1 ? f0 : (c2 ? f1 : (c3 ? f2 : f3));
-                    fhi = c1 ? f1 : (c2 ? f2 : (c3 ? f3 : f4));
-                    s_lo = a;
-                    s_hi = b;
-                    hit_cell = cell;
-                    hit = true;
-                    break;
-                }
-            }
-            tc = t_out + eps_t;
-            if (tc > tb) {
-                in_brick = false;
-                t = tv + eps_t;
-            }
+            cell = clamp(floor(q), 0.0f, cells - 1.0f);
+            float3 delta = cell - held;
+            test = held_valid && dot(abs(delta), float3(1.0f, 1.0f, 1.0f)) == 1.0f;
+            at = test ? cell : cell - float3(0.0f, 0.0f, 1.0f);
+            k = !test ? 2u : (delta.x != 0.0f ? 0u : (delta.y != 0.0f ? 1u : 2u));
+            up = !test || (delta.x + delta.y + delta.z) > 0.0f;
+            read = true;
         } else {
-            float3 p = o + d * (t + eps_t);
-            uint3 v = (uint3)clamp(floor(p), 0.0f, res - 1.0f);
-            // Middle node (16^3 voxels), then bottom node (4^3 voxels): skip what cannot hold a brick.
+            // Middle node (16^3 voxels), then bottom node (4^3 voxels): skip what cannot hold a brick. A node
+            // that is entered moves t to where the ray enters its box, and a voxel that is left moves it past
+            // the rest of a node whose box the ray has left, so no trip is spent on a voxel outside the boxes.
+            // (Nodes with unbuilt voxels are walked voxel by voxel.)
+            uint3 v = (uint3)clamp(floor(o + d * (t + eps_t)), 0.0f, res - 1.0f);
             uint3 m = v >> 4;
             uint2 mbox = bx_tree[info.tree_offset + BX_TREE_MIDDLE_BASE + m.x + 4u * (m.y + 4u * m.z)];
             float3 mlo = (float3)(m * 16u);
             float m_exit = max(t, bx_exit(o, inv_d, mlo, mlo + 16.0f));
             float2 ms = mbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f) : bx_ray_packed_box(o, inv_d, mbox);
-            bool m_skip = (ms.x > ms.y || ms.y < t || ms.x > m_exit) && (mbox.y & BX_TREE_UNBUILT_BIT) == 0u;
-            if (m_skip) {
+            bool m_cull = (mbox.y & BX_TREE_UNBUILT_BIT) == 0u;
+            if (m_cull && (ms.x > ms.y || ms.y < t || ms.x > m_exit)) {
                 t = m_exit + eps_t;
             } else {
+                if (m_cull && ms.x > t) {
+                    t = ms.x;
+                    v = (uint3)clamp(floor(o + d * (t + eps_t)), 0.0f, res - 1.0f);
+                }
                 uint3 bn = v >> 2;
                 uint2 bbox = bx_tree[info.tree_offset + bn.x + BX_TREE_BOTTOM_RES * (bn.y + BX_TREE_BOTTOM_RES * bn.z)];
                 float3 blo = (float3)(bn * 4u);
                 float b_exit = max(t, bx_exit(o, inv_d, blo, blo + 4.0f));
                 float2 bs = bbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f) : bx_ray_packed_box(o, inv_d, bbox);
-                bool b_skip = (bs.x > bs.y || bs.y < t || bs.x > b_exit) && (bbox.y & BX_TREE_UNBUILT_BIT) == 0u;
-                if (b_skip) {
+                bool b_cull = (bbox.y & BX_TREE_UNBUILT_BIT) == 0u;
+                if (b_cull && (bs.x > bs.y || bs.y < t || bs.x > b_exit)) {
                     t = b_exit + eps_t;
                 } else {
+                    if (b_cull && bs.x > t) {
+                        t = bs.x;
+                        v = (uint3)clamp(floor(o + d * (t + eps_t)), 0.0f, res - 1.0f);
+                    }
                     // Voxel: enter its brick where the ray crosses the brick's box.
                     float3 vlo = (float3)v;
                     float v_exit = max(t, bx_exit(o, inv_d, vlo, vlo + 1.0f));
+                    // Where the walk goes on after this voxel: past the rest of a node whose box ends first.
+                    float next = v_exit;
+                    if (b_cull && next >= bs.y) next = max(next, b_exit);
+                    if (m_cull && next >= ms.y) next = max(next, m_exit);
                     uint3 slot = bx_storage_voxel(v, info.voxel_offset);
                     uint entry = bx_voxel_map[info.voxel_map_offset + bx_voxel_index(slot)];
                     if (entry == BX_VOXEL_UNBUILT) complete = false;
@@ -234,16 +250,72 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
                         in_brick = true;
                         brick = entry;
                         qo = (o - vlo) * cells;
-                        qd = d * cells;
-                        inv_q = bx_safe_inverse(qd);
-                        origin = (int3)bx_brick_origin(entry, atlas_bricks);
+                        origin = bx_atlas_brick_origin(entry, atlas_bricks, inv_atlas);
                         tc = ta;
                         tb = tz;
-                        tv = v_exit;
+                        tv = next;
+                        // The first cell's lower z face, read in this trip.
+                        at = clamp(floor(qo + qd * (tc + eps_t)), 0.0f, cells - 1.0f) - float3(0.0f, 0.0f, 1.0f);
+                        read = true;
                     } else {
-                        t = v_exit + eps_t;
+                        t = next + eps_t;
                     }
                 }
+            }
+        }
+        if (read) {
+            int3 ek = int3(k == 0u ? 1 : 0, k == 1u ? 1 : 0, k == 2u ? 1 : 0);
+            int3 eu = k == 0u ? int3(0, 1, 0) : int3(1, 0, 0);  // the face's two axes, lower first
+            int3 ev = k == 2u ? int3(0, 1, 0) : int3(0, 0, 1);
+            int3 f0 = origin + (int3)at + (up ? ek : int3(0, 0, 0));
+            float n0 = bx_atlas_brixels(f0), n1 = bx_atlas_brixels(f0 + eu);
+            float n2 = bx_atlas_brixels(f0 + ev), n3 = bx_atlas_brixels(f0 + eu + ev);
+            // Corner i of (a, b) is at (i & 1, (i >> 1) & 1, i >> 2); the kept face moves to the other side.
+            float4 a_x = up ? float4(a.y, n0, a.w, n1) : float4(n0, a.x, n1, a.z);
+            float4 b_x = up ? float4(b.y, n2, b.w, n3) : float4(n2, b.x, n3, b.z);
+            float4 a_y = up ? float4(a.z, a.w, n0, n1) : float4(n0, n1, a.x, a.y);
+            float4 b_y = up ? float4(b.z, b.w, n2, n3) : float4(n2, n3, b.x, b.y);
+            float4 nz = float4(n0, n1, n2, n3);
+            float4 a_z = up ? b : nz;
+            float4 b_z = up ? nz : a;
+            a = k == 0u ? a_x : (k == 1u ? a_y : a_z);
+            b = k == 0u ? b_x : (k == 1u ? b_y : b_z);
+            held = at;
+            held_valid = true;
+        }
+        if (test) {
+            // Does the trilinear field of the cell cross zero along [tc, t_out]?
+            float t_out = max(tc, min(tb, bx_exit(qo, inv_q, cell, cell + 1.0f)));
+            bool any_pos = any(a > 0.0f) || any(b > 0.0f);
+            bool any_neg = any(a <= 0.0f) || any(b <= 0.0f);
+            float3 g = bx_trilinear_gradient(a, b, float3(0.5f, 0.5f, 0.5f));
+            if (any_pos && any_neg && dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT) {
+                // The first sign change of the field among 4 equal pieces of [tc, t_out].
+                float ta = tc, tz = t_out;
+                float f0 = bx_trilinear(a, b, qo + qd * ta - cell);
+                float f1 = bx_trilinear(a, b, qo + qd * lerp(ta, tz, 0.25f) - cell);
+                float f2 = bx_trilinear(a, b, qo + qd * lerp(ta, tz, 0.5f) - cell);
+                float f3 = bx_trilinear(a, b, qo + qd * lerp(ta, tz, 0.75f) - cell);
+                float f4 = bx_trilinear(a, b, qo + qd * tz - cell);
+                bool c1 = (f0 > 0.0f) != (f1 > 0.0f), c2 = (f1 > 0.0f) != (f2 > 0.0f);
+                bool c3 = (f2 > 0.0f) != (f3 > 0.0f), c4 = (f3 > 0.0f) != (f4 > 0.0f);
+                if (c1 || c2 || c3 || c4) {
+                    float kk = c1 ? 0.0f : (c2 ? 1.0f : (c3 ? 2.0f : 3.0f));  // first piece with a change
+                    lo = lerp(ta, tz, 0.25f * kk);
+                    hi = lerp(ta, tz, 0.25f * (kk + 1.0f));
+                    flo = c1 ? f0 : (c2 ? f1 : (c3 ? f2 : f3));
+                    fhi = c1 ? f1 : (c2 ? f2 : (c3 ? f3 : f4));
+                    s_lo = a;
+                    s_hi = b;
+                    hit_cell = cell;
+                    hit = true;
+                    break;
+                }
+            }
+            tc = t_out + eps_t;
+            if (tc > tb) {
+                in_brick = false;
+                t = tv + eps_t;
             }
         }
     }
