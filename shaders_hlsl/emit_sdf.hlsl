@@ -13,7 +13,7 @@
 //     going to the lower sorted index instead of the hash and side. It names a nearest triangle, whose
 //     exact key then gives the brixel's value. A brixel whose distance is at most BX_EMIT_BAND is exact:
 //     its nearest triangle's box, grown by the band, holds it. (Unsorted bricks take the min of the key
-//     itself.)
+//     itself, in the same array.)
 //  2. Seeds (a jump flood, steps 4, 2, 1 over the 26 neighbours): every brixel outside the band takes the
 //     exact band brixel q (a neighbour's seed, or the neighbour itself) with the smallest d(q) + |p - q|.
 //  3. Finish: a brixel outside the band gets the smallest exact distance to the nearest triangles of its
@@ -45,7 +45,8 @@
 groupshared uint cells[2][BX_BRICK_SAMPLES];  // [0]: emitted key per brixel; [1]: the final key
 groupshared uint seeds[2][BX_BRICK_SAMPLES];  // a band brixel: itself; any other: its seed so far, or BX_NO_SEED;
                                               // a seed is packed with its distance: bx_pack_seed
-groupshared uint nearest[BX_BRICK_SAMPLES];   // key bits 9..31 (distance, facing) | sorted index of a nearest triangle
+groupshared uint nearest[BX_BRICK_SAMPLES];   // sorted bricks: key bits 9..31 (distance, facing) | sorted index of a
+                                              // nearest triangle; unsorted ones: the smallest key
 #define BX_NEAREST_INDEX_MASK 511u             // sorted bricks have at most BX_SORTED_REFS = 512 references
 groupshared uint order_key[BX_SORTED_REFS];   // sort keys (box size class, vertex hash); then the list of brixels outside the band
 groupshared uint order_tri[BX_SORTED_REFS];   // triangle ids, sorted
@@ -116,8 +117,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     // replaced needed about 40: emit_sdf on blob-1m 17% faster on lavapipe, docs/performance.md).
     for (uint k = 0; k < PER_THREAD; ++k) {
         uint s = tid + k * BX_GROUP_1D;
-        cells[0][s] = BX_KEY_NONE;
-        nearest[s] = 0xFFFFFFFFu;
+        nearest[s] = BX_KEY_NONE;
         if (s < BX_SORTED_REFS) {
             uint t = s < n ? refs[e.ref_offset + s] : 0xFFFFFFFFu;
             order_tri[s] = t;
@@ -186,9 +186,9 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             uint key = bx_make_key(d, facing, hash);
             uint s = bx_sample_index((uint3)q);
             // One atomic per brixel: a sorted brick keeps (distance, facing, sorted index) and takes the
-            // key from the winner below.
-            if (sorted) InterlockedMin(nearest[s], (key & ~BX_NEAREST_INDEX_MASK) | i);
-            else InterlockedMin(cells[0][s], key);
+            // key from the winner below, an unsorted one keeps the key. (One atomic into one array: on
+            // SIMD CPUs a loop pays for both sides of a branch in it, docs/shaders.md.)
+            InterlockedMin(nearest[s], sorted ? (key & ~BX_NEAREST_INDEX_MASK) | i : key);
             q.x += 1;
             if (q.x > hi.x) {
                 q.x = lo.x;
@@ -211,10 +211,10 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     for (uint k3 = 0; k3 < PER_THREAD; ++k3) {
         uint s = tid + k3 * BX_GROUP_1D;
         uint win = nearest[s];
-        uint key = sorted && win != 0xFFFFFFFFu
+        uint key = sorted && win != BX_KEY_NONE
                        ? bx_key_to_triangle(voxel + (float3)bx_sample_coord(s) * inv_cells,
                                             order_tri[win & BX_NEAREST_INDEX_MASK])
-                       : cells[0][s];
+                       : win;
         cells[0][s] = key;
         cells[1][s] = key;
         bool is_seed = bx_is_seed(key, band_voxels);
