@@ -77,6 +77,29 @@ float bx_seed_distance(int3 c, uint packed)
            + length((float3)(c - (int3)bx_sample_coord(bx_seed_brixel(packed)))) * (1.0f / (float)BX_BRICK_CELLS);
 }
 
+// Flood step: brixel c considers the seed of its neighbour q (inside the brick) in seeds[src].
+void bx_flood_consider(int3 c, int3 q, uint src, inout float best_d, inout uint best_seed)
+{
+    uint seed = seeds[src][bx_sample_index((uint3)q)];
+    if (seed != BX_NO_SEED) {
+        float d = bx_seed_distance(c, seed);
+        if (d < best_d) {
+            best_d = d;
+            best_seed = seed;
+        }
+    }
+}
+
+// The sorted index of the nearest triangle of the seed of brixel q (BX_KEY_NONE when q is outside the
+// brick, has no seed, or the brick is unsorted: nearest[] then holds keys).
+uint bx_seed_triangle(bool sorted, int3 q, uint src)
+{
+    bool inside = sorted && all(q >= 0) && all(q <= 7);
+    uint seed = inside ? seeds[src][bx_sample_index((uint3)clamp(q, 0, 7))] : BX_NO_SEED;
+    uint tri = seed == BX_NO_SEED ? BX_KEY_NONE : nearest[bx_seed_brixel(seed)];
+    return tri == BX_KEY_NONE ? tri : (tri & BX_NEAREST_INDEX_MASK);
+}
+
 // The key of point p against triangle t of the triangle buffer.
 uint bx_key_to_triangle(float3 p, uint t)
 {
@@ -227,12 +250,27 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             order_key[at] = s;  // at < 512: a heavy brick's voxel holds a triangle, so some brixel is in the band
         }
     }
-    uint src = 0;
-    const int steps[3] = { 4, 2, 1 };
-    [loop] for (uint r = 0; r < 3u; ++r) {
+    // Round 1 (step 4): of the 26 neighbours at 4 brixels only 7 are inside the brick (per axis, the one
+    // of c - 4 and c + 4 that is), so it visits those 7 and itself (one unrolled loop of 8: a SIMD CPU
+    // would pay for all 26 bounds-checked ones), in the 26-neighbour order, so ties go the same way.
+    // Rounds 2 and 3 (steps 2, 1) visit the 26.
+    GroupMemoryBarrierWithGroupSync();
+    uint count = fill_count;
+    for (uint j1 = tid; j1 < count; j1 += BX_GROUP_1D) {
+        uint s = order_key[j1];
+        int3 c = (int3)bx_sample_coord(s);
+        uint best_seed = seeds[0][s];
+        float best_d = best_seed == BX_NO_SEED ? 1.0e30f : bx_seed_distance(c, best_seed);
+        int3 low = int3(c.x < 4 ? 0 : -4, c.y < 4 ? 0 : -4, c.z < 4 ? 0 : -4);  // offsets low or low + 4
+        [unroll] for (int nb = 0; nb < 8; ++nb)
+            bx_flood_consider(c, c + low + int3(nb & 1, (nb >> 1) & 1, nb >> 2) * 4, 0u, best_d, best_seed);
+        seeds[1][s] = best_seed;
+    }
+    uint src = 1;
+    const int steps[2] = { 2, 1 };
+    [loop] for (uint r = 0; r < 2u; ++r) {
         GroupMemoryBarrierWithGroupSync();
         int step = steps[r];
-        uint count = fill_count;
         for (uint j2 = tid; j2 < count; j2 += BX_GROUP_1D) {
             uint s = order_key[j2];
             int3 c = (int3)bx_sample_coord(s);
@@ -240,16 +278,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             float best_d = best_seed == BX_NO_SEED ? 1.0e30f : bx_seed_distance(c, best_seed);
             [unroll] for (int nb = 0; nb < 27; ++nb) {  // unrolled: the offsets are constants
                 int3 q = c + (int3(nb % 3, (nb / 3) % 3, nb / 9) - 1) * step;
-                if (all(q >= 0) && all(q <= 7) && nb != 13) {
-                    uint seed = seeds[src][bx_sample_index((uint3)q)];
-                    if (seed != BX_NO_SEED) {
-                        float d = bx_seed_distance(c, seed);
-                        if (d < best_d) {
-                            best_d = d;
-                            best_seed = seed;
-                        }
-                    }
-                }
+                if (all(q >= 0) && all(q <= 7) && nb != 13) bx_flood_consider(c, q, src, best_d, best_seed);
             }
             seeds[1u - src][s] = best_seed;
         }
@@ -263,7 +292,6 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     // Neighbouring seeds mostly share their triangle: only a change of triangle costs an evaluation.
     // Unsorted bricks (more than BX_SORTED_REFS references) take d(seed) + |p - seed| with the seed's side.
     {
-        uint count = fill_count;
         for (uint j3 = tid; j3 < count; j3 += BX_GROUP_1D) {
             uint s = order_key[j3];
             int3 c = (int3)bx_sample_coord(s);
@@ -272,21 +300,24 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             uint own = seeds[src][s];
             if (!sorted && own != BX_NO_SEED)
                 key = min(key, bx_key_with_distance(bx_seed_distance(c, own), cells[0][bx_seed_brixel(own)]));
-            uint last0 = 0xFFFFFFFFu, last1 = 0xFFFFFFFFu;
-            for (int nb = 0; nb < (sorted ? 7 : 0); ++nb) {  // itself and its 6 face neighbours
-                int axis = (nb - 1) >> 1;
-                int3 unit = int3(axis == 0 ? 1 : 0, axis == 1 ? 1 : 0, axis == 2 ? 1 : 0);
-                int3 q = c + (nb == 0 ? int3(0, 0, 0) : ((nb & 1) != 0 ? unit : -unit));
-                if (all(q >= 0) && all(q <= 7)) {
-                    uint seed = seeds[src][bx_sample_index((uint3)q)];
-                    uint tri = seed == BX_NO_SEED ? 0xFFFFFFFFu : nearest[bx_seed_brixel(seed)];
-                    tri = tri == 0xFFFFFFFFu ? tri : (tri & BX_NEAREST_INDEX_MASK);
-                    if (tri != 0xFFFFFFFFu && tri != last0 && tri != last1) {
-                        key = min(key, bx_key_to_triangle(p, order_tri[tri]));
-                        last1 = last0;
-                        last0 = tri;
-                    }
-                }
+            // The distinct nearest triangles of the seeds of the brixel and of its 6 face neighbours, each
+            // evaluated once, smallest sorted index first: a loop of as many trips as there are distinct
+            // triangles (on a SIMD CPU a skipped evaluation inside a fixed loop of 7 would still cost one).
+            uint t0 = bx_seed_triangle(sorted, c, src), t1 = bx_seed_triangle(sorted, c + int3(1, 0, 0), src);
+            uint t2 = bx_seed_triangle(sorted, c - int3(1, 0, 0), src), t3 = bx_seed_triangle(sorted, c + int3(0, 1, 0), src);
+            uint t4 = bx_seed_triangle(sorted, c - int3(0, 1, 0), src), t5 = bx_seed_triangle(sorted, c + int3(0, 0, 1), src);
+            uint t6 = bx_seed_triangle(sorted, c - int3(0, 0, 1), src);
+            uint tri = min(min(min(t0, t1), min(t2, t3)), min(min(t4, t5), t6));
+            while (tri != BX_KEY_NONE) {
+                key = min(key, bx_key_to_triangle(p, order_tri[tri]));
+                t0 = t0 == tri ? BX_KEY_NONE : t0;
+                t1 = t1 == tri ? BX_KEY_NONE : t1;
+                t2 = t2 == tri ? BX_KEY_NONE : t2;
+                t3 = t3 == tri ? BX_KEY_NONE : t3;
+                t4 = t4 == tri ? BX_KEY_NONE : t4;
+                t5 = t5 == tri ? BX_KEY_NONE : t5;
+                t6 = t6 == tri ? BX_KEY_NONE : t6;
+                tri = min(min(min(t0, t1), min(t2, t3)), min(min(t4, t5), t6));
             }
             cells[1][s] = key;
         }
