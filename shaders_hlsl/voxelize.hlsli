@@ -20,15 +20,27 @@
 
 #define BX_CORE_FLAG 0x80000000u
 
+// The group's share of the two counters of phase 0 (one global atomic per group, not one per triangle:
+// every thread adding to the same counter makes its cache line bounce between cores).
+groupshared uint group_triangles;
+groupshared uint group_references;
+
 void bx_voxelize(uint3 gid, uint tid)
 {
+    if (tid == 0u) {
+        group_triangles = 0u;
+        group_references = 0u;
+    }
+    GroupMemoryBarrierWithGroupSync();
     uint t = bx_flat_group(gid, pc.groups_x) * BX_GROUP_1D + tid;
-    if (t >= pc.triangle_count) return;
-    float4 a4 = triangles[3u * t + 0u];
-    if (a4.w != 0.0f) return;  // bad triangle, counted by the transform pass
+    // No early returns (the barrier below needs every thread): a thread without a triangle in the
+    // cascade walks an empty box.
+    bool active = t < pc.triangle_count;
+    float4 a4 = triangles[3u * (active ? t : 0u) + 0u];
+    active = active && a4.w == 0.0f;  // bad triangles are counted by the transform pass
     float3 a = a4.xyz;
-    float3 b = triangles[3u * t + 1u].xyz;
-    float3 c = triangles[3u * t + 2u].xyz;
+    float3 b = triangles[3u * (active ? t : 0u) + 1u].xyz;
+    float3 c = triangles[3u * (active ? t : 0u) + 2u].xyz;
     // Triangles are in the context's anchored voxel frame; logical voxel v of this cascade spans
     // [grid_origin + v, grid_origin + v + 1] there, and is stored at slot (v + voxel_offset) & 63.
     const float grow = 1.0f / (float)BX_BRICK_CELLS;
@@ -36,38 +48,52 @@ void bx_voxelize(uint3 gid, uint tid)
     float3 lo = min(a, min(b, c)) - grow - origin;
     float3 hi = max(a, max(b, c)) + grow - origin;
     const float res = (float)BX_CASCADE_RES;
-    if (any(hi < 0.0f) || any(lo > res)) return;
+    active = active && !(any(hi < 0.0f) || any(lo > res));
     int3 vlo = (int3)clamp(floor(lo), 0.0f, res - 1.0f);
     int3 vhi = (int3)clamp(floor(hi), 0.0f, res - 1.0f);
     uint kept = 0;
-    // One flat loop over the candidate box (x fastest). Written as three nested loops with early
-    // continues, lavapipe (LLVM 15) skipped iterations for large triangles (a miscompile found by
-    // gpu_passes_test's scroll test, which compares against the CPU count).
+    // One flat loop over the candidate box (x fastest) with running coordinates (no integer division per
+    // candidate). Written as three nested loops with early continues, lavapipe (LLVM 15) skipped
+    // iterations for large triangles (a miscompile found by gpu_passes_test's scroll test, which compares
+    // against the CPU count).
     uint3 n = (uint3)(vhi - vlo + 1);
-    uint candidates = n.x * n.y * n.z;
+    uint candidates = active ? n.x * n.y * n.z : 0u;
+    int3 cell = vlo;
     for (uint i = 0; i < candidates; ++i) {
-        int3 cell = vlo + int3(i % n.x, (i / n.x) % n.y, i / (n.x * n.y));
         uint v = bx_voxel_index(bx_storage_voxel((uint3)cell, pc.voxel_offset));
-        if (pc.phase == 0u) {
-            if (voxel_map[pc.voxel_map_offset + v] != BX_VOXEL_UNBUILT) continue;  // built already
-        } else {
-            if (voxel_ref_offset[v] == 0xFFFFFFFFu) continue;  // not built by this update (allocate decided)
-        }
+        // Phase 0: voxels not built yet; phase 1: voxels this update builds (allocate decided).
+        bool open = pc.phase == 0u ? voxel_map[pc.voxel_map_offset + v] == BX_VOXEL_UNBUILT
+                                   : voxel_ref_offset[v] != 0xFFFFFFFFu;
         float3 vmin = float3(cell + pc.grid_origin);  // exact: integers below 2^24
-        if (!bx_triangle_box_overlap(a, b, c, vmin - grow, vmin + 1.0f + grow)) continue;
-        ++kept;
-        if (pc.phase == 0u) {
-            InterlockedAdd(voxel_count[v], 1u);
-            if (bx_triangle_box_overlap(a, b, c, vmin, vmin + 1.0f)) InterlockedOr(voxel_count[v], BX_CORE_FLAG);
-        } else {
-            uint offset = voxel_ref_offset[v];
-            uint slot;
-            InterlockedAdd(voxel_cursor[v], 1u, slot);
-            if (slot < (voxel_count[v] & ~BX_CORE_FLAG)) refs[offset + slot] = t;
+        if (open && bx_triangle_box_overlap(a, b, c, vmin - grow, vmin + 1.0f + grow)) {
+            ++kept;
+            if (pc.phase == 0u) {
+                InterlockedAdd(voxel_count[v], 1u);
+                if (bx_triangle_box_overlap(a, b, c, vmin, vmin + 1.0f)) InterlockedOr(voxel_count[v], BX_CORE_FLAG);
+            } else {
+                uint offset = voxel_ref_offset[v];
+                uint slot;
+                InterlockedAdd(voxel_cursor[v], 1u, slot);
+                if (slot < (voxel_count[v] & ~BX_CORE_FLAG)) refs[offset + slot] = t;
+            }
+        }
+        cell.x += 1;
+        if (cell.x > vhi.x) {
+            cell.x = vlo.x;
+            cell.y += 1;
+            if (cell.y > vhi.y) {
+                cell.y = vlo.y;
+                cell.z += 1;
+            }
         }
     }
     if (pc.phase == 0u) {
-        InterlockedAdd(counters[BX_COUNTER_TRIANGLES], 1u);
-        if (kept) InterlockedAdd(counters[BX_COUNTER_REFERENCES], kept);
+        if (active) InterlockedAdd(group_triangles, 1u);
+        if (kept != 0u) InterlockedAdd(group_references, kept);
+        GroupMemoryBarrierWithGroupSync();
+        if (tid == 0u) {
+            if (group_triangles != 0u) InterlockedAdd(counters[BX_COUNTER_TRIANGLES], group_triangles);
+            if (group_references != 0u) InterlockedAdd(counters[BX_COUNTER_REFERENCES], group_references);
+        }
     }
 }
