@@ -377,7 +377,7 @@ bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float
         float2 pieces[2];
         pieces[0] = float2(span.x, has_cover ? min(span.y, covered.x) : span.y);
         pieces[1] = has_cover ? float2(max(span.x, covered.y), span.y) : float2(1.0f, 0.0f);
-        for (uint k = 0; k < 2u; ++k) {
+        for (uint k = 0; k < (has_cover ? 2u : 1u); ++k) {  // no second trip when there is one piece
             float2 piece = pieces[k];
             piece.y = min(piece.y, t_best);
             if (piece.x > piece.y) continue;
