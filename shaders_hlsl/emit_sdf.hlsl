@@ -14,8 +14,9 @@
 //     exact key then gives the brixel's value. A brixel whose distance is at most BX_EMIT_BAND is exact:
 //     its nearest triangle's box, grown by the band, holds it. (Unsorted bricks take the min of the key
 //     itself, in the same array.)
-//  2. Seeds (a jump flood, steps 4, 2, 1 over the 26 neighbours): every brixel outside the band takes the
-//     exact band brixel q (a neighbour's seed, or the neighbour itself) with the smallest d(q) + |p - q|.
+//  2. Seeds (a jump flood, steps 4, 2, 1 over the 26 neighbours, of which only the 7 inside the brick at
+//     step 4): every brixel outside the band takes the exact band brixel q (a neighbour's seed, or the
+//     neighbour itself) with the smallest d(q) + |p - q|.
 //  3. Finish: a brixel outside the band gets the smallest exact distance to the nearest triangles of its
 //     own and its 6 face neighbours' seeds (and keeps its own emitted key when that is smaller). Every
 //     value is the exact distance to a real triangle of the brick, never below the true local distance;
