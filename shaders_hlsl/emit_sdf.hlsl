@@ -101,6 +101,24 @@ uint bx_seed_triangle(bool sorted, int3 q, uint src)
     return tri == BX_KEY_NONE ? tri : (tri & BX_NEAREST_INDEX_MASK);
 }
 
+// One flood round at `step` from seeds[src] into the other: each listed brixel takes the best of its own
+// seed and its 26 neighbours'. Called with a constant step, so the neighbour offsets fold (6-7% faster on
+// lavapipe than one loop over the rounds with the step in a variable).
+void bx_flood_round(uint tid, uint count, uint src, int step)
+{
+    for (uint j2 = tid; j2 < count; j2 += BX_GROUP_1D) {
+        uint s = order_key[j2];
+        int3 c = (int3)bx_sample_coord(s);
+        uint best_seed = seeds[src][s];
+        float best_d = best_seed == BX_NO_SEED ? 1.0e30f : bx_seed_distance(c, best_seed);
+        [unroll] for (int nb = 0; nb < 27; ++nb) {
+            int3 q = c + (int3(nb % 3, (nb / 3) % 3, nb / 9) - 1) * step;
+            if (nb != 13 && all(q >= 0) && all(q <= 7)) bx_flood_consider(c, q, src, best_d, best_seed);
+        }
+        seeds[1u - src][s] = best_seed;
+    }
+}
+
 // The key of point p against triangle t of the triangle buffer.
 uint bx_key_to_triangle(float3 p, uint t)
 {
@@ -254,7 +272,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     // Round 1 (step 4): of the 26 neighbours at 4 brixels only 7 are inside the brick (per axis, the one
     // of c - 4 and c + 4 that is), so it visits those 7 and itself (one unrolled loop of 8: a SIMD CPU
     // would pay for all 26 bounds-checked ones), in the 26-neighbour order, so ties go the same way.
-    // Rounds 2 and 3 (steps 2, 1) visit the 26.
+    // Rounds 2 and 3 (steps 2, 1) visit the 26 (bx_flood_round).
     GroupMemoryBarrierWithGroupSync();
     uint count = fill_count;
     for (uint j1 = tid; j1 < count; j1 += BX_GROUP_1D) {
@@ -267,24 +285,11 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             bx_flood_consider(c, c + low + int3(nb & 1, (nb >> 1) & 1, nb >> 2) * 4, 0u, best_d, best_seed);
         seeds[1][s] = best_seed;
     }
-    uint src = 1;
-    const int steps[2] = { 2, 1 };
-    [loop] for (uint r = 0; r < 2u; ++r) {
-        GroupMemoryBarrierWithGroupSync();
-        int step = steps[r];
-        for (uint j2 = tid; j2 < count; j2 += BX_GROUP_1D) {
-            uint s = order_key[j2];
-            int3 c = (int3)bx_sample_coord(s);
-            uint best_seed = seeds[src][s];
-            float best_d = best_seed == BX_NO_SEED ? 1.0e30f : bx_seed_distance(c, best_seed);
-            [unroll] for (int nb = 0; nb < 27; ++nb) {  // unrolled: the offsets are constants
-                int3 q = c + (int3(nb % 3, (nb / 3) % 3, nb / 9) - 1) * step;
-                if (all(q >= 0) && all(q <= 7) && nb != 13) bx_flood_consider(c, q, src, best_d, best_seed);
-            }
-            seeds[1u - src][s] = best_seed;
-        }
-        src = 1u - src;
-    }
+    GroupMemoryBarrierWithGroupSync();
+    bx_flood_round(tid, count, 1u, 2);  // seeds[1] -> seeds[0]
+    GroupMemoryBarrierWithGroupSync();
+    bx_flood_round(tid, count, 0u, 1);  // seeds[0] -> seeds[1]
+    const uint src = 1u;
     GroupMemoryBarrierWithGroupSync();
 
     // 3. Finish (into cells[1]): the smallest of the emitted key and the exact keys to the nearest triangles
