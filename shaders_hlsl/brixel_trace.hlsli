@@ -103,22 +103,16 @@ float bx_atlas_brixels(int3 texel)
     return bx_decode_distance(bx_atlas.Load(int4(texel, 0))) * (float)BX_BRICK_CELLS;
 }
 
-// bx_brick_origin without integer division (a loop of this tracer pays for every instruction in it on
-// SIMD CPUs, and a vector integer division there is 8 scalar ones): the quotient from a float product with
-// the reciprocal, corrected by one step (exact while brick ids are below 2^24).
-int bx_divide(int n, int divisor, float inv_divisor)
+// The voxel (clamped to the grid) and the brixel cell of a brick (clamped to the brick) that the ray is in
+// just after parameter t (eps_t further): the walk and the march locate themselves the same way
+// everywhere, so a brick entry's first cell is the cell the march then steps into.
+uint3 bx_voxel_after(float3 o, float3 d, float t, float eps_t)
 {
-    int q = (int)((float)n * inv_divisor);
-    int r = n - q * divisor;
-    return q + (r >= divisor ? 1 : (r < 0 ? -1 : 0));
+    return (uint3)clamp(floor(o + d * (t + eps_t)), 0.0f, (float)BX_CASCADE_RES - 1.0f);
 }
-int3 bx_atlas_brick_origin(uint brick, uint3 atlas_bricks, float2 inv_atlas)
+float3 bx_cell_after(float3 qo, float3 qd, float t, float eps_t)
 {
-    int ax = (int)atlas_bricks.x, axy = (int)(atlas_bricks.x * atlas_bricks.y);
-    int z = bx_divide((int)brick, axy, inv_atlas.y);
-    int rest = (int)brick - z * axy;
-    int y = bx_divide(rest, ax, inv_atlas.x);
-    return int3(rest - y * ax, y, z) * (int)BX_BRICK_RES;
+    return clamp(floor(qo + qd * (t + eps_t)), 0.0f, (float)BX_BRICK_CELLS - 1.0f);
 }
 
 // Walk one cascade along the ray for t in [t0, t1] (o, d, inv_d: the ray in this cascade's voxel units).
@@ -136,7 +130,6 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
     t_hit = -1.0f;
     normal = float3(0.0f, 0.0f, 0.0f);
     brick = BX_INVALID_BRICK;
-    const float res = (float)BX_CASCADE_RES;
     const float cells = (float)BX_BRICK_CELLS;
     float eps_t = 1e-4f / max(length(d), 1e-30f);  // 1e-4 voxel along the ray
     uint2 root = bx_tree[info.tree_offset + BX_TREE_ROOT];
@@ -159,7 +152,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
     float3 qo = float3(0.0f, 0.0f, 0.0f);
     const float3 qd = d * cells;
     const float3 inv_q = bx_safe_inverse(qd);
-    const float2 inv_atlas = float2(1.0f / (float)atlas_bricks.x, 1.0f / (float)(atlas_bricks.x * atlas_bricks.y));
+    const float2 inv_atlas = bx_atlas_reciprocals(atlas_bricks);
     int3 origin = int3(0, 0, 0);
     float tc = 0.0f, tb = 0.0f, tv = 0.0f;
     // The cell whose 8 corners (a: z = 0, b: z = 1) the march holds, if held_valid.
@@ -187,8 +180,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
         uint k = 2u;       // the face read: axis k of cell `at`, on its upper side if `up`
         bool up = true;
         if (in_brick) {
-            float3 q = qo + qd * (tc + eps_t);
-            cell = clamp(floor(q), 0.0f, cells - 1.0f);
+            cell = bx_cell_after(qo, qd, tc, eps_t);
             float3 delta = cell - held;
             test = held_valid && dot(abs(delta), float3(1.0f, 1.0f, 1.0f)) == 1.0f;
             at = test ? cell : cell - float3(0.0f, 0.0f, 1.0f);
@@ -200,7 +192,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
             // that is entered moves t to where the ray enters its box, and a voxel that is left moves it past
             // the rest of a node whose box the ray has left, so no trip is spent on a voxel outside the boxes.
             // (Nodes with unbuilt voxels are walked voxel by voxel.)
-            uint3 v = (uint3)clamp(floor(o + d * (t + eps_t)), 0.0f, res - 1.0f);
+            uint3 v = bx_voxel_after(o, d, t, eps_t);
             uint3 m = v >> 4;
             uint2 mbox = bx_tree[info.tree_offset + BX_TREE_MIDDLE_BASE + m.x + 4u * (m.y + 4u * m.z)];
             float3 mlo = (float3)(m * 16u);
@@ -212,7 +204,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
             } else {
                 if (m_cull && ms.x > t) {
                     t = ms.x;
-                    v = (uint3)clamp(floor(o + d * (t + eps_t)), 0.0f, res - 1.0f);
+                    v = bx_voxel_after(o, d, t, eps_t);
                 }
                 uint3 bn = v >> 2;
                 uint2 bbox = bx_tree[info.tree_offset + bn.x + BX_TREE_BOTTOM_RES * (bn.y + BX_TREE_BOTTOM_RES * bn.z)];
@@ -225,7 +217,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
                 } else {
                     if (b_cull && bs.x > t) {
                         t = bs.x;
-                        v = (uint3)clamp(floor(o + d * (t + eps_t)), 0.0f, res - 1.0f);
+                        v = bx_voxel_after(o, d, t, eps_t);
                     }
                     // Voxel: enter its brick where the ray crosses the brick's box.
                     float3 vlo = (float3)v;
@@ -250,12 +242,12 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
                         in_brick = true;
                         brick = entry;
                         qo = (o - vlo) * cells;
-                        origin = bx_atlas_brick_origin(entry, atlas_bricks, inv_atlas);
+                        origin = (int3)bx_brick_origin_fast(entry, atlas_bricks, inv_atlas);
                         tc = ta;
                         tb = tz;
                         tv = next;
                         // The first cell's lower z face, read in this trip.
-                        at = clamp(floor(qo + qd * (tc + eps_t)), 0.0f, cells - 1.0f) - float3(0.0f, 0.0f, 1.0f);
+                        at = bx_cell_after(qo, qd, tc, eps_t) - float3(0.0f, 0.0f, 1.0f);
                         read = true;
                     } else {
                         t = next + eps_t;

@@ -20,9 +20,32 @@ uint bx_sample_index(uint3 s) { return s.x + BX_BRICK_RES * (s.y + BX_BRICK_RES 
 uint3 bx_sample_coord(uint i) { return uint3(i & 7u, (i >> 3) & 7u, i >> 6); }
 
 // Texel origin of brick b in the atlas (atlas_bricks: atlas size in bricks per axis).
+// Brick b's atlas origin (texels): brick (b % x, b / x % y, b / (x y)) of the atlas_bricks grid. Without
+// integer division (a loop pays for every instruction in it on SIMD CPUs, and a vector integer division
+// is 8 scalar ones there): each quotient comes from a float product with the reciprocal, corrected by one
+// step, exact while brick ids are below 2^24. inv_atlas = bx_atlas_reciprocals(atlas_bricks), which a
+// loop computes once.
+float2 bx_atlas_reciprocals(uint3 atlas_bricks)
+{
+    return float2(1.0f / (float)atlas_bricks.x, 1.0f / (float)(atlas_bricks.x * atlas_bricks.y));
+}
+uint bx_divide(uint n, uint divisor, float inv_divisor)
+{
+    int q = (int)((float)n * inv_divisor);
+    int r = (int)n - q * (int)divisor;
+    return (uint)(q + (r >= (int)divisor ? 1 : (r < 0 ? -1 : 0)));
+}
+uint3 bx_brick_origin_fast(uint b, uint3 atlas_bricks, float2 inv_atlas)
+{
+    uint axy = atlas_bricks.x * atlas_bricks.y;
+    uint z = bx_divide(b, axy, inv_atlas.y);
+    uint rest = b - z * axy;
+    uint y = bx_divide(rest, atlas_bricks.x, inv_atlas.x);
+    return BX_BRICK_RES * uint3(rest - y * atlas_bricks.x, y, z);
+}
 uint3 bx_brick_origin(uint b, uint3 atlas_bricks)
 {
-    return BX_BRICK_RES * uint3(b % atlas_bricks.x, (b / atlas_bricks.x) % atlas_bricks.y, b / (atlas_bricks.x * atlas_bricks.y));
+    return bx_brick_origin_fast(b, atlas_bricks, bx_atlas_reciprocals(atlas_bricks));
 }
 
 // Packed boxes: inclusive bounds in brixels of the cascade grid (see brixel_shared.h).
