@@ -101,19 +101,28 @@ uint bx_seed_triangle(bool sorted, int3 q, uint src)
     return tri == BX_KEY_NONE ? tri : (tri & BX_NEAREST_INDEX_MASK);
 }
 
-// One flood round at `step` from seeds[src] into the other: each listed brixel takes the best of its own
-// seed and its 26 neighbours'. Called with a constant step, so the neighbour offsets fold (6-7% faster on
-// lavapipe than one loop over the rounds with the step in a variable).
+// One flood round at `step` (4, 2 or 1) from seeds[src] into the other: each listed brixel takes the best
+// of its own seed and its 26 neighbours' at the step, in the order of the 26 (so ties always go the same
+// way). At step 4 only 7 of them are inside the brick (per axis, the one of c - 4 and c + 4 that is), so
+// that round visits those 7 and the brixel itself: a SIMD CPU would pay for all 26 bounds-checked ones.
+// Called with a constant step, so the branch and the neighbour offsets fold (6-7% faster on lavapipe
+// than one loop over the rounds with the step in a variable).
 void bx_flood_round(uint tid, uint count, uint src, int step)
 {
-    for (uint j2 = tid; j2 < count; j2 += BX_GROUP_1D) {
-        uint s = order_key[j2];
+    for (uint j = tid; j < count; j += BX_GROUP_1D) {
+        uint s = order_key[j];
         int3 c = (int3)bx_sample_coord(s);
         uint best_seed = seeds[src][s];
         float best_d = best_seed == BX_NO_SEED ? 1.0e30f : bx_seed_distance(c, best_seed);
-        [unroll] for (int nb = 0; nb < 27; ++nb) {
-            int3 q = c + (int3(nb % 3, (nb / 3) % 3, nb / 9) - 1) * step;
-            if (nb != 13 && all(q >= 0) && all(q <= 7)) bx_flood_consider(c, q, src, best_d, best_seed);
+        if (step == 4) {
+            int3 low = int3(c.x < 4 ? 0 : -4, c.y < 4 ? 0 : -4, c.z < 4 ? 0 : -4);  // offsets low or low + 4
+            [unroll] for (int nb = 0; nb < 8; ++nb)
+                bx_flood_consider(c, c + low + int3(nb & 1, (nb >> 1) & 1, nb >> 2) * 4, src, best_d, best_seed);
+        } else {
+            [unroll] for (int nb = 0; nb < 27; ++nb) {
+                int3 q = c + (int3(nb % 3, (nb / 3) % 3, nb / 9) - 1) * step;
+                if (nb != 13 && all(q >= 0) && all(q <= 7)) bx_flood_consider(c, q, src, best_d, best_seed);
+            }
         }
         seeds[1u - src][s] = best_seed;
     }
@@ -269,22 +278,10 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             order_key[at] = s;  // at < 512: a heavy brick's voxel holds a triangle, so some brixel is in the band
         }
     }
-    // Round 1 (step 4): of the 26 neighbours at 4 brixels only 7 are inside the brick (per axis, the one
-    // of c - 4 and c + 4 that is), so it visits those 7 and itself (one unrolled loop of 8: a SIMD CPU
-    // would pay for all 26 bounds-checked ones), in the 26-neighbour order, so ties go the same way.
-    // Rounds 2 and 3 (steps 2, 1) visit the 26 (bx_flood_round).
+    // Three rounds (steps 4, 2, 1), ping-ponging between seeds[0] and seeds[1].
     GroupMemoryBarrierWithGroupSync();
     uint count = fill_count;
-    for (uint j1 = tid; j1 < count; j1 += BX_GROUP_1D) {
-        uint s = order_key[j1];
-        int3 c = (int3)bx_sample_coord(s);
-        uint best_seed = seeds[0][s];
-        float best_d = best_seed == BX_NO_SEED ? 1.0e30f : bx_seed_distance(c, best_seed);
-        int3 low = int3(c.x < 4 ? 0 : -4, c.y < 4 ? 0 : -4, c.z < 4 ? 0 : -4);  // offsets low or low + 4
-        [unroll] for (int nb = 0; nb < 8; ++nb)
-            bx_flood_consider(c, c + low + int3(nb & 1, (nb >> 1) & 1, nb >> 2) * 4, 0u, best_d, best_seed);
-        seeds[1][s] = best_seed;
-    }
+    bx_flood_round(tid, count, 0u, 4);  // seeds[0] -> seeds[1]
     GroupMemoryBarrierWithGroupSync();
     bx_flood_round(tid, count, 1u, 2);  // seeds[1] -> seeds[0]
     GroupMemoryBarrierWithGroupSync();
