@@ -118,15 +118,21 @@ float3 bx_cell_after(float3 qo, float3 qd, float t, float eps_t)
 // Walk one cascade along the ray for t in [t0, t1] (o, d, inv_d: the ray in this cascade's voxel units).
 // Returns true on a hit (t_hit, normal, brick). *complete is cleared when the walk met a voxel that is not
 // built yet (BX_VOXEL_UNBUILT) or ran out of iterations: a coarser cascade must then cover this span.
+// Once iterations reaches trip_limit the walk stops at the next step that is not inside a brick, sets
+// *stopped and leaves in t_stop where it was: there the walk's whole state is t, so calling it again with
+// t0 = t_stop takes the very same steps (the wavefront trace, bx_trace_continue).
 //
 // One flat loop: each iteration is one step, either of the walk (a tree node or a voxel) or of the march
 // through the brixel cells of the brick the walk entered. On SIMD hardware a nested loop (walk, then a
 // march inside) runs its inner loop for the lanes in a brick while the others wait; one flat loop keeps
 // every lane busy with its own next step.
 bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, float t0, float t1,
-                     uint3 atlas_bricks, uint max_iterations, inout uint iterations, inout bool complete,
-                     out float t_hit, out float3 normal, out uint brick)
+                     uint3 atlas_bricks, uint max_iterations, uint trip_limit, inout uint iterations,
+                     inout bool complete, out bool stopped, out float t_stop, out float t_hit, out float3 normal,
+                     out uint brick)
 {
+    stopped = false;
+    t_stop = t0;
     t_hit = -1.0f;
     normal = float3(0.0f, 0.0f, 0.0f);
     brick = BX_INVALID_BRICK;
@@ -167,6 +173,11 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
     while (in_brick || t <= t_end) {
         if (iterations >= max_iterations) {
             complete = false;
+            break;
+        }
+        if (!in_brick && iterations >= trip_limit) {
+            stopped = true;
+            t_stop = t;
             break;
         }
         ++iterations;
@@ -333,67 +344,112 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
     return true;
 }
 
-// Trace one ray (world space) through cascades cascade_first..cascade_last, fine to coarse. Cascades are
-// nested: a coarser cascade walks only the parts of the ray outside the next finer cascade (before it and,
-// while nothing was hit, after it), unless the finer walk met unbuilt voxels, in which case it walks its
-// whole span. The first hit along the ray wins.
-bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float t_max, uint cascade_first,
-                             uint cascade_last, uint max_iterations)
+// The state of a ray that has not taken a step yet (t_max: the end of its interval).
+bx_trace_state bx_trace_begin(float t_max, uint cascade_first)
 {
-    bx_trace_result r;
-    r.t = -1.0f;
-    r.normal = float3(0.0f, 0.0f, 0.0f);
-    r.brick = BX_INVALID_BRICK;
-    r.iterations = 0u;
-    r.cascade = 0xFFFFFFFFu;
+    bx_trace_state s;
+    s.normal = float3(0.0f, 0.0f, 0.0f);
+    s.t_hit = -1.0f;
+    s.brick = BX_INVALID_BRICK;
+    s.iterations = 0u;
+    s.hit_cascade = 0xFFFFFFFFu;
+    s.cascade = cascade_first;
+    s.t = -3.0e38f;  // the walk starts where its piece starts
+    s.covered_lo = 1.0f;
+    s.covered_hi = 0.0f;
+    s.flags = BX_TRACE_STATE_COMPLETE;
+    return s;
+}
+
+// Trace one ray (world space) through cascades s.cascade..cascade_last, fine to coarse, going on from
+// state s. Cascades are nested: a coarser cascade walks only the parts of the ray outside the next finer
+// cascade (before it and, while nothing was hit, after it), unless the finer walk met unbuilt voxels, in
+// which case it walks its whole span. The first hit along the ray wins.
+// pass_trips: 0 traces the ray to its end and returns true. Otherwise the ray may take about that many
+// more steps: once past them it stops between two bricks and the function returns false with s ready to
+// go on (the same origin, direction, t_min, t_max and cascade range must be passed again).
+bool bx_trace_continue(float3 origin, float3 direction, float t_min, float t_max, uint cascade_last,
+                       uint max_iterations, uint pass_trips, inout bx_trace_state s)
+{
     uint dims_x, dims_y, dims_z;
     bx_atlas.GetDimensions(dims_x, dims_y, dims_z);
     uint3 atlas_bricks = uint3(dims_x, dims_y, dims_z) / BX_BRICK_RES;
     const float res = (float)BX_CASCADE_RES;
-    float t_best = t_max;
-    float2 covered = float2(1.0f, 0.0f);  // span walked completely by finer cascades (empty: none)
-    for (uint ci = cascade_first; ci <= cascade_last; ++ci) {
+    uint trip_limit = pass_trips == 0u ? 0xFFFFFFFFu : s.iterations + min(pass_trips, 0xFFFFFFFFu - s.iterations);
+    float t_best = s.hit_cascade == 0xFFFFFFFFu ? t_max : s.t_hit;
+    for (uint ci = s.cascade; ci <= cascade_last; ++ci) {
         bx_cascade_info info = bx_cascades[ci];
+        // A cascade entered afresh (not one this ray stopped in) starts complete, at its first piece.
+        bool fresh = ci != s.cascade;
+        s.cascade = ci;
+        s.flags = fresh ? BX_TRACE_STATE_COMPLETE : s.flags;
+        s.t = fresh ? -3.0e38f : s.t;
         if ((info.flags & BX_CASCADE_INFO_VALID) == 0u) continue;
         // Frame coordinates minus the grid origin: exact placement even where grid_min rounds (huge worlds).
         float3 o = (origin - info.frame_min) / info.voxel_size - (float3)info.grid_origin;
         float3 d = direction / info.voxel_size;
         float3 inv_d = bx_safe_inverse(d);
-        float2 span = bx_ray_box(o, inv_d, float3(0.0f, 0.0f, 0.0f), float3(res, res, res));
-        span.x = max(span.x, t_min);
-        span.y = min(span.y, t_best);
+        float2 full = bx_ray_box(o, inv_d, float3(0.0f, 0.0f, 0.0f), float3(res, res, res));
+        full.x = max(full.x, t_min);
+        float2 span = float2(full.x, min(full.y, t_best));
         if (span.x > span.y) continue;
-        bool complete = true;
+        bool complete = (s.flags & BX_TRACE_STATE_COMPLETE) != 0u;
         // Two pieces: before the covered span and after it (one piece when nothing is covered).
-        bool has_cover = covered.x <= covered.y;
-        float2 pieces[2];
-        pieces[0] = float2(span.x, has_cover ? min(span.y, covered.x) : span.y);
-        pieces[1] = has_cover ? float2(max(span.x, covered.y), span.y) : float2(1.0f, 0.0f);
-        for (uint k = 0; k < (has_cover ? 2u : 1u); ++k) {  // no second trip when there is one piece
-            float2 piece = pieces[k];
+        bool has_cover = s.covered_lo <= s.covered_hi;
+        float2 first = float2(span.x, has_cover ? min(span.y, s.covered_lo) : span.y);
+        float2 second = has_cover ? float2(max(span.x, s.covered_hi), span.y) : float2(1.0f, 0.0f);
+        uint k0 = (s.flags & BX_TRACE_STATE_SECOND_PIECE) != 0u ? 1u : 0u;
+        for (uint k = k0; k < (has_cover ? 2u : 1u); ++k) {  // no second trip when there is one piece
+            float2 piece = k == 0u ? first : second;
+            piece.x = max(piece.x, s.t);  // where a stopped walk goes on
             piece.y = min(piece.y, t_best);
             if (piece.x > piece.y) continue;
-            float t_hit;
+            bool stopped;
+            float t_stop, t_hit;
             float3 n;
             uint brick;
-            if (bx_walk_cascade(info, o, d, inv_d, piece.x, piece.y, atlas_bricks, max_iterations, r.iterations,
-                                complete, t_hit, n, brick)) {
-                if (t_hit < t_best || r.cascade == 0xFFFFFFFFu) {
+            bool hit = bx_walk_cascade(info, o, d, inv_d, piece.x, piece.y, atlas_bricks, max_iterations, trip_limit,
+                                       s.iterations, complete, stopped, t_stop, t_hit, n, brick);
+            if (stopped) {
+                s.t = t_stop;
+                s.flags = (k == 1u ? BX_TRACE_STATE_SECOND_PIECE : 0u) | (complete ? BX_TRACE_STATE_COMPLETE : 0u);
+                return false;
+            }
+            if (hit) {
+                if (t_hit < t_best || s.hit_cascade == 0xFFFFFFFFu) {
                     t_best = t_hit;
-                    r.t = t_hit;
-                    r.normal = n;
-                    r.brick = brick;
-                    r.cascade = ci;
+                    s.t_hit = t_hit;
+                    s.normal = n;
+                    s.brick = brick;
+                    s.hit_cascade = ci;
                 }
                 break;  // a later piece cannot hold an earlier hit
             }
         }
         // What this cascade covered: its span if the walk was complete (the covered part inside came from
         // the finer cascades), otherwise only what the finer cascades covered.
-        float2 full = bx_ray_box(o, inv_d, float3(0.0f, 0.0f, 0.0f), float3(res, res, res));
-        full.x = max(full.x, t_min);
-        if (complete) covered = full;
+        if (complete) {
+            s.covered_lo = full.x;
+            s.covered_hi = full.y;
+        }
     }
+    s.cascade = cascade_last + 1u;
+    return true;
+}
+
+// Trace one ray (world space) through cascades cascade_first..cascade_last, fine to coarse, to its end
+// (bx_trace_continue from bx_trace_begin, with no step limit per pass).
+bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float t_max, uint cascade_first,
+                             uint cascade_last, uint max_iterations)
+{
+    bx_trace_state s = bx_trace_begin(t_max, cascade_first);
+    bx_trace_continue(origin, direction, t_min, t_max, cascade_last, max_iterations, 0u, s);
+    bx_trace_result r;
+    r.t = s.t_hit;
+    r.normal = s.normal;
+    r.brick = s.brick;
+    r.iterations = s.iterations;
+    r.cascade = s.hit_cascade;
     return r;
 }
 

@@ -56,7 +56,8 @@ static int check_declarations(void)
     if (sizeof(bx_transform_constants) > BX_MAX_PUSH_CONSTANT_BYTES) ++failures;
     if (sizeof(bx_cascade_constants) > BX_MAX_PUSH_CONSTANT_BYTES) ++failures;
     if (sizeof(bx_trace_constants) > BX_MAX_PUSH_CONSTANT_BYTES) ++failures;
-    if (BX_PASS_COUNT != 14) ++failures;
+    if (sizeof(bx_trace_state) != 48 || sizeof(bx_trace_args_constants) != 16) ++failures;
+    if (BX_PASS_COUNT != 15) ++failures;
 
     if (context != NULL || id != 0u || name_of != NULL) ++failures;
     return failures;

@@ -199,7 +199,8 @@ TEST(ResultName, UnknownCodeIsNotNull) {
 TEST(PassName, EveryPassIsNamedAfterItsShader) {
     const char* names[BX_PASS_COUNT] = {"init_free_list", "transform", "voxelize_count", "allocate",
                                         "voxelize_scatter", "build_args", "emit_light", "emit_sdf",
-                                        "brick_aabb", "tree_bottom", "tree_top", "trace", "invalidate", "gate"};
+                                        "brick_aabb", "tree_bottom", "tree_top", "trace", "invalidate", "gate",
+                                        "trace_args"};
     for (uint32_t pass = 0; pass < BX_PASS_COUNT; ++pass) {
         const char* name = bx_pass_name(static_cast<bx_pass>(pass));
         ASSERT_NE(name, nullptr) << pass;
@@ -1132,7 +1133,7 @@ TEST_P(GroupLimitTest, UpdateAndTraceStayWithinMaxGroupCount) {
     // 4000 rays: 63 groups, which fit 8 x 8.
     bx_resource rays = backend.make_buffer(nullptr, 4000 * sizeof(bx_ray));
     bx_resource hits = backend.make_buffer(nullptr, 4000 * sizeof(bx_hit));
-    bx_trace_desc trace = {command_list, rays, hits, 4000, 0, 1, 512};
+    bx_trace_desc trace = {command_list, rays, hits, 4000, 0, 1, 512, 0};
     backend.clear_jobs();
     EXPECT_EQ(bx_trace(context, &trace), BX_OK) << bx_context_last_error(context);
     EXPECT_EQ(count_pass(backend.dispatched_passes(), BX_PASS_TRACE), 1u);
@@ -1174,7 +1175,7 @@ protected:
         CoreTest::TearDown();
     }
     bx_trace_desc valid(uint32_t ray_count = 1024) const {
-        return bx_trace_desc{command_list, rays, hits, ray_count, 0, 1, 512};
+        return bx_trace_desc{command_list, rays, hits, ray_count, 0, 1, 512, 0};
     }
     bx_resource rays = 0, hits = 0;
 };
@@ -1236,6 +1237,73 @@ TEST_F(TraceTest, RecordsOneTraceDispatch) {
     EXPECT_EQ(pc.cascade_first, 1u);
     EXPECT_EQ(pc.cascade_last, 1u);
     EXPECT_EQ(pc.max_iterations, 77u);
+}
+
+// The wavefront's scratch: a header, the states and two queues, each at the offset alignment (256 here).
+TEST_F(TraceTest, ScratchBytesHoldTheHeaderStatesAndTwoQueues) {
+    EXPECT_EQ(bx_trace_scratch_bytes(nullptr, 100), 0u);
+    EXPECT_EQ(bx_trace_scratch_bytes(context, 0), 0u);
+    const uint64_t align = backend.caps().storage_buffer_offset_alignment;
+    for (uint32_t n : {1u, 1000u, 1024u, 1000000u}) {
+        SCOPED_TRACE(n);
+        const uint64_t bytes = bx_trace_scratch_bytes(context, n);
+        EXPECT_GE(bytes, BX_TRACE_HEADER_WORDS * 4ull + n * uint64_t(sizeof(bx_trace_state)) + 2ull * 4 * n);
+        EXPECT_LE(bytes, BX_TRACE_HEADER_WORDS * 4ull + n * uint64_t(sizeof(bx_trace_state)) + 2ull * 4 * n + 3 * align);
+    }
+    EXPECT_EQ(sizeof(bx_trace_state), 48u) << "the HLSL layout of bx_trace_state (std430) is 48 bytes";
+}
+
+// With a scratch buffer: a clear of the header, then trace, (trace_args, trace) x 2: the first pass takes
+// every ray directly, the later ones resume queue 0, then queue 1, through indirect arguments in the
+// scratch; only the last pass has no step limit. The recording backend checks that every binding lies
+// inside its buffer at an aligned offset and that the indirect buffer has INDIRECT usage.
+TEST_F(TraceTest, WavefrontRecordsItsPassesInsideTheScratch) {
+    const uint64_t bytes = bx_trace_scratch_bytes(context, 1024);
+    const bx_resource scratch =
+        backend.make_buffer(nullptr, bytes, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT, "scratch");
+    bx_trace_desc trace = valid();
+    trace.scratch = scratch;
+    ASSERT_EQ(bx_trace(context, &trace), BX_OK) << bx_context_last_error(context);
+    const std::vector<bx_pass> passes = backend.dispatched_passes();
+    const std::vector<bx_pass> expected = {BX_PASS_TRACE, BX_PASS_TRACE_ARGS, BX_PASS_TRACE, BX_PASS_TRACE_ARGS,
+                                           BX_PASS_TRACE};
+    ASSERT_EQ(passes, expected) << pass_list(passes);
+    ASSERT_EQ(BX_TRACE_WAVEFRONT_PASSES, 3u);
+    const Job* fill = nullptr;
+    std::vector<const Job*> traces, args;
+    for (const Job& job : backend.jobs()) {
+        if (job.type == Job::FILL && !fill && traces.empty()) fill = &job;
+        if (job.type != Job::DISPATCH) continue;
+        (job.pass == BX_PASS_TRACE ? traces : args).push_back(&job);
+    }
+    ASSERT_NE(fill, nullptr) << "the queue counts are cleared before the first pass";
+    EXPECT_EQ(fill->dst, scratch);
+    EXPECT_EQ(fill->dst_offset, 0u);
+    EXPECT_EQ(fill->value, 0u);
+    EXPECT_GE(fill->size, 8u);
+    const uint32_t queue_in[3] = {BX_TRACE_FIRST_PASS, 0u, 1u};
+    const uint32_t trips[3] = {BX_TRACE_WAVEFRONT_TRIPS, BX_TRACE_WAVEFRONT_TRIPS, 0u};
+    for (size_t p = 0; p < traces.size(); ++p) {
+        SCOPED_TRACE(p);
+        const bx_trace_constants pc = traces[p]->constants<bx_trace_constants>();
+        EXPECT_EQ(pc.queue_in, queue_in[p]);
+        EXPECT_EQ(pc.pass_trips, trips[p]);
+        EXPECT_EQ(pc.ray_count, 1024u);
+        EXPECT_EQ(traces[p]->indirect, p > 0);
+        if (p > 0) {
+            EXPECT_EQ(traces[p]->indirect_buffer, scratch);
+            EXPECT_EQ(traces[p]->indirect_offset, (BX_TRACE_QUEUE_ARGS + 4ull * queue_in[p]) * 4);
+            const bx_trace_args_constants ac = args[p - 1]->constants<bx_trace_args_constants>();
+            EXPECT_EQ(ac.queue, queue_in[p]) << "trace_args writes the arguments of the queue the next pass reads";
+            EXPECT_EQ(ac.max_group_count, backend.caps().max_group_count);
+        }
+        // Bindings 7..10 (header, states, queue in, queue out) are in the scratch, the queues apart.
+        ASSERT_EQ(traces[p]->bindings.size(), 11u);
+        for (int b = 7; b <= 10; ++b) EXPECT_EQ(traces[p]->bindings[b].resource, scratch) << "binding " << b;
+        EXPECT_NE(traces[p]->bindings[9].offset, traces[p]->bindings[10].offset);
+        EXPECT_GE(traces[p]->bindings[8].size, 1024u * sizeof(bx_trace_state));
+    }
+    backend.table()->destroy_resource(backend.table()->user, scratch);
 }
 
 TEST_F(TraceTest, TenMillionRaysStayWithinTheGroupLimit) {

@@ -250,7 +250,8 @@ public:
         return v;
     }
 
-    std::vector<bx_hit> trace(const std::vector<bx_ray>& rays, uint32_t max_iterations = 1024) {
+    // wavefront: trace with a scratch buffer (bx_trace_desc.scratch) instead of in one pass.
+    std::vector<bx_hit> trace(const std::vector<bx_ray>& rays, uint32_t max_iterations = 1024, bool wavefront = false) {
         std::vector<bx_hit> hits(rays.size());
         if (rays.empty()) return hits;
         bx_resource rb = upload(rays.data(), rays.size() * sizeof(bx_ray));
@@ -258,6 +259,10 @@ public:
         void* cmd = host_.begin(host_.user);
         if (!cmd) throw std::runtime_error("begin failed");
         bx_trace_desc td;
+        std::memset(&td, 0, sizeof td);
+        if (wavefront)
+            td.scratch = create(bx_trace_scratch_bytes(ctx_, uint32_t(rays.size())),
+                                BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT);
         td.command_list = cmd;
         td.rays = rb;
         td.hits = hb;

@@ -59,6 +59,7 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
     r.repeat = o.repeat;
     r.seed = o.seed;
     r.max_iterations = o.bake.max_iterations;
+    r.wavefront = o.bake.wavefront;
     r.exact_brick_max_triangles = o.bake.exact_brick_max_triangles;
     bxc::CascadeFit fit = bxc::fit_cascade(scene, o.voxel_size);
     const float default_voxel = bxc::fit_cascade(scene, 0.0f).voxel_size;
@@ -211,6 +212,7 @@ std::string to_json(const BenchResult& r) {
     o << "  \"repeat\": " << r.repeat << ",\n";
     o << "  \"seed\": " << r.seed << ",\n";
     o << "  \"max_iterations\": " << r.max_iterations << ",\n";
+    o << "  \"trace_wavefront\": " << (r.wavefront ? "true" : "false") << ",\n";
     o << "  \"exact_brick_max_triangles\": " << r.exact_brick_max_triangles << ",\n";
     o << "  \"voxel_scale\": " << json_number(r.voxel_scale) << ",\n";
     o << "  \"peers_reused\": " << (r.peers_reused ? "true" : "false") << ",\n";
@@ -272,7 +274,8 @@ void print_bench(const BenchResult& r, std::ostream& out) {
     out << "device      " << r.device << "\n";
     out << "settings    " << r.setting << ", voxel " << fmt(r.voxel_size, "%.6g") << " (" << fmt(r.voxel_scale, "%.4g")
         << "x fitted), brixel " << fmt(r.brixel_size, "%.6g") << ", exact_brick_max_triangles "
-        << r.exact_brick_max_triangles << ", max_iterations " << r.max_iterations << ", " << r.rays
+        << r.exact_brick_max_triangles << ", max_iterations " << r.max_iterations << ", "
+        << (r.wavefront ? "wavefront" : "one-pass") << " trace, " << r.rays
         << " rays, median of " << r.repeat << " after a warm-up\n";
     out << "brixel      bake " << fmt(r.bake_ms, "%.1f") << " ms (" << r.updates << " update(s)), " << r.bricks
         << " bricks, field " << fmt(r.field_bytes / 1048576.0, "%.2f") << " MiB (GPU total "

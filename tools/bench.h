@@ -44,6 +44,7 @@ struct BenchResult {
     uint32_t rays = 0, repeat = 0;
     uint64_t seed = 0;
     uint32_t max_iterations = 0;                     // bx_trace_desc.max_iterations used
+    bool wavefront = true;                           // traced with a scratch buffer (the wavefront)
     uint32_t exact_brick_max_triangles = 0;          // bx_context_desc.exact_brick_max_triangles used
     double voxel_scale = 0;                          // voxel_size / fit_cascade's default (1: the fitted grid),
                                                      // rounded to 1e-4

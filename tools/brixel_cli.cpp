@@ -3,7 +3,7 @@
 //   brixel conform MESH [--voxel-size S] [--rays N] [--seed K] [--json FILE] [--image FILE] [--cascades N]
 //   brixel soak [--frames N] [--seed K] [--json FILE]   (tools/soak.h)
 //   brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N] [--exact-max-triangles N]
-//                     [--no-peers] [--no-accuracy] [--json FILE]   (tools/bench.h)
+//                     [--one-pass-trace] [--no-peers] [--no-accuracy] [--json FILE]   (tools/bench.h)
 //   brixel bench --sweep [--out DIR] [--repeat R] [--rays N] [--quick] [--no-peers] [--no-accuracy] [--no-plot]
 //                                                                   (tools/sweep.h)
 //
@@ -56,7 +56,8 @@ const char* kUsage =
     "  --seed K        scenario seed (default 1)\n"
     "  --json FILE     write the report as JSON\n"
     "usage: brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N]\n"
-    "                    [--exact-max-triangles N] [--no-peers] [--no-accuracy] [--json FILE]\n"
+    "                    [--exact-max-triangles N] [--one-pass-trace] [--no-peers] [--no-accuracy]\n"
+    "                    [--json FILE]\n"
     "  Brixel's bake (GPU timestamps per pass) and trace against OpenVDB meshToLevelSet (voxel = brixel,\n"
     "  half width 3, all cores) and Embree rtcIntersect1 (all cores) on the same mesh and rays; ratios\n"
     "  --repeat R      timed runs of each after one warm-up, medians reported (default 5)\n"
@@ -64,6 +65,7 @@ const char* kUsage =
     "  --max-iterations N  bx_trace_desc.max_iterations (default 1024)\n"
     "  --exact-max-triangles N  bx_context_desc.exact_brick_max_triangles (0..128, default 32): bricks with\n"
     "                  at most N triangles get exact distances everywhere, heavier ones a jump flood\n"
+    "  --one-pass-trace  bx_trace without a scratch buffer: one pass instead of the wavefront\n"
     "  --no-peers      Brixel only;  --no-accuracy  skip the distance measures (large meshes)\n"
     "usage: brixel bench --sweep [--out DIR] [--repeat R] [--rays N] [--quick] [--no-peers] [--no-accuracy]\n"
     "                    [--no-plot]\n"
@@ -253,6 +255,9 @@ BenchArgs parse_bench(int argc, char** argv) {
             a.sweep_options.repeat = a.options.repeat;
         } else if (arg == "--max-iterations") {
             a.options.bake.max_iterations = integer_in(arg, args.value(), 1, 1000000);
+            a.single_only.push_back(arg);
+        } else if (arg == "--one-pass-trace") {
+            a.options.bake.wavefront = false;
             a.single_only.push_back(arg);
         } else if (arg == "--exact-max-triangles") {
             a.options.bake.exact_brick_max_triangles = integer_in(arg, args.value(), 0, BX_EXACT_BRICK_MAX_TRIANGLES_LIMIT);

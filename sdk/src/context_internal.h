@@ -138,6 +138,9 @@ const bx_pass_info& bx_get_pass_info(bx_pass pass);
 // Group counts for `threads` threads in groups of `group_size`, as a 2D grid within the device limit.
 void bx_groups_2d(const bx_context* ctx, uint64_t threads, uint32_t group_size, uint32_t out_groups[3]);
 
+// Elements of a fixed-size array (binding lists).
+#define BX_N(arr) (uint32_t)(sizeof(arr) / sizeof((arr)[0]))
+
 // Record a direct dispatch of `pass` with the given bindings and push constants.
 bx_result bx_record_dispatch(bx_context* ctx, void* cmd, bx_pass pass, const bx_binding* bindings,
                              uint32_t binding_count, const void* push, const uint32_t groups[3]);

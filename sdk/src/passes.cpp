@@ -21,6 +21,7 @@ BX_DECLARE_SPIRV(tree_top)
 BX_DECLARE_SPIRV(trace)
 BX_DECLARE_SPIRV(invalidate)
 BX_DECLARE_SPIRV(gate)
+BX_DECLARE_SPIRV(trace_args)
 
 namespace {
 constexpr bx_binding_type SB = BX_BINDING_STORAGE_BUFFER;
@@ -44,9 +45,10 @@ const bx_pass_info kPasses[BX_PASS_COUNT] = {
     BX_PASS(brick_aabb, CASCADE_PC, SB, SB, SB, SB, SB, SB),
     BX_PASS(tree_bottom, CASCADE_PC, SB, SB, SB),
     BX_PASS(tree_top, CASCADE_PC, SB),
-    BX_PASS(trace, sizeof(bx_trace_constants), SB, SB, SB, SB, TX, SB, SB),
+    BX_PASS(trace, sizeof(bx_trace_constants), SB, SB, SB, SB, TX, SB, SB, SB, SB, SB, SB),
     BX_PASS(invalidate, sizeof(bx_invalidate_constants), SB, SB, SB),
     BX_PASS(gate, sizeof(bx_gate_constants), SB, SB),
+    BX_PASS(trace_args, sizeof(bx_trace_args_constants), SB),
 };
 
 const size_t* const kSizes[BX_PASS_COUNT] = {
@@ -54,11 +56,11 @@ const size_t* const kSizes[BX_PASS_COUNT] = {
     &bx_spirv_allocate_size,       &bx_spirv_voxelize_count_size, &bx_spirv_build_args_size,
     &bx_spirv_emit_light_size,     &bx_spirv_emit_sdf_size,   &bx_spirv_brick_aabb_size,
     &bx_spirv_tree_bottom_size,    &bx_spirv_tree_top_size,   &bx_spirv_trace_size,
-    &bx_spirv_invalidate_size,     &bx_spirv_gate_size,
+    &bx_spirv_invalidate_size,     &bx_spirv_gate_size,       &bx_spirv_trace_args_size,
 };
 
 // Bindings per pass (the lists above are zero-padded to BX_MAX_BINDINGS, so the count is kept here).
-const uint32_t kBindingCounts[BX_PASS_COUNT] = {2, 4, 7, 8, 7, 2, 7, 8, 6, 3, 1, 7, 3, 2};
+const uint32_t kBindingCounts[BX_PASS_COUNT] = {2, 4, 7, 8, 7, 2, 7, 8, 6, 3, 1, 11, 3, 2, 1};
 }  // namespace
 
 const bx_pass_info& bx_get_pass_info(bx_pass pass)

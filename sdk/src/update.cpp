@@ -156,7 +156,6 @@ private:
         bx_result bx_try_r_ = (expr);    \
         if (bx_try_r_ != BX_OK) return bx_try_r_; \
     } while (0)
-#define BX_N(arr) (uint32_t)(sizeof(arr) / sizeof((arr)[0]))
 
 bx_result record_reset(bx_context* ctx, Recorder& rec)
 {

@@ -225,9 +225,22 @@ typedef struct bx_trace_desc {
     uint32_t cascade_first;    /* finest cascade to walk */
     uint32_t cascade_last;     /* coarsest cascade to walk, cascade_first <= cascade_last < cascade_count */
     uint32_t max_iterations;   /* traversal step limit per ray, > 0 (512 is ample for one cascade) */
+    bx_resource scratch;       /* optional (0: one pass): a buffer of at least bx_trace_scratch_bytes(ray_count)
+                                * bytes, created with BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT and
+                                * used by nothing else until the trace has run. With it the trace runs as a
+                                * wavefront of BX_TRACE_WAVEFRONT_PASSES passes that pack the long rays
+                                * together (faster on SIMD hardware); the hits are the same bit for bit. */
 } bx_trace_desc;
 
-/* Record the trace pass: every ray is traced through the cascades, fine to coarse. */
+/* Passes of a wavefront trace; every pass but the last stops a ray that has taken
+ * BX_TRACE_WAVEFRONT_TRIPS more steps (at the next point between two bricks) and queues it for the next. */
+#define BX_TRACE_WAVEFRONT_PASSES 3u
+#define BX_TRACE_WAVEFRONT_TRIPS 16u
+
+/* Bytes of the scratch buffer a wavefront trace of ray_count rays needs (0 when ray_count is 0). */
+uint64_t bx_trace_scratch_bytes(const bx_context* context, uint32_t ray_count);
+
+/* Record the trace: every ray is traced through the cascades, fine to coarse, and its bx_hit written. */
 bx_result bx_trace(bx_context* context, const bx_trace_desc* desc);
 
 /* ---- Inspection (synchronous; for tests and tools) -------------------------------------------- */

@@ -57,6 +57,7 @@ typedef enum bx_pass {
     BX_PASS_TRACE,                /* trace a buffer of rays */
     BX_PASS_INVALIDATE,           /* mark the voxels a changed instance touches unbuilt, free their bricks */
     BX_PASS_GATE,                 /* zero the indirect arguments of a build when nothing is left to build */
+    BX_PASS_TRACE_ARGS,           /* between two passes of a wavefront trace: the next pass's indirect arguments */
     BX_PASS_COUNT
 } bx_pass;
 

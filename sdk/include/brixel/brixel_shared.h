@@ -120,6 +120,32 @@ struct bx_hit {
     BX_UINT pad0;
 };
 
+/* A ray between two passes of a wavefront trace (bx_trace with a scratch buffer): everything the tracer
+ * needs to go on exactly where it stopped. A ray is only ever stopped between two bricks, where the walk's
+ * state is its parameter t alone, so a resumed ray takes the very same steps as one traced in one go. */
+struct bx_trace_state {
+    BX_FLOAT3 normal;           /* best hit so far, as in bx_hit */
+    BX_FLOAT t_hit;             /* negative: no hit yet */
+    BX_UINT brick;              /* as in bx_hit */
+    BX_UINT iterations;         /* steps so far (counts against max_iterations) */
+    BX_UINT hit_cascade;        /* cascade of the hit so far, or 0xFFFFFFFF */
+    BX_UINT cascade;            /* cascade being walked */
+    BX_FLOAT t;                 /* where that cascade's walk goes on (units of |direction|) */
+    BX_FLOAT covered_lo;        /* span walked completely by finer cascades (empty when lo > hi) */
+    BX_FLOAT covered_hi;
+    BX_UINT flags;              /* BX_TRACE_STATE_* */
+};
+#define BX_TRACE_STATE_SECOND_PIECE 1u  /* walking the part of the cascade after the covered span */
+#define BX_TRACE_STATE_COMPLETE 2u      /* the cascade's walk has met no unbuilt voxel and no step limit */
+
+/* Wavefront trace scratch (bx_trace_scratch_bytes): a header of BX_TRACE_HEADER_WORDS uints, then
+ * ray_count bx_trace_state and two queues of ray_count ray indices, each at the storage buffer offset
+ * alignment. Header words: */
+#define BX_TRACE_QUEUE_COUNT 0u         /* + queue (0 or 1): rays stopped in the queue */
+#define BX_TRACE_QUEUE_ARGS 4u          /* + 4 queue: indirect arguments (x, y, z) and the grid width */
+#define BX_TRACE_HEADER_WORDS 16u
+#define BX_TRACE_FIRST_PASS 0xFFFFFFFFu /* bx_trace_constants.queue_in of the first pass: ray i is thread i */
+
 /* Entry of the per-update build list: one brick to emit. */
 struct bx_build_entry {
     BX_UINT voxel;              /* linear voxel index x + 64 (y + 64 z) within the cascade */
@@ -207,12 +233,29 @@ struct bx_trace_constants {
     BX_UINT cascade_last;       /* coarsest cascade to walk (inclusive) */
     BX_UINT3 atlas_bricks;      /* atlas size in bricks per axis */
     BX_UINT max_iterations;     /* traversal step limit per ray */
+    BX_UINT pass_trips;         /* wavefront: steps a ray may take in this pass before it is stopped
+                                 * (between two bricks) and queued; 0: no limit, every ray finishes */
+    BX_UINT queue_in;           /* BX_TRACE_FIRST_PASS, or the queue (0 or 1) whose rays this pass resumes;
+                                 * stopped rays go to the other queue (queue 0 after the first pass) */
+    BX_UINT pad0;
+    BX_UINT pad1;
+};
+
+/* Push constants of the trace_args pass. */
+struct bx_trace_args_constants {
+    BX_UINT queue;              /* the queue (0 or 1) just filled: its indirect arguments are written and
+                                 * the other queue's count is zeroed for the pass that fills it */
+    BX_UINT max_group_count;    /* device limit on groups per dispatch dimension */
+    BX_UINT pad0;
+    BX_UINT pad1;
 };
 
 #ifndef BX_HLSL
 typedef struct bx_cascade_info bx_cascade_info;
 typedef struct bx_ray bx_ray;
 typedef struct bx_hit bx_hit;
+typedef struct bx_trace_state bx_trace_state;
+typedef struct bx_trace_args_constants bx_trace_args_constants;
 typedef struct bx_build_entry bx_build_entry;
 typedef struct bx_transform_constants bx_transform_constants;
 typedef struct bx_cascade_constants bx_cascade_constants;

@@ -248,15 +248,24 @@ std::vector<bx_hit> GpuField::trace(const std::vector<bx_ray>& rays, double* out
     const bx_backend& be = *host_.backend;
     uint64_t ray_bytes = rays.size() * sizeof(bx_ray), hit_bytes = rays.size() * sizeof(bx_hit);
     bx_resource ray_buf = create_buffer(ray_bytes, BX_BUFFER_USAGE_STORAGE, "conformance rays");
-    bx_resource hit_buf = 0;
+    bx_resource hit_buf = 0, scratch_buf = 0;
     std::vector<bx_hit> hits(rays.size());
+    auto release_buffers = [&]() {
+        be.destroy_resource(be.user, ray_buf);
+        be.destroy_resource(be.user, hit_buf);
+        be.destroy_resource(be.user, scratch_buf);
+    };
     try {
         hit_buf = create_buffer(hit_bytes, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK, "conformance hits");
+        if (options_.wavefront)
+            scratch_buf = create_buffer(bx_trace_scratch_bytes(context_, uint32_t(rays.size())),
+                                        BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT, "conformance trace scratch");
         upload(ray_buf, rays.data(), ray_bytes);
         void* cmd = host_.begin(host_.user);
         if (!cmd) throw std::runtime_error("GpuHost.begin returned no command list");
         if (timestamps_) check(be.cmd_timestamp(be.user, cmd, kQueryTraceBegin), "cmd_timestamp", nullptr);
         bx_trace_desc td;
+        memset(&td, 0, sizeof td);
         td.command_list = cmd;
         td.rays = ray_buf;
         td.hits = hit_buf;
@@ -264,6 +273,7 @@ std::vector<bx_hit> GpuField::trace(const std::vector<bx_ray>& rays, double* out
         td.cascade_first = 0;
         td.cascade_last = readback_.cascade_count() - 1;
         td.max_iterations = options_.max_iterations;
+        td.scratch = scratch_buf;
         check(bx_trace(context_, &td), "bx_trace", context_);
         if (timestamps_) check(be.cmd_timestamp(be.user, cmd, kQueryTraceEnd), "cmd_timestamp", nullptr);
         Clock::time_point t0 = Clock::now();
@@ -277,12 +287,10 @@ std::vector<bx_hit> GpuField::trace(const std::vector<bx_ray>& rays, double* out
         if (out_ms) *out_ms = ms;
         check(be.read_buffer(be.user, hit_buf, 0, hit_bytes, hits.data()), "read_buffer (hits)", nullptr);
     } catch (...) {
-        be.destroy_resource(be.user, ray_buf);
-        be.destroy_resource(be.user, hit_buf);
+        release_buffers();
         throw;
     }
-    be.destroy_resource(be.user, ray_buf);
-    be.destroy_resource(be.user, hit_buf);
+    release_buffers();
     return hits;
 }
 

@@ -37,6 +37,7 @@ struct GpuHost {
 struct BakeOptions {
     uint32_t max_updates = 8;        // bx_update calls until nothing is deferred
     uint32_t max_iterations = 1024;  // bx_trace_desc.max_iterations
+    bool wavefront = true;           // trace with a scratch buffer (bx_trace_desc.scratch): the wavefront
     uint32_t max_bricks_per_update = 0;  // 0: sized from the scene; else forces deferral over updates
     uint32_t exact_brick_max_triangles = 32;  // bx_context_desc.exact_brick_max_triangles
 };
