@@ -63,12 +63,14 @@ float2 bx_ray_box(float3 o, float3 inv_d, float3 lo, float3 hi)
     return float2(max(tn.x, max(tn.y, tn.z)), min(tf.x, min(tf.y, tf.z)));
 }
 
-// Parameter where the ray leaves the box [lo, hi] that contains it.
-float bx_exit(float3 o, float3 inv_d, float3 lo, float3 hi)
+// Parameter where the ray leaves the cube [lo, lo + size] that contains it; ahead = 1 on the axes where
+// inv_d >= 0, else 0 (bx_ahead): only the three planes ahead of the ray are intersected.
+float bx_exit(float3 o, float3 inv_d, float3 ahead, float3 lo, float size)
 {
-    float3 b = (max((hi - o) * inv_d, (lo - o) * inv_d));
+    float3 b = (lo + ahead * size - o) * inv_d;
     return min(b.x, min(b.y, b.z));
 }
+float3 bx_ahead(float3 inv_d) { return float3(inv_d.x >= 0.0f ? 1.0f : 0.0f, inv_d.y >= 0.0f ? 1.0f : 0.0f, inv_d.z >= 0.0f ? 1.0f : 0.0f); }
 
 // Packed box (brixels of the cascade) -> voxel units, padded by 1e-4 voxel: boxes only cull, and a ray
 // lying in the plane of a box face (axis-aligned rays on grid lines) must not miss it by a rounding error.
@@ -158,6 +160,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
     float3 qo = float3(0.0f, 0.0f, 0.0f);
     const float3 qd = d * cells;
     const float3 inv_q = bx_safe_inverse(qd);
+    const float3 ahead = bx_ahead(inv_d);  // inv_q has the same signs
     const float2 inv_atlas = bx_atlas_reciprocals(atlas_bricks);
     int3 origin = int3(0, 0, 0);
     float tc = 0.0f, tb = 0.0f, tv = 0.0f;
@@ -207,7 +210,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
             uint3 m = v >> 4;
             uint2 mbox = bx_tree[info.tree_offset + BX_TREE_MIDDLE_BASE + m.x + 4u * (m.y + 4u * m.z)];
             float3 mlo = (float3)(m * 16u);
-            float m_exit = max(t, bx_exit(o, inv_d, mlo, mlo + 16.0f));
+            float m_exit = max(t, bx_exit(o, inv_d, ahead, mlo, 16.0f));
             float2 ms = mbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f) : bx_ray_packed_box(o, inv_d, mbox);
             bool m_cull = (mbox.y & BX_TREE_UNBUILT_BIT) == 0u;
             if (m_cull && (ms.x > ms.y || ms.y < t || ms.x > m_exit)) {
@@ -220,7 +223,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
                 uint3 bn = v >> 2;
                 uint2 bbox = bx_tree[info.tree_offset + bn.x + BX_TREE_BOTTOM_RES * (bn.y + BX_TREE_BOTTOM_RES * bn.z)];
                 float3 blo = (float3)(bn * 4u);
-                float b_exit = max(t, bx_exit(o, inv_d, blo, blo + 4.0f));
+                float b_exit = max(t, bx_exit(o, inv_d, ahead, blo, 4.0f));
                 float2 bs = bbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f) : bx_ray_packed_box(o, inv_d, bbox);
                 bool b_cull = (bbox.y & BX_TREE_UNBUILT_BIT) == 0u;
                 if (b_cull && (bs.x > bs.y || bs.y < t || bs.x > b_exit)) {
@@ -232,7 +235,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
                     }
                     // Voxel: enter its brick where the ray crosses the brick's box.
                     float3 vlo = (float3)v;
-                    float v_exit = max(t, bx_exit(o, inv_d, vlo, vlo + 1.0f));
+                    float v_exit = max(t, bx_exit(o, inv_d, ahead, vlo, 1.0f));
                     // Where the walk goes on after this voxel: past the rest of a node whose box ends first.
                     float next = v_exit;
                     if (b_cull && next >= bs.y) next = max(next, b_exit);
@@ -288,7 +291,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
         }
         if (test) {
             // Does the trilinear field of the cell cross zero along [tc, t_out]?
-            float t_out = max(tc, min(tb, bx_exit(qo, inv_q, cell, cell + 1.0f)));
+            float t_out = max(tc, min(tb, bx_exit(qo, inv_q, ahead, cell, 1.0f)));
             bool any_pos = any(a > 0.0f) || any(b > 0.0f);
             bool any_neg = any(a <= 0.0f) || any(b <= 0.0f);
             float3 g = bx_trilinear_gradient(a, b, float3(0.5f, 0.5f, 0.5f));
