@@ -14,9 +14,8 @@
 //     exact key then gives the brixel's value. A brixel whose distance is at most BX_EMIT_BAND is exact:
 //     its nearest triangle's box, grown by the band, holds it. (Unsorted bricks take the min of the key
 //     itself, in the same array.)
-//  2. Seeds (a jump flood, steps 4, 2, 1 over the 26 neighbours, of which only the 7 inside the brick at
-//     step 4): every brixel outside the band takes the exact band brixel q (a neighbour's seed, or the
-//     neighbour itself) with the smallest d(q) + |p - q|.
+//  2. Seeds (three passes along x, y and z, bx_seed_pass): every brixel outside the band takes an exact
+//     band brixel q with a small d(q) + |p - q|: in each pass the best of the seeds its line holds.
 //  3. Finish: a brixel outside the band gets the smallest exact distance to the nearest triangles of its
 //     own and its 6 face neighbours' seeds (and keeps its own emitted key when that is smaller). Every
 //     value is the exact distance to a real triangle of the brick, never below the true local distance;
@@ -66,8 +65,8 @@ bool bx_is_seed(uint key, float band_voxels)
     return key != BX_KEY_NONE && abs(bx_key_distance(key)) <= band_voxels;
 }
 
-// A seed brixel with its key's distance bits (key >> 17, the quantised |d|), so the flood reads one word
-// per neighbour.
+// A seed brixel with its key's distance bits (key >> 17, the quantised |d|), so the seed passes read one
+// word per brixel.
 uint bx_pack_seed(uint brixel, uint key) { return (key >> 17) << 9 | brixel; }
 uint bx_seed_brixel(uint packed) { return packed & 511u; }
 
@@ -76,19 +75,6 @@ float bx_seed_distance(int3 c, uint packed)
 {
     return (float)(packed >> 9) / BX_KEY_SCALE
            + length((float3)(c - (int3)bx_sample_coord(bx_seed_brixel(packed)))) * (1.0f / (float)BX_BRICK_CELLS);
-}
-
-// Flood step: brixel c considers the seed of its neighbour q (inside the brick) in seeds[src].
-void bx_flood_consider(int3 c, int3 q, uint src, inout float best_d, inout uint best_seed)
-{
-    uint seed = seeds[src][bx_sample_index((uint3)q)];
-    if (seed != BX_NO_SEED) {
-        float d = bx_seed_distance(c, seed);
-        if (d < best_d) {
-            best_d = d;
-            best_seed = seed;
-        }
-    }
 }
 
 // The sorted index of the nearest triangle of the seed of brixel q (BX_KEY_NONE when q is outside the
@@ -101,30 +87,30 @@ uint bx_seed_triangle(bool sorted, int3 q, uint src)
     return tri == BX_KEY_NONE ? tri : (tri & BX_NEAREST_INDEX_MASK);
 }
 
-// One flood round at `step` (4, 2 or 1) from seeds[src] into the other: each listed brixel takes the best
-// of its own seed and its 26 neighbours' at the step, in the order of the 26 (so ties always go the same
-// way). At step 4 only 7 of them are inside the brick (per axis, the one of c - 4 and c + 4 that is), so
-// that round visits those 7 and the brixel itself: a SIMD CPU would pay for all 26 bounds-checked ones.
-// Called with a constant step, so the branch and the neighbour offsets fold (6-7% faster on lavapipe
-// than one loop over the rounds with the step in a variable).
-void bx_flood_round(uint tid, uint count, uint src, int step)
+// Seed transform, one pass along `axis` (0, 1, 2) from seeds[src] into the other: every brixel c takes,
+// of the seeds the 8 brixels of its line along the axis hold, the one with the smallest d(seed) +
+// |c - seed| (ties: the lowest brixel of the line). The passes along x, y and z carry each seed across the
+// whole brick in 24 reads per brixel; a jump flood (steps 4, 2, 1 over up to 26 neighbours) took 60 per
+// brixel outside the band and made emit_sdf about 10% slower on lavapipe, with the far brixels slightly
+// closer to exact (docs/performance.md).
+void bx_seed_pass(uint tid, uint src, int axis, float band_voxels)
 {
-    for (uint j = tid; j < count; j += BX_GROUP_1D) {
-        uint s = order_key[j];
+    for (uint k = 0; k < PER_THREAD; ++k) {
+        uint s = tid + k * BX_GROUP_1D;
         int3 c = (int3)bx_sample_coord(s);
-        uint best_seed = seeds[src][s];
-        float best_d = best_seed == BX_NO_SEED ? 1.0e30f : bx_seed_distance(c, best_seed);
-        if (step == 4) {
-            int3 low = int3(c.x < 4 ? 0 : -4, c.y < 4 ? 0 : -4, c.z < 4 ? 0 : -4);  // offsets low or low + 4
-            [unroll] for (int nb = 0; nb < 8; ++nb)
-                bx_flood_consider(c, c + low + int3(nb & 1, (nb >> 1) & 1, nb >> 2) * 4, src, best_d, best_seed);
-        } else {
-            [unroll] for (int nb = 0; nb < 27; ++nb) {
-                int3 q = c + (int3(nb % 3, (nb / 3) % 3, nb / 9) - 1) * step;
-                if (nb != 13 && all(q >= 0) && all(q <= 7)) bx_flood_consider(c, q, src, best_d, best_seed);
-            }
+        uint best = BX_NO_SEED;
+        float best_cost = 3.0e38f;
+        [unroll] for (int i = 0; i < 8; ++i) {
+            int3 q = int3(axis == 0 ? i : c.x, axis == 1 ? i : c.y, axis == 2 ? i : c.z);
+            uint seed = seeds[src][bx_sample_index((uint3)q)];
+            float cost = bx_seed_distance(c, seed);
+            best = cost < best_cost ? seed : best;
+            best_cost = min(cost, best_cost);
         }
-        seeds[1u - src][s] = best_seed;
+        // After the last pass a band brixel is its own seed again (the finish reads its neighbours' seeds).
+        uint key = cells[0][s];
+        if (axis == 2 && bx_is_seed(key, band_voxels)) best = bx_pack_seed(s, key);
+        seeds[1u - src][s] = best;
     }
 }
 
@@ -252,9 +238,8 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         }
     }
 
-    // 2. Seeds: band brixels are the seeds (they never change). Every other brixel, listed once in
-    // order_key (free after the sort), takes the seed of a neighbour at the step distance (or the neighbour
-    // itself, when it is a seed) with the smallest d(seed) + |p - seed|. Only seeds move between rounds;
+    // 2. Seeds: band brixels are the seeds. Every other brixel, listed once in order_key (free after the
+    // sort) for the finish, takes a seed with a small d(seed) + |p - seed| from the three seed passes;
     // cells[0] keeps every emitted key.
     const float band_voxels = BX_EMIT_BAND * inv_cells;
     if (tid == 0u) fill_count = 0u;
@@ -278,14 +263,14 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
             order_key[at] = s;  // at < 512: a heavy brick's voxel holds a triangle, so some brixel is in the band
         }
     }
-    // Three rounds (steps 4, 2, 1), ping-ponging between seeds[0] and seeds[1].
+    // Three passes (x, y, z), ping-ponging between seeds[0] and seeds[1].
     GroupMemoryBarrierWithGroupSync();
     uint count = fill_count;
-    bx_flood_round(tid, count, 0u, 4);  // seeds[0] -> seeds[1]
+    bx_seed_pass(tid, 0u, 0, band_voxels);  // seeds[0] -> seeds[1]
     GroupMemoryBarrierWithGroupSync();
-    bx_flood_round(tid, count, 1u, 2);  // seeds[1] -> seeds[0]
+    bx_seed_pass(tid, 1u, 1, band_voxels);  // seeds[1] -> seeds[0]
     GroupMemoryBarrierWithGroupSync();
-    bx_flood_round(tid, count, 0u, 1);  // seeds[0] -> seeds[1]
+    bx_seed_pass(tid, 0u, 2, band_voxels);  // seeds[0] -> seeds[1]
     const uint src = 1u;
     GroupMemoryBarrierWithGroupSync();
 

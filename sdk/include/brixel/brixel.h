@@ -70,7 +70,8 @@ typedef struct bx_context_desc {
     uint32_t atlas_brick_capacity;          /* bricks in the atlas (512 bytes of GPU memory each) */
     uint32_t exact_brick_max_triangles;     /* bricks with at most this many triangle references get the
                                                exact distance at every brixel; heavier ones get it near their
-                                               triangles and a jump flood elsewhere (0..128; the speed/accuracy
+                                               triangles and, elsewhere, the exact distance to the nearest
+                                               triangles of nearby band brixels (0..128; the speed/accuracy
                                                trade-off, see docs/performance.md) */
 } bx_context_desc;
 
