@@ -706,19 +706,10 @@ TEST_F(PassesOther, LargeTrianglesKeepEveryReference) {
     EXPECT_EQ(brick_entries(bench.voxel_map()).size(), bxc::touched_voxels(world, grid).size());
 }
 
-// Time slicing: a cascade left out of an update keeps its voxels unbuilt, and tracing falls back to the
-// next coarser cascade over them (nested cascades of 0.25 and 0.5 world units). Rays then hit where the
-// coarse cascade says (within 2 coarse brixels of the fine result, the conformance tolerance); once the
-// fine cascade is updated, the hits come from it.
-TEST_F(PassesOther, LeftOutCascadesFallBackToCoarserOnes) {
-    TestScene s = make_scene("boxes");
-    bxt::BenchDesc d = bench_desc();
-    d.cascade_count = 2;
-    bxt::Bench bench(d);
-    bench.add_instance(world_xyz(s), s.idx);
+// A 20 x 20 grid of rays from -x across the middle 80% of each box's face of the "boxes" scene (voxel ->
+// world), nearly parallel to x.
+std::vector<bx_ray> box_face_rays(const TestScene& s) {
     std::vector<bx_ray> rays;
-    // A 20 x 20 grid of rays from -x across the middle 80% of each box's face (voxel -> world), so no ray
-    // passes within 2 coarse brixels of an edge (where the coarse field cannot promise a hit).
     for (const auto& box : s.boxes) {
         glm::dvec3 lo = box.first * double(kVoxel) - 8.0, hi = box.second * double(kVoxel) - 8.0;
         for (int k = 0; k < 400; ++k) {
@@ -730,6 +721,21 @@ TEST_F(PassesOther, LeftOutCascadesFallBackToCoarserOnes) {
             rays.push_back(r);
         }
     }
+    return rays;
+}
+
+// Time slicing: a cascade left out of an update keeps its voxels unbuilt, and tracing falls back to the
+// next coarser cascade over them (nested cascades of 0.25 and 0.5 world units). Rays then hit where the
+// coarse cascade says (within 2 coarse brixels of the fine result, the conformance tolerance); once the
+// fine cascade is updated, the hits come from it.
+TEST_F(PassesOther, LeftOutCascadesFallBackToCoarserOnes) {
+    TestScene s = make_scene("boxes");
+    bxt::BenchDesc d = bench_desc();
+    d.cascade_count = 2;
+    bxt::Bench bench(d);
+    bench.add_instance(world_xyz(s), s.idx);
+    // No ray passes within 2 coarse brixels of an edge (where the coarse field cannot promise a hit).
+    std::vector<bx_ray> rays = box_face_rays(s);
     bench.update_mask(2u);  // the coarse cascade only
     std::vector<uint32_t> fine = bench.voxel_map();
     EXPECT_EQ(count_entries(fine, BX_VOXEL_UNBUILT), BX_CASCADE_VOXELS) << "the fine cascade was left out";
@@ -760,17 +766,7 @@ TEST_F(PassesOther, WavefrontTraceGivesTheOnePassHitsBitForBit) {
     d.cascade_count = 2;
     bxt::Bench bench(d);
     bench.add_instance(world_xyz(s), s.idx);
-    std::vector<bx_ray> rays;
-    for (const auto& box : s.boxes) {
-        glm::dvec3 lo = box.first * double(kVoxel) - 8.0, hi = box.second * double(kVoxel) - 8.0;
-        for (int k = 0; k < 400; ++k) {
-            bx_ray r{};
-            r.origin = {-7.9f, float(lo.y + (hi.y - lo.y) * (0.5 + k % 20) / 20), float(lo.z + (hi.z - lo.z) * (0.5 + k / 20) / 20)};
-            r.direction = {1.0f, 0.002f * ((k % 7) - 3), 0.002f * ((k % 5) - 2)};
-            r.t_max = 16.0f;
-            rays.push_back(r);
-        }
-    }
+    std::vector<bx_ray> rays = box_face_rays(s);
     bxc::Rng rng(7);
     for (int k = 0; k < 3000; ++k) {
         glm::dvec3 dir(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
