@@ -32,7 +32,7 @@
 extern "C" {
 #endif
 
-#define BX_BACKEND_VERSION 2u          /* bump on any change of bx_backend's layout or contract */
+#define BX_BACKEND_VERSION 3u          /* bump on any change of bx_backend's layout or contract */
 #define BX_MAX_PUSH_CONSTANT_BYTES 128u
 #define BX_MAX_BINDINGS 12u            /* bindings per pipeline */
 #define BX_MIN_GROUP_COUNT 4096u       /* smallest caps.max_group_count the core accepts (Vulkan guarantees 65535) */
