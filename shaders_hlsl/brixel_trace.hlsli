@@ -347,8 +347,8 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
     return true;
 }
 
-// The state of a ray that has not taken a step yet (t_max: the end of its interval).
-bx_trace_state bx_trace_begin(float t_max, uint cascade_first)
+// The state of a ray that has not taken a step yet.
+bx_trace_state bx_trace_begin(uint cascade_first)
 {
     bx_trace_state s;
     s.normal = float3(0.0f, 0.0f, 0.0f);
@@ -445,7 +445,7 @@ bool bx_trace_continue(float3 origin, float3 direction, float t_min, float t_max
 bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float t_max, uint cascade_first,
                              uint cascade_last, uint max_iterations)
 {
-    bx_trace_state s = bx_trace_begin(t_max, cascade_first);
+    bx_trace_state s = bx_trace_begin(cascade_first);
     bx_trace_continue(origin, direction, t_min, t_max, cascade_last, max_iterations, 0u, s);
     bx_trace_result r;
     r.t = s.t_hit;

@@ -19,8 +19,8 @@ uint3 bx_logical_voxel(uint3 storage, uint3 offset) { return (storage - offset) 
 uint bx_sample_index(uint3 s) { return s.x + BX_BRICK_RES * (s.y + BX_BRICK_RES * s.z); }
 uint3 bx_sample_coord(uint i) { return uint3(i & 7u, (i >> 3) & 7u, i >> 6); }
 
-// Texel origin of brick b in the atlas (atlas_bricks: atlas size in bricks per axis).
-// Brick b's atlas origin (texels): brick (b % x, b / x % y, b / (x y)) of the atlas_bricks grid. Without
+// Brick b's atlas origin (texels): brick (b % x, b / x % y, b / (x y)) of the atlas_bricks grid
+// (atlas_bricks: atlas size in bricks per axis). Without
 // integer division (a loop pays for every instruction in it on SIMD CPUs, and a vector integer division
 // is 8 scalar ones there): each quotient comes from a float product with the reciprocal, corrected by one
 // step, exact while brick ids are below 2^24. inv_atlas = bx_atlas_reciprocals(atlas_bricks), which a

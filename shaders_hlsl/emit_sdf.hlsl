@@ -43,8 +43,8 @@
 #define BX_NO_SEED 0xFFFFFFFFu
 
 groupshared uint cells[2][BX_BRICK_SAMPLES];  // [0]: emitted key per brixel; [1]: the final key
-groupshared uint seeds[2][BX_BRICK_SAMPLES];  // a band brixel: itself; any other: its seed so far, or BX_NO_SEED;
-                                              // a seed is packed with its distance: bx_pack_seed
+groupshared uint seeds[2][BX_BRICK_SAMPLES];  // per brixel its seed so far, or BX_NO_SEED (after the last seed
+                                              // pass a band brixel is its own); packed with its distance: bx_pack_seed
 groupshared uint nearest[BX_BRICK_SAMPLES];   // sorted bricks: key bits 9..31 (distance, facing) | sorted index of a
                                               // nearest triangle; unsorted ones: the smallest key
 #define BX_NEAREST_INDEX_MASK 511u             // sorted bricks have at most BX_SORTED_REFS = 512 references

@@ -34,7 +34,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     if (!first) ray_index = queue_in[i];
     bx_ray ray = rays[ray_index];
     bx_trace_state s;
-    if (first) s = bx_trace_begin(ray.t_max, pc.cascade_first);
+    if (first) s = bx_trace_begin(pc.cascade_first);
     else s = states[ray_index];
     if (bx_trace_continue(ray.origin, ray.direction, ray.t_min, ray.t_max, pc.cascade_last, pc.max_iterations,
                           pc.pass_trips, s)) {
