@@ -27,13 +27,15 @@ groupshared uint group_references;
 
 void bx_voxelize(uint3 gid, uint tid)
 {
-    if (tid == 0u) {
-        group_triangles = 0u;
-        group_references = 0u;
+    if (pc.phase == 0u) {  // uniform per dispatch, so the barrier is in uniform control flow
+        if (tid == 0u) {
+            group_triangles = 0u;
+            group_references = 0u;
+        }
+        GroupMemoryBarrierWithGroupSync();
     }
-    GroupMemoryBarrierWithGroupSync();
     uint t = bx_flat_group(gid, pc.groups_x) * BX_GROUP_1D + tid;
-    // No early returns (the barrier below needs every thread): a thread without a triangle in the
+    // No early returns (phase 0's barrier below needs every thread): a thread without a triangle in the
     // cascade walks an empty box.
     bool active = t < pc.triangle_count;
     float4 a4 = triangles[3u * (active ? t : 0u) + 0u];
