@@ -7,13 +7,14 @@
 //     thread), so "the first triangle" means the same triangle whatever order the voxelizer wrote the
 //     references in.
 //  1. Emit: each triangle of the brick (references of its voxel, gathered with the voxel box grown by one
-//     brixel so that neighbouring bricks see the same triangles near their shared face) visits only the
-//     brixels of its box grown by BX_EMIT_BAND brixels, with one atomic min per brixel in groupshared
-//     memory of (distance, facing, sorted index): the order of bx_make_key (distance, facing) with ties
-//     going to the lower sorted index instead of the hash and side. It names a nearest triangle, whose
-//     exact key then gives the brixel's value. A brixel whose distance is at most BX_EMIT_BAND is exact:
-//     its nearest triangle's box, grown by the band, holds it. (Unsorted bricks take the min of the key
-//     itself, in the same array.)
+//     brixel so that neighbouring bricks see the same triangles near their shared face) visits the
+//     brixels that may lie within BX_EMIT_BAND brixels of it (bx_band_walk: column by column, those near
+//     both its box and its plane), with one atomic min per brixel in groupshared memory of (distance,
+//     facing, side, sorted index) (bx_nearest_value): the order of bx_make_key (distance, facing) with
+//     ties going to the side and then the lower sorted index instead of the hash. It names a nearest
+//     triangle and carries its key (bx_nearest_key). A brixel whose distance is at most BX_EMIT_BAND is
+//     exact: its nearest triangle's walk visits it. (Unsorted bricks take the min of the key itself, in
+//     the same array.)
 //  2. Seeds (three passes along x, y and z, bx_seed_pass): every brixel outside the band takes an exact
 //     band brixel q with a small d(q) + |p - q|: in each pass the best of the seeds its line holds.
 //  3. Finish: a brixel outside the band gets the smallest exact distance to the nearest triangles of its
@@ -45,12 +46,22 @@
 groupshared uint cells[2][BX_BRICK_SAMPLES];  // [0]: emitted key per brixel; [1]: the final key
 groupshared uint seeds[2][BX_BRICK_SAMPLES];  // per brixel its seed so far, or BX_NO_SEED (after the last seed
                                               // pass a band brixel is its own); packed with its distance: bx_pack_seed
-groupshared uint nearest[BX_BRICK_SAMPLES];   // sorted bricks: key bits 9..31 (distance, facing) | sorted index of a
-                                              // nearest triangle; unsorted ones: the smallest key
+groupshared uint nearest[BX_BRICK_SAMPLES];   // sorted bricks: bx_nearest_value of a nearest triangle (its key's
+                                              // distance, facing and side, and its sorted index); unsorted ones: the smallest key
 #define BX_NEAREST_INDEX_MASK 511u             // sorted bricks have at most BX_SORTED_REFS = 512 references
 groupshared uint order_key[BX_SORTED_REFS];   // sort keys (box size class, vertex hash); then the list of brixels outside the band
 groupshared uint order_tri[BX_SORTED_REFS];   // triangle ids, sorted
 groupshared uint fill_count;
+
+// What a sorted brick's emit keeps per brixel (nearest[]): the key's distance and the upper 7 of its 8
+// facing bits, its side, and the sorted index i of the triangle, so the smallest value names the nearest
+// triangle (ties: the one in front, then the lower index) and still carries its key but for the lowest
+// facing bit and the hash; bx_nearest_key puts the hash back from the triangle's second vertex.
+uint bx_nearest_value(uint key, uint i) { return (key & ~1023u) | (key & 1u) << 9 | i; }
+uint bx_nearest_key(uint value, float4 second_vertex)
+{
+    return (value & ~1023u) | (bx_stored_triangle_hash(second_vertex) & 255u) << 1 | (value >> 9 & 1u);
+}
 
 // Key with distance d (voxels) and the rest (facing, hash, side) of `from`.
 uint bx_key_with_distance(float d, uint from)
@@ -136,6 +147,73 @@ uint bx_band_box(float3 a, float3 b, float3 c, float3 voxel, float band, out int
     return size.x * size.y * size.z;
 }
 
+// The column frame of a band walk: (u, v, w) with w the axis along which the triangle's normal is
+// largest, so that a column (fixed u, v) crosses the triangle's slab (below) over at most about
+// 2 sqrt(3) band brixels.
+float3 bx_to_column_frame(float3 v, uint axis) { return axis == 0u ? v.yzx : (axis == 1u ? v.zxy : v); }
+int3 bx_from_column_frame(int3 q, uint axis) { return axis == 0u ? q.zxy : (axis == 1u ? q.yzx : q); }
+
+// What a triangle's walk over its band needs (bx_make_band_walk), in brick-local brixels and in the
+// column frame. A column (fixed u, v) holds the brixels of its line that are (a) within r of the
+// triangle's box and (b) within r of the triangle's plane (the slab), clamped to the brick. Every brixel
+// within the band of the triangle meets both, so the walk visits every brixel the emit step must visit
+// (the old walk over the box grown by the band visited a superset: for a triangle of about one brixel,
+// about 170 brixels instead of about 60).
+struct bx_band_walk {
+    uint axis;              // the column axis (x, y, z = 0, 1, 2)
+    float3 box_lo, box_hi;  // the triangle's box
+    float3 a;               // its first vertex
+    float3 n;               // its normal (b - a) x (c - a), not normalised
+    float inv_nw;           // 1 / n.z (0 for a degenerate triangle)
+    float half_w;           // the slab's half extent along w (1e30 for a degenerate triangle: no slab)
+    float r;                // the band plus a slack for rounding (brixels)
+    int3 start;             // the first u, v and w of the box grown by r, clamped to the brick
+    int3 last;              // the last ones (last.x = -1 when the grown box misses the brick: no column)
+};
+
+bx_band_walk bx_make_band_walk(float3 a, float3 b, float3 c, float3 voxel)
+{
+    const float cells = (float)BX_BRICK_CELLS;
+    float3 A = (a - voxel) * cells, B = (b - voxel) * cells, C = (c - voxel) * cells;
+    float3 n = cross(B - A, C - A);
+    float3 an = abs(n);
+    bx_band_walk k;
+    k.axis = (an.z >= an.x && an.z >= an.y) ? 2u : (an.x >= an.y ? 0u : 1u);
+    // Slack: 1/32 brixel for the rounding of the distances (64 key quanta) plus the rounding of these
+    // coordinates, which grows with their size (a huge triangle's far vertices).
+    float3 m = max(abs(A), max(abs(B), abs(C)));
+    k.r = BX_EMIT_BAND + 1.0f / 32.0f + 4.0e-6f * max(m.x, max(m.y, m.z));
+    k.box_lo = bx_to_column_frame(min(A, min(B, C)), k.axis);
+    k.box_hi = bx_to_column_frame(max(A, max(B, C)), k.axis);
+    k.a = bx_to_column_frame(A, k.axis);
+    k.n = bx_to_column_frame(n, k.axis);
+    float nlen = length(n);
+    // The slab is centred on the plane through a; b and c lie on it only up to the rounding of n (a
+    // sliver's normal can be far off), so it is widened by their measured offsets.
+    float off = nlen > 0.0f ? max(abs(dot(n, B - A)), abs(dot(n, C - A))) / nlen : 0.0f;
+    k.inv_nw = nlen > 0.0f ? 1.0f / k.n.z : 0.0f;
+    k.half_w = nlen > 0.0f ? (k.r + off) * nlen * abs(k.inv_nw) : 1.0e30f;
+    float3 lo_f = k.box_lo - k.r, hi_f = k.box_hi + k.r;
+    k.start = (int3)clamp(ceil(lo_f), 0.0f, 7.0f);
+    k.last = (int3)clamp(floor(hi_f), 0.0f, 7.0f);
+    if (any(hi_f < 0.0f) || any(lo_f > 7.0f) || any(k.start > k.last)) k.last.x = -1;
+    return k;
+}
+
+// Column (u, v) of a band walk: sets w to its first brixel and returns its last (-1 for an empty column).
+int bx_band_column(bx_band_walk k, int u, int v, out int w)
+{
+    float du = max(max(k.box_lo.x - (float)u, (float)u - k.box_hi.x), 0.0f);
+    float dv = max(max(k.box_lo.y - (float)v, (float)v - k.box_hi.y), 0.0f);
+    float h2 = k.r * k.r - du * du - dv * dv;  // squared half height of the rounded box over (u, v)
+    float h = sqrt(max(h2, 0.0f));
+    float wc = k.a.z - (k.n.x * ((float)u - k.a.x) + k.n.y * ((float)v - k.a.y)) * k.inv_nw;  // the plane
+    float lo = max(k.box_lo.z - h, wc - k.half_w);
+    float hi = min(k.box_hi.z + h, wc + k.half_w);
+    w = max((int)ceil(clamp(lo, -1.0f, 8.0f)), k.start.z);
+    return h2 >= 0.0f ? min((int)floor(clamp(hi, -1.0f, 8.0f)), k.last.z) : -1;
+}
+
 [numthreads(BX_GROUP_1D, 1, 1)]
 void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
 {
@@ -201,10 +279,9 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     }
     GroupMemoryBarrierWithGroupSync();
 
-    // 1. Emit: thread tid takes triangles tid, tid + 64, ... and walks each one's brixel box (the triangle's
-    // box grown by the band, clamped to the brick) in one flat loop with running coordinates (no nested
-    // loops with early exits and no integer division: see docs/shaders.md).
-    const float band = BX_EMIT_BAND * inv_cells;
+    // 1. Emit: thread tid takes triangles tid, tid + 64, ... and walks each one's band (bx_band_walk: the
+    // brixels near enough to be within the band, column by column) in one flat loop with running
+    // coordinates (no nested loops with early exits and no integer division: see docs/shaders.md).
     for (uint i = tid; i < n; i += BX_GROUP_1D) {
         uint t = sorted ? order_tri[i] : refs[e.ref_offset + i];
         float3 a = triangles[3u * t + 0u].xyz;
@@ -213,27 +290,30 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         float3 c = triangles[3u * t + 2u].xyz;
         uint hash = bx_stored_triangle_hash(b4);
         bx_triangle_frame frame = bx_make_triangle_frame(a, b, c);
-        int3 lo, hi;
-        uint total = bx_band_box(a, b, c, voxel, band, lo, hi);
-        int3 q = lo;
-        for (uint j = 0; j < total; ++j) {
-            float3 p = voxel + (float3)q * inv_cells;
-            float facing;
-            float d = bx_oriented_distance_frame(p, frame, facing);
-            uint key = bx_make_key(d, facing, hash);
-            uint s = bx_sample_index((uint3)q);
-            // One atomic per brixel: a sorted brick keeps (distance, facing, sorted index) and takes the
-            // key from the winner below, an unsorted one keeps the key. (One atomic into one array: on
-            // SIMD CPUs a loop pays for both sides of a branch in it, docs/shaders.md.)
-            InterlockedMin(nearest[s], sorted ? (key & ~BX_NEAREST_INDEX_MASK) | i : key);
-            q.x += 1;
-            if (q.x > hi.x) {
-                q.x = lo.x;
+        bx_band_walk walk = bx_make_band_walk(a, b, c, voxel);
+        int3 q = walk.start;  // (u, v, w) in the walk's column frame; w runs fastest
+        int w_end = bx_band_column(walk, q.x, q.y, q.z);
+        while (q.x <= walk.last.x) {
+            if (q.z <= w_end) {
+                int3 cell = bx_from_column_frame(q, walk.axis);
+                float3 p = voxel + (float3)cell * inv_cells;
+                float facing;
+                float d = bx_oriented_distance_frame(p, frame, facing);
+                uint key = bx_make_key(d, facing, hash);
+                uint s = bx_sample_index((uint3)cell);
+                // One atomic per brixel: a sorted brick keeps (distance, facing, sorted index) and takes the
+                // key from the winner below, an unsorted one keeps the key. (One atomic into one array: on
+                // SIMD CPUs a loop pays for both sides of a branch in it, docs/shaders.md.)
+                InterlockedMin(nearest[s], sorted ? bx_nearest_value(key, i) : key);
+            }
+            q.z += 1;
+            if (q.z > w_end) {  // next column (an empty one costs one trip)
                 q.y += 1;
-                if (q.y > hi.y) {
-                    q.y = lo.y;
-                    q.z += 1;
+                if (q.y > walk.last.y) {
+                    q.y = walk.start.y;
+                    q.x += 1;
                 }
+                w_end = bx_band_column(walk, q.x, q.y, q.z);
             }
         }
     }
@@ -247,10 +327,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     for (uint k3 = 0; k3 < PER_THREAD; ++k3) {
         uint s = tid + k3 * BX_GROUP_1D;
         uint win = nearest[s];
-        uint key = sorted && win != BX_KEY_NONE
-                       ? bx_key_to_triangle(voxel + (float3)bx_sample_coord(s) * inv_cells,
-                                            order_tri[win & BX_NEAREST_INDEX_MASK])
-                       : win;
+        uint key = sorted && win != BX_KEY_NONE ? bx_nearest_key(win, triangles[3u * order_tri[win & BX_NEAREST_INDEX_MASK] + 1u]) : win;
         cells[0][s] = key;
         cells[1][s] = key;
         bool is_seed = bx_is_seed(key, band_voxels);

@@ -262,10 +262,9 @@ TEST_P(Passes, StatsMatchVoxelMapAndBrickIdsAreUnique) {
     }
 }
 
-// emit + fill: every non-saturated sample holds the exact distance to the triangles touching the brick's
-// grown box, and its side of the surface.
-TEST_P(Passes, EmitFillExactDistancesAndSides) {
-    const Baked& b = baked(GetParam());
+// Every non-saturated sample whose exact distance to the triangles touching the brick's grown box is at
+// most within_brixels holds that distance, and every such sample with a decided side has that side.
+void expect_exact_samples(const Baked& b, double within_brixels) {
     bxc::FieldView f = b.view();
     std::vector<BrickRef> bricks = brick_entries(b.map);
     std::vector<uint32_t> voxels;
@@ -284,6 +283,14 @@ TEST_P(Passes, EmitFillExactDistancesAndSides) {
                 for (uint32_t s = 0; s < 8; ++s) {
                     uint8_t code = f.texel(bricks[i].brick, s, j, k);
                     glm::dvec3 p = glm::dvec3(v) + glm::dvec3(s, j, k) / kCells;
+                    double best2 = INFINITY;
+                    for (uint32_t t = bins.offsets[i]; t < bins.offsets[i + 1]; ++t) {
+                        uint32_t tri = bins.triangles[t];
+                        best2 = std::min(best2, bxc::point_triangle_distance2(p, b.scene.v[b.scene.idx[3 * tri]],
+                                                                              b.scene.v[b.scene.idx[3 * tri + 1]],
+                                                                              b.scene.v[b.scene.idx[3 * tri + 2]]));
+                    }
+                    if (std::sqrt(best2) * kCells > within_brixels) continue;
                     int side = expected_side(b.scene, p);
                     if (side != 0) {
                         ++sided;
@@ -296,13 +303,6 @@ TEST_P(Passes, EmitFillExactDistancesAndSides) {
                         }
                     }
                     if (bxc::is_saturated(code)) continue;
-                    double best2 = INFINITY;
-                    for (uint32_t t = bins.offsets[i]; t < bins.offsets[i + 1]; ++t) {
-                        uint32_t tri = bins.triangles[t];
-                        best2 = std::min(best2, bxc::point_triangle_distance2(p, b.scene.v[b.scene.idx[3 * tri]],
-                                                                              b.scene.v[b.scene.idx[3 * tri + 1]],
-                                                                              b.scene.v[b.scene.idx[3 * tri + 2]]));
-                    }
                     double err = std::fabs(std::fabs(double(BX_ATLAS_DECODE_VOXELS(code))) - std::sqrt(best2)) * kCells;
                     ++checked;
                     worst = std::max(worst, err);
@@ -320,6 +320,21 @@ TEST_P(Passes, EmitFillExactDistancesAndSides) {
     // voxel of a face plane in these scenes, and each brick sees the triangles that decide the side).
     ASSERT_GT(sided, 0u);
     EXPECT_EQ(wrong_side, 0u) << "samples on the wrong side, first: " << first_side;
+}
+
+// emit + fill (the default: bricks of up to 32 references through emit_light, exact everywhere).
+TEST_P(Passes, EmitFillExactDistancesAndSides) { expect_exact_samples(baked(GetParam()), INFINITY); }
+
+// emit_sdf is exact within its band: exact_brick_max_triangles 0 sends every brick through emit_sdf, whose
+// triangles each visit only the brixels their band walk (bx_band_walk) finds near both their box and their
+// plane. Every sample within BX_EMIT_BAND = 2 brixels of the surface must still hold its exact distance and
+// side (a walk that missed part of the band, e.g. one with too thin a slab, leaves larger distances there).
+// The quad and the triangle are large tilted triangles, the boxes small axis-aligned ones.
+TEST_P(Passes, EmitSdfIsExactWithinItsBand) {
+    bxt::BenchDesc d = bench_desc();
+    d.exact_brick_max_triangles = 0;
+    std::unique_ptr<Baked> b = bake_scene(make_scene(GetParam()), d, 1);
+    expect_exact_samples(*b, 2.0);
 }
 
 // brick_aabb: the box holds every sample within sqrt(3)/2 brixel of the surface and lies inside its voxel.
