@@ -103,22 +103,34 @@ uint bx_seed_triangle(bool sorted, int3 q, uint src)
 // |c - seed| (ties: the lowest brixel of the line). The passes along x, y and z carry each seed across the
 // whole brick in 24 reads per brixel; a jump flood (steps 4, 2, 1 over up to 26 neighbours) took 60 per
 // brixel outside the band and made emit_sdf about 10% slower on lavapipe, with the far brixels slightly
-// closer to exact (docs/performance.md).
+// closer to exact (docs/performance.md). Thread tid takes line tid (the other two coordinates tid & 7 and
+// tid >> 3): it reads the line's 8 seeds once and gives each of its 8 brixels the best of them (8 reads
+// per line instead of 64, the same candidates in the same order).
 void bx_seed_pass(uint tid, uint src, int axis, float band_voxels)
 {
-    for (uint k = 0; k < PER_THREAD; ++k) {
-        uint s = tid + k * BX_GROUP_1D;
-        int3 c = (int3)bx_sample_coord(s);
+    uint3 first = axis == 0 ? uint3(0u, tid & 7u, tid >> 3)
+                            : (axis == 1 ? uint3(tid & 7u, 0u, tid >> 3) : uint3(tid & 7u, tid >> 3, 0u));
+    uint3 step = uint3(axis == 0 ? 1u : 0u, axis == 1 ? 1u : 0u, axis == 2 ? 1u : 0u);
+    // The line's seeds, written out (local arrays in loops miscompile on lavapipe, docs/shaders.md).
+#define BX_LINE_SEED(i) seeds[src][bx_sample_index(first + step * (i))]
+    uint q0 = BX_LINE_SEED(0u), q1 = BX_LINE_SEED(1u), q2 = BX_LINE_SEED(2u), q3 = BX_LINE_SEED(3u);
+    uint q4 = BX_LINE_SEED(4u), q5 = BX_LINE_SEED(5u), q6 = BX_LINE_SEED(6u), q7 = BX_LINE_SEED(7u);
+#undef BX_LINE_SEED
+    [unroll] for (uint i = 0; i < 8u; ++i) {
+        uint3 c = first + step * i;
         uint best = BX_NO_SEED;
         float best_cost = 3.0e38f;
-        [unroll] for (int i = 0; i < 8; ++i) {
-            int3 q = int3(axis == 0 ? i : c.x, axis == 1 ? i : c.y, axis == 2 ? i : c.z);
-            uint seed = seeds[src][bx_sample_index((uint3)q)];
-            float cost = bx_seed_distance(c, seed);
-            best = cost < best_cost ? seed : best;
-            best_cost = min(cost, best_cost);
-        }
+#define BX_SEED_TRY(q)                                    \
+    {                                                     \
+        float cost = bx_seed_distance((int3)c, q);        \
+        best = cost < best_cost ? q : best;               \
+        best_cost = min(cost, best_cost);                 \
+    }
+        BX_SEED_TRY(q0) BX_SEED_TRY(q1) BX_SEED_TRY(q2) BX_SEED_TRY(q3)
+        BX_SEED_TRY(q4) BX_SEED_TRY(q5) BX_SEED_TRY(q6) BX_SEED_TRY(q7)
+#undef BX_SEED_TRY
         // After the last pass a band brixel is its own seed again (the finish reads its neighbours' seeds).
+        uint s = bx_sample_index(c);
         uint key = cells[0][s];
         if (axis == 2 && bx_is_seed(key, band_voxels)) best = bx_pack_seed(s, key);
         seeds[1u - src][s] = best;
@@ -227,62 +239,93 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     const float inv_cells = 1.0f / (float)BX_BRICK_CELLS;
     const bool sorted = n <= BX_SORTED_REFS;  // uniform per group
 
-    // 0. Order: a rank sort. Each reference counts the references that come before it in key order; all
-    // lanes read the same entry at a time, and the whole sort needs two barriers (the bitonic sort it
-    // replaced needed about 40: emit_sdf on blob-1m 17% faster on lavapipe, docs/performance.md).
-    for (uint k = 0; k < PER_THREAD; ++k) {
+    // 0. Order, by two counting sorts (sorted bricks only; six barriers):
+    //  - the sorted index of a reference is the rank of its 32-bit vertex hash (bx_triangle_hash32), so
+    //    "the first triangle" means the same triangle whatever order the voxelizer wrote the references in.
+    //    Ranked by bucket (the hash's top 6 bits): the references of lower buckets, then those of its own
+    //    bucket with a smaller hash (or an equal one earlier in the list: equal hashes are the same triangle,
+    //    a duplicate, short of a 1-in-2^32 collision within the brick, and even then their order changes the
+    //    brick only where the two also tie in distance, facing and side). A rank sort over the whole list
+    //    (every reference compared with every other) was about a fifth of emit_sdf;
+    //  - the order the emit step takes them in (which thread walks which triangle, cells[0]: sorted index
+    //    per position) groups references by the size class of their band box (16 classes), so the 8 lanes
+    //    of a SIMD group walk about as far (7-8% faster on lavapipe). Any order gives the same brick.
+    // Scratch until the emit step: seeds[0][0..63] the hash buckets' counts, then starts; seeds[0][64..79]
+    // the same for the size classes; seeds[1] a reference's place in its bucket, then the sorted ids;
+    // cells[1] its size class and place in it; nearest[] the bucket lists.
+    const uint key_rounds = sorted ? (n + BX_GROUP_1D - 1u) / BX_GROUP_1D : 0u;  // uniform per group
+    if (tid < 80u - BX_GROUP_1D) seeds[0][BX_GROUP_1D + tid] = 0u;
+    seeds[0][tid] = 0u;
+    GroupMemoryBarrierWithGroupSync();
+    for (uint k = 0; k < key_rounds; ++k) {
         uint s = tid + k * BX_GROUP_1D;
-        nearest[s] = BX_KEY_NONE;
-        if (s < BX_SORTED_REFS) {
-            uint t = s < n ? refs[e.ref_offset + s] : 0xFFFFFFFFu;
+        if (s < n) {
+            uint t = refs[e.ref_offset + s];
+            float3 a = triangles[3u * t + 0u].xyz, b = triangles[3u * t + 1u].xyz, c = triangles[3u * t + 2u].xyz;
+            int3 lo, hi;
+            uint size_class = min(bx_band_box(a, b, c, voxel, BX_EMIT_BAND * inv_cells, lo, hi), 511u) >> 5;
+            uint key = bx_triangle_hash32(a, b, c);
             order_tri[s] = t;
-            uint key = 0xFFFFFFFFu;
-            if (t != 0xFFFFFFFFu) {
-                float3 a = triangles[3u * t + 0u].xyz, b = triangles[3u * t + 1u].xyz, c = triangles[3u * t + 2u].xyz;
-                int3 lo, hi;
-                uint total = bx_band_box(a, b, c, voxel, BX_EMIT_BAND * inv_cells, lo, hi);
-                key = (min(total, 511u) >> 5) << 28 | (bx_triangle_hash32(a, b, c) >> 4);
-            }
             order_key[s] = key;
+            uint place, class_place;
+            InterlockedAdd(seeds[0][key >> 26], 1u, place);
+            InterlockedAdd(seeds[0][64u + size_class], 1u, class_place);
+            seeds[1][s] = place;
+            cells[1][s] = size_class << 16 | class_place;
         }
     }
     GroupMemoryBarrierWithGroupSync();
-    if (sorted) {
-        // Thread tid holds the keys of references tid + 64 k (k < 8) in registers (written out: local arrays
-        // in loops miscompile on lavapipe, docs/shaders.md) and counts, in one pass over the list, the
-        // references that come before each: a smaller key, or an equal key earlier in the list. Equal keys
-        // (size class and 28-bit vertex hash) are the same triangle (a duplicate) short of a 1-in-2^28
-        // collision between two references of the brick, and even then their order changes the brick only
-        // where the two also tie in distance and facing. seeds[1] (not used before step 2) holds the
-        // sorted ids until every rank is known.
-#define BX_RANK_KEY(k) (tid + (k) * BX_GROUP_1D < n ? order_key[tid + (k) * BX_GROUP_1D] : 0xFFFFFFFFu)
-        uint k0 = BX_RANK_KEY(0u), k1 = BX_RANK_KEY(1u), k2 = BX_RANK_KEY(2u), k3 = BX_RANK_KEY(3u);
-        uint k4 = BX_RANK_KEY(4u), k5 = BX_RANK_KEY(5u), k6 = BX_RANK_KEY(6u), k7 = BX_RANK_KEY(7u);
-#undef BX_RANK_KEY
-        uint r0 = 0u, r1 = 0u, r2 = 0u, r3 = 0u, r4 = 0u, r5 = 0u, r6 = 0u, r7 = 0u;
-        for (uint j = 0; j < n; ++j) {
-            uint kj = order_key[j];
-#define BX_RANK_STEP(r, key, k) r += (kj < key || (kj == key && j < tid + (k) * BX_GROUP_1D)) ? 1u : 0u
-            BX_RANK_STEP(r0, k0, 0u); BX_RANK_STEP(r1, k1, 1u); BX_RANK_STEP(r2, k2, 2u); BX_RANK_STEP(r3, k3, 3u);
-            BX_RANK_STEP(r4, k4, 4u); BX_RANK_STEP(r5, k5, 5u); BX_RANK_STEP(r6, k6, 6u); BX_RANK_STEP(r7, k7, 7u);
-#undef BX_RANK_STEP
+    if (tid == 0u && sorted) {  // exclusive prefix sums of both histograms
+        uint sum = 0u, class_sum = 0u;
+        for (uint j = 0; j < 64u; ++j) {
+            uint count = seeds[0][j];
+            seeds[0][j] = sum;
+            sum += count;
         }
-#define BX_RANK_PLACE(r, k) if (tid + (k) * BX_GROUP_1D < n) seeds[1][r] = order_tri[tid + (k) * BX_GROUP_1D]
-        BX_RANK_PLACE(r0, 0u); BX_RANK_PLACE(r1, 1u); BX_RANK_PLACE(r2, 2u); BX_RANK_PLACE(r3, 3u);
-        BX_RANK_PLACE(r4, 4u); BX_RANK_PLACE(r5, 5u); BX_RANK_PLACE(r6, 6u); BX_RANK_PLACE(r7, 7u);
-#undef BX_RANK_PLACE
-        GroupMemoryBarrierWithGroupSync();
-        for (uint k8 = 0; k8 < PER_THREAD; ++k8) {
-            uint s = tid + k8 * BX_GROUP_1D;
-            if (s < n) order_tri[s] = seeds[1][s];
+        for (uint j2 = 64u; j2 < 80u; ++j2) {
+            uint count = seeds[0][j2];
+            seeds[0][j2] = class_sum;
+            class_sum += count;
         }
+    }
+    GroupMemoryBarrierWithGroupSync();
+    for (uint k1 = 0; k1 < key_rounds; ++k1) {
+        uint s = tid + k1 * BX_GROUP_1D;
+        if (s < n) nearest[seeds[0][order_key[s] >> 26] + seeds[1][s]] = s;
+    }
+    GroupMemoryBarrierWithGroupSync();
+    for (uint k2 = 0; k2 < key_rounds; ++k2) {
+        uint s = tid + k2 * BX_GROUP_1D;
+        uint key = s < n ? order_key[s] : 0u;
+        uint bucket = key >> 26;
+        uint start = seeds[0][bucket];
+        uint end = bucket == 63u ? n : seeds[0][bucket + 1u];
+        end = s < n ? end : start;
+        uint rank = start;
+        for (uint m = start; m < end; ++m) {
+            uint o = nearest[m];
+            uint ko = order_key[o];
+            rank += (ko < key || (ko == key && o < s)) ? 1u : 0u;
+        }
+        if (s < n) {
+            seeds[1][rank] = order_tri[s];
+            uint size_class = cells[1][s];
+            cells[0][seeds[0][64u + (size_class >> 16)] + (size_class & 0xFFFFu)] = rank;
+        }
+    }
+    GroupMemoryBarrierWithGroupSync();
+    for (uint k3 = 0; k3 < PER_THREAD; ++k3) {
+        uint s = tid + k3 * BX_GROUP_1D;
+        nearest[s] = BX_KEY_NONE;
+        if (s < n && sorted) order_tri[s] = seeds[1][s];
     }
     GroupMemoryBarrierWithGroupSync();
 
     // 1. Emit: thread tid takes triangles tid, tid + 64, ... and walks each one's band (bx_band_walk: the
     // brixels near enough to be within the band, column by column) in one flat loop with running
     // coordinates (no nested loops with early exits and no integer division: see docs/shaders.md).
-    for (uint i = tid; i < n; i += BX_GROUP_1D) {
+    for (uint j = tid; j < n; j += BX_GROUP_1D) {
+        uint i = sorted ? cells[0][j] : j;  // sorted index (sorted bricks) or list position
         uint t = sorted ? order_tri[i] : refs[e.ref_offset + i];
         float3 a = triangles[3u * t + 0u].xyz;
         float4 b4 = triangles[3u * t + 1u];
