@@ -1,11 +1,10 @@
 // emit_sdf: one group per brick of the heavy list (build slots of bricks with more than
 // pc.light_brick_triangles references, written by allocate). Uses 14 KiB of groupshared memory (the
 // Vulkan minimum of maxComputeSharedMemorySize is 16 KiB).
-//  0. Order: the brick's references (at most BX_SORTED_REFS) are sorted by the size of their band box
-//     (16 classes: the 8 lanes of a SIMD group then walk boxes of about the same size, 7-8% faster on
-//     lavapipe) and then a 28-bit hash of their vertices (a rank sort, one pass over the list per
-//     thread), so "the first triangle" means the same triangle whatever order the voxelizer wrote the
-//     references in.
+//  0. Order: the brick's references (at most BX_SORTED_REFS) get a sorted index, the rank of a 32-bit hash
+//     of their vertices (counting sorts, step 0 below), so "the first triangle" means the same triangle
+//     whatever order the voxelizer wrote the references in; the emit step takes them grouped by the size
+//     of their band box (16 classes: the 8 lanes of a SIMD group then walk about as far).
 //  1. Emit: each triangle of the brick (references of its voxel, gathered with the voxel box grown by one
 //     brixel so that neighbouring bricks see the same triangles near their shared face) visits the
 //     brixels that may lie within BX_EMIT_BAND brixels of it (bx_band_walk: column by column, those near
@@ -49,8 +48,8 @@ groupshared uint seeds[2][BX_BRICK_SAMPLES];  // per brixel its seed so far, or 
 groupshared uint nearest[BX_BRICK_SAMPLES];   // sorted bricks: bx_nearest_value of a nearest triangle (its key's
                                               // distance, facing and side, and its sorted index); unsorted ones: the smallest key
 #define BX_NEAREST_INDEX_MASK 511u             // sorted bricks have at most BX_SORTED_REFS = 512 references
-groupshared uint order_key[BX_SORTED_REFS];   // sort keys (box size class, vertex hash); then the list of brixels outside the band
-groupshared uint order_tri[BX_SORTED_REFS];   // triangle ids, sorted
+groupshared uint order_key[BX_SORTED_REFS];   // vertex hashes per reference; then the list of brixels outside the band
+groupshared uint order_tri[BX_SORTED_REFS];   // triangle ids (per reference, then by sorted index)
 groupshared uint fill_count;
 
 // What a sorted brick's emit keeps per brixel (nearest[]): the key's distance and the upper 7 of its 8
