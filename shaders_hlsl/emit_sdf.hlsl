@@ -100,7 +100,7 @@ uint bx_seed_triangle(bool sorted, int3 q, uint src)
 // Seed transform, one pass along `axis` (0, 1, 2) from seeds[src] into the other: every brixel c takes,
 // of the seeds the 8 brixels of its line along the axis hold, the one with the smallest d(seed) +
 // |c - seed| (ties: the lowest brixel of the line). The passes along x, y and z carry each seed across the
-// whole brick in 24 reads per brixel; a jump flood (steps 4, 2, 1 over up to 26 neighbours) took 60 per
+// whole brick; a jump flood (steps 4, 2, 1 over up to 26 neighbours) took 60 per
 // brixel outside the band and made emit_sdf about 10% slower on lavapipe, with the far brixels slightly
 // closer to exact (docs/performance.md). Thread tid takes line tid (the other two coordinates tid & 7 and
 // tid >> 3): it reads the line's 8 seeds once and gives each of its 8 brixels the best of them (8 reads

@@ -262,6 +262,18 @@ TEST_P(Passes, StatsMatchVoxelMapAndBrickIdsAreUnique) {
     }
 }
 
+// Squared exact distance (voxels^2) from p to the triangles binned to brick i (bins from bxc::bin_triangles).
+double exact_distance2(const Baked& b, const bxc::VoxelTriangles& bins, size_t i, glm::dvec3 p) {
+    double best2 = INFINITY;
+    for (uint32_t t = bins.offsets[i]; t < bins.offsets[i + 1]; ++t) {
+        uint32_t tri = bins.triangles[t];
+        best2 = std::min(best2, bxc::point_triangle_distance2(p, b.scene.v[b.scene.idx[3 * tri]],
+                                                              b.scene.v[b.scene.idx[3 * tri + 1]],
+                                                              b.scene.v[b.scene.idx[3 * tri + 2]]));
+    }
+    return best2;
+}
+
 // Every non-saturated sample whose exact distance to the triangles touching the brick's grown box is at
 // most within_brixels holds that distance, and every such sample with a decided side has that side.
 void expect_exact_samples(const Baked& b, double within_brixels) {
@@ -283,13 +295,7 @@ void expect_exact_samples(const Baked& b, double within_brixels) {
                 for (uint32_t s = 0; s < 8; ++s) {
                     uint8_t code = f.texel(bricks[i].brick, s, j, k);
                     glm::dvec3 p = glm::dvec3(v) + glm::dvec3(s, j, k) / kCells;
-                    double best2 = INFINITY;
-                    for (uint32_t t = bins.offsets[i]; t < bins.offsets[i + 1]; ++t) {
-                        uint32_t tri = bins.triangles[t];
-                        best2 = std::min(best2, bxc::point_triangle_distance2(p, b.scene.v[b.scene.idx[3 * tri]],
-                                                                              b.scene.v[b.scene.idx[3 * tri + 1]],
-                                                                              b.scene.v[b.scene.idx[3 * tri + 2]]));
-                    }
+                    double best2 = exact_distance2(b, bins, i, p);
                     if (std::sqrt(best2) * kCells > within_brixels) continue;
                     int side = expected_side(b.scene, p);
                     if (side != 0) {
@@ -359,13 +365,7 @@ TEST_P(Passes, BrickBoxHoldsNearSurfaceSamplesInsideItsVoxel) {
             for (uint32_t j = 0; j < 8; ++j)
                 for (uint32_t s = 0; s < 8; ++s) {
                     glm::dvec3 p = glm::dvec3(v) + glm::dvec3(s, j, k) / kCells;
-                    double best2 = INFINITY;
-                    for (uint32_t t = bins.offsets[i]; t < bins.offsets[i + 1]; ++t) {
-                        uint32_t tri = bins.triangles[t];
-                        best2 = std::min(best2, bxc::point_triangle_distance2(p, b.scene.v[b.scene.idx[3 * tri]],
-                                                                              b.scene.v[b.scene.idx[3 * tri + 1]],
-                                                                              b.scene.v[b.scene.idx[3 * tri + 2]]));
-                    }
+                    double best2 = exact_distance2(b, bins, i, p);
                     if (std::sqrt(best2) * kCells > near) continue;
                     ++near_samples;
                     uint32_t c[3] = {v.x * 7 + s, v.y * 7 + j, v.z * 7 + k};
