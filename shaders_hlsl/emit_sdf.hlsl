@@ -168,8 +168,8 @@ int3 bx_from_column_frame(int3 q, uint axis) { return axis == 0u ? q.zxy : (axis
 // column frame. A column (fixed u, v) holds the brixels of its line that are (a) within r of the
 // triangle's box and (b) within r of the triangle's plane (the slab), clamped to the brick. Every brixel
 // within the band of the triangle meets both, so the walk visits every brixel the emit step must visit
-// (the old walk over the box grown by the band visited a superset: for a triangle of about one brixel,
-// about 170 brixels instead of about 60).
+// (the box grown by the band, walked before, is a superset: in a model of random one-brixel triangles in a
+// brick, 36 trips per triangle instead of 52, docs/performance.md).
 struct bx_band_walk {
     uint axis;              // the column axis (x, y, z = 0, 1, 2)
     float3 box_lo, box_hi;  // the triangle's box
@@ -320,9 +320,10 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     }
     GroupMemoryBarrierWithGroupSync();
 
-    // 1. Emit: thread tid takes triangles tid, tid + 64, ... and walks each one's band (bx_band_walk: the
-    // brixels near enough to be within the band, column by column) in one flat loop with running
-    // coordinates (no nested loops with early exits and no integer division: see docs/shaders.md).
+    // 1. Emit: thread tid takes the references at positions tid, tid + 64, ... of the emit order (cells[0],
+    // step 0) and walks each one's band (bx_band_walk: the brixels near enough to be within the band,
+    // column by column) in one flat loop with running coordinates (no nested loops with early exits and no
+    // integer division: see docs/shaders.md).
     for (uint j = tid; j < n; j += BX_GROUP_1D) {
         uint i = sorted ? cells[0][j] : j;  // sorted index (sorted bricks) or list position
         uint t = sorted ? order_tri[i] : refs[e.ref_offset + i];
@@ -343,9 +344,9 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
                 float d = bx_oriented_distance_frame(p, frame, facing);
                 uint key = bx_make_key(d, facing, hash);
                 uint s = bx_sample_index((uint3)cell);
-                // One atomic per brixel: a sorted brick keeps (distance, facing, sorted index) and takes the
-                // key from the winner below, an unsorted one keeps the key. (One atomic into one array: on
-                // SIMD CPUs a loop pays for both sides of a branch in it, docs/shaders.md.)
+                // One atomic per brixel: a sorted brick keeps bx_nearest_value (distance, facing, side, sorted
+                // index; step 2 puts the hash back), an unsorted one keeps the key. (One atomic into one
+                // array: on SIMD CPUs a loop pays for both sides of a branch in it, docs/shaders.md.)
                 InterlockedMin(nearest[s], sorted ? bx_nearest_value(key, i) : key);
             }
             q.z += 1;
