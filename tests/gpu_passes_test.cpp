@@ -739,16 +739,23 @@ std::vector<bx_ray> box_face_rays(const TestScene& s) {
     return rays;
 }
 
+// Scene s in two nested cascades (voxels of 0.25 and 0.5 world units), nothing updated yet.
+std::unique_ptr<bxt::Bench> two_cascade_bench(const TestScene& s) {
+    bxt::BenchDesc d = bench_desc();
+    d.cascade_count = 2;
+    auto bench = std::make_unique<bxt::Bench>(d);
+    bench->add_instance(world_xyz(s), s.idx);
+    return bench;
+}
+
 // Time slicing: a cascade left out of an update keeps its voxels unbuilt, and tracing falls back to the
 // next coarser cascade over them (nested cascades of 0.25 and 0.5 world units). Rays then hit where the
 // coarse cascade says (within 2 coarse brixels of the fine result, the conformance tolerance); once the
 // fine cascade is updated, the hits come from it.
 TEST_F(PassesOther, LeftOutCascadesFallBackToCoarserOnes) {
     TestScene s = make_scene("boxes");
-    bxt::BenchDesc d = bench_desc();
-    d.cascade_count = 2;
-    bxt::Bench bench(d);
-    bench.add_instance(world_xyz(s), s.idx);
+    std::unique_ptr<bxt::Bench> two = two_cascade_bench(s);
+    bxt::Bench& bench = *two;
     // No ray passes within 2 coarse brixels of an edge (where the coarse field cannot promise a hit).
     std::vector<bx_ray> rays = box_face_rays(s);
     bench.update_mask(2u);  // the coarse cascade only
@@ -777,10 +784,8 @@ TEST_F(PassesOther, LeftOutCascadesFallBackToCoarserOnes) {
 // random rays through the grid.
 TEST_F(PassesOther, WavefrontTraceGivesTheOnePassHitsBitForBit) {
     TestScene s = make_scene("boxes");
-    bxt::BenchDesc d = bench_desc();
-    d.cascade_count = 2;
-    bxt::Bench bench(d);
-    bench.add_instance(world_xyz(s), s.idx);
+    std::unique_ptr<bxt::Bench> two = two_cascade_bench(s);
+    bxt::Bench& bench = *two;
     std::vector<bx_ray> rays = box_face_rays(s);
     bxc::Rng rng(7);
     for (int k = 0; k < 3000; ++k) {
