@@ -82,15 +82,8 @@ float2 bx_ray_packed_box(float3 o, float3 inv_d, uint2 box)
     return bx_ray_box(o, inv_d, lo, hi);
 }
 
-// Trilinear interpolation of a cell's corners: lo = corners 0..3, hi = corners 4..7, corner i at offset
-// (i & 1, (i >> 1) & 1, i >> 2); f: position inside the cell (0..1 per axis).
-float bx_trilinear(float4 lo, float4 hi, float3 f)
-{
-    float x00 = lerp(lo.x, lo.y, f.x), x10 = lerp(lo.z, lo.w, f.x);
-    float x01 = lerp(hi.x, hi.y, f.x), x11 = lerp(hi.z, hi.w, f.x);
-    return lerp(lerp(x00, x10, f.y), lerp(x01, x11, f.y), f.z);
-}
-
+// The gradient of the trilinear interpolation of a cell's corners (lo = corners 0..3, hi = corners 4..7,
+// corner i at offset (i & 1, (i >> 1) & 1, i >> 2)) at position f inside the cell (0..1 per axis).
 float3 bx_trilinear_gradient(float4 lo, float4 hi, float3 f)
 {
     float gx = lerp(lerp(lo.y - lo.x, lo.w - lo.z, f.y), lerp(hi.y - hi.x, hi.w - hi.z, f.y), f.z);
@@ -99,10 +92,64 @@ float3 bx_trilinear_gradient(float4 lo, float4 hi, float3 f)
     return float3(gx, gy, gz);
 }
 
-// Distance (brixels) of the atlas texel at `texel`.
+// The trilinear field of a cell (corners as in bx_trilinear_gradient) as a polynomial in the position f
+// inside it: e0 + ex f.x + ey f.y + ez f.z + exy f.x f.y + exz f.x f.z + eyz f.y f.z + exyz f.x f.y f.z.
+struct bx_cell_poly {
+    float e0, ex, ey, ez, exy, exz, eyz, exyz;
+};
+
+bx_cell_poly bx_cell_poly_of(float4 lo, float4 hi)
+{
+    bx_cell_poly c;
+    float dx00 = lo.y - lo.x, dx10 = lo.w - lo.z, dx01 = hi.y - hi.x, dx11 = hi.w - hi.z;
+    c.e0 = lo.x;
+    c.ex = dx00;
+    c.ey = lo.z - lo.x;
+    c.ez = hi.x - lo.x;
+    c.exy = dx10 - dx00;
+    c.exz = dx01 - dx00;
+    c.eyz = (hi.z - hi.x) - c.ey;
+    c.exyz = (dx11 - dx01) - c.exy;
+    return c;
+}
+
+// The cell's field along the segment p0 + s dp (s in 0..1) as the cubic c.x + c.y s + c.z s^2 + c.w s^3:
+// a trilinear field is linear along each axis, so along a line it is a cubic whose coefficients are its
+// value, its derivative along dp, half its second derivative and the xyz term at p0.
+float4 bx_cell_cubic(bx_cell_poly c, float3 p0, float3 dp)
+{
+    float hxy = c.exy + c.exyz * p0.z, hxz = c.exz + c.exyz * p0.y, hyz = c.eyz + c.exyz * p0.x;
+    float f0 = c.e0 + c.ex * p0.x + c.ey * p0.y + c.ez * p0.z + hxy * p0.x * p0.y + c.exz * p0.x * p0.z
+             + c.eyz * p0.y * p0.z;
+    float3 grad = float3(c.ex + hxy * p0.y + c.exz * p0.z, c.ey + hxy * p0.x + c.eyz * p0.z,
+                         c.ez + hxz * p0.x + c.eyz * p0.y);
+    float c2 = hxy * dp.x * dp.y + hxz * dp.x * dp.z + hyz * dp.y * dp.z;
+    return float4(f0, dot(grad, dp), c2, c.exyz * dp.x * dp.y * dp.z);
+}
+float bx_cubic(float4 c, float s) { return c.x + s * (c.y + s * (c.z + s * c.w)); }
+
+// The first sign change of the cubic c (bx_cell_cubic) among 4 equal pieces of s in [0, 1]: false if there
+// is none, else bracket = (s0, s1, c(s0), c(s1)) of the piece.
+bool bx_first_crossing(float4 c, out float4 bracket)
+{
+    float f0 = c.x, f1 = bx_cubic(c, 0.25f), f2 = bx_cubic(c, 0.5f), f3 = bx_cubic(c, 0.75f);
+    float f4 = c.x + c.y + c.z + c.w;
+    bool c1 = (f0 > 0.0f) != (f1 > 0.0f), c2 = (f1 > 0.0f) != (f2 > 0.0f);
+    bool c3 = (f2 > 0.0f) != (f3 > 0.0f), c4 = (f3 > 0.0f) != (f4 > 0.0f);
+    float k = c1 ? 0.0f : (c2 ? 1.0f : (c3 ? 2.0f : 3.0f));  // the first piece with a change
+    bracket = float4(0.25f * k, 0.25f * (k + 1.0f), c1 ? f0 : (c2 ? f1 : (c3 ? f2 : f3)),
+                     c1 ? f1 : (c2 ? f2 : (c3 ? f3 : f4)));
+    return c1 || c2 || c3 || c4;
+}
+
+// Distance (brixels) of the atlas texel at `texel`: bx_decode_distance times BX_BRICK_CELLS, folded into one
+// multiply-add of the code (BX_ATLAS_DECODE_VOXELS is linear in it, and every step is exact in float, so the
+// value is the same bit for bit).
 float bx_atlas_brixels(int3 texel)
 {
-    return bx_decode_distance(bx_atlas.Load(int4(texel, 0))) * (float)BX_BRICK_CELLS;
+    const float slope = (BX_ATLAS_DECODE_VOXELS(1) - BX_ATLAS_DECODE_VOXELS(0)) * (float)BX_BRICK_CELLS;
+    const float offset = BX_ATLAS_DECODE_VOXELS(0) * (float)BX_BRICK_CELLS;
+    return round(bx_atlas.Load(int4(texel, 0)) * 255.0f) * slope + offset;
 }
 
 // The voxel (clamped to the grid) and the brixel cell of a brick (clamped to the brick) that the ray is in
@@ -168,11 +215,9 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
     float4 a = float4(0.0f, 0.0f, 0.0f, 0.0f), b = float4(0.0f, 0.0f, 0.0f, 0.0f);
     float3 held = float3(0.0f, 0.0f, 0.0f);
     bool held_valid = false;
-    // The bracket of a hit: cell corners, cell, parameters and field values at both ends.
+    // Set when the march breaks out at a hit: the cell is then `held` (corners a, b), entered at tc. Nothing
+    // else is kept for it, so the loop carries no state that only its last trip needs.
     bool hit = false;
-    float4 s_lo = float4(0.0f, 0.0f, 0.0f, 0.0f), s_hi = float4(0.0f, 0.0f, 0.0f, 0.0f);
-    float3 hit_cell = float3(0.0f, 0.0f, 0.0f);
-    float lo = 0.0f, hi = 0.0f, flo = 0.0f, fhi = 0.0f;
     while (in_brick || t <= t_end) {
         if (iterations >= max_iterations) {
             complete = false;
@@ -294,26 +339,13 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
             float t_out = max(tc, min(tb, bx_exit(qo, inv_q, ahead, cell, 1.0f)));
             bool any_pos = any(a > 0.0f) || any(b > 0.0f);
             bool any_neg = any(a <= 0.0f) || any(b <= 0.0f);
-            float3 g = bx_trilinear_gradient(a, b, float3(0.5f, 0.5f, 0.5f));
+            bx_cell_poly cp = bx_cell_poly_of(a, b);
+            // The gradient at the cell's centre.
+            float3 g = float3(cp.ex + 0.5f * (cp.exy + cp.exz), cp.ey + 0.5f * (cp.exy + cp.eyz),
+                              cp.ez + 0.5f * (cp.exz + cp.eyz)) + 0.25f * cp.exyz;
             if (any_pos && any_neg && dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT) {
-                // The first sign change of the field among 4 equal pieces of [tc, t_out].
-                float ta = tc, tz = t_out;
-                float f0 = bx_trilinear(a, b, qo + qd * ta - cell);
-                float f1 = bx_trilinear(a, b, qo + qd * lerp(ta, tz, 0.25f) - cell);
-                float f2 = bx_trilinear(a, b, qo + qd * lerp(ta, tz, 0.5f) - cell);
-                float f3 = bx_trilinear(a, b, qo + qd * lerp(ta, tz, 0.75f) - cell);
-                float f4 = bx_trilinear(a, b, qo + qd * tz - cell);
-                bool c1 = (f0 > 0.0f) != (f1 > 0.0f), c2 = (f1 > 0.0f) != (f2 > 0.0f);
-                bool c3 = (f2 > 0.0f) != (f3 > 0.0f), c4 = (f3 > 0.0f) != (f4 > 0.0f);
-                if (c1 || c2 || c3 || c4) {
-                    float kk = c1 ? 0.0f : (c2 ? 1.0f : (c3 ? 2.0f : 3.0f));  // first piece with a change
-                    lo = lerp(ta, tz, 0.25f * kk);
-                    hi = lerp(ta, tz, 0.25f * (kk + 1.0f));
-                    flo = c1 ? f0 : (c2 ? f1 : (c3 ? f2 : f3));
-                    fhi = c1 ? f1 : (c2 ? f2 : (c3 ? f3 : f4));
-                    s_lo = a;
-                    s_hi = b;
-                    hit_cell = cell;
+                float4 bracket;
+                if (bx_first_crossing(bx_cell_cubic(cp, qo + qd * tc - cell, qd * (t_out - tc)), bracket)) {
                     hit = true;
                     break;
                 }
@@ -329,10 +361,16 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
         brick = BX_INVALID_BRICK;
         return false;
     }
-    // Bisect the bracket a few times, then interpolate linearly inside what is left.
+    // The hit's cell again (held, entered at tc), its crossing's bracket along [tc, t_out] (s = 0..1), then a
+    // few bisection steps and a linear interpolation inside what is left.
+    float t_out = max(tc, min(tb, bx_exit(qo, inv_q, ahead, held, 1.0f)));
+    float4 cubic = bx_cell_cubic(bx_cell_poly_of(a, b), qo + qd * tc - held, qd * (t_out - tc));
+    float4 bracket;
+    bx_first_crossing(cubic, bracket);
+    float lo = bracket.x, hi = bracket.y, flo = bracket.z, fhi = bracket.w;
     for (int k = 0; k < BX_TRACE_BISECTIONS; ++k) {
         float mid = 0.5f * (lo + hi);
-        float fm = bx_trilinear(s_lo, s_hi, qo + qd * mid - hit_cell);
+        float fm = bx_cubic(cubic, mid);
         bool same = (fm > 0.0f) == (flo > 0.0f);
         lo = same ? mid : lo;
         flo = same ? fm : flo;
@@ -340,8 +378,9 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
         fhi = same ? fhi : fm;
     }
     float denom = flo - fhi;
-    t_hit = abs(denom) > 1e-30f ? lo + (hi - lo) * saturate(flo / denom) : 0.5f * (lo + hi);
-    float3 n = bx_trilinear_gradient(s_lo, s_hi, saturate(qo + qd * t_hit - hit_cell));
+    float s_hit = abs(denom) > 1e-30f ? lo + (hi - lo) * saturate(flo / denom) : 0.5f * (lo + hi);
+    t_hit = lerp(tc, t_out, s_hit);
+    float3 n = bx_trilinear_gradient(a, b, saturate(qo + qd * t_hit - held));
     normal = dot(n, n) > 0.0f ? normalize(n) : -normalize(d);
     if (dot(normal, d) > 0.0f) normal = -normal;
     return true;
