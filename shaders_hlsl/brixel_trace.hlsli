@@ -142,15 +142,8 @@ bool bx_first_crossing(float4 c, out float4 bracket)
     return c1 || c2 || c3 || c4;
 }
 
-// Distance (brixels) of the atlas texel at `texel`: bx_decode_distance times BX_BRICK_CELLS, folded into one
-// multiply-add of the code (BX_ATLAS_DECODE_VOXELS is linear in it, and every step is exact in float, so the
-// value is the same bit for bit).
-float bx_atlas_brixels(int3 texel)
-{
-    const float slope = (BX_ATLAS_DECODE_VOXELS(1) - BX_ATLAS_DECODE_VOXELS(0)) * (float)BX_BRICK_CELLS;
-    const float offset = BX_ATLAS_DECODE_VOXELS(0) * (float)BX_BRICK_CELLS;
-    return round(bx_atlas.Load(int4(texel, 0)) * 255.0f) * slope + offset;
-}
+// Distance (brixels) of the atlas texel at `texel`.
+float bx_atlas_brixels(int3 texel) { return bx_decode_brixels(bx_atlas.Load(int4(texel, 0))); }
 
 // The voxel (clamped to the grid) and the brixel cell of a brick (clamped to the brick) that the ray is in
 // just after parameter t (eps_t further): the walk and the march locate themselves the same way

@@ -123,6 +123,14 @@ float bx_encode_distance(float d_voxels, bool negative)
     return c / 255.0f;  // the R8_UNORM store rounds c / 255 back to exactly c
 }
 float bx_decode_distance(float v) { return BX_ATLAS_DECODE_VOXELS(round(v * 255.0f)); }
+// The same distance in brixels (bx_decode_distance times BX_BRICK_CELLS) as one multiply-add of the code:
+// BX_ATLAS_DECODE_VOXELS is linear in it and every step is exact in float, so the value is bit-identical.
+float bx_decode_brixels(float v)
+{
+    const float slope = (BX_ATLAS_DECODE_VOXELS(1) - BX_ATLAS_DECODE_VOXELS(0)) * (float)BX_BRICK_CELLS;
+    const float offset = BX_ATLAS_DECODE_VOXELS(0) * (float)BX_BRICK_CELLS;
+    return round(v * 255.0f) * slope + offset;
+}
 
 // Atlas value of a sample's winning key (BX_KEY_NONE: saturated, in front).
 float bx_encode_key(uint key)
@@ -135,7 +143,7 @@ float bx_encode_key(uint key)
 // quantisation step of the surface? Every surface point inside a voxel lies in a brixel cell with such a
 // corner, so the box of these samples (grown by one brixel) holds the voxel's surface.
 #define BX_SURFACE_SAMPLE_BRIXELS 0.9f
-bool bx_is_surface_sample(float v) { return abs(bx_decode_distance(v)) * (float)BX_BRICK_CELLS <= BX_SURFACE_SAMPLE_BRIXELS; }
+bool bx_is_surface_sample(float v) { return abs(bx_decode_brixels(v)) <= BX_SURFACE_SAMPLE_BRIXELS; }
 
 // One thread's share of a brick's surface box (sample coordinates 0..7): the box of the surface samples
 // it wrote (bx_brick_sample); `any` is false while it wrote none.
