@@ -82,18 +82,9 @@ float2 bx_ray_packed_box(float3 o, float3 inv_d, uint2 box)
     return bx_ray_box(o, inv_d, lo, hi);
 }
 
-// The gradient of the trilinear interpolation of a cell's corners (lo = corners 0..3, hi = corners 4..7,
-// corner i at offset (i & 1, (i >> 1) & 1, i >> 2)) at position f inside the cell (0..1 per axis).
-float3 bx_trilinear_gradient(float4 lo, float4 hi, float3 f)
-{
-    float gx = lerp(lerp(lo.y - lo.x, lo.w - lo.z, f.y), lerp(hi.y - hi.x, hi.w - hi.z, f.y), f.z);
-    float gy = lerp(lerp(lo.z - lo.x, lo.w - lo.y, f.x), lerp(hi.z - hi.x, hi.w - hi.y, f.x), f.z);
-    float gz = lerp(lerp(hi.x - lo.x, hi.y - lo.y, f.x), lerp(hi.z - lo.z, hi.w - lo.w, f.x), f.y);
-    return float3(gx, gy, gz);
-}
-
-// The trilinear field of a cell (corners as in bx_trilinear_gradient) as a polynomial in the position f
-// inside it: e0 + ex f.x + ey f.y + ez f.z + exy f.x f.y + exz f.x f.z + eyz f.y f.z + exyz f.x f.y f.z.
+// The trilinear field of a cell's corners (lo = corners 0..3, hi = corners 4..7, corner i at offset
+// (i & 1, (i >> 1) & 1, i >> 2)) as a polynomial in the position f inside the cell (0..1 per axis):
+// e0 + ex f.x + ey f.y + ez f.z + exy f.x f.y + exz f.x f.z + eyz f.y f.z + exyz f.x f.y f.z.
 struct bx_cell_poly {
     float e0, ex, ey, ez, exy, exz, eyz, exyz;
 };
@@ -113,6 +104,13 @@ bx_cell_poly bx_cell_poly_of(float4 lo, float4 hi)
     return c;
 }
 
+// The field's gradient at f.
+float3 bx_cell_gradient(bx_cell_poly c, float3 f)
+{
+    float hxy = c.exy + c.exyz * f.z, hxz = c.exz + c.exyz * f.y;
+    return float3(c.ex + hxy * f.y + c.exz * f.z, c.ey + hxy * f.x + c.eyz * f.z, c.ez + hxz * f.x + c.eyz * f.y);
+}
+
 // The cell's field along the segment p0 + s dp (s in 0..1) as the cubic c.x + c.y s + c.z s^2 + c.w s^3:
 // a trilinear field is linear along each axis, so along a line it is a cubic whose coefficients are its
 // value, its derivative along dp, half its second derivative and the xyz term at p0.
@@ -121,8 +119,7 @@ float4 bx_cell_cubic(bx_cell_poly c, float3 p0, float3 dp)
     float hxy = c.exy + c.exyz * p0.z, hxz = c.exz + c.exyz * p0.y, hyz = c.eyz + c.exyz * p0.x;
     float f0 = c.e0 + c.ex * p0.x + c.ey * p0.y + c.ez * p0.z + hxy * p0.x * p0.y + c.exz * p0.x * p0.z
              + c.eyz * p0.y * p0.z;
-    float3 grad = float3(c.ex + hxy * p0.y + c.exz * p0.z, c.ey + hxy * p0.x + c.eyz * p0.z,
-                         c.ez + hxz * p0.x + c.eyz * p0.y);
+    float3 grad = bx_cell_gradient(c, p0);
     float c2 = hxy * dp.x * dp.y + hxz * dp.x * dp.z + hyz * dp.y * dp.z;
     return float4(f0, dot(grad, dp), c2, c.exyz * dp.x * dp.y * dp.z);
 }
@@ -333,9 +330,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
             bool any_pos = any(a > 0.0f) || any(b > 0.0f);
             bool any_neg = any(a <= 0.0f) || any(b <= 0.0f);
             bx_cell_poly cp = bx_cell_poly_of(a, b);
-            // The gradient at the cell's centre.
-            float3 g = float3(cp.ex + 0.5f * (cp.exy + cp.exz), cp.ey + 0.5f * (cp.exy + cp.eyz),
-                              cp.ez + 0.5f * (cp.exz + cp.eyz)) + 0.25f * cp.exyz;
+            float3 g = bx_cell_gradient(cp, float3(0.5f, 0.5f, 0.5f));  // at the cell's centre
             if (any_pos && any_neg && dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT) {
                 float4 bracket;
                 if (bx_first_crossing(bx_cell_cubic(cp, qo + qd * tc - cell, qd * (t_out - tc)), bracket)) {
@@ -357,7 +352,8 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
     // The hit's cell again (held, entered at tc), its crossing's bracket along [tc, t_out] (s = 0..1), then a
     // few bisection steps and a linear interpolation inside what is left.
     float t_out = max(tc, min(tb, bx_exit(qo, inv_q, ahead, held, 1.0f)));
-    float4 cubic = bx_cell_cubic(bx_cell_poly_of(a, b), qo + qd * tc - held, qd * (t_out - tc));
+    bx_cell_poly cp = bx_cell_poly_of(a, b);
+    float4 cubic = bx_cell_cubic(cp, qo + qd * tc - held, qd * (t_out - tc));
     float4 bracket;
     bx_first_crossing(cubic, bracket);
     float lo = bracket.x, hi = bracket.y, flo = bracket.z, fhi = bracket.w;
@@ -373,7 +369,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
     float denom = flo - fhi;
     float s_hit = abs(denom) > 1e-30f ? lo + (hi - lo) * saturate(flo / denom) : 0.5f * (lo + hi);
     t_hit = lerp(tc, t_out, s_hit);
-    float3 n = bx_trilinear_gradient(a, b, saturate(qo + qd * t_hit - held));
+    float3 n = bx_cell_gradient(cp, saturate(qo + qd * t_hit - held));
     normal = dot(n, n) > 0.0f ? normalize(n) : -normalize(d);
     if (dot(normal, d) > 0.0f) normal = -normal;
     return true;
