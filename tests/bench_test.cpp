@@ -80,6 +80,18 @@ const bxbench::BenchResult& result() {
     return *r;
 }
 
+// Per-pass GPU times (pass name -> ms) that tile a span of total_ms timed around the same recording: none
+// negative, their sum within 10% of the span and not above it.
+void expect_passes_tile(const std::map<std::string, double>& passes_ms, double total_ms, const char* what) {
+    double sum = 0;
+    for (const auto& kv : passes_ms) {
+        EXPECT_GE(kv.second, 0.0) << what << " " << kv.first;
+        sum += kv.second;
+    }
+    EXPECT_NEAR(sum, total_ms, 0.1 * total_ms) << "sum of the " << what << " passes vs " << what << " ms";
+    EXPECT_LE(sum, total_ms * 1.001) << what;
+}
+
 class Bench : public ::testing::Test {
 protected:
     void TearDown() override { EXPECT_EQ(bxt::gpu()->validation_messages(), 0u); }
@@ -110,13 +122,12 @@ TEST_F(Bench, BrixelFiguresAreMeasured) {
     // timestamps around the whole bx_update. So their sum is bake_ms less what the update records before its
     // first dispatch and after its last: within 10% (measured on lavapipe: 330.8 of 330.9 ms).
     ASSERT_FALSE(r.bake_passes_ms.empty());
-    double sum = 0;
-    for (const auto& kv : r.bake_passes_ms) {
-        EXPECT_GE(kv.second, 0.0) << kv.first;
-        sum += kv.second;
-    }
-    EXPECT_NEAR(sum, r.bake_ms, 0.1 * r.bake_ms) << "sum of bake_passes_ms vs bake_ms";
-    EXPECT_LE(sum, r.bake_ms * 1.001);
+    expect_passes_tile(r.bake_passes_ms, r.bake_ms, "bake");
+    // The trace's passes the same way (the wavefront's trace and trace_args passes) inside trace_ms's two
+    // timestamps around bx_trace (one run: repeat 1).
+    ASSERT_EQ(r.trace_passes_ms.count("trace"), 1u);
+    ASSERT_EQ(r.trace_passes_ms.count("trace_args"), 1u);
+    expect_passes_tile(r.trace_passes_ms, r.trace_ms, "trace");
 
     EXPECT_GT(r.bricks, 0u);
     EXPECT_GT(r.field_bytes, 0u);
@@ -220,6 +231,7 @@ TEST_F(Bench, JsonNames) {
     const bxbench::BenchResult& r = result();
     std::string j = bxbench::to_json(r);
     for (const char* name : {"\"bake_ms\"", "\"bake_passes_ms\"", "\"bricks\"", "\"gpu_bytes\"", "\"trace_mrays\"",
+                             "\"trace_passes_ms\"",
                              "\"distance_near_p99\"", "\"agreement\"", "\"dt_p99\"", "\"openvdb\"", "\"embree\"",
                              "\"ratios\"", "\"bake_vs_openvdb\"", "\"trace_vs_embree\"", "\"bytes_vs_openvdb\"",
                              "\"exact_brick_max_triangles\": 32", "\"max_iterations\": 1024", "\"voxel_scale\": 1",

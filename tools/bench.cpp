@@ -95,13 +95,19 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
     // Trace: the conformance rays, warm-up then `repeat` timed traces of all of them.
     std::vector<bx_ray> rays = bxc::make_rays(scene, truth, grid, o.rays, o.seed);
     std::vector<double> trace_runs;
+    std::map<std::string, std::vector<double>> trace_pass_runs;
     std::vector<bx_hit> hits;
     for (uint32_t run = 0; run <= o.repeat; ++run) {
         double ms = 0;
-        hits = field->trace(rays, &ms);
-        if (run > 0) trace_runs.push_back(ms);
+        bx_profile profile;
+        hits = field->trace(rays, &ms, &profile);
+        if (run == 0) continue;
+        trace_runs.push_back(ms);
+        for (uint32_t p = 0; p < BX_PASS_COUNT; ++p)
+            if (profile.dispatches[p]) trace_pass_runs[bx_pass_name(bx_pass(p))].push_back(profile.pass_ms[p]);
     }
     r.trace_ms = bxc::median(trace_runs);
+    for (auto& kv : trace_pass_runs) r.trace_passes_ms[kv.first] = bxc::median(kv.second);
     r.trace_mrays = double(rays.size()) / r.trace_ms / 1000.0;
     if (log) *log << "brixel trace: " << fmt(r.trace_ms, "%.2f") << " ms for " << rays.size() << " rays\n";
 
@@ -219,13 +225,17 @@ std::string to_json(const BenchResult& r) {
     o << "  \"brixel\": {\n";
     o << "    \"bake_ms\": " << json_number(r.bake_ms) << ",\n";
     o << "    \"bake_runs_ms\": " << list(r.bake_runs_ms) << ",\n";
-    o << "    \"bake_passes_ms\": {";
-    bool first = true;
-    for (const auto& kv : r.bake_passes_ms) {
-        o << (first ? "" : ", ") << json_quote(kv.first) << ": " << json_number(kv.second);
-        first = false;
-    }
-    o << "},\n";
+    // GPU ms per pass, as a JSON object.
+    auto passes = [](const std::map<std::string, double>& ms) {
+        std::ostringstream p;
+        const char* sep = "";
+        for (const auto& kv : ms) {
+            p << sep << json_quote(kv.first) << ": " << json_number(kv.second);
+            sep = ", ";
+        }
+        return "{" + p.str() + "}";
+    };
+    o << "    \"bake_passes_ms\": " << passes(r.bake_passes_ms) << ",\n";
     o << "    \"untimed_dispatches\": " << r.untimed_dispatches << ",\n";
     o << "    \"updates\": " << r.updates << ",\n";
     o << "    \"bricks\": " << r.bricks << ",\n";
@@ -233,6 +243,7 @@ std::string to_json(const BenchResult& r) {
     o << "    \"gpu_bytes\": " << r.gpu_bytes << ",\n";
     o << "    \"trace_ms\": " << json_number(r.trace_ms) << ",\n";
     o << "    \"trace_mrays\": " << json_number(r.trace_mrays) << ",\n";
+    o << "    \"trace_passes_ms\": " << passes(r.trace_passes_ms) << ",\n";
     o << "    \"iterations_p50\": " << json_number(r.iterations_p50) << ",\n";
     o << "    \"iterations_p99\": " << json_number(r.iterations_p99) << ",\n";
     o << "    \"iterations_max\": " << json_number(r.iterations_max) << ",\n";
@@ -286,6 +297,9 @@ void print_bench(const BenchResult& r, std::ostream& out) {
     out << "            trace " << fmt(r.trace_ms, "%.2f") << " ms = " << fmt(r.trace_mrays, "%.3f")
         << " Mrays/s (iterations p50 " << fmt(r.iterations_p50, "%.0f") << ", p99 "
         << fmt(r.iterations_p99, "%.0f") << ", max " << fmt(r.iterations_max, "%.0f") << ")\n";
+    out << "  passes   ";
+    for (const auto& kv : r.trace_passes_ms) out << " " << kv.first << " " << fmt(kv.second, "%.2f");
+    out << " (ms)\n";
     out << "            near p99 " << fmt(r.distance_near.p99, "%.4f") << " max " << fmt(r.distance_near.max, "%.4f")
         << ", local p99 " << fmt(r.distance_local.p99, "%.4f") << " max " << fmt(r.distance_local.max, "%.4f")
         << ", agreement " << fmt(r.agreement, "%.4f") << ", dt p99 " << fmt(r.dt.p99, "%.4f")

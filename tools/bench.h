@@ -56,6 +56,7 @@ struct BenchResult {
     uint32_t updates = 0;                            // bx_update calls one bake took
     uint64_t bricks = 0, field_bytes = 0, gpu_bytes = 0;
     double trace_ms = 0, trace_mrays = 0;            // median GPU time of tracing all rays; rays / ms / 1000
+    std::map<std::string, double> trace_passes_ms;   // pass name -> median GPU ms of the trace over the runs
     double iterations_p50 = 0;                       // traversal steps per ray
     double iterations_p99 = 0;                       // traversal steps per ray, 99th percentile
     double iterations_max = 0;                       // traversal steps of the longest ray

@@ -243,7 +243,7 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
 
 GpuField::~GpuField() { release(); }
 
-std::vector<bx_hit> GpuField::trace(const std::vector<bx_ray>& rays, double* out_ms) {
+std::vector<bx_hit> GpuField::trace(const std::vector<bx_ray>& rays, double* out_ms, bx_profile* out_profile) {
     if (rays.empty()) throw std::invalid_argument("trace: no rays");
     const bx_backend& be = *host_.backend;
     uint64_t ray_bytes = rays.size() * sizeof(bx_ray), hit_bytes = rays.size() * sizeof(bx_hit);
@@ -274,6 +274,9 @@ std::vector<bx_hit> GpuField::trace(const std::vector<bx_ray>& rays, double* out
         td.cascade_last = readback_.cascade_count() - 1;
         td.max_iterations = options_.max_iterations;
         td.scratch = scratch_buf;
+        const bool profile = timestamps_ && out_profile;
+        if (out_profile) memset(out_profile, 0, sizeof *out_profile);
+        if (profile) check(bx_profile_begin(context_, kQueryProfileFirst, kQueryProfileCount), "bx_profile_begin", context_);
         check(bx_trace(context_, &td), "bx_trace", context_);
         if (timestamps_) check(be.cmd_timestamp(be.user, cmd, kQueryTraceEnd), "cmd_timestamp", nullptr);
         Clock::time_point t0 = Clock::now();
@@ -285,6 +288,7 @@ std::vector<bx_hit> GpuField::trace(const std::vector<bx_ray>& rays, double* out
             ms = double(ns[1] - ns[0]) * 1e-6;
         }
         if (out_ms) *out_ms = ms;
+        if (profile) check(bx_profile_end(context_, out_profile), "bx_profile_end", context_);
         check(be.read_buffer(be.user, hit_buf, 0, hit_bytes, hits.data()), "read_buffer (hits)", nullptr);
     } catch (...) {
         release_buffers();

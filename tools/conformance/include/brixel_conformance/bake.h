@@ -91,7 +91,9 @@ public:
     // Trace rays (world, unit directions) through every cascade with bx_trace (cascade_first 0,
     // cascade_last cascade_count - 1: fine to coarse); one bx_hit per ray.
     // out_ms (may be NULL) receives the trace time (GPU timestamps when available, else wall clock).
-    std::vector<bx_hit> trace(const std::vector<bx_ray>& rays, double* out_ms);
+    // out_profile (may be NULL) receives the GPU time per pass of the trace (bx_profile; all zero when the
+    // device has no timestamps).
+    std::vector<bx_hit> trace(const std::vector<bx_ray>& rays, double* out_ms, bx_profile* out_profile = nullptr);
 
 private:
     void bake(const Scene& scene, const std::vector<CascadeFit>& fits);
