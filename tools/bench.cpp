@@ -43,6 +43,25 @@ std::string csv_text(const std::string& s) {
     return q + "\"";
 }
 
+// GPU ms of each pass a profile timed, one run: appended to that pass's list.
+using PassRuns = std::map<std::string, std::vector<double>>;
+void add_pass_run(const bx_profile& profile, PassRuns& runs) {
+    for (uint32_t p = 0; p < BX_PASS_COUNT; ++p)
+        if (profile.dispatches[p]) runs[bx_pass_name(bx_pass(p))].push_back(profile.pass_ms[p]);
+}
+std::map<std::string, double> pass_medians(const PassRuns& runs) {
+    std::map<std::string, double> m;
+    for (const auto& kv : runs) m[kv.first] = bxc::median(kv.second);
+    return m;
+}
+
+// The summary's line of GPU ms per pass.
+void print_passes(const std::map<std::string, double>& passes_ms, const char* format, std::ostream& out) {
+    out << "  passes   ";
+    for (const auto& kv : passes_ms) out << " " << kv.first << " " << fmt(kv.second, format);
+    out << " (ms)\n";
+}
+
 }  // namespace
 
 BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const BenchOptions& o, std::ostream* log) {
@@ -66,7 +85,7 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
     bxc::GroundTruth truth(scene);
 
     // Brixel bakes: one warm-up, then `repeat` timed ones, each on a fresh context.
-    std::map<std::string, std::vector<double>> pass_runs;
+    PassRuns pass_runs;
     std::unique_ptr<bxc::GpuField> field;
     for (uint32_t run = 0; run <= o.repeat; ++run) {
         field.reset();  // one context at a time
@@ -77,12 +96,11 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
         if (run == 0) continue;
         r.bake_runs_ms.push_back(rb.bake_ms);
         r.untimed_dispatches = std::max(r.untimed_dispatches, rb.profile.untimed_dispatches);
-        for (uint32_t p = 0; p < BX_PASS_COUNT; ++p)
-            if (rb.profile.dispatches[p]) pass_runs[bx_pass_name(bx_pass(p))].push_back(rb.profile.pass_ms[p]);
+        add_pass_run(rb.profile, pass_runs);
     }
     const bxc::BakeReadback& rb = field->readback();
     r.bake_ms = bxc::median(r.bake_runs_ms);
-    for (auto& kv : pass_runs) r.bake_passes_ms[kv.first] = bxc::median(kv.second);
+    r.bake_passes_ms = pass_medians(pass_runs);
     r.updates = rb.updates;
     r.bricks = rb.last_stats.bricks_in_use;
     r.field_bytes = rb.field_bytes;
@@ -95,7 +113,7 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
     // Trace: the conformance rays, warm-up then `repeat` timed traces of all of them.
     std::vector<bx_ray> rays = bxc::make_rays(scene, truth, grid, o.rays, o.seed);
     std::vector<double> trace_runs;
-    std::map<std::string, std::vector<double>> trace_pass_runs;
+    PassRuns trace_pass_runs;
     std::vector<bx_hit> hits;
     for (uint32_t run = 0; run <= o.repeat; ++run) {
         double ms = 0;
@@ -103,11 +121,10 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
         hits = field->trace(rays, &ms, &profile);
         if (run == 0) continue;
         trace_runs.push_back(ms);
-        for (uint32_t p = 0; p < BX_PASS_COUNT; ++p)
-            if (profile.dispatches[p]) trace_pass_runs[bx_pass_name(bx_pass(p))].push_back(profile.pass_ms[p]);
+        add_pass_run(profile, trace_pass_runs);
     }
     r.trace_ms = bxc::median(trace_runs);
-    for (auto& kv : trace_pass_runs) r.trace_passes_ms[kv.first] = bxc::median(kv.second);
+    r.trace_passes_ms = pass_medians(trace_pass_runs);
     r.trace_mrays = double(rays.size()) / r.trace_ms / 1000.0;
     if (log) *log << "brixel trace: " << fmt(r.trace_ms, "%.2f") << " ms for " << rays.size() << " rays\n";
 
@@ -291,15 +308,11 @@ void print_bench(const BenchResult& r, std::ostream& out) {
     out << "brixel      bake " << fmt(r.bake_ms, "%.1f") << " ms (" << r.updates << " update(s)), " << r.bricks
         << " bricks, field " << fmt(r.field_bytes / 1048576.0, "%.2f") << " MiB (GPU total "
         << fmt(r.gpu_bytes / 1048576.0, "%.1f") << " MiB)\n";
-    out << "  passes   ";
-    for (const auto& kv : r.bake_passes_ms) out << " " << kv.first << " " << fmt(kv.second, "%.1f");
-    out << " (ms)\n";
+    print_passes(r.bake_passes_ms, "%.1f", out);
     out << "            trace " << fmt(r.trace_ms, "%.2f") << " ms = " << fmt(r.trace_mrays, "%.3f")
         << " Mrays/s (iterations p50 " << fmt(r.iterations_p50, "%.0f") << ", p99 "
         << fmt(r.iterations_p99, "%.0f") << ", max " << fmt(r.iterations_max, "%.0f") << ")\n";
-    out << "  passes   ";
-    for (const auto& kv : r.trace_passes_ms) out << " " << kv.first << " " << fmt(kv.second, "%.2f");
-    out << " (ms)\n";
+    print_passes(r.trace_passes_ms, "%.2f", out);
     out << "            near p99 " << fmt(r.distance_near.p99, "%.4f") << " max " << fmt(r.distance_near.max, "%.4f")
         << ", local p99 " << fmt(r.distance_local.p99, "%.4f") << " max " << fmt(r.distance_local.max, "%.4f")
         << ", agreement " << fmt(r.agreement, "%.4f") << ", dt p99 " << fmt(r.dt.p99, "%.4f")
