@@ -306,9 +306,10 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
         }
         if (read) {
             int3 ek = int3(k == 0u ? 1 : 0, k == 1u ? 1 : 0, k == 2u ? 1 : 0);
-            int3 eu = k == 0u ? int3(0, 1, 0) : int3(1, 0, 0);  // the face's two axes, lower first
-            int3 ev = k == 2u ? int3(0, 1, 0) : int3(0, 0, 1);
-            int3 f0 = origin + (int3)at + (up ? ek : int3(0, 0, 0));
+            // The face's two axes (lower first), as steps between atlas texels.
+            int3 eu = bx_atlas_offset(k == 0u ? int3(0, 1, 0) : int3(1, 0, 0));
+            int3 ev = bx_atlas_offset(k == 2u ? int3(0, 1, 0) : int3(0, 0, 1));
+            int3 f0 = origin + bx_atlas_offset((int3)at + (up ? ek : int3(0, 0, 0)));
             float n0 = bx_atlas_brixels(f0), n1 = bx_atlas_brixels(f0 + eu);
             float n2 = bx_atlas_brixels(f0 + ev), n3 = bx_atlas_brixels(f0 + eu + ev);
             // Corner i of (a, b) is at (i & 1, (i >> 1) & 1, i >> 2); the kept face moves to the other side.
@@ -404,7 +405,7 @@ bool bx_trace_continue(float3 origin, float3 direction, float t_min, float t_max
 {
     uint dims_x, dims_y, dims_z;
     bx_atlas.GetDimensions(dims_x, dims_y, dims_z);
-    uint3 atlas_bricks = uint3(dims_x, dims_y, dims_z) / BX_BRICK_RES;
+    uint3 atlas_bricks = uint3(dims_x / BX_ATLAS_BRICK_WIDTH, dims_y / BX_ATLAS_BRICK_HEIGHT, dims_z);
     const float res = (float)BX_CASCADE_RES;
     uint trip_limit = pass_trips == 0u ? 0xFFFFFFFFu : s.iterations + min(pass_trips, 0xFFFFFFFFu - s.iterations);
     float t_best = s.hit_cascade == 0xFFFFFFFFu ? t_max : s.t_hit;

@@ -19,8 +19,8 @@ uint3 bx_logical_voxel(uint3 storage, uint3 offset) { return (storage - offset) 
 uint bx_sample_index(uint3 s) { return s.x + BX_BRICK_RES * (s.y + BX_BRICK_RES * s.z); }
 uint3 bx_sample_coord(uint i) { return uint3(i & 7u, (i >> 3) & 7u, i >> 6); }
 
-// Brick b's atlas origin (texels): brick (b % x, b / x % y, b / (x y)) of the atlas_bricks grid
-// (atlas_bricks: atlas size in bricks per axis). Without
+// Brick b's atlas origin (texels; the layout is in brixel_shared.h): brick (b % x, b / x % y, b / (x y))
+// of the atlas_bricks grid (atlas_bricks: atlas size in bricks per axis). Without
 // integer division (a loop pays for every instruction in it on SIMD CPUs, and a vector integer division
 // is 8 scalar ones there): each quotient comes from a float product with the reciprocal, corrected by one
 // step, exact while brick ids are below 2^24. inv_atlas = bx_atlas_reciprocals(atlas_bricks), which a
@@ -41,12 +41,15 @@ uint3 bx_brick_origin_fast(uint b, uint3 atlas_bricks, float2 inv_atlas)
     uint z = bx_divide(b, axy, inv_atlas.y);
     uint rest = b - z * axy;
     uint y = bx_divide(rest, atlas_bricks.x, inv_atlas.x);
-    return BX_BRICK_RES * uint3(rest - y * atlas_bricks.x, y, z);
+    return uint3(BX_ATLAS_BRICK_WIDTH * (rest - y * atlas_bricks.x), BX_ATLAS_BRICK_HEIGHT * y, z);
 }
 uint3 bx_brick_origin(uint b, uint3 atlas_bricks)
 {
     return bx_brick_origin_fast(b, atlas_bricks, bx_atlas_reciprocals(atlas_bricks));
 }
+// Texel offset of a brick's sample c (0..7 per axis) from the brick's atlas origin. Linear in c, so it
+// also maps a step between samples to a step between texels.
+int3 bx_atlas_offset(int3 c) { return int3(c.x + (int)BX_BRICK_RES * c.z, c.y, 0); }
 
 // Packed boxes: inclusive bounds in brixels of the cascade grid (see brixel_shared.h).
 uint2 bx_pack_aabb(uint3 lo, uint3 hi)

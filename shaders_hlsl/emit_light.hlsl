@@ -67,7 +67,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     bx_surface_box box = bx_empty_surface_box();
     for (uint k3 = 0; k3 < PER_THREAD; ++k3) {
         uint3 c = bx_sample_coord(tid + k3 * BX_GROUP_1D);
-        atlas[origin + c] = bx_brick_sample(best_key[k3], c, box);
+        atlas[origin + (uint3)bx_atlas_offset((int3)c)] = bx_brick_sample(best_key[k3], c, box);
     }
     BX_MERGE_BRICK_BOX(brick_boxes, slot, box);
 }

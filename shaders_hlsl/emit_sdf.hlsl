@@ -438,7 +438,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     for (uint k5 = 0; k5 < PER_THREAD; ++k5) {
         uint s = tid + k5 * BX_GROUP_1D;
         uint3 c = bx_sample_coord(s);
-        atlas[origin + c] = bx_brick_sample(cells[1][s], c, box);
+        atlas[origin + (uint3)bx_atlas_offset((int3)c)] = bx_brick_sample(cells[1][s], c, box);
     }
     BX_MERGE_BRICK_BOX(brick_boxes, slot, box);
 }

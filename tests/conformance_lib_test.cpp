@@ -641,13 +641,10 @@ TEST(DistanceMeasures, PerturbedFieldIsDetected) {
     for (uint32_t e : f.voxel_map)
         if (is_brick(e)) { brick = e; break; }
     ASSERT_NE(brick, BX_VOXEL_EMPTY);
-    const uint64_t w = 8ull * v.atlas_bricks[0], h = 8ull * v.atlas_bricks[1];
-    uint32_t bx = brick % v.atlas_bricks[0], by = (brick / v.atlas_bricks[0]) % v.atlas_bricks[1],
-             bz = brick / (v.atlas_bricks[0] * v.atlas_bricks[1]);
     for (uint32_t k = 0; k < 8; ++k)
         for (uint32_t j = 0; j < 8; ++j)
             for (uint32_t i = 0; i < 8; ++i) {
-                uint8_t& t = f.atlas[(bx * 8 + i) + w * ((by * 8 + j) + h * (bz * 8 + k))];
+                uint8_t& t = f.atlas[bx_atlas_texel_index(v.atlas_bricks, brick, i, j, k)];
                 if (!is_saturated(t)) t = uint8_t(t > 127 ? t - 20 : t + 20);
             }
     DistanceMeasures bad = measure_distances(f.view(), s, gt);

@@ -408,7 +408,7 @@ TEST(ContextCreate, OptionalTimestampEntriesMayBeNull) {
 
 TEST(ContextCreate, AtlasLargerThanTheDeviceAllowsFailsCleanly) {
     bx_backend_caps caps = RecordingBackend::default_caps();
-    caps.max_image_dimension_3d = 16;  // 2 bricks per axis: 8 bricks at most
+    caps.max_image_dimension_3d = 64;  // 1 x 8 x 64 bricks (64 x 8 x 1 texels each): 512 bricks at most
     RecordingBackend backend(caps);
     bx_context_desc desc = small_desc(backend.table());
     desc.atlas_brick_capacity = 4096;
@@ -1371,7 +1371,9 @@ TEST_F(CoreTest, TraceResourcesAreLiveBackendObjects) {
     const bxtest::Resource* atlas = backend.resource(res.atlas);
     ASSERT_NE(atlas, nullptr);
     EXPECT_TRUE(atlas->image);
-    for (int axis = 0; axis < 3; ++axis) EXPECT_EQ(atlas->extent[axis], res.atlas_bricks[axis] * BX_BRICK_RES);
+    EXPECT_EQ(atlas->extent[0], res.atlas_bricks[0] * BX_ATLAS_BRICK_WIDTH);
+    EXPECT_EQ(atlas->extent[1], res.atlas_bricks[1] * BX_ATLAS_BRICK_HEIGHT);
+    EXPECT_EQ(atlas->extent[2], res.atlas_bricks[2]);
     EXPECT_GE(uint64_t(res.atlas_bricks[0]) * res.atlas_bricks[1] * res.atlas_bricks[2], desc.atlas_brick_capacity);
     EXPECT_GE(backend.resource(res.cascades)->size, 2 * sizeof(bx_cascade_info));
     EXPECT_GE(backend.resource(res.voxel_map)->size, uint64_t(2) * BX_CASCADE_VOXELS * 4);

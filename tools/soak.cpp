@@ -282,13 +282,10 @@ Snapshot snapshot(bx_context* ctx) {
 bool is_brick(uint32_t e) { return e != BX_VOXEL_EMPTY && e != BX_VOXEL_UNBUILT; }
 
 void brick_bytes(const Snapshot& s, uint32_t b, uint8_t out[BX_BRICK_SAMPLES]) {
-    const uint32_t bx = b % s.ab[0], by = b / s.ab[0] % s.ab[1], bz = b / (s.ab[0] * s.ab[1]);
-    const size_t w = size_t(s.ab[0]) * BX_BRICK_RES, h = size_t(s.ab[1]) * BX_BRICK_RES;
     for (uint32_t z = 0; z < BX_BRICK_RES; ++z)
         for (uint32_t y = 0; y < BX_BRICK_RES; ++y)
             for (uint32_t x = 0; x < BX_BRICK_RES; ++x) {
-                size_t t = (size_t(bz) * BX_BRICK_RES + z) * w * h + (size_t(by) * BX_BRICK_RES + y) * w +
-                           size_t(bx) * BX_BRICK_RES + x;
+                uint64_t t = bx_atlas_texel_index(s.ab, b, x, y, z);
                 out[(z * BX_BRICK_RES + y) * BX_BRICK_RES + x] = t < s.atlas.size() ? s.atlas[t] : 0;
             }
 }

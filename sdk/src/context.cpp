@@ -23,16 +23,17 @@ uint32_t next_pow2(uint32_t v)
     return p;
 }
 
-// Atlas of `capacity` bricks as a near-cubic box of bricks, each axis within max_dim texels.
+// Atlas of `capacity` bricks (BX_ATLAS_BRICK_WIDTH x BX_ATLAS_BRICK_HEIGHT x 1 texels each, brixel_shared.h)
+// as a near-cubic box of bricks, each axis within max_dim texels.
 bool atlas_layout(uint32_t capacity, uint32_t max_dim, uint32_t out[3])
 {
-    uint32_t max_bricks = max_dim / BX_BRICK_RES;
-    if (max_bricks == 0) return false;
+    const uint32_t max_bricks[3] = {max_dim / BX_ATLAS_BRICK_WIDTH, max_dim / BX_ATLAS_BRICK_HEIGHT, max_dim};
+    if (max_bricks[0] == 0 || max_bricks[1] == 0) return false;
     uint32_t side = next_pow2((uint32_t)std::ceil(std::cbrt((double)capacity)));
-    uint32_t x = side < max_bricks ? side : max_bricks;
-    uint32_t y = x;
+    uint32_t x = std::min(side, max_bricks[0]);
+    uint32_t y = std::min(side, max_bricks[1]);
     uint64_t z = ((uint64_t)capacity + (uint64_t)x * y - 1) / ((uint64_t)x * y);
-    if (z > max_bricks) return false;
+    if (z > max_bricks[2]) return false;
     out[0] = x;
     out[1] = y;
     out[2] = (uint32_t)z;
@@ -286,8 +287,8 @@ extern "C" bx_result bx_context_create(const bx_context_desc* desc, bx_context**
         r = create_buffer(ctx, *b.slot, b.bytes, b.usage, b.name);
     }
     if (r == BX_OK) {
-        bx_image_desc id{s.atlas_bricks[0] * BX_BRICK_RES, s.atlas_bricks[1] * BX_BRICK_RES,
-                         s.atlas_bricks[2] * BX_BRICK_RES, "brixel.atlas"};
+        bx_image_desc id{s.atlas_bricks[0] * BX_ATLAS_BRICK_WIDTH, s.atlas_bricks[1] * BX_ATLAS_BRICK_HEIGHT,
+                         s.atlas_bricks[2], "brixel.atlas"};
         r = ctx->backend.create_image(ctx->backend.user, &id, &ctx->atlas);
         if (r != BX_OK) {
             ctx->atlas = 0;

@@ -208,8 +208,8 @@ typedef struct bx_trace_resources {
     bx_resource voxel_map;    /* StructuredBuffer<uint>: brick id or BX_VOXEL_* per voxel, per cascade */
     bx_resource brick_aabbs;  /* StructuredBuffer<uint2>: packed surface box per brick id */
     bx_resource tree;         /* StructuredBuffer<uint2>: BX_TREE_NODES packed boxes per cascade */
-    bx_resource atlas;        /* Texture3D<float> R8_UNORM brick atlas */
-    uint32_t atlas_bricks[3]; /* atlas size in bricks per axis (brick b at (b % x, b / x % y, b / (x y))) */
+    bx_resource atlas;        /* Texture3D<float> R8_UNORM brick atlas, (64 x) x (8 y) x z texels */
+    uint32_t atlas_bricks[3]; /* atlas size in bricks per axis (x, y, z); the layout: brixel_shared.h */
     uint32_t cascade_count;
 } bx_trace_resources;
 
@@ -255,6 +255,19 @@ uint64_t bx_atlas_bytes(const bx_context* context);
 
 /* Copy the whole atlas into out_texels (bx_atlas_bytes bytes, x fastest). */
 bx_result bx_read_atlas(bx_context* context, void* out_texels, uint64_t size);
+
+/* Index in bx_read_atlas's output of sample (i, j, k) (0..7 per axis) of brick b, for an atlas of
+ * atlas_bricks (bx_trace_resources) bricks per axis (the layout of brixel_shared.h). */
+static inline uint64_t bx_atlas_texel_index(const uint32_t atlas_bricks[3], uint32_t b, uint32_t i, uint32_t j,
+                                            uint32_t k)
+{
+    const uint64_t width = (uint64_t)atlas_bricks[0] * BX_ATLAS_BRICK_WIDTH;
+    const uint64_t height = (uint64_t)atlas_bricks[1] * BX_ATLAS_BRICK_HEIGHT;
+    const uint64_t x = (uint64_t)(b % atlas_bricks[0]) * BX_ATLAS_BRICK_WIDTH + i + (uint64_t)BX_BRICK_RES * k;
+    const uint64_t y = (uint64_t)(b / atlas_bricks[0] % atlas_bricks[1]) * BX_ATLAS_BRICK_HEIGHT + j;
+    const uint64_t z = b / (atlas_bricks[0] * atlas_bricks[1]);
+    return x + width * (y + height * z);
+}
 
 /* Copy the brick AABB buffer (atlas_brick_capacity uint2 entries) into out_boxes. */
 bx_result bx_read_brick_aabbs(bx_context* context, uint32_t* out_boxes, uint64_t size);

@@ -47,6 +47,16 @@ typedef struct bx_int3 { int32_t x, y, z; } bx_int3;
 #define BX_TREE_MIDDLE_BASE 4096u          /* index of the first middle node in a cascade's tree */
 #define BX_TREE_ROOT 4160u                 /* index of the root node in a cascade's tree */
 
+/* Atlas layout. For atlas_bricks (ax, ay, az) the atlas is an R8 image of (64 ax) x (8 ay) x az texels;
+ * brick b sits at brick coordinates (bx, by, bz) = (b % ax, (b / ax) % ay, b / (ax ay)), and its sample
+ * (i, j, k) (0..7 per axis) is texel
+ *     (BX_ATLAS_BRICK_WIDTH bx + i + BX_BRICK_RES k, BX_ATLAS_BRICK_HEIGHT by + j, bz):
+ * the brick's 8 z slices lie side by side along x, so each of its 8 rows (one per j) is 64 consecutive
+ * bytes, one cache line of a linear image, and a cell's 4-texel face touches 1 or 2 of them. (As an 8^3
+ * block of a linear 3D image a brick would span 64 rows of 8 bytes, each in its own cache line.) */
+#define BX_ATLAS_BRICK_WIDTH 64u           /* texels of a brick along the atlas's x (8 slices of 8) */
+#define BX_ATLAS_BRICK_HEIGHT 8u           /* texels of a brick along the atlas's y */
+
 /* Scrolling: a cascade's voxels are addressed toroidally. Logical voxel v (0..63 per axis from the
  * cascade's grid_min) is stored at voxel map slot (v + voxel_offset) & 63 per axis; moving the centre
  * changes grid_min and voxel_offset, and only the slabs that enter the cascade are rebuilt. Packed brick

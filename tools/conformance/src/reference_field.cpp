@@ -33,12 +33,10 @@ ReferenceField make_reference_field(const Scene& scene, const Grid& grid) {
     f.voxel_map.assign(BX_CASCADE_VOXELS, BX_VOXEL_EMPTY);
     f.atlas.assign(size_t(512) * 256 * f.atlas_bricks[2], 255);
     for (uint32_t b = 0; b < count; ++b) f.voxel_map[voxels[b]] = b;
-    const uint64_t w = 8ull * f.atlas_bricks[0], h = 8ull * f.atlas_bricks[1];
     parallel_for(count, 16, [&](size_t begin, size_t end, unsigned) {
         for (size_t b = begin; b < end; ++b) {
             uint32_t v = voxels[b];
             glm::vec3 vc(float(v % 64), float((v / 64) % 64), float(v / 4096));
-            uint32_t bx = uint32_t(b) % 16, by = (uint32_t(b) / 16) % 16, bz = uint32_t(b) / 256;
             for (uint32_t k = 0; k < 8; ++k)
                 for (uint32_t j = 0; j < 8; ++j)
                     for (uint32_t i = 0; i < 8; ++i) {
@@ -59,8 +57,8 @@ ReferenceField make_reference_field(const Scene& scene, const Grid& grid) {
                                 best_facing = facing;
                             }
                         }
-                        uint64_t x = bx * 8 + i, y = by * 8 + j, z = bz * 8 + k;
-                        f.atlas[x + w * (y + h * z)] = encode_distance(best, 1.0f);  // voxel units
+                        f.atlas[bx_atlas_texel_index(f.atlas_bricks, uint32_t(b), i, j, k)] =
+                            encode_distance(best, 1.0f);  // voxel units
                     }
         }
     });

@@ -5,25 +5,21 @@
 
 #include <cstdint>
 
-#include "brixel/brixel_shared.h"
+#include "brixel/brixel.h"
 #include "brixel_conformance/fit.h"
 
 namespace bxc {
 
 struct FieldView {
     const uint32_t* voxel_map = nullptr;  // BX_CASCADE_VOXELS entries (x fastest): brick id or BX_VOXEL_*
-    const uint8_t* atlas = nullptr;       // atlas texels, x fastest: (8 ax) * (8 ay) * (8 az) bytes
+    const uint8_t* atlas = nullptr;       // atlas texels, x fastest: (64 ax) * (8 ay) * az bytes
     uint32_t atlas_bricks[3] = {0, 0, 0}; // atlas size in bricks per axis
     Grid grid;                            // the cascade's grid_min and voxel_size
 
     uint32_t brick_capacity() const { return atlas_bricks[0] * atlas_bricks[1] * atlas_bricks[2]; }
     // Stored byte of sample (i, j, k) in [0, 8)^3 of brick b (b < brick_capacity()).
     uint8_t texel(uint32_t b, uint32_t i, uint32_t j, uint32_t k) const {
-        uint32_t bx = b % atlas_bricks[0], by = (b / atlas_bricks[0]) % atlas_bricks[1];
-        uint32_t bz = b / (atlas_bricks[0] * atlas_bricks[1]);
-        uint64_t w = 8ull * atlas_bricks[0], h = 8ull * atlas_bricks[1];
-        uint64_t x = bx * 8 + i, y = by * 8 + j, z = bz * 8 + k;
-        return atlas[x + w * (y + h * z)];
+        return atlas[bx_atlas_texel_index(atlas_bricks, b, i, j, k)];
     }
 };
 
