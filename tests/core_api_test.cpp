@@ -423,6 +423,28 @@ TEST(ContextCreate, AtlasLargerThanTheDeviceAllowsFailsCleanly) {
     expect_no_violations(backend);  // in particular: no image over max_image_dimension_3d was requested
 }
 
+// The atlas layout of brixel_shared.h, as the host reads it: every sample of every brick has its own
+// texel inside the atlas, and each row of a brick (fixed j: 8 z slices of 8 samples) is one aligned run of
+// BX_ATLAS_BRICK_WIDTH bytes, a cache line of a linear image.
+TEST(AtlasLayout, EveryBrickRowIsOneAlignedRunOfTheAtlas) {
+    const uint32_t ab[3] = {3, 2, 4};
+    const uint64_t bytes = uint64_t(ab[0]) * BX_ATLAS_BRICK_WIDTH * ab[1] * BX_ATLAS_BRICK_HEIGHT * ab[2];
+    std::set<uint64_t> seen;
+    for (uint32_t b = 0; b < ab[0] * ab[1] * ab[2]; ++b)
+        for (uint32_t j = 0; j < BX_BRICK_RES; ++j) {
+            const uint64_t row = bx_atlas_texel_index(ab, b, 0, j, 0);
+            EXPECT_EQ(row % BX_ATLAS_BRICK_WIDTH, 0u) << "brick " << b << " row " << j;
+            for (uint32_t k = 0; k < BX_BRICK_RES; ++k)
+                for (uint32_t i = 0; i < BX_BRICK_RES; ++i) {
+                    const uint64_t t = bx_atlas_texel_index(ab, b, i, j, k);
+                    EXPECT_EQ(t, row + i + BX_BRICK_RES * k);
+                    EXPECT_LT(t, bytes);
+                    seen.insert(t);
+                }
+        }
+    EXPECT_EQ(seen.size(), bytes);  // no two samples share a texel, and no texel is left over
+}
+
 TEST(ContextCreate, MessageIsTruncatedAndTerminated) {
     RecordingBackend backend;
     bx_context_desc desc = small_desc(backend.table());
