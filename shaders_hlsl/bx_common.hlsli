@@ -125,9 +125,9 @@ float bx_encode_distance(float d_voxels, bool negative)
     c = negative ? clamp(c, 0.0f, 127.0f) : clamp(c, 128.0f, 255.0f);
     return c / 255.0f;  // the R8_UNORM store rounds c / 255 back to exactly c
 }
-float bx_decode_distance(float v) { return BX_ATLAS_DECODE_VOXELS(round(v * 255.0f)); }
-// The same distance in brixels (bx_decode_distance times BX_BRICK_CELLS) as one multiply-add of the code:
-// BX_ATLAS_DECODE_VOXELS is linear in it and every step is exact in float, so the value is bit-identical.
+// The stored distance in brixels (BX_ATLAS_DECODE_VOXELS of the code, times BX_BRICK_CELLS) as one
+// multiply-add of the code: BX_ATLAS_DECODE_VOXELS is linear in it and every step is exact in float, so the
+// value is bit-identical to decoding to voxels and scaling.
 float bx_decode_brixels(float v)
 {
     const float slope = (BX_ATLAS_DECODE_VOXELS(1) - BX_ATLAS_DECODE_VOXELS(0)) * (float)BX_BRICK_CELLS;
