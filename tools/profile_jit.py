@@ -86,7 +86,7 @@ def main():
         for line in asm.splitlines():
             addr, _, rest = line.partition(":")
             try:
-                text[int(addr.strip(), 16)] = " ".join(rest.split("\t")[-1:]).strip()
+                text[int(addr.strip(), 16)] = rest.split("\t")[-1].strip()  # the instruction, no bytes
             except ValueError:
                 pass
         counts = per_ip[name]
