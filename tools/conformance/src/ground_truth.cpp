@@ -50,10 +50,27 @@ glm::dvec3 closest_on_segment(glm::dvec3 p, glm::dvec3 a, glm::dvec3 b) {
     return a + t * ab;
 }
 
+// Largest |coordinate| of p (world): the scale of p's float rounding.
+double max_abs(glm::dvec3 p) { return std::max(std::fabs(p.x), std::max(std::fabs(p.y), std::fabs(p.z))); }
+
+// What a float query at p (world, double) can be off by: p's own rounding to float plus a few float ulps
+// of Embree's sphere/box and distance arithmetic at coordinates up to |p| + r (world).
+double float_pad(glm::dvec3 p, double r) {
+    glm::dvec3 pf = glm::dvec3(glm::vec3(p));
+    return glm::length(pf - p) + 16.0 * double(std::numeric_limits<float>::epsilon()) * (max_abs(p) + r) + 1e-30;
+}
+
+// float(v) rounded up (a radius that must not shrink).
+float float_up(double v) {
+    float f = float(v);
+    return double(f) < v ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
+}
+
 struct ClosestQuery {
     const GroundTruth::Impl* impl;
-    glm::dvec3 p;
-    double best2;
+    glm::dvec3 p;   // world, double: every distance is computed relative to it
+    double best2;   // world^2: the best so far (starts at radius^2; only strictly smaller counts)
+    double pad;     // world: added to the Embree radius when it shrinks
     bool found;
 };
 
@@ -65,7 +82,8 @@ bool closest_callback(RTCPointQueryFunctionArguments* args) {
     if (d2 < q->best2) {
         q->best2 = d2;
         q->found = true;
-        args->query->radius = float(std::sqrt(d2));
+        // Shrink the search, but keep the padding: Embree culls in float.
+        args->query->radius = float_up(std::sqrt(d2) + q->pad);
         return true;
     }
     return false;
@@ -78,6 +96,22 @@ struct CollectQuery {
 bool collect_callback(RTCPointQueryFunctionArguments* args) {
     static_cast<CollectQuery*>(args->userPtr)->prims->push_back(args->primID);
     return false;
+}
+
+// An intersect context whose filter records every triangle Embree's test hits and rejects it, so that
+// traversal goes on and the ray reports all triangles on [tnear, tfar], not only the first.
+struct CollectContext {
+    RTCIntersectContext context;  // first member: Embree hands &context back to the filter
+    std::vector<uint32_t>* prims;
+};
+
+void collect_filter(const RTCFilterFunctionNArguments* args) {
+    const auto* c = reinterpret_cast<const CollectContext*>(args->context);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] == 0) continue;
+        c->prims->push_back(RTCHitN_primID(args->hit, args->N, i));
+        args->valid[i] = 0;
+    }
 }
 
 }  // namespace
@@ -93,7 +127,7 @@ GroundTruth::GroundTruth(const Scene& scene) : impl_(new Impl) {
     if (!impl_->device) throw std::runtime_error("GroundTruth: rtcNewDevice failed");
     rtcSetDeviceErrorFunction(impl_->device, on_embree_error, impl_.get());
     impl_->scene = rtcNewScene(impl_->device);
-    rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneFlags(impl_->scene, RTCSceneFlags(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION));
     rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
     bool attached = embree_attach_triangles(impl_->device, impl_->scene, scene, RTC_BUILD_QUALITY_HIGH);
     rtcCommitScene(impl_->scene);
@@ -107,28 +141,76 @@ uint32_t GroundTruth::triangle_count() const { return uint32_t(impl_->indices.si
 void GroundTruth::triangle(uint32_t i, glm::vec3& a, glm::vec3& b, glm::vec3& c) const { impl_->tri(i, a, b, c); }
 
 float GroundTruth::closest_distance(glm::vec3 p, float radius) const {
-    RTCPointQuery query;
-    query.x = p.x;
-    query.y = p.y;
-    query.z = p.z;
-    query.time = 0.0f;
-    query.radius = radius;
-    RTCPointQueryContext context;
-    rtcInitPointQueryContext(&context);
-    ClosestQuery q{impl_.get(), glm::dvec3(p), double(radius) * double(radius), false};
-    rtcPointQuery(impl_->scene, &query, &context, closest_callback, &q);
-    return q.found ? float(std::sqrt(q.best2)) : std::numeric_limits<float>::infinity();
+    return float(closest_distance_exact(glm::dvec3(p), double(radius)));
 }
 
-GroundTruthHit GroundTruth::intersect(glm::vec3 origin, glm::vec3 dir, float tnear, float tfar) const {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    RTCRayHit rh = embree_ray_hit(origin, dir, tnear, tfar);
-    rtcIntersect1(impl_->scene, &context, &rh);
+double GroundTruth::closest_distance_exact(glm::dvec3 p, double radius) const {
+    double pad = float_pad(p, radius);
+    RTCPointQuery query;
+    query.x = float(p.x);
+    query.y = float(p.y);
+    query.z = float(p.z);
+    query.time = 0.0f;
+    query.radius = float_up(radius + pad);
+    RTCPointQueryContext context;
+    rtcInitPointQueryContext(&context);
+    ClosestQuery q{impl_.get(), p, radius * radius, pad, false};
+    rtcPointQuery(impl_->scene, &query, &context, closest_callback, &q);
+    return q.found ? std::sqrt(q.best2) : std::numeric_limits<double>::infinity();
+}
+
+GroundTruthHit GroundTruth::intersect(glm::vec3 origin, glm::vec3 dir, float tnear, float tfar, uint32_t skip) const {
+    const glm::dvec3 o(origin), d(dir);
+    const double eps = double(std::numeric_limits<float>::epsilon());
+    // Embree's t and its robust triangle test are float: a candidate may be off by some ulps of the
+    // coordinates along the ray, so it collects over a slightly wider interval than asked.
+    double t_end = std::isfinite(tfar) ? double(tfar) : 0.0;
+    double margin = 64.0 * eps * (max_abs(o) + t_end) + 1e-30;
+    std::vector<uint32_t> prims;
+    auto collect = [&](glm::dvec3 ro, double t0, double t1) {
+        CollectContext cc;
+        rtcInitIntersectContext(&cc.context);
+        cc.context.filter = collect_filter;
+        cc.prims = &prims;
+        float f0 = float(std::max(0.0, t0)), f1 = std::isfinite(t1) ? float_up(t1) : std::numeric_limits<float>::infinity();
+        RTCRayHit rh = embree_ray_hit(glm::vec3(ro), dir, f0, f1);
+        rtcIntersect1(impl_->scene, &cc.context, &rh);
+    };
     GroundTruthHit hit;
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
-    hit.t = rh.ray.tfar;
-    hit.prim = rh.hit.primID;
+    uint32_t best_prim = UINT32_MAX;
+    double best_t = std::numeric_limits<double>::infinity();
+    auto judge = [&]() {
+        for (uint32_t prim : prims) {
+            if (prim == skip) continue;
+            glm::vec3 a, b, c;
+            impl_->tri(prim, a, b, c);
+            double t = ray_triangle_t(o, d, a, b, c);
+            if (t < double(tnear) || t > double(tfar)) continue;
+            if (t < best_t || (t == best_t && prim < best_prim)) {
+                best_t = t;
+                best_prim = prim;
+            }
+        }
+        prims.clear();
+    };
+    // The ray itself over [tnear, tfar] (every triangle on it, not only Embree's first).
+    collect(o, double(tnear) - margin, double(tfar) + margin);
+    judge();
+    // Four rays a few float ulps beside it, up to the best hit so far: a hit exactly on an edge or vertex
+    // that Embree's float test missed lies inside a neighbouring triangle, or inside the same one, for
+    // at least one of them.
+    double t_stop = std::isfinite(best_t) ? best_t : double(tfar);
+    double end_scale = max_abs(o) + (std::isfinite(t_stop) ? t_stop : 0.0);
+    double offset = 8.0 * eps * end_scale + 1e-30;
+    glm::dvec3 u = std::fabs(d.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+    u = glm::normalize(glm::cross(d, u));
+    glm::dvec3 v = glm::cross(d, u);
+    for (glm::dvec3 side : {u, -u, v, -v}) collect(o + offset * side, double(tnear) - margin, t_stop + margin);
+    judge();
+    if (best_prim == UINT32_MAX) return hit;
+    hit.t_exact = best_t;
+    hit.t = float(best_t);
+    hit.prim = best_prim;
     glm::vec3 a, b, c;
     impl_->tri(hit.prim, a, b, c);
     glm::dvec3 n = glm::cross(glm::dvec3(b) - glm::dvec3(a), glm::dvec3(c) - glm::dvec3(a));
@@ -138,20 +220,25 @@ GroundTruthHit GroundTruth::intersect(glm::vec3 origin, glm::vec3 dir, float tne
 }
 
 float GroundTruth::segment_closest_approach(glm::vec3 a, glm::vec3 b, float limit) const {
+    return float(segment_closest_approach_exact(glm::dvec3(a), glm::dvec3(b), double(limit)));
+}
+
+double GroundTruth::segment_closest_approach_exact(glm::dvec3 a, glm::dvec3 b, double limit) const {
     std::vector<uint32_t> prims;
     CollectQuery collect{&prims};
-    double len = glm::length(glm::dvec3(b) - glm::dvec3(a));
-    int samples = std::max(1, int(std::ceil(len / double(limit))));
+    double len = glm::length(b - a);
+    int samples = std::max(1, int(std::ceil(len / limit)));
     RTCPointQueryContext context;
     rtcInitPointQueryContext(&context);
     for (int i = 0; i <= samples; ++i) {
-        glm::dvec3 p = glm::dvec3(a) + (glm::dvec3(b) - glm::dvec3(a)) * (double(i) / samples);
+        glm::dvec3 p = a + (b - a) * (double(i) / samples);
         RTCPointQuery query;
         query.x = float(p.x);
         query.y = float(p.y);
         query.z = float(p.z);
         query.time = 0.0f;
-        query.radius = 1.5f * limit;  // covers every point within `limit` of the segment
+        // 1.5 limit covers every point within `limit` of the segment (samples at most `limit` apart).
+        query.radius = float_up(1.5 * limit + float_pad(p, 1.5 * limit));
         rtcPointQuery(impl_->scene, &query, &context, collect_callback, &collect);
     }
     std::sort(prims.begin(), prims.end());
@@ -163,7 +250,25 @@ float GroundTruth::segment_closest_approach(glm::vec3 a, glm::vec3 b, float limi
         best = std::min(best, segment_triangle_distance(a, b, ta, tb, tc));
         if (best == 0.0) break;
     }
-    return float(best);
+    return best;
+}
+
+double ray_triangle_t(glm::dvec3 o, glm::dvec3 d, glm::dvec3 a, glm::dvec3 b, glm::dvec3 c) {
+    // Relative to the ray origin: the arithmetic scales with the distances, not the coordinates.
+    a -= o;
+    b -= o;
+    c -= o;
+    glm::dvec3 e1 = b - a, e2 = c - a;
+    glm::dvec3 h = glm::cross(d, e2);
+    double det = glm::dot(e1, h);
+    if (!(std::fabs(det) > 0.0)) return -1.0;
+    glm::dvec3 s = -a;
+    double u = glm::dot(s, h) / det;
+    glm::dvec3 q = glm::cross(s, e1);
+    double v = glm::dot(d, q) / det;
+    const double slack = 1e-12;
+    if (!(u >= -slack && v >= -slack && u + v <= 1.0 + slack)) return -1.0;
+    return glm::dot(e2, q) / det;
 }
 
 double point_triangle_distance2(glm::dvec3 p, glm::dvec3 a, glm::dvec3 b, glm::dvec3 c) {

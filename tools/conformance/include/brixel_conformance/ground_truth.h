@@ -1,5 +1,10 @@
-// ground_truth.h - exact answers about a scene from Embree 3: closest distances, ray hits and the
-// closest approach of a segment.
+// ground_truth.h - exact answers about a scene: closest distances, ray hits and the closest approach
+// of a segment.
+//
+// Embree 3 only finds candidate triangles; every final answer is computed in double from the float
+// vertices, relative to a local origin (the query point, the ray origin, the segment), so a scene far
+// from the world origin measures Brixel, not the reference's float rounding. What "exact" means for
+// each query is stated next to it (docs/conformance.md, "What the reference computes").
 //
 // Built once (RTC_SCENE_FLAG_ROBUST, high build quality); every query is const and thread-safe, so
 // one GroundTruth serves all worker threads of a measurement.
@@ -16,7 +21,8 @@
 namespace bxc {
 
 struct GroundTruthHit {
-    float t = -1.0f;             // world distance along the unit direction; < 0 on a miss
+    float t = -1.0f;             // world distance along the unit direction; < 0 on a miss (float(t_exact))
+    double t_exact = -1.0;       // world, the double-precision hit parameter; < 0 on a miss
     glm::vec3 normal{0.0f};      // unit geometric normal (b - a) x (c - a) of the hit triangle (not flipped)
     uint32_t prim = UINT32_MAX;  // triangle index, UINT32_MAX on a miss
 
@@ -34,14 +40,34 @@ public:
 
     // Exact unsigned distance (world) from p to the nearest triangle, or +inf when no triangle is
     // within `radius` (world, > 0, finite: always bound it, unbounded queries are 10-60x slower).
+    // float(closest_distance_exact(p, radius)).
     float closest_distance(glm::vec3 p, float radius) const;
 
-    // First hit of origin + t dir for t in [tnear, tfar] (dir unit length; t world).
-    GroundTruthHit intersect(glm::vec3 origin, glm::vec3 dir, float tnear, float tfar) const;
+    // The same for a double query point, in double: Embree's point query (its radius padded by the
+    // float rounding of the query point and of Embree's own sphere/box tests) finds every triangle that
+    // can lie within `radius`; each candidate's distance is computed in double relative to p
+    // (point_triangle_distance2) and the minimum <= radius is returned. Exact up to double rounding
+    // (~1e-16 relative to the distance, not to the coordinates).
+    double closest_distance_exact(glm::dvec3 p, double radius) const;
+
+    // First hit of origin + t dir for t in [tnear, tfar] (dir unit length; t world), skipping triangle
+    // `skip` (UINT32_MAX: none). Embree finds the candidates: every triangle its robust test hits on the
+    // ray and on 4 rays offset sideways by a few float ulps (which catch the edge and vertex hits a float
+    // test can miss), within [tnear, first Embree hit + a margin]; each candidate is re-intersected in
+    // double relative to the ray origin (Moeller-Trumbore, closed triangles: barycentric slack 1e-12) and
+    // the nearest double hit in [tnear, tfar] is returned (t_exact; t = float(t_exact)).
+    GroundTruthHit intersect(glm::vec3 origin, glm::vec3 dir, float tnear, float tfar,
+                             uint32_t skip = UINT32_MAX) const;
 
     // Exact minimum distance (world) between segment [a, b] and the scene, needed only up to `limit`
     // (world, > 0): returns the exact distance when it is < limit, otherwise some value >= limit.
+    // float(segment_closest_approach_exact(a, b, limit)).
     float segment_closest_approach(glm::vec3 a, glm::vec3 b, float limit) const;
+
+    // The same in double: candidates from Embree point queries along the segment (radii padded by the
+    // float rounding of the sample points), each candidate's distance in double
+    // (segment_triangle_distance, relative to the triangle).
+    double segment_closest_approach_exact(glm::dvec3 a, glm::dvec3 b, double limit) const;
 
     // Triangle i's vertices (world).
     void triangle(uint32_t i, glm::vec3& a, glm::vec3& b, glm::vec3& c) const;
@@ -66,6 +92,12 @@ double point_triangle_distance2(glm::dvec3 p, glm::dvec3 a, glm::dvec3 b, glm::d
 
 // Exact distance between segments [p0, p1] and [q0, q1], in double (degenerate segments allowed).
 double segment_segment_distance(glm::dvec3 p0, glm::dvec3 p1, glm::dvec3 q0, glm::dvec3 q1);
+
+// Ray (origin o, direction d, any length) against triangle (a, b, c) in double, relative to o
+// (Moeller-Trumbore): the parameter t (units of |d|) of the crossing, or -1 when the ray's line misses
+// the closed triangle (barycentric slack 1e-12, so a ray exactly through an edge shared by two triangles
+// hits both) or lies in its plane. Degenerate triangles are never hit.
+double ray_triangle_t(glm::dvec3 o, glm::dvec3 d, glm::dvec3 a, glm::dvec3 b, glm::dvec3 c);
 
 }  // namespace bxc
 
