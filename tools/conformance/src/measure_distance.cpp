@@ -95,9 +95,11 @@ Summary local_errors(const FieldView& field, const Scene& scene, uint64_t* unmat
     std::vector<uint32_t> voxels;
     voxels.reserve(bricks.size());
     for (const auto& b : bricks) voxels.push_back(b.voxel);
-    const float grow = 1.0f / float(BX_BRICK_CELLS);
-    VoxelTriangles bins = bin_triangles(scene, field.grid, voxels, grow);
-    std::vector<glm::vec3> vs = to_voxel_space(scene, field.grid);
+    // The independent double test, not the voxelizer's float one: the measure must not share the
+    // selection it judges.
+    const double grow = 1.0 / double(BX_BRICK_CELLS);
+    VoxelTriangles bins = bin_triangles_exact(scene, field.grid, voxels, grow);
+    std::vector<glm::dvec3> vs = to_voxel_space_exact(scene, field.grid);
     std::vector<uint64_t> unmatched_per_worker(worker_count(), 0);
     std::vector<std::vector<double>> per_worker(worker_count());
     parallel_for(bricks.size(), 16, [&](size_t begin, size_t end, unsigned worker) {

@@ -1,5 +1,7 @@
-// triangle_bins.h - which triangles touch which voxels of a cascade (exact triangle/box test on the CPU,
-// bx_hlsl::bx_triangle_box_overlap, in cascade voxel space like the GPU passes).
+// triangle_bins.h - which triangles touch which voxels of a cascade: with the voxelizer's own float
+// triangle/box test (bx_hlsl::bx_triangle_box_overlap, in float cascade voxel space like the GPU passes),
+// and with an independent double-precision test by another method (triangle_box_overlap_exact) that the
+// measures use, so that distance.local does not share its triangle selection with the voxelizer.
 #ifndef BRIXEL_CONFORMANCE_TRIANGLE_BINS_H
 #define BRIXEL_CONFORMANCE_TRIANGLE_BINS_H
 
@@ -30,6 +32,22 @@ struct VoxelTriangles {
 // that overlap its box grown by `grow_voxels` (voxels, >= 0) on every side.
 VoxelTriangles bin_triangles(const Scene& scene, const Grid& grid, const std::vector<uint32_t>& voxels,
                              float grow_voxels);
+
+// The same with triangle_box_overlap_exact on the vertices in double voxel space
+// ((p - grid_min) / voxel_size in double): what distance.local selects its triangles with.
+VoxelTriangles bin_triangles_exact(const Scene& scene, const Grid& grid, const std::vector<uint32_t>& voxels,
+                                   double grow_voxels);
+
+// Scene positions in cascade voxel space, in double.
+std::vector<glm::dvec3> to_voxel_space_exact(const Scene& scene, const Grid& grid);
+
+// Does triangle (a, b, c) touch the box [bmin, bmax]? A second implementation, independent of the
+// separating-axis test bx_hlsl::bx_triangle_box_overlap: the triangle is clipped against the box's six
+// planes (Sutherland-Hodgman) in double, relative to the box centre, and overlaps when anything is left.
+// Touching counts: the planes are moved out by 1e-12 of the box's half size plus the largest coordinate
+// (relative to the centre), which absorbs the rounding of the clipped points. Degenerate triangles are
+// clipped as the segment or point they are.
+bool triangle_box_overlap_exact(glm::dvec3 a, glm::dvec3 b, glm::dvec3 c, glm::dvec3 bmin, glm::dvec3 bmax);
 
 }  // namespace bxc
 
