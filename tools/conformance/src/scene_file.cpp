@@ -1,5 +1,9 @@
 // scene_file.cpp - mesh files through assimp, every mesh with its accumulated node transform.
+#include <array>
+#include <cstring>
+#include <map>
 #include <stdexcept>
+#include <utility>
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
@@ -58,6 +62,34 @@ Aabb scene_bounds(const Scene& scene) {
         box.max = glm::max(box.max, scene.positions.at(i));
     }
     return box;
+}
+
+bool closed_consistent(const Scene& scene) {
+    // Join vertices whose positions are identical bit for bit.
+    std::map<std::array<uint32_t, 3>, uint32_t> ids;
+    std::vector<uint32_t> joined(scene.positions.size());
+    for (size_t i = 0; i < scene.positions.size(); ++i) {
+        std::array<uint32_t, 3> key;
+        glm::vec3 p = scene.positions[i] + 0.0f;  // -0 and +0 are the same position
+        std::memcpy(key.data(), &p, sizeof key);
+        joined[i] = ids.emplace(key, uint32_t(ids.size())).first->second;
+    }
+    // Directed edge -> uses; consistent winding: each directed edge once and its reverse once.
+    std::map<std::pair<uint32_t, uint32_t>, uint32_t> edges;
+    if (scene.triangle_count() == 0) return false;
+    for (size_t t = 0; t < scene.triangle_count(); ++t) {
+        uint32_t v[3];
+        for (int k = 0; k < 3; ++k) v[k] = joined[scene.indices[3 * t + k]];
+        for (int k = 0; k < 3; ++k) {
+            if (v[k] == v[(k + 1) % 3]) return false;
+            if (++edges[{v[k], v[(k + 1) % 3]}] > 1) return false;
+        }
+    }
+    for (const auto& e : edges) {
+        auto rev = edges.find({e.first.second, e.first.first});
+        if (rev == edges.end()) return false;
+    }
+    return true;
 }
 
 }  // namespace bxc

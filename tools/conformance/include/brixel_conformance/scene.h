@@ -64,6 +64,12 @@ Scene make_procedural(const std::string& name);
 // "proc:NAME" -> make_procedural(NAME); anything else is a path -> load_mesh(spec).
 Scene load_scene(const std::string& spec);
 
+// Is the scene closed and consistently wound? After joining vertices with identical positions (bit for
+// bit), every undirected edge is used by exactly two triangles, once in each direction. A triangle with
+// two joined corners (an edge of length 0) makes it false. Inward or outward does not matter; each
+// connected part may be either. The stricter dt bounds of check_bounds apply only to such scenes.
+bool closed_consistent(const Scene& scene);
+
 }  // namespace bxc
 
 #endif
