@@ -1,4 +1,5 @@
 // conform.cpp - one whole measurement and its human summary (conform.h).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -78,6 +79,18 @@ Measurement run_conformance(const Scene& scene, const GpuHost& host, const Confo
     m.rays = measure_rays(rays, ray_truth, hits, grids);
     if (log) *log << "rays: " << rays.size() << " traced and classified (" << fmt(seconds_since(t0), "%.2f") << " s)\n";
 
+    // Surface rays: their own seed stream, their own trace (trace_ms stays the measurement rays').
+    t0 = Clock::now();
+    uint32_t surface_count = options.surface_rays ? options.surface_rays : std::max(1u, options.rays / 4);
+    std::vector<SurfaceRay> surface = make_surface_rays(scene, grid, surface_count, options.seed ^ 0x5355524641434500ull);
+    std::vector<bx_ray> surface_rays = surface_bx_rays(surface);
+    std::vector<RayTruth> surface_truth = classify_surface_rays(truth, surface, grid);
+    std::vector<bx_hit> surface_hits = field.trace(surface_rays, nullptr);
+    m.surface_rays = measure_rays(surface_rays, surface_truth, surface_hits, grids);
+    m.closed_consistent = closed_consistent(scene);
+    if (log) *log << "surface rays: " << surface.size() << " traced and classified (" << fmt(seconds_since(t0), "%.2f")
+                  << " s)\n";
+
     t0 = Clock::now();
     std::vector<FieldView> views;
     for (uint32_t c = 0; c < rb.cascade_count(); ++c) views.push_back(rb.view(c));
@@ -154,13 +167,24 @@ void print_summary(const Measurement& m, std::ostream& out) {
     out << "rays        " << r.count << " rays, " << r.clean << " clean (" << r.clean_hits << " hits), agreement "
         << fmt(r.agreement, "%.5f") << " (false misses " << r.false_misses << ", false hits " << r.false_hits
         << ", far hits " << r.far_hits << ")\n";
-    out << "            dt p50 " << fmt(r.dt.p50) << "  p99 " << fmt(r.dt.p99) << " brixels, normal p50 "
-        << fmt(r.normal_deg.p50, "%.2f") << " deg\n";
+    out << "            clean fraction " << fmt(r.clean_fraction, "%.4f") << ", dt p50 " << fmt(r.dt.p50) << "  p99 "
+        << fmt(r.dt.p99) << " brixels, normal p50 " << fmt(r.normal_deg.p50, "%.2f") << " deg\n";
+    const GrazingMeasures& g = r.grazing;
+    out << "grazing     " << g.count << " grazing hits (|cos| < 0.1), " << g.hit_both << " hit by both, agreement "
+        << fmt(g.agreement, "%.5f") << " (false misses " << g.false_misses << ", far hits " << g.far_hits
+        << "), |dt cos| p50 " << fmt(g.dt_perp.p50) << "  p99 " << fmt(g.dt_perp.p99) << " brixels\n";
+    const RayMeasures& s = m.surface_rays;
+    out << "surface     " << s.count << " rays from the surface, " << s.clean << " clean (" << s.clean_hits
+        << " hits), agreement " << fmt(s.agreement, "%.5f") << " (false misses " << s.false_misses
+        << ", false hits " << s.false_hits << ", far hits " << s.far_hits << "), dt p50 " << fmt(s.dt.p50)
+        << "  p99 " << fmt(s.dt.p99) << " brixels\n";
+    out << "closed      " << (m.closed_consistent ? "yes: closed and consistently wound (stricter dt bounds)" : "no")
+        << "\n";
     out << "validation  " << m.validation_errors << " messages\n";
     int failed = 0;
     for (const BoundCheck& b : check_bounds(m)) {
         char line[160];
-        std::snprintf(line, sizeof line, "  %-4s %-22s %10s %s %g\n", b.pass ? "PASS" : "FAIL", b.name.c_str(),
+        std::snprintf(line, sizeof line, "  %-4s %-26s %10s %s %g\n", b.pass ? "PASS" : "FAIL", b.name.c_str(),
                       fmt(b.value).c_str(), b.at_least ? ">=" : "<=", b.limit);
         out << line;
         failed += b.pass ? 0 : 1;

@@ -71,7 +71,19 @@ std::string to_json(const Measurement& m) {
       << ", \"false_misses\": " << r.false_misses << ", \"false_hits\": " << r.false_hits << ", \"far_hits\": "
       << r.far_hits << ", \"dt_max\": " << num(r.dt.max) << ", \"normal_deg_p99\": " << num(r.normal_deg.p99)
       << ", \"seed\": " << m.seed << ",\n           \"iterations_p99\": " << num(r.iterations.p99)
-      << ", \"iterations_max\": " << num(r.iterations.max) << ", \"brixel\": \"finest cascade containing the hit\"},\n";
+      << ", \"iterations_max\": " << num(r.iterations.max) << ", \"brixel\": \"finest cascade containing the hit\",\n"
+      << "           \"clean_fraction\": " << num(r.clean_fraction) << ", \"dt_source\": \"double-precision reference\",\n"
+      << "           \"grazing\": {\"count\": " << r.grazing.count << ", \"hit_both\": " << r.grazing.hit_both
+      << ", \"agree\": " << r.grazing.agree << ", \"agreement\": " << num(r.grazing.agreement)
+      << ", \"false_misses\": " << r.grazing.false_misses << ", \"far_hits\": " << r.grazing.far_hits
+      << ", \"dt_perp\": " << summary(r.grazing.dt_perp) << "}},\n";
+    const RayMeasures& sr = m.surface_rays;
+    o << "  \"surface_rays\": {\"count\": " << sr.count << ", \"clean\": " << sr.clean << ", \"clean_fraction\": "
+      << num(sr.clean_fraction) << ", \"clean_hits\": " << sr.clean_hits << ", \"agree\": " << sr.agree
+      << ", \"agreement\": " << num(sr.agreement) << ", \"false_hits\": " << sr.false_hits << ", \"false_misses\": "
+      << sr.false_misses << ", \"far_hits\": " << sr.far_hits << ", \"dt\": " << summary(sr.dt)
+      << ", \"normal_deg_p50\": " << num(sr.normal_deg.p50) << "},\n";
+    o << "  \"closed_consistent\": " << (m.closed_consistent ? "true" : "false") << ",\n";
     o << "  \"cascades\": [";
     for (size_t i = 0; i < m.cascades.size(); ++i) {
         const CascadeMeasurement& c = m.cascades[i];

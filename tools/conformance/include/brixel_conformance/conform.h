@@ -20,6 +20,8 @@ struct ConformOptions {
                                // (fit_cascades): the coarsest is the one-cascade fit, each finer one halves
                                // the voxel size; rays are traced through all of them
     uint32_t rays = 20000;     // measurement rays, > 0
+    uint32_t surface_rays = 0; // surface rays (rays.h, SurfaceRay), measured as their own class; 0: rays / 4
+                               // (at least 1)
     uint64_t seed = 1;
     std::string image_path;    // "": no picture
     uint32_t image_size = 512; // pixels per side

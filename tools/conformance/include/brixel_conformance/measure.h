@@ -29,7 +29,8 @@ struct DistanceMeasures {
 Summary measure_distance_near(const FieldView& field, const GroundTruth& truth, uint64_t* bad_brick_ids);
 
 // distance.local: every non-saturated sample, against the exact distance to the triangles that touch
-// its brick's voxel box grown by 1 brixel (exact box test on the CPU). All cores.
+// its brick's voxel box grown by 1 brixel: selected with triangle_box_overlap_exact (triangle_bins.h), the
+// double test that does not share code with the voxelizer, on the vertices in double voxel space. All cores.
 Summary measure_distance_local(const FieldView& field, const Scene& scene, uint64_t* unmatched);
 
 // Both, plus the brick count. samples_near / samples_local (may be NULL) receive the raw error samples
@@ -47,9 +48,25 @@ struct CascadeDistances {
 CascadeDistances measure_cascade_distances(const std::vector<FieldView>& fields, const Scene& scene,
                                            const GroundTruth& truth);
 
+// Rays whose reference hit is grazing (|cos(dir, Ng)| < 0.1): not clean, so not in the agreement, but
+// asserted with a looser tolerance (docs/conformance.md, "Grazing rays"). Brixels: the grid's (the finest
+// cascade containing the reference hit).
+struct GrazingMeasures {
+    uint64_t count = 0;          // grazing reference hits
+    uint64_t hit_both = 0;       // of those, hit by the field too
+    uint64_t agree = 0;          // field hit with |dt * cos| <= 2 brixels (the hit point within 2 brixels of
+                                 // the grazed plane, measured perpendicular to it), or field miss of a shallow
+                                 // graze (graze_depth_brixels < 2: the ray is never 2 brixels behind it)
+    uint64_t false_misses = 0;   // field misses of grazes that go 2 brixels deep
+    uint64_t far_hits = 0;       // field hits with |dt * cos| > 2 brixels
+    double agreement = 0;        // agree / count, [0, 1]; NaN when there is none
+    Summary dt_perp;             // brixels: |dt * cos| over hit_both
+};
+
 struct RayMeasures {
     uint64_t count = 0;          // rays traced
     uint64_t clean = 0;          // clean rays (rays.h)
+    double clean_fraction = 0;   // clean / count, [0, 1]; NaN when count is 0
     uint64_t clean_hits = 0;     // clean rays that Embree hits
     uint64_t agree = 0;          // clean rays on which the field agrees
     uint64_t false_misses = 0;   // clean Embree hits the field missed
@@ -59,6 +76,7 @@ struct RayMeasures {
     Summary dt;                  // brixels: |t_field - t_embree| over clean Embree hits the field hit too
     Summary normal_deg;          // degrees: field normal vs Ng facing the ray, over the same rays
     Summary iterations;          // bx_hit.iterations over all rays (traversal steps)
+    GrazingMeasures grazing;     // the rays whose truth is a grazing hit (RayTruth::grazing)
     struct PerCascade {
         uint64_t clean_hits = 0;   // clean Embree hits whose hit point's finest containing cascade is this
         uint64_t agree = 0;        // of those, hit by the field within 2 of this cascade's brixels
@@ -69,7 +87,7 @@ struct RayMeasures {
 };
 
 // Compare the field's hits (bx_hit per ray: t < 0 is a miss; t world since directions are unit) with
-// Embree's. rays, truth and hits have the same size.
+// the reference's (dt against t_exact). rays, truth and hits have the same size.
 RayMeasures measure_rays(const std::vector<bx_ray>& rays, const std::vector<RayTruth>& truth,
                          const std::vector<bx_hit>& hits, const Grid& grid);
 
@@ -101,6 +119,8 @@ struct Measurement {
     std::vector<CascadeMeasurement> cascades;  // cascade_count entries, finest first
     DistanceMeasures distance;     // all cascades' samples pooled, each in its own cascade's brixels
     RayMeasures rays;
+    RayMeasures surface_rays;      // the surface rays (rays.h, SurfaceRay), measured as their own class
+    bool closed_consistent = false;  // closed_consistent(scene): the stricter dt bounds apply
     uint64_t validation_errors = 0;
     std::string device;
     double bake_ms = 0;            // bx_update submits (GPU timestamps when available)
@@ -113,7 +133,7 @@ struct Measurement {
     uint32_t updates = 0;          // bx_update calls the bake took
 };
 
-// One bound of issue 2 ("Done when").
+// One bound of the issue ("Done when").
 struct BoundCheck {
     std::string name;   // e.g. "distance.near.p99"
     double value = 0;
@@ -122,8 +142,11 @@ struct BoundCheck {
     bool pass = false;      // NaN values fail
 };
 
-// near p99 <= 0.1, max <= 0.5; local p99 <= 0.5, max <= 1.5; agreement >= 0.995; dt_p50 <= 0.25,
-// dt_p99 <= 1.0; normal_deg_p50 <= 10; validation_errors == 0.
+// distance.near p99 <= 0.05, max <= 0.5; distance.local p99 <= 0.5, max <= 1.0, local_unmatched == 0;
+// rays.agreement >= 0.999, clean_fraction >= 0.9, dt_p50 <= 0.25, dt_p99 <= 1.0, normal_deg_p50 <= 3;
+// rays.grazing.agreement >= 0.95; surface_rays.agreement >= 0.999; validation_errors == 0. On closed,
+// consistently wound scenes (m.closed_consistent) dt_p50 <= 0.05 and dt_p99 <= 0.5 instead. In this order
+// (distance.near.p99 first, distance.near.max second); docs/conformance.md argues each.
 std::vector<BoundCheck> check_bounds(const Measurement& m);
 
 }  // namespace bxc
