@@ -21,6 +21,7 @@
 #include "brixel_conformance/ground_truth.h"
 #include "brixel_conformance/json.h"
 #include "brixel_conformance/measure.h"
+#include "brixel_conformance/random.h"
 #include "brixel_conformance/rays.h"
 #include "brixel_conformance/reference_field.h"
 #include "brixel_conformance/scene.h"
@@ -164,7 +165,233 @@ TEST(GroundTruth, SegmentClosestApproach) {
     EXPECT_GE(gt.segment_closest_approach({-3, 0.5f, 5}, {4, 0.5f, 5}, 1.0f), 1.0f);
 }
 
+// Far from the origin the answers are double, relative to the query: a triangle at 1e5 (float ulp there
+// 0.0078) and points 0.001 and 0.005 from its plane, which float cannot even represent.
+TEST(GroundTruth, ExactFarFromOrigin) {
+    const float o = 1e5f;
+    for (glm::vec3 tilt : {glm::vec3(0, 0, 0), glm::vec3(0.5f, 0.25f, 0)}) {  // axis-aligned and tilted
+        Scene s;
+        s.name = "far";
+        s.positions = {{o, o, o}, {o + 1, o, o + tilt.x}, {o, o + 1, o + tilt.y}};
+        s.indices = {0, 1, 2};
+        GroundTruth gt(s);
+        glm::dvec3 a(s.positions[0]), b(s.positions[1]), c(s.positions[2]);
+        glm::dvec3 n = glm::normalize(glm::cross(b - a, c - a));
+        for (double h : {0.001, 0.005}) {
+            glm::dvec3 p = a + 0.25 * (b - a) + 0.25 * (c - a) + h * n;
+            // Independent expectation: the plane distance, with p - a exact (Sterbenz: p and a are close).
+            double expected = std::fabs(glm::dot(p - a, n));
+            double got = gt.closest_distance_exact(p, 0.01);
+            EXPECT_NEAR(got, expected, 1e-9 * expected) << "h " << h;  // 1e-9 relative: double rounding only
+            // The radius barely above the distance still finds it (the float query point is up to half an
+            // ulp, 0.0039, off: the Embree radius is padded by it).
+            EXPECT_NEAR(gt.closest_distance_exact(p, 1.2 * expected), expected, 1e-9 * expected) << "h " << h;
+            // The float interface alone cannot: its query point rounds onto or off the plane.
+            float f = gt.closest_distance(glm::vec3(p), 0.01f);
+            EXPECT_GT(std::fabs(double(f) - expected), 0.1 * expected) << "h " << h;
+        }
+    }
+    // A segment 0.002 above it, in double.
+    Scene s;
+    s.name = "far";
+    s.positions = {{o, o, o}, {o + 1, o, o}, {o, o + 1, o}};
+    s.indices = {0, 1, 2};
+    GroundTruth gt(s);
+    glm::dvec3 base(o, o, o);
+    glm::dvec3 p0 = base + glm::dvec3(0.1, 0.1, 0.002), p1 = base + glm::dvec3(0.3, 0.2, 0.002);
+    double d = gt.segment_closest_approach_exact(p0, p1, 0.01);
+    EXPECT_NEAR(d, p0.z - double(o), 1e-9 * 0.002);  // p0.z - o is exact (Sterbenz)
+}
+
+// A ray exactly through the diagonal shared by the quad's two triangles, through a boundary edge and
+// through a vertex is found; its t is double; `skip` excludes one triangle.
+TEST(GroundTruth, RayThroughEdgesAndVertices) {
+    for (float shift : {0.0f, 1e5f}) {
+        Scene s = unit_quad();
+        for (glm::vec3& p : s.positions) p += glm::vec3(shift);
+        GroundTruth gt(s);
+        glm::vec3 base(shift);
+        struct Case { glm::vec3 at; const char* what; };
+        for (Case c : {Case{{0.5f, 0.5f, 0}, "shared diagonal"}, Case{{1.0f, 0.5f, 0}, "boundary edge"},
+                       Case{{0.0f, 0.0f, 0}, "corner vertex"}, Case{{1.0f, 1.0f, 0}, "shared vertex"},
+                       Case{{0.25f, 0.25f, 0}, "shared diagonal, quarter"}}) {
+            glm::vec3 origin = base + c.at + glm::vec3(0, 0, 2);
+            GroundTruthHit h = gt.intersect(origin, {0, 0, -1}, 0.0f, 10.0f);
+            ASSERT_TRUE(h.hit()) << c.what << " at " << shift;
+            EXPECT_EQ(h.t_exact, 2.0) << c.what;  // every quantity is exact here
+            EXPECT_EQ(h.t, 2.0f);
+            // Oblique through the same point: only where the point is inside the quad (a shared edge), since
+            // the float origin moves the crossing by ~1e-7 and off a boundary edge that is a true miss.
+            if (std::string(c.what).find("shared diagonal") == std::string::npos) continue;
+            glm::vec3 d = glm::normalize(glm::vec3(0.3f, -0.2f, -1.0f));
+            glm::vec3 o2 = base + c.at - 3.0f * d;
+            GroundTruthHit h2 = gt.intersect(o2, d, 0.0f, 10.0f);
+            ASSERT_TRUE(h2.hit()) << c.what << " oblique at " << shift;
+            EXPECT_NEAR(h2.t_exact, 3.0, 1e-5 * (1.0 + shift)) << c.what;  // float rounding of o2 only
+        }
+        // Skipping the triangle that is hit at the diagonal still finds the other one.
+        GroundTruthHit h = gt.intersect(base + glm::vec3(0.5f, 0.5f, 2), {0, 0, -1}, 0.0f, 10.0f);
+        GroundTruthHit other = gt.intersect(base + glm::vec3(0.5f, 0.5f, 2), {0, 0, -1}, 0.0f, 10.0f, h.prim);
+        ASSERT_TRUE(other.hit());
+        EXPECT_NE(other.prim, h.prim);
+        // Inside one triangle only: skipping it gives a miss.
+        GroundTruthHit one = gt.intersect(base + glm::vec3(0.8f, 0.2f, 2), {0, 0, -1}, 0.0f, 10.0f);
+        ASSERT_TRUE(one.hit());
+        EXPECT_FALSE(gt.intersect(base + glm::vec3(0.8f, 0.2f, 2), {0, 0, -1}, 0.0f, 10.0f, one.prim).hit());
+    }
+    // Just beside the boundary edge (1e-4 of the quad): a miss.
+    GroundTruth gt(unit_quad());
+    EXPECT_FALSE(gt.intersect({1.0001f, 0.5f, 2}, {0, 0, -1}, 0.0f, 10.0f).hit());
+    EXPECT_EQ(ray_triangle_t({0.5, 0.5, 1}, {0, 0, -1}, {0, 0, 0}, {1, 0, 0}, {1, 1, 0}), 1.0);
+    EXPECT_LT(ray_triangle_t({0.5, 0.5, 1}, {0, 0, -1}, {0, 0, 0}, {1, 0, 0}, {2, 0, 0}), 0.0);  // degenerate
+}
+
+// The voxelizer's float separating-axis test against the independent double clipping test, on seeded
+// random and adversarial pairs (near the origin, at 1e3 and at 1e5). Allowed disagreement, tol = 1e-6 voxel
+// * (1 + largest |coordinate|), about 8 float ulps of the coordinates: the float test works on coordinates
+// rounded to float (1.2e-7 relative) and its edge axes carry a 1e-6 relative slack toward "overlap", so
+//  - it must report every overlap that survives shrinking the box by tol (the voxelizer must never miss a
+//    real overlap: a missed one is a brick without the triangle), and
+//  - an overlap it reports must survive growing the box by tol (extra overlaps only within tol).
+// Exact touching at integer coordinates (faces, edges, vertices) must be an overlap for both, and a gap of
+// 1e-3 voxel a miss for both.
+TEST(TriangleBoxOverlap, IndependentTestsAgree) {
+    Rng rng(12345);
+    uint64_t pairs = 0, overlaps = 0, disagreements = 0, sliver_misses = 0;
+    double sliver_miss_depth = 0;  // voxels: the deepest overlap the float test missed on a near-collinear triangle
+    auto check = [&](glm::dvec3 a, glm::dvec3 b, glm::dvec3 c, glm::dvec3 lo, glm::dvec3 hi, const char* what) {
+        glm::vec3 fa(a), fb(b), fc(c), flo(lo), fhi(hi);
+        glm::dvec3 da(fa), db(fb), dc(fc), dlo(flo), dhi(fhi);  // both tests see the same float inputs
+        double scale = 1.0;
+        for (glm::dvec3 p : {da, db, dc, dlo, dhi})
+            scale = std::max(scale, std::max(std::fabs(p.x), std::max(std::fabs(p.y), std::fabs(p.z))));
+        const double tol = 1e-6 * (1.0 + scale);
+        bool f = triangle_box_overlap_voxelizer(fa, fb, fc, flo, fhi);
+        bool shrunk = triangle_box_overlap_exact(da, db, dc, dlo + tol, dhi - tol);
+        bool grown = triangle_box_overlap_exact(da, db, dc, dlo - tol, dhi + tol);
+        bool exact = triangle_box_overlap_exact(da, db, dc, dlo, dhi);
+        ++pairs;
+        overlaps += exact ? 1 : 0;
+        disagreements += exact != f ? 1 : 0;
+        // Near-collinear triangles (sine of the largest angle's supplement below 1e-3): the float normal
+        // (a cross product of nearly parallel edges) loses its direction, and the voxelizer's test can
+        // reject a real overlap on that axis. Counted and measured (how deep the missed overlap is), not
+        // asserted: a known limit of the shared float test, reported in docs/conformance.md.
+        glm::dvec3 e0 = db - da, e1 = dc - da, e2 = dc - db;
+        double longest = std::max(glm::length(e0), std::max(glm::length(e1), glm::length(e2)));
+        bool sliver = glm::length(glm::cross(e0, e1)) < 1e-3 * longest * longest;
+        if (sliver && shrunk && !f) {
+            ++sliver_misses;
+            double in = tol, out = 0.5;  // bisect the depth: overlap survives shrinking by `in`, not by `out`
+            if (triangle_box_overlap_exact(da, db, dc, dlo + out, dhi - out)) in = out;
+            for (int k = 0; k < 30 && in < out; ++k) {
+                double mid = 0.5 * (in + out);
+                (triangle_box_overlap_exact(da, db, dc, dlo + mid, dhi - mid) ? in : out) = mid;
+            }
+            sliver_miss_depth = std::max(sliver_miss_depth, in);
+            return;
+        }
+        EXPECT_TRUE(!shrunk || f) << what << ": the float test misses an overlap deeper than tol: (" << a.x << ", "
+                                  << a.y << ", " << a.z << ") (" << b.x << ", " << b.y << ", " << b.z << ") (" << c.x
+                                  << ", " << c.y << ", " << c.z << ") box " << lo.x << " " << lo.y << " " << lo.z
+                                  << " .. " << hi.x << " " << hi.y << " " << hi.z;
+        EXPECT_TRUE(!f || grown) << what << ": the float test reports an overlap farther than tol";
+    };
+    // Random triangles around random voxels (grown by 0 or 1 brixel), near the origin and far from it.
+    for (double far : {0.0, 1e3, 1e5}) {
+        for (int i = 0; i < 20000; ++i) {
+            glm::dvec3 lo(std::floor(rng.uniform(0, 64)), std::floor(rng.uniform(0, 64)), std::floor(rng.uniform(0, 64)));
+            lo += far;
+            double grow = rng.uniform() < 0.5 ? 0.0 : 1.0 / 7.0;
+            glm::dvec3 center = lo + 0.5;
+            double spread = rng.uniform() < 0.3 ? 0.3 : 1.5;
+            glm::dvec3 a = center + spread * (2.0 * rng.in_box(glm::dvec3(0), glm::dvec3(1)) - 1.0);
+            glm::dvec3 b = center + spread * (2.0 * rng.in_box(glm::dvec3(0), glm::dvec3(1)) - 1.0);
+            glm::dvec3 c = center + spread * (2.0 * rng.in_box(glm::dvec3(0), glm::dvec3(1)) - 1.0);
+            int kind = int(rng.uniform() * 4);
+            if (kind == 1) c = a + (b - a) * rng.uniform();                  // degenerate: collinear
+            if (kind == 2) b = c = a;                                        // degenerate: a point
+            if (kind == 3) c = a + (b - a) * 0.5 + 1e-4 * rng.unit_vector(); // sliver
+            check(a, b, c, lo - grow, lo + 1.0 + grow, "random");
+        }
+    }
+    // Exact touching at integer coordinates: a face, an edge and a vertex of the box [2, 3]^3.
+    glm::dvec3 lo(2, 2, 2), hi(3, 3, 3);
+    struct Touch { glm::dvec3 a, b, c; const char* what; double away; };  // away: voxels, along (1, 1, 1)
+    for (Touch t : {Touch{{3, 2.2, 2.2}, {4, 2.5, 2.8}, {3, 2.8, 2.4}, "vertex on a face", 1e-3},
+                    Touch{{3, 2.2, 2.2}, {3, 2.8, 2.4}, {3, 2.5, 2.9}, "lying in a face", 1e-3},
+                    Touch{{3, 3, 2.5}, {4, 4, 2.2}, {4, 4, 2.8}, "vertex on an edge", 1e-3},
+                    Touch{{3, 3, 2}, {4, 3, 1}, {4, 4, 1}, "corner vertex", 1e-3},
+                    Touch{{3, 3, 1}, {3, 3, 4}, {5, 5, 2}, "edge along a box edge", 1e-3},
+                    Touch{{2, 2, 2}, {2, 2, 2}, {2, 2, 2}, "point at a corner", -1e-3},
+                    Touch{{1, 3, 2}, {3, 1, 2}, {1, 1, 1}, "edge through a corner", -1e-3},
+                    Touch{{1, 4, 3}, {4, 1, 3}, {4, 4, 3}, "plane through a face, covering it", 1e-3}}) {
+        EXPECT_TRUE(triangle_box_overlap_exact(t.a, t.b, t.c, lo, hi)) << t.what;
+        EXPECT_TRUE(triangle_box_overlap_voxelizer(glm::vec3(t.a), glm::vec3(t.b), glm::vec3(t.c), glm::vec3(lo),
+                                                   glm::vec3(hi)))
+            << t.what;
+        check(t.a, t.b, t.c, lo, hi, t.what);
+        // 1e-3 voxel away along the outward diagonal: both miss.
+        glm::dvec3 away(t.away);
+        EXPECT_FALSE(triangle_box_overlap_exact(t.a + away, t.b + away, t.c + away, lo, hi)) << t.what;
+        EXPECT_FALSE(triangle_box_overlap_voxelizer(glm::vec3(t.a + away), glm::vec3(t.b + away), glm::vec3(t.c + away),
+                                                    glm::vec3(lo), glm::vec3(hi)))
+            << t.what;
+    }
+    // A triangle touching the box only at its corner (3, 3, 3), the triangle's centroid, no vertex near it;
+    // the same 0.01 farther out misses.
+    EXPECT_TRUE(triangle_box_overlap_exact({5, 2, 2}, {2, 5, 2}, {2, 2, 5}, lo, hi));
+    EXPECT_TRUE(triangle_box_overlap_voxelizer({5, 2, 2}, {2, 5, 2}, {2, 2, 5}, glm::vec3(lo), glm::vec3(hi)));
+    EXPECT_FALSE(triangle_box_overlap_exact({5.03, 2, 2}, {2, 5.03, 2}, {2, 2, 5.03}, lo, hi));
+    EXPECT_FALSE(triangle_box_overlap_voxelizer({5.03f, 2, 2}, {2, 5.03f, 2}, {2, 2, 5.03f}, glm::vec3(lo), glm::vec3(hi)));
+    EXPECT_GT(overlaps, pairs / 10);  // the random pairs are not all trivial misses
+    std::printf("triangle/box: %llu pairs, %llu overlaps, %llu where the two tests differ; the float test missed %llu\n"
+                "  overlaps of near-collinear triangles, up to %.4f voxel deep\n",
+                (unsigned long long)pairs, (unsigned long long)overlaps, (unsigned long long)disagreements,
+                (unsigned long long)sliver_misses, sliver_miss_depth);
+}
+
 // ---- scenes ----------------------------------------------------------------------------------------
+
+TEST(Scenes, ClosedConsistentDetector) {
+    // A closed box of 12 triangles, outward; the same with one face flipped; an open quad; a closed box
+    // whose corners are separate vertices per face (joined by position).
+    const glm::vec3 corner[8] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+    const uint32_t quads[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
+    Scene box;
+    box.name = "box";
+    box.positions.assign(corner, corner + 8);
+    for (const auto& q : quads) box.indices.insert(box.indices.end(), {q[0], q[1], q[2], q[0], q[2], q[3]});
+    EXPECT_GT(signed_volume(box), 0.0);
+    EXPECT_TRUE(closed_consistent(box));
+    Scene inward = box;  // every face flipped: still consistent
+    for (size_t t = 0; t < inward.triangle_count(); ++t) std::swap(inward.indices[3 * t + 1], inward.indices[3 * t + 2]);
+    EXPECT_TRUE(closed_consistent(inward));
+    Scene flipped = box;  // one face (two triangles) flipped
+    std::swap(flipped.indices[1], flipped.indices[2]);
+    std::swap(flipped.indices[4], flipped.indices[5]);
+    EXPECT_FALSE(closed_consistent(flipped));
+    Scene one_tri = box;  // one triangle flipped
+    std::swap(one_tri.indices[1], one_tri.indices[2]);
+    EXPECT_FALSE(closed_consistent(one_tri));
+    EXPECT_FALSE(closed_consistent(unit_quad()));
+    Scene open = box;  // a face missing
+    open.indices.resize(open.indices.size() - 6);
+    EXPECT_FALSE(closed_consistent(open));
+    Scene soup;  // per-face vertices, joined by position
+    soup.name = "soup";
+    for (const auto& q : quads) {
+        uint32_t base = uint32_t(soup.positions.size());
+        for (int k = 0; k < 4; ++k) soup.positions.push_back(corner[q[k]]);
+        soup.indices.insert(soup.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+    }
+    EXPECT_TRUE(closed_consistent(soup));
+    Scene doubled = box;  // a face twice: edges used four times
+    doubled.indices.insert(doubled.indices.end(), box.indices.begin(), box.indices.begin() + 6);
+    EXPECT_FALSE(closed_consistent(doubled));
+    for (const char* name : {"room", "spheres", "wall"}) EXPECT_TRUE(closed_consistent(make_procedural(name))) << name;
+}
+
 
 TEST(Scenes, ProceduralClosedAndOriented) {
     for (const char* name : {"room", "spheres", "wall"}) {
@@ -609,6 +836,161 @@ TEST(Rays, ClassificationAcrossCascades) {
     EXPECT_EQ(m.cascades[1].field_hits, 1u);
 }
 
+// Surface rays: deterministic, within 0.1 brixel of their start triangle's plane on the side they leave
+// to, t_min 1 brixel, t_clear as documented; the classification follows the contract of rays.h.
+TEST(Rays, SurfaceRaysRespectTheRules) {
+    Scene s = make_procedural("room");
+    GroundTruth gt(s);
+    Grid grid = fit_cascade(s, 0.0f).grid;
+    const float brixel = grid.brixel();
+    std::vector<SurfaceRay> a = make_surface_rays(s, grid, 3000, 5), b = make_surface_rays(s, grid, 3000, 5);
+    ASSERT_EQ(a.size(), 3000u);
+    for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(0, std::memcmp(&a[i].ray, &b[i].ray, sizeof(bx_ray)));
+    uint64_t low_cos = 0, both_sides[2] = {0, 0};
+    for (const SurfaceRay& r : a) {
+        glm::dvec3 o(r.ray.origin.x, r.ray.origin.y, r.ray.origin.z), d(r.ray.direction.x, r.ray.direction.y, r.ray.direction.z);
+        EXPECT_NEAR(glm::length(d), 1.0, 1e-6);
+        EXPECT_FLOAT_EQ(r.ray.t_min, brixel);
+        EXPECT_GT(r.ray.t_max, r.ray.t_min);
+        glm::vec3 ta, tb, tc;
+        gt.triangle(r.start_prim, ta, tb, tc);
+        glm::dvec3 n = glm::normalize(glm::cross(glm::dvec3(tb) - glm::dvec3(ta), glm::dvec3(tc) - glm::dvec3(ta)));
+        double height = glm::dot(o - glm::dvec3(ta), n);  // signed, world
+        ++both_sides[height * glm::dot(d, n) >= 0.0 && glm::dot(d, n) > 0.0 ? 0 : 1];
+        // Within 0.1 brixel of the surface, on the side it leaves to; slack: the origin's rounding to float
+        // (half an ulp of its largest coordinate per axis).
+        const double round = 1e-6 * std::max(std::fabs(o.x), std::max(std::fabs(o.y), std::fabs(o.z)));
+        EXPECT_LE(std::fabs(height), 0.1 * brixel + round);
+        EXPECT_LE(gt.closest_distance_exact(o, brixel), 0.1 * brixel + round);
+        double side = glm::dot(d, n) >= 0.0 ? 1.0 : -1.0;
+        EXPECT_GE(side * height, -round);
+        EXPECT_NEAR(r.cos_start, std::fabs(glm::dot(d, n)), 1e-5);
+        EXPECT_NEAR(r.offset, std::fabs(height), round);
+        EXPECT_GE(r.t_clear, 2.0f * brixel * (1.0f - 1e-6f));
+        // At t_clear the ray is 2 brixels above the start plane.
+        if (r.t_clear > 2.0f * brixel * 1.0001f) {
+            EXPECT_NEAR(r.offset + r.t_clear * r.cos_start, 2.0f * brixel, 1e-4f * brixel);
+        }
+        low_cos += r.cos_start < 0.1f ? 1 : 0;
+    }
+    EXPECT_GT(both_sides[0] + both_sides[1], 0u);
+    EXPECT_NEAR(double(low_cos) / a.size(), 0.1, 0.03);  // cos uniform on the hemisphere
+
+    std::vector<RayTruth> t = classify_surface_rays(gt, a, grid);
+    uint64_t clean = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+        const SurfaceRay& r = a[i];
+        glm::vec3 o(r.ray.origin.x, r.ray.origin.y, r.ray.origin.z), d(r.ray.direction.x, r.ray.direction.y, r.ray.direction.z);
+        if (t[i].hit.hit()) {
+            EXPECT_NE(t[i].hit.prim, r.start_prim);
+            EXPECT_GE(t[i].hit.t_exact, double(r.ray.t_min));
+            bool expect = r.cos_start >= 0.1f && t[i].hit.t_exact >= r.t_clear &&
+                          std::fabs(glm::dot(d, t[i].hit.normal)) >= 0.1f;
+            EXPECT_EQ(t[i].clean, expect) << i;
+        } else if (t[i].clean) {
+            EXPECT_GE(r.cos_start, 0.1f);
+            if (r.t_clear < r.ray.t_max) {
+                EXPECT_GE(gt.segment_closest_approach(o + r.t_clear * d, o + r.ray.t_max * d, 3.0f * brixel),
+                          2.0f * brixel * (1.0f - 1e-5f));
+            }
+        }
+        clean += t[i].clean ? 1 : 0;
+    }
+    EXPECT_GT(clean, a.size() / 2);  // most rays are judged (the room's sides are far apart)
+
+    // A field that answers exactly agrees on every clean surface ray; one that hits at t_min (self-hits)
+    // fails every clean miss.
+    std::vector<bx_ray> rays = surface_bx_rays(a);
+    std::vector<bx_hit> exact(rays.size()), self(rays.size());
+    for (size_t i = 0; i < rays.size(); ++i) {
+        exact[i].t = t[i].hit.hit() ? t[i].hit.t : -1.0f;
+        exact[i].normal = {t[i].hit.normal.x, t[i].hit.normal.y, t[i].hit.normal.z};
+        self[i] = exact[i];
+        self[i].t = rays[i].t_min;
+    }
+    RayMeasures m = measure_rays(rays, t, exact, grid);
+    EXPECT_EQ(m.count, rays.size());
+    EXPECT_EQ(m.clean, clean);
+    EXPECT_DOUBLE_EQ(m.agreement, 1.0);
+    RayMeasures ms = measure_rays(rays, t, self, grid);
+    EXPECT_EQ(ms.false_hits, m.clean - m.clean_hits);
+    EXPECT_LT(ms.agreement, 0.5);
+}
+
+// Grazing hits are their own class: agreement within 2 brixels measured perpendicular to the surface,
+// a field miss forgiven only for a shallow graze.
+TEST(Rays, GrazingClass) {
+    Scene s = unit_quad();
+    GroundTruth gt(s);
+    Grid grid;
+    grid.grid_min = {-1, -1, -1};
+    grid.voxel_size = 3.0f / 64.0f;
+    const float brixel = grid.brixel();
+    auto ray = [](glm::vec3 o, glm::vec3 d) {
+        bx_ray r;
+        d = glm::normalize(d);
+        r.origin = {o.x, o.y, o.z};
+        r.direction = {d.x, d.y, d.z};
+        r.t_min = 0.0f;
+        r.t_max = 2.0f;
+        return r;
+    };
+    // |cos| 0.05 crossing the quad (deep: it goes on below it), a square hit.
+    std::vector<bx_ray> rays = {ray({-0.5f, 0.5f, 0.05f}, {1.0f, 0.0f, -0.05f}), ray({0.5f, 0.5f, 0.5f}, {0, 0, -1})};
+    std::vector<RayTruth> t = classify_rays(gt, rays, grid);
+    ASSERT_TRUE(t[0].hit.hit());
+    EXPECT_TRUE(t[0].grazing && !t[0].clean);
+    EXPECT_FLOAT_EQ(t[0].graze_depth_brixels, 2.0f);  // crosses the surface: deep
+    EXPECT_FALSE(t[1].grazing);
+    const double cosine = std::fabs(glm::dot(glm::dvec3(rays[0].direction.x, rays[0].direction.y, rays[0].direction.z),
+                                             glm::dvec3(t[0].hit.normal)));
+    std::vector<bx_hit> hits(2);
+    hits[1].t = t[1].hit.t;
+    hits[1].normal = {0, 0, 1};
+    // 10 brixels late along the ray = 0.5 brixel perpendicular: agrees.
+    hits[0].t = float(t[0].hit.t_exact + 10.0 * brixel);
+    hits[0].normal = {0, 0, 1};
+    RayMeasures m = measure_rays(rays, t, hits, grid);
+    EXPECT_EQ(m.grazing.count, 1u);
+    EXPECT_EQ(m.grazing.hit_both, 1u);
+    EXPECT_EQ(m.grazing.agree, 1u);
+    EXPECT_NEAR(m.grazing.dt_perp.p50, 10.0 * cosine, 1e-3);
+    EXPECT_EQ(m.clean, 1u);  // the grazing ray is not among the clean ones
+    EXPECT_EQ(m.agree, 1u);
+    // 60 brixels late = 3 brixels perpendicular: a far hit. A miss of this deep graze: a false miss.
+    hits[0].t = float(t[0].hit.t_exact + 60.0 * brixel);
+    m = measure_rays(rays, t, hits, grid);
+    EXPECT_EQ(m.grazing.far_hits, 1u);
+    EXPECT_EQ(m.grazing.agree, 0u);
+    hits[0].t = -1.0f;
+    m = measure_rays(rays, t, hits, grid);
+    EXPECT_EQ(m.grazing.false_misses, 1u);
+    EXPECT_DOUBLE_EQ(m.grazing.agreement, 0.0);
+    // A shallow graze: a ray skimming a unit sphere's top at depth 0.01 world (< 2 brixels here).
+    Scene sph = make_procedural("spheres");
+    GroundTruth gs(sph);
+    Grid g2 = fit_cascade(sph, 0.0f).grid;
+    // Probe: find a downward-tilted ray that grazes some sphere's top (any hit with |cos| < 0.1 and a
+    // shallow depth is enough to exercise the forgiven miss).
+    std::vector<bx_ray> probe = make_rays(sph, gs, g2, 4000, 3);
+    std::vector<RayTruth> pt = classify_rays(gs, probe, g2);
+    uint64_t shallow = 0, grazing = 0;
+    for (const RayTruth& r : pt) {
+        if (!r.grazing) continue;
+        ++grazing;
+        EXPECT_GE(r.graze_depth_brixels, 0.0f);
+        EXPECT_LE(r.graze_depth_brixels, 2.0f);
+        shallow += r.graze_depth_brixels < 2.0f ? 1 : 0;
+    }
+    EXPECT_GT(grazing, 0u);
+    // Every field miss of those: forgiven exactly for the shallow ones.
+    std::vector<bx_hit> none(probe.size());
+    for (auto& h : none) h.t = -1.0f;
+    RayMeasures mp = measure_rays(probe, pt, none, g2);
+    EXPECT_EQ(mp.grazing.agree, shallow);
+    EXPECT_EQ(mp.grazing.false_misses, grazing - shallow);
+}
+
 // ---- distance measures on fields built on the CPU ----------------------------------------------------
 
 TEST(DistanceMeasures, ExactFieldHasOnlyQuantisationError) {
@@ -653,6 +1035,7 @@ TEST(DistanceMeasures, PerturbedFieldIsDetected) {
     Measurement meas;
     meas.distance = bad;
     std::vector<BoundCheck> b = check_bounds(meas);
+    EXPECT_EQ(b[1].name, "distance.near.max");
     EXPECT_FALSE(b[1].pass) << b[1].name;  // distance.near.max <= 0.5 fails
 }
 
@@ -665,7 +1048,51 @@ TEST(Json, NamesAndNull) {
                             "\"brixel_size\"", "\"min\"", "\"bricks\"", "\"gpu_bytes\"", "\"distance\"", "\"near\"",
                             "\"local\"", "\"count\"", "\"p50\"", "\"p99\"", "\"max\"", "\"rays\"", "\"clean\"",
                             "\"agreement\": null", "\"dt_p50\"", "\"dt_p99\"", "\"normal_deg_p50\"",
-                            "\"validation_errors\"", "\"device\"", "\"timings_ms\"", "\"bake\"", "\"trace\""})
+                            "\"validation_errors\"", "\"device\"", "\"timings_ms\"", "\"bake\"", "\"trace\"",
+                            "\"clean_fraction\"", "\"grazing\"", "\"surface_rays\"", "\"closed_consistent\": false",
+                            "\"distance.local_unmatched\"", "\"rays.clean_fraction\""})
         EXPECT_NE(j.find(key), std::string::npos) << key;
     EXPECT_NE(j.find("a \\\"quoted\\\" name"), std::string::npos);
+}
+
+// The bounds of the issue, and the stricter dt bounds on closed, consistently wound scenes.
+TEST(Bounds, NewBoundsAndClosedScenes) {
+    Measurement m;
+    m.distance.near = {10, 0.01, 0.04, 0.2};
+    m.distance.local = {10, 0.01, 0.2, 0.9};
+    m.rays.count = 1000;
+    m.rays.clean = 950;
+    m.rays.clean_fraction = 0.95;
+    m.rays.agreement = 0.9995;
+    m.rays.dt = {10, 0.1, 0.8, 1.5};
+    m.rays.normal_deg = {10, 2.0, 5.0, 9.0};
+    m.surface_rays.agreement = 1.0;
+    auto find = [](const std::vector<BoundCheck>& b, const std::string& name) {
+        for (const BoundCheck& c : b)
+            if (c.name == name) return c;
+        ADD_FAILURE() << "no bound " << name;
+        return BoundCheck{};
+    };
+    std::vector<BoundCheck> b = check_bounds(m);
+    for (const BoundCheck& c : b) EXPECT_TRUE(c.pass) << c.name << " " << c.value;
+    EXPECT_EQ(b[0].name, "distance.near.p99");
+    for (auto [name, limit] : std::vector<std::pair<std::string, double>>{
+             {"distance.near.p99", 0.05}, {"distance.near.max", 0.5}, {"distance.local.max", 1.0},
+             {"distance.local_unmatched", 0.0}, {"rays.agreement", 0.999}, {"rays.clean_fraction", 0.9},
+             {"rays.dt_p99", 1.0}, {"rays.normal_deg_p50", 3.0}, {"validation_errors", 0.0}})
+        EXPECT_EQ(find(b, name).limit, limit) << name;
+    EXPECT_EQ(std::count_if(b.begin(), b.end(), [](const BoundCheck& c) { return c.name == "rays.grazing.agreement"; }), 0);
+    m.closed_consistent = true;  // dt p50 0.1 > 0.05 and p99 0.8 > 0.5 now fail
+    b = check_bounds(m);
+    EXPECT_FALSE(find(b, "rays.dt_p50").pass);
+    EXPECT_FALSE(find(b, "rays.dt_p99").pass);
+    m.closed_consistent = false;
+    m.distance.local_unmatched = 1;
+    m.rays.clean_fraction = 0.89;
+    m.rays.grazing.count = 10;
+    m.rays.grazing.agreement = 0.9;
+    b = check_bounds(m);
+    EXPECT_FALSE(find(b, "distance.local_unmatched").pass);
+    EXPECT_FALSE(find(b, "rays.clean_fraction").pass);
+    EXPECT_FALSE(find(b, "rays.grazing.agreement").pass);
 }

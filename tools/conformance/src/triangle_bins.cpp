@@ -57,6 +57,10 @@ bool voxel_range(glm::dvec3 lo, glm::dvec3 hi, int x0[3], int x1[3]) {
 
 }  // namespace
 
+bool triangle_box_overlap_voxelizer(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 bmin, glm::vec3 bmax) {
+    return bx_hlsl::bx_triangle_box_overlap(a, b, c, bmin, bmax);
+}
+
 bool triangle_box_overlap_exact(glm::dvec3 a, glm::dvec3 b, glm::dvec3 c, glm::dvec3 bmin, glm::dvec3 bmax) {
     const glm::dvec3 center = 0.5 * (bmin + bmax), h = 0.5 * (bmax - bmin);
     // At most 3 + 6 vertices after six clips (each plane adds at most one).

@@ -41,6 +41,10 @@ VoxelTriangles bin_triangles_exact(const Scene& scene, const Grid& grid, const s
 // Scene positions in cascade voxel space, in double.
 std::vector<glm::dvec3> to_voxel_space_exact(const Scene& scene, const Grid& grid);
 
+// The voxelizer's own float test (bx_hlsl::bx_triangle_box_overlap, shaders_hlsl/bx_geometry.hlsli),
+// for comparing the two implementations.
+bool triangle_box_overlap_voxelizer(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 bmin, glm::vec3 bmax);
+
 // Does triangle (a, b, c) touch the box [bmin, bmax]? A second implementation, independent of the
 // separating-axis test bx_hlsl::bx_triangle_box_overlap: the triangle is clipped against the box's six
 // planes (Sutherland-Hodgman) in double, relative to the box centre, and overlaps when anything is left.
