@@ -33,7 +33,8 @@ struct RayTruth {
     bool grazing = false;          // hit with |cos(dir, Ng)| < 0.1 (not clean; measured as its own class)
     float graze_depth_brixels = 0; // grazing hits: how deep the ray goes behind the surface it grazes: the
                                    // largest distance to the scene of 16 points on [t_hit, min(next hit,
-                                   // t_hit + 4 brixels / |cos|, t_max)] (brixels, capped at 2)
+                                   // t_hit + 4 brixels / |cos|, t_max)] (brixels of the coarsest grid,
+                                   // capped at 2)
 };
 
 // Classify every ray (all cores). Rays must have unit directions.
