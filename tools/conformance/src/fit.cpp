@@ -20,7 +20,7 @@ Grid grid_from_info(const bx_cascade_info& info) {
 CascadeFit fit_cascade(const Scene& scene, float voxel_size) {
     if (!(voxel_size >= 0.0f) || !std::isfinite(voxel_size))
         throw std::invalid_argument("voxel size must be finite and >= 0");
-    Aabb box = scene_bounds(scene);
+    Aabb box = scene_fit_bounds(scene);
     glm::vec3 extent = box.max - box.min;
     float max_extent = std::max(extent.x, std::max(extent.y, extent.z));
     CascadeFit fit;

@@ -13,7 +13,7 @@
 namespace bxc {
 
 Camera default_camera(const Scene& scene) {
-    Aabb box = scene_bounds(scene);
+    Aabb box = scene_fit_bounds(scene);
     glm::vec3 center = 0.5f * (box.min + box.max);
     glm::vec3 half = 0.5f * (box.max - box.min);
     Camera cam;

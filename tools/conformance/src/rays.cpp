@@ -72,7 +72,7 @@ bool clip_to_box(glm::vec3 origin, glm::vec3 dir, glm::vec3 lo, glm::vec3 hi, fl
 
 std::vector<bx_ray> make_rays(const Scene& scene, const GroundTruth& truth, const Grid& grid, uint32_t count,
                               uint64_t seed) {
-    Aabb box = scene_bounds(scene);
+    Aabb box = scene_fit_bounds(scene);
     glm::dvec3 center = 0.5 * (glm::dvec3(box.min) + glm::dvec3(box.max));
     double brixel = grid.brixel();
     double radius = 0.5 * glm::length(glm::dvec3(box.max) - glm::dvec3(box.min)) + 2.0 * brixel;

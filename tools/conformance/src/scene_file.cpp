@@ -60,4 +60,9 @@ Aabb scene_bounds(const Scene& scene) {
     return box;
 }
 
+Aabb scene_fit_bounds(const Scene& scene) {
+    if (scene.indices.empty()) throw std::invalid_argument("scene '" + scene.name + "' is empty");
+    return scene.fit_bounds ? *scene.fit_bounds : scene_bounds(scene);
+}
+
 }  // namespace bxc

@@ -31,8 +31,9 @@ struct CascadeFit {
     Grid grid;              // the grid the SDK will snap to: grid_min = (round(center/vs) - 32) * vs per axis
 };
 
-// Fit one cascade around the scene. voxel_size > 0 is used as given; 0 picks the scene's
-// suggested_voxel_size, or else max_extent / (64 - 4) (2 voxels of margin per side).
+// Fit one cascade around the scene's fit box (scene_fit_bounds: fit_bounds when set, else the vertex
+// bounds). voxel_size > 0 is used as given; 0 picks the scene's suggested_voxel_size, or else
+// max_extent / (64 - 4) of the fit box (2 voxels of margin per side).
 // Throws std::invalid_argument on an empty scene or a negative / non-finite voxel_size.
 CascadeFit fit_cascade(const Scene& scene, float voxel_size);
 

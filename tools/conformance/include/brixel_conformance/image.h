@@ -19,7 +19,8 @@ struct Camera {
     float fov_deg = 40.0f;   // vertical field of view
 };
 
-// Outside the scene, looking at its centre from above-front-right with the bounding sphere in view;
+// Outside the scene, looking at the centre of its fit box (scene_fit_bounds) from above-front-right with
+// that box's bounding sphere in view;
 // inside near a corner for scenes with camera_inside.
 Camera default_camera(const Scene& scene);
 

@@ -16,8 +16,8 @@ namespace bxc {
 bool clip_to_box(glm::vec3 origin, glm::vec3 dir, glm::vec3 lo, glm::vec3 hi, float& t0, float& t1);
 
 // `count` rays, the same for the same (scene, grid, count, seed) on every platform:
-//  - the first count/2 start outside the scene's bounds (on the sphere around the AABB, 2 brixels past
-//    its corners) and aim at area-weighted random surface points;
+//  - the first count/2 start outside the scene's fit box (scene_fit_bounds; on the sphere around it,
+//    2 brixels past its corners) and aim at area-weighted random surface points;
 //  - the rest start at uniform random points of the cascade and go in uniform random directions.
 // Directions are unit length; each ray is clipped to the cascade box (t_min, t_max, world). A ray whose
 // clipped start is closer than 2 brixels to the surface, or that misses the cascade, is redrawn.

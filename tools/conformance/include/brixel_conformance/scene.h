@@ -6,6 +6,7 @@
 #define BRIXEL_CONFORMANCE_SCENE_H
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,23 +14,31 @@
 
 namespace bxc {
 
+struct Aabb {
+    glm::vec3 min;  // world
+    glm::vec3 max;  // world
+};
+
 struct Scene {
     std::string name;                  // file path or "proc:NAME"
     std::vector<glm::vec3> positions;  // world
     std::vector<uint32_t> indices;     // 3 per triangle, each < positions.size()
     float suggested_voxel_size = 0;    // world; 0: let fit_cascade choose from the extent
     bool camera_inside = false;        // the scene is meant to be seen from inside (proc:room)
+    // World box the cascade fit, the measurement rays and the default camera are placed around, when the
+    // vertex bounds would mislead them (proc:huge-triangles: triangles far beyond the cascade around a
+    // small object). Unset: scene_bounds.
+    std::optional<Aabb> fit_bounds;
 
     size_t triangle_count() const { return indices.size() / 3; }
 };
 
-struct Aabb {
-    glm::vec3 min;  // world
-    glm::vec3 max;  // world
-};
-
 // Bounds of every vertex referenced by the indices. Throws std::invalid_argument on an empty scene.
 Aabb scene_bounds(const Scene& scene);
+
+// The box the fit is placed around: scene.fit_bounds when set, else scene_bounds(scene).
+// Throws std::invalid_argument on an empty scene.
+Aabb scene_fit_bounds(const Scene& scene);
 
 // Load every mesh of a file (OBJ, PLY, OFF, glTF, anything assimp reads) with its node transform
 // accumulated down the node hierarchy, triangulated, identical vertices joined, as one scene.
