@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -134,6 +136,21 @@ private:
     double scale_;
     bool identity_;                  // offset 0 and scale 1
 };
+
+// Reverse the winding (swap the last two indices) of `count` distinct triangles picked by a seeded
+// partial Fisher-Yates shuffle (the same triangles on every platform). count <= triangle_count().
+void reverse_random_triangles(Scene& scene, uint64_t seed, size_t count);
+
+// Every triangle twice, then every tenth one (i % 10 == 0) a third time with its winding reversed: in the
+// order copy, copy[, reversed] per triangle.
+void duplicate_triangles(Scene& scene);
+
+// The error for a modifier not in modifier_names(), listing the known ones.
+std::invalid_argument unknown_modifier(const std::string& modifier);
+
+// Every position replaced by float(offset + scale * double(p)); fit_bounds and suggested_voxel_size
+// (scaled by |scale|) follow.
+void transform_scene(Scene& scene, glm::dvec3 offset, double scale);
 
 }  // namespace bxc
 

@@ -1,5 +1,8 @@
 // scene_file.cpp - mesh files through assimp, every mesh with its accumulated node transform.
+#include <algorithm>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
@@ -8,6 +11,7 @@
 #include <glm/glm.hpp>
 
 #include "brixel_conformance/scene.h"
+#include "scene_builder.h"
 
 namespace bxc {
 namespace {
@@ -45,8 +49,19 @@ Scene load_mesh(const std::string& path) {
 }
 
 Scene load_scene(const std::string& spec) {
-    const std::string prefix = "proc:";
+    const std::string prefix = "proc:", mod = "mod:";
     if (spec.compare(0, prefix.size(), prefix) == 0) return make_procedural(spec.substr(prefix.size()));
+    if (spec.compare(0, mod.size(), mod) == 0) {
+        size_t colon = spec.find(':', mod.size());
+        if (colon == std::string::npos || colon == mod.size() || colon + 1 == spec.size())
+            throw std::invalid_argument("bad scene spec '" + spec + "' (expected mod:MODIFIER:SPEC)");
+        std::string modifier = spec.substr(mod.size(), colon - mod.size());
+        std::vector<std::string> known = modifier_names();
+        if (std::find(known.begin(), known.end(), modifier) == known.end()) throw unknown_modifier(modifier);
+        Scene scene = apply_modifier(modifier, load_scene(spec.substr(colon + 1)));
+        scene.name = spec;
+        return scene;
+    }
     return load_mesh(spec);
 }
 

@@ -20,7 +20,7 @@ struct Aabb {
 };
 
 struct Scene {
-    std::string name;                  // file path or "proc:NAME"
+    std::string name;                  // file path, "proc:NAME" or "mod:MODIFIER:SPEC"
     std::vector<glm::vec3> positions;  // world
     std::vector<uint32_t> indices;     // 3 per triangle, each < positions.size()
     float suggested_voxel_size = 0;    // world; 0: let fit_cascade choose from the extent
@@ -70,7 +70,23 @@ std::vector<std::string> procedural_scene_names();
 // Throws std::invalid_argument for an unknown name, or a blob-N whose N is malformed or out of range.
 Scene make_procedural(const std::string& name);
 
-// "proc:NAME" -> make_procedural(NAME); anything else is a path -> load_mesh(spec).
+// Names of the scene modifiers of load_scene's "mod:MODIFIER:SPEC":
+//  flip-half   - reverse the winding of a seeded random exact half (floor(n / 2)) of the triangles.
+//  duplicate   - every triangle twice, every tenth (i % 10 == 0) a third time reversed.
+//  far-1e4     - translate by (1, -2, 3) x 1e4 world (in double, stored in float).
+//  far-1e5     - translate by (1, -2, 3) x 1e5 world.
+//  scale-1e-4  - scale by 1e-4 about the origin (suggested_voxel_size and fit_bounds too).
+//  scale-1e4   - scale by 1e4 about the origin.
+// Translations move fit_bounds with the vertices; the others keep every other field.
+std::vector<std::string> modifier_names();
+
+// Apply MODIFIER to scene (the name is left as it is). Throws std::invalid_argument for an unknown
+// modifier, with the list of known ones.
+Scene apply_modifier(const std::string& modifier, Scene scene);
+
+// "proc:NAME" -> make_procedural(NAME); "mod:MODIFIER:SPEC" -> apply_modifier(MODIFIER, load_scene(SPEC))
+// named SPEC's full spec string (modifiers nest: mod:flip-half:mod:far-1e5:data/meshes/bunny.obj);
+// anything else is a path -> load_mesh(spec). Throws std::invalid_argument for a malformed mod: spec.
 Scene load_scene(const std::string& spec);
 
 }  // namespace bxc
