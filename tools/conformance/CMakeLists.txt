@@ -9,6 +9,7 @@ find_package(Threads REQUIRED)
 add_library(brixel_conformance_core STATIC
   src/scene_file.cpp
   src/scene_procedural.cpp
+  src/scene_hard.cpp
   src/scene_modifiers.cpp
   src/random.cpp
   src/fit.cpp

@@ -205,8 +205,11 @@ Scene make_procedural(const std::string& name) {
     if (name == "wall") return wall();
     if (name == "smalltris") return smalltris();
     if (name.compare(0, 5, "blob-") == 0) return blob(name);
-    throw std::invalid_argument("unknown procedural scene 'proc:" + name +
-                                "' (known: proc:room, proc:spheres, proc:wall, proc:smalltris, proc:blob-N)");
+    std::vector<std::string> hard = hard_case_names();
+    if (std::find(hard.begin(), hard.end(), name) != hard.end()) return make_hard_case(name);
+    std::string known = "proc:room, proc:spheres, proc:wall, proc:smalltris, proc:blob-N";
+    for (const std::string& h : hard) known += ", proc:" + h;
+    throw std::invalid_argument("unknown procedural scene 'proc:" + name + "' (known: " + known + ")");
 }
 
 }  // namespace bxc

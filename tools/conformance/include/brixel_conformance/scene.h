@@ -67,8 +67,62 @@ std::vector<std::string> procedural_scene_names();
 //              converge to the same surface as N grows. The vertices are mirror-symmetric about the three
 //              coordinate planes (bounds centred exactly on 0) and suggested_voxel_size is a fixed 0.04
 //              (64 voxels = 2.56 around |p| <= 1.193), so fit_cascade gives every blob-N the same grid.
+// and every name of hard_case_names() (make_hard_case).
 // Throws std::invalid_argument for an unknown name, or a blob-N whose N is malformed or out of range.
 Scene make_procedural(const std::string& name);
+
+// Names of the hard cases (without "proc:"), each reachable as make_procedural(NAME) / "proc:NAME": messy
+// geometry the field must hold on. Separate from procedural_scene_names(). Every case is deterministic,
+// built in double and stored in float; "closed" parts are manifolds with every edge used once in each
+// direction unless the case says otherwise. Sizes in brixels (b = voxel / 7) and voxels (v) are at the
+// case's suggested_voxel_size, which fit_cascade uses (vs, world):
+//  thin-box           - closed box room (vs 0.1, camera inside) of six closed wall slabs 1/3 b thick, each
+//                       wound outward, overlapping at the room's edges, with a closed sphere (r 1) inside.
+//  thin-wall-tenth    - one closed slab 1/10 b thick, 4 x 4 world, tilted about two axes (vs 0.1).
+//  quad-open          - six single-sided open quads (zero thickness, 2 triangles), axis-aligned, tilted
+//                       and one on a voxel plane, 8-30 v across (vs 0.1).
+//  foliage            - 200 seeded crossed cards (two open quads crossing at 90 degrees), 1-4 v (vs 0.1).
+//  pillars            - a row of 10 closed square pillars 1/3 v wide, 30 v tall, half turned about y (vs 0.1).
+//  needles            - closed triangular prisms 1/10 b across, 25 v long, plus open needle triangles of
+//                       aspect 1000:1 (20 v long) (vs 0.1).
+//  flipped            - a closed icosphere (5120 triangles) with a seeded exact half reversed (vs 0.1).
+//  duplicated         - closed spheres and a box, every triangle twice, every tenth (i % 10 == 0) a third
+//                       time reversed (vs 0.1).
+//  fins               - four open quads sharing one edge (a 4-way non-manifold edge) and three open quads
+//                       meeting at one shared vertex only, 10-20 v (vs 0.1).
+//  boxes-touching     - closed boxes, vertices welded, meeting exactly along an edge and at a vertex
+//                       (non-manifold edge and vertex) (vs 0.1).
+//  coplanar-overlap   - pairs of coplanar quads of opposite winding, identical or overlapping by half
+//                       (z-fighting), axis-aligned and tilted (vs 0.1).
+//  interpenetrating   - closed spheres and boxes passing through each other (vs 0.1).
+//  huge-triangles     - a sphere and a box (fit_bounds: their bounds, vs 0.1) plus four open triangles
+//                       with vertices 100x the object's extent away that cross the cascade.
+//  slivers            - two closed cylinders (r 0.5, 40 v tall) of triangles of aspect 100:1 and 1000:1
+//                       (sides), caps fans of slivers (vs 0.1).
+//  t-junctions        - a closed box (4 world) whose faces and face halves are tessellated independently:
+//                       vertices on neighbours' edges, not shared (closed in space, not by index) (vs 0.1).
+//  zero-area          - degenerate triangles (three equal vertices, collinear ones, repeated indices) alone
+//                       in space, plus one closed sphere (vs 0.1).
+//  open-borders       - an open hemisphere (r 1.5) and an open cylinder without caps: open borders (vs 0.1).
+//  thin-shell         - concentric icospheres 1/3 b apart (r 2), outer facing out, inner facing in (vs 0.1).
+//  subvoxel           - 32 closed spheres and boxes 0.2-0.8 v across, 10 v apart (vs 0.1).
+//  far-1e4, far-1e5   - the closed base (spheres and a rotated box, vs 0.1) placed at (1, -2, 3) x 1e4 /
+//                       1e5 world (built in double relative to the offset, stored in float).
+//  scale-1e-4,        - the same base scaled by 1e-4 / 1e4 about the origin (vs 1e-5 / 1e3).
+//  scale-1e4
+//  mixed-winding-room - proc:room with a seeded exact third of its triangles reversed (camera inside; no
+//                       suggested voxel: fitted as proc:room, 8 / 60 world).
+//  stairs             - one closed staircase solid: 20 steps 1 b high and 2 v deep, 20 v wide (vs 0.1).
+//  fence              - a grid fence of closed square bars 1/2 b thick, 3 v apart, crossing (vs 0.1).
+//  voxel-aligned      - closed boxes whose faces lie exactly on voxel planes or on brixel planes of the
+//                       fitted grid, and an open quad on a voxel plane (vs 0.125, exact in binary).
+//  open-room          - a box room missing one wall (five single-sided faces, normals in), seen from
+//                       inside and outside, with a closed box inside (vs 0.1).
+std::vector<std::string> hard_case_names();
+
+// Make the hard case NAME (one of hard_case_names(), without "proc:"). Throws std::invalid_argument for
+// any other name.
+Scene make_hard_case(const std::string& name);
 
 // Names of the scene modifiers of load_scene's "mod:MODIFIER:SPEC":
 //  flip-half   - reverse the winding of a seeded random exact half (floor(n / 2)) of the triangles.
