@@ -18,6 +18,16 @@ target_compile_options(c99_header_test PRIVATE -std=c99 -pedantic -Werror -Wall)
 add_test(NAME c99_header_test COMMAND c99_header_test)
 set_tests_properties(c99_header_test PROPERTIES TIMEOUT 30)
 
+# ---- CPU: the hard-case scenes and the scene modifiers (tools/conformance, no GPU) -------------------
+if(TARGET brixel_conformance_core)
+  add_executable(hard_scenes_test hard_scenes_test.cpp)
+  target_link_libraries(hard_scenes_test PRIVATE brixel_conformance_core GTest::gtest_main)
+  target_compile_definitions(hard_scenes_test PRIVATE BRIXEL_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes")
+  target_compile_options(hard_scenes_test PRIVATE -Wall -Wextra)
+  add_test(NAME hard_scenes_test COMMAND hard_scenes_test)
+  set_tests_properties(hard_scenes_test PROPERTIES TIMEOUT 120)
+endif()
+
 # ---- GPU tests ---------------------------------------------------------------------------------------
 # Each runs with VK_INSTANCE_LAYERS unset (the headless helper enables validation itself and fails the
 # test on any validation message), holds the `gpu` lock so that two never share the device under
