@@ -1,13 +1,15 @@
 // brixel_cli.cpp - the `brixel` command line tool.
 //
-//   brixel conform MESH [--voxel-size S] [--rays N] [--seed K] [--json FILE] [--image FILE] [--cascades N]
+//   brixel conform MESH [--voxel-size S] [--voxel-scale K] [--rays N] [--seed K] [--json FILE] [--image FILE]
+//                       [--cascades N] [--max-bricks-per-update N] [--index-format uint16|uint32]
 //   brixel soak [--frames N] [--seed K] [--json FILE]   (tools/soak.h)
 //   brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N] [--exact-max-triangles N]
 //                     [--one-pass-trace] [--no-peers] [--no-accuracy] [--json FILE]   (tools/bench.h)
 //   brixel bench --sweep [--out DIR] [--repeat R] [--rays N] [--quick] [--no-peers] [--no-accuracy] [--no-plot]
 //                                                                   (tools/sweep.h)
 //
-// MESH is a mesh file (OBJ, PLY, OFF, glTF, ...) or proc:room|spheres|wall|smalltris. Bakes one 64^3
+// MESH is a mesh file (OBJ, PLY, OFF, glTF, ...), proc:NAME (room|spheres|wall|smalltris|blob-N or a hard
+// case) or mod:MODIFIER:MESH (scene.h). Bakes one 64^3
 // cascade (or N nested ones) on the Vulkan backend (headless device, validation on), measures it against Embree, prints a
 // summary with PASS/FAIL per bound of issue 2, writes JSON and a PNG of the traced field.
 // Exit status: 0 when the run completed (even if a bound failed), 1 on an error, 2 on bad arguments.
@@ -20,6 +22,7 @@
 #include <vector>
 
 #include "brixel_conformance/conform.h"
+#include "brixel_conformance/fit.h"
 #include "brixel_conformance/json.h"
 #include "brixel_conformance/vulkan_host.h"
 #include "bench.h"
@@ -36,11 +39,18 @@
 namespace {
 
 const char* kUsage =
-    "usage: brixel conform MESH [--voxel-size S] [--rays N] [--seed K] [--json FILE] [--image FILE]\n"
-    "                      [--cascades N] [--max-bricks-per-update N]\n"
-    "  MESH            mesh file (OBJ, PLY, OFF, glTF) or proc:room | proc:spheres | proc:wall | proc:smalltris\n"
+    "usage: brixel conform MESH [--voxel-size S] [--voxel-scale K] [--rays N] [--seed K] [--json FILE]\n"
+    "                      [--image FILE] [--cascades N] [--max-bricks-per-update N]\n"
+    "                      [--index-format uint16|uint32]\n"
+    "  MESH            mesh file (OBJ, PLY, OFF, glTF), proc:room | proc:spheres | proc:wall | proc:smalltris |\n"
+    "                  proc:blob-N | proc:HARD (a hard case: thin-box, foliage, ..., docs/conformance.md),\n"
+    "                  or mod:MODIFIER:MESH with MODIFIER one of flip-half, duplicate, far-1e4, far-1e5,\n"
+    "                  scale-1e-4, scale-1e4 (modifiers nest: mod:flip-half:mod:far-1e5:bunny.obj)\n"
     "  --voxel-size S  voxel edge in world units (default: fit the scene in one 64^3 cascade); with\n"
     "                  --cascades, of the coarsest cascade\n"
+    "  --voxel-scale K the voxel size (fitted, or --voxel-size) times K > 0 (default 1; 3: 3x coarser)\n"
+    "  --index-format F  uint32 (default) or uint16 indices for the bake's index buffer (uint16: an error\n"
+    "                  when an index is above 65535)\n"
     "  --cascades N    N static cascades (1..8, default 1) nested around the scene's centre: the coarsest is\n"
     "                  the one-cascade fit, each finer one has half the voxel size; 0 is the finest\n"
     "  --max-bricks-per-update N  brick budget of one update (default: sized to the scene); smaller\n"
@@ -166,6 +176,7 @@ void write_json(const std::string& path, const std::string& json) {
 
 struct Args {
     std::string mesh, json, image;
+    float voxel_scale = 1.0f;  // x the fitted (or given) voxel size
     bxc::ConformOptions options;
 };
 
@@ -176,6 +187,13 @@ Args parse_conform(int argc, char** argv) {
         const std::string& arg = args.arg();
         if (arg == "--voxel-size") {
             a.options.voxel_size = positive(arg, args.value());
+        } else if (arg == "--voxel-scale") {
+            a.voxel_scale = positive(arg, args.value());
+        } else if (arg == "--index-format") {
+            std::string f = args.value();
+            if (f == "uint16") a.options.bake.index_format = BX_INDEX_FORMAT_UINT16;
+            else if (f == "uint32") a.options.bake.index_format = BX_INDEX_FORMAT_UINT32;
+            else throw UsageError{"--index-format expects uint16 or uint32, got '" + f + "'"};
         } else if (arg == "--cascades") {
             a.options.cascades = integer_in(arg, args.value(), 1, BX_MAX_CASCADES);
         } else if (arg == "--max-bricks-per-update") {
@@ -199,8 +217,13 @@ Args parse_conform(int argc, char** argv) {
 
 int conform(const Args& a) {
     bxc::Scene scene = load_mesh(a.mesh);
+    bxc::ConformOptions options = a.options;
+    if (a.voxel_scale != 1.0f) {
+        options.voxel_size = bxc::fit_cascade(scene, options.voxel_size).voxel_size * a.voxel_scale;
+        std::cerr << "voxel size: " << options.voxel_size << " (x" << a.voxel_scale << ")\n";
+    }
     bxc::VulkanHeadless vk(/*enable_validation=*/true);
-    bxc::Measurement m = bxc::run_conformance(scene, vk.host(), a.options, &std::cerr);
+    bxc::Measurement m = bxc::run_conformance(scene, vk.host(), options, &std::cerr);
     bxc::print_summary(m, std::cout);
     write_json(a.json, bxc::to_json(m));
     if (!a.image.empty()) std::cout << "wrote " << a.image << "\n";

@@ -124,14 +124,32 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
     uint32_t tris = uint32_t(scene.triangle_count());
     uint32_t tris_all = uint32_t(std::min<uint64_t>(uint64_t(tris) * cascade_count, 0xFFFFFFFFull));
 
-    // Mesh buffers: float3 positions (stride 12), uint32 indices.
+    // Mesh buffers: float3 positions (stride 12), uint32 or uint16 indices (options_.index_format).
+    const bool uint16_indices = options_.index_format == BX_INDEX_FORMAT_UINT16;
+    if (!uint16_indices && options_.index_format != BX_INDEX_FORMAT_UINT32)
+        throw std::invalid_argument("BakeOptions.index_format must be BX_INDEX_FORMAT_UINT16 or _UINT32");
+    std::vector<uint16_t> indices16;
+    if (uint16_indices) {
+        indices16.reserve(scene.indices.size() + 1);
+        for (uint32_t i : scene.indices) {
+            if (i > 0xFFFFu)
+                throw std::invalid_argument("scene '" + scene.name + "' has index " + std::to_string(i) +
+                                            ", which does not fit 16-bit indices");
+            indices16.push_back(uint16_t(i));
+        }
+        if (indices16.size() % 2) indices16.push_back(0);  // uploads are whole 4-byte words
+    }
     vertices_ = create_buffer(scene.positions.size() * 12, BX_BUFFER_USAGE_STORAGE, "conformance vertices");
-    indices_ = create_buffer(scene.indices.size() * 4, BX_BUFFER_USAGE_STORAGE, "conformance indices");
+    indices_ = create_buffer(uint16_indices ? indices16.size() * 2 : scene.indices.size() * 4,
+                             BX_BUFFER_USAGE_STORAGE, "conformance indices");
     std::vector<float> packed(scene.positions.size() * 3);
     for (size_t i = 0; i < scene.positions.size(); ++i)
         for (int k = 0; k < 3; ++k) packed[3 * i + k] = scene.positions[i][k];
     upload(vertices_, packed.data(), packed.size() * 4);
-    upload(indices_, scene.indices.data(), scene.indices.size() * 4);
+    if (uint16_indices)
+        upload(indices_, indices16.data(), indices16.size() * 2);
+    else
+        upload(indices_, scene.indices.data(), scene.indices.size() * 4);
 
     bx_context_desc desc;
     bx_context_desc_defaults(&desc);
@@ -178,7 +196,7 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
     inst.vertex_format = BX_VERTEX_FORMAT_FLOAT3;
     inst.index_buffer = indices_;
     inst.index_offset = 0;
-    inst.index_format = BX_INDEX_FORMAT_UINT32;
+    inst.index_format = options_.index_format;
     inst.triangle_count = tris;
     const float identity[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
     std::memcpy(inst.transform, identity, sizeof identity);
