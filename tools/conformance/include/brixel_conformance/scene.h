@@ -79,8 +79,8 @@ Scene make_procedural(const std::string& name);
 //  thin-box           - closed box room (vs 0.1, camera inside) of six closed wall slabs 1/3 b thick, each
 //                       wound outward, overlapping at the room's edges, with a closed sphere (r 1) inside.
 //  thin-wall-tenth    - one closed slab 1/10 b thick, 4 x 4 world, tilted about two axes (vs 0.1).
-//  quad-open          - six single-sided open quads (zero thickness, 2 triangles), axis-aligned, tilted
-//                       and one on a voxel plane, 8-30 v across (vs 0.1).
+//  quad-open          - six single-sided open quads (zero thickness, 2 triangles each), axis-aligned and
+//                       tilted, 0.8-30 v across (vs 0.1).
 //  foliage            - 200 seeded crossed cards (two open quads crossing at 90 degrees), 1-4 v (vs 0.1).
 //  pillars            - a row of 10 closed square pillars 1/3 v wide, 30 v tall, half turned about y (vs 0.1).
 //  needles            - closed triangular prisms 1/10 b across, 25 v long, plus open needle triangles of
@@ -90,8 +90,8 @@ Scene make_procedural(const std::string& name);
 //                       time reversed (vs 0.1).
 //  fins               - four open quads sharing one edge (a 4-way non-manifold edge) and three open quads
 //                       meeting at one shared vertex only, 10-20 v (vs 0.1).
-//  boxes-touching     - closed boxes, vertices welded, meeting exactly along an edge and at a vertex
-//                       (non-manifold edge and vertex) (vs 0.1).
+//  boxes-touching     - closed unit boxes, vertices welded, meeting exactly along an edge, at a vertex
+//                       and on a whole face (non-manifold edge and vertex, internal faces) (vs 0.1).
 //  coplanar-overlap   - pairs of coplanar quads of opposite winding, identical or overlapping by half
 //                       (z-fighting), axis-aligned and tilted (vs 0.1).
 //  interpenetrating   - closed spheres and boxes passing through each other (vs 0.1).
