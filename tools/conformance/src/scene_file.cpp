@@ -1,9 +1,12 @@
 // scene_file.cpp - mesh files through assimp, every mesh with its accumulated node transform.
+#include <algorithm>
 #include <array>
 #include <cstring>
 #include <map>
 #include <stdexcept>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
@@ -12,6 +15,7 @@
 #include <glm/glm.hpp>
 
 #include "brixel_conformance/scene.h"
+#include "scene_builder.h"
 
 namespace bxc {
 namespace {
@@ -49,8 +53,19 @@ Scene load_mesh(const std::string& path) {
 }
 
 Scene load_scene(const std::string& spec) {
-    const std::string prefix = "proc:";
+    const std::string prefix = "proc:", mod = "mod:";
     if (spec.compare(0, prefix.size(), prefix) == 0) return make_procedural(spec.substr(prefix.size()));
+    if (spec.compare(0, mod.size(), mod) == 0) {
+        size_t colon = spec.find(':', mod.size());
+        if (colon == std::string::npos || colon == mod.size() || colon + 1 == spec.size())
+            throw std::invalid_argument("bad scene spec '" + spec + "' (expected mod:MODIFIER:SPEC)");
+        std::string modifier = spec.substr(mod.size(), colon - mod.size());
+        std::vector<std::string> known = modifier_names();
+        if (std::find(known.begin(), known.end(), modifier) == known.end()) throw unknown_modifier(modifier);
+        Scene scene = apply_modifier(modifier, load_scene(spec.substr(colon + 1)));
+        scene.name = spec;
+        return scene;
+    }
     return load_mesh(spec);
 }
 
@@ -90,6 +105,11 @@ bool closed_consistent(const Scene& scene) {
         if (rev == edges.end()) return false;
     }
     return true;
+}
+
+Aabb scene_fit_bounds(const Scene& scene) {
+    if (scene.indices.empty()) throw std::invalid_argument("scene '" + scene.name + "' is empty");
+    return scene.fit_bounds ? *scene.fit_bounds : scene_bounds(scene);
 }
 
 }  // namespace bxc
