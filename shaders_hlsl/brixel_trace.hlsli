@@ -9,9 +9,14 @@
 // +3 tree, +4 atlas (sampled image, read with Load; no sampler).
 //
 // The stored field is the locally oriented distance (positive on the side the nearest triangle faces).
-// A hit is a zero crossing of the trilinearly interpolated field inside a brixel cell whose corners show a
-// genuine surface (mixed signs and a gradient close to 1); sign flips caused by open borders or
-// inconsistently oriented neighbours have a much steeper gradient and are skipped.
+// A ray stops at the first of two kinds of hit (docs/tracing.md):
+//  - a zero crossing of the trilinearly interpolated field inside a brixel cell whose corners show a
+//    genuine surface (mixed signs and a gradient close to 1); sign flips caused by open borders or
+//    inconsistently oriented neighbours have a much steeper gradient and are skipped;
+//  - where the sign says nothing (features thinner than a brixel, inconsistent winding, open sheets), a
+//    hit on the unsigned field |d|: once |d| has fallen to BX_TRACE_NEAR_BRIXELS along the ray, one Newton
+//    step of |d| from there predicts where the ray meets the surface; the prediction is a hit if |d| along
+//    the ray then gets below BX_TRACE_HIT_BRIXELS before the ray is a brixel past it.
 #ifndef BRIXEL_TRACE_HLSLI
 #define BRIXEL_TRACE_HLSLI
 
@@ -40,10 +45,31 @@ struct bx_trace_result {
 
 // Largest gradient (brixels per brixel) a cell may show and still count as a real surface crossing.
 #define BX_TRACE_MAX_GRADIENT 1.6f
+// Largest gradient of |d| (brixels per brixel) at right angles to the signed field's gradient that a
+// crossing may show: more is a sign flip between triangles wound opposite ways, not a surface.
+#define BX_TRACE_FLIP_GRADIENT 0.3f
 // Bisection steps for the zero crossing inside a bracket of a quarter cell, followed by one linear
 // interpolation: 3 steps leave a bracket of 1/32 brixel in which the trilinear field is nearly linear
 // (the dt figures of the conformance scenes are the same as with 12 plain bisection steps).
 #define BX_TRACE_BISECTIONS 3
+// The unsigned hit (brixels of |d|). The Newton step starts where |d| along the ray first falls to
+// BX_TRACE_NEAR_BRIXELS: far enough from the surface that the brixel cell there rarely holds surface, so
+// its trilinear |d| is the smooth distance and one step lands on a plane exactly. It is a hit where |d|
+// then falls below BX_TRACE_HIT_BRIXELS: the trilinear |d| over a surface is at most half a brixel (a
+// plane halfway between two sample planes) plus the R8 code's 0.03.
+#define BX_TRACE_NEAR_BRIXELS 1.5f
+#define BX_TRACE_HIT_BRIXELS 0.6f
+#define BX_TRACE_CLEAN_BRIXELS 0.9f
+// A Newton step is taken only while the ray approaches the surface at least this steeply (|d| falls by
+// this many brixels per brixel along the ray, the cosine of the angle to the normal): grazing rays wait
+// until |d| itself is lower.
+#define BX_TRACE_MIN_APPROACH 0.05f
+// The prediction is judged where the ray is BX_TRACE_DECIDE_BRIXELS past it (brixels of |d| at the approach
+// slope): a surface the ray crossed turns the gradient of |d| around (it points away from the surface on
+// both sides), while beside a smooth surface the ray only passes close to, the gradient has turned by
+// little. It is a hit if |d| got below BX_TRACE_HIT_BRIXELS and the gradient turned by over 90 degrees.
+#define BX_TRACE_DECIDE_BRIXELS 2.0f
+#define BX_TRACE_TURN_COS 0.5f
 
 float3 bx_safe_inverse(float3 d)
 {
@@ -165,8 +191,8 @@ float3 bx_cell_after(float3 qo, float3 qd, float t, float eps_t)
 // through the brixel cells of the brick the walk entered. On SIMD hardware a nested loop (walk, then a
 // march inside) runs its inner loop for the lanes in a brick while the others wait; one flat loop keeps
 // every lane busy with its own next step.
-bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, float t0, float t1,
-                     uint3 atlas_bricks, uint max_iterations, uint trip_limit, inout uint iterations,
+bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, float t0, float t1, float t_origin,
+                     uint3 atlas_bricks, uint max_iterations, uint trip_limit, inout uint iterations, inout bool leaving,
                      inout bool complete, out bool stopped, out float t_stop, out float t_hit, out float3 normal,
                      out uint brick)
 {
@@ -208,12 +234,30 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
     // Set when the march breaks out at a hit: the cell is then `held` (corners a, b), entered at tc. Nothing
     // else is kept for it, so the loop carries no state that only its last trip needs.
     bool hit = false;
+    // The unsigned hit, while `pending`: the predicted hit t_pred (its normal and brick), the parameter
+    // t_decide at which it is judged and the lowest |d| seen along the ray since the prediction.
+    bool pending = false, unsigned_hit = false;
+    float t_pred = 0.0f, t_decide = 0.0f, u_min = 0.0f;
+    float t_umin = 0.0f, u_pred = 1e30f;  // where |d| was lowest; |d| at t_pred once the march passed it
+    float3 n_pred = float3(0.0f, 0.0f, 0.0f);
+    float3 g_last = float3(0.0f, 0.0f, 0.0f);  // gradient of |d| where the march last left a cell
+    bool approaching = false;                   // |d| was still falling there
+    uint brick_pred = BX_INVALID_BRICK;
+    // Set for the first cell of a brick the walk entered from a voxel without a brick, past t_origin.
+    bool entered = false;
+    bool first_march = leaving;  // the walk is `leaving` only if it starts inside its first brick's box
     while (in_brick || t <= t_end) {
         if (iterations >= max_iterations) {
             complete = false;
             break;
         }
-        if (!in_brick && iterations >= trip_limit) {
+        if (!in_brick && pending && t >= t_decide) {
+            // The walk left the bricks around the prediction: judge it by where the march last was.
+            unsigned_hit = u_min <= BX_TRACE_HIT_BRIXELS && (approaching || dot(normalize(g_last), normalize(n_pred)) < BX_TRACE_TURN_COS);
+            pending = false;
+            if (unsigned_hit) break;
+        }
+        if (!in_brick && !pending && iterations >= trip_limit) {
             stopped = true;
             t_stop = t;
             break;
@@ -294,6 +338,11 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
                         origin = (int3)bx_brick_origin_fast(entry, atlas_bricks, inv_atlas);
                         tc = ta;
                         tb = tz;
+                        uint3 vp = bx_voxel_after(o, d, ta, -2.0f * eps_t);
+                        entered = ta > t_origin + eps_t &&
+                                  bx_voxel_map[info.voxel_map_offset + bx_voxel_index(bx_storage_voxel(vp, info.voxel_offset))] >= BX_INVALID_BRICK;
+                        leaving = leaving && (!first_march || ta <= t_origin + eps_t);
+                        first_march = false;
                         tv = next;
                         // The first cell's lower z face, read in this trip.
                         at = bx_cell_after(qo, qd, tc, eps_t) - float3(0.0f, 0.0f, 1.0f);
@@ -332,11 +381,98 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
             bool any_neg = any(a <= 0.0f) || any(b <= 0.0f);
             bx_cell_poly cp = bx_cell_poly_of(a, b);
             float3 g = bx_cell_gradient(cp, float3(0.5f, 0.5f, 0.5f));  // at the cell's centre
-            if (any_pos && any_neg && dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT) {
+            float3 p0 = qo + qd * tc - cell, dp = qd * (t_out - tc);
+            // The unsigned field |d|: the signed one itself where the corners agree in sign, else the
+            // trilinear field of the corners' magnitudes.
+            bool mixed = any_pos && any_neg;
+            bx_cell_poly up = mixed ? bx_cell_poly_of(abs(a), abs(b)) : cp;
+            // Where the surface crosses the cell, |d| grows along the signed field's gradient (or not at
+            // all, a plane through the centre); where the sign flips only because neighbouring triangles
+            // face opposite ways, |d| grows across the flip, at right angles to it.
+            float3 across = cross(bx_cell_gradient(up, float3(0.5f, 0.5f, 0.5f)), g);
+            bool flip_only = dot(across, across) > BX_TRACE_FLIP_GRADIENT * BX_TRACE_FLIP_GRADIENT * dot(g, g);
+            if (mixed && !flip_only && dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT) {
                 float4 bracket;
-                if (bx_first_crossing(bx_cell_cubic(cp, qo + qd * tc - cell, qd * (t_out - tc)), bracket)) {
+                if (bx_first_crossing(bx_cell_cubic(cp, p0, dp), bracket)) {
                     hit = true;
                     break;
+                }
+            }
+            // |d| along the segment, at s = 0, 1/4, .. 1.
+            float4 uc = bx_cell_cubic(up, p0, dp);
+            if (!mixed && !any_pos) uc = -uc;
+            float u0 = uc.x, u1 = bx_cubic(uc, 0.25f), u2 = bx_cubic(uc, 0.5f), u3 = bx_cubic(uc, 0.75f);
+            float u4 = uc.x + uc.y + uc.z + uc.w;
+            float seg = t_out - tc;
+            leaving = leaving && max(max(u0, u1), max(max(u2, u3), u4)) <= BX_TRACE_NEAR_BRIXELS;
+            if (!pending && entered && u0 <= BX_TRACE_HIT_BRIXELS && u1 > u0 && seg > 0.0f) {
+                // The ray entered the brick from a voxel that holds no surface (no brick) and |d| only rises
+                // across the first cell: a surface within a brixel of the voxel face, crossed inside this
+                // cell between two samples that both lie on the ray's side of it (a sheet, or the near
+                // face of a thin feature). |d| at the entry is its distance; the gradient on the far side of
+                // the cell gives the angle the ray meets it at.
+                float3 gf = bx_cell_gradient(up, saturate(p0 + dp));
+                float k = abs(dot(gf, dp)) / max(length(gf), 1e-30f);  // brixels of |d| per unit of s
+                if (k >= BX_TRACE_MIN_APPROACH * length(dp)) {
+                    unsigned_hit = true;
+                    t_pred = tc + seg * u0 / k;
+                    n_pred = (!mixed && !any_pos) ? -gf : gf;
+                    brick_pred = brick;
+                    break;
+                }
+            }
+            entered = false;
+            if (!leaving && seg > 0.0f) {
+                // The prediction is made from the last of the points s = 0, 1/4, 1/2, 3/4 where |d| is
+                // falling and between BX_TRACE_CLEAN_BRIXELS and BX_TRACE_NEAR_BRIXELS (the closest point
+                // whose cell is still clear of the surface, so the step is the most accurate); a ray that
+                // enters a brick already closer than that is predicted from its first falling point.
+                // (Written out: local arrays miscompile on lavapipe, docs/shaders.md.)
+                bool f0 = u0 <= BX_TRACE_NEAR_BRIXELS && u1 < u0, f1 = u1 <= BX_TRACE_NEAR_BRIXELS && u2 < u1;
+                bool f2 = u2 <= BX_TRACE_NEAR_BRIXELS && u3 < u2, f3 = u3 <= BX_TRACE_NEAR_BRIXELS && u4 < u3;
+                bool h0 = f0 && u0 >= BX_TRACE_CLEAN_BRIXELS, h1 = f1 && u1 >= BX_TRACE_CLEAN_BRIXELS;
+                bool h2 = f2 && u2 >= BX_TRACE_CLEAN_BRIXELS, h3 = f3 && u3 >= BX_TRACE_CLEAN_BRIXELS;
+                bool high = h0 || h1 || h2 || h3;
+                bool low = !pending && (f0 || f1 || f2 || f3);
+                if (high || low) {
+                    float s = high ? (h3 ? 0.75f : (h2 ? 0.5f : (h1 ? 0.25f : 0.0f)))
+                                   : (f0 ? 0.0f : (f1 ? 0.25f : (f2 ? 0.5f : 0.75f)));
+                    float us = bx_cubic(uc, s);
+                    float du = uc.y + s * (2.0f * uc.z + 3.0f * s * uc.w);  // d|d|/ds there
+                    if (-du >= BX_TRACE_MIN_APPROACH * length(dp)) {
+                        float slope = -du / seg;  // brixels of |d| per unit of t
+                        float3 gp = bx_cell_gradient(up, saturate(p0 + dp * s));
+                        gp = (!mixed && !any_pos) ? -gp : gp;
+                        if (!pending || us < u_min) {
+                            u_min = us;
+                            t_umin = tc + seg * s;
+                        }
+                        u_pred = 1e30f;
+                        pending = true;
+                        t_pred = tc + seg * s + us / slope;
+                        t_decide = t_pred + BX_TRACE_DECIDE_BRIXELS / slope;
+                        n_pred = dot(gp, gp) > 0.0f ? gp : -qd;
+                        brick_pred = brick;
+                    }
+                }
+            }
+            if (pending) {
+                // The lowest |d| so far and where it was (to the quarter cell), and |d| at the prediction.
+                float um = min(min(u0, u1), min(min(u2, u3), u4));
+                if (um < u_min) {
+                    u_min = um;
+                    float sm = u0 == um ? 0.0f : (u1 == um ? 0.25f : (u2 == um ? 0.5f : (u3 == um ? 0.75f : 1.0f)));
+                    t_umin = tc + seg * sm;
+                }
+                if (t_pred >= tc && t_pred <= t_out) u_pred = bx_cubic(uc, saturate((t_pred - tc) / max(seg, 1e-30f)));
+                float s_d = t_out >= t_decide ? saturate((t_decide - tc) / max(seg, 1e-30f)) : 1.0f;
+                g_last = bx_cell_gradient(up, saturate(p0 + dp * s_d));
+                g_last = (!mixed && !any_pos) ? -g_last : g_last;
+                approaching = u4 < u3;
+                if (t_out >= t_decide) {
+                    unsigned_hit = u_min <= BX_TRACE_HIT_BRIXELS && dot(normalize(g_last), normalize(n_pred)) < BX_TRACE_TURN_COS;
+                    pending = false;
+                    if (unsigned_hit) break;
                 }
             }
             tc = t_out + eps_t;
@@ -345,6 +481,19 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
                 t = tv + eps_t;
             }
         }
+    }
+    // The walk ended before the prediction could be judged (the ray left the cascade, or reached t1):
+    // judged as where it left the bricks.
+    if (pending)
+        unsigned_hit = u_min <= BX_TRACE_HIT_BRIXELS && (approaching || dot(normalize(g_last), normalize(n_pred)) < BX_TRACE_TURN_COS);
+    if (!hit && unsigned_hit && t_pred <= t1) {
+        // The prediction, unless the march saw the ray far from any surface there (a grazing ray whose
+        // step overshot): then the closest approach.
+        t_hit = u_pred <= BX_TRACE_HIT_BRIXELS || u_pred == 1e30f ? t_pred : t_umin;
+        normal = normalize(n_pred);
+        if (dot(normal, d) > 0.0f) normal = -normal;
+        brick = brick_pred;
+        return true;
     }
     if (!hit) {
         brick = BX_INVALID_BRICK;
@@ -433,18 +582,24 @@ bool bx_trace_continue(float3 origin, float3 direction, float t_min, float t_max
         uint k0 = (s.flags & BX_TRACE_STATE_SECOND_PIECE) != 0u ? 1u : 0u;
         for (uint k = k0; k < (has_cover ? 2u : 1u); ++k) {  // no second trip when there is one piece
             float2 piece = k == 0u ? first : second;
+            float t_origin = piece.x;
+            bool resumed = s.t > piece.x;
             piece.x = max(piece.x, s.t);  // where a stopped walk goes on
+            // A walk from where the ray starts begins `leaving` (see bx_walk_cascade); a stopped one goes on
+            // as it stopped.
+            bool leaving = resumed ? (s.flags & BX_TRACE_STATE_LEAVING) != 0u : t_origin <= t_min;
             piece.y = min(piece.y, t_best);
             if (piece.x > piece.y) continue;
             bool stopped;
             float t_stop, t_hit;
             float3 n;
             uint brick;
-            bool hit = bx_walk_cascade(info, o, d, inv_d, piece.x, piece.y, atlas_bricks, max_iterations, trip_limit,
-                                       s.iterations, complete, stopped, t_stop, t_hit, n, brick);
+            bool hit = bx_walk_cascade(info, o, d, inv_d, piece.x, piece.y, t_origin, atlas_bricks, max_iterations,
+                                       trip_limit, s.iterations, leaving, complete, stopped, t_stop, t_hit, n, brick);
             if (stopped) {
                 s.t = t_stop;
-                s.flags = (k == 1u ? BX_TRACE_STATE_SECOND_PIECE : 0u) | (complete ? BX_TRACE_STATE_COMPLETE : 0u);
+                s.flags = (k == 1u ? BX_TRACE_STATE_SECOND_PIECE : 0u) | (complete ? BX_TRACE_STATE_COMPLETE : 0u) |
+                          (leaving ? BX_TRACE_STATE_LEAVING : 0u);
                 return false;
             }
             if (hit) {

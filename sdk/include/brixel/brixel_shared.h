@@ -147,6 +147,7 @@ struct bx_trace_state {
 };
 #define BX_TRACE_STATE_SECOND_PIECE 1u  /* walking the part of the cascade after the covered span */
 #define BX_TRACE_STATE_COMPLETE 2u      /* the cascade's walk has met no unbuilt voxel and no step limit */
+#define BX_TRACE_STATE_LEAVING 4u       /* the walk is still near the surface the ray starts on (no unsigned hits) */
 
 /* Wavefront trace scratch (bx_trace_scratch_bytes): a header of BX_TRACE_HEADER_WORDS uints, then
  * ray_count bx_trace_state and two queues of ray_count ray indices, each at the storage buffer offset
