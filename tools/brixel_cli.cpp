@@ -14,6 +14,7 @@
 // summary with PASS/FAIL per bound of issue 2, writes JSON and a PNG of the traced field.
 // Exit status: 0 when the run completed (even if a bound failed), 1 on an error, 2 on bad arguments.
 #include <cerrno>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <exception>
@@ -39,7 +40,8 @@
 namespace {
 
 const char* kUsage =
-    "usage: brixel conform MESH [--voxel-size S] [--voxel-scale K] [--rays N] [--seed K] [--json FILE]\n"
+    "usage: brixel conform MESH [--voxel-size S] [--voxel-scale K] [--rays N] [--seed K | --seeds A,B,..]\n"
+    "                      [--json FILE]\n"
     "                      [--image FILE] [--cascades N] [--max-bricks-per-update N]\n"
     "                      [--index-format uint16|uint32]\n"
     "  MESH            mesh file (OBJ, PLY, OFF, glTF), proc:room | proc:spheres | proc:wall | proc:smalltris |\n"
@@ -57,6 +59,7 @@ const char* kUsage =
     "                  budgets defer work to later updates\n"
     "  --rays N        measurement rays (default 20000)\n"
     "  --seed K        ray seed (default 1)\n"
+    "  --seeds A,B,..  several ray seeds on one bake: one summary each (the JSON is then an array)\n"
     "  --json FILE     write the measurement as JSON\n"
     "  --image FILE    write a PNG of the traced field (normals as colours)\n"
     "usage: brixel soak [--frames N] [--seed K] [--json FILE]\n"
@@ -177,6 +180,7 @@ void write_json(const std::string& path, const std::string& json) {
 struct Args {
     std::string mesh, json, image;
     float voxel_scale = 1.0f;  // x the fitted (or given) voxel size
+    std::vector<uint64_t> seeds;  // --seeds; empty: options.seed alone
     bxc::ConformOptions options;
 };
 
@@ -202,6 +206,14 @@ Args parse_conform(int argc, char** argv) {
             a.options.rays = integer_in(arg, args.value(), 1, 100000000);
         } else if (arg == "--seed") {
             a.options.seed = uint64_t(parse_number(arg, args.value(), true));
+        } else if (arg == "--seeds") {
+            std::string list = args.value();
+            a.seeds.clear();
+            for (size_t at = 0; at <= list.size();) {
+                size_t comma = std::min(list.find(',', at), list.size());
+                a.seeds.push_back(uint64_t(parse_number(arg, list.substr(at, comma - at), true)));
+                at = comma + 1;
+            }
         } else if (arg == "--json") {
             a.json = args.value();
         } else if (arg == "--image") {
@@ -223,9 +235,15 @@ int conform(const Args& a) {
         std::cerr << "voxel size: " << options.voxel_size << " (x" << a.voxel_scale << ")\n";
     }
     bxc::VulkanHeadless vk(/*enable_validation=*/true);
-    bxc::Measurement m = bxc::run_conformance(scene, vk.host(), options, &std::cerr);
-    bxc::print_summary(m, std::cout);
-    write_json(a.json, bxc::to_json(m));
+    std::vector<uint64_t> seeds = a.seeds.empty() ? std::vector<uint64_t>{options.seed} : a.seeds;
+    std::vector<bxc::Measurement> ms = bxc::run_conformance_seeds(scene, vk.host(), options, seeds, &std::cerr);
+    std::string json = ms.size() == 1 ? bxc::to_json(ms[0]) : "[\n";
+    for (size_t i = 0; i < ms.size(); ++i) {
+        if (ms.size() > 1) std::cout << (i ? "\n" : "") << "seed        " << ms[i].seed << "\n";
+        bxc::print_summary(ms[i], std::cout);
+        if (ms.size() > 1) json += bxc::to_json(ms[i]) + (i + 1 < ms.size() ? ",\n" : "\n]\n");
+    }
+    write_json(a.json, json);
     if (!a.image.empty()) std::cout << "wrote " << a.image << "\n";
     return 0;
 }

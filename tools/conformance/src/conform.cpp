@@ -29,7 +29,13 @@ std::string fmt(double v, const char* f = "%.4f") {
 
 Measurement run_conformance(const Scene& scene, const GpuHost& host, const ConformOptions& options,
                             std::ostream* log) {
+    return run_conformance_seeds(scene, host, options, {options.seed}, log).front();
+}
+
+std::vector<Measurement> run_conformance_seeds(const Scene& scene, const GpuHost& host, const ConformOptions& options,
+                                               const std::vector<uint64_t>& seeds, std::ostream* log) {
     if (options.rays == 0) throw std::invalid_argument("--rays must be > 0");
+    if (seeds.empty()) throw std::invalid_argument("no ray seed given");
     Clock::time_point t0 = Clock::now();
     std::vector<CascadeFit> fits = fit_cascades(scene, options.voxel_size, options.cascades);
     GroundTruth truth(scene);
@@ -62,7 +68,7 @@ Measurement run_conformance(const Scene& scene, const GpuHost& host, const Confo
     m.gpu_bytes = rb.gpu_bytes;
     m.bake_ms = rb.bake_ms;
     m.timing_source = rb.gpu_timestamps ? "gpu_timestamps" : "wall_clock";
-    m.seed = uint32_t(options.seed);
+
     m.updates = rb.updates;
     m.stat_references = rb.references;
     m.stat_references_deferred = rb.references_deferred;
@@ -71,25 +77,6 @@ Measurement run_conformance(const Scene& scene, const GpuHost& host, const Confo
     m.stat_bricks_freed = rb.bricks_freed;
     m.device = host.device_name;
     m.cascade_count = uint32_t(grids.size());
-
-    t0 = Clock::now();
-    std::vector<bx_ray> rays = make_rays(scene, truth, grid, options.rays, options.seed);
-    std::vector<RayTruth> ray_truth = classify_rays(truth, rays, grids);
-    std::vector<bx_hit> hits = field.trace(rays, &m.trace_ms);
-    m.rays = measure_rays(rays, ray_truth, hits, grids);
-    if (log) *log << "rays: " << rays.size() << " traced and classified (" << fmt(seconds_since(t0), "%.2f") << " s)\n";
-
-    // Surface rays: their own seed stream, their own trace (trace_ms stays the measurement rays').
-    t0 = Clock::now();
-    uint32_t surface_count = options.surface_rays ? options.surface_rays : std::max(1u, options.rays / 4);
-    std::vector<SurfaceRay> surface = make_surface_rays(scene, grid, surface_count, options.seed ^ 0x5355524641434500ull);
-    std::vector<bx_ray> surface_rays = surface_bx_rays(surface);
-    std::vector<RayTruth> surface_truth = classify_surface_rays(truth, surface, grid);
-    std::vector<bx_hit> surface_hits = field.trace(surface_rays, nullptr);
-    m.surface_rays = measure_rays(surface_rays, surface_truth, surface_hits, grids);
-    m.closed_consistent = closed_consistent(scene);
-    if (log) *log << "surface rays: " << surface.size() << " traced and classified (" << fmt(seconds_since(t0), "%.2f")
-                  << " s)\n";
 
     t0 = Clock::now();
     std::vector<FieldView> views;
@@ -125,8 +112,35 @@ Measurement run_conformance(const Scene& scene, const GpuHost& host, const Confo
             *log << "image: " << options.image_path << " (" << hit << " of " << cam.rays.size() << " camera rays hit)\n";
         }
     }
+    m.closed_consistent = closed_consistent(scene);
     m.validation_errors = host.validation_messages ? host.validation_messages(host.user) : 0;
-    return m;
+
+    std::vector<Measurement> out;
+    for (uint64_t seed : seeds) {
+        out.push_back(m);
+        Measurement& ms = out.back();
+        ms.seed = uint32_t(seed);
+        t0 = Clock::now();
+        std::vector<bx_ray> rays = make_rays(scene, truth, grid, options.rays, seed);
+        std::vector<RayTruth> ray_truth = classify_rays(truth, rays, grids);
+        std::vector<bx_hit> hits = field.trace(rays, &ms.trace_ms);
+        ms.rays = measure_rays(rays, ray_truth, hits, grids);
+        if (log) *log << "rays: " << rays.size() << " traced and classified (" << fmt(seconds_since(t0), "%.2f") << " s)\n";
+
+        // Surface rays: their own seed stream, their own trace (trace_ms stays the measurement rays').
+        t0 = Clock::now();
+        uint32_t surface_count = options.surface_rays ? options.surface_rays : std::max(1u, options.rays / 4);
+        std::vector<SurfaceRay> surface = make_surface_rays(scene, grid, surface_count, seed ^ 0x5355524641434500ull);
+        std::vector<bx_ray> surface_rays = surface_bx_rays(surface);
+        std::vector<RayTruth> surface_truth = classify_surface_rays(truth, surface, grid);
+        std::vector<bx_hit> surface_hits = field.trace(surface_rays, nullptr);
+        ms.surface_rays = measure_rays(surface_rays, surface_truth, surface_hits, grids);
+        if (log) *log << "surface rays: " << surface.size() << " traced and classified (" << fmt(seconds_since(t0), "%.2f")
+                      << " s)\n";
+
+        ms.validation_errors = host.validation_messages ? host.validation_messages(host.user) : 0;
+    }
+    return out;
 }
 
 void print_summary(const Measurement& m, std::ostream& out) {

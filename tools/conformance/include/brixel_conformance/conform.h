@@ -34,6 +34,13 @@ struct ConformOptions {
 Measurement run_conformance(const Scene& scene, const GpuHost& host, const ConformOptions& options,
                             std::ostream* log);
 
+// The same measurement for several ray seeds on one bake: one Measurement per seed, in the order given.
+// The bake, the distances, the picture and the validation count are the same in each; the rays and
+// surface rays are each seed's (options.seed is ignored). Throws std::invalid_argument when seeds is
+// empty.
+std::vector<Measurement> run_conformance_seeds(const Scene& scene, const GpuHost& host, const ConformOptions& options,
+                                               const std::vector<uint64_t>& seeds, std::ostream* log);
+
 // The short human summary with PASS/FAIL per bound.
 void print_summary(const Measurement& m, std::ostream& out);
 
