@@ -130,6 +130,13 @@ bx_cell_poly bx_cell_poly_of(float4 lo, float4 hi)
     return c;
 }
 
+// The field's value at f.
+float bx_cell_value(bx_cell_poly c, float3 f)
+{
+    return c.e0 + c.ex * f.x + c.ey * f.y + c.ez * f.z + (c.exy + c.exyz * f.z) * f.x * f.y + c.exz * f.x * f.z +
+           c.eyz * f.y * f.z;
+}
+
 // The field's gradient at f.
 float3 bx_cell_gradient(bx_cell_poly c, float3 f)
 {
@@ -240,24 +247,25 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
     float t_pred = 0.0f, t_decide = 0.0f, u_min = 0.0f;
     float t_umin = 0.0f, u_pred = 1e30f;  // where |d| was lowest; |d| at t_pred once the march passed it
     float3 n_pred = float3(0.0f, 0.0f, 0.0f);
-    float3 g_last = float3(0.0f, 0.0f, 0.0f);  // gradient of |d| where the march last left a cell
+    float cos_last = 1.0f;  // cosine between the gradient of |d| where the march last left a cell and n_pred
     bool approaching = false;                   // |d| was still falling there
     uint brick_pred = BX_INVALID_BRICK;
     // Set for the first cell of a brick the walk entered from a voxel without a brick, past t_origin.
     bool entered = false;
     bool first_march = leaving;  // the walk is `leaving` only if it starts inside its first brick's box
-    while (in_brick || t <= t_end) {
+    bool march_first = false;    // the cell tested next is the first of a brick's march
+    float u_prev = 0.0f;         // |d| where the march left the cell before (where this one begins)
+    while ((in_brick || t <= t_end) && !unsigned_hit) {
         if (iterations >= max_iterations) {
             complete = false;
             break;
         }
         if (!in_brick && pending && t >= t_decide) {
             // The walk left the bricks around the prediction: judge it by where the march last was.
-            unsigned_hit = u_min <= BX_TRACE_HIT_BRIXELS && (approaching || dot(normalize(g_last), normalize(n_pred)) < BX_TRACE_TURN_COS);
+            unsigned_hit = u_min <= BX_TRACE_HIT_BRIXELS && (approaching || cos_last < BX_TRACE_TURN_COS);
             pending = false;
-            if (unsigned_hit) break;
         }
-        if (!in_brick && !pending && iterations >= trip_limit) {
+        if (!in_brick && !pending && !unsigned_hit && iterations >= trip_limit) {
             stopped = true;
             t_stop = t;
             break;
@@ -343,6 +351,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
                                   bx_voxel_map[info.voxel_map_offset + bx_voxel_index(bx_storage_voxel(vp, info.voxel_offset))] >= BX_INVALID_BRICK;
                         leaving = leaving && (!first_march || ta <= t_origin + eps_t);
                         first_march = false;
+                        march_first = true;
                         tv = next;
                         // The first cell's lower z face, read in this trip.
                         at = bx_cell_after(qo, qd, tc, eps_t) - float3(0.0f, 0.0f, 1.0f);
@@ -379,102 +388,107 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
             float t_out = max(tc, min(tb, bx_exit(qo, inv_q, ahead, cell, 1.0f)));
             bool any_pos = any(a > 0.0f) || any(b > 0.0f);
             bool any_neg = any(a <= 0.0f) || any(b <= 0.0f);
-            bx_cell_poly cp = bx_cell_poly_of(a, b);
-            float3 g = bx_cell_gradient(cp, float3(0.5f, 0.5f, 0.5f));  // at the cell's centre
-            float3 p0 = qo + qd * tc - cell, dp = qd * (t_out - tc);
-            // The unsigned field |d|: the signed one itself where the corners agree in sign, else the
-            // trilinear field of the corners' magnitudes.
             bool mixed = any_pos && any_neg;
-            bx_cell_poly up = mixed ? bx_cell_poly_of(abs(a), abs(b)) : cp;
-            // Where the surface crosses the cell, |d| grows along the signed field's gradient (or not at
-            // all, a plane through the centre); where the sign flips only because neighbouring triangles
-            // face opposite ways, |d| grows across the flip, at right angles to it.
-            float3 across = cross(bx_cell_gradient(up, float3(0.5f, 0.5f, 0.5f)), g);
-            bool flip_only = dot(across, across) > BX_TRACE_FLIP_GRADIENT * BX_TRACE_FLIP_GRADIENT * dot(g, g);
-            if (mixed && !flip_only && dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT) {
+            bx_cell_poly cp = bx_cell_poly_of(a, b);
+            float3 p0 = qo + qd * tc - cell, dp = qd * (t_out - tc);
+            float4 sc = bx_cell_cubic(cp, p0, dp);  // the signed field along the segment
+            // The unsigned field |d|: the signed one itself (times sgn) where the corners agree in sign, else
+            // the trilinear field of the corners' magnitudes.
+            bx_cell_poly up = cp;
+            float sgn = any_pos ? 1.0f : -1.0f;
+            if (mixed) {
+                sgn = 1.0f;
+                up = bx_cell_poly_of(abs(a), abs(b));
+                // Where the surface crosses the cell, |d| grows along the signed field's gradient (or not at
+                // all, a plane through the centre); where the sign flips only because neighbouring
+                // triangles face opposite ways, |d| grows across the flip, at right angles to it.
+                float3 g = bx_cell_gradient(cp, float3(0.5f, 0.5f, 0.5f));  // at the cell's centre
+                float3 across = cross(bx_cell_gradient(up, float3(0.5f, 0.5f, 0.5f)), g);
+                bool flip_only = dot(across, across) > BX_TRACE_FLIP_GRADIENT * BX_TRACE_FLIP_GRADIENT * dot(g, g);
                 float4 bracket;
-                if (bx_first_crossing(bx_cell_cubic(cp, p0, dp), bracket)) {
+                if (!flip_only && dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT &&
+                    bx_first_crossing(sc, bracket)) {
                     hit = true;
                     break;
                 }
             }
-            // |d| along the segment, at s = 0, 1/4, .. 1.
-            float4 uc = bx_cell_cubic(up, p0, dp);
-            if (!mixed && !any_pos) uc = -uc;
-            float u0 = uc.x, u1 = bx_cubic(uc, 0.25f), u2 = bx_cubic(uc, 0.5f), u3 = bx_cubic(uc, 0.75f);
-            float u4 = uc.x + uc.y + uc.z + uc.w;
-            float seg = t_out - tc;
-            leaving = leaving && max(max(u0, u1), max(max(u2, u3), u4)) <= BX_TRACE_NEAR_BRIXELS;
-            if (!pending && entered && u0 <= BX_TRACE_HIT_BRIXELS && u1 > u0 && seg > 0.0f) {
-                // The ray entered the brick from a voxel that holds no surface (no brick) and |d| only rises
-                // across the first cell: a surface within a brixel of the voxel face, crossed inside this
-                // cell between two samples that both lie on the ray's side of it (a sheet, or the near
-                // face of a thin feature). |d| at the entry is its distance; the gradient on the far side of
-                // the cell gives the angle the ray meets it at.
-                float3 gf = bx_cell_gradient(up, saturate(p0 + dp));
-                float k = abs(dot(gf, dp)) / max(length(gf), 1e-30f);  // brixels of |d| per unit of s
-                if (k >= BX_TRACE_MIN_APPROACH * length(dp)) {
-                    unsigned_hit = true;
-                    t_pred = tc + seg * u0 / k;
-                    n_pred = (!mixed && !any_pos) ? -gf : gf;
-                    brick_pred = brick;
-                    break;
-                }
-            }
-            entered = false;
-            if (!leaving && seg > 0.0f) {
-                // The prediction is made from the last of the points s = 0, 1/4, 1/2, 3/4 where |d| is
-                // falling and between BX_TRACE_CLEAN_BRIXELS and BX_TRACE_NEAR_BRIXELS (the closest point
-                // whose cell is still clear of the surface, so the step is the most accurate); a ray that
-                // enters a brick already closer than that is predicted from its first falling point.
-                // (Written out: local arrays miscompile on lavapipe, docs/shaders.md.)
-                bool f0 = u0 <= BX_TRACE_NEAR_BRIXELS && u1 < u0, f1 = u1 <= BX_TRACE_NEAR_BRIXELS && u2 < u1;
-                bool f2 = u2 <= BX_TRACE_NEAR_BRIXELS && u3 < u2, f3 = u3 <= BX_TRACE_NEAR_BRIXELS && u4 < u3;
-                bool h0 = f0 && u0 >= BX_TRACE_CLEAN_BRIXELS, h1 = f1 && u1 >= BX_TRACE_CLEAN_BRIXELS;
-                bool h2 = f2 && u2 >= BX_TRACE_CLEAN_BRIXELS, h3 = f3 && u3 >= BX_TRACE_CLEAN_BRIXELS;
-                bool high = h0 || h1 || h2 || h3;
-                bool low = !pending && (f0 || f1 || f2 || f3);
-                if (high || low) {
-                    float s = high ? (h3 ? 0.75f : (h2 ? 0.5f : (h1 ? 0.25f : 0.0f)))
-                                   : (f0 ? 0.0f : (f1 ? 0.25f : (f2 ? 0.5f : 0.75f)));
-                    float us = bx_cubic(uc, s);
-                    float du = uc.y + s * (2.0f * uc.z + 3.0f * s * uc.w);  // d|d|/ds there
-                    if (-du >= BX_TRACE_MIN_APPROACH * length(dp)) {
-                        float slope = -du / seg;  // brixels of |d| per unit of t
-                        float3 gp = bx_cell_gradient(up, saturate(p0 + dp * s));
-                        gp = (!mixed && !any_pos) ? -gp : gp;
-                        if (!pending || us < u_min) {
-                            u_min = us;
-                            t_umin = tc + seg * s;
-                        }
-                        u_pred = 1e30f;
-                        pending = true;
-                        t_pred = tc + seg * s + us / slope;
-                        t_decide = t_pred + BX_TRACE_DECIDE_BRIXELS / slope;
-                        n_pred = dot(gp, gp) > 0.0f ? gp : -qd;
+            // The unsigned hit needs |d| along the segment only near a surface (the trilinear field is never
+            // below its lowest corner) or while a prediction waits to be judged.
+            float4 am = min(abs(a), abs(b));
+            bool near = min(min(am.x, am.y), min(am.z, am.w)) <= BX_TRACE_NEAR_BRIXELS;
+            leaving = leaving && near;
+            if (near || pending) {
+                // |d| where the segment leaves the cell and where it enters it (where the cell before was
+                // left, except in a brick's first cell); the chord between them is the slope of |d| along the
+                // ray (exact where the cell is clear of the surface, |d| being linear there).
+                float u1 = bx_cell_value(up, saturate(p0 + dp)) * sgn;
+                float u0 = march_first ? bx_cell_value(up, saturate(p0)) * sgn : u_prev;
+                float seg = t_out - tc;
+                float slope = seg > 0.0f ? (u0 - u1) / seg : 0.0f;  // brixels of |d| per unit of t, > 0 approaching
+                float min_slope = BX_TRACE_MIN_APPROACH * length(qd);
+                leaving = leaving && max(u0, u1) <= BX_TRACE_NEAR_BRIXELS;
+                if (!pending && entered && u0 <= BX_TRACE_HIT_BRIXELS && u1 > u0) {
+                    // The ray entered the brick from a voxel that holds no surface (no brick) and |d| only
+                    // rises across the first cell: a surface within a brixel of the voxel face, crossed inside
+                    // this cell between two samples that both lie on the ray's side of it (a sheet, or the
+                    // near face of a thin feature). |d| at the entry is its distance; the gradient on the far
+                    // side of the cell gives the angle the ray meets it at.
+                    float3 gf = bx_cell_gradient(up, saturate(p0 + dp)) * sgn;
+                    float k = abs(dot(gf, qd)) / max(length(gf), 1e-30f);  // brixels of |d| per unit of t
+                    if (k >= min_slope) {
+                        unsigned_hit = true;
+                        t_pred = tc + u0 / k;
+                        n_pred = gf;
                         brick_pred = brick;
                     }
                 }
-            }
-            if (pending) {
-                // The lowest |d| so far and where it was (to the quarter cell), and |d| at the prediction.
-                float um = min(min(u0, u1), min(min(u2, u3), u4));
-                if (um < u_min) {
-                    u_min = um;
-                    float sm = u0 == um ? 0.0f : (u1 == um ? 0.25f : (u2 == um ? 0.5f : (u3 == um ? 0.75f : 1.0f)));
-                    t_umin = tc + seg * sm;
+                // The prediction is made from the closest point where |d| is falling and between
+                // BX_TRACE_CLEAN_BRIXELS and BX_TRACE_NEAR_BRIXELS (its cell is still clear of the surface,
+                // so the step is the most accurate): where the segment leaves the cell. A ray that enters a
+                // brick already closer than that is predicted from where it enters.
+                bool at_end = u1 >= BX_TRACE_CLEAN_BRIXELS && u1 <= BX_TRACE_NEAR_BRIXELS;
+                bool at_start = !pending && u0 <= BX_TRACE_NEAR_BRIXELS;
+                if (!unsigned_hit && !leaving && slope >= min_slope && (at_end || at_start)) {
+                    float us = at_end ? u1 : u0;
+                    float ts = at_end ? t_out : tc;
+                    float3 gp = bx_cell_gradient(up, saturate(at_end ? p0 + dp : p0)) * sgn;
+                    if (!pending || us < u_min) {
+                        u_min = us;
+                        t_umin = ts;
+                    }
+                    u_pred = 1e30f;
+                    pending = true;
+                    t_pred = ts + us / slope;
+                    t_decide = t_pred + BX_TRACE_DECIDE_BRIXELS / slope;
+                    n_pred = dot(gp, gp) > 0.0f ? normalize(gp) : -normalize(qd);
+                    brick_pred = brick;
                 }
-                if (t_pred >= tc && t_pred <= t_out) u_pred = bx_cubic(uc, saturate((t_pred - tc) / max(seg, 1e-30f)));
-                float s_d = t_out >= t_decide ? saturate((t_decide - tc) / max(seg, 1e-30f)) : 1.0f;
-                g_last = bx_cell_gradient(up, saturate(p0 + dp * s_d));
-                g_last = (!mixed && !any_pos) ? -g_last : g_last;
-                approaching = u4 < u3;
-                if (t_out >= t_decide) {
-                    unsigned_hit = u_min <= BX_TRACE_HIT_BRIXELS && dot(normalize(g_last), normalize(n_pred)) < BX_TRACE_TURN_COS;
-                    pending = false;
-                    if (unsigned_hit) break;
+                if (pending && !unsigned_hit) {
+                    // The lowest |d| so far and where it was, and |d| at the prediction once passed.
+                    float um = min(u0, u1);
+                    if (um < u_min) {
+                        u_min = um;
+                        t_umin = u0 <= u1 ? tc : t_out;
+                    }
+                    if (t_pred >= tc && t_pred <= t_out) u_pred = lerp(u0, u1, saturate((t_pred - tc) / max(seg, 1e-30f)));
+                    // The gradient where the prediction is judged, or where the march leaves the brick (for
+                    // a judgement outside it).
+                    bool judge = t_out >= t_decide;
+                    if (judge || t_out + eps_t > tb) {
+                        float s_d = judge ? saturate((t_decide - tc) / max(seg, 1e-30f)) : 1.0f;
+                        float3 gl = bx_cell_gradient(up, saturate(p0 + dp * s_d)) * sgn;
+                        cos_last = dot(gl, n_pred) / max(length(gl), 1e-30f);
+                        approaching = slope > 0.0f;
+                    }
+                    if (judge) {
+                        unsigned_hit = u_min <= BX_TRACE_HIT_BRIXELS && cos_last < BX_TRACE_TURN_COS;
+                        pending = false;
+                    }
                 }
+                u_prev = u1;
             }
+            march_first = false;
+            entered = false;
             tc = t_out + eps_t;
             if (tc > tb) {
                 in_brick = false;
@@ -484,8 +498,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
     }
     // The walk ended before the prediction could be judged (the ray left the cascade, or reached t1):
     // judged as where it left the bricks.
-    if (pending)
-        unsigned_hit = u_min <= BX_TRACE_HIT_BRIXELS && (approaching || dot(normalize(g_last), normalize(n_pred)) < BX_TRACE_TURN_COS);
+    if (pending) unsigned_hit = u_min <= BX_TRACE_HIT_BRIXELS && (approaching || cos_last < BX_TRACE_TURN_COS);
     if (!hit && unsigned_hit && t_pred <= t1) {
         // The prediction, unless the march saw the ray far from any surface there (a grazing ray whose
         // step overshot): then the closest approach.
