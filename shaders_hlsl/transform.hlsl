@@ -22,7 +22,7 @@ uint load_index(uint i)
 
 float3 load_vertex(uint i)
 {
-    float3 v = asfloat(vertices.Load3(pc.vertex_offset + i * pc.vertex_stride));
+    float3 v = asfloat(vertices.Load3(pc.vertex_offset + i * pc.vertex_stride)) - pc.anchor.xyz;
     return float3(dot(pc.row0.xyz, v) + pc.row0.w, dot(pc.row1.xyz, v) + pc.row1.w, dot(pc.row2.xyz, v) + pc.row2.w);
 }
 

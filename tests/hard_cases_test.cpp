@@ -304,9 +304,11 @@ OffsetResult bake_offset(const bxc::Scene& scene, const bxc::GroundTruth& truth,
     for (int k = 0; k < 3; ++k) {
         double exact = double(frame_min[k]) + double(grid_origin[k]) * double(info.voxel_size) - offset[k];
         local.grid_min[k] = float(exact);
+        local.grid_min_exact[k] = exact;
         // float rounding of a small number: far below a brixel (voxel_size / 7)
         EXPECT_LT(std::fabs(double(local.grid_min[k]) - exact), 1e-5 * double(info.voxel_size)) << "grid_min - offset";
     }
+    local.has_exact_min = true;
     view.grid = local;
     out.dist = bxc::measure_distances(view, scene, truth);
     std::vector<bx_ray> world, local_rays;

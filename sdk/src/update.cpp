@@ -230,18 +230,54 @@ void scroll_slabs(const int64_t delta[3], std::vector<int64_t>& out)
     }
 }
 
+// The object-space point that the instance's world AABB centre comes from (the inverse of the transform's
+// 3x3 part, in double); the origin when that part is singular.
+void object_anchor(const bx_instance_desc& d, double out[3])
+{
+    const float* m = d.transform;
+    double c[3];
+    for (int r = 0; r < 3; ++r) c[r] = 0.5 * ((double)d.aabb_min[r] + (double)d.aabb_max[r]) - (double)m[r * 4 + 3];
+    double a00 = m[0], a01 = m[1], a02 = m[2], a10 = m[4], a11 = m[5], a12 = m[6], a20 = m[8], a21 = m[9], a22 = m[10];
+    double c00 = a11 * a22 - a12 * a21, c01 = a02 * a21 - a01 * a22, c02 = a01 * a12 - a02 * a11;
+    double c10 = a12 * a20 - a10 * a22, c11 = a00 * a22 - a02 * a20, c12 = a02 * a10 - a00 * a12;
+    double c20 = a10 * a21 - a11 * a20, c21 = a01 * a20 - a00 * a21, c22 = a00 * a11 - a01 * a10;
+    double det = a00 * c00 + a01 * c10 + a02 * c20;
+    double scale = std::fabs(a00) + std::fabs(a11) + std::fabs(a22) + std::fabs(a01) + std::fabs(a10) + 1e-300;
+    if (!(std::fabs(det) > 1e-12 * scale * scale * scale) || !std::isfinite(det)) {
+        out[0] = out[1] = out[2] = 0.0;
+        return;
+    }
+    out[0] = (c00 * c[0] + c01 * c[1] + c02 * c[2]) / det;
+    out[1] = (c10 * c[0] + c11 * c[1] + c12 * c[2]) / det;
+    out[2] = (c20 * c[0] + c21 * c[1] + c22 * c[2]) / det;
+    for (int k = 0; k < 3; ++k)
+        if (!std::isfinite(out[k]) || std::fabs(out[k]) > 3.0e38) out[0] = out[1] = out[2] = 0.0;
+}
+
 bx_result record_transform(bx_context* ctx, Recorder& rec, const bx_cascade_state& cs, const CulledInstance& ci)
 {
     const bx_instance_desc& d = *ci.desc;
     bx_transform_constants pc;
     memset(&pc, 0, sizeof pc);
     // object -> world -> the cascade's anchored voxel frame, composed in double so huge world coordinates
-    // keep their precision.
+    // keep their precision. Vertices are taken relative to an object-space anchor (the instance AABB's
+    // centre mapped back through the transform) before the float multiply, so vertex data far from its
+    // own origin keeps its precision too.
     double inv = 1.0 / cs.desc.voxel_size;
+    double anchor[3];
+    object_anchor(d, anchor);
+    pc.anchor.x = (float)anchor[0];
+    pc.anchor.y = (float)anchor[1];
+    pc.anchor.z = (float)anchor[2];
+    const double a[3] = {pc.anchor.x, pc.anchor.y, pc.anchor.z};  // as the shader subtracts it
     float* rows[3] = {&pc.row0.x, &pc.row1.x, &pc.row2.x};
     for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) rows[r][c] = (float)(d.transform[r * 4 + c] * inv);
-        rows[r][3] = (float)(((double)d.transform[r * 4 + 3] - cs.frame_min[r]) * inv);  // anchored frame
+        double at = (double)d.transform[r * 4 + 3];
+        for (int c = 0; c < 3; ++c) {
+            rows[r][c] = (float)(d.transform[r * 4 + c] * inv);
+            at += (double)d.transform[r * 4 + c] * a[c];
+        }
+        rows[r][3] = (float)((at - cs.frame_min[r]) * inv);  // anchored frame
     }
     pc.triangle_offset = ci.triangle_offset;
     pc.triangle_count = d.triangle_count;

@@ -187,9 +187,12 @@ struct bx_build_entry {
 
 /* Push constants of the transform pass (one dispatch per instance). */
 struct bx_transform_constants {
-    BX_FLOAT4 row0;             /* object -> cascade voxel space, row-major 3x4 */
+    BX_FLOAT4 row0;             /* object -> cascade voxel space, row-major 3x4, applied to (v - anchor) */
     BX_FLOAT4 row1;
     BX_FLOAT4 row2;
+    BX_FLOAT4 anchor;           /* xyz: object-space point near the mesh (the instance AABB's centre), taken
+                                 * off every vertex first so that far-from-origin vertex data keeps its
+                                 * precision (the subtraction is exact for vertices within 2x of it); w: 0 */
     BX_UINT triangle_offset;    /* first triangle of this instance in the triangle buffer */
     BX_UINT triangle_count;
     BX_UINT vertex_offset;      /* bytes */

@@ -14,6 +14,9 @@ Grid grid_from_info(const bx_cascade_info& info) {
     Grid g;
     g.grid_min = glm::vec3(info.grid_min.x, info.grid_min.y, info.grid_min.z);
     g.voxel_size = info.voxel_size;
+    g.has_exact_min = true;
+    for (int k = 0; k < 3; ++k)
+        g.grid_min_exact[k] = double((&info.frame_min.x)[k]) + double((&info.grid_origin.x)[k]) * double(info.voxel_size);
     return g;
 }
 

@@ -79,11 +79,11 @@ Summary near_errors(const FieldView& field, const GroundTruth& truth, uint64_t* 
             for (uint32_t j = 0; j < BX_BRICK_RES; ++j)
                 for (uint32_t s = 0; s < BX_BRICK_RES; ++s) {
                     glm::dvec3 cell = glm::dvec3(v) + glm::dvec3(s, j, k) / double(BX_BRICK_CELLS);
-                    glm::vec3 p(glm::dvec3(g.grid_min) + cell * double(g.voxel_size));
-                    float exact = truth.closest_distance(p, radius);
+                    glm::dvec3 p = g.exact_min() + cell * double(g.voxel_size);
+                    double exact = truth.closest_distance_exact(p, radius);
                     if (!(exact <= brixel)) continue;
                     float stored = std::fabs(decode_distance(field.texel(bricks[i].brick, s, j, k), g.voxel_size));
-                    out.push_back(std::fabs(double(stored) - double(exact)) / double(brixel));
+                    out.push_back(std::fabs(double(stored) - exact) / double(brixel));
                 }
     });
     return summarize_into(errors, samples);

@@ -101,7 +101,7 @@ bool triangle_box_overlap_exact(glm::dvec3 a, glm::dvec3 b, glm::dvec3 c, glm::d
 std::vector<glm::dvec3> to_voxel_space_exact(const Scene& scene, const Grid& grid) {
     std::vector<glm::dvec3> out(scene.positions.size());
     const double vs = double(grid.voxel_size);
-    const glm::dvec3 lo(grid.grid_min);
+    const glm::dvec3 lo = grid.exact_min();
     for (size_t i = 0; i < out.size(); ++i) out[i] = (glm::dvec3(scene.positions[i]) - lo) / vs;
     return out;
 }

@@ -17,6 +17,12 @@ namespace bxc {
 struct Grid {
     glm::vec3 grid_min{0.0f};  // world position of voxel (0,0,0)'s minimum corner
     float voxel_size = 1.0f;   // world, > 0
+    // The same corner in double where it is known exactly (grid_from_info: the SDK's frame_min +
+    // grid_origin voxel_size); far from the origin grid_min is that rounded to float (an ulp of 1e5 is a
+    // third of the bunny's brixel), so the measures place samples from this one.
+    bool has_exact_min = false;
+    glm::dvec3 grid_min_exact{0.0};
+    glm::dvec3 exact_min() const { return has_exact_min ? grid_min_exact : glm::dvec3(grid_min); }
 
     float brixel() const { return voxel_size / float(BX_BRICK_CELLS); }             // world
     glm::vec3 grid_max() const { return grid_min + voxel_size * float(BX_CASCADE_RES); }  // world
