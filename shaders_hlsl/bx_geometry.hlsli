@@ -99,12 +99,15 @@ inline bool bx_triangle_box_overlap(float3 a, float3 b, float3 c, float3 bmin, f
     float3 e0 = v1 - v0;
     float3 e1 = v2 - v1;
     float3 e2 = v0 - v2;
-    // Triangle normal.
+    // Triangle normal. Its float rounding is a few ulps of |e0| |e1| per component, which is large against
+    // n itself for a sliver (two long, nearly parallel edges): the plane test keeps a margin of that size,
+    // so a real overlap is never rejected (the edge axes below still cull).
     float3 n = cross(e0, e1);
     {
         float d = dot(n, v0);
         float r = h.x * abs(n.x) + h.y * abs(n.y) + h.z * abs(n.z);
-        if (abs(d) > r) return false;
+        float tol = 1e-6f * length(e0) * length(e1) * (abs(v0.x) + abs(v0.y) + abs(v0.z) + h.x + h.y + h.z);
+        if (abs(d) > r + tol) return false;
     }
     // Edge cross products with the box axes: axis = box_axis x edge (written out: no local arrays).
     return bx_sat_edge_axes(v0, v1, v2, e0, h) && bx_sat_edge_axes(v0, v1, v2, e1, h) &&

@@ -45,7 +45,7 @@ void bx_voxelize(uint3 gid, uint tid)
     float3 c = triangles[3u * (active ? t : 0u) + 2u].xyz;
     // Triangles are in the context's anchored voxel frame; logical voxel v of this cascade spans
     // [grid_origin + v, grid_origin + v + 1] there, and is stored at slot (v + voxel_offset) & 63.
-    const float grow = 1.0f / (float)BX_BRICK_CELLS;
+    const float grow = BX_GATHER_GROW_VOXELS;
     float3 origin = (float3)pc.grid_origin;
     float3 lo = min(a, min(b, c)) - grow - origin;
     float3 hi = max(a, max(b, c)) + grow - origin;

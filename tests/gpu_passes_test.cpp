@@ -253,7 +253,7 @@ TEST_P(Passes, StatsMatchVoxelMapAndBrickIdsAreUnique) {
     EXPECT_EQ(b.stats.allocation_failures, 0u);
     EXPECT_EQ(b.stats.bad_triangles, 0u);
     // references: (triangle, voxel) pairs whose voxel box grown by one brixel the triangle touches.
-    bxc::VoxelTriangles all = bxc::bin_triangles(b.world, b.grid, all_voxels(), 1.0f / float(BX_BRICK_CELLS));
+    bxc::VoxelTriangles all = bxc::bin_triangles(b.world, b.grid, all_voxels(), BX_GATHER_GROW_VOXELS);
     EXPECT_EQ(b.stats.references, all.triangles.size());
     std::set<uint32_t> ids;
     for (const BrickRef& r : bricks) {
@@ -281,7 +281,7 @@ void expect_exact_samples(const Baked& b, double within_brixels) {
     std::vector<BrickRef> bricks = brick_entries(b.map);
     std::vector<uint32_t> voxels;
     for (const BrickRef& r : bricks) voxels.push_back(r.voxel);
-    bxc::VoxelTriangles bins = bxc::bin_triangles(b.world, b.grid, voxels, 1.0f / float(BX_BRICK_CELLS));
+    bxc::VoxelTriangles bins = bxc::bin_triangles(b.world, b.grid, voxels, BX_GATHER_GROW_VOXELS);
     // Half an R8 step (0.5/128 voxel = 7/256 brixel) plus 0.002 brixel slack: the emit pass computes in
     // float voxel coordinates (~1e-5 voxel) and its distance keys round to 1/16384 voxel (0.0002 brixel).
     const double tol = 7.0 / 256.0 + 0.002;
@@ -349,7 +349,7 @@ TEST_P(Passes, BrickBoxHoldsNearSurfaceSamplesInsideItsVoxel) {
     std::vector<BrickRef> bricks = brick_entries(b.map);
     std::vector<uint32_t> voxels;
     for (const BrickRef& r : bricks) voxels.push_back(r.voxel);
-    bxc::VoxelTriangles bins = bxc::bin_triangles(b.world, b.grid, voxels, 1.0f / float(BX_BRICK_CELLS));
+    bxc::VoxelTriangles bins = bxc::bin_triangles(b.world, b.grid, voxels, BX_GATHER_GROW_VOXELS);
     const double near = std::sqrt(3.0) / 2.0;  // brixels: every surface point of a cell is this close to a corner
     size_t outside = 0, escaping = 0, empty = 0, near_samples = 0;
     for (size_t i = 0; i < bricks.size(); ++i) {
@@ -715,7 +715,7 @@ TEST_F(PassesOther, LargeTrianglesKeepEveryReference) {
     bxc::Grid grid;
     grid.grid_min = glm::vec3(info.grid_min.x, info.grid_min.y, info.grid_min.z);
     grid.voxel_size = info.voxel_size;
-    bxc::VoxelTriangles all = bxc::bin_triangles(world, grid, all_voxels(), 1.0f / float(BX_BRICK_CELLS));
+    bxc::VoxelTriangles all = bxc::bin_triangles(world, grid, all_voxels(), BX_GATHER_GROW_VOXELS);
     EXPECT_GT(all.triangles.size(), 10000u);
     EXPECT_EQ(st.references, all.triangles.size()) << "(triangle, voxel) references lost or invented";
     EXPECT_EQ(brick_entries(bench.voxel_map()).size(), bxc::touched_voxels(world, grid).size());

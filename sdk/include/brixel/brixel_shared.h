@@ -88,6 +88,10 @@ typedef struct bx_int3 { int32_t x, y, z; } bx_int3;
 
 /* Group sizes of the passes. */
 #define BX_GROUP_1D 64u
+/* A brick gathers the triangles that touch its voxel grown by one brixel, and a hair more (voxels): a
+ * triangle exactly a brixel from the voxel (a step a brixel high on the grid) is still gathered whatever
+ * the float rounding of its coordinates and of 1/7. */
+#define BX_GATHER_GROW_VOXELS ((1.0f + 1.0e-3f) / (float)BX_BRICK_CELLS)
 #define BX_BRICK_BOX_UINTS 6u  /* per build slot in the box scratch of the per-brick passes (bx_common.hlsli) */
 #define BX_EXACT_BRICK_MAX_TRIANGLES_LIMIT 128u  /* largest bx_context_desc.exact_brick_max_triangles: the
                                                     fill pass stages that many triangles in groupshared memory */

@@ -117,7 +117,7 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
     uint64_t refs = 0;
     for (const CascadeFit& fit : fits) {
         std::vector<uint32_t> voxels = touched_voxels(scene, fit.grid);
-        VoxelTriangles bins = bin_triangles(scene, fit.grid, voxels, 1.0f / float(BX_BRICK_CELLS));
+        VoxelTriangles bins = bin_triangles(scene, fit.grid, voxels, BX_GATHER_GROW_VOXELS);
         bricks += uint32_t(voxels.size());
         refs += bins.triangles.size();
     }

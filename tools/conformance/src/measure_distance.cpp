@@ -97,7 +97,7 @@ Summary local_errors(const FieldView& field, const Scene& scene, uint64_t* unmat
     for (const auto& b : bricks) voxels.push_back(b.voxel);
     // The independent double test, not the voxelizer's float one: the measure must not share the
     // selection it judges.
-    const double grow = 1.0 / double(BX_BRICK_CELLS);
+    const double grow = double(BX_GATHER_GROW_VOXELS);  // the triangles a brick gathers (brixel_shared.h)
     VoxelTriangles bins = bin_triangles_exact(scene, field.grid, voxels, grow);
     std::vector<glm::dvec3> vs = to_voxel_space_exact(scene, field.grid);
     std::vector<uint64_t> unmatched_per_worker(worker_count(), 0);

@@ -24,7 +24,7 @@ ReferenceField make_reference_field(const Scene& scene, const Grid& grid) {
     ReferenceField f;
     f.grid = grid;
     std::vector<uint32_t> voxels = touched_voxels(scene, grid);
-    VoxelTriangles bins = bin_triangles(scene, grid, voxels, 1.0f / float(BX_BRICK_CELLS));
+    VoxelTriangles bins = bin_triangles(scene, grid, voxels, BX_GATHER_GROW_VOXELS);
     std::vector<glm::vec3> vs = to_voxel_space(scene, grid);
     uint32_t count = uint32_t(voxels.size());
     f.atlas_bricks[0] = 16;
