@@ -274,9 +274,9 @@ TEST(TriangleBoxOverlap, IndependentTestsAgree) {
         overlaps += exact ? 1 : 0;
         disagreements += exact != f ? 1 : 0;
         // Near-collinear triangles (sine of the largest angle's supplement below 1e-3): the float normal
-        // (a cross product of nearly parallel edges) loses its direction, and the voxelizer's test can
-        // reject a real overlap on that axis. Counted and measured (how deep the missed overlap is), not
-        // asserted: a known limit of the shared float test, reported in docs/conformance.md.
+        // (a cross product of nearly parallel edges) loses its direction; the voxelizer's plane test keeps a
+        // margin for that rounding (bx_triangle_box_overlap), so it must miss none of their overlaps either.
+        // Counted and measured (how deep a missed overlap is), asserted zero below.
         glm::dvec3 e0 = db - da, e1 = dc - da, e2 = dc - db;
         double longest = std::max(glm::length(e0), std::max(glm::length(e1), glm::length(e2)));
         bool sliver = glm::length(glm::cross(e0, e1)) < 1e-3 * longest * longest;
@@ -345,6 +345,8 @@ TEST(TriangleBoxOverlap, IndependentTestsAgree) {
     EXPECT_FALSE(triangle_box_overlap_exact({5.03, 2, 2}, {2, 5.03, 2}, {2, 2, 5.03}, lo, hi));
     EXPECT_FALSE(triangle_box_overlap_voxelizer({5.03f, 2, 2}, {2, 5.03f, 2}, {2, 2, 5.03f}, glm::vec3(lo), glm::vec3(hi)));
     EXPECT_GT(overlaps, pairs / 10);  // the random pairs are not all trivial misses
+    EXPECT_EQ(sliver_misses, 0u) << "the float test missed overlaps of near-collinear triangles, up to "
+                                 << sliver_miss_depth << " voxel deep";
     std::printf("triangle/box: %llu pairs, %llu overlaps, %llu where the two tests differ; the float test missed %llu\n"
                 "  overlaps of near-collinear triangles, up to %.4f voxel deep\n",
                 (unsigned long long)pairs, (unsigned long long)overlaps, (unsigned long long)disagreements,
