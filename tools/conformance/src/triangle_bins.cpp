@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include <glm/glm.hpp>
 
@@ -53,6 +54,30 @@ bool voxel_range(glm::dvec3 lo, glm::dvec3 hi, int x0[3], int x1[3]) {
         if (x0[k] > x1[k]) return false;
     }
     return true;
+}
+
+// Voxel index -> its position in `voxels` (-1: not listed). Throws std::invalid_argument (naming `who`)
+// for an index outside the cascade.
+std::vector<int32_t> voxel_slots(const std::vector<uint32_t>& voxels, const char* who) {
+    std::vector<int32_t> slot(BX_CASCADE_VOXELS, -1);
+    for (size_t s = 0; s < voxels.size(); ++s) {
+        if (voxels[s] >= BX_CASCADE_VOXELS) throw std::invalid_argument(std::string(who) + ": voxel out of range");
+        slot[voxels[s]] = int32_t(s);
+    }
+    return slot;
+}
+
+// One triangle list per voxel of `voxels` -> VoxelTriangles (CSR).
+VoxelTriangles pack_lists(const std::vector<uint32_t>& voxels, const std::vector<std::vector<uint32_t>>& lists) {
+    VoxelTriangles out;
+    out.voxels = voxels;
+    out.offsets.reserve(voxels.size() + 1);
+    out.offsets.push_back(0);
+    for (const auto& l : lists) {
+        out.triangles.insert(out.triangles.end(), l.begin(), l.end());
+        out.offsets.push_back(uint32_t(out.triangles.size()));
+    }
+    return out;
 }
 
 }  // namespace
@@ -109,11 +134,7 @@ std::vector<glm::dvec3> to_voxel_space_exact(const Scene& scene, const Grid& gri
 VoxelTriangles bin_triangles_exact(const Scene& scene, const Grid& grid, const std::vector<uint32_t>& voxels,
                                    double grow_voxels) {
     std::vector<glm::dvec3> vs = to_voxel_space_exact(scene, grid);
-    std::vector<int32_t> slot(BX_CASCADE_VOXELS, -1);
-    for (size_t s = 0; s < voxels.size(); ++s) {
-        if (voxels[s] >= BX_CASCADE_VOXELS) throw std::invalid_argument("bin_triangles_exact: voxel out of range");
-        slot[voxels[s]] = int32_t(s);
-    }
+    std::vector<int32_t> slot = voxel_slots(voxels, "bin_triangles_exact");
     std::vector<std::vector<uint32_t>> lists(voxels.size());
     for (size_t t = 0; t < scene.triangle_count(); ++t) {
         glm::dvec3 a = vs[scene.indices[3 * t]], b = vs[scene.indices[3 * t + 1]], c = vs[scene.indices[3 * t + 2]];
@@ -130,15 +151,7 @@ VoxelTriangles bin_triangles_exact(const Scene& scene, const Grid& grid, const s
                         lists[size_t(slot[v])].push_back(uint32_t(t));
                 }
     }
-    VoxelTriangles out;
-    out.voxels = voxels;
-    out.offsets.reserve(voxels.size() + 1);
-    out.offsets.push_back(0);
-    for (auto& l : lists) {
-        out.triangles.insert(out.triangles.end(), l.begin(), l.end());
-        out.offsets.push_back(uint32_t(out.triangles.size()));
-    }
-    return out;
+    return pack_lists(voxels, lists);
 }
 
 std::vector<glm::vec3> to_voxel_space(const Scene& scene, const Grid& grid) {
@@ -162,25 +175,13 @@ std::vector<uint32_t> touched_voxels(const Scene& scene, const Grid& grid) {
 VoxelTriangles bin_triangles(const Scene& scene, const Grid& grid, const std::vector<uint32_t>& voxels,
                              float grow_voxels) {
     std::vector<glm::vec3> vs = to_voxel_space(scene, grid);
-    std::vector<int32_t> slot(BX_CASCADE_VOXELS, -1);
-    for (size_t s = 0; s < voxels.size(); ++s) {
-        if (voxels[s] >= BX_CASCADE_VOXELS) throw std::invalid_argument("bin_triangles: voxel out of range");
-        slot[voxels[s]] = int32_t(s);
-    }
+    std::vector<int32_t> slot = voxel_slots(voxels, "bin_triangles");
     std::vector<std::vector<uint32_t>> lists(voxels.size());
     for (size_t t = 0; t < scene.triangle_count(); ++t)
         for_overlapping_voxels(vs, scene.indices, t, grow_voxels, [&](uint32_t v) {
             if (slot[v] >= 0) lists[size_t(slot[v])].push_back(uint32_t(t));
         });
-    VoxelTriangles out;
-    out.voxels = voxels;
-    out.offsets.reserve(voxels.size() + 1);
-    out.offsets.push_back(0);
-    for (auto& l : lists) {
-        out.triangles.insert(out.triangles.end(), l.begin(), l.end());
-        out.offsets.push_back(uint32_t(out.triangles.size()));
-    }
-    return out;
+    return pack_lists(voxels, lists);
 }
 
 }  // namespace bxc
