@@ -435,7 +435,10 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
                     // side of the cell gives the angle the ray meets it at.
                     float3 gf = bx_cell_gradient(up, saturate(p0 + dp)) * sgn;
                     float k = abs(dot(gf, qd)) / max(length(gf), 1e-30f);  // brixels of |d| per unit of t
-                    if (k >= min_slope) {
+                    // Unless the same |d| read backwards puts a surface at the ray's own start: a ray that
+                    // leaves the surface it starts on into the next voxel's brick shows the same rise.
+                    float t_back = tc - u0 / max(k, 1e-30f);
+                    if (k >= min_slope && t_back > t_origin + 1.0f / max(k, 1e-30f)) {
                         unsigned_hit = true;
                         t_pred = tc + u0 / k;
                         n_pred = gf;
