@@ -119,7 +119,9 @@ struct bx_cascade_info {
 /* A ray for the trace pass (world). */
 struct bx_ray {
     BX_FLOAT3 origin;           /* world */
-    BX_FLOAT t_min;             /* start of the ray interval, in units of |direction| */
+    BX_FLOAT t_min;             /* start of the ray interval, in units of |direction|. A ray from a surface
+                                 * point (ambient occlusion, shadows) needs about a brixel: the field cannot
+                                 * tell the surface it leaves from one a fraction of a brixel away */
     BX_FLOAT3 direction;        /* need not be normalised; t is in units of |direction| */
     BX_FLOAT t_max;
 };
@@ -127,7 +129,9 @@ struct bx_ray {
 /* Result of the trace pass for one ray. */
 struct bx_hit {
     BX_FLOAT3 normal;           /* unit normal from the field's gradient, facing the ray (world) */
-    BX_FLOAT t;                 /* hit distance in units of |direction|; negative when the ray missed */
+    BX_FLOAT t;                 /* hit distance in units of |direction|; negative when the ray missed. A sign
+                                 * crossing where the winding is consistent and the surface thicker than a
+                                 * brixel, else the unsigned hit (its t accuracy: docs/tracing.md) */
     BX_UINT brick;              /* brick id hit, BX_INVALID_BRICK on a miss */
     BX_UINT iterations;         /* traversal steps taken (tree nodes, voxels and samples) */
     BX_UINT cascade;            /* cascade index of the hit, or 0xFFFFFFFF */
