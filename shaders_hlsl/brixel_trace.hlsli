@@ -14,9 +14,10 @@
 //    genuine surface (mixed signs and a gradient close to 1); sign flips caused by open borders or
 //    inconsistently oriented neighbours have a much steeper gradient and are skipped;
 //  - where the sign says nothing (features thinner than a brixel, inconsistent winding, open sheets), a
-//    hit on the unsigned field |d|: once |d| has fallen to BX_TRACE_NEAR_BRIXELS along the ray, one Newton
-//    step of |d| from there predicts where the ray meets the surface; the prediction is a hit if |d| along
-//    the ray then gets below BX_TRACE_HIT_BRIXELS before the ray is a brixel past it.
+//    hit on the unsigned field |d|: once |d| has fallen to BX_TRACE_NEAR_BRIXELS along the ray, a Newton
+//    step of |d| predicts where the ray meets the surface; the prediction is a hit if |d| then got below
+//    BX_TRACE_HIT_BRIXELS and its gradient turned around by the time the ray is BX_TRACE_DECIDE_BRIXELS
+//    past it.
 #ifndef BRIXEL_TRACE_HLSLI
 #define BRIXEL_TRACE_HLSLI
 
@@ -52,14 +53,15 @@ struct bx_trace_result {
 // interpolation: 3 steps leave a bracket of 1/32 brixel in which the trilinear field is nearly linear
 // (the dt figures of the conformance scenes are the same as with 12 plain bisection steps).
 #define BX_TRACE_BISECTIONS 3
-// The unsigned hit (brixels of |d|). The Newton step starts where |d| along the ray first falls to
-// BX_TRACE_NEAR_BRIXELS: far enough from the surface that the brixel cell there rarely holds surface, so
-// its trilinear |d| is the smooth distance and one step lands on a plane exactly. It is a hit where |d|
-// then falls below BX_TRACE_HIT_BRIXELS: the trilinear |d| over a surface is at most half a brixel (a
-// plane halfway between two sample planes) plus the R8 code's 0.03.
+// The unsigned hit (brixels of |d|). Newton steps are taken where |d| along the ray is falling between
+// BX_TRACE_NEAR_BRIXELS and BX_TRACE_CLEAN_BRIXELS, the last one from the closest such point: far enough
+// from the surface that the brixel cell there rarely holds surface, so its trilinear |d| is the smooth
+// distance and one step lands on a plane exactly. It is a hit where |d| then falls below
+// BX_TRACE_HIT_BRIXELS: the trilinear |d| over a surface is at most half a brixel (a plane halfway between
+// two sample planes) plus the R8 code's 0.03.
 #define BX_TRACE_NEAR_BRIXELS 1.5f
-#define BX_TRACE_HIT_BRIXELS 0.6f
 #define BX_TRACE_CLEAN_BRIXELS 0.9f
+#define BX_TRACE_HIT_BRIXELS 0.6f
 // A Newton step is taken only while the ray approaches the surface at least this steeply (|d| falls by
 // this many brixels per brixel along the ray, the cosine of the angle to the normal): grazing rays wait
 // until |d| itself is lower.
@@ -67,7 +69,9 @@ struct bx_trace_result {
 // The prediction is judged where the ray is BX_TRACE_DECIDE_BRIXELS past it (brixels of |d| at the approach
 // slope): a surface the ray crossed turns the gradient of |d| around (it points away from the surface on
 // both sides), while beside a smooth surface the ray only passes close to, the gradient has turned by
-// little. It is a hit if |d| got below BX_TRACE_HIT_BRIXELS and the gradient turned by over 90 degrees.
+// little. It is a hit if |d| got below BX_TRACE_HIT_BRIXELS and the gradient turned by over 60 degrees
+// (its cosine below BX_TRACE_TURN_COS: a ray that crosses one surface and runs along another, in a corner,
+// sees a turn of 90).
 #define BX_TRACE_DECIDE_BRIXELS 2.0f
 #define BX_TRACE_TURN_COS 0.5f
 
@@ -242,7 +246,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
     // else is kept for it, so the loop carries no state that only its last trip needs.
     bool hit = false;
     // The unsigned hit, while `pending`: the predicted hit t_pred (its normal and brick), the parameter
-    // t_decide at which it is judged and the lowest |d| seen along the ray since the prediction.
+    // t_decide at which it is judged and the lowest |d| seen along the ray since the first prediction.
     bool pending = false, unsigned_hit = false;
     float t_pred = 0.0f, t_decide = 0.0f, u_min = 0.0f;
     float t_umin = 0.0f, u_pred = 1e30f;  // where |d| was lowest; |d| at t_pred once the march passed it
@@ -391,7 +395,6 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
             bool mixed = any_pos && any_neg;
             bx_cell_poly cp = bx_cell_poly_of(a, b);
             float3 p0 = qo + qd * tc - cell, dp = qd * (t_out - tc);
-            float4 sc = bx_cell_cubic(cp, p0, dp);  // the signed field along the segment
             // The unsigned field |d|: the signed one itself (times sgn) where the corners agree in sign, else
             // the trilinear field of the corners' magnitudes.
             bx_cell_poly up = cp;
@@ -407,7 +410,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
                 bool flip_only = dot(across, across) > BX_TRACE_FLIP_GRADIENT * BX_TRACE_FLIP_GRADIENT * dot(g, g);
                 float4 bracket;
                 if (!flip_only && dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT &&
-                    bx_first_crossing(sc, bracket)) {
+                    bx_first_crossing(bx_cell_cubic(cp, p0, dp), bracket)) {
                     hit = true;
                     break;
                 }
