@@ -713,6 +713,19 @@ TEST(Rays, DeterministicAndRespectTheRules) {
     }
 }
 
+namespace {
+// A ray from o along d (normalised), t in [0, t_max].
+bx_ray unit_ray(glm::vec3 o, glm::vec3 d, float t_max) {
+    bx_ray r;
+    d = glm::normalize(d);
+    r.origin = {o.x, o.y, o.z};
+    r.direction = {d.x, d.y, d.z};
+    r.t_min = 0.0f;
+    r.t_max = t_max;
+    return r;
+}
+}  // namespace
+
 TEST(Rays, Classification) {
     Scene s = unit_quad();
     GroundTruth gt(s);
@@ -720,15 +733,7 @@ TEST(Rays, Classification) {
     grid.grid_min = {-1, -1, -1};
     grid.voxel_size = 3.0f / 64.0f;  // brixel 0.0067
     const float brixel = grid.brixel();
-    auto ray = [](glm::vec3 o, glm::vec3 d) {
-        bx_ray r;
-        d = glm::normalize(d);
-        r.origin = {o.x, o.y, o.z};
-        r.direction = {d.x, d.y, d.z};
-        r.t_min = 0.0f;
-        r.t_max = 1.0f;
-        return r;
-    };
+    auto ray = [](glm::vec3 o, glm::vec3 d) { return unit_ray(o, d, 1.0f); };
     std::vector<bx_ray> rays = {
         ray({0.5f, 0.5f, 0.5f}, {0, 0, -1}),                          // square hit: clean
         ray({-0.5f, 0.5f, 0.01f}, {1.0f, 0.0f, -0.02f}),              // grazing hit (|cos| 0.02): not clean
@@ -781,15 +786,7 @@ TEST(Rays, ClassificationAcrossCascades) {
     fine.grid_min = glm::vec3(1.0f, 1.0f, 0.0f) - 32.0f * fine.voxel_size;
     std::vector<Grid> grids = {fine, coarse};
     const float bc = coarse.brixel(), bf = fine.brixel();
-    auto ray = [](glm::vec3 o, glm::vec3 d) {
-        bx_ray r;
-        d = glm::normalize(d);
-        r.origin = {o.x, o.y, o.z};
-        r.direction = {d.x, d.y, d.z};
-        r.t_min = 0.0f;
-        r.t_max = 1.0f;
-        return r;
-    };
+    auto ray = [](glm::vec3 o, glm::vec3 d) { return unit_ray(o, d, 1.0f); };
     std::vector<bx_ray> rays = {
         ray({0.9f, 0.9f, 0.5f}, {0, 0, -1}),                 // hit at (0.9, 0.9, 0): in the fine cascade
         ray({0.2f, 0.2f, 0.5f}, {0, 0, -1}),                 // hit at (0.2, 0.2, 0): coarse only
@@ -928,15 +925,7 @@ TEST(Rays, GrazingClass) {
     grid.grid_min = {-1, -1, -1};
     grid.voxel_size = 3.0f / 64.0f;
     const float brixel = grid.brixel();
-    auto ray = [](glm::vec3 o, glm::vec3 d) {
-        bx_ray r;
-        d = glm::normalize(d);
-        r.origin = {o.x, o.y, o.z};
-        r.direction = {d.x, d.y, d.z};
-        r.t_min = 0.0f;
-        r.t_max = 2.0f;
-        return r;
-    };
+    auto ray = [](glm::vec3 o, glm::vec3 d) { return unit_ray(o, d, 2.0f); };
     // |cos| 0.05 crossing the quad (deep: it goes on below it), a square hit.
     std::vector<bx_ray> rays = {ray({-0.5f, 0.5f, 0.05f}, {1.0f, 0.0f, -0.05f}), ray({0.5f, 0.5f, 0.5f}, {0, 0, -1})};
     std::vector<RayTruth> t = classify_rays(gt, rays, grid);

@@ -299,10 +299,9 @@ OffsetResult bake_offset(const bxc::Scene& scene, const bxc::GroundTruth& truth,
     // The exact placement is frame_min + grid_origin * voxel_size (bx_cascade_info); grid_min is its float
     // rounding, which at 3e5 world units is coarser than a brixel.
     bx_cascade_info info = bench.info();
-    const float frame_min[3] = {info.frame_min.x, info.frame_min.y, info.frame_min.z};
-    const int32_t grid_origin[3] = {info.grid_origin.x, info.grid_origin.y, info.grid_origin.z};
+    const glm::dvec3 world_min = bxc::grid_from_info(info).exact_min();
     for (int k = 0; k < 3; ++k) {
-        double exact = double(frame_min[k]) + double(grid_origin[k]) * double(info.voxel_size) - offset[k];
+        double exact = world_min[k] - offset[k];
         local.grid_min[k] = float(exact);
         local.grid_min_exact[k] = exact;
         // float rounding of a small number: far below a brixel (voxel_size / 7)

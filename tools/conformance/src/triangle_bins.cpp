@@ -15,33 +15,6 @@ namespace {
 
 const int kRes = int(BX_CASCADE_RES);
 
-// Calls fn(linear voxel, voxel coords) for each voxel whose box grown by `grow` overlaps triangle t
-// (only voxels with `wanted`[linear] >= 0).
-template <typename Fn>
-void for_overlapping_voxels(const std::vector<glm::vec3>& vs, const std::vector<uint32_t>& indices, size_t t,
-                            float grow, Fn&& fn) {
-    glm::vec3 a = vs[indices[3 * t]], b = vs[indices[3 * t + 1]], c = vs[indices[3 * t + 2]];
-    glm::vec3 lo = glm::min(a, glm::min(b, c)) - grow, hi = glm::max(a, glm::max(b, c)) + grow;
-    int x0[3] = {0, 0, 0}, x1[3] = {0, 0, 0};
-    for (int k = 0; k < 3; ++k) {
-        if (!std::isfinite(lo[k]) || !std::isfinite(hi[k])) return;
-        lo[k] = std::max(lo[k], -2.0f);  // keep the int conversions in range
-        hi[k] = std::min(hi[k], float(kRes + 2));
-        // Voxel v spans [v, v + 1]; touching counts, so take both neighbours of an integer bound.
-        x0[k] = std::max(0, int(std::floor(lo[k])) - (std::floor(lo[k]) == lo[k] ? 1 : 0));
-        x1[k] = std::min(kRes - 1, int(std::floor(hi[k])));
-        if (x0[k] > x1[k]) return;
-    }
-    for (int z = x0[2]; z <= x1[2]; ++z)
-        for (int y = x0[1]; y <= x1[1]; ++y)
-            for (int x = x0[0]; x <= x1[0]; ++x) {
-                glm::vec3 bmin(float(x) - grow, float(y) - grow, float(z) - grow);
-                glm::vec3 bmax(float(x + 1) + grow, float(y + 1) + grow, float(z + 1) + grow);
-                if (bx_hlsl::bx_triangle_box_overlap(a, b, c, bmin, bmax))
-                    fn(uint32_t(x + kRes * (y + kRes * z)));
-            }
-}
-
 // The voxel range [x0, x1] per axis that a box [lo, hi] (voxel space) can touch; false when none.
 bool voxel_range(glm::dvec3 lo, glm::dvec3 hi, int x0[3], int x1[3]) {
     for (int k = 0; k < 3; ++k) {
@@ -54,6 +27,24 @@ bool voxel_range(glm::dvec3 lo, glm::dvec3 hi, int x0[3], int x1[3]) {
         if (x0[k] > x1[k]) return false;
     }
     return true;
+}
+
+// Calls fn(linear voxel) for each voxel whose box grown by `grow` overlaps triangle t.
+template <typename Fn>
+void for_overlapping_voxels(const std::vector<glm::vec3>& vs, const std::vector<uint32_t>& indices, size_t t,
+                            float grow, Fn&& fn) {
+    glm::vec3 a = vs[indices[3 * t]], b = vs[indices[3 * t + 1]], c = vs[indices[3 * t + 2]];
+    glm::vec3 lo = glm::min(a, glm::min(b, c)) - grow, hi = glm::max(a, glm::max(b, c)) + grow;
+    int x0[3], x1[3];
+    if (!voxel_range(glm::dvec3(lo), glm::dvec3(hi), x0, x1)) return;
+    for (int z = x0[2]; z <= x1[2]; ++z)
+        for (int y = x0[1]; y <= x1[1]; ++y)
+            for (int x = x0[0]; x <= x1[0]; ++x) {
+                glm::vec3 bmin(float(x) - grow, float(y) - grow, float(z) - grow);
+                glm::vec3 bmax(float(x + 1) + grow, float(y + 1) + grow, float(z + 1) + grow);
+                if (bx_hlsl::bx_triangle_box_overlap(a, b, c, bmin, bmax))
+                    fn(uint32_t(x + kRes * (y + kRes * z)));
+            }
 }
 
 // Voxel index -> its position in `voxels` (-1: not listed). Throws std::invalid_argument (naming `who`)
