@@ -427,46 +427,57 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
                 float u1 = bx_cell_value(up, saturate(p0 + dp)) * sgn;
                 float u0 = march_first ? bx_cell_value(up, saturate(p0)) * sgn : u_prev;
                 float seg = t_out - tc;
-                float slope = seg > 0.0f ? (u0 - u1) / seg : 0.0f;  // brixels of |d| per unit of t, > 0 approaching
-                float min_slope = BX_TRACE_MIN_APPROACH * length(qd);
+                float inv_seg = 1.0f / max(seg, 1e-30f);
+                float slope = seg > 0.0f ? (u0 - u1) * inv_seg : 0.0f;  // brixels of |d| per unit of t, > 0 approaching
                 leaving = leaving && max(u0, u1) <= BX_TRACE_NEAR_BRIXELS;
-                if (!pending && entered && u0 <= BX_TRACE_HIT_BRIXELS && u1 > u0) {
-                    // The ray entered the brick from a voxel that holds no surface (no brick) and |d| only
-                    // rises across the first cell: a surface within a brixel of the voxel face, crossed inside
-                    // this cell between two samples that both lie on the ray's side of it (a sheet, or the
-                    // near face of a thin feature). |d| at the entry is its distance; the gradient on the far
-                    // side of the cell gives the angle the ray meets it at.
-                    float3 gf = bx_cell_gradient(up, saturate(p0 + dp)) * sgn;
-                    float k = abs(dot(gf, qd)) / max(length(gf), 1e-30f);  // brixels of |d| per unit of t
+                // What the cell is used for (at most one of them, each at one point of the segment, so the
+                // gradient of |d| is evaluated once):
+                //  - first: the ray entered the brick from a voxel that holds no surface (no brick) and |d|
+                //    only rises across the first cell: a surface within a brixel of the voxel face, crossed
+                //    inside this cell between two samples that both lie on the ray's side of it (a sheet, or
+                //    the near face of a thin feature). |d| at the entry is its distance; the gradient where
+                //    the segment leaves the cell gives the angle the ray meets it at;
+                //  - predict: a Newton step from the closest point where |d| is falling and between
+                //    BX_TRACE_CLEAN_BRIXELS and BX_TRACE_NEAR_BRIXELS (its cell is still clear of the surface,
+                //    so the step is the most accurate): where the segment leaves the cell, or where it enters
+                //    it for a ray that enters a brick already closer than that;
+                //  - judge: the gradient where the prediction is judged, or where the march leaves the brick
+                //    (for a judgement outside it).
+                // A prediction and a judgement never fall in one cell: a prediction is judged at least
+                // BX_TRACE_DECIDE_BRIXELS of |d| later, more than the segment's fall.
+                bool first = !pending && entered && u0 <= BX_TRACE_HIT_BRIXELS && u1 > u0;
+                bool at_end = u1 >= BX_TRACE_CLEAN_BRIXELS && u1 <= BX_TRACE_NEAR_BRIXELS;
+                bool at_start = !pending && u0 <= BX_TRACE_NEAR_BRIXELS;
+                bool predict = !leaving && slope >= BX_TRACE_MIN_APPROACH * length(qd) && (at_end || at_start);
+                bool judge = pending && !predict && t_out >= t_decide;
+                float s_g = judge ? saturate((t_decide - tc) * inv_seg) : (predict && !at_end ? 0.0f : 1.0f);
+                float3 g = bx_cell_gradient(up, saturate(p0 + dp * s_g)) * sgn;
+                float inv_g = 1.0f / max(length(g), 1e-30f);
+                if (first) {
+                    float k = abs(dot(g, qd)) * inv_g;  // brixels of |d| per unit of t
+                    float inv_k = 1.0f / max(k, 1e-30f);
                     // Unless the same |d| read backwards puts a surface at the ray's own start: a ray that
                     // leaves the surface it starts on into the next voxel's brick shows the same rise.
-                    float t_back = tc - u0 / max(k, 1e-30f);
-                    if (k >= min_slope && t_back > t_origin + 1.0f / max(k, 1e-30f)) {
+                    if (k >= BX_TRACE_MIN_APPROACH * length(qd) && tc - u0 * inv_k > t_origin + inv_k) {
                         unsigned_hit = true;
-                        t_pred = tc + u0 / k;
-                        n_pred = gf;
+                        t_pred = tc + u0 * inv_k;
+                        n_pred = g;
                         brick_pred = brick;
                     }
                 }
-                // The prediction is made from the closest point where |d| is falling and between
-                // BX_TRACE_CLEAN_BRIXELS and BX_TRACE_NEAR_BRIXELS (its cell is still clear of the surface,
-                // so the step is the most accurate): where the segment leaves the cell. A ray that enters a
-                // brick already closer than that is predicted from where it enters.
-                bool at_end = u1 >= BX_TRACE_CLEAN_BRIXELS && u1 <= BX_TRACE_NEAR_BRIXELS;
-                bool at_start = !pending && u0 <= BX_TRACE_NEAR_BRIXELS;
-                if (!unsigned_hit && !leaving && slope >= min_slope && (at_end || at_start)) {
+                if (predict) {
                     float us = at_end ? u1 : u0;
                     float ts = at_end ? t_out : tc;
-                    float3 gp = bx_cell_gradient(up, saturate(at_end ? p0 + dp : p0)) * sgn;
                     if (!pending || us < u_min) {
                         u_min = us;
                         t_umin = ts;
                     }
                     u_pred = 1e30f;
                     pending = true;
-                    t_pred = ts + us / slope;
-                    t_decide = t_pred + BX_TRACE_DECIDE_BRIXELS / slope;
-                    n_pred = dot(gp, gp) > 0.0f ? normalize(gp) : -normalize(qd);
+                    float inv_slope = 1.0f / slope;
+                    t_pred = ts + us * inv_slope;
+                    t_decide = t_pred + BX_TRACE_DECIDE_BRIXELS * inv_slope;
+                    n_pred = inv_g < 1e30f ? g * inv_g : -normalize(qd);
                     brick_pred = brick;
                 }
                 if (pending && !unsigned_hit) {
@@ -476,14 +487,9 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
                         u_min = um;
                         t_umin = u0 <= u1 ? tc : t_out;
                     }
-                    if (t_pred >= tc && t_pred <= t_out) u_pred = lerp(u0, u1, saturate((t_pred - tc) / max(seg, 1e-30f)));
-                    // The gradient where the prediction is judged, or where the march leaves the brick (for
-                    // a judgement outside it).
-                    bool judge = t_out >= t_decide;
+                    if (t_pred >= tc && t_pred <= t_out) u_pred = lerp(u0, u1, saturate((t_pred - tc) * inv_seg));
                     if (judge || t_out + eps_t > tb) {
-                        float s_d = judge ? saturate((t_decide - tc) / max(seg, 1e-30f)) : 1.0f;
-                        float3 gl = bx_cell_gradient(up, saturate(p0 + dp * s_d)) * sgn;
-                        cos_last = dot(gl, n_pred) / max(length(gl), 1e-30f);
+                        cos_last = dot(g, n_pred) * inv_g;
                         approaching = slope > 0.0f;
                     }
                     if (judge) {
