@@ -4,7 +4,7 @@
 include(GoogleTest)
 
 # ---- CPU: the core against the recording (null) backend ----------------------------------------------
-add_executable(core_api_test core_api_test.cpp recording_backend.cpp recording_backend_test.cpp)
+add_executable(core_api_test core_api_test.cpp update_fault_test.cpp recording_backend.cpp recording_backend_test.cpp)
 target_link_libraries(core_api_test PRIVATE brixel GTest::gtest_main)
 target_compile_options(core_api_test PRIVATE -Wall -Wextra)
 # PRE_TEST: tests are listed when ctest runs, so a build does not need to run the binary.

@@ -192,6 +192,29 @@ void bx_place_cascade(bx_cascade_state& cs, const float center[3])
     }
 }
 
+bx_cascade_info bx_cascade_info_of(const bx_cascade_state& cs, uint32_t index)
+{
+    bx_cascade_info info;
+    memset(&info, 0, sizeof info);
+    info.grid_min.x = cs.grid_min[0];
+    info.grid_min.y = cs.grid_min[1];
+    info.grid_min.z = cs.grid_min[2];
+    info.voxel_size = cs.desc.voxel_size;
+    info.voxel_map_offset = index * BX_CASCADE_VOXELS;
+    info.tree_offset = index * BX_TREE_NODES;
+    info.flags = BX_CASCADE_INFO_VALID;
+    info.voxel_offset.x = cs.voxel_offset[0];
+    info.voxel_offset.y = cs.voxel_offset[1];
+    info.voxel_offset.z = cs.voxel_offset[2];
+    info.frame_min.x = (float)cs.frame_min[0];
+    info.frame_min.y = (float)cs.frame_min[1];
+    info.frame_min.z = (float)cs.frame_min[2];
+    info.grid_origin.x = (int32_t)cs.origin[0];
+    info.grid_origin.y = (int32_t)cs.origin[1];
+    info.grid_origin.z = (int32_t)cs.origin[2];
+    return info;
+}
+
 int64_t bx_anchor_for(double center, double voxel_size)
 {
     int64_t c = (int64_t)std::llround(center / voxel_size);

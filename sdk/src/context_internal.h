@@ -41,6 +41,8 @@ struct bx_cascade_state {
 
 // Set origin, voxel_offset and grid_min of a cascade for a centre (world).
 void bx_place_cascade(bx_cascade_state& cs, const float center[3]);
+// The tracer's view of cascade `index` placed as `cs` (what updates upload and bx_get_cascade_info returns).
+bx_cascade_info bx_cascade_info_of(const bx_cascade_state& cs, uint32_t index);
 // Anchor a cascade's frame at the lattice point nearest `center` and place the grid.
 void bx_anchor_cascade(bx_cascade_state& cs, const float center[3]);
 // The frame anchor (world voxel index of frame voxel 0) that `center` calls for, per axis.

@@ -21,24 +21,7 @@ extern "C" bx_result bx_get_cascade_info(const bx_context* ctx, uint32_t index, 
 {
     if (!ctx || !out) return BX_ERROR_NULL_POINTER;
     if (index >= ctx->desc.cascade_count) return BX_ERROR_INVALID_ARGUMENT;
-    const bx_cascade_state& cs = ctx->cascades[index];
-    memset(out, 0, sizeof *out);
-    out->grid_min.x = cs.grid_min[0];
-    out->grid_min.y = cs.grid_min[1];
-    out->grid_min.z = cs.grid_min[2];
-    out->voxel_size = cs.desc.voxel_size;
-    out->voxel_map_offset = index * BX_CASCADE_VOXELS;
-    out->tree_offset = index * BX_TREE_NODES;
-    out->flags = BX_CASCADE_INFO_VALID;
-    out->voxel_offset.x = cs.voxel_offset[0];
-    out->voxel_offset.y = cs.voxel_offset[1];
-    out->voxel_offset.z = cs.voxel_offset[2];
-    out->frame_min.x = (float)cs.frame_min[0];
-    out->frame_min.y = (float)cs.frame_min[1];
-    out->frame_min.z = (float)cs.frame_min[2];
-    out->grid_origin.x = (int32_t)cs.origin[0];
-    out->grid_origin.y = (int32_t)cs.origin[1];
-    out->grid_origin.z = (int32_t)cs.origin[2];
+    *out = bx_cascade_info_of(ctx->cascades[index], index);
     return BX_OK;
 }
 

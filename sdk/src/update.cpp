@@ -50,7 +50,9 @@ bool cull(const bx_context* ctx, const bx_cascade_state& cs, std::vector<CulledI
     return triangles <= ctx->desc.max_triangles_per_update;
 }
 
-bx_cascade_constants cascade_constants(const bx_context* ctx, uint32_t cascade, uint32_t triangles)
+// Push constants of the build passes of cascade `cascade`, placed as `cs`.
+bx_cascade_constants cascade_constants(const bx_context* ctx, uint32_t cascade, const bx_cascade_state& cs,
+                                       uint32_t triangles)
 {
     bx_cascade_constants c;
     memset(&c, 0, sizeof c);
@@ -65,7 +67,6 @@ bx_cascade_constants cascade_constants(const bx_context* ctx, uint32_t cascade, 
     c.tree_offset = cascade * BX_TREE_NODES;
     c.max_group_count = ctx->caps.max_group_count;
     c.light_brick_triangles = ctx->desc.exact_brick_max_triangles;
-    const bx_cascade_state& cs = ctx->cascades[cascade];
     c.voxel_offset.x = cs.voxel_offset[0];
     c.voxel_offset.y = cs.voxel_offset[1];
     c.voxel_offset.z = cs.voxel_offset[2];
@@ -157,19 +158,19 @@ private:
         if (bx_try_r_ != BX_OK) return bx_try_r_; \
     } while (0)
 
-bx_result record_reset(bx_context* ctx, Recorder& rec)
+// The first update's reset: every voxel unbuilt, every brick free (`cs`: cascade 0's placement).
+bx_result record_reset(bx_context* ctx, Recorder& rec, const bx_cascade_state& cs)
 {
     BX_TRY(rec.fill(ctx->voxel_map, 0, ctx->voxel_map.bytes, BX_VOXEL_UNBUILT));
-    bx_cascade_constants pc = cascade_constants(ctx, 0, 0);
+    bx_cascade_constants pc = cascade_constants(ctx, 0, cs, 0);
     bx_binding b[] = {bx_bind(ctx->counters), bx_bind(ctx->free_list)};
     return rec.dispatch_1d(BX_PASS_INIT_FREE_LIST, b, BX_N(b), pc, ctx->desc.atlas_brick_capacity);
 }
 
-// Mark unbuilt the logical voxels lo..hi (inclusive, clamped to the grid) of cascade `index`.
-bx_result record_invalidate_range(bx_context* ctx, Recorder& rec, uint32_t index, const int64_t lo_in[3],
-                                  const int64_t hi_in[3])
+// Mark unbuilt the logical voxels lo..hi (inclusive, clamped to the grid) of cascade `index`, placed as `cs`.
+bx_result record_invalidate_range(bx_context* ctx, Recorder& rec, uint32_t index, const bx_cascade_state& cs,
+                                  const int64_t lo_in[3], const int64_t hi_in[3])
 {
-    const bx_cascade_state& cs = ctx->cascades[index];
     int64_t lo[3], hi[3];
     for (int i = 0; i < 3; ++i) {
         if (hi_in[i] < 0 || lo_in[i] >= (int64_t)BX_CASCADE_RES || hi_in[i] < lo_in[i]) return BX_OK;
@@ -195,10 +196,11 @@ bx_result record_invalidate_range(bx_context* ctx, Recorder& rec, uint32_t index
     return rec.dispatch(BX_PASS_INVALIDATE, b, BX_N(b), &pc, groups);
 }
 
-// Mark unbuilt the voxels of cascade `index` whose grown box (one brixel) an instance's world box touches.
-bx_result record_invalidate(bx_context* ctx, Recorder& rec, uint32_t index, const bx_invalidation& inv)
+// Mark unbuilt the voxels of cascade `index` (placed as `cs`) whose grown box (one brixel) an instance's
+// world box touches.
+bx_result record_invalidate(bx_context* ctx, Recorder& rec, uint32_t index, const bx_cascade_state& cs,
+                            const bx_invalidation& inv)
 {
-    const bx_cascade_state& cs = ctx->cascades[index];
     if (!bx_cascade_holds(cs.desc.flags, inv.instance_flags)) return BX_OK;
     double vs = cs.desc.voxel_size, grow = 1.0 / BX_BRICK_CELLS;
     int64_t lo[3], hi[3];
@@ -207,7 +209,7 @@ bx_result record_invalidate(bx_context* ctx, Recorder& rec, uint32_t index, cons
         lo[i] = (int64_t)std::floor(((double)inv.aabb_min[i] - cs.frame_min[i]) / vs - (double)cs.origin[i] - grow);
         hi[i] = (int64_t)std::floor(((double)inv.aabb_max[i] - cs.frame_min[i]) / vs - (double)cs.origin[i] + grow);
     }
-    return record_invalidate_range(ctx, rec, index, lo, hi);
+    return record_invalidate_range(ctx, rec, index, cs, lo, hi);
 }
 
 // Logical voxel ranges of a cascade that a move of its grid by `delta` voxels exposes (the slabs that
@@ -295,11 +297,11 @@ bx_result record_transform(bx_context* ctx, Recorder& rec, const bx_cascade_stat
     return rec.dispatch(BX_PASS_TRANSFORM, b, BX_N(b), &pc, groups);
 }
 
-// The 3-level tree of cascade `index`, bottom up, from its voxel map.
-bx_result record_tree(bx_context* ctx, Recorder& rec, uint32_t index)
+// The 3-level tree of cascade `index` (placed as `cs`), bottom up, from its voxel map.
+bx_result record_tree(bx_context* ctx, Recorder& rec, uint32_t index, const bx_cascade_state& cs)
 {
     rec.set_cascade(index);
-    bx_cascade_constants pc = cascade_constants(ctx, index, 0);
+    bx_cascade_constants pc = cascade_constants(ctx, index, cs, 0);
     bx_binding bottom[] = {bx_bind(ctx->voxel_map), bx_bind(ctx->brick_aabbs), bx_bind(ctx->tree)};
     const uint32_t bottom_nodes = BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES;
     BX_TRY(rec.dispatch_1d(BX_PASS_TREE_BOTTOM, bottom, BX_N(bottom), pc, bottom_nodes));
@@ -308,10 +310,10 @@ bx_result record_tree(bx_context* ctx, Recorder& rec, uint32_t index)
     return rec.dispatch(BX_PASS_TREE_TOP, top, BX_N(top), &pc, one);
 }
 
-bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const std::vector<CulledInstance>& culled,
-                         uint32_t triangles)
+// The build of cascade `index` (placed as `cs`) from the instances culled for it.
+bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const bx_cascade_state& cs,
+                         const std::vector<CulledInstance>& culled, uint32_t triangles)
 {
-    const bx_cascade_state& cs = ctx->cascades[index];
     rec.set_cascade(index);
     BX_TRY(rec.fill(ctx->counters, (BX_COUNTER_CASCADE_PENDING + index) * 4, 4, 0));  // this build's shortfall
     BX_TRY(rec.fill(ctx->voxel_count, 0, ctx->voxel_count.bytes, 0));
@@ -321,7 +323,7 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const s
     BX_TRY(rec.fill(ctx->counters, BX_COUNTER_REF_CURSOR * 4, 4, 0));
     for (const CulledInstance& ci : culled) BX_TRY(record_transform(ctx, rec, cs, ci));
 
-    bx_cascade_constants pc = cascade_constants(ctx, index, triangles);
+    bx_cascade_constants pc = cascade_constants(ctx, index, cs, triangles);
     bx_binding vox[] = {bx_bind(ctx->triangles),    bx_bind(ctx->voxel_map),  bx_bind(ctx->voxel_count),
                         bx_bind(ctx->voxel_ref_offset), bx_bind(ctx->voxel_cursor), bx_bind(ctx->refs),
                         bx_bind(ctx->counters)};
@@ -348,33 +350,174 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const s
     bx_binding box[] = {bx_bind(ctx->build_list), bx_bind(ctx->box_scratch), bx_bind(ctx->brick_aabbs),
                         bx_bind(ctx->voxel_map),  bx_bind(ctx->free_list),   bx_bind(ctx->counters)};
     BX_TRY(rec.indirect(BX_PASS_BRICK_AABB, box, BX_N(box), pc, 32));
-    return record_tree(ctx, rec, index);
+    return record_tree(ctx, rec, index, cs);
 }
 
-bx_result record_cascade_infos(bx_context* ctx, Recorder& rec)
+// The cascade infos the tracer reads, of the cascades placed as `cascades`.
+bx_result record_cascade_infos(bx_context* ctx, Recorder& rec, const bx_cascade_state* cascades)
 {
     bx_cascade_info infos[BX_MAX_CASCADES];
     memset(infos, 0, sizeof infos);
-    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
-        const bx_cascade_state& cs = ctx->cascades[c];
-        infos[c].grid_min.x = cs.grid_min[0];
-        infos[c].grid_min.y = cs.grid_min[1];
-        infos[c].grid_min.z = cs.grid_min[2];
-        infos[c].voxel_size = cs.desc.voxel_size;
-        infos[c].voxel_map_offset = c * BX_CASCADE_VOXELS;
-        infos[c].tree_offset = c * BX_TREE_NODES;
-        infos[c].flags = BX_CASCADE_INFO_VALID;
-        infos[c].voxel_offset.x = cs.voxel_offset[0];
-        infos[c].voxel_offset.y = cs.voxel_offset[1];
-        infos[c].voxel_offset.z = cs.voxel_offset[2];
-        infos[c].frame_min.x = (float)cs.frame_min[0];
-        infos[c].frame_min.y = (float)cs.frame_min[1];
-        infos[c].frame_min.z = (float)cs.frame_min[2];
-        infos[c].grid_origin.x = (int32_t)cs.origin[0];
-        infos[c].grid_origin.y = (int32_t)cs.origin[1];
-        infos[c].grid_origin.z = (int32_t)cs.origin[2];
-    }
+    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) infos[c] = bx_cascade_info_of(cascades[c], c);
     return rec.update(ctx->cascade_infos, 0, ctx->cascade_infos.bytes, infos);
+}
+
+// One update in three steps: plan_update computes everything it will do without touching the context,
+// record_update records the jobs, commit_update stores the new state. A failure in the first two changes
+// nothing, so the next update does the whole work again.
+struct UpdatePlan {
+    uint32_t mask = 0;                                // the cascades included
+    bx_cascade_state cascades[BX_MAX_CASCADES];       // every cascade as it will be placed (copies)
+    std::vector<int64_t> slabs[BX_MAX_CASCADES];      // voxel ranges a scroll exposes, 6 per range
+    std::vector<CulledInstance> culled[BX_MAX_CASCADES];
+    uint64_t triangles[BX_MAX_CASCADES] = {};
+    bool first = false;                               // the context's first update: reset everything
+    bool clear[BX_MAX_CASCADES] = {};                 // invalidate the whole cascade
+    bool invalidate[BX_MAX_CASCADES] = {};            // invalidate the slabs and the instance boxes
+    bool build[BX_MAX_CASCADES] = {};
+    bool gated = false;                               // the builds are indirect, gated on the GPU
+    bool included(uint32_t c) const { return ((mask >> c) & 1u) != 0; }
+};
+
+bx_result plan_update(bx_context* ctx, uint32_t cascade_mask, UpdatePlan& plan)
+{
+    const uint32_t count = ctx->desc.cascade_count;
+    plan.mask = cascade_mask;
+    // Move the included cascades to the centre (bx_set_center): the slabs that enter a grid are rebuilt.
+    bool reanchor[BX_MAX_CASCADES] = {};
+    for (uint32_t c = 0; c < count; ++c) {
+        plan.cascades[c] = ctx->cascades[c];
+        if (!plan.included(c)) continue;
+        bx_cascade_state& cs = plan.cascades[c];
+        bx_place_cascade(cs, ctx->center);
+        int64_t delta[3];
+        for (int i = 0; i < 3; ++i) {
+            delta[i] = cs.origin[i] - ctx->cascades[c].origin[i];
+            reanchor[c] = reanchor[c] || bx_anchor_for(ctx->center[i], cs.desc.voxel_size) != cs.anchor[i];
+        }
+        if (reanchor[c]) bx_anchor_cascade(cs, ctx->center);  // another lattice cell: a new frame
+        else scroll_slabs(delta, plan.slabs[c]);
+    }
+    for (uint32_t c = 0; c < count; ++c)
+        if (plan.included(c) && !cull(ctx, plan.cascades[c], plan.culled[c], plan.triangles[c]))
+            return bx_fail(ctx, BX_ERROR_CAPACITY,
+                           "cascade %u: instances hold %llu triangles, max_triangles_per_update is %u", c,
+                           (unsigned long long)plan.triangles[c], ctx->desc.max_triangles_per_update);
+    plan.first = !ctx->gpu_initialised;
+    size_t threshold = BX_INVALIDATION_CLEAR_THRESHOLD;
+    if (2 * ctx->instances.size() > threshold) threshold = 2 * ctx->instances.size();
+    bool any_direct = plan.first, any_pending = false;
+    for (uint32_t c = 0; c < count; ++c) {
+        if (!plan.included(c)) continue;
+        const bx_cascade_state& cs = plan.cascades[c];
+        // Past the threshold, clearing the cascade is cheaper than invalidating box by box.
+        plan.clear[c] = !plan.first && (reanchor[c] || cs.invalidations.size() > threshold);
+        plan.invalidate[c] = !plan.first && !plan.clear[c] && (!cs.invalidations.empty() || !plan.slabs[c].empty());
+        plan.build[c] = plan.first || plan.clear[c] || plan.invalidate[c] || cs.maybe_pending;
+        any_direct = any_direct || plan.clear[c] || plan.invalidate[c];
+        any_pending = any_pending || cs.maybe_pending;
+    }
+    // A build with nothing invalidated only resumes work a previous build may have left: it is gated on
+    // the GPU (no readback). When some cascade needs a direct build, every build of the update is direct.
+    plan.gated = !any_direct && any_pending;
+    return BX_OK;
+}
+
+// Every job of the plan, in order, into one recorder.
+bx_result record_plan(bx_context* ctx, Recorder& rec, const UpdatePlan& plan)
+{
+    const uint32_t count = ctx->desc.cascade_count;
+    // Stats of this update: clear every counter but the free count and the per-cascade shortfalls.
+    BX_TRY(rec.fill(ctx->counters, 0, BX_COUNTER_FREE_COUNT * 4, 0));
+    BX_TRY(rec.fill(ctx->counters, (BX_COUNTER_FREE_COUNT + 1) * 4,
+                    (BX_COUNTER_CASCADE_PENDING - BX_COUNTER_FREE_COUNT - 1) * 4, 0));
+    if (plan.first) {
+        // Every cascade starts unbuilt: pending until its first build says otherwise.
+        BX_TRY(rec.fill(ctx->counters, BX_COUNTER_CASCADE_PENDING * 4,
+                        (BX_COUNTER_COUNT - BX_COUNTER_CASCADE_PENDING) * 4, 1));
+        BX_TRY(record_reset(ctx, rec, plan.cascades[0]));
+    }
+    const int64_t all_lo[3] = {0, 0, 0};
+    const int64_t all_hi[3] = {BX_CASCADE_RES - 1, BX_CASCADE_RES - 1, BX_CASCADE_RES - 1};
+    for (uint32_t c = 0; c < count; ++c) {
+        const bx_cascade_state& cs = plan.cascades[c];
+        if (plan.clear[c]) BX_TRY(record_invalidate_range(ctx, rec, c, cs, all_lo, all_hi));
+        if (!plan.invalidate[c]) continue;
+        for (size_t i = 0; i < plan.slabs[c].size(); i += 6)
+            BX_TRY(record_invalidate_range(ctx, rec, c, cs, &plan.slabs[c][i], &plan.slabs[c][i + 3]));
+        for (const bx_invalidation& inv : cs.invalidations) BX_TRY(record_invalidate(ctx, rec, c, cs, inv));
+    }
+    for (uint32_t c = 0; c < count; ++c) {
+        const bx_cascade_state& cs = plan.cascades[c];
+        if (plan.build[c]) BX_TRY(record_cascade(ctx, rec, c, cs, plan.culled[c], (uint32_t)plan.triangles[c]));
+        // A cascade the first update leaves out still needs a tree: all unbuilt, so tracing falls back.
+        else if (plan.first) BX_TRY(record_tree(ctx, rec, c, cs));
+    }
+    return record_cascade_infos(ctx, rec, plan.cascades);
+}
+
+bx_result record_update(bx_context* ctx, void* command_list, const UpdatePlan& plan)
+{
+    BX_TRY(bx_profile_recording_start(ctx, command_list));
+    if (!plan.gated) {
+        Recorder rec(ctx, command_list);
+        return record_plan(ctx, rec, plan);
+    }
+    Recorder dry(ctx, command_list, Recorder::kDry);
+    BX_TRY(record_plan(ctx, dry, plan));
+    const std::vector<uint32_t>& table = dry.table();
+    uint64_t bytes = table.size() * 4ull;
+    if (bytes > ctx->gate_args.bytes)
+        return bx_fail(ctx, BX_ERROR_CAPACITY, "internal: %llu gated dispatches exceed the gate table",
+                       (unsigned long long)(table.size() / 4));
+    // Before the builds reset them: the gate reads what each cascade's previous build left unbuilt.
+    Recorder direct(ctx, command_list);
+    if (bytes) {
+        BX_TRY(direct.update(ctx->gate_args, 0, bytes, table.data()));
+        bx_gate_constants gc;
+        memset(&gc, 0, sizeof gc);
+        gc.entry_count = (uint32_t)(table.size() / 4);
+        uint32_t groups[3];
+        bx_groups_2d(ctx, gc.entry_count, BX_GROUP_1D, groups);
+        gc.groups_x = groups[0];
+        bx_binding b[] = {bx_bind(ctx->counters), bx_bind(ctx->gate_args)};
+        BX_TRY(direct.dispatch(BX_PASS_GATE, b, BX_N(b), &gc, groups));
+    }
+    Recorder rec(ctx, command_list, Recorder::kGated);
+    return record_plan(ctx, rec, plan);
+}
+
+// The context after a recorded update: the new placement, nothing left to invalidate, dynamic instances
+// consumed.
+void commit_update(bx_context* ctx, UpdatePlan& plan)
+{
+    const uint32_t count = ctx->desc.cascade_count;
+    for (uint32_t c = 0; c < count; ++c) {
+        if (plan.first && !plan.included(c)) ctx->cascades[c].maybe_pending = true;  // all unbuilt
+        if (!plan.included(c)) continue;
+        bx_cascade_state& cs = ctx->cascades[c];
+        cs = std::move(plan.cascades[c]);
+        cs.invalidations.clear();
+        cs.maybe_pending = plan.build[c];
+    }
+    ctx->gpu_initialised = true;
+    // Dynamic instances last one update: the next update of each cascade that baked one rebuilds the
+    // voxels it touched without it.
+    for (auto it = ctx->instances.begin(); it != ctx->instances.end();) {
+        if (!(it->second.flags & BX_INSTANCE_DYNAMIC)) {
+            ++it;
+            continue;
+        }
+        bx_invalidation inv;
+        memcpy(inv.aabb_min, it->second.aabb_min, sizeof inv.aabb_min);
+        memcpy(inv.aabb_max, it->second.aabb_max, sizeof inv.aabb_max);
+        inv.instance_flags = BX_INSTANCE_DYNAMIC;
+        for (uint32_t c = 0; c < count; ++c)
+            if (plan.included(c) && bx_cascade_holds(ctx->cascades[c].desc.flags, BX_INSTANCE_DYNAMIC))
+                ctx->cascades[c].invalidations.push_back(inv);
+        it = ctx->instances.erase(it);
+    }
+    ctx->last_mask = plan.mask;
 }
 
 }  // namespace
@@ -393,133 +536,10 @@ extern "C" bx_result bx_update_cascades(bx_context* ctx, void* command_list, uin
     if (cascade_mask == 0 || (cascade_mask >> count) != 0)
         return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "cascade_mask 0x%x: must select cascades below %u",
                        cascade_mask, count);
-    auto included = [&](uint32_t c) { return ((cascade_mask >> c) & 1u) != 0; };
-    // Move the included cascades to the centre (bx_set_center): the slabs that enter a grid are rebuilt.
-    // Placement is computed on copies first, so an error below changes nothing.
-    bx_cascade_state placed[BX_MAX_CASCADES];
-    std::vector<int64_t> slabs[BX_MAX_CASCADES];
-    bool reanchor[BX_MAX_CASCADES] = {};
-    for (uint32_t c = 0; c < count; ++c) {
-        placed[c] = ctx->cascades[c];
-        if (!included(c)) continue;
-        bx_place_cascade(placed[c], ctx->center);
-        int64_t delta[3];
-        for (int i = 0; i < 3; ++i) {
-            delta[i] = placed[c].origin[i] - ctx->cascades[c].origin[i];
-            reanchor[c] = reanchor[c] ||
-                          bx_anchor_for(ctx->center[i], placed[c].desc.voxel_size) != placed[c].anchor[i];
-        }
-        if (reanchor[c]) bx_anchor_cascade(placed[c], ctx->center);  // another lattice cell: a new frame
-        else scroll_slabs(delta, slabs[c]);
-    }
-    // Validate everything before recording anything.
-    std::vector<CulledInstance> culled[BX_MAX_CASCADES];
-    uint64_t triangles[BX_MAX_CASCADES] = {};
-    for (uint32_t c = 0; c < count; ++c)
-        if (included(c) && !cull(ctx, placed[c], culled[c], triangles[c]))
-            return bx_fail(ctx, BX_ERROR_CAPACITY,
-                           "cascade %u: instances hold %llu triangles, max_triangles_per_update is %u", c,
-                           (unsigned long long)triangles[c], ctx->desc.max_triangles_per_update);
-    const bool first = !ctx->gpu_initialised;
-    size_t threshold = BX_INVALIDATION_CLEAR_THRESHOLD;
-    if (2 * ctx->instances.size() > threshold) threshold = 2 * ctx->instances.size();
-    bool clear[BX_MAX_CASCADES] = {}, invalidate[BX_MAX_CASCADES] = {}, build[BX_MAX_CASCADES] = {};
-    bool any_direct = first, any_pending = false;
-    for (uint32_t c = 0; c < count; ++c) {
-        if (!included(c)) continue;
-        ctx->cascades[c] = placed[c];
-        bx_cascade_state& cs = ctx->cascades[c];
-        // Past the threshold, clearing the cascade is cheaper than invalidating box by box.
-        clear[c] = !first && (reanchor[c] || cs.invalidations.size() > threshold);
-        invalidate[c] = !first && !clear[c] && (!cs.invalidations.empty() || !slabs[c].empty());
-        build[c] = first || clear[c] || invalidate[c] || cs.maybe_pending;
-        any_direct = any_direct || clear[c] || invalidate[c];
-        any_pending = any_pending || cs.maybe_pending;
-    }
-    // A build with nothing invalidated only resumes work a previous build may have left: it is gated on
-    // the GPU (no readback). When some cascade needs a direct build, every build of the update is direct.
-    const bool gated = !any_direct && any_pending;
-    auto record_all = [&](Recorder& rec) -> bx_result {
-        // Stats of this update: clear every counter but the free count and the per-cascade shortfalls.
-        BX_TRY(rec.fill(ctx->counters, 0, BX_COUNTER_FREE_COUNT * 4, 0));
-        BX_TRY(rec.fill(ctx->counters, (BX_COUNTER_FREE_COUNT + 1) * 4,
-                        (BX_COUNTER_CASCADE_PENDING - BX_COUNTER_FREE_COUNT - 1) * 4, 0));
-        if (first) {
-            // Every cascade starts unbuilt: pending until its first build says otherwise.
-            BX_TRY(rec.fill(ctx->counters, BX_COUNTER_CASCADE_PENDING * 4,
-                            (BX_COUNTER_COUNT - BX_COUNTER_CASCADE_PENDING) * 4, 1));
-            BX_TRY(record_reset(ctx, rec));
-        }
-        const int64_t all_lo[3] = {0, 0, 0};
-        const int64_t all_hi[3] = {BX_CASCADE_RES - 1, BX_CASCADE_RES - 1, BX_CASCADE_RES - 1};
-        for (uint32_t c = 0; c < count; ++c) {
-            if (clear[c]) BX_TRY(record_invalidate_range(ctx, rec, c, all_lo, all_hi));
-            if (!invalidate[c]) continue;
-            for (size_t i = 0; i < slabs[c].size(); i += 6)
-                BX_TRY(record_invalidate_range(ctx, rec, c, &slabs[c][i], &slabs[c][i + 3]));
-            for (const bx_invalidation& inv : ctx->cascades[c].invalidations)
-                BX_TRY(record_invalidate(ctx, rec, c, inv));
-        }
-        for (uint32_t c = 0; c < count; ++c) {
-            if (build[c]) BX_TRY(record_cascade(ctx, rec, c, culled[c], (uint32_t)triangles[c]));
-            // A cascade the first update leaves out still needs a tree: all unbuilt, so tracing falls back.
-            else if (first) BX_TRY(record_tree(ctx, rec, c));
-        }
-        return record_cascade_infos(ctx, rec);
-    };
-    BX_TRY(bx_profile_recording_start(ctx, command_list));
-    if (gated) {
-        Recorder dry(ctx, command_list, Recorder::kDry);
-        BX_TRY(record_all(dry));
-        const std::vector<uint32_t>& table = dry.table();
-        uint64_t bytes = table.size() * 4ull;
-        if (bytes > ctx->gate_args.bytes)
-            return bx_fail(ctx, BX_ERROR_CAPACITY, "internal: %llu gated dispatches exceed the gate table",
-                           (unsigned long long)(table.size() / 4));
-        // Before the builds reset them: the gate reads what each cascade's previous build left unbuilt.
-        Recorder direct(ctx, command_list);
-        if (bytes) {
-            BX_TRY(direct.update(ctx->gate_args, 0, bytes, table.data()));
-            bx_gate_constants gc;
-            memset(&gc, 0, sizeof gc);
-            gc.entry_count = (uint32_t)(table.size() / 4);
-            uint32_t groups[3];
-            bx_groups_2d(ctx, gc.entry_count, BX_GROUP_1D, groups);
-            gc.groups_x = groups[0];
-            bx_binding b[] = {bx_bind(ctx->counters), bx_bind(ctx->gate_args)};
-            BX_TRY(direct.dispatch(BX_PASS_GATE, b, BX_N(b), &gc, groups));
-        }
-        Recorder rec(ctx, command_list, Recorder::kGated);
-        BX_TRY(record_all(rec));
-    } else {
-        Recorder rec(ctx, command_list);
-        BX_TRY(record_all(rec));
-    }
-    ctx->gpu_initialised = true;
-    for (uint32_t c = 0; c < count; ++c) {
-        if (first && !included(c)) ctx->cascades[c].maybe_pending = true;  // all unbuilt
-        if (!included(c)) continue;
-        bx_cascade_state& cs = ctx->cascades[c];
-        cs.invalidations.clear();
-        cs.maybe_pending = build[c];
-    }
-    // Dynamic instances last one update: the next update of each cascade that baked one rebuilds the
-    // voxels it touched without it.
-    for (auto it = ctx->instances.begin(); it != ctx->instances.end();) {
-        if (!(it->second.flags & BX_INSTANCE_DYNAMIC)) {
-            ++it;
-            continue;
-        }
-        bx_invalidation inv;
-        memcpy(inv.aabb_min, it->second.aabb_min, sizeof inv.aabb_min);
-        memcpy(inv.aabb_max, it->second.aabb_max, sizeof inv.aabb_max);
-        inv.instance_flags = BX_INSTANCE_DYNAMIC;
-        for (uint32_t c = 0; c < count; ++c)
-            if (included(c) && bx_cascade_holds(ctx->cascades[c].desc.flags, BX_INSTANCE_DYNAMIC))
-                ctx->cascades[c].invalidations.push_back(inv);
-        it = ctx->instances.erase(it);
-    }
-    ctx->last_mask = cascade_mask;
+    UpdatePlan plan;
+    BX_TRY(plan_update(ctx, cascade_mask, plan));
+    BX_TRY(record_update(ctx, command_list, plan));
+    commit_update(ctx, plan);
     return bx_ok(ctx);
 }
 

@@ -155,8 +155,11 @@ uint32_t bx_instance_count(const bx_context* context);
  * without any readback: after an update that built anything, the next one records the build as indirect
  * dispatches that a gate pass empties on the GPU when nothing was left. Once bx_read_stats has shown that
  * nothing was left, updates without changes record only bookkeeping (a stats reset and the cascade infos).
- * Errors: BX_ERROR_CAPACITY when the instances in a cascade hold more than max_triangles_per_update
- * triangles (nothing is recorded). */
+ * Errors (on any error the context is unchanged and, but for a NULL context, bx_context_last_error says
+ * why): BX_ERROR_NULL_POINTER for a NULL context or command_list; BX_ERROR_CAPACITY when the instances in a
+ * cascade hold more than max_triangles_per_update triangles (nothing is recorded); the backend's code when
+ * it fails to record a job: the command list then holds part of the update and must not be submitted
+ * (reset or discard it), and the next update records the whole work again. */
 bx_result bx_update(bx_context* context, void* command_list);
 
 /* bx_update for the cascades whose bit is set in cascade_mask (bit i: cascade i; nonzero, below
