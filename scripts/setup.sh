@@ -5,7 +5,7 @@ set -eu
 cd "$(dirname "$0")/.."
 
 PACKAGES="cmake g++ make pkg-config mesa-vulkan-drivers libvulkan-dev vulkan-tools vulkan-validationlayers
-glslang-tools glslang-dev spirv-tools libglm-dev libembree-dev libgtest-dev googletest libassimp-dev
+glslang-tools glslang-dev spirv-tools spirv-cross libspirv-cross-c-shared-dev libglm-dev libembree-dev libgtest-dev googletest libassimp-dev
 libstb-dev libopenvdb-dev libboost-iostreams-dev libtbb-dev python3-matplotlib"
 # npm fetches the test meshes; use the one on PATH when there is one.
 command -v npm >/dev/null 2>&1 || PACKAGES="$PACKAGES nodejs npm"

@@ -112,3 +112,11 @@ if(TARGET brixel_conformance AND TARGET brixel_vulkan)
   target_compile_options(bench_test PRIVATE -Wall -Wextra)
   brixel_gpu_test(bench_test 120)
 endif()
+
+# ---- CPU: every pass's declared bindings against its module's reflected ones (SPIRV-Cross) -------------
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SPIRV_CROSS_C REQUIRED IMPORTED_TARGET spirv-cross-c-shared)
+add_executable(pass_bindings_test pass_bindings_test.cpp recording_backend.cpp)
+target_link_libraries(pass_bindings_test PRIVATE brixel PkgConfig::SPIRV_CROSS_C GTest::gtest_main)
+target_compile_options(pass_bindings_test PRIVATE -Wall -Wextra)
+gtest_discover_tests(pass_bindings_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 60)

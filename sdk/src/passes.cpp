@@ -1,6 +1,6 @@
 // passes.cpp - the table of GPU passes: embedded SPIR-V (built from shaders_hlsl/), binding layouts
-// (must match the [[vk::binding]] declarations of each .hlsl file) and push constant sizes; and the
-// helpers that record dispatches within the device's limits.
+// (checked against each module's reflected bindings by tests/pass_bindings_test.cpp) and push constant
+// sizes; and the helpers that record dispatches within the device's limits.
 #include <cstring>
 
 #include "context_internal.h"
@@ -29,52 +29,60 @@ constexpr bx_binding_type SI = BX_BINDING_STORAGE_IMAGE;
 constexpr bx_binding_type TX = BX_BINDING_SAMPLED_IMAGE;
 constexpr uint32_t CASCADE_PC = sizeof(bx_cascade_constants);
 
-#define BX_PASS(name, push, ...) \
-    { #name, bx_spirv_##name, 0, 0, {__VA_ARGS__}, push }
+template <typename... T> constexpr uint32_t bx_count(T...) { return (uint32_t)sizeof...(T); }
 
-const bx_pass_info kPasses[BX_PASS_COUNT] = {
-    BX_PASS(init_free_list, CASCADE_PC, SB, SB),
-    BX_PASS(transform, sizeof(bx_transform_constants), SB, SB, SB, SB),
-    BX_PASS(voxelize_count, CASCADE_PC, SB, SB, SB, SB, SB, SB, SB),
-    BX_PASS(allocate, CASCADE_PC, SB, SB, SB, SB, SB, SB, SB, SB),
-    // Same module as voxelize_count (phase 1, see voxelize.hlsli).
-    {"voxelize_scatter", bx_spirv_voxelize_count, 0, 0, {SB, SB, SB, SB, SB, SB, SB}, CASCADE_PC},
-    BX_PASS(build_args, CASCADE_PC, SB, SB),
-    BX_PASS(emit_light, CASCADE_PC, SB, SB, SB, SB, SI, SB, SB),
-    BX_PASS(emit_sdf, CASCADE_PC, SB, SB, SB, SB, SI, SB, SB, SB),
-    BX_PASS(brick_aabb, CASCADE_PC, SB, SB, SB, SB, SB, SB),
-    BX_PASS(tree_bottom, CASCADE_PC, SB, SB, SB),
-    BX_PASS(tree_top, CASCADE_PC, SB),
-    BX_PASS(trace, sizeof(bx_trace_constants), SB, SB, SB, SB, TX, SB, SB, SB, SB, SB, SB),
-    BX_PASS(invalidate, sizeof(bx_invalidate_constants), SB, SB, SB),
-    BX_PASS(gate, sizeof(bx_gate_constants), SB, SB),
-    BX_PASS(trace_args, sizeof(bx_trace_args_constants), SB),
+// One entry per pass, in bx_pass order: its name, the SPIR-V module it runs, its push constant bytes and the
+// type of each of its bindings 0, 1, ... (set 0), as the .hlsl file declares them with [[vk::binding]].
+// tests/pass_bindings_test.cpp checks every entry against the module's own reflected bindings.
+#define BX_PASS(name, module, push, ...) \
+    { #name, bx_spirv_##module, &bx_spirv_##module##_size, push, bx_count(__VA_ARGS__), {__VA_ARGS__} }
+
+struct PassDecl {
+    const char* name;
+    const uint32_t* spirv;
+    const size_t* spirv_size;
+    uint32_t push_constant_bytes;
+    uint32_t binding_count;
+    bx_binding_type bindings[BX_MAX_BINDINGS];
 };
 
-const size_t* const kSizes[BX_PASS_COUNT] = {
-    &bx_spirv_init_free_list_size, &bx_spirv_transform_size, &bx_spirv_voxelize_count_size,
-    &bx_spirv_allocate_size,       &bx_spirv_voxelize_count_size, &bx_spirv_build_args_size,
-    &bx_spirv_emit_light_size,     &bx_spirv_emit_sdf_size,   &bx_spirv_brick_aabb_size,
-    &bx_spirv_tree_bottom_size,    &bx_spirv_tree_top_size,   &bx_spirv_trace_size,
-    &bx_spirv_invalidate_size,     &bx_spirv_gate_size,       &bx_spirv_trace_args_size,
+const PassDecl kPasses[] = {
+    BX_PASS(init_free_list, init_free_list, CASCADE_PC, SB, SB),
+    BX_PASS(transform, transform, sizeof(bx_transform_constants), SB, SB, SB, SB),
+    BX_PASS(voxelize_count, voxelize_count, CASCADE_PC, SB, SB, SB, SB, SB, SB, SB),
+    BX_PASS(allocate, allocate, CASCADE_PC, SB, SB, SB, SB, SB, SB, SB, SB),
+    // The same module as voxelize_count, run as its phase 1 (voxelize.hlsli).
+    BX_PASS(voxelize_scatter, voxelize_count, CASCADE_PC, SB, SB, SB, SB, SB, SB, SB),
+    BX_PASS(build_args, build_args, CASCADE_PC, SB, SB),
+    BX_PASS(emit_light, emit_light, CASCADE_PC, SB, SB, SB, SB, SI, SB, SB),
+    BX_PASS(emit_sdf, emit_sdf, CASCADE_PC, SB, SB, SB, SB, SI, SB, SB, SB),
+    BX_PASS(brick_aabb, brick_aabb, CASCADE_PC, SB, SB, SB, SB, SB, SB),
+    BX_PASS(tree_bottom, tree_bottom, CASCADE_PC, SB, SB, SB),
+    BX_PASS(tree_top, tree_top, CASCADE_PC, SB),
+    BX_PASS(trace, trace, sizeof(bx_trace_constants), SB, SB, SB, SB, TX, SB, SB, SB, SB, SB, SB),
+    BX_PASS(invalidate, invalidate, sizeof(bx_invalidate_constants), SB, SB, SB),
+    BX_PASS(gate, gate, sizeof(bx_gate_constants), SB, SB),
+    BX_PASS(trace_args, trace_args, sizeof(bx_trace_args_constants), SB),
 };
-
-// Bindings per pass (the lists above are zero-padded to BX_MAX_BINDINGS, so the count is kept here).
-const uint32_t kBindingCounts[BX_PASS_COUNT] = {2, 4, 7, 8, 7, 2, 7, 8, 6, 3, 1, 11, 3, 2, 1};
+static_assert(sizeof(kPasses) / sizeof(kPasses[0]) == BX_PASS_COUNT, "one entry per bx_pass");
 }  // namespace
 
 const bx_pass_info& bx_get_pass_info(bx_pass pass)
 {
-    static_assert(sizeof(kBindingCounts) / sizeof(kBindingCounts[0]) == BX_PASS_COUNT, "one count per pass");
     // Thread-safe: function-local statics are initialised once; the table is never written afterwards.
     static const struct Table {
         bx_pass_info passes[BX_PASS_COUNT];
         Table()
         {
             for (uint32_t i = 0; i < BX_PASS_COUNT; ++i) {
-                passes[i] = kPasses[i];
-                passes[i].spirv_size = *kSizes[i];
-                passes[i].binding_count = kBindingCounts[i];
+                const PassDecl& d = kPasses[i];
+                bx_pass_info& p = passes[i];
+                p.name = d.name;
+                p.spirv = d.spirv;
+                p.spirv_size = *d.spirv_size;
+                p.binding_count = d.binding_count;
+                for (uint32_t b = 0; b < BX_MAX_BINDINGS; ++b) p.bindings[b] = d.bindings[b];
+                p.push_constant_bytes = d.push_constant_bytes;
             }
         }
     } table;
