@@ -11,8 +11,8 @@ namespace {
 constexpr uint64_t kTriangleBytes = 48;  // 3 float4 per triangle (transform.hlsl)
 
 struct Sizes {
-    uint64_t counters, triangles, voxel_scratch, refs, build_list, heavy_list, args, box_scratch, voxel_map, free_list,
-        brick_aabbs, tree, cascade_infos, gate_args, atlas;
+    uint64_t buffer[BX_CONTEXT_BUFFER_COUNT];  // bytes of each buffer (BX_CONTEXT_BUFFERS order)
+    uint64_t atlas;
     uint32_t atlas_bricks[3];
 };
 
@@ -42,29 +42,34 @@ bool atlas_layout(uint32_t capacity, uint32_t max_dim, uint32_t out[3])
 
 void compute_sizes(const bx_context_desc& d, uint32_t max_dim, Sizes& s, bool& atlas_ok)
 {
-    s.counters = BX_COUNTER_COUNT * 4ull;
-    s.triangles = (uint64_t)d.max_triangles_per_update * kTriangleBytes;
-    s.voxel_scratch = BX_CASCADE_VOXELS * 4ull;
-    s.refs = (uint64_t)d.max_references_per_update * 4ull;
-    s.build_list = (uint64_t)d.max_bricks_per_update * sizeof(bx_build_entry);
-    s.heavy_list = (uint64_t)d.max_bricks_per_update * 4ull;
-    s.args = 48;  // three indirect argument sets: per brick, per heavy brick, per 64 bricks
-    s.box_scratch = (uint64_t)d.max_bricks_per_update * BX_BRICK_BOX_UINTS * 4ull;  // surface boxes
-    s.voxel_map = (uint64_t)d.cascade_count * BX_CASCADE_VOXELS * 4ull;
-    s.free_list = (uint64_t)d.atlas_brick_capacity * 4ull;
-    s.brick_aabbs = (uint64_t)d.atlas_brick_capacity * 8ull;
-    s.tree = (uint64_t)d.cascade_count * BX_TREE_NODES * 8ull;
-    s.cascade_infos = (uint64_t)d.cascade_count * sizeof(bx_cascade_info);
+    uint64_t* b = s.buffer;
+    const uint64_t voxel_scratch = BX_CASCADE_VOXELS * 4ull;  // one uint per voxel of a cascade
+    b[BX_BUFFER_counters] = BX_COUNTER_COUNT * 4ull;
+    b[BX_BUFFER_triangles] = (uint64_t)d.max_triangles_per_update * kTriangleBytes;
+    b[BX_BUFFER_voxel_count] = voxel_scratch;
+    b[BX_BUFFER_voxel_ref_offset] = voxel_scratch;
+    b[BX_BUFFER_voxel_cursor] = voxel_scratch;
+    b[BX_BUFFER_refs] = (uint64_t)d.max_references_per_update * 4ull;
+    b[BX_BUFFER_build_list] = (uint64_t)d.max_bricks_per_update * sizeof(bx_build_entry);
+    b[BX_BUFFER_dispatch_args] = 48;  // three indirect argument sets: per brick, per heavy brick, per 64 bricks
+    b[BX_BUFFER_heavy_list] = (uint64_t)d.max_bricks_per_update * 4ull;
+    b[BX_BUFFER_box_scratch] = (uint64_t)d.max_bricks_per_update * BX_BRICK_BOX_UINTS * 4ull;  // surface boxes
+    b[BX_BUFFER_voxel_map] = (uint64_t)d.cascade_count * BX_CASCADE_VOXELS * 4ull;
+    b[BX_BUFFER_free_list] = (uint64_t)d.atlas_brick_capacity * 4ull;
+    b[BX_BUFFER_brick_aabbs] = (uint64_t)d.atlas_brick_capacity * 8ull;
+    b[BX_BUFFER_tree] = (uint64_t)d.cascade_count * BX_TREE_NODES * 8ull;
+    b[BX_BUFFER_cascade_infos] = (uint64_t)d.cascade_count * sizeof(bx_cascade_info);
     // Gate table: per cascade one transform dispatch per instance plus the voxelize/allocate/tree passes.
-    s.gate_args = (uint64_t)d.cascade_count * (d.max_instances + 8ull) * 16ull;
+    b[BX_BUFFER_gate_args] = (uint64_t)d.cascade_count * (d.max_instances + 8ull) * 16ull;
     atlas_ok = atlas_layout(d.atlas_brick_capacity, max_dim, s.atlas_bricks);
     s.atlas = atlas_ok ? (uint64_t)s.atlas_bricks[0] * s.atlas_bricks[1] * s.atlas_bricks[2] * BX_BRICK_SAMPLES : 0;
 }
 
 uint64_t total_bytes(const Sizes& s)
 {
-    return s.counters + s.triangles + 3 * s.voxel_scratch + s.refs + s.build_list + s.heavy_list + s.args + s.box_scratch + s.voxel_map +
-           s.free_list + s.brick_aabbs + s.tree + s.cascade_infos + s.gate_args + s.atlas;
+    uint64_t total = s.atlas;
+    for (uint64_t bytes : s.buffer) total += bytes;
+    return total;
 }
 
 bx_result validate_desc(bx_context* err, const bx_context_desc* d)
@@ -281,34 +286,18 @@ extern "C" bx_result bx_context_create(const bx_context_desc* desc, bx_context**
             r = bx_fail(ctx, BX_ERROR_UNSUPPORTED, "an atlas of %u bricks does not fit in 3D images of %u texels",
                         ctx->desc.atlas_brick_capacity, ctx->caps.max_image_dimension_3d);
     }
-    const uint32_t S = BX_BUFFER_USAGE_STORAGE, R = BX_BUFFER_USAGE_READBACK;
-    struct {
-        bx_buffer_slot* slot;
-        uint64_t bytes;
+    static const struct {
         uint32_t usage;
         const char* name;
-    } buffers[] = {
-        {&ctx->counters, s.counters, S | R, "brixel.counters"},
-        {&ctx->triangles, s.triangles, S, "brixel.triangles"},
-        {&ctx->voxel_count, s.voxel_scratch, S, "brixel.voxel_count"},
-        {&ctx->voxel_ref_offset, s.voxel_scratch, S, "brixel.voxel_ref_offset"},
-        {&ctx->voxel_cursor, s.voxel_scratch, S, "brixel.voxel_cursor"},
-        {&ctx->refs, s.refs, S, "brixel.refs"},
-        {&ctx->build_list, s.build_list, S, "brixel.build_list"},
-        {&ctx->dispatch_args, s.args, S | BX_BUFFER_USAGE_INDIRECT, "brixel.dispatch_args"},
-        {&ctx->heavy_list, s.heavy_list, S, "brixel.heavy_list"},
-        {&ctx->box_scratch, s.box_scratch, S, "brixel.box_scratch"},
-        {&ctx->voxel_map, s.voxel_map, S | R, "brixel.voxel_map"},
-        {&ctx->free_list, s.free_list, S | R, "brixel.free_list"},
-        {&ctx->brick_aabbs, s.brick_aabbs, S | R, "brixel.brick_aabbs"},
-        {&ctx->tree, s.tree, S | R, "brixel.tree"},
-        {&ctx->cascade_infos, s.cascade_infos, S | R, "brixel.cascades"},
-        {&ctx->gate_args, s.gate_args, S | BX_BUFFER_USAGE_INDIRECT, "brixel.gate_args"},
+    } kBuffers[BX_CONTEXT_BUFFER_COUNT] = {
+#define BX_BUFFER_ENTRY(member, usage) {usage, "brixel." #member},
+        BX_CONTEXT_BUFFERS(BX_BUFFER_ENTRY)
+#undef BX_BUFFER_ENTRY
     };
-    for (auto& b : buffers) {
-        if (r != BX_OK) break;
-        r = create_buffer(ctx, *b.slot, b.bytes, b.usage, b.name);
-    }
+    bx_buffer_slot* slots[BX_CONTEXT_BUFFER_COUNT];
+    bx_context_buffers(ctx, slots);
+    for (uint32_t i = 0; i < BX_CONTEXT_BUFFER_COUNT && r == BX_OK; ++i)
+        r = create_buffer(ctx, *slots[i], s.buffer[i], kBuffers[i].usage, kBuffers[i].name);
     if (r == BX_OK) {
         bx_image_desc id{s.atlas_bricks[0] * BX_ATLAS_BRICK_WIDTH, s.atlas_bricks[1] * BX_ATLAS_BRICK_HEIGHT,
                          s.atlas_bricks[2], "brixel.atlas"};

@@ -54,6 +54,35 @@ int64_t bx_anchor_for(double center, double voxel_size);
 // re-anchors and rebuilds the cascade.
 #define BX_ANCHOR_LATTICE_VOXELS 512
 
+// Every GPU buffer of a context, once: X(member, usage bits). The buffer's debug name is "brixel." followed
+// by the member's name (the cascade infos: "brixel.cascade_infos"); its size comes from compute_sizes
+// (context.cpp).
+#define BX_CONTEXT_BUFFERS(X)                                                   \
+    X(counters, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK)             \
+    X(triangles, BX_BUFFER_USAGE_STORAGE)                                       \
+    X(voxel_count, BX_BUFFER_USAGE_STORAGE)                                     \
+    X(voxel_ref_offset, BX_BUFFER_USAGE_STORAGE)                                \
+    X(voxel_cursor, BX_BUFFER_USAGE_STORAGE)                                    \
+    X(refs, BX_BUFFER_USAGE_STORAGE)                                            \
+    X(build_list, BX_BUFFER_USAGE_STORAGE)                                      \
+    X(dispatch_args, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT)        \
+    X(heavy_list, BX_BUFFER_USAGE_STORAGE)                                      \
+    X(box_scratch, BX_BUFFER_USAGE_STORAGE)                                     \
+    X(voxel_map, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK)            \
+    X(free_list, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK)            \
+    X(brick_aabbs, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK)          \
+    X(tree, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK)                 \
+    X(cascade_infos, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK)        \
+    X(gate_args, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT)
+
+// Index of each buffer in BX_CONTEXT_BUFFERS.
+enum bx_context_buffer {
+#define BX_BUFFER_INDEX(member, usage) BX_BUFFER_##member,
+    BX_CONTEXT_BUFFERS(BX_BUFFER_INDEX)
+#undef BX_BUFFER_INDEX
+    BX_CONTEXT_BUFFER_COUNT
+};
+
 struct bx_context {
     bx_backend backend{};
     bx_backend_caps caps{};
@@ -65,8 +94,9 @@ struct bx_context {
     bx_instance_id next_id = 1;
 
     // GPU resources, all created at context creation (sizes from the desc's budgets).
-    bx_buffer_slot counters, triangles, voxel_count, voxel_ref_offset, voxel_cursor, refs, build_list,
-        dispatch_args, heavy_list, box_scratch, voxel_map, free_list, brick_aabbs, tree, cascade_infos, gate_args;
+#define BX_DECLARE_SLOT(member, usage) bx_buffer_slot member;
+    BX_CONTEXT_BUFFERS(BX_DECLARE_SLOT)
+#undef BX_DECLARE_SLOT
     bx_resource atlas = 0;
     uint32_t atlas_bricks[3] = {0, 0, 0};
     uint64_t atlas_bytes = 0;
@@ -96,14 +126,15 @@ inline bool bx_cascade_holds(uint32_t cascade_flags, uint32_t instance_flags)
            ((cascade_flags & BX_CASCADE_DYNAMIC) && (instance_flags & BX_INSTANCE_DYNAMIC));
 }
 
-// Every buffer of the context, for loops that treat them alike (destroy, memory accounting).
-#define BX_CONTEXT_BUFFER_COUNT 16
+// Every buffer of the context, in BX_CONTEXT_BUFFERS order, for loops that treat them alike (create,
+// destroy, memory accounting).
 inline void bx_context_buffers(bx_context* c, bx_buffer_slot* out[BX_CONTEXT_BUFFER_COUNT])
 {
     bx_buffer_slot* all[BX_CONTEXT_BUFFER_COUNT] = {
-        &c->counters, &c->triangles, &c->voxel_count, &c->voxel_ref_offset, &c->voxel_cursor,
-        &c->refs,     &c->build_list, &c->dispatch_args, &c->heavy_list, &c->box_scratch,    &c->voxel_map,
-        &c->free_list, &c->brick_aabbs, &c->tree,     &c->cascade_infos, &c->gate_args};
+#define BX_SLOT_ADDRESS(member, usage) &c->member,
+        BX_CONTEXT_BUFFERS(BX_SLOT_ADDRESS)
+#undef BX_SLOT_ADDRESS
+    };
     for (int i = 0; i < BX_CONTEXT_BUFFER_COUNT; ++i) out[i] = all[i];
 }
 
