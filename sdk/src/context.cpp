@@ -72,6 +72,20 @@ uint64_t total_bytes(const Sizes& s)
     return total;
 }
 
+// A centre every cascade can be placed at: finite, and |center / voxel_size| well inside float's integer
+// range, so the grid origin is representable.
+bx_result check_center(bx_context* err, const float center[3], const bx_cascade_desc* cascades, uint32_t count)
+{
+    for (int i = 0; i < 3; ++i)
+        if (!bx_finite(center[i])) return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "center[%d] is not finite", i);
+    for (uint32_t c = 0; c < count; ++c)
+        for (int i = 0; i < 3; ++i)
+            if (std::fabs((double)center[i] / cascades[c].voxel_size) > 1.0e7)
+                return bx_fail(err, BX_ERROR_INVALID_ARGUMENT,
+                               "cascades[%u]: center is more than 1e7 voxels from the origin", c);
+    return BX_OK;
+}
+
 bx_result validate_desc(bx_context* err, const bx_context_desc* d)
 {
     if (!d->backend) return bx_fail(err, BX_ERROR_NULL_POINTER, "desc->backend is NULL");
@@ -83,8 +97,6 @@ bx_result validate_desc(bx_context* err, const bx_context_desc* d)
         !b->destroy_pipeline || !b->cmd_dispatch || !b->cmd_copy_buffer || !b->cmd_fill_buffer ||
         !b->cmd_update_buffer || !b->read_buffer || !b->read_image)
         return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "backend table has a NULL required function");
-    for (int i = 0; i < 3; ++i)
-        if (!bx_finite(d->center[i])) return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "center[%d] is not finite", i);
     if (d->cascade_count == 0 || d->cascade_count > BX_MAX_CASCADES)
         return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "cascade_count %u is not in 1..%u", d->cascade_count,
                        BX_MAX_CASCADES);
@@ -97,12 +109,8 @@ bx_result validate_desc(bx_context* err, const bx_context_desc* d)
         if (!(cd.flags & (BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC)))
             return bx_fail(err, BX_ERROR_INVALID_ARGUMENT,
                            "cascades[%u].flags must include BX_CASCADE_STATIC and/or BX_CASCADE_DYNAMIC", c);
-        // The grid origin must be representable: |center / voxel_size| well inside float's integer range.
-        for (int i = 0; i < 3; ++i)
-            if (std::fabs((double)d->center[i] / cd.voxel_size) > 1.0e7)
-                return bx_fail(err, BX_ERROR_INVALID_ARGUMENT,
-                               "cascades[%u]: center is more than 1e7 voxels from the origin", c);
     }
+    if (bx_result r = check_center(err, d->center, d->cascades, d->cascade_count)) return r;
     if (d->max_instances == 0 || d->max_instances > BX_MAX_INSTANCES)
         return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "max_instances %u is not in 1..%u", d->max_instances,
                        BX_MAX_INSTANCES);
@@ -343,13 +351,7 @@ extern "C" bx_result bx_set_center(bx_context* ctx, const float center[3])
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!center) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "center is NULL");
-    for (int i = 0; i < 3; ++i)
-        if (!bx_finite(center[i])) return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "center[%d] is not finite", i);
-    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c)
-        for (int i = 0; i < 3; ++i)
-            if (std::fabs((double)center[i] / ctx->desc.cascades[c].voxel_size) > 1.0e7)
-                return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT,
-                               "cascades[%u]: center is more than 1e7 voxels from the origin", c);
+    if (bx_result r = check_center(ctx, center, ctx->desc.cascades, ctx->desc.cascade_count)) return r;
     memcpy(ctx->center, center, sizeof ctx->center);
     return bx_ok(ctx);
 }
