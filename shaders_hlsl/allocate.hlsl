@@ -45,8 +45,8 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         InterlockedAdd(counters[pending], 1u);
         return;
     }
-    // Pop a brick. Pops never run concurrently with pushes (those happen in fill), so a failed
-    // pop can simply give its decrement back.
+    // Pop a brick. Pops never run concurrently with pushes (invalidate and brick_aabb push, in other
+    // dispatches), so a failed pop can simply give its decrement back.
     int old;
     InterlockedAdd(counters[BX_COUNTER_FREE_COUNT], 0xFFFFFFFFu, old);
     bx_build_entry e;

@@ -100,9 +100,8 @@ uint bx_seed_triangle(bool sorted, int3 q, uint src)
 // Seed transform, one pass along `axis` (0, 1, 2) from seeds[src] into the other: every brixel c takes,
 // of the seeds the 8 brixels of its line along the axis hold, the one with the smallest d(seed) +
 // |c - seed| (ties: the lowest brixel of the line). The passes along x, y and z carry each seed across the
-// whole brick; a jump flood (steps 4, 2, 1 over up to 26 neighbours) took 60 per
-// brixel outside the band and made emit_sdf about 10% slower on lavapipe, with the far brixels slightly
-// closer to exact (docs/performance.md). Thread tid takes line tid (the other two coordinates tid & 7 and
+// whole brick with 24 candidates per brixel (docs/performance.md compares it with a jump flood). Thread
+// tid takes line tid (the other two coordinates tid & 7 and
 // tid >> 3): it reads the line's 8 seeds once and gives each of its 8 brixels the best of them (8 reads
 // per line instead of 64, the same candidates in the same order).
 void bx_seed_pass(uint tid, uint src, int axis, float band_voxels)
@@ -244,11 +243,12 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     //    Ranked by bucket (the hash's top 6 bits): the references of lower buckets, then those of its own
     //    bucket with a smaller hash (or an equal one earlier in the list: equal hashes are the same triangle,
     //    a duplicate, short of a 1-in-2^32 collision within the brick, and even then their order changes the
-    //    brick only where the two also tie in distance, facing and side). A rank sort over the whole list
-    //    (every reference compared with every other) was about a fifth of emit_sdf;
+    //    brick only where the two also tie in distance, facing and side). Ranking within the 64 buckets compares
+    //    each reference with its own bucket's (about 1/64 of the list) instead of the whole list;
     //  - the order the emit step takes them in (which thread walks which triangle, cells[0]: sorted index
     //    per position) groups references by the size class of their band box (16 classes), so the 8 lanes
-    //    of a SIMD group walk about as far (7-8% faster on lavapipe). Any order gives the same brick.
+    //    of a SIMD group walk about as far (the group waits for its longest walk). Any order gives the same
+    //    brick.
     // Scratch until the emit step: seeds[0][0..63] the hash buckets' counts, then starts; seeds[0][64..79]
     // the same for the size classes; seeds[1] a reference's place in its bucket, then the sorted ids;
     // cells[1] its size class and place in it; nearest[] the bucket lists.
@@ -396,7 +396,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
 
     // 3. Finish (into cells[1]): the smallest of the emitted key and the exact keys to the nearest triangles
     // of the seeds around the brixel (its own and its 6 face neighbours'; a band neighbour is its own seed;
-    // all 26 neighbours gave the same figures on the conformance and benchmark meshes, 20% slower).
+    // docs/performance.md compares this with all 26 neighbours).
     // Neighbouring seeds mostly share their triangle: only a change of triangle costs an evaluation.
     // Unsorted bricks (more than BX_SORTED_REFS references) take d(seed) + |p - seed| with the seed's side.
     {

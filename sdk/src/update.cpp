@@ -1,8 +1,10 @@
-// update.cpp - bx_update: records the bake of every static cascade into the caller's command list.
+// update.cpp - bx_update: records the work that brings the cascades up to date (their placement, the
+// voxels that changed, the work earlier updates left) into the caller's command list.
 //
 // Job sequence of a rebuild (every job sees the writes of the previous ones, see brixel_backend.h):
-//   reset:    voxel maps := UNBUILT, free list := all bricks     (first update, or too many invalidations)
-//   invalidate: per changed static instance and cascade, the voxels its AABB touches := UNBUILT
+//   reset:    voxel maps := UNBUILT, free list := all bricks     (the context's first update)
+//   invalidate: per cascade, := UNBUILT the slabs a scroll exposed and the voxels the AABBs of changed
+//             instances touch, or the whole cascade (re-anchored, or more changes than the threshold)
 //   (the per-cascade jobs below run after a reset or invalidation, and while earlier work may be pending;
 //    they only visit UNBUILT voxels)
 //   stats:    counters := 0 (but the free count)

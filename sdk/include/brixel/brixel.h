@@ -170,7 +170,7 @@ bx_result bx_update(bx_context* context, void* command_list);
 bx_result bx_update_cascades(bx_context* context, void* command_list, uint32_t cascade_mask);
 
 /* Time slicing (which cascades to update in a frame), two policies:
- * bx_time_slice_alternating: the reference design's, one cascade per frame, cascade k every 2^(k+1)
+ * bx_time_slice_alternating: one cascade per frame, cascade k every 2^(k+1)
  * frames (0 1 0 2 0 1 0 3 ...; the coarsest takes the remaining frames). Coarse cascades see dynamic
  * instances only every few frames.
  * bx_time_slice_dynamic: every cascade that holds dynamic instances in every frame (so dynamic geometry is
