@@ -87,7 +87,7 @@ struct bx_context {
     bx_backend backend{};
     bx_backend_caps caps{};
     bx_context_desc desc{};
-    std::string last_error;
+    mutable std::string last_error;  // bx_context_last_error; also set by the calls that take a const context
 
     bx_cascade_state cascades[BX_MAX_CASCADES];
     std::map<bx_instance_id, bx_instance_desc> instances;  // ordered: deterministic triangle order
@@ -144,12 +144,12 @@ bx_result bx_profile_recording_start(bx_context* ctx, void* cmd);
 bx_result bx_profile_dispatch_end(bx_context* ctx, void* cmd, bx_pass pass);
 
 // Store a message and return code (printf-style).
-bx_result bx_fail(bx_context* ctx, bx_result code, const char* fmt, ...)
+bx_result bx_fail(const bx_context* ctx, bx_result code, const char* fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
 #endif
     ;
-inline bx_result bx_ok(bx_context* ctx)
+inline bx_result bx_ok(const bx_context* ctx)
 {
     ctx->last_error.clear();
     return BX_OK;

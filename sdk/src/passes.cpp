@@ -1,6 +1,7 @@
 // passes.cpp - the table of GPU passes: embedded SPIR-V (built from shaders_hlsl/), binding layouts
 // (checked against each module's reflected bindings by tests/pass_bindings_test.cpp) and push constant
 // sizes; and the helpers that record dispatches within the device's limits.
+#include <cassert>
 #include <cstring>
 
 #include "context_internal.h"
@@ -121,6 +122,8 @@ static bx_result record(bx_context* ctx, void* cmd, bx_pass pass, const bx_bindi
                         const void* push, const uint32_t* groups, bx_resource args, uint64_t args_offset)
 {
     const bx_pass_info& info = bx_get_pass_info(pass);
+    // An internal bug, not a user error: asserted in debug builds, still refused in release ones.
+    assert(count == info.binding_count);
     if (count != info.binding_count)
         return bx_fail(ctx, BX_ERROR_BACKEND, "internal: pass %s given %u bindings, expects %u", info.name, count,
                        info.binding_count);

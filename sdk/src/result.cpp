@@ -21,7 +21,7 @@ extern "C" const char* bx_result_name(bx_result result)
     return "BX_ERROR_(unknown)";
 }
 
-bx_result bx_fail(bx_context* ctx, bx_result code, const char* fmt, ...)
+bx_result bx_fail(const bx_context* ctx, bx_result code, const char* fmt, ...)
 {
     char buf[512];
     va_list args;

@@ -5,7 +5,8 @@
 
 extern "C" bx_result bx_get_trace_resources(const bx_context* ctx, bx_trace_resources* out)
 {
-    if (!ctx || !out) return BX_ERROR_NULL_POINTER;
+    if (!ctx) return BX_ERROR_NULL_POINTER;
+    if (!out) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out_resources is NULL");
     memset(out, 0, sizeof *out);
     out->cascades = ctx->cascade_infos.handle;
     out->voxel_map = ctx->voxel_map.handle;
@@ -14,15 +15,18 @@ extern "C" bx_result bx_get_trace_resources(const bx_context* ctx, bx_trace_reso
     out->atlas = ctx->atlas;
     memcpy(out->atlas_bricks, ctx->atlas_bricks, sizeof out->atlas_bricks);
     out->cascade_count = ctx->desc.cascade_count;
-    return BX_OK;
+    return bx_ok(ctx);
 }
 
 extern "C" bx_result bx_get_cascade_info(const bx_context* ctx, uint32_t index, bx_cascade_info* out)
 {
-    if (!ctx || !out) return BX_ERROR_NULL_POINTER;
-    if (index >= ctx->desc.cascade_count) return BX_ERROR_INVALID_ARGUMENT;
+    if (!ctx) return BX_ERROR_NULL_POINTER;
+    if (!out) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out_info is NULL");
+    if (index >= ctx->desc.cascade_count)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "cascade %u does not exist (cascade_count %u)", index,
+                       ctx->desc.cascade_count);
     *out = bx_cascade_info_of(ctx->cascades[index], index);
-    return BX_OK;
+    return bx_ok(ctx);
 }
 
 namespace {

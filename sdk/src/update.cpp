@@ -16,6 +16,7 @@
 // While the previous build may have left work (see bx_update in brixel.h), the per-cascade jobs are
 // recorded as indirect dispatches whose group counts the gate pass zeroes on the GPU when the previous
 // update left nothing unbuilt: no readback, no stall.
+#include <cassert>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -469,6 +470,9 @@ bx_result record_update(bx_context* ctx, void* command_list, const UpdatePlan& p
     BX_TRY(record_plan(ctx, dry, plan));
     const std::vector<uint32_t>& table = dry.table();
     uint64_t bytes = table.size() * 4ull;
+    // The table is sized for every dispatch an update can gate: more is an internal bug (asserted in debug
+    // builds, still refused in release ones).
+    assert(bytes <= ctx->gate_args.bytes);
     if (bytes > ctx->gate_args.bytes)
         return bx_fail(ctx, BX_ERROR_CAPACITY, "internal: %llu gated dispatches exceed the gate table",
                        (unsigned long long)(table.size() / 4));

@@ -16,7 +16,9 @@
  *    the trace pass over a buffer of rays with bx_trace.
  *
  * Errors: every function returning bx_result validates its input first. On error it returns a code,
- * stores a message (bx_context_last_error) and changes nothing.
+ * stores a message (bx_context_last_error) and changes nothing; each function lists its codes. A NULL
+ * context is BX_ERROR_NULL_POINTER everywhere (no message: there is no context to hold it). A code a
+ * backend returns is passed on as it is.
  * Threading: a context is not thread-safe; call it from one thread at a time. Distinct contexts are
  * independent.
  * Synchronisation: the caller submits the command lists and must insert a compute->compute (or ->fragment)
@@ -86,7 +88,13 @@ uint64_t bx_context_gpu_bytes(const bx_context_desc* desc);
 /* Create a context: validates desc, creates every GPU resource and pipeline through desc->backend and
  * initialises nothing on the GPU yet (the first bx_update does). message (may be NULL) receives a
  * description of an error, truncated to message_size bytes including the terminating 0.
- * out_context must not be NULL; it is set only on success. */
+ * out_context must not be NULL; it is set only on success. Errors: BX_ERROR_NULL_POINTER (desc,
+ * desc->backend or out_context NULL); BX_ERROR_VERSION (backend table of another version);
+ * BX_ERROR_INVALID_ARGUMENT (a NULL required backend entry, a field out of its documented range, a centre
+ * that is not finite or more than 1e7 voxels from the origin); BX_ERROR_UNSUPPORTED (the device's caps are
+ * below what Brixel needs, or the atlas does not fit in its 3D images); BX_ERROR_OUT_OF_MEMORY (host
+ * memory); the backend's code when it fails to create a resource or pipeline (everything created so far
+ * is destroyed). */
 bx_result bx_context_create(const bx_context_desc* desc, bx_context** out_context, char* message,
                             size_t message_size);
 
@@ -94,7 +102,9 @@ bx_result bx_context_create(const bx_context_desc* desc, bx_context** out_contex
  * finished every command list that uses the context. NULL is ignored. */
 void bx_context_destroy(bx_context* context);
 
-/* Message of the last failing call on this context ("" if none). Valid until the next call. Never NULL. */
+/* The message of this context's last call that returns bx_result: why it failed, or "" if it succeeded
+ * (functions that return no bx_result leave it as it is). Valid until the next call on the context.
+ * Never NULL (a fixed message for a NULL context). */
 const char* bx_context_last_error(const bx_context* context);
 
 /* ---- Instances ------------------------------------------------------------------------------ */
@@ -137,7 +147,7 @@ typedef struct bx_instance_desc {
 bx_result bx_instance_create(bx_context* context, const bx_instance_desc* desc, bx_instance_id* out_id);
 
 /* Delete an instance; its id is never reused by this context. The voxels its AABB touches are rebuilt
- * by the next update. Unknown or deleted ids: BX_ERROR_UNKNOWN_ID (nothing changes). */
+ * by the next update. Errors: BX_ERROR_UNKNOWN_ID for an unknown or deleted id. */
 bx_result bx_instance_destroy(bx_context* context, bx_instance_id id);
 
 /* Number of live instances. */
@@ -191,7 +201,8 @@ typedef struct bx_update_stats {
     uint32_t bricks_in_use;        /* bricks allocated in the atlas after the last update */
 } bx_update_stats;
 
-/* Move the shared centre of the cascades (world; finite). Takes effect at the next bx_update: every
+/* Move the shared centre of the cascades (world; finite). Errors: BX_ERROR_NULL_POINTER (center NULL),
+ * BX_ERROR_INVALID_ARGUMENT (not finite, or more than 1e7 voxels of a cascade from the origin). Takes effect at the next bx_update: every
  * cascade's grid moves by whole voxels, its storage scrolls toroidally (nothing is copied) and only the
  * slabs that enter the grid are rebuilt; a move of 64 voxels or more (a teleport) rebuilds the cascade.
  * Bricks depend only on where they are: a cascade that scrolled to a place holds the same bricks as a
@@ -200,7 +211,8 @@ typedef struct bx_update_stats {
 bx_result bx_set_center(bx_context* context, const float center[3]);
 
 /* Read the stats of the last update synchronously (waits for the GPU through the backend). Optional: when
- * they show nothing left unbuilt, later updates without changes also skip the (empty) gated build. */
+ * they show nothing left unbuilt, later updates without changes also skip the (empty) gated build.
+ * Errors: BX_ERROR_NULL_POINTER (out_stats NULL); the backend's code when the read fails. */
 bx_result bx_read_stats(bx_context* context, bx_update_stats* out_stats);
 
 /* ---- Tracing -------------------------------------------------------------------------------- */
@@ -216,9 +228,12 @@ typedef struct bx_trace_resources {
     uint32_t cascade_count;
 } bx_trace_resources;
 
+/* Errors: BX_ERROR_NULL_POINTER (out_resources NULL). */
 bx_result bx_get_trace_resources(const bx_context* context, bx_trace_resources* out_resources);
 
-/* The cascade's placement (grid_min, voxel_size) as the tracer sees it. index < cascade_count. */
+/* The cascade's placement (grid_min, voxel_size) as the tracer sees it: as the last recorded update left
+ * it (bx_set_center takes effect at the next update). Errors: BX_ERROR_NULL_POINTER (out_info NULL),
+ * BX_ERROR_INVALID_ARGUMENT (index >= cascade_count). */
 bx_result bx_get_cascade_info(const bx_context* context, uint32_t index, bx_cascade_info* out_info);
 
 typedef struct bx_trace_desc {
@@ -244,19 +259,27 @@ typedef struct bx_trace_desc {
 /* Bytes of the scratch buffer a wavefront trace of ray_count rays needs (0 when ray_count is 0). */
 uint64_t bx_trace_scratch_bytes(const bx_context* context, uint32_t ray_count);
 
-/* Record the trace: every ray is traced through the cascades, fine to coarse, and its bx_hit written. */
+/* Record the trace: every ray is traced through the cascades, fine to coarse, and its bx_hit written.
+ * Errors: BX_ERROR_NULL_POINTER (desc or desc->command_list NULL); BX_ERROR_INVALID_ARGUMENT (no rays or
+ * hits buffer, ray_count or max_iterations 0, a cascade range outside 0..cascade_count - 1, more rays than
+ * the device's storage buffer range holds, or no bx_update recorded yet: update first); the backend's
+ * code when it fails to record a job. */
 bx_result bx_trace(bx_context* context, const bx_trace_desc* desc);
 
 /* ---- Inspection (synchronous; for tests and tools) -------------------------------------------- */
 
 /* Copy cascade `index`'s voxel map (BX_CASCADE_VOXELS entries, x fastest) into out_entries, in logical
- * order (entry 0 is the voxel at grid_min), whatever the toroidal storage. */
+ * order (entry 0 is the voxel at grid_min), whatever the toroidal storage. Errors: BX_ERROR_NULL_POINTER
+ * (out_entries NULL), BX_ERROR_INVALID_ARGUMENT (index >= cascade_count, or no update recorded yet); the
+ * backend's code when the read fails. */
 bx_result bx_read_voxel_map(bx_context* context, uint32_t index, uint32_t* out_entries);
 
 /* Bytes of the atlas (width*height*depth texels, one byte each). */
 uint64_t bx_atlas_bytes(const bx_context* context);
 
-/* Copy the whole atlas into out_texels (bx_atlas_bytes bytes, x fastest). */
+/* Copy the whole atlas into out_texels (bx_atlas_bytes bytes, x fastest). Errors: BX_ERROR_NULL_POINTER
+ * (out_texels NULL), BX_ERROR_INVALID_ARGUMENT (size < bx_atlas_bytes); the backend's code when the read
+ * fails. */
 bx_result bx_read_atlas(bx_context* context, void* out_texels, uint64_t size);
 
 /* Index in bx_read_atlas's output of sample (i, j, k) (0..7 per axis) of brick b, for an atlas of
@@ -272,7 +295,9 @@ static inline uint64_t bx_atlas_texel_index(const uint32_t atlas_bricks[3], uint
     return x + width * (y + height * z);
 }
 
-/* Copy the brick AABB buffer (atlas_brick_capacity uint2 entries) into out_boxes. */
+/* Copy the brick AABB buffer (atlas_brick_capacity uint2 entries) into out_boxes. Errors:
+ * BX_ERROR_NULL_POINTER (out_boxes NULL), BX_ERROR_INVALID_ARGUMENT (size below 8 x atlas_brick_capacity
+ * bytes); the backend's code when the read fails. */
 bx_result bx_read_brick_aabbs(bx_context* context, uint32_t* out_boxes, uint64_t size);
 
 /* GPU memory the context holds (bytes). */
