@@ -8,7 +8,8 @@ set(BX_PASSES
 set(BX_NSF_PASSES emit_light emit_sdf)
 
 set(BX_SPIRV_SOURCES)
-file(GLOB BX_HLSL_HEADERS ${CMAKE_CURRENT_SOURCE_DIR}/*.hlsli ${PROJECT_SOURCE_DIR}/sdk/include/brixel/brixel_shared.h)
+file(GLOB BX_HLSL_HEADERS ${CMAKE_CURRENT_SOURCE_DIR}/*.hlsli ${PROJECT_SOURCE_DIR}/sdk/include/brixel/brixel_shared.h
+     ${PROJECT_SOURCE_DIR}/sdk/src/pass_constants.h)
 foreach(pass ${BX_PASSES})
   set(src ${CMAKE_CURRENT_SOURCE_DIR}/${pass}.hlsl)
   set(spv ${CMAKE_CURRENT_BINARY_DIR}/${pass}.spv)
@@ -20,7 +21,8 @@ foreach(pass ${BX_PASSES})
   add_custom_command(
     OUTPUT ${cfile}
     COMMAND ${GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 -e main -S comp ${extra} -DBX_HLSL
-            -I${PROJECT_SOURCE_DIR}/sdk/include/brixel -I${CMAKE_CURRENT_SOURCE_DIR} ${src} -o ${spv}
+            -I${PROJECT_SOURCE_DIR}/sdk/include/brixel -I${PROJECT_SOURCE_DIR}/sdk/include
+            -I${PROJECT_SOURCE_DIR}/sdk/src -I${CMAKE_CURRENT_SOURCE_DIR} ${src} -o ${spv}
     COMMAND ${SPIRV_VAL} --target-env vulkan1.1 ${spv}
     COMMAND ${CMAKE_COMMAND} -DINPUT=${spv} -DOUTPUT=${cfile} -DNAME=bx_spirv_${pass}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_spirv.cmake

@@ -4,6 +4,7 @@
 // by a later update) and the shortfall is counted. Bricks with more than pc.light_brick_triangles references
 // also go on the heavy list, the only bricks emit_sdf visits.
 #include "bx_common.hlsli"
+#include "pass_constants.h"
 
 [[vk::binding(0, 0)]] StructuredBuffer<uint> voxel_count;
 [[vk::binding(1, 0)]] RWStructuredBuffer<uint> voxel_map;

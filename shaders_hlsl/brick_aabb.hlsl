@@ -4,6 +4,7 @@
 // cell with such a corner, so the box holds all of the voxel's surface. A brick with no such sample turned
 // out empty: it goes back to the free list and its voxel becomes EMPTY.
 #include "bx_common.hlsli"
+#include "pass_constants.h"
 
 [[vk::binding(0, 0)]] StructuredBuffer<bx_build_entry> build_list;
 [[vk::binding(1, 0)]] StructuredBuffer<uint> brick_boxes;

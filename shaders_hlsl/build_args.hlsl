@@ -3,6 +3,7 @@
 // into a 2D grid when it exceeds the device's group count limit; and for brick_aabb (one thread per brick:
 // args[8..11]).
 #include "bx_common.hlsli"
+#include "pass_constants.h"
 
 [[vk::binding(0, 0)]] RWStructuredBuffer<uint> counters;
 [[vk::binding(1, 0)]] RWStructuredBuffer<uint> args;

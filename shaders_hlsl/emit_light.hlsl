@@ -7,6 +7,7 @@
 // No groupshared memory and no barriers: every thread reads the triangles itself (the same few for all
 // threads of a group, so they come from the cache), which keeps a group cheap to start on every device.
 #include "bx_common.hlsli"
+#include "pass_constants.h"
 
 [[vk::binding(0, 0)]] StructuredBuffer<bx_build_entry> build_list;
 [[vk::binding(1, 0)]] StructuredBuffer<uint> refs;

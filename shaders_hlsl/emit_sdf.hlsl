@@ -26,6 +26,7 @@
 // Keys and the sorted order decide everything, so a brick is the same bit for bit whatever the order its
 // references were written in.
 #include "bx_common.hlsli"
+#include "pass_constants.h"
 
 [[vk::binding(0, 0)]] StructuredBuffer<bx_build_entry> build_list;
 [[vk::binding(1, 0)]] StructuredBuffer<uint> refs;

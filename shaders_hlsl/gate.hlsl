@@ -3,6 +3,7 @@
 // build left nothing unbuilt (its pending counter, read before the build resets it), the entry becomes
 // (0, 0, 0) and the build costs only empty dispatches.
 #include "bx_common.hlsli"
+#include "pass_constants.h"
 
 [[vk::binding(0, 0)]] StructuredBuffer<uint> counters;
 [[vk::binding(1, 0)]] RWStructuredBuffer<uint> gate_args;

@@ -1,5 +1,6 @@
 // init_free_list: puts every brick id of the atlas into the free list (a stack), lowest ids on top.
 #include "bx_common.hlsli"
+#include "pass_constants.h"
 
 [[vk::binding(0, 0)]] RWStructuredBuffer<uint> counters;
 [[vk::binding(1, 0)]] RWStructuredBuffer<uint> free_list;

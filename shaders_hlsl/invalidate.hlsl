@@ -3,6 +3,7 @@
 // Every voxel of the box becomes BX_VOXEL_UNBUILT, so the next build redoes it with all current instances;
 // its brick, if any, goes back to the free list. Runs before allocate, never concurrently with pops.
 #include "bx_common.hlsli"
+#include "pass_constants.h"
 
 [[vk::binding(0, 0)]] RWStructuredBuffer<uint> voxel_map;
 [[vk::binding(1, 0)]] RWStructuredBuffer<uint> free_list;

@@ -8,6 +8,7 @@
 #define BX_TRACE_SET 0
 #define BX_TRACE_BINDING_BASE 0
 #include "brixel_trace.hlsli"
+#include "pass_constants.h"
 
 [[vk::binding(5, 0)]] StructuredBuffer<bx_ray> rays;
 [[vk::binding(6, 0)]] RWStructuredBuffer<bx_hit> hits;

@@ -3,6 +3,7 @@
 // device's group count limit (the width goes to the 4th word: trace.hlsl divides by it), and zeroes the
 // other queue's count for that pass to fill.
 #include "bx_common.hlsli"
+#include "pass_constants.h"
 
 [[vk::binding(0, 0)]] RWStructuredBuffer<uint> header;
 [[vk::push_constant]] ConstantBuffer<bx_trace_args_constants> pc;

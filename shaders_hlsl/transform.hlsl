@@ -3,6 +3,7 @@
 // 0 = valid, 1 = bad: index out of range or non-finite vertex; w of the second is the triangle's hash,
 // bx_stored_triangle_hash). One thread per triangle.
 #include "bx_common.hlsli"
+#include "pass_constants.h"
 
 [[vk::binding(0, 0)]] ByteAddressBuffer vertices;
 [[vk::binding(1, 0)]] ByteAddressBuffer indices;

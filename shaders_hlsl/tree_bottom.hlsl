@@ -1,6 +1,7 @@
 // tree_bottom: one thread per bottom node (4^3 voxels). Its box is the union of its bricks' surface boxes;
 // BX_TREE_UNBUILT_BIT marks a node with unbuilt voxels.
 #include "bx_common.hlsli"
+#include "pass_constants.h"
 
 [[vk::binding(0, 0)]] StructuredBuffer<uint> voxel_map;
 [[vk::binding(1, 0)]] StructuredBuffer<uint2> brick_aabbs;

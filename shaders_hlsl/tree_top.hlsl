@@ -1,6 +1,7 @@
 // tree_top: one group of 64 threads. Thread m builds middle node m (4^3 bottom nodes); thread 0 then
 // builds the root from the 64 middle nodes. BX_TREE_UNBUILT_BIT is propagated up.
 #include "bx_common.hlsli"
+#include "pass_constants.h"
 
 [[vk::binding(0, 0)]] RWStructuredBuffer<uint2> tree;
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;

@@ -8,6 +8,7 @@
 //           grown) the triangle touches (bit 31): only those get a brick.
 //  phase 1: write the triangle id into the voxel's reference range, reserved by the allocate pass.
 #include "bx_common.hlsli"
+#include "pass_constants.h"
 
 [[vk::binding(0, 0)]] StructuredBuffer<float4> triangles;
 [[vk::binding(1, 0)]] StructuredBuffer<uint> voxel_map;

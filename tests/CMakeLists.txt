@@ -7,6 +7,8 @@ include(GoogleTest)
 add_executable(core_api_test core_api_test.cpp update_fault_test.cpp recording_backend.cpp recording_backend_test.cpp)
 target_link_libraries(core_api_test PRIVATE brixel GTest::gtest_main)
 target_compile_options(core_api_test PRIVATE -Wall -Wextra)
+# The core's internal layouts (push constants, counters) that the recorded jobs are checked against.
+target_include_directories(core_api_test PRIVATE ${PROJECT_SOURCE_DIR}/sdk/src)
 # PRE_TEST: tests are listed when ctest runs, so a build does not need to run the binary.
 gtest_discover_tests(core_api_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 120)
 

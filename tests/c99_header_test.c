@@ -52,11 +52,7 @@ static int check_declarations(void)
 
     /* Shared GPU structs: 32-bit scalars only, sizes as the HLSL side sees them. */
     if (sizeof(bx_cascade_info) != 80 || sizeof(bx_ray) != 32 || sizeof(bx_hit) != 32) ++failures;
-    if (sizeof(bx_build_entry) != 16) ++failures;
-    if (sizeof(bx_transform_constants) > BX_MAX_PUSH_CONSTANT_BYTES) ++failures;
-    if (sizeof(bx_cascade_constants) > BX_MAX_PUSH_CONSTANT_BYTES) ++failures;
-    if (sizeof(bx_trace_constants) > BX_MAX_PUSH_CONSTANT_BYTES) ++failures;
-    if (sizeof(bx_trace_state) != 48 || sizeof(bx_trace_args_constants) != 16) ++failures;
+    if (sizeof(bx_trace_state) != 48) ++failures;
     if (BX_PASS_COUNT != 15) ++failures;
 
     if (context != NULL || id != 0u || name_of != NULL) ++failures;

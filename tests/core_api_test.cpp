@@ -16,6 +16,7 @@
 
 #include "brixel/brixel.h"
 #include "core_test_support.h"
+#include "pass_constants.h"  // the passes' push constants, as the recorded jobs carry them
 #include "recording_backend.h"
 
 using bxtest::CoreTest;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "brixel/brixel.h"
+#include "pass_constants.h"
 
 // One resource of the context: its backend handle and size.
 struct bx_buffer_slot {

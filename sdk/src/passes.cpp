@@ -66,6 +66,14 @@ const PassDecl kPasses[] = {
     BX_PASS(trace_args, trace_args, sizeof(bx_trace_args_constants), SB),
 };
 static_assert(sizeof(kPasses) / sizeof(kPasses[0]) == BX_PASS_COUNT, "one entry per bx_pass");
+// Every pass's constants fit the push constant range every backend guarantees.
+static_assert(sizeof(bx_transform_constants) <= BX_MAX_PUSH_CONSTANT_BYTES && CASCADE_PC <= BX_MAX_PUSH_CONSTANT_BYTES &&
+                  sizeof(bx_trace_constants) <= BX_MAX_PUSH_CONSTANT_BYTES &&
+                  sizeof(bx_invalidate_constants) <= BX_MAX_PUSH_CONSTANT_BYTES &&
+                  sizeof(bx_gate_constants) <= BX_MAX_PUSH_CONSTANT_BYTES &&
+                  sizeof(bx_trace_args_constants) <= BX_MAX_PUSH_CONSTANT_BYTES,
+              "push constants over BX_MAX_PUSH_CONSTANT_BYTES");
+static_assert(sizeof(bx_build_entry) == 16, "bx_build_entry is four uints on the GPU");
 }  // namespace
 
 const bx_pass_info& bx_get_pass_info(bx_pass pass)

@@ -1,0 +1,140 @@
+/* pass_constants.h - the GPU data layouts that only the core and its passes share: push constants of
+ * each pass, the counters buffer, the build list, the wavefront trace's scratch header, group sizes.
+ * Internal: users never include it (the public layouts are in brixel/brixel_shared.h, which this
+ * includes). Like brixel_shared.h it compiles as C99, C++17 and HLSL (-DBX_HLSL); every struct is made of
+ * 32-bit scalars, with sizes that are multiples of 16 bytes where they are push constants. */
+#ifndef BX_PASS_CONSTANTS_H
+#define BX_PASS_CONSTANTS_H
+
+#include "brixel/brixel_shared.h"
+
+/* Group sizes of the passes. */
+#define BX_GROUP_1D 64u
+#define BX_BRICK_BOX_UINTS 6u  /* per build slot in the box scratch of the per-brick passes (bx_common.hlsli) */
+
+/* Wavefront trace scratch (bx_trace_scratch_bytes): a header of BX_TRACE_HEADER_WORDS uints, then
+ * ray_count bx_trace_state and two queues of ray_count ray indices, each at the storage buffer offset
+ * alignment. Header words: */
+#define BX_TRACE_QUEUE_COUNT 0u         /* + queue (0 or 1): rays stopped in the queue */
+#define BX_TRACE_QUEUE_ARGS 4u          /* + 4 queue: indirect arguments (x, y, z) and the grid width */
+#define BX_TRACE_HEADER_WORDS 16u
+#define BX_TRACE_FIRST_PASS 0xFFFFFFFFu /* bx_trace_constants.queue_in of the first pass: ray i is thread i */
+
+/* Entry of the per-update build list: one brick to emit. */
+struct bx_build_entry {
+    BX_UINT voxel;              /* linear voxel index x + 64 (y + 64 z) within the cascade */
+    BX_UINT brick;              /* brick id in the atlas */
+    BX_UINT ref_offset;         /* first triangle reference in the reference buffer */
+    BX_UINT ref_count;          /* number of triangle references */
+};
+
+/* Counters written by the passes (buffer "counters"), read back as bx_update_stats. */
+#define BX_COUNTER_TRIANGLES 0u        /* triangles voxelized */
+#define BX_COUNTER_REFERENCES 1u       /* (triangle, voxel) references kept by the exact test */
+#define BX_COUNTER_REFS_DEFERRED 2u    /* references left for a later update (over budget) */
+#define BX_COUNTER_BRICKS_ALLOCATED 3u /* bricks allocated */
+#define BX_COUNTER_ALLOC_FAILED 4u     /* voxels left unbuilt because no brick was free */
+#define BX_COUNTER_BRICKS_FREED 5u     /* bricks that turned out empty and were freed */
+#define BX_COUNTER_BUILD_COUNT 6u      /* entries in the build list */
+#define BX_COUNTER_FREE_COUNT 7u       /* bricks in the free list (int) */
+#define BX_COUNTER_REF_CURSOR 8u       /* allocation cursor in the reference buffer */
+#define BX_COUNTER_BAD_TRIANGLES 9u    /* triangles skipped: index out of range or non-finite vertex */
+#define BX_COUNTER_DEGENERATE 10u      /* zero-area triangles (kept as segments/points) */
+#define BX_COUNTER_BRICKS_INVALIDATED 12u /* bricks freed because an instance change invalidated their voxel */
+#define BX_COUNTER_BRICK_GROUPS_X 11u /* dispatch width of the per-brick passes (set by build_args) */
+#define BX_COUNTER_HEAVY_COUNT 13u     /* entries in the heavy list (build slots of bricks over light_brick_triangles) */
+#define BX_COUNTER_HEAVY_GROUPS_X 14u  /* dispatch width of emit_sdf over the heavy list (set by build_args) */
+#define BX_COUNTER_SLOT_GROUPS_X 15u   /* dispatch width of brick_aabb, one thread per build slot (build_args) */
+#define BX_COUNTER_CASCADE_PENDING 16u /* + cascade: work its last build left unbuilt (persists) */
+#define BX_COUNTER_COUNT 24u
+
+/* Push constants of the transform pass (one dispatch per instance). */
+struct bx_transform_constants {
+    BX_FLOAT4 row0;             /* object -> cascade voxel space, row-major 3x4, applied to (v - anchor) */
+    BX_FLOAT4 row1;
+    BX_FLOAT4 row2;
+    BX_FLOAT4 anchor;           /* xyz: object-space point near the mesh (the instance AABB's centre), taken
+                                 * off every vertex first so that far-from-origin vertex data keeps its
+                                 * precision (the subtraction is exact for vertices within 2x of it); w: 0 */
+    BX_UINT triangle_offset;    /* first triangle of this instance in the triangle buffer */
+    BX_UINT triangle_count;
+    BX_UINT vertex_offset;      /* bytes */
+    BX_UINT vertex_stride;      /* bytes */
+    BX_UINT index_offset;       /* bytes */
+    BX_UINT index_format;       /* 16 or 32 */
+    BX_UINT vertex_count;       /* indices >= vertex_count mark the triangle bad */
+    BX_UINT groups_x;           /* dispatch width, for 2D dispatches over many triangles */
+};
+
+/* Push constants shared by the cascade passes. */
+struct bx_cascade_constants {
+    BX_UINT triangle_count;     /* triangles in the triangle buffer */
+    BX_UINT groups_x;           /* dispatch width of 1D passes laid out in 2D */
+    BX_UINT reference_capacity; /* entries of the reference buffer */
+    BX_UINT build_capacity;     /* entries of the build list */
+    BX_UINT3 atlas_bricks;      /* atlas size in bricks per axis */
+    BX_UINT brick_capacity;     /* bricks the atlas holds */
+    BX_UINT voxel_map_offset;   /* this cascade's first voxel map entry */
+    BX_UINT tree_offset;        /* this cascade's first tree node */
+    BX_UINT max_group_count;    /* device limit on groups per dispatch dimension */
+    BX_UINT phase;              /* voxelizer: 0 counts references, 1 writes them */
+    BX_UINT3 voxel_offset;      /* toroidal scroll: logical voxel v is stored at (v + voxel_offset) & 63 */
+    BX_UINT light_brick_triangles; /* bricks with at most this many references are computed exactly by fill */
+    BX_INT3 grid_origin;        /* logical voxel (0,0,0) in the context's anchored voxel frame (voxels) */
+    BX_UINT pad2;
+};
+
+/* Push constants of the invalidate pass: a box of voxels to mark unbuilt. */
+struct bx_invalidate_constants {
+    BX_UINT3 voxel_min;         /* first logical voxel of the box (voxels), inclusive */
+    BX_UINT voxel_map_offset;   /* this cascade's first voxel map entry */
+    BX_UINT3 voxel_count;       /* voxels of the box per axis, each >= 1 */
+    BX_UINT groups_x;           /* dispatch width (one thread per voxel of the box) */
+    BX_UINT3 voxel_offset;      /* toroidal scroll of the cascade */
+    BX_UINT pad0;
+};
+
+/* Push constants of the gate pass. */
+struct bx_gate_constants {
+    BX_UINT entry_count;        /* indirect argument entries (4 uints each) in the gate table */
+    BX_UINT groups_x;           /* dispatch width */
+    BX_UINT pad0;
+    BX_UINT pad1;
+};
+
+/* Push constants of the trace pass. */
+struct bx_trace_constants {
+    BX_UINT ray_count;
+    BX_UINT groups_x;
+    BX_UINT cascade_first;      /* finest cascade to walk */
+    BX_UINT cascade_last;       /* coarsest cascade to walk (inclusive) */
+    BX_UINT3 atlas_bricks;      /* atlas size in bricks per axis */
+    BX_UINT max_iterations;     /* traversal step limit per ray */
+    BX_UINT pass_trips;         /* wavefront: steps a ray may take in this pass before it is stopped
+                                 * (between two bricks) and queued; 0: no limit, every ray finishes */
+    BX_UINT queue_in;           /* BX_TRACE_FIRST_PASS, or the queue (0 or 1) whose rays this pass resumes;
+                                 * stopped rays go to the other queue (queue 0 after the first pass) */
+    BX_UINT pad0;
+    BX_UINT pad1;
+};
+
+/* Push constants of the trace_args pass. */
+struct bx_trace_args_constants {
+    BX_UINT queue;              /* the queue (0 or 1) just filled: its indirect arguments are written and
+                                 * the other queue's count is zeroed for the pass that fills it */
+    BX_UINT max_group_count;    /* device limit on groups per dispatch dimension */
+    BX_UINT pad0;
+    BX_UINT pad1;
+};
+
+#ifndef BX_HLSL
+typedef struct bx_build_entry bx_build_entry;
+typedef struct bx_transform_constants bx_transform_constants;
+typedef struct bx_cascade_constants bx_cascade_constants;
+typedef struct bx_invalidate_constants bx_invalidate_constants;
+typedef struct bx_gate_constants bx_gate_constants;
+typedef struct bx_trace_constants bx_trace_constants;
+typedef struct bx_trace_args_constants bx_trace_args_constants;
+#endif
+
+#endif /* BX_PASS_CONSTANTS_H */
