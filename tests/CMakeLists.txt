@@ -4,7 +4,13 @@
 include(GoogleTest)
 
 # ---- CPU: the core against the recording (null) backend ----------------------------------------------
-add_executable(core_api_test core_api_test.cpp update_fault_test.cpp recording_backend.cpp recording_backend_test.cpp)
+# One file per API area: context_test (names, context desc, create, destroy), instance_test, update_test,
+# update_fault_test (a failure at every job of an update), trace_api_test, readback_profile_test (stats,
+# inspection, read-backs, profiling, field bytes); recording_backend_test checks the recording backend
+# itself. Shared: core_test_support.h.
+add_executable(core_api_test
+  context_test.cpp instance_test.cpp update_test.cpp update_fault_test.cpp trace_api_test.cpp
+  readback_profile_test.cpp recording_backend.cpp recording_backend_test.cpp)
 target_link_libraries(core_api_test PRIVATE brixel GTest::gtest_main)
 target_compile_options(core_api_test PRIVATE -Wall -Wextra)
 # PRE_TEST: tests are listed when ctest runs, so a build does not need to run the binary.

@@ -1,5 +1,6 @@
-// core_test_support.h - what the tests of the core on the recording backend share: a cube mesh in backend
-// buffers, small context budgets, the contract and leak checks, and the CoreTest fixture that runs them.
+// core_test_support.h - what the tests of the core on the recording backend (core_api_test) share: a cube
+// mesh in backend buffers, small context budgets, the contract and leak checks, and the CoreTest fixture
+// that runs them.
 #ifndef BX_CORE_TEST_SUPPORT_H
 #define BX_CORE_TEST_SUPPORT_H
 
@@ -7,6 +8,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,6 +17,10 @@
 #include "recording_backend.h"
 
 namespace bxtest {
+
+// Values a caller may pass where a finite float is expected.
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+constexpr float kInf = std::numeric_limits<float>::infinity();
 
 // The bake of one static cascade, in pipeline order (brixel_backend.h, bx_pass).
 const bx_pass kBakePasses[] = {BX_PASS_TRANSFORM,   BX_PASS_VOXELIZE_COUNT, BX_PASS_ALLOCATE,

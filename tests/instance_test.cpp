@@ -1,0 +1,201 @@
+// instance_test.cpp - bx_instance_create and bx_instance_destroy: what they reject and accept, the
+// instance limit, instance ids.
+// Runs in core_api_test on the recording backend, without a GPU; every CoreTest ends with the recording
+// backend's contract check and a leak check (CoreTest::TearDown, core_test_support.h).
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <functional>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "brixel/brixel.h"
+#include "core_test_support.h"
+#include "recording_backend.h"
+
+using bxtest::CoreTest;
+using bxtest::Mesh;
+using bxtest::count_pass;
+using bxtest::expect_nothing_pending;
+using bxtest::kInf;
+using bxtest::kNaN;
+
+namespace {
+
+// ---- Instances --------------------------------------------------------------------------------------
+
+struct BadInstance {
+    std::string what;
+    bx_result expected;
+    std::function<void(bx_instance_desc&)> spoil;
+};
+
+std::vector<BadInstance> bad_instances() {
+    std::vector<BadInstance> cases = {
+        {"vertex_buffer 0", BX_ERROR_INVALID_ARGUMENT, [](bx_instance_desc& d) { d.vertex_buffer = 0; }},
+        {"index_buffer 0", BX_ERROR_INVALID_ARGUMENT, [](bx_instance_desc& d) { d.index_buffer = 0; }},
+        {"aabb_min.x > aabb_max.x", BX_ERROR_INVALID_ARGUMENT, [](bx_instance_desc& d) { d.aabb_min[0] = 2.0f; }},
+        {"aabb_min.z > aabb_max.z", BX_ERROR_INVALID_ARGUMENT, [](bx_instance_desc& d) { d.aabb_max[2] = -2.0f; }},
+        {"triangle_count 0", BX_ERROR_INVALID_ARGUMENT, [](bx_instance_desc& d) { d.triangle_count = 0; }},
+        {"vertex_count 0", BX_ERROR_INVALID_ARGUMENT, [](bx_instance_desc& d) { d.vertex_count = 0; }},
+        {"vertex_stride 0", BX_ERROR_INVALID_ARGUMENT, [](bx_instance_desc& d) { d.vertex_stride = 0; }},
+        {"vertex_stride 8", BX_ERROR_INVALID_ARGUMENT, [](bx_instance_desc& d) { d.vertex_stride = 8; }},
+        {"vertex_stride 14", BX_ERROR_INVALID_ARGUMENT, [](bx_instance_desc& d) { d.vertex_stride = 14; }},
+        {"vertex_stride 256", BX_ERROR_INVALID_ARGUMENT, [](bx_instance_desc& d) { d.vertex_stride = 256; }},
+        {"vertex_stride 254", BX_ERROR_INVALID_ARGUMENT, [](bx_instance_desc& d) { d.vertex_stride = 254; }},
+        {"vertex_offset 2", BX_ERROR_INVALID_ARGUMENT, [](bx_instance_desc& d) { d.vertex_offset = 2; }},
+        {"index_offset 2", BX_ERROR_INVALID_ARGUMENT, [](bx_instance_desc& d) { d.index_offset = 2; }},
+        {"index_offset 6 (UINT16)", BX_ERROR_INVALID_ARGUMENT,
+         [](bx_instance_desc& d) {
+             d.index_format = BX_INDEX_FORMAT_UINT16;
+             d.index_offset = 6;
+         }},
+        {"vertex_format 0", BX_ERROR_INVALID_ARGUMENT,
+         [](bx_instance_desc& d) { d.vertex_format = static_cast<bx_vertex_format>(0); }},
+        {"vertex_format 2", BX_ERROR_INVALID_ARGUMENT,
+         [](bx_instance_desc& d) {
+             // 2 is outside the C++ range of bx_vertex_format (0..1); a C caller may store it, so store
+             // the int as C would instead of a UB static_cast.
+             const int two = 2;
+             static_assert(sizeof(d.vertex_format) == sizeof(two), "C enum is an int");
+             std::memcpy(&d.vertex_format, &two, sizeof(two));
+         }},
+        {"index_format 8", BX_ERROR_INVALID_ARGUMENT,
+         [](bx_instance_desc& d) { d.index_format = static_cast<bx_index_format>(8); }},
+        {"index_format 0", BX_ERROR_INVALID_ARGUMENT,
+         [](bx_instance_desc& d) { d.index_format = static_cast<bx_index_format>(0); }},
+    };
+    for (int i = 0; i < 12; ++i) {
+        cases.push_back({"transform[" + std::to_string(i) + "] NaN", BX_ERROR_INVALID_ARGUMENT,
+                         [i](bx_instance_desc& d) { d.transform[i] = kNaN; }});
+        cases.push_back({"transform[" + std::to_string(i) + "] -Inf", BX_ERROR_INVALID_ARGUMENT,
+                         [i](bx_instance_desc& d) { d.transform[i] = -kInf; }});
+    }
+    for (int axis = 0; axis < 3; ++axis) {
+        cases.push_back({"aabb_min[" + std::to_string(axis) + "] NaN", BX_ERROR_INVALID_ARGUMENT,
+                         [axis](bx_instance_desc& d) { d.aabb_min[axis] = kNaN; }});
+        cases.push_back({"aabb_max[" + std::to_string(axis) + "] NaN", BX_ERROR_INVALID_ARGUMENT,
+                         [axis](bx_instance_desc& d) { d.aabb_max[axis] = kNaN; }});
+        cases.push_back({"aabb_min[" + std::to_string(axis) + "] -Inf", BX_ERROR_INVALID_ARGUMENT,
+                         [axis](bx_instance_desc& d) { d.aabb_min[axis] = -kInf; }});
+        cases.push_back({"aabb_max[" + std::to_string(axis) + "] Inf", BX_ERROR_INVALID_ARGUMENT,
+                         [axis](bx_instance_desc& d) { d.aabb_max[axis] = kInf; }});
+    }
+    return cases;
+}
+
+TEST_F(CoreTest, InstanceCreateRejectsInvalidDescriptions) {
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());  // one live instance, to see that nothing changes
+    for (const BadInstance& bad : bad_instances()) {
+        SCOPED_TRACE(bad.what);
+        bx_instance_desc instance = cube.instance();
+        bad.spoil(instance);
+        bx_instance_id id = 0xDEADu;
+        const bx_result result = bx_instance_create(context, &instance, &id);
+        EXPECT_EQ(result, bad.expected) << bx_result_name(result);
+        EXPECT_EQ(id, 0xDEADu) << "out_id written on error";
+        EXPECT_EQ(bx_instance_count(context), 1u);
+        EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u) << "no message";
+    }
+    // Nothing changed: the next update has nothing to rebuild (the one instance was baked before).
+    update();
+    expect_nothing_pending(context);
+    EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 0u) << "a rejected instance_create changed the scene";
+}
+
+TEST_F(CoreTest, InstanceCreateRejectsNullPointers) {
+    create();
+    Mesh& cube = mesh();
+    bx_instance_desc instance = cube.instance();
+    bx_instance_id id = 0xDEADu;
+    EXPECT_EQ(bx_instance_create(nullptr, &instance, &id), BX_ERROR_NULL_POINTER);
+    EXPECT_EQ(bx_instance_create(context, nullptr, &id), BX_ERROR_NULL_POINTER);
+    EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u);
+    EXPECT_EQ(bx_instance_create(context, &instance, nullptr), BX_ERROR_NULL_POINTER);
+    EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u);
+    EXPECT_EQ(id, 0xDEADu);
+    EXPECT_EQ(bx_instance_count(context), 0u);
+}
+
+TEST_F(CoreTest, InstanceCreateAcceptsTheBoundaries) {
+    create();
+    Mesh& cube = mesh();
+    std::vector<std::pair<const char*, std::function<void(bx_instance_desc&)>>> cases = {
+        {"vertex_stride 12", [](bx_instance_desc& d) { d.vertex_stride = 12; }},
+        {"vertex_stride 252", [](bx_instance_desc& d) { d.vertex_stride = 252; }},
+        {"vertex_offset 4", [](bx_instance_desc& d) { d.vertex_offset = 4; }},
+        {"index_offset 4, UINT16", [](bx_instance_desc& d) {
+             d.index_format = BX_INDEX_FORMAT_UINT16;
+             d.index_offset = 4;
+         }},
+        {"flat AABB (min == max on z)", [](bx_instance_desc& d) { d.aabb_min[2] = d.aabb_max[2] = 0.0f; }},
+        {"one triangle, one vertex", [](bx_instance_desc& d) { d.triangle_count = d.vertex_count = 1; }},
+    };
+    uint32_t count = 0;
+    for (const auto& entry : cases) {
+        SCOPED_TRACE(entry.first);
+        bx_instance_desc instance = cube.instance();
+        entry.second(instance);
+        bx_instance_id id = 0;
+        EXPECT_EQ(bx_instance_create(context, &instance, &id), BX_OK) << bx_context_last_error(context);
+        EXPECT_EQ(bx_instance_count(context), ++count);
+    }
+}
+
+TEST_F(CoreTest, InstanceCreateStopsAtMaxInstances) {
+    desc.max_instances = 3;
+    create();
+    Mesh& cube = mesh();
+    std::vector<bx_instance_id> ids;
+    for (int i = 0; i < 3; ++i) ids.push_back(add_instance(cube.instance()));
+    bx_instance_desc instance = cube.instance();
+    bx_instance_id id = 0xDEADu;
+    EXPECT_EQ(bx_instance_create(context, &instance, &id), BX_ERROR_CAPACITY);
+    EXPECT_EQ(id, 0xDEADu);
+    EXPECT_EQ(bx_instance_count(context), 3u);
+    EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u);
+    // Destroying one frees its slot.
+    EXPECT_EQ(bx_instance_destroy(context, ids[1]), BX_OK);
+    EXPECT_EQ(bx_instance_count(context), 2u);
+    EXPECT_EQ(bx_instance_create(context, &instance, &id), BX_OK) << bx_context_last_error(context);
+    EXPECT_EQ(bx_instance_count(context), 3u);
+}
+
+TEST_F(CoreTest, InstanceDestroyRejectsUnknownIds) {
+    create();
+    Mesh& cube = mesh();
+    const bx_instance_id id = add_instance(cube.instance());
+    EXPECT_EQ(bx_instance_destroy(context, BX_INVALID_INSTANCE), BX_ERROR_UNKNOWN_ID);
+    EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u);
+    EXPECT_EQ(bx_instance_destroy(context, id + 12345u), BX_ERROR_UNKNOWN_ID);
+    EXPECT_EQ(bx_instance_destroy(context, 0xFFFFFFFFu), BX_ERROR_UNKNOWN_ID);
+    EXPECT_EQ(bx_instance_count(context), 1u);
+    EXPECT_EQ(bx_instance_destroy(context, id), BX_OK) << bx_context_last_error(context);
+    EXPECT_EQ(bx_instance_count(context), 0u);
+    EXPECT_EQ(bx_instance_destroy(context, id), BX_ERROR_UNKNOWN_ID) << "destroyed twice";
+    EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u);
+    EXPECT_EQ(bx_instance_count(context), 0u);
+    EXPECT_EQ(bx_instance_destroy(nullptr, id), BX_ERROR_NULL_POINTER);
+}
+
+TEST_F(CoreTest, InstanceIdsAreNeverReused) {
+    desc.max_instances = 2;
+    create();
+    Mesh& cube = mesh();
+    std::set<bx_instance_id> seen;
+    for (int round = 0; round < 50; ++round) {
+        const bx_instance_id id = add_instance(cube.instance());
+        EXPECT_NE(id, BX_INVALID_INSTANCE);
+        EXPECT_TRUE(seen.insert(id).second) << "id " << id << " reused in round " << round;
+        EXPECT_EQ(bx_instance_destroy(context, id), BX_OK);
+    }
+    EXPECT_EQ(bx_instance_count(context), 0u);
+    // A destroyed id stays unknown even after its slot was reused.
+    EXPECT_EQ(bx_instance_destroy(context, *seen.begin()), BX_ERROR_UNKNOWN_ID);
+}
+
+}  // namespace

@@ -1,0 +1,411 @@
+// update_test.cpp - bx_update and bx_update_cascades as recorded work: the bake's passes and their order,
+// caching and invalidation after instance changes, dynamic instances, time slicing, the triangle budget,
+// backend failures, and dispatches within caps.max_group_count. A failure at any job of an update is
+// update_fault_test.cpp.
+// Runs in core_api_test on the recording backend, without a GPU; every CoreTest ends with the recording
+// backend's contract check and a leak check (CoreTest::TearDown, core_test_support.h).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <vector>
+
+#include "brixel/brixel.h"
+#include "core_test_support.h"
+#include "recording_backend.h"
+
+using bxtest::CoreTest;
+using bxtest::Job;
+using bxtest::Mesh;
+using bxtest::RecordingBackend;
+using bxtest::count_pass;
+using bxtest::expect_nothing_pending;
+using bxtest::kBakePasses;
+using bxtest::pass_list;
+
+namespace {
+
+// ---- bx_update ---------------------------------------------------------------------------------------
+
+TEST_F(CoreTest, UpdateRejectsNullPointers) {
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    backend.clear_jobs();
+    EXPECT_EQ(bx_update(nullptr, command_list), BX_ERROR_NULL_POINTER);
+    EXPECT_EQ(bx_update(context, nullptr), BX_ERROR_NULL_POINTER);
+    EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u);
+    EXPECT_TRUE(backend.jobs().empty()) << "recorded work on error";
+    // Nothing changed: the next update still does the first bake.
+    EXPECT_GT(count_pass(update(), BX_PASS_TRANSFORM), 0u);
+}
+
+TEST_F(CoreTest, UpdateWithoutInstancesSucceeds) {
+    create();
+    const std::vector<bx_pass> passes = update();
+    EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 0u);
+    EXPECT_EQ(count_pass(passes, BX_PASS_TRACE), 0u);
+}
+
+TEST_F(CoreTest, UpdateRecordsTheBakeInPipelineOrder) {
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    add_instance(cube.instance(4.0f));
+    const std::vector<bx_pass> passes = update();
+    SCOPED_TRACE("dispatched: " + pass_list(passes));
+
+    // The first update initialises the free list before anything allocates bricks.
+    const auto init = std::find(passes.begin(), passes.end(), BX_PASS_INIT_FREE_LIST);
+    ASSERT_NE(init, passes.end()) << "the first update initialises the free list";
+    EXPECT_LT(init - passes.begin(), std::find(passes.begin(), passes.end(), BX_PASS_ALLOCATE) - passes.begin());
+
+    // Every bake pass appears, first occurrences in pipeline order.
+    ptrdiff_t previous = -1;
+    for (bx_pass pass : kBakePasses) {
+        const auto first = std::find(passes.begin(), passes.end(), pass);
+        ASSERT_NE(first, passes.end()) << bx_pass_name(pass) << " not dispatched";
+        EXPECT_GT(first - passes.begin(), previous) << bx_pass_name(pass) << " out of order";
+        previous = first - passes.begin();
+    }
+    EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 2u) << "one transform dispatch per instance";
+    EXPECT_EQ(count_pass(passes, BX_PASS_TRACE), 0u);
+
+    // The per-brick passes take their group counts from the arguments the last build_args wrote: an
+    // indirect dispatch whose arguments lie in a buffer that build_args had bound.
+    const Job* build_args = nullptr;
+    for (const Job& job : backend.jobs()) {
+        if (job.type != Job::DISPATCH) continue;
+        if (job.pass == BX_PASS_BUILD_ARGS) build_args = &job;
+        if (job.pass == BX_PASS_EMIT_LIGHT || job.pass == BX_PASS_EMIT_SDF ||
+            job.pass == BX_PASS_BRICK_AABB) {
+            EXPECT_TRUE(job.indirect) << bx_pass_name(job.pass) << " is a per-brick pass: indirect";
+            ASSERT_NE(build_args, nullptr) << bx_pass_name(job.pass) << " before build_args";
+            bool written_by_build_args = false;
+            for (const bx_binding& binding : build_args->bindings)
+                written_by_build_args |= binding.resource == job.indirect_buffer;
+            EXPECT_TRUE(written_by_build_args) << bx_pass_name(job.pass) << "'s indirect buffer is not bound by build_args";
+        }
+    }
+}
+
+TEST_F(CoreTest, UpdateBakesEveryCascade) {
+    desc.cascade_count = 3;
+    for (uint32_t i = 0; i < 3; ++i) desc.cascades[i] = {0.5f * float(1u << (2 * i)), BX_CASCADE_STATIC};
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    const std::vector<bx_pass> passes = update();
+    SCOPED_TRACE("dispatched: " + pass_list(passes));
+    EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 3u) << "one transform per instance and cascade";
+    for (bx_pass pass : kBakePasses) EXPECT_GE(count_pass(passes, pass), 3u) << bx_pass_name(pass);
+}
+
+TEST_F(CoreTest, TransformDispatchReadsTheInstance) {
+    desc.center[0] = 3.0f;
+    desc.cascades[0].voxel_size = 0.5f;
+    create();
+    Mesh& cube = mesh(100);
+    bx_instance_desc instance = cube.instance(2.0f);
+    instance.vertex_stride = 12;
+    instance.index_format = BX_INDEX_FORMAT_UINT32;
+    instance.index_offset = 12;  // skip the first triangle: 99 left
+    instance.triangle_count = 99;
+    add_instance(instance);
+    update();
+    bx_cascade_info info{};
+    ASSERT_EQ(bx_get_cascade_info(context, 0, &info), BX_OK);
+    const Job* transform = nullptr;
+    for (const Job& job : backend.jobs())
+        if (job.type == Job::DISPATCH && job.pass == BX_PASS_TRANSFORM) transform = &job;
+    ASSERT_NE(transform, nullptr);
+    ASSERT_FALSE(transform->indirect);
+
+    bool binds_vertices = false, binds_indices = false;
+    for (const bx_binding& binding : transform->bindings) {
+        binds_vertices |= binding.resource == cube.vertices;
+        binds_indices |= binding.resource == cube.indices;
+    }
+    EXPECT_TRUE(binds_vertices) << "the instance's vertex buffer is bound";
+    EXPECT_TRUE(binds_indices) << "the instance's index buffer is bound";
+
+    ASSERT_GE(transform->push_constants.size(), sizeof(bx_transform_constants));
+    const bx_transform_constants pc = transform->constants<bx_transform_constants>();
+    EXPECT_EQ(pc.triangle_count, 99u);
+    EXPECT_EQ(pc.vertex_stride, 12u);
+    EXPECT_EQ(pc.vertex_count, cube.vertex_count);
+    EXPECT_EQ(pc.index_format, 32u);
+    EXPECT_EQ(pc.groups_x, transform->groups[0]);
+    EXPECT_GE(uint64_t(transform->groups[0]) * transform->groups[1] * transform->groups[2] * BX_GROUP_1D, 99u);
+    // Binding offsets are aligned to 256, so the 12-byte index offset travels in the constants
+    // (possibly split between an aligned binding offset and the constant).
+    uint64_t index_binding_offset = 0;
+    for (const bx_binding& binding : transform->bindings)
+        if (binding.resource == cube.indices) index_binding_offset = binding.offset;
+    EXPECT_EQ(index_binding_offset + pc.index_offset, 12u);
+    // object -> cascade voxel space: (transform(p) - grid_min) / voxel_size.
+    const float rows[3][4] = {{pc.row0.x, pc.row0.y, pc.row0.z, pc.row0.w},
+                              {pc.row1.x, pc.row1.y, pc.row1.z, pc.row1.w},
+                              {pc.row2.x, pc.row2.y, pc.row2.z, pc.row2.w}};
+    // The transform maps into the cascade's anchored frame: frame_min (bx_cascade_info).
+    const float grid_min[3] = {info.frame_min.x, info.frame_min.y, info.frame_min.z};
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(rows[r][c], instance.transform[4 * r + c] / 0.5f) << r << c;
+        EXPECT_NEAR(rows[r][3], (instance.transform[4 * r + 3] - grid_min[r]) / 0.5f, 1e-4f) << "row " << r;
+    }
+}
+
+TEST_F(CoreTest, UpdateAfterABuildRevisitsUnbuiltVoxelsUntilStatsShowNoneLeft) {
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    update();
+    // Without reading the stats the core cannot know whether the build left work over budget, so the
+    // next update visits the unbuilt voxels again (incrementally: no reset of the free list).
+    std::vector<bx_pass> passes = update();
+    EXPECT_EQ(count_pass(passes, BX_PASS_VOXELIZE_COUNT), 1u);
+    EXPECT_EQ(count_pass(passes, BX_PASS_INIT_FREE_LIST), 0u);
+    expect_nothing_pending(context);
+    passes = update();
+    EXPECT_EQ(count_pass(passes, BX_PASS_VOXELIZE_COUNT), 0u);
+}
+
+TEST_F(CoreTest, SecondUpdateWithoutChangesReusesTheStaticCascade) {
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    update();
+    expect_nothing_pending(context);
+    for (int round = 0; round < 3; ++round) {
+        const std::vector<bx_pass> passes = update();
+        SCOPED_TRACE("dispatched: " + pass_list(passes));
+        EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 0u);
+        EXPECT_EQ(count_pass(passes, BX_PASS_VOXELIZE_COUNT), 0u);
+        EXPECT_EQ(count_pass(passes, BX_PASS_VOXELIZE_SCATTER), 0u);
+        EXPECT_EQ(count_pass(passes, BX_PASS_INIT_FREE_LIST), 0u) << "the free list is initialised once";
+    }
+}
+
+TEST_F(CoreTest, CreatingAnInstanceRebuilds) {
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    update();
+    expect_nothing_pending(context);
+    update();
+    add_instance(cube.instance(3.0f));
+    const std::vector<bx_pass> passes = update();
+    SCOPED_TRACE("dispatched: " + pass_list(passes));
+    EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 2u) << "rebuilt from scratch: both instances";
+    for (bx_pass pass : kBakePasses) EXPECT_GT(count_pass(passes, pass), 0u) << bx_pass_name(pass);
+    expect_nothing_pending(context);
+    EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 0u) << "and cached again afterwards";
+}
+
+// brixel.h: a created or deleted instance invalidates the voxels it touches (one invalidate dispatch per
+// change and cascade, no reset of the free list); more than 64 changes between updates clear the cascade
+// instead (one invalidation of all its voxels).
+TEST_F(CoreTest, InstanceChangesInvalidateUntilTheThresholdThenClear) {
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    update();
+    expect_nothing_pending(context);
+    add_instance(cube.instance(3.0f));
+    std::vector<bx_pass> passes = update();
+    EXPECT_EQ(count_pass(passes, BX_PASS_INVALIDATE), 1u);
+    EXPECT_EQ(count_pass(passes, BX_PASS_INIT_FREE_LIST), 0u) << "cached voxels are kept";
+    expect_nothing_pending(context);
+    for (int i = 0; i < 33; ++i) {  // 66 changes (create + delete), never more than 3 live instances
+        bx_instance_id id = add_instance(cube.instance(0.01f * float(i)));
+        ASSERT_EQ(bx_instance_destroy(context, id), BX_OK);
+    }
+    passes = update();
+    EXPECT_EQ(count_pass(passes, BX_PASS_INVALIDATE), 1u) << "past the threshold: one invalidation of the cascade";
+    EXPECT_EQ(count_pass(passes, BX_PASS_INIT_FREE_LIST), 0u) << "other cascades keep their bricks";
+    for (const Job& job : backend.jobs()) {
+        if (job.type != Job::DISPATCH || job.pass != BX_PASS_INVALIDATE) continue;
+        const bx_invalidate_constants pc = job.constants<bx_invalidate_constants>();
+        EXPECT_EQ(uint64_t(pc.voxel_count.x) * pc.voxel_count.y * pc.voxel_count.z, uint64_t(BX_CASCADE_VOXELS))
+            << "the whole cascade is cleared";
+    }
+}
+
+// brixel.h: a dynamic instance lasts one update; the update after it rebuilds the voxels it touched.
+TEST_F(CoreTest, DynamicInstancesLastOneUpdate) {
+    desc.cascades[0].flags = BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC;
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    update();
+    expect_nothing_pending(context);
+    bx_instance_desc dyn = cube.instance(2.0f);
+    dyn.flags = BX_INSTANCE_DYNAMIC;
+    bx_instance_id id = add_instance(dyn);
+    EXPECT_EQ(bx_instance_count(context), 2u);
+    std::vector<bx_pass> passes = update();
+    EXPECT_EQ(count_pass(passes, BX_PASS_INVALIDATE), 1u) << "its voxels are rebuilt with it";
+    EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 2u) << "static and dynamic instance";
+    EXPECT_EQ(bx_instance_count(context), 1u) << "gone after the update";
+    EXPECT_EQ(bx_instance_destroy(context, id), BX_ERROR_UNKNOWN_ID);
+    expect_nothing_pending(context);
+    passes = update();
+    EXPECT_EQ(count_pass(passes, BX_PASS_INVALIDATE), 1u) << "and rebuilt without it by the next update";
+    EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 1u);
+    expect_nothing_pending(context);
+    EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 0u) << "then cached again";
+}
+
+// brixel.h: the alternating policy updates cascade k every 2^(k+1) frames, one cascade per frame; the
+// dynamic policy adds every cascade that holds dynamic instances.
+TEST(TimeSlicing, AlternatingAndDynamicPolicies) {
+    const uint32_t expected[16] = {0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0, 3};
+    for (uint64_t f = 0; f < 16; ++f) EXPECT_EQ(bx_time_slice_alternating(f, 4), 1u << expected[f]) << "frame " << f;
+    for (uint64_t f = 0; f < 64; ++f) EXPECT_EQ(bx_time_slice_alternating(f, 1), 1u);
+    EXPECT_EQ(bx_time_slice_alternating(7, 2), 2u) << "the coarsest takes the remaining frames";
+    EXPECT_EQ(bx_time_slice_alternating(3, 0), 0u);
+    RecordingBackend backend;
+    bx_context_desc desc;
+    bx_context_desc_defaults(&desc);
+    desc.backend = backend.table();
+    desc.cascade_count = 3;
+    desc.cascades[1] = {2.0f, BX_CASCADE_STATIC};
+    desc.cascades[2] = {4.0f, BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC};
+    bx_context* context = nullptr;
+    ASSERT_EQ(bx_context_create(&desc, &context, nullptr, 0), BX_OK);
+    for (uint64_t f = 0; f < 8; ++f)
+        EXPECT_EQ(bx_time_slice_dynamic(context, f), bx_time_slice_alternating(f, 3) | 4u) << "frame " << f;
+    EXPECT_EQ(bx_time_slice_dynamic(nullptr, 0), 0u);
+    bx_context_destroy(context);
+}
+
+// bx_update_cascades records the build of the selected cascades only and rejects empty or foreign masks.
+TEST_F(CoreTest, UpdateCascadesBuildsOnlyTheSelectedCascades) {
+    desc.cascade_count = 2;
+    desc.cascades[1] = {4.0f, BX_CASCADE_STATIC};
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    EXPECT_EQ(bx_update_cascades(context, command_list, 0u), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(bx_update_cascades(context, command_list, 4u), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u);
+    backend.clear_jobs();
+    ASSERT_EQ(bx_update_cascades(context, command_list, 2u), BX_OK) << bx_context_last_error(context);
+    size_t voxelized = 0;
+    for (const Job& job : backend.jobs()) {
+        if (job.type != Job::DISPATCH || job.pass != BX_PASS_VOXELIZE_COUNT) continue;
+        ++voxelized;
+        EXPECT_EQ(job.constants<bx_cascade_constants>().voxel_map_offset, BX_CASCADE_VOXELS) << "cascade 1 only";
+    }
+    EXPECT_EQ(voxelized, 1u);
+}
+
+TEST_F(CoreTest, DestroyingAnInstanceRebuilds) {
+    create();
+    Mesh& cube = mesh();
+    const bx_instance_id first = add_instance(cube.instance());
+    add_instance(cube.instance(3.0f));
+    update();
+    update();
+    ASSERT_EQ(bx_instance_destroy(context, first), BX_OK);
+    const std::vector<bx_pass> passes = update();
+    SCOPED_TRACE("dispatched: " + pass_list(passes));
+    EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 1u) << "rebuilt from scratch: the remaining instance";
+    for (bx_pass pass : kBakePasses) EXPECT_GT(count_pass(passes, pass), 0u) << bx_pass_name(pass);
+    expect_nothing_pending(context);
+    EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 0u);
+}
+
+TEST_F(CoreTest, TooManyTrianglesIsACapacityErrorAndRecordsNothing) {
+    desc.max_triangles_per_update = 30;
+    create();
+    Mesh& cube = mesh();  // 12 triangles
+    const bx_instance_id a = add_instance(cube.instance());
+    add_instance(cube.instance(3.0f));
+    EXPECT_TRUE(update().size() > 0) << "24 triangles fit into 30";
+    const bx_instance_id c = add_instance(cube.instance(6.0f));  // 36 > 30
+    backend.clear_jobs();
+    EXPECT_EQ(bx_update(context, command_list), BX_ERROR_CAPACITY);
+    EXPECT_TRUE(backend.jobs().empty()) << backend.jobs().size() << " jobs recorded by a failing update";
+    EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u);
+    // Back within budget, the next update rebuilds.
+    ASSERT_EQ(bx_instance_destroy(context, c), BX_OK);
+    ASSERT_EQ(bx_instance_destroy(context, a), BX_OK);
+    add_instance(cube.instance(9.0f));
+    EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 2u);
+}
+
+TEST_F(CoreTest, ExactlyTheTriangleBudgetFits) {
+    desc.max_triangles_per_update = 24;
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    add_instance(cube.instance(3.0f));
+    EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 2u);
+}
+
+TEST_F(CoreTest, FailingBackendJobFailsTheUpdateAndKeepsItPending) {
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    backend.fail_job_call(5);
+    backend.clear_jobs();
+    EXPECT_NE(bx_update(context, command_list), BX_OK) << "a backend error was swallowed";
+    EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u);
+    // The failed update did not mark the cascade as built: the next one bakes it.
+    const std::vector<bx_pass> passes = update();
+    EXPECT_GT(count_pass(passes, BX_PASS_TRANSFORM), 0u) << "dispatched: " << pass_list(passes);
+}
+
+class GroupLimitTest : public CoreTest, public ::testing::WithParamInterface<uint32_t> {};
+
+// brixel_backend.h: "the core never dispatches more than caps.max_group_count groups per dimension".
+// The core splits dispatches into 2D grids and documents BX_MIN_GROUP_COUNT (4096; Vulkan and D3D12
+// guarantee 65535). Below it the core must refuse the device with BX_ERROR_UNSUPPORTED; at or above it,
+// no recorded dispatch may exceed the limit. Recording an oversized dispatch is the one wrong answer.
+TEST_P(GroupLimitTest, UpdateAndTraceStayWithinMaxGroupCount) {
+    backend.caps().max_group_count = GetParam();
+    desc.cascade_count = 2;
+    desc.cascades[1] = {4.0f, BX_CASCADE_STATIC};
+    if (GetParam() < BX_MIN_GROUP_COUNT) {
+        char message[256] = "";
+        const bx_result result = bx_context_create(&desc, &context, message, sizeof(message));
+        if (result == BX_ERROR_UNSUPPORTED) {
+            context = nullptr;
+            std::printf("note: max_group_count %u refused with BX_ERROR_UNSUPPORTED: %s\n", GetParam(), message);
+            return;
+        }
+        ASSERT_EQ(result, BX_OK) << message;
+    } else {
+        create();
+    }
+    Mesh& big = mesh(3000);  // 47 groups of 64 triangles: more than 8 in one dimension
+    add_instance(big.instance());
+    add_instance(big.instance(5.0f));
+    const std::vector<bx_pass> passes = update();
+    for (bx_pass pass : kBakePasses) EXPECT_GT(count_pass(passes, pass), 0u) << bx_pass_name(pass);
+    for (const Job& job : backend.jobs()) {
+        if (job.type != Job::DISPATCH || job.pass != BX_PASS_TRANSFORM) continue;
+        const bx_transform_constants pc = job.constants<bx_transform_constants>();
+        EXPECT_EQ(pc.groups_x, job.groups[0]);
+        EXPECT_GE(uint64_t(job.groups[0]) * job.groups[1] * job.groups[2] * BX_GROUP_1D, uint64_t(pc.triangle_count))
+            << "the transform dispatch covers every triangle";
+    }
+    update();
+
+    // 4000 rays: 63 groups, which fit 8 x 8.
+    bx_resource rays = backend.make_buffer(nullptr, 4000 * sizeof(bx_ray));
+    bx_resource hits = backend.make_buffer(nullptr, 4000 * sizeof(bx_hit));
+    bx_trace_desc trace = {command_list, rays, hits, 4000, 0, 1, 512, 0};
+    backend.clear_jobs();
+    EXPECT_EQ(bx_trace(context, &trace), BX_OK) << bx_context_last_error(context);
+    EXPECT_EQ(count_pass(backend.dispatched_passes(), BX_PASS_TRACE), 1u);
+    backend.table()->destroy_resource(backend.table()->user, rays);
+    backend.table()->destroy_resource(backend.table()->user, hits);
+    // TearDown checks that no dispatch exceeded caps.max_group_count.
+}
+
+INSTANTIATE_TEST_SUITE_P(Limits, GroupLimitTest, ::testing::Values(8u, 64u, BX_MIN_GROUP_COUNT, 65535u));
+
+}  // namespace
