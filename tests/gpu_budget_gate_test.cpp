@@ -1,0 +1,159 @@
+// gpu_budget_gate_test.cpp - budgets and the gate pass (in gpu_passes_test): a brick budget or an atlas too
+// small defers work, later updates finish it (also without any readback, the gate deciding on the GPU),
+// and a freed atlas lets a bake finish.
+#include <cstdint>
+#include <set>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <gtest/gtest.h>
+
+#include "gpu_passes_support.h"
+
+using bxpass::Baked;
+using bxpass::baked;
+using bxpass::bench_desc;
+using bxpass::brick_entries;
+using bxpass::BrickRef;
+using bxpass::check_tree;
+using bxpass::count_entries;
+using bxpass::expect_same_content;
+using bxpass::kVoxel;
+using bxpass::make_scene;
+using bxpass::PassesOther;
+using bxpass::TestScene;
+using bxpass::world_xyz;
+
+namespace {
+
+// Budgets: a brick budget below the scene's brick count defers work; later updates (stats read in between,
+// see bx_update) finish the bake, with the same result per voxel as one update with an ample budget.
+TEST_F(PassesOther, BrickBudgetDefersAndLaterUpdatesFinish) {
+    TestScene s = make_scene("boxes");
+    const Baked& ref = baked("boxes");
+    size_t total = brick_entries(ref.map).size();
+    ASSERT_GT(total, 600u);
+    bxt::BenchDesc d = bench_desc();
+    d.max_bricks = 256;
+    bxt::Bench bench(d);
+    bench.add_instance(world_xyz(s), s.idx);
+    bx_update_stats first = bench.update();
+    std::vector<uint32_t> map1 = bench.voxel_map();
+    EXPECT_GT(first.allocation_failures, 0u);
+    EXPECT_EQ(first.references_deferred, 0u);
+    EXPECT_LE(brick_entries(map1).size(), 256u);
+    EXPECT_EQ(first.bricks_in_use, brick_entries(map1).size());
+    // Every voxel over the budget stays UNBUILT and is counted once.
+    EXPECT_EQ(count_entries(map1, BX_VOXEL_UNBUILT), first.allocation_failures);
+    EXPECT_EQ(count_entries(map1, BX_VOXEL_UNBUILT) + brick_entries(map1).size(), total);
+    uint32_t updates = 1;
+    bx_update_stats last = first;
+    const uint32_t limit = uint32_t((total + 255) / 256) + 2;
+    while ((last.allocation_failures || last.references_deferred) && updates < limit) {
+        last = bench.update();
+        ++updates;
+    }
+    EXPECT_EQ(last.allocation_failures, 0u) << "still deferred after " << updates << " updates";
+    EXPECT_LE(updates, uint32_t((total + 255) / 256) + 1);
+    std::vector<uint32_t> map = bench.voxel_map();
+    std::vector<uint8_t> atlas = bench.atlas();
+    EXPECT_EQ(count_entries(map, BX_VOXEL_UNBUILT), 0u);
+    EXPECT_EQ(last.bricks_in_use, total);
+    std::set<uint32_t> ids;
+    for (const BrickRef& r : brick_entries(map)) EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick;
+    expect_same_content(map, bench.view(map, atlas), ref.map, ref.view(), false);
+    check_tree(map, bench.brick_aabbs(), bench.tree());
+}
+
+// A too-small atlas: allocation failures are reported, the bricks that were built are valid, unique and
+// correct, the rest stays UNBUILT; another update changes nothing.
+TEST_F(PassesOther, TooSmallAtlasFailsCleanly) {
+    TestScene s = make_scene("boxes");
+    const Baked& ref = baked("boxes");
+    size_t total = brick_entries(ref.map).size();
+    bxt::BenchDesc d = bench_desc();
+    d.atlas_capacity = uint32_t(total / 3);
+    bxt::Bench bench(d);
+    bench.add_instance(world_xyz(s), s.idx);
+    bx_update_stats st = bench.update();
+    std::vector<uint32_t> map = bench.voxel_map();
+    std::vector<uint8_t> atlas = bench.atlas();
+    std::vector<BrickRef> bricks = brick_entries(map);
+    EXPECT_GT(st.allocation_failures, 0u);
+    EXPECT_EQ(bricks.size(), d.atlas_capacity) << "the atlas fills up completely";
+    EXPECT_EQ(st.bricks_in_use, bricks.size());
+    EXPECT_EQ(count_entries(map, BX_VOXEL_UNBUILT), st.allocation_failures);
+    EXPECT_EQ(count_entries(map, BX_VOXEL_UNBUILT) + bricks.size(), total);
+    std::set<uint32_t> ids;
+    for (const BrickRef& r : bricks) {
+        EXPECT_LT(r.brick, d.atlas_capacity);
+        EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick << " owned twice";
+    }
+    for (uint32_t v = 0; v < BX_CASCADE_VOXELS; ++v)
+        if (map[v] == BX_VOXEL_UNBUILT) {
+            EXPECT_TRUE(bxc::is_brick(ref.map[v])) << "voxel " << v << " has no surface";
+        }
+    expect_same_content(map, bench.view(map, atlas), ref.map, ref.view(), true);
+    check_tree(map, bench.brick_aabbs(), bench.tree());
+    // The atlas is still full: the next update retries, fails the same way and corrupts nothing.
+    bx_update_stats again = bench.update();
+    EXPECT_EQ(again.allocation_failures, st.allocation_failures);
+    EXPECT_EQ(bench.voxel_map(), map);
+    EXPECT_EQ(bench.atlas(), atlas);
+}
+
+// Deferred work is resumed without any readback: updates that never read the stats finish a bake over
+// budget (the gate pass keeps the build's indirect arguments while the previous update left work), and
+// once nothing is left the gate closes: the build voxelizes no triangle and changes nothing.
+TEST_F(PassesOther, PendingWorkIsDecidedOnTheGpuWithoutReadback) {
+    TestScene s = make_scene("boxes");
+    const Baked& ref = baked("boxes");
+    size_t total = brick_entries(ref.map).size();
+    bxt::BenchDesc d = bench_desc();
+    d.max_bricks = 256;
+    bxt::Bench bench(d);
+    bench.add_instance(world_xyz(s), s.idx);
+    const uint32_t updates = uint32_t((total + 255) / 256) + 1;
+    for (uint32_t u = 0; u < updates; ++u) bench.update_no_stats();
+    std::vector<uint32_t> map = bench.voxel_map();
+    std::vector<uint8_t> atlas = bench.atlas();
+    EXPECT_EQ(count_entries(map, BX_VOXEL_UNBUILT), 0u) << "unfinished after " << updates << " updates";
+    expect_same_content(map, bench.view(map, atlas), ref.map, ref.view(), false);
+    bench.update_no_stats();  // the previous update left nothing: the gate closes
+    bx_update_stats st = bench.stats();
+    EXPECT_EQ(st.triangles, 0u) << "a closed gate voxelizes nothing";
+    EXPECT_EQ(st.bricks_allocated, 0u);
+    EXPECT_EQ(st.bricks_in_use, total);
+    EXPECT_EQ(bench.voxel_map(), map);
+    EXPECT_EQ(bench.atlas(), atlas);
+}
+
+// Atlas exhausted, then freed: with two instances and an atlas too small for both, the update reports
+// allocation failures and leaves voxels unbuilt; deleting one instance frees its bricks, and the next
+// updates finish the other, ending with exactly a fresh bake of it, no leaked or double-owned brick.
+TEST_F(PassesOther, AtlasExhaustedThenFreedFinishesTheBake) {
+    TestScene s = make_scene("boxes");
+    const Baked& ref = baked("boxes");
+    size_t total = brick_entries(ref.map).size();
+    const double shift[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 5.0 * kVoxel};  // a copy 5 voxels up
+    bxt::BenchDesc d = bench_desc();
+    d.atlas_capacity = uint32_t(total + total / 2);  // room for one copy and a half
+    bxt::Bench bench(d);
+    bench.add_instance(world_xyz(s), s.idx);
+    bx_instance_id copy = bench.add_instance(world_xyz(s), s.idx, shift);
+    bx_update_stats st = bench.update();
+    EXPECT_GT(st.allocation_failures, 0u) << "the atlas is exhausted";
+    EXPECT_EQ(st.bricks_in_use, d.atlas_capacity);
+    ASSERT_EQ(bx_instance_destroy(bench.ctx(), copy), BX_OK);
+    bench.bake(4, &st);
+    std::vector<uint32_t> map = bench.voxel_map();
+    std::vector<uint8_t> atlas = bench.atlas();
+    EXPECT_EQ(st.allocation_failures, 0u);
+    EXPECT_EQ(count_entries(map, BX_VOXEL_UNBUILT), 0u);
+    EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
+    std::set<uint32_t> ids;
+    for (const BrickRef& r : brick_entries(map)) EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick;
+    expect_same_content(map, bench.view(map, atlas), ref.map, ref.view(), false);
+}
+
+}  // namespace

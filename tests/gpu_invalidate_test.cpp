@@ -1,0 +1,242 @@
+// gpu_invalidate_test.cpp - invalidate and caching (in gpu_passes_test): dynamic instances, which instances
+// a cascade holds, created and deleted instances rebuilding only what they touch, an unchanged update,
+// and scrolling (only the slabs that enter the grid are rebuilt), each against a fresh bake.
+#include <set>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <gtest/gtest.h>
+
+#include "gpu_passes_support.h"
+
+using bxpass::Baked;
+using bxpass::baked;
+using bxpass::bench_desc;
+using bxpass::brick_entries;
+using bxpass::BrickRef;
+using bxpass::check_tree;
+using bxpass::count_entries;
+using bxpass::expect_same_content;
+using bxpass::kVoxel;
+using bxpass::make_scene;
+using bxpass::PassesOther;
+using bxpass::TestScene;
+using bxpass::world_xyz;
+
+namespace {
+
+// Dynamic instances last one update and are merged with the static ones: a cascade holding both shows,
+// after each update, exactly the field of a fresh bake of the static instance plus the dynamic instance
+// where it is now; when the dynamic instance is not re-created, the next update shows the static one only.
+TEST_F(PassesOther, DynamicInstanceMovesAndExpires) {
+    TestScene s = make_scene("boxes");
+    TestScene t = make_scene("triangle");
+    const Baked& ref_static = baked("boxes");
+    bxt::BenchDesc d = bench_desc();
+    d.cascade_flags = BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC;
+    bxt::Bench bench(d);
+    bench.add_instance(world_xyz(s), s.idx);
+    bench.bake(4);
+    for (int frame = 0; frame < 3; ++frame) {
+        const double step = 2.5 * frame * kVoxel;  // the dynamic triangle moves 2.5 voxels per frame
+        const double move[12] = {1, 0, 0, step, 0, 1, 0, 0.5 * step, 0, 0, 1, 0};
+        bx_instance_id dyn = bench.add_instance(world_xyz(t), t.idx, move, 0, BX_INSTANCE_DYNAMIC);
+        bench.update();
+        EXPECT_EQ(bx_instance_destroy(bench.ctx(), dyn), BX_ERROR_UNKNOWN_ID) << "a dynamic instance lasts one update";
+        std::vector<uint32_t> map = bench.voxel_map();
+        std::vector<uint8_t> atlas = bench.atlas();
+        bxt::Bench ref(bench_desc());
+        ref.add_instance(world_xyz(s), s.idx);
+        ref.add_instance(world_xyz(t), t.idx, move);
+        ref.bake(4);
+        std::vector<uint32_t> ref_map = ref.voxel_map();
+        std::vector<uint8_t> ref_atlas = ref.atlas();
+        SCOPED_TRACE("frame " + std::to_string(frame));
+        expect_same_content(map, bench.view(map, atlas), ref_map, ref.view(ref_map, ref_atlas), false);
+        bx_update_stats st = bench.stats();
+        EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
+    }
+    bench.update();  // no dynamic instance this time
+    std::vector<uint32_t> map = bench.voxel_map();
+    std::vector<uint8_t> atlas = bench.atlas();
+    expect_same_content(map, bench.view(map, atlas), ref_static.map, ref_static.view(), false);
+    check_tree(map, bench.brick_aabbs(), bench.tree());
+}
+
+// A cascade that holds static instances only ignores dynamic ones (and the other way round).
+TEST_F(PassesOther, CascadesHoldOnlyTheirKindOfInstance) {
+    TestScene s = make_scene("boxes");
+    const Baked& ref_static = baked("boxes");
+    bxt::BenchDesc d = bench_desc();
+    bxt::Bench static_only(d);
+    static_only.add_instance(world_xyz(s), s.idx);
+    static_only.add_instance(world_xyz(s), s.idx, nullptr, 0, BX_INSTANCE_DYNAMIC);
+    static_only.bake(4);
+    std::vector<uint32_t> map = static_only.voxel_map();
+    std::vector<uint8_t> atlas = static_only.atlas();
+    expect_same_content(map, static_only.view(map, atlas), ref_static.map, ref_static.view(), false);
+    d.cascade_flags = BX_CASCADE_DYNAMIC;
+    bxt::Bench dynamic_only(d);
+    dynamic_only.add_instance(world_xyz(s), s.idx);
+    dynamic_only.bake(4);
+    EXPECT_TRUE(brick_entries(dynamic_only.voxel_map()).empty()) << "a dynamic-only cascade ignores static instances";
+}
+
+// Scrolling: moving the centre moves the grid by whole voxels; storage scrolls toroidally and only the
+// slabs that enter the grid are rebuilt. After every move the cascade holds, per logical voxel, the same
+// bricks as a fresh context created at the first centre and moved there in one jump (same frame), and
+// traces like a context created at the new centre directly (other frame: within 0.1 brixel, float
+// rounding of the frame). Moves: one voxel along each axis both ways, a diagonal move, a teleport away
+// (the scene leaves the grid) and one back.
+TEST_F(PassesOther, ScrollingMatchesAFreshBakeAtTheNewCentre) {
+    TestScene s = make_scene("boxes");
+    const std::vector<float> xyz = world_xyz(s);
+    // Two large tilted planes (world units; the grid spans 16 x 16 x 16 around the centre) reach past every
+    // face of the grid, so every slab that scrolls in or out holds surface; tilted, so no two voxels hold
+    // the same brick (a brick left over from the slab that scrolled out cannot pass for the new one).
+    auto zp = [](float x, float y) { return 2.3f + 0.05f * x + 0.03f * y; };
+    auto xp = [](float y, float z) { return 1.3f + 0.04f * y + 0.02f * z; };
+    const std::vector<float> planes = {-30, -30, zp(-30, -30), 30, -30, zp(30, -30), 30, 30, zp(30, 30),
+                                       -30, 30, zp(-30, 30), xp(-30, -30), -30, -30, xp(30, -30), 30, -30,
+                                       xp(30, 30), 30, 30, xp(-30, 30), -30, 30};
+    const std::vector<uint32_t> plane_idx = {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
+    bxt::BenchDesc big = bench_desc();  // the planes need ~8300 bricks
+    big.max_bricks = 16384;
+    big.atlas_capacity = 16384;
+    bxt::Bench bench(big);
+    bench.add_instance(xyz, s.idx);
+    bench.add_instance(planes, plane_idx);
+    bench.bake(4);
+    const int moves[][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1},
+                            {5, -3, 2}, {100, 0, 0}, {-100, 0, 0}};
+    int at[3] = {0, 0, 0};  // grid position in voxels from the first centre
+    for (const auto& m : moves) {
+        for (int i = 0; i < 3; ++i) at[i] += m[i];
+        SCOPED_TRACE("grid moved to (" + std::to_string(at[0]) + ", " + std::to_string(at[1]) + ", " +
+                     std::to_string(at[2]) + ") voxels");
+        const float center[3] = {at[0] * kVoxel, at[1] * kVoxel, at[2] * kVoxel};
+        ASSERT_EQ(bx_set_center(bench.ctx(), center), BX_OK);
+        bx_update_stats st = bench.update();
+        EXPECT_EQ(st.allocation_failures, 0u);
+        std::vector<uint32_t> map = bench.voxel_map();
+        std::vector<uint8_t> atlas = bench.atlas();
+        EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
+        std::set<uint32_t> ids;
+        for (const BrickRef& r : brick_entries(map)) EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick;
+        bxt::Bench jump(big);  // created at the first centre, moved in one jump before its bake
+        ASSERT_EQ(bx_set_center(jump.ctx(), center), BX_OK);
+        jump.add_instance(xyz, s.idx);
+        jump.add_instance(planes, plane_idx);
+        jump.bake(4);
+        std::vector<uint32_t> jmap = jump.voxel_map();
+        std::vector<uint8_t> jatlas = jump.atlas();
+        expect_same_content(map, bench.view(map, atlas), jmap, jump.view(jmap, jatlas), false);
+        bx_cascade_info info = bench.info();
+        if (!brick_entries(map).empty())
+            check_tree(map, bench.brick_aabbs(), bench.tree(),
+                       glm::uvec3(info.voxel_offset.x, info.voxel_offset.y, info.voxel_offset.z));
+        // Trace against a context baked at the new centre in its own frame.
+        bxt::BenchDesc d = big;
+        for (int i = 0; i < 3; ++i) d.center[i] = center[i];
+        bxt::Bench direct(d);
+        direct.add_instance(xyz, s.idx);
+        direct.add_instance(planes, plane_idx);
+        direct.bake(4);
+        std::vector<bx_ray> rays;
+        for (int k = 0; k < 400; ++k) {  // rays across the grid, seeded by k
+            bx_ray r{};
+            r.origin = {center[0] - 7.5f, center[1] + 0.037f * (k % 20) - 0.4f, center[2] + 0.041f * (k / 20) - 0.4f};
+            r.direction = {1.0f, 0.05f * ((k % 7) - 3), 0.04f * ((k % 5) - 2)};
+            r.t_min = 0;
+            r.t_max = 15.0f;
+            rays.push_back(r);
+        }
+        std::vector<bx_hit> a = bench.trace(rays), b = direct.trace(rays);
+        size_t both = 0, differ = 0;
+        for (size_t k = 0; k < rays.size(); ++k) {
+            if ((a[k].t >= 0) != (b[k].t >= 0)) ++differ;
+            if (a[k].t >= 0 && b[k].t >= 0) {
+                ++both;
+                EXPECT_NEAR(a[k].t, b[k].t, 0.1 * kVoxel / 7) << "ray " << k;  // 0.1 brixel
+            }
+        }
+        EXPECT_EQ(differ, 0u) << "rays that hit in one context and miss in the other";
+        if (at[0] < 50) {  // not after the teleport away
+            EXPECT_GT(both, 50u) << "rays that hit the boxes in both";
+        }
+    }
+}
+
+// Static caching with invalidation ("a cat without a head"): creating an instance on a built cascade
+// rebuilds only the voxels its AABB touches, from all instances; deleting it rebuilds them again. Either
+// way the result equals a fresh bake of the same instances, voxel by voxel (placement may differ), and
+// no brick leaks or is owned twice. The second instance is the first one moved by (3.5, 2.25, 1.75)
+// voxels, so the two overlap partly (their grown boxes share voxels) and far voxels stay cached.
+TEST_F(PassesOther, CreateAndDeleteInvalidateOnlyWhatTheyTouch) {
+    TestScene s = make_scene("boxes");
+    const Baked& ref_a = baked("boxes");
+    const double shift[12] = {1, 0, 0, 3.5 * kVoxel, 0, 1, 0, 2.25 * kVoxel, 0, 0, 1, 1.75 * kVoxel};
+    // Reference: a fresh context that sees both instances before its first update.
+    bxt::Bench ref_ab(bench_desc());
+    ref_ab.add_instance(world_xyz(s), s.idx);
+    ref_ab.add_instance(world_xyz(s), s.idx, shift);
+    ref_ab.bake(4);
+    std::vector<uint32_t> map_ab = ref_ab.voxel_map();
+    std::vector<uint8_t> atlas_ab = ref_ab.atlas();
+
+    bxt::Bench bench(bench_desc());
+    bench.add_instance(world_xyz(s), s.idx);
+    bench.bake(4);
+    size_t bricks_a = brick_entries(bench.voxel_map()).size();
+    bx_instance_id b = bench.add_instance(world_xyz(s), s.idx, shift);
+    bx_update_stats st = bench.update();
+    std::vector<uint32_t> map = bench.voxel_map();
+    std::vector<uint8_t> atlas = bench.atlas();
+    EXPECT_GT(st.bricks_invalidated, 0u) << "voxels under the new instance were rebuilt";
+    EXPECT_LT(st.bricks_invalidated, bricks_a) << "voxels far from it stayed cached";
+    EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
+    std::set<uint32_t> ids;
+    for (const BrickRef& r : brick_entries(map)) EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick;
+    expect_same_content(map, bench.view(map, atlas), map_ab, ref_ab.view(map_ab, atlas_ab), false);
+    check_tree(map, bench.brick_aabbs(), bench.tree());
+
+    ASSERT_EQ(bx_instance_destroy(bench.ctx(), b), BX_OK);
+    EXPECT_EQ(bx_instance_destroy(bench.ctx(), b), BX_ERROR_UNKNOWN_ID) << "deleted twice";
+    st = bench.update();
+    map = bench.voxel_map();
+    atlas = bench.atlas();
+    EXPECT_GT(st.bricks_invalidated, 0u);
+    EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
+    expect_same_content(map, bench.view(map, atlas), ref_a.map, ref_a.view(), false);
+    check_tree(map, bench.brick_aabbs(), bench.tree());
+}
+
+// Caching: an update without changes leaves everything bit-identical; destroying the instance and updating
+// empties the cascade.
+TEST_F(PassesOther, UnchangedUpdateKeepsEverythingAndDestroyEmpties) {
+    TestScene s = make_scene("triangle");
+    bxt::Bench bench(bench_desc());
+    bx_instance_id id = bench.add_instance(world_xyz(s), s.idx);
+    bx_update_stats st = bench.update();
+    ASSERT_EQ(st.allocation_failures, 0u);
+    std::vector<uint32_t> map = bench.voxel_map(), boxes = bench.brick_aabbs(), tree = bench.tree();
+    std::vector<uint8_t> atlas = bench.atlas();
+    ASSERT_GT(brick_entries(map).size(), 0u);
+    bx_update_stats st2 = bench.update();
+    EXPECT_EQ(bench.voxel_map(), map);
+    EXPECT_EQ(bench.atlas(), atlas);
+    EXPECT_EQ(bench.brick_aabbs(), boxes);
+    EXPECT_EQ(bench.tree(), tree);
+    EXPECT_EQ(st2.bricks_in_use, st.bricks_in_use);
+    EXPECT_EQ(st2.bricks_allocated, 0u) << "nothing was left to build";
+    ASSERT_EQ(bx_instance_destroy(bench.ctx(), id), BX_OK);
+    bx_update_stats st3 = bench.update();
+    std::vector<uint32_t> empty_map = bench.voxel_map();
+    EXPECT_EQ(count_entries(empty_map, BX_VOXEL_EMPTY), size_t(BX_CASCADE_VOXELS));
+    EXPECT_EQ(st3.bricks_in_use, 0u);
+    std::vector<uint32_t> t = bench.tree();
+    EXPECT_EQ(t[2 * BX_TREE_ROOT], BX_AABB_EMPTY);
+}
+
+}  // namespace
