@@ -44,16 +44,40 @@ function(brixel_gpu_test name timeout)
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} RESOURCE_LOCK gpu LABELS gpu)
 endfunction()
 
-set(BXVK_TEST_SOURCE ${PROJECT_SOURCE_DIR}/backends/vulkan/vulkan_backend_test.cpp)
-if(EXISTS ${BXVK_TEST_SOURCE} AND TARGET brixel_vulkan)
-  add_executable(vulkan_backend_test ${BXVK_TEST_SOURCE})
-  target_link_libraries(vulkan_backend_test PRIVATE brixel_vulkan GTest::gtest_main)
-  if(TARGET bxvk_test_spirv)
-    # Gives BXVK_TEST_SPV / BXVK_TEST_IMAGE_SPV and builds the test shaders first.
-    target_link_libraries(vulkan_backend_test PRIVATE bxvk_test_spirv)
-  elseif(DEFINED BXVK_TEST_SPV)
-    target_compile_definitions(vulkan_backend_test PRIVATE BXVK_TEST_SPV="${BXVK_TEST_SPV}")
-  endif()
+# ---- GPU: the Vulkan backend itself (brixel_vulkan.h, bxvk_headless.h) --------------------------------
+# Tests the Vulkan backend's own entries, so it makes its own devices instead of using the environment.
+if(TARGET brixel_vulkan)
+  # SPIR-V of its test shaders (tests/vulkan_test_shaders); bxvk_test_spirv gives their paths as the
+  # compile definitions BXVK_TEST_SPV / BXVK_TEST_IMAGE_SPV and builds them first.
+  set(BXVK_TEST_SHADER_DIR ${CMAKE_CURRENT_BINARY_DIR}/vulkan_test_shaders)
+  set(BXVK_TEST_SPV ${BXVK_TEST_SHADER_DIR}/fill_index.spv)            # buf[i] = i + pc.value
+  set(BXVK_TEST_IMAGE_SPV ${BXVK_TEST_SHADER_DIR}/image_ops.spv)       # storage/sampled image round trip
+  set(bxvk_test_spvs)
+  foreach(shader fill_index image_ops)
+    set(src ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_test_shaders/${shader}.hlsl)
+    set(spv ${BXVK_TEST_SHADER_DIR}/${shader}.spv)
+    set(extra)
+    if(shader STREQUAL "image_ops")
+      set(extra --nsf)  # format-less storage image writes, as the atlas pass does
+    endif()
+    add_custom_command(
+      OUTPUT ${spv}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${BXVK_TEST_SHADER_DIR}
+      COMMAND ${GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 -e main -S comp ${extra} ${src} -o ${spv}
+      COMMAND ${SPIRV_VAL} --target-env vulkan1.1 ${spv}
+      DEPENDS ${src}
+      COMMENT "HLSL -> SPIR-V (Vulkan backend test): ${shader}"
+      VERBATIM)
+    list(APPEND bxvk_test_spvs ${spv})
+  endforeach()
+  add_custom_target(bxvk_test_shaders DEPENDS ${bxvk_test_spvs})
+  add_library(bxvk_test_spirv INTERFACE)
+  target_compile_definitions(bxvk_test_spirv INTERFACE
+    BXVK_TEST_SPV="${BXVK_TEST_SPV}" BXVK_TEST_IMAGE_SPV="${BXVK_TEST_IMAGE_SPV}")
+  add_dependencies(bxvk_test_spirv bxvk_test_shaders)
+
+  add_executable(vulkan_backend_test vulkan_backend_test.cpp)
+  target_link_libraries(vulkan_backend_test PRIVATE brixel_vulkan bxvk_test_spirv GTest::gtest_main)
   target_compile_options(vulkan_backend_test PRIVATE -Wall -Wextra)
   brixel_gpu_test(vulkan_backend_test 300)
 endif()

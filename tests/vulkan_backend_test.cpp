@@ -3,12 +3,9 @@
 // Synchronization validation is on too unless BRIXEL_SYNC_VALIDATION is set to something else than 1.
 // Every test fails on any validation warning or error.
 //
-// Build target: link brixel_vulkan, bxvk_test_spirv (compile definitions BXVK_TEST_SPV and BXVK_TEST_IMAGE_SPV:
-// the SPIR-V of backends/vulkan/test_shaders/*.hlsl, built by backends/vulkan/CMakeLists.txt; without
-// BXVK_TEST_IMAGE_SPV the image shader test is skipped) and GTest::gtest_main, e.g.
-//   add_executable(vulkan_backend_test ${PROJECT_SOURCE_DIR}/backends/vulkan/vulkan_backend_test.cpp)
-//   target_link_libraries(vulkan_backend_test PRIVATE brixel_vulkan bxvk_test_spirv GTest::gtest_main)
-//   add_test(NAME vulkan_backend_test COMMAND vulkan_backend_test)
+// Build target (tests/CMakeLists.txt): links brixel_vulkan, bxvk_test_spirv (compile definitions
+// BXVK_TEST_SPV and BXVK_TEST_IMAGE_SPV: the SPIR-V of tests/vulkan_test_shaders/*.hlsl, built there;
+// without BXVK_TEST_IMAGE_SPV the image shader test is skipped) and GTest::gtest_main.
 #include <gtest/gtest.h>
 
 #include <algorithm>
