@@ -44,6 +44,22 @@ function(brixel_gpu_test name timeout)
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} RESOURCE_LOCK gpu LABELS gpu)
 endfunction()
 
+# The backend of every GPU suite that runs through the GPU test environment (bxt::GpuEnvironment in
+# gpu_test_support.h): the Vulkan headless device by default. BRIXEL_TEST_EXTERNAL_HOST names the source
+# file(s) of an integrator's backend, defining bxc::GpuHost brixel_conformance_external_host();
+# BRIXEL_TEST_EXTERNAL_HOST_LIBRARIES what they link. Then each such suite is compiled with
+# BRIXEL_CONFORMANCE_EXTERNAL_HOST and runs on that backend (gpu_test_support.h says what the host must do).
+set(BRIXEL_TEST_EXTERNAL_HOST "" CACHE STRING
+    "Source file(s) defining brixel_conformance_external_host(): the backend of the GPU suites (empty: Vulkan)")
+set(BRIXEL_TEST_EXTERNAL_HOST_LIBRARIES "" CACHE STRING "Libraries the BRIXEL_TEST_EXTERNAL_HOST sources link")
+function(brixel_gpu_environment name)
+  if(BRIXEL_TEST_EXTERNAL_HOST)
+    target_sources(${name} PRIVATE ${BRIXEL_TEST_EXTERNAL_HOST})
+    target_link_libraries(${name} PRIVATE ${BRIXEL_TEST_EXTERNAL_HOST_LIBRARIES})
+    target_compile_definitions(${name} PRIVATE BRIXEL_CONFORMANCE_EXTERNAL_HOST)
+  endif()
+endfunction()
+
 # ---- GPU: the Vulkan backend itself (brixel_vulkan.h, bxvk_headless.h) --------------------------------
 # Tests the Vulkan backend's own entries, so it makes its own devices instead of using the environment.
 if(TARGET brixel_vulkan)
@@ -82,12 +98,16 @@ if(TARGET brixel_vulkan)
   brixel_gpu_test(vulkan_backend_test 300)
 endif()
 
+# ---- GPU: the suites on the GPU test environment (gpu_test_support.h) --------------------------------
+# gpu_passes_test: the passes one by one on small scenes, one file per pass (gpu_voxelize_test,
+# gpu_emit_test, gpu_brick_aabb_tree_test, gpu_budget_gate_test, gpu_invalidate_test, gpu_trace_test;
+# shared: gpu_passes_support.h). hard_cases_test: bad input and hard geometry on small scenes.
+# conformance_test: every conformance bound on the suite's scenes. robustness_test: every suite scene and
+# hard case, seeds 1-3, at the fit and 3x coarser, with the full bounds.
 if(TARGET brixel_conformance AND TARGET brixel_vulkan)
-  # gpu_passes_test: one file per pass (gpu_voxelize_test, gpu_emit_test, gpu_brick_aabb_tree_test,
-  # gpu_budget_gate_test, gpu_invalidate_test, gpu_trace_test), shared: gpu_passes_support.h.
   set(gpu_passes_test_sources gpu_passes_main.cpp gpu_voxelize_test.cpp gpu_emit_test.cpp
       gpu_brick_aabb_tree_test.cpp gpu_budget_gate_test.cpp gpu_invalidate_test.cpp gpu_trace_test.cpp)
-  foreach(name conformance_lib_test conformance_test gpu_passes_test hard_cases_test robustness_test)
+  foreach(name conformance_lib_test conformance_test robustness_test gpu_passes_test hard_cases_test)
     set(sources ${name}.cpp)
     if(DEFINED ${name}_sources)
       set(sources ${${name}_sources})
@@ -96,23 +116,13 @@ if(TARGET brixel_conformance AND TARGET brixel_vulkan)
     target_link_libraries(${name} PRIVATE brixel_conformance brixel brixel_vulkan GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE BRIXEL_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes")
     target_compile_options(${name} PRIVATE -Wall -Wextra)
+    brixel_gpu_environment(${name})
   endforeach()
-  if(TARGET conformance_lib_test)
-    brixel_gpu_test(conformance_lib_test 300)
-  endif()
-  if(TARGET conformance_test)
-    brixel_gpu_test(conformance_test 900)
-  endif()
-  # Every suite scene and hard case, seeds 1-3, at the fit and 3x coarser, with the full bounds.
-  if(TARGET robustness_test)
-    brixel_gpu_test(robustness_test 1200)
-  endif()
-  # The passes one by one (gpu_passes_test) and the hard cases (hard_cases_test), both on small scenes.
-  foreach(name gpu_passes_test hard_cases_test)
-    if(TARGET ${name})
-      brixel_gpu_test(${name} 300)
-    endif()
-  endforeach()
+  brixel_gpu_test(conformance_lib_test 300)
+  brixel_gpu_test(conformance_test 900)
+  brixel_gpu_test(robustness_test 1200)
+  brixel_gpu_test(gpu_passes_test 300)
+  brixel_gpu_test(hard_cases_test 300)
 endif()
 
 # The soak (issue 3): `brixel soak --frames 200 --seed 3` exits 0 and its JSON shows no mismatched brixel,
@@ -146,5 +156,6 @@ if(TARGET brixel_conformance AND TARGET brixel_vulkan)
     target_compile_definitions(bench_test PRIVATE BRIXEL_BENCH_PEERS=1)
   endif()
   target_compile_options(bench_test PRIVATE -Wall -Wextra)
+  brixel_gpu_environment(bench_test)
   brixel_gpu_test(bench_test 120)
 endif()

@@ -4,17 +4,14 @@
 // Links: brixel_conformance, brixel, brixel_vulkan, GTest::gtest_main.
 // Compile definition: BRIXEL_DATA_DIR="<source>/data/meshes" (bunny.obj, teapot.obj from scripts/setup.sh).
 //
-// Another backend: by default the suite runs on the Vulkan headless device with validation on. To run it
-// against your own backend, compile this file with -DBRIXEL_CONFORMANCE_EXTERNAL_HOST and link a file
-// that defines
-//     bxc::GpuHost brixel_conformance_external_host();   // your const bx_backend* + hooks (bake.h)
-// The GpuHost must stay valid until the process exits; its validation_messages hook (optional) feeds the
-// validation bound.
+// Another backend: the suite runs on the backend of the GPU test environment (bxt::GpuEnvironment in
+// gpu_test_support.h: the Vulkan headless device with validation on, or your own backend through
+// brixel_conformance_external_host(), described there). Its validation_messages hook feeds the validation
+// bound.
 //
 // All distances are in brixels (voxel_size / 7). The bounds are issue 2's "Done when" list, stated next to
 // each assertion with its reason.
 #include <iostream>
-#include <memory>
 #include <string>
 #include <utility>
 
@@ -22,35 +19,9 @@
 
 #include "brixel_conformance/conform.h"
 #include "brixel_conformance/json.h"
-#include "brixel_conformance/vulkan_host.h"
-
-#ifdef BRIXEL_CONFORMANCE_EXTERNAL_HOST
-bxc::GpuHost brixel_conformance_external_host();
-#endif
+#include "gpu_test_support.h"
 
 namespace {
-
-// The backend under test, created once for the whole suite (device creation and pipeline compilation
-// are the slow part), released when the suite ends.
-class BackendEnvironment : public ::testing::Environment {
-public:
-    void SetUp() override {
-#ifdef BRIXEL_CONFORMANCE_EXTERNAL_HOST
-        host_ = brixel_conformance_external_host();
-#else
-        vulkan_ = std::make_unique<bxc::VulkanHeadless>(/*enable_validation=*/true);
-        host_ = vulkan_->host();
-#endif
-    }
-    void TearDown() override { vulkan_.reset(); }
-    const bxc::GpuHost& host() const { return host_; }
-
-private:
-    std::unique_ptr<bxc::VulkanHeadless> vulkan_;
-    bxc::GpuHost host_;
-};
-
-BackendEnvironment* g_backend = nullptr;  // owned by GoogleTest (AddGlobalTestEnvironment)
 
 std::string scene_spec(const std::string& name) {
     if (name.compare(0, 5, "proc:") == 0) return name;
@@ -118,7 +89,7 @@ TEST_P(Conformance, MeetsIssue2Bounds) {
     ASSERT_TRUE(load(GetParam(), scene));
     bxc::ConformOptions options;  // default fit, 20000 rays, seed 1: the issue's measurement
     bxc::Measurement m;
-    ASSERT_NO_THROW(m = bxc::run_conformance(scene, g_backend->host(), options, nullptr));
+    ASSERT_NO_THROW(m = bxc::run_conformance(scene, bxt::gpu()->host(), options, nullptr));
     bxc::print_summary(m, std::cout);
     std::cout << bxc::to_json(m);
     expect_issue2_bounds(m);
@@ -146,7 +117,7 @@ TEST_P(ConformanceCascades, MeetsIssue2Bounds) {
     bxc::ConformOptions options;  // the issue's measurement, with N cascades
     options.cascades = GetParam().second;
     bxc::Measurement m;
-    ASSERT_NO_THROW(m = bxc::run_conformance(scene, g_backend->host(), options, nullptr));
+    ASSERT_NO_THROW(m = bxc::run_conformance(scene, bxt::gpu()->host(), options, nullptr));
     bxc::print_summary(m, std::cout);
     std::cout << bxc::to_json(m);
 
@@ -194,9 +165,4 @@ INSTANTIATE_TEST_SUITE_P(Bunny, ConformanceCascades,
 
 }  // namespace
 
-int main(int argc, char** argv) {
-    ::testing::InitGoogleTest(&argc, argv);
-    g_backend = new BackendEnvironment;
-    ::testing::AddGlobalTestEnvironment(g_backend);
-    return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return bxt::run_gpu_tests(argc, argv); }

@@ -1,7 +1,9 @@
-// gpu_test_support.h - shared helpers of gpu_passes_test.cpp and hard_cases_test.cpp: one Vulkan headless
-// device for the whole binary (validation on), and a Bench: a context built by hand (budgets, atlas size,
-// centre chosen by the test), instances from raw vertex / index arrays with any transform, updates, and
-// every read-back the tests look at (voxel map, atlas, brick boxes, tree, stats, trace).
+// gpu_test_support.h - what every GPU suite shares (gpu_passes_test, hard_cases_test, conformance_test,
+// robustness_test, bench_test): the one test environment, which gives the whole binary one backend (by
+// default a Vulkan headless device with validation on), the main() that installs it, and a Bench: a
+// context built by hand (budgets, atlas size, centre chosen by the test), instances from raw vertex /
+// index arrays with any transform, updates, and every read-back the tests look at (voxel map, atlas,
+// brick boxes, tree, stats, trace).
 //
 // Units: as in brixel_shared.h (world, voxels, brixels = voxel / 7).
 #ifndef BRIXEL_TESTS_GPU_TEST_SUPPORT_H
@@ -23,21 +25,48 @@
 #include "brixel_conformance/field.h"
 #include "brixel_conformance/vulkan_host.h"
 
+#ifdef BRIXEL_CONFORMANCE_EXTERNAL_HOST
+// Defined by the integrator (see GpuEnvironment).
+bxc::GpuHost brixel_conformance_external_host();
+#endif
+
 namespace bxt {
 
-// The device, created once per binary (device creation and pipeline compilation are the slow part).
+// The backend under test, created once per binary (device creation and pipeline compilation are the slow
+// part) and released when the tests end. Every GPU suite gets its backend from here (bxt::gpu()->host()).
+//
+// Another backend: by default the suites run on the Vulkan headless device (bxvk_headless.h) with the
+// validation layer on. To run them on your own backend, define it in a file of your own:
+//     #include "brixel_conformance/bake.h"
+//     bxc::GpuHost brixel_conformance_external_host();  // your const bx_backend* plus the hooks of bake.h
+// and configure with -DBRIXEL_TEST_EXTERNAL_HOST=/path/to/that_file.cpp (plus
+// -DBRIXEL_TEST_EXTERNAL_HOST_LIBRARIES=<what it links>): tests/CMakeLists.txt then compiles every suite
+// that uses this environment with -DBRIXEL_CONFORMANCE_EXTERNAL_HOST and links the file; building the
+// suites another way, give them the same define and the same file. The function is called once, in SetUp;
+// the GpuHost it returns must stay valid until the process exits. Its validation_messages hook (optional:
+// 0 when NULL) is what each test's "no validation message" check and the conformance bound read.
 class GpuEnvironment : public ::testing::Environment {
 public:
     void SetUp() override {
+#ifdef BRIXEL_CONFORMANCE_EXTERNAL_HOST
+        host_ = brixel_conformance_external_host();
+#else
         vulkan_ = std::make_unique<bxc::VulkanHeadless>(/*enable_validation=*/true);
         host_ = vulkan_->host();
+#endif
     }
-    void TearDown() override { vulkan_.reset(); }
+    void TearDown() override {
+        host_ = bxc::GpuHost();
+        vulkan_.reset();
+    }
     const bxc::GpuHost& host() const { return host_; }
-    uint32_t validation_messages() const { return vulkan_ ? vulkan_->validation_messages() : 0; }
+    // Validation messages so far (0 before SetUp, after TearDown and without the host's hook).
+    uint32_t validation_messages() const {
+        return host_.validation_messages ? host_.validation_messages(host_.user) : 0;
+    }
 
 private:
-    std::unique_ptr<bxc::VulkanHeadless> vulkan_;
+    std::unique_ptr<bxc::VulkanHeadless> vulkan_;  // the default backend's device; unused with an external host
     bxc::GpuHost host_;
 };
 
@@ -316,8 +345,8 @@ private:
     void (*fn_)();
 };
 
-// main() of both binaries: the shared device plus GoogleTest. cleanup (may be NULL) releases cached
-// contexts before the device is destroyed.
+// main() of every GPU suite: the one backend (GpuEnvironment) plus GoogleTest. cleanup (may be NULL)
+// releases cached contexts before the backend is destroyed.
 inline int run_gpu_tests(int argc, char** argv, void (*cleanup)() = nullptr) {
     ::testing::InitGoogleTest(&argc, argv);
     gpu() = new GpuEnvironment;
