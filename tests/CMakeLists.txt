@@ -24,14 +24,20 @@ target_compile_options(c99_header_test PRIVATE -std=c99 -pedantic -Werror -Wall)
 add_test(NAME c99_header_test COMMAND c99_header_test)
 set_tests_properties(c99_header_test PROPERTIES TIMEOUT 30)
 
-# ---- CPU: the hard-case scenes and the scene modifiers (tools/conformance, no GPU) -------------------
+# ---- CPU: the CPU half of tools/conformance (brixel_conformance_core, no GPU) ---------------------------
+# hard_scenes_test: the hard-case scenes and the scene modifiers. conformance_lib_test: the measurement
+# library (stats, Embree ground truth, triangle/box test, scenes, fit, rays, distance measures, JSON,
+# bounds). Neither touches a device, so neither holds the `gpu` lock.
 if(TARGET brixel_conformance_core)
-  add_executable(hard_scenes_test hard_scenes_test.cpp)
-  target_link_libraries(hard_scenes_test PRIVATE brixel_conformance_core GTest::gtest_main)
-  target_compile_definitions(hard_scenes_test PRIVATE BRIXEL_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes")
-  target_compile_options(hard_scenes_test PRIVATE -Wall -Wextra)
-  add_test(NAME hard_scenes_test COMMAND hard_scenes_test)
+  foreach(name hard_scenes_test conformance_lib_test)
+    add_executable(${name} ${name}.cpp)
+    target_link_libraries(${name} PRIVATE brixel_conformance_core GTest::gtest_main)
+    target_compile_definitions(${name} PRIVATE BRIXEL_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes")
+    target_compile_options(${name} PRIVATE -Wall -Wextra)
+    add_test(NAME ${name} COMMAND ${name})
+  endforeach()
   set_tests_properties(hard_scenes_test PROPERTIES TIMEOUT 120)
+  set_tests_properties(conformance_lib_test PROPERTIES TIMEOUT 300)
 endif()
 
 # ---- GPU tests ---------------------------------------------------------------------------------------
@@ -107,7 +113,7 @@ endif()
 if(TARGET brixel_conformance AND TARGET brixel_vulkan)
   set(gpu_passes_test_sources gpu_passes_main.cpp gpu_voxelize_test.cpp gpu_emit_test.cpp
       gpu_brick_aabb_tree_test.cpp gpu_budget_gate_test.cpp gpu_invalidate_test.cpp gpu_trace_test.cpp)
-  foreach(name conformance_lib_test conformance_test robustness_test gpu_passes_test hard_cases_test)
+  foreach(name conformance_test robustness_test gpu_passes_test hard_cases_test)
     set(sources ${name}.cpp)
     if(DEFINED ${name}_sources)
       set(sources ${${name}_sources})
@@ -118,7 +124,6 @@ if(TARGET brixel_conformance AND TARGET brixel_vulkan)
     target_compile_options(${name} PRIVATE -Wall -Wextra)
     brixel_gpu_environment(${name})
   endforeach()
-  brixel_gpu_test(conformance_lib_test 300)
   brixel_gpu_test(conformance_test 900)
   brixel_gpu_test(robustness_test 1200)
   brixel_gpu_test(gpu_passes_test 300)
