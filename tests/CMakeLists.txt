@@ -26,11 +26,19 @@ set_tests_properties(c99_header_test PROPERTIES TIMEOUT 30)
 
 # ---- CPU: the CPU half of tools/conformance (brixel_conformance_core, no GPU) ---------------------------
 # hard_scenes_test: the hard-case scenes and the scene modifiers. conformance_lib_test: the measurement
-# library (stats, Embree ground truth, triangle/box test, scenes, fit, rays, distance measures, JSON,
-# bounds). Neither touches a device, so neither holds the `gpu` lock.
+# library, in conformance_ground_truth_test (stats, Embree ground truth, triangle/box test),
+# conformance_scenes_test (scenes, fit) and conformance_rays_measures_test (rays, distance measures,
+# JSON, bounds); shared: conformance_lib_support.h. Neither touches a device, so neither holds the `gpu`
+# lock.
 if(TARGET brixel_conformance_core)
+  set(conformance_lib_test_sources conformance_ground_truth_test.cpp conformance_scenes_test.cpp
+      conformance_rays_measures_test.cpp)
   foreach(name hard_scenes_test conformance_lib_test)
-    add_executable(${name} ${name}.cpp)
+    set(sources ${name}.cpp)
+    if(DEFINED ${name}_sources)
+      set(sources ${${name}_sources})
+    endif()
+    add_executable(${name} ${sources})
     target_link_libraries(${name} PRIVATE brixel_conformance_core GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE BRIXEL_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes")
     target_compile_options(${name} PRIVATE -Wall -Wextra)

@@ -1,0 +1,368 @@
+// conformance_scenes_test.cpp - the CPU parts of the conformance library (in conformance_lib_test, no GPU):
+// the scenes (closed-scene detector, procedural and blob-N scenes, mesh files, glTF transforms) and the
+// cascade fit.
+//
+// Links: brixel_conformance_core (or brixel_conformance, which contains it), GTest::gtest_main.
+// Compile definition: BRIXEL_DATA_DIR="<source>/data/meshes" (tests that need a mesh file skip without it).
+// Tolerances are in brixels (voxel_size / 7) unless stated.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <gtest/gtest.h>
+
+#include "brixel_conformance/fit.h"
+#include "brixel_conformance/ground_truth.h"
+#include "brixel_conformance/json.h"
+#include "brixel_conformance/measure.h"
+#include "brixel_conformance/random.h"
+#include "brixel_conformance/rays.h"
+#include "brixel_conformance/reference_field.h"
+#include "brixel_conformance/scene.h"
+#include "brixel_conformance/stats.h"
+#include "brixel_conformance/triangle_bins.h"
+#include "conformance_lib_support.h"
+
+using namespace bxc;
+using bxclib::unit_quad;
+using bxclib::file_exists;
+using bxclib::data_path;
+using bxclib::signed_volume;
+using bxclib::expect_closed_consistent;
+using bxclib::base64;
+
+// ---- scenes ----------------------------------------------------------------------------------------
+
+TEST(Scenes, ClosedConsistentDetector) {
+    // A closed box of 12 triangles, outward; the same with one face flipped; an open quad; a closed box
+    // whose corners are separate vertices per face (joined by position).
+    const glm::vec3 corner[8] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+    const uint32_t quads[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
+    Scene box;
+    box.name = "box";
+    box.positions.assign(corner, corner + 8);
+    for (const auto& q : quads) box.indices.insert(box.indices.end(), {q[0], q[1], q[2], q[0], q[2], q[3]});
+    EXPECT_GT(signed_volume(box), 0.0);
+    EXPECT_TRUE(closed_consistent(box));
+    Scene inward = box;  // every face flipped: still consistent
+    for (size_t t = 0; t < inward.triangle_count(); ++t) std::swap(inward.indices[3 * t + 1], inward.indices[3 * t + 2]);
+    EXPECT_TRUE(closed_consistent(inward));
+    Scene flipped = box;  // one face (two triangles) flipped
+    std::swap(flipped.indices[1], flipped.indices[2]);
+    std::swap(flipped.indices[4], flipped.indices[5]);
+    EXPECT_FALSE(closed_consistent(flipped));
+    Scene one_tri = box;  // one triangle flipped
+    std::swap(one_tri.indices[1], one_tri.indices[2]);
+    EXPECT_FALSE(closed_consistent(one_tri));
+    EXPECT_FALSE(closed_consistent(unit_quad()));
+    Scene open = box;  // a face missing
+    open.indices.resize(open.indices.size() - 6);
+    EXPECT_FALSE(closed_consistent(open));
+    Scene soup;  // per-face vertices, joined by position
+    soup.name = "soup";
+    for (const auto& q : quads) {
+        uint32_t base = uint32_t(soup.positions.size());
+        for (int k = 0; k < 4; ++k) soup.positions.push_back(corner[q[k]]);
+        soup.indices.insert(soup.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+    }
+    EXPECT_TRUE(closed_consistent(soup));
+    Scene doubled = box;  // a face twice: edges used four times
+    doubled.indices.insert(doubled.indices.end(), box.indices.begin(), box.indices.begin() + 6);
+    EXPECT_FALSE(closed_consistent(doubled));
+    for (const char* name : {"room", "spheres", "wall"}) EXPECT_TRUE(closed_consistent(make_procedural(name))) << name;
+}
+
+
+TEST(Scenes, ProceduralClosedAndOriented) {
+    for (const char* name : {"room", "spheres", "wall"}) {
+        Scene s = make_procedural(name);
+        ASSERT_FALSE(s.indices.empty()) << name;
+        expect_closed_consistent(s);
+    }
+    EXPECT_GT(signed_volume(make_procedural("spheres")), 0.0);  // normals outward
+    EXPECT_GT(signed_volume(make_procedural("wall")), 0.0);
+    EXPECT_LT(signed_volume(make_procedural("room")), 0.0);     // room walls face inward, dominate
+}
+
+TEST(Scenes, WallIsOneBrixelThick) {
+    Scene s = make_procedural("wall");
+    Aabb b = scene_bounds(s);
+    float brixel = s.suggested_voxel_size / 7.0f;
+    EXPECT_NEAR(b.max.x - b.min.x, brixel, 1e-6f);
+    CascadeFit fit = fit_cascade(s, 0.0f);
+    EXPECT_EQ(fit.voxel_size, s.suggested_voxel_size);
+    for (int k = 0; k < 3; ++k) {  // the whole wall inside the cascade, with margin
+        EXPECT_LT(fit.grid.grid_min[k], b.min[k] - fit.voxel_size);
+        EXPECT_GT(fit.grid.grid_max()[k], b.max[k] + fit.voxel_size);
+    }
+}
+
+TEST(Scenes, SmallTrianglesAreSmallerThanABrixel) {
+    Scene s = make_procedural("smalltris");
+    CascadeFit fit = fit_cascade(s, 0.0f);
+    float brixel = fit.grid.brixel();
+    size_t small = 0;
+    for (size_t t = 0; t < s.triangle_count(); ++t) {
+        glm::vec3 a = s.positions[s.indices[3 * t]], b = s.positions[s.indices[3 * t + 1]],
+                  c = s.positions[s.indices[3 * t + 2]];
+        float e = std::max(glm::length(b - a), std::max(glm::length(c - b), glm::length(a - c)));
+        if (e < brixel) ++small;
+    }
+    EXPECT_GT(s.triangle_count(), 80000u);
+    EXPECT_GT(double(small) / double(s.triangle_count()), 0.9);
+}
+
+TEST(Scenes, Deterministic) {
+    for (const std::string& name : procedural_scene_names()) {
+        Scene a = make_procedural(name), b = make_procedural(name);
+        ASSERT_EQ(a.positions.size(), b.positions.size()) << name;
+        EXPECT_EQ(0, std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(glm::vec3)));
+        EXPECT_EQ(a.indices, b.indices);
+    }
+    EXPECT_THROW(load_scene("proc:nope"), std::invalid_argument);
+}
+
+// ---- blob-N (scaling benchmarks) --------------------------------------------------------------------
+
+TEST(Scenes, BlobClosedAndOriented) {
+    for (const char* name : {"blob-2k", "blob-12", "blob-300"}) {
+        Scene s = make_procedural(name);
+        ASSERT_FALSE(s.indices.empty()) << name;
+        EXPECT_EQ(s.name, std::string("proc:") + name);
+        for (uint32_t i : s.indices) ASSERT_LT(i, s.positions.size()) << name;
+        expect_closed_consistent(s);
+        EXPECT_GT(signed_volume(s), 0.0) << name;  // normals outward
+        // Every vertex used (no orphan), every triangle non-degenerate and facing away from the centre
+        // (the blob is star-shaped about 0).
+        std::vector<int> used(s.positions.size(), 0);
+        size_t inward = 0;
+        for (size_t t = 0; t < s.triangle_count(); ++t) {
+            glm::dvec3 a(s.positions[s.indices[3 * t]]), b(s.positions[s.indices[3 * t + 1]]),
+                c(s.positions[s.indices[3 * t + 2]]);
+            for (int k = 0; k < 3; ++k) used[s.indices[3 * t + k]] = 1;
+            if (!(glm::dot(glm::cross(b - a, c - a), a + b + c) > 0.0)) ++inward;
+        }
+        EXPECT_EQ(inward, 0u) << name;
+        EXPECT_EQ(std::count(used.begin(), used.end(), 0), 0) << name;
+    }
+}
+
+TEST(Scenes, BlobTriangleCounts) {
+    const std::pair<const char*, double> cases[] = {{"blob-4k", 4e3},     {"blob-16k", 16e3},
+                                                    {"blob-64k", 64e3},   {"blob-256k", 256e3},
+                                                    {"blob-1m", 1e6},     {"blob-1000000", 1e6},
+                                                    {"blob-100000", 1e5}};
+    for (const auto& c : cases) {
+        Scene s = make_procedural(c.first);
+        double tris = double(s.triangle_count());
+        EXPECT_NEAR(tris / c.second, 1.0, 0.05) << c.first << ": " << s.triangle_count() << " triangles";
+        // Cube-sphere: 12 n^2 triangles on 6 n^2 + 2 shared vertices.
+        EXPECT_EQ(s.positions.size() * 2, s.triangle_count() + 4) << c.first;
+        std::printf("  %-13s %8zu triangles %8zu vertices\n", c.first, s.triangle_count(), s.positions.size());
+    }
+    Scene a = make_procedural("blob-1m"), b = make_procedural("blob-1000000");
+    EXPECT_EQ(a.indices, b.indices);
+    ASSERT_EQ(a.positions.size(), b.positions.size());
+    EXPECT_EQ(0, std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(glm::vec3)));
+}
+
+TEST(Scenes, BlobDeterministicAndNotListed) {
+    Scene a = make_procedural("blob-64k"), b = make_procedural("blob-64k");
+    ASSERT_EQ(a.positions.size(), b.positions.size());
+    EXPECT_EQ(0, std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(glm::vec3)));
+    EXPECT_EQ(a.indices, b.indices);
+    // The conformance suite iterates over procedural_scene_names(): no blob there.
+    for (const std::string& name : procedural_scene_names()) EXPECT_NE(name.compare(0, 4, "blob"), 0) << name;
+    EXPECT_EQ(load_scene("proc:blob-4k").triangle_count(), make_procedural("blob-4k").triangle_count());
+}
+
+TEST(Scenes, BlobBadNamesThrow) {
+    for (const char* name : {"blob-", "blob-k", "blob-m", "blob-4x", "blob-4K", "blob--4k", "blob-+4k",
+                             "blob- 4k", "blob-4k ", "blob-4.5k", "blob-4km", "blob-11", "blob-0",
+                             "blob-16000001", "blob-17m", "blob-99999999999999999999", "blob-1e6", "blob"}) {
+        EXPECT_THROW(make_procedural(name), std::invalid_argument) << name;
+    }
+    EXPECT_NO_THROW(make_procedural("blob-12"));
+    try {
+        make_procedural("blob-4x");
+        FAIL() << "blob-4x accepted";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("proc:blob-N"), std::string::npos) << e.what();
+    }
+}
+
+// Every blob-N gets the same fitted grid: a fixed suggested voxel size, and bounds centred on 0 (the
+// vertices are mirror-symmetric), so the snapped grid_min is the same; the shape sits inside with
+// at least 2 voxels of margin.
+TEST(Scenes, BlobSameFittedGrid) {
+    CascadeFit ref = fit_cascade(make_procedural("blob-4k"), 0.0f);
+    for (const char* name : {"blob-4k", "blob-16k", "blob-64k", "blob-256k", "blob-1m", "blob-1000"}) {
+        Scene s = make_procedural(name);
+        CascadeFit fit = fit_cascade(s, 0.0f);
+        EXPECT_EQ(fit.voxel_size, ref.voxel_size) << name;
+        Aabb b = scene_bounds(s);
+        for (int k = 0; k < 3; ++k) {
+            EXPECT_EQ(b.min[k], -b.max[k]) << name << " axis " << k;
+            EXPECT_EQ(fit.center[k], ref.center[k]) << name << " axis " << k;
+            EXPECT_EQ(fit.grid.grid_min[k], ref.grid.grid_min[k]) << name << " axis " << k;
+            EXPECT_EQ(fit.grid.voxel_size, ref.grid.voxel_size) << name;
+            EXPECT_LE(fit.grid.grid_min[k] + 2.0f * fit.voxel_size, b.min[k]) << name << " axis " << k;
+            EXPECT_GE(fit.grid.grid_max()[k] - 2.0f * fit.voxel_size, b.max[k]) << name << " axis " << k;
+        }
+    }
+    std::printf("  fitted voxel size %.9g, grid_min (%g, %g, %g)\n", ref.voxel_size, ref.grid.grid_min.x,
+                ref.grid.grid_min.y, ref.grid.grid_min.z);
+}
+
+// The tessellations converge to one surface: the vertices of blob-1m lie on the smooth surface (to float
+// rounding), so their distance to blob-64k is blob-64k's chordal error there, ~ h^2 kappa / 8 for cells of
+// size h on a surface of curvature kappa. blob-64k's longest edge (a cell diagonal) is h = 0.036 world and
+// the blob's curvature is at most ~4 /world (1 from the sphere, the rest from the displacement's bends), so
+// the error is at most ~0.11 brixel (brixel = 0.04 / 7), less in practice because the longest cells and
+// the sharpest bends are not in the same place: measured max 0.044 brixel (mean 0.012). Tolerance 0.1
+// brixel (~2x headroom, a tenth of a brixel, far inside the field's 0.5 brixel bounds). The error must
+// shrink ~4x per halving of h: blob-16k (h twice as long) measures 0.177, and must exceed twice blob-64k's.
+TEST(Scenes, BlobSurfacesConverge) {
+    Scene fine = make_procedural("blob-1m");
+    Scene mid = make_procedural("blob-64k"), coarse = make_procedural("blob-16k");
+    const float brixel = fit_cascade(fine, 0.0f).grid.brixel();
+    GroundTruth gt_mid(mid), gt_coarse(coarse);
+    const size_t samples = 2000, stride = fine.positions.size() / samples;
+    double max_mid = 0, max_coarse = 0, sum_mid = 0;
+    for (size_t k = 0; k < samples; ++k) {
+        glm::vec3 p = fine.positions[k * stride + k % stride];  // spread over the faces and within the rows
+        float d_mid = gt_mid.closest_distance(p, brixel), d_coarse = gt_coarse.closest_distance(p, brixel);
+        ASSERT_TRUE(std::isfinite(d_mid)) << k;
+        ASSERT_TRUE(std::isfinite(d_coarse)) << k;
+        max_mid = std::max(max_mid, double(d_mid));
+        max_coarse = std::max(max_coarse, double(d_coarse));
+        sum_mid += d_mid;
+    }
+    std::printf("  1m vertices -> 64k: mean %.5f max %.5f brixel; -> 16k: max %.5f brixel\n",
+                sum_mid / samples / brixel, max_mid / brixel, max_coarse / brixel);
+    EXPECT_LT(max_mid, 0.1 * brixel);
+    EXPECT_GT(max_coarse, 2.0 * max_mid);  // the error shrinks with the cell size
+}
+
+TEST(Scenes, LoadMeshErrors) { EXPECT_THROW(load_mesh("/nonexistent/mesh.obj"), std::runtime_error); }
+
+TEST(Scenes, LoadBunny) {
+    std::string path = data_path("bunny.obj");
+    if (!file_exists(path)) GTEST_SKIP() << path << " missing (scripts/setup.sh fetches it)";
+    Scene s = load_scene(path);
+    EXPECT_EQ(s.triangle_count(), 3674u);
+}
+
+TEST(Scenes, GltfNodeTransformsAccumulate) {
+    // One triangle (0,0,0) (1,0,0) (0,1,0) under a parent node translated by (10, 0, 0) and a child
+    // scaled by 2: world = (10,0,0) (12,0,0) (10,2,0).
+    float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    std::string gltf = R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+      "nodes": [{"translation": [10, 0, 0], "children": [1]}, {"scale": [2, 2, 2], "mesh": 0}],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                     "min": [0, 0, 0], "max": [1, 1, 0]}],
+      "bufferViews": [{"buffer": 0, "byteLength": 36}],
+      "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,)" +
+                       base64(pos, sizeof pos) + R"("}]})";
+    std::string path = testing::TempDir() + "brixel_nodes_test.gltf";
+    write_text_file(path, gltf);
+    Scene s = load_mesh(path);
+    std::remove(path.c_str());
+    ASSERT_EQ(s.triangle_count(), 1u);
+    Aabb b = scene_bounds(s);
+    EXPECT_NEAR(b.min.x, 10.0f, 1e-5f);
+    EXPECT_NEAR(b.max.x, 12.0f, 1e-5f);
+    EXPECT_NEAR(b.max.y, 2.0f, 1e-5f);
+}
+
+TEST(Fit, DefaultVoxelSizeAndSnapping) {
+    Scene s = make_procedural("spheres");
+    Aabb b = scene_bounds(s);
+    glm::vec3 e = b.max - b.min;
+    float max_extent = std::max(e.x, std::max(e.y, e.z));
+    CascadeFit fit = fit_cascade(s, 0.0f);
+    EXPECT_FLOAT_EQ(fit.voxel_size, max_extent / 60.0f);
+    for (int k = 0; k < 3; ++k) {
+        float snapped = (std::round(fit.center[k] / fit.voxel_size) - 32.0f) * fit.voxel_size;
+        EXPECT_FLOAT_EQ(fit.grid.grid_min[k], snapped);
+        EXPECT_LT(fit.grid.grid_min[k], b.min[k] + 0.01f * fit.voxel_size);  // inside, with ~1.5-2 voxels margin
+        EXPECT_GT(fit.grid.grid_max()[k], b.max[k] - 0.01f * fit.voxel_size);
+    }
+    EXPECT_EQ(fit_cascade(s, 0.25f).voxel_size, 0.25f);
+    EXPECT_THROW(fit_cascade(s, -1.0f), std::invalid_argument);
+}
+
+// Nested cascades (brixel conform --cascades N): coarsest = the one-cascade fit, cascade k has voxel size
+// coarsest / 2^(N-1-k), all around the same centre and snapped as the SDK snaps them, each inside the next
+// coarser one, the finest covering only part of the scene. CPU only.
+TEST(Fit, NestedCascades) {
+    for (const char* name : {"spheres", "room"}) {
+        Scene s = make_procedural(name);
+        Aabb b = scene_bounds(s);
+        CascadeFit one = fit_cascade(s, 0.0f);
+        for (uint32_t n = 1; n <= 8; ++n) {
+            SCOPED_TRACE(std::string(name) + ", " + std::to_string(n) + " cascades");
+            std::vector<CascadeFit> fits = fit_cascades(s, 0.0f, n);
+            ASSERT_EQ(fits.size(), size_t(n));
+            const CascadeFit& coarsest = fits.back();
+            EXPECT_EQ(coarsest.voxel_size, one.voxel_size);  // today's fit, bit for bit
+            for (int k = 0; k < 3; ++k) {
+                EXPECT_EQ(coarsest.center[k], one.center[k]);
+                EXPECT_EQ(coarsest.grid.grid_min[k], one.grid.grid_min[k]);
+            }
+            std::vector<Grid> grids;
+            for (uint32_t c = 0; c < n; ++c) {
+                const CascadeFit& f = fits[c];
+                grids.push_back(f.grid);
+                EXPECT_EQ(f.voxel_size, one.voxel_size / float(1u << (n - 1 - c)));
+                EXPECT_EQ(f.grid.voxel_size, f.voxel_size);
+                for (int k = 0; k < 3; ++k) {
+                    EXPECT_EQ(f.center[k], one.center[k]);  // one shared centre (bx_context_desc.center)
+                    float snapped = (std::round(f.center[k] / f.voxel_size) - 32.0f) * f.voxel_size;
+                    EXPECT_FLOAT_EQ(f.grid.grid_min[k], snapped);
+                    // The centre lies within a voxel of the cascade's middle.
+                    EXPECT_NEAR(f.grid.grid_min[k] + 32.0f * f.voxel_size, f.center[k], 0.5f * f.voxel_size + 1e-6f);
+                }
+                if (c == 0) continue;
+                const Grid& finer = fits[c - 1].grid;
+                for (int k = 0; k < 3; ++k) {  // strictly inside the next coarser cascade
+                    EXPECT_GT(finer.grid_min[k], f.grid.grid_min[k]);
+                    EXPECT_LT(finer.grid_max()[k], f.grid.grid_max()[k]);
+                }
+            }
+            // The finest: inside the coarsest, around the centre, covering only part of the scene when n > 1.
+            const Grid& finest = fits[0].grid;
+            for (int k = 0; k < 3; ++k) {
+                EXPECT_GE(finest.grid_min[k], coarsest.grid.grid_min[k]);
+                EXPECT_LE(finest.grid_max()[k], coarsest.grid.grid_max()[k]);
+            }
+            EXPECT_TRUE(grid_contains(finest, one.center));
+            bool covers_scene = grid_contains(finest, b.min) && grid_contains(finest, b.max);
+            EXPECT_EQ(covers_scene, n == 1);
+            // finest_containing: the centre is in cascade 0, the scene's corners only in the coarsest, a
+            // point outside everything is given to the coarsest.
+            EXPECT_EQ(finest_containing(grids, one.center), 0u);
+            EXPECT_EQ(finest_containing(grids, b.min), n - 1);
+            EXPECT_EQ(finest_containing(grids, coarsest.grid.grid_max() + glm::vec3(1.0f)), n - 1);
+            if (n > 1) {  // just outside the finest, inside the next
+                glm::vec3 p = one.center;
+                p.x = finest.grid_max().x + 0.25f * fits[0].voxel_size;
+                EXPECT_EQ(finest_containing(grids, p), 1u);
+            }
+        }
+    }
+    Scene s = make_procedural("spheres");
+    EXPECT_EQ(fit_cascades(s, 0.25f, 3).back().voxel_size, 0.25f);  // --voxel-size sets the coarsest
+    EXPECT_EQ(fit_cascades(s, 0.25f, 3)[0].voxel_size, 0.0625f);
+    EXPECT_THROW(fit_cascades(s, 0.0f, 0), std::invalid_argument);
+    EXPECT_THROW(fit_cascades(s, 0.0f, 9), std::invalid_argument);
+}
