@@ -4,7 +4,13 @@
 include(GoogleTest)
 
 # ---- CPU: the core against the recording (null) backend ----------------------------------------------
-add_executable(core_api_test core_api_test.cpp update_fault_test.cpp recording_backend.cpp recording_backend_test.cpp)
+# One file per API area: context_test (names, context desc, create, destroy), instance_test, update_test,
+# update_fault_test (a failure at every job of an update), trace_api_test, readback_profile_test (stats,
+# inspection, read-backs, profiling, field bytes); recording_backend_test checks the recording backend
+# itself. Shared: core_test_support.h.
+add_executable(core_api_test
+  context_test.cpp instance_test.cpp update_test.cpp update_fault_test.cpp trace_api_test.cpp
+  readback_profile_test.cpp recording_backend.cpp recording_backend_test.cpp)
 target_link_libraries(core_api_test PRIVATE brixel GTest::gtest_main)
 target_compile_options(core_api_test PRIVATE -Wall -Wextra)
 # The core's internal layouts (push constants, counters) that the recorded jobs are checked against.
@@ -20,14 +26,28 @@ target_compile_options(c99_header_test PRIVATE -std=c99 -pedantic -Werror -Wall)
 add_test(NAME c99_header_test COMMAND c99_header_test)
 set_tests_properties(c99_header_test PROPERTIES TIMEOUT 30)
 
-# ---- CPU: the hard-case scenes and the scene modifiers (tools/conformance, no GPU) -------------------
+# ---- CPU: the CPU half of tools/conformance (brixel_conformance_core, no GPU) ---------------------------
+# hard_scenes_test: the hard-case scenes and the scene modifiers. conformance_lib_test: the measurement
+# library, in conformance_ground_truth_test (stats, Embree ground truth, triangle/box test),
+# conformance_scenes_test (scenes, fit) and conformance_rays_measures_test (rays, distance measures,
+# JSON, bounds); shared: conformance_lib_support.h. Neither touches a device, so neither holds the `gpu`
+# lock.
 if(TARGET brixel_conformance_core)
-  add_executable(hard_scenes_test hard_scenes_test.cpp)
-  target_link_libraries(hard_scenes_test PRIVATE brixel_conformance_core GTest::gtest_main)
-  target_compile_definitions(hard_scenes_test PRIVATE BRIXEL_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes")
-  target_compile_options(hard_scenes_test PRIVATE -Wall -Wextra)
-  add_test(NAME hard_scenes_test COMMAND hard_scenes_test)
+  set(conformance_lib_test_sources conformance_ground_truth_test.cpp conformance_scenes_test.cpp
+      conformance_rays_measures_test.cpp)
+  foreach(name hard_scenes_test conformance_lib_test)
+    set(sources ${name}.cpp)
+    if(DEFINED ${name}_sources)
+      set(sources ${${name}_sources})
+    endif()
+    add_executable(${name} ${sources})
+    target_link_libraries(${name} PRIVATE brixel_conformance_core GTest::gtest_main)
+    target_compile_definitions(${name} PRIVATE BRIXEL_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes")
+    target_compile_options(${name} PRIVATE -Wall -Wextra)
+    add_test(NAME ${name} COMMAND ${name})
+  endforeach()
   set_tests_properties(hard_scenes_test PROPERTIES TIMEOUT 120)
+  set_tests_properties(conformance_lib_test PROPERTIES TIMEOUT 300)
 endif()
 
 # ---- GPU tests ---------------------------------------------------------------------------------------
@@ -40,45 +60,84 @@ function(brixel_gpu_test name timeout)
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} RESOURCE_LOCK gpu LABELS gpu)
 endfunction()
 
-set(BXVK_TEST_SOURCE ${PROJECT_SOURCE_DIR}/backends/vulkan/vulkan_backend_test.cpp)
-if(EXISTS ${BXVK_TEST_SOURCE} AND TARGET brixel_vulkan)
-  add_executable(vulkan_backend_test ${BXVK_TEST_SOURCE})
-  target_link_libraries(vulkan_backend_test PRIVATE brixel_vulkan GTest::gtest_main)
-  if(TARGET bxvk_test_spirv)
-    # Gives BXVK_TEST_SPV / BXVK_TEST_IMAGE_SPV and builds the test shaders first.
-    target_link_libraries(vulkan_backend_test PRIVATE bxvk_test_spirv)
-  elseif(DEFINED BXVK_TEST_SPV)
-    target_compile_definitions(vulkan_backend_test PRIVATE BXVK_TEST_SPV="${BXVK_TEST_SPV}")
+# The backend of every GPU suite that runs through the GPU test environment (bxt::GpuEnvironment in
+# gpu_test_support.h): the Vulkan headless device by default. BRIXEL_TEST_EXTERNAL_HOST names the source
+# file(s) of an integrator's backend, defining bxc::GpuHost brixel_conformance_external_host();
+# BRIXEL_TEST_EXTERNAL_HOST_LIBRARIES what they link. Then each such suite is compiled with
+# BRIXEL_CONFORMANCE_EXTERNAL_HOST and runs on that backend (gpu_test_support.h says what the host must do).
+set(BRIXEL_TEST_EXTERNAL_HOST "" CACHE STRING
+    "Source file(s) defining brixel_conformance_external_host(): the backend of the GPU suites (empty: Vulkan)")
+set(BRIXEL_TEST_EXTERNAL_HOST_LIBRARIES "" CACHE STRING "Libraries the BRIXEL_TEST_EXTERNAL_HOST sources link")
+function(brixel_gpu_environment name)
+  if(BRIXEL_TEST_EXTERNAL_HOST)
+    target_sources(${name} PRIVATE ${BRIXEL_TEST_EXTERNAL_HOST})
+    target_link_libraries(${name} PRIVATE ${BRIXEL_TEST_EXTERNAL_HOST_LIBRARIES})
+    target_compile_definitions(${name} PRIVATE BRIXEL_CONFORMANCE_EXTERNAL_HOST)
   endif()
+endfunction()
+
+# ---- GPU: the Vulkan backend itself (brixel_vulkan.h, bxvk_headless.h) --------------------------------
+# Tests the Vulkan backend's own entries, so it makes its own devices instead of using the environment.
+if(TARGET brixel_vulkan)
+  # SPIR-V of its test shaders (tests/vulkan_test_shaders); bxvk_test_spirv gives their paths as the
+  # compile definitions BXVK_TEST_SPV / BXVK_TEST_IMAGE_SPV and builds them first.
+  set(BXVK_TEST_SHADER_DIR ${CMAKE_CURRENT_BINARY_DIR}/vulkan_test_shaders)
+  set(BXVK_TEST_SPV ${BXVK_TEST_SHADER_DIR}/fill_index.spv)            # buf[i] = i + pc.value
+  set(BXVK_TEST_IMAGE_SPV ${BXVK_TEST_SHADER_DIR}/image_ops.spv)       # storage/sampled image round trip
+  set(bxvk_test_spvs)
+  foreach(shader fill_index image_ops)
+    set(src ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_test_shaders/${shader}.hlsl)
+    set(spv ${BXVK_TEST_SHADER_DIR}/${shader}.spv)
+    set(extra)
+    if(shader STREQUAL "image_ops")
+      set(extra --nsf)  # format-less storage image writes, as the atlas pass does
+    endif()
+    add_custom_command(
+      OUTPUT ${spv}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${BXVK_TEST_SHADER_DIR}
+      COMMAND ${GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 -e main -S comp ${extra} ${src} -o ${spv}
+      COMMAND ${SPIRV_VAL} --target-env vulkan1.1 ${spv}
+      DEPENDS ${src}
+      COMMENT "HLSL -> SPIR-V (Vulkan backend test): ${shader}"
+      VERBATIM)
+    list(APPEND bxvk_test_spvs ${spv})
+  endforeach()
+  add_custom_target(bxvk_test_shaders DEPENDS ${bxvk_test_spvs})
+  add_library(bxvk_test_spirv INTERFACE)
+  target_compile_definitions(bxvk_test_spirv INTERFACE
+    BXVK_TEST_SPV="${BXVK_TEST_SPV}" BXVK_TEST_IMAGE_SPV="${BXVK_TEST_IMAGE_SPV}")
+  add_dependencies(bxvk_test_spirv bxvk_test_shaders)
+
+  add_executable(vulkan_backend_test vulkan_backend_test.cpp)
+  target_link_libraries(vulkan_backend_test PRIVATE brixel_vulkan bxvk_test_spirv GTest::gtest_main)
   target_compile_options(vulkan_backend_test PRIVATE -Wall -Wextra)
   brixel_gpu_test(vulkan_backend_test 300)
 endif()
 
+# ---- GPU: the suites on the GPU test environment (gpu_test_support.h) --------------------------------
+# gpu_passes_test: the passes one by one on small scenes, one file per pass (gpu_voxelize_test,
+# gpu_emit_test, gpu_brick_aabb_tree_test, gpu_budget_gate_test, gpu_invalidate_test, gpu_trace_test;
+# shared: gpu_passes_support.h). hard_cases_test: bad input and hard geometry on small scenes.
+# conformance_test: every conformance bound on the suite's scenes. robustness_test: every suite scene and
+# hard case, seeds 1-3, at the fit and 3x coarser, with the full bounds.
 if(TARGET brixel_conformance AND TARGET brixel_vulkan)
-  foreach(name conformance_lib_test conformance_test gpu_passes_test hard_cases_test robustness_test)
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
-      add_executable(${name} ${name}.cpp)
-      target_link_libraries(${name} PRIVATE brixel_conformance brixel brixel_vulkan GTest::gtest_main)
-      target_compile_definitions(${name} PRIVATE BRIXEL_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes")
-      target_compile_options(${name} PRIVATE -Wall -Wextra)
+  set(gpu_passes_test_sources gpu_passes_main.cpp gpu_voxelize_test.cpp gpu_emit_test.cpp
+      gpu_brick_aabb_tree_test.cpp gpu_budget_gate_test.cpp gpu_invalidate_test.cpp gpu_trace_test.cpp)
+  foreach(name conformance_test robustness_test gpu_passes_test hard_cases_test)
+    set(sources ${name}.cpp)
+    if(DEFINED ${name}_sources)
+      set(sources ${${name}_sources})
     endif()
+    add_executable(${name} ${sources})
+    target_link_libraries(${name} PRIVATE brixel_conformance brixel brixel_vulkan GTest::gtest_main)
+    target_compile_definitions(${name} PRIVATE BRIXEL_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes")
+    target_compile_options(${name} PRIVATE -Wall -Wextra)
+    brixel_gpu_environment(${name})
   endforeach()
-  if(TARGET conformance_lib_test)
-    brixel_gpu_test(conformance_lib_test 300)
-  endif()
-  if(TARGET conformance_test)
-    brixel_gpu_test(conformance_test 900)
-  endif()
-  # Every suite scene and hard case, seeds 1-3, at the fit and 3x coarser, with the full bounds.
-  if(TARGET robustness_test)
-    brixel_gpu_test(robustness_test 1200)
-  endif()
-  # The passes one by one (gpu_passes_test) and the hard cases (hard_cases_test), both on small scenes.
-  foreach(name gpu_passes_test hard_cases_test)
-    if(TARGET ${name})
-      brixel_gpu_test(${name} 300)
-    endif()
-  endforeach()
+  brixel_gpu_test(conformance_test 900)
+  brixel_gpu_test(robustness_test 1200)
+  brixel_gpu_test(gpu_passes_test 300)
+  brixel_gpu_test(hard_cases_test 300)
 endif()
 
 # The soak (issue 3): `brixel soak --frames 200 --seed 3` exits 0 and its JSON shows no mismatched brixel,
@@ -112,6 +171,7 @@ if(TARGET brixel_conformance AND TARGET brixel_vulkan)
     target_compile_definitions(bench_test PRIVATE BRIXEL_BENCH_PEERS=1)
   endif()
   target_compile_options(bench_test PRIVATE -Wall -Wextra)
+  brixel_gpu_environment(bench_test)
   brixel_gpu_test(bench_test 120)
 endif()
 
