@@ -15,7 +15,5 @@ target_link_libraries(brixel PRIVATE glm::glm)
 target_compile_options(brixel PRIVATE -Wall -Wextra)
 set_target_properties(brixel PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# Header-only access to the shared HLSL geometry for C++ reference code (tools, tests).
-add_library(brixel_geometry INTERFACE)
-target_include_directories(brixel_geometry INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(brixel_geometry INTERFACE glm::glm)
+# brixel_geometry: the shared HLSL geometry as C++ (geometry/include/brixel_geometry).
+add_subdirectory(geometry)

@@ -6,7 +6,7 @@
 #include "brixel_conformance/ground_truth.h"
 #include "brixel_conformance/reference_field.h"
 #include "brixel_conformance/triangle_bins.h"
-#include "geometry.h"
+#include "brixel_geometry/geometry.h"
 #include "parallel.h"
 
 namespace bxc {

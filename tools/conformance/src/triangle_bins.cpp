@@ -8,7 +8,7 @@
 #include <glm/glm.hpp>
 
 #include "brixel_conformance/triangle_bins.h"
-#include "geometry.h"
+#include "brixel_geometry/geometry.h"
 
 namespace bxc {
 namespace {

@@ -1,8 +1,8 @@
 // geometry.h - the shared HLSL geometry (shaders_hlsl/bx_geometry.hlsli) for C++ callers, in namespace bx_hlsl.
 #ifndef BX_GEOMETRY_H
 #define BX_GEOMETRY_H
-#include "hlsl_compat.h"
+#include "brixel_geometry/hlsl_compat.h"
 namespace bx_hlsl {
-#include "../../shaders_hlsl/bx_geometry.hlsli"
+#include "../../../../shaders_hlsl/bx_geometry.hlsli"
 }
 #endif
