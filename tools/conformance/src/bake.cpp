@@ -6,6 +6,7 @@
 #include <string>
 
 #include "brixel_conformance/bake.h"
+#include "brixel_conformance/check.h"
 #include "brixel_conformance/triangle_bins.h"
 
 namespace bxc {
@@ -15,13 +16,6 @@ using Clock = std::chrono::steady_clock;
 
 double ms_since(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-void check(bx_result r, const char* what, const bx_context* context) {
-    if (r == BX_OK) return;
-    std::string msg = std::string(what) + " failed: " + bx_result_name(r);
-    if (context && bx_context_last_error(context)[0]) msg += ": " + std::string(bx_context_last_error(context));
-    throw std::runtime_error(msg);
 }
 
 // Query slots of the timestamps (bx_backend.cmd_timestamp).
