@@ -100,10 +100,9 @@ endif()
 # ---- GPU: `brixel bench` and its sweep (tools/bench.cpp, tools/sweep.cpp, tools/plot_bench.py) ----------
 # One run_bench of proc:spheres (repeat 1, 2000 rays, peers when built), its JSON / CSV, the sweep's plan,
 # and the plot script on a small CSV (skipped without python3 + matplotlib). ~10 s on lavapipe, 2 cores.
-if(TARGET brixel_conformance_vulkan)
-  add_executable(bench_test bench_test.cpp ${PROJECT_SOURCE_DIR}/tools/bench.cpp ${PROJECT_SOURCE_DIR}/tools/sweep.cpp)
-  target_include_directories(bench_test PRIVATE ${PROJECT_SOURCE_DIR}/tools)
-  target_link_libraries(bench_test PRIVATE brixel_conformance_vulkan brixel brixel_vulkan GTest::gtest)
+if(TARGET brixel_lab AND TARGET brixel_conformance_vulkan)
+  add_executable(bench_test bench_test.cpp)
+  target_link_libraries(bench_test PRIVATE brixel_lab brixel_conformance_vulkan brixel brixel_vulkan GTest::gtest)
   target_compile_definitions(bench_test PRIVATE BRIXEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(TARGET brixel_peers)
     target_link_libraries(bench_test PRIVATE brixel_peers)

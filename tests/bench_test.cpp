@@ -395,7 +395,7 @@ TEST_F(Bench, PlotScriptWritesThePngs) {
     add("proc:blob-4k", "default", 1, 3888, true);
     add("proc:blob-16k", "default", 1, 16428, false);
     std::ofstream(dir / "sweep.csv") << csv;
-    std::string cmd = "'" + python + "' '" + std::string(BRIXEL_SOURCE_DIR) + "/tools/plot_bench.py' '" +
+    std::string cmd = "'" + python + "' '" + std::string(BRIXEL_SOURCE_DIR) + "/tools/lab/sweep/plot_bench.py' '" +
                       (dir / "sweep.csv").string() + "' '" + dir.string() + "'";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
     for (const char* png : {"bake_vs_error.png", "trace_vs_error.png", "scaling_triangles.png", "scaling_voxel_size.png"}) {
@@ -409,7 +409,7 @@ TEST_F(Bench, PlotScriptWritesThePngs) {
     }
     // A CSV without the columns is refused (exit 1), bad arguments exit 2.
     std::ofstream(dir / "bad.csv") << "a,b\n1,2\n";
-    EXPECT_NE(std::system(("'" + python + "' '" + std::string(BRIXEL_SOURCE_DIR) + "/tools/plot_bench.py' '" +
+    EXPECT_NE(std::system(("'" + python + "' '" + std::string(BRIXEL_SOURCE_DIR) + "/tools/lab/sweep/plot_bench.py' '" +
                            (dir / "bad.csv").string() + "' '" + dir.string() + "' 2>/dev/null").c_str()),
               0);
     fs::remove_all(dir);

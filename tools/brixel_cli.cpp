@@ -2,11 +2,11 @@
 //
 //   brixel conform MESH [--voxel-size S] [--voxel-scale K] [--rays N] [--seed K] [--json FILE] [--image FILE]
 //                       [--cascades N] [--max-bricks-per-update N] [--index-format uint16|uint32]
-//   brixel soak [--frames N] [--seed K] [--json FILE]   (tools/soak.h)
+//   brixel soak [--frames N] [--seed K] [--json FILE]   (tools/lab/soak/soak.h)
 //   brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N] [--exact-max-triangles N]
-//                     [--one-pass-trace] [--no-peers] [--no-accuracy] [--json FILE]   (tools/bench.h)
+//                     [--one-pass-trace] [--no-peers] [--no-accuracy] [--json FILE]   (tools/lab/bench/bench.h)
 //   brixel bench --sweep [--out DIR] [--repeat R] [--rays N] [--quick] [--no-peers] [--no-accuracy] [--no-plot]
-//                                                                   (tools/sweep.h)
+//                                                                   (tools/lab/sweep/sweep.h)
 //
 // MESH is a mesh file (OBJ, PLY, OFF, glTF, ...), proc:NAME (room|spheres|wall|smalltris|blob-N or a hard
 // case) or mod:MODIFIER:MESH (scene.h). Bakes one 64^3
@@ -85,7 +85,7 @@ const char* kUsage =
     "                    [--no-plot]\n"
     "  the bunny at the defaults and with one of exact=0|8|128, iters=8|16|32|64, voxel=1.5x|2x|3x (x the\n"
     "  fitted voxel), then proc:blob-4k|16k|64k|256k|1m; peers once per (mesh, voxel size), reused by the\n"
-    "  rows that share them; writes DIR/sweep.csv, DIR/sweep.json and, with tools/plot_bench.py\n"
+    "  rows that share them; writes DIR/sweep.csv, DIR/sweep.json and, with tools/lab/sweep/plot_bench.py\n"
     "  (python3 with matplotlib; $BRIXEL_PYTHON picks one), DIR/*.png. Every row measures the distances\n"
     "  (blob-256k: ~8 s of CPU). The bunny is read from $BRIXEL_DATA_DIR (default: the source tree)\n"
     "  --out DIR       output folder (default build/sweep)\n"
@@ -336,7 +336,7 @@ BenchArgs parse_bench(int argc, char** argv) {
         if (!a.mesh.empty()) throw UsageError{"bench --sweep takes no MESH (got '" + a.mesh + "')"};
         if (!a.single_only.empty()) throw UsageError{a.single_only[0] + " is not an option of bench --sweep"};
         a.sweep_options.data_dir = data_dir();
-        if (a.plot) a.sweep_options.plot_script = std::string(BRIXEL_SOURCE_DIR) + "/tools/plot_bench.py";
+        if (a.plot) a.sweep_options.plot_script = std::string(BRIXEL_SOURCE_DIR) + "/tools/lab/sweep/plot_bench.py";
         return a;
     }
     if (!a.sweep_only.empty()) throw UsageError{a.sweep_only[0] + " needs --sweep"};

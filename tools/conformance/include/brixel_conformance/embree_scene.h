@@ -1,5 +1,5 @@
 // embree_scene.h - the Embree 3 set-up that the ground truth (ground_truth.h) and the benchmark's Embree
-// peer (tools/bench) share: a scene's triangles as an Embree geometry, and a ray for rtcIntersect1.
+// peer (tools/lab/peers) share: a scene's triangles as an Embree geometry, and a ray for rtcIntersect1.
 #ifndef BRIXEL_CONFORMANCE_EMBREE_SCENE_H
 #define BRIXEL_CONFORMANCE_EMBREE_SCENE_H
 

@@ -99,7 +99,7 @@ std::string to_json(const BenchResult& r);
 // Human summary.
 void print_bench(const BenchResult& r, std::ostream& out);
 
-// One CSV header and one row per result (the sweep's table; tools/plot_bench.py reads it). Missing
+// One CSV header and one row per result (the sweep's table; tools/lab/sweep/plot_bench.py reads it). Missing
 // figures (no peer, accuracy not measured) are empty cells; mesh and setting are quoted when needed.
 std::string csv_header();
 std::string csv_row(const BenchResult& r);

@@ -6,7 +6,7 @@ process exits. This script runs a command under perf and gdb, stops it at a func
 pipelines still exist), copies every anonymous executable mapping out of the process, and then attributes
 perf's samples to the JIT regions and to their instructions (objdump).
 
-    tools/profile_jit.py --break bxc::classify_rays -- build/bin/brixel bench proc:blob-256k \\
+    tools/lab/profile_jit.py --break bxc::classify_rays -- build/bin/brixel bench proc:blob-256k \\
         --rays 1000000 --repeat 3 --no-peers --no-accuracy
 
 (`bxc::classify_rays` runs right after `brixel bench`'s traces.) Prints the share of samples per JIT region

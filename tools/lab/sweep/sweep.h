@@ -1,5 +1,5 @@
 // sweep.h - `brixel bench --sweep`: run_bench (bench.h) over a table of settings and scenes, one CSV and
-// one JSON of every row, then tools/plot_bench.py for the plots (docs in tools/plot_bench.py's header).
+// one JSON of every row, then tools/lab/sweep/plot_bench.py for the plots (docs in tools/lab/sweep/plot_bench.py's header).
 //
 // The full plan (sweep_plan(false)):
 //  (a) the bunny (DATA_DIR/bunny.obj, named "bunny") at the defaults ("default": exact_brick_max_triangles
@@ -43,7 +43,7 @@ struct SweepRow {
 struct SweepOptions {
     std::string data_dir;       // holds bunny.obj (BRIXEL_DATA_DIR)
     std::string out_dir = "build/sweep";
-    std::string plot_script;    // tools/plot_bench.py; empty: no plots
+    std::string plot_script;    // tools/lab/sweep/plot_bench.py; empty: no plots
     bool quick = false;
     uint32_t repeat = 0;        // 0: 5 (full) or 1 (quick)
     uint32_t rays = 0;          // 0: 20000 (full) or 2000 (quick)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""plot_bench.py - the plots of `brixel bench --sweep` (tools/sweep.h) from its CSV (tools/bench.cpp csv_header).
+"""plot_bench.py - the plots of `brixel bench --sweep` (tools/lab/sweep/sweep.h) from its CSV (tools/lab/bench/bench.cpp csv_header).
 
-usage: python3 tools/plot_bench.py SWEEP.csv OUT_DIR
+usage: python3 tools/lab/sweep/plot_bench.py SWEEP.csv OUT_DIR
 
 Writes into OUT_DIR (matplotlib, Agg backend, no display needed):
   bake_vs_error.png       x: bake ms (log), y: distance near p99 (left) and local p99 / OpenVDB band p99
