@@ -12,7 +12,10 @@ if(TARGET brixel_conformance)
   add_library(brixel_lab STATIC
     bench/bench.cpp
     sweep/sweep.cpp
-    soak/soak.cpp)
+    soak/soak.cpp
+    soak/soak_scenario.cpp
+    soak/soak_checker.cpp
+    soak/soak_world.cpp)
   # Headers by their plain names ("bench.h", "sweep.h", "soak.h").
   target_include_directories(brixel_lab PUBLIC
     ${CMAKE_CURRENT_SOURCE_DIR}/bench ${CMAKE_CURRENT_SOURCE_DIR}/sweep ${CMAKE_CURRENT_SOURCE_DIR}/soak)

@@ -1,4 +1,4 @@
-// soak.h - `brixel soak`: a seeded long-running scenario on one multi-cascade context (issue 3, item 9).
+// soak.h - `brixel soak`: a seeded long-running scenario on one multi-cascade context.
 //
 // Static instances of a small mesh pool (bunny, teapot, a sphere) are created, deleted and moved at random
 // frames, 1-2 dynamic instances are re-created every frame, the centre moves by small steps and teleports,
@@ -6,6 +6,9 @@
 // voxel and brixel by brixel, with a fresh bake of the same scene at the same centre, and the brick
 // bookkeeping (leaked / double-owned bricks) is checked. GPU timings of the basic update kinds are measured
 // once at the start on a separate context.
+//
+// The parts: soak_scenario.h (the frames), soak_checker.h (the check), soak_world.h (the mesh pool,
+// contexts and updates both use); soak.cpp runs them and writes the report.
 #ifndef BRIXEL_TOOLS_SOAK_H
 #define BRIXEL_TOOLS_SOAK_H
 

@@ -1,0 +1,59 @@
+// soak_checker.h - the soak's check: after draining the deferred work, the soak context's field is compared,
+// voxel by voxel and brixel by brixel, with a fresh bake of the same instances at the same centre, and its
+// brick bookkeeping is checked (bricks in use but owned by no voxel: leaked; owned by two voxels: double
+// owned).
+#ifndef BRIXEL_LAB_SOAK_CHECKER_H
+#define BRIXEL_LAB_SOAK_CHECKER_H
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "soak_world.h"
+
+namespace bxsoak {
+
+struct CheckRecord {
+    uint32_t frame = 0, drain_updates = 0, reference_updates = 0;
+    uint64_t mismatched = 0, leaked = 0, double_owned = 0;
+    uint64_t mismatched_per_cascade[kCascades] = {0, 0, 0};
+    uint32_t statics = 0, dynamics = 0, bricks_in_use = 0, owned = 0;
+    bool drain_incomplete = false, check_update_deferred = false, reference_deferred = false;
+    float center[3] = {0, 0, 0};
+    std::string first_mismatch;  // "cascade c voxel (x,y,z): ..."
+    int64_t reference_repeat_diff = -1, soak_vs_repeat_diff = -1;  // diagnostics when mismatched (-1: not run)
+};
+
+// What one check looks at: the soak context now and the instances it holds.
+struct CheckInput {
+    bx_context* ctx = nullptr;               // the soak context
+    uint32_t frame = 0;
+    const float* first_center = nullptr;     // where the soak context was created
+    const float* center = nullptr;           // its centre now
+    const std::vector<Placement>* statics = nullptr;  // in order of creation
+    const std::vector<Placement>* dynamics = nullptr; // this frame's
+};
+
+class Checker {
+public:
+    // References are baked on host under `ample` (a budget under which nothing is deferred).
+    Checker(const bxc::GpuHost& host, const Pool& pool, Runner& run, const Budgets& ample)
+        : host_(host), pool_(pool), run_(run), ample_(ample) {}
+
+    // Drains the soak context (at most 16 updates, charged to ledger like the frames' updates), updates it
+    // once more with this frame's dynamic instances, and compares it with a reference context created at
+    // the first centre, moved to the centre in one jump and baked from the same instances. With a mismatch
+    // also bakes a second reference (is a fresh bake repeatable?). Logs one line per check.
+    CheckRecord run(const CheckInput& in, UpdateLedger& ledger, std::ostream& log);
+
+private:
+    const bxc::GpuHost& host_;
+    const Pool& pool_;
+    Runner& run_;
+    Budgets ample_;
+};
+
+}  // namespace bxsoak
+
+#endif

@@ -1,0 +1,102 @@
+// soak_world.h - what the soak's scenario (soak_scenario.h) and checker (soak_checker.h) share: the mesh
+// pool on the GPU, placements of its meshes, the contexts' budgets, one update submitted and waited for,
+// and the ledger of deferred work over the updates.
+#ifndef BRIXEL_LAB_SOAK_WORLD_H
+#define BRIXEL_LAB_SOAK_WORLD_H
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "brixel/brixel.h"
+#include "brixel_conformance/bake.h"
+#include "brixel_conformance/scene.h"
+
+namespace bxsoak {
+
+const uint32_t kCascades = 3;
+const uint32_t kAllCascades = (1u << kCascades) - 1;
+
+// A mesh of the pool: normalized to a max extent of 1 (object units), centred at the origin.
+struct Mesh {
+    std::string name;
+    std::vector<float> xyz;
+    std::vector<uint32_t> idx;
+    bx_resource vb = 0, ib = 0;
+};
+
+Mesh normalized(const bxc::Scene& s, const std::string& name);
+Mesh uv_sphere();  // diameter 1
+
+// An instance as the scenario knows it (enough to re-create it elsewhere).
+struct Placement {
+    uint32_t mesh = 0;
+    float transform[12];
+    bx_instance_id id = BX_INVALID_INSTANCE;  // in the soak context (statics)
+};
+
+// Mesh `mesh` turned by yaw about +y, scaled uniformly and moved to t.
+Placement place(uint32_t mesh, float yaw, float scale, const float t[3]);
+
+// The meshes with their vertex and index buffers on the host's backend.
+struct Pool {
+    const bxc::GpuHost* host = nullptr;
+    std::vector<Mesh> meshes;
+
+    void upload_all();
+    void release();
+    // World AABB of a placement (as create computes it).
+    void aabb(const Placement& p, double lo[3], double hi[3]) const;
+    // A new instance of p in ctx (flags: BX_INSTANCE_STATIC or BX_INSTANCE_DYNAMIC).
+    bx_instance_id create(bx_context* ctx, const Placement& p, uint32_t flags) const;
+
+private:
+    bx_resource buffer(const void* data, uint64_t size, const char* name);
+};
+
+struct Budgets {
+    float voxel = 0.05f;  // of the finest cascade; each coarser one doubles it
+    uint32_t max_triangles = 1u << 18;
+    uint32_t max_references = 1u << 21;
+    uint32_t max_bricks = 8192;
+    uint32_t atlas = 16384;
+};
+
+// A context of kCascades static + dynamic cascades around center under the budgets b.
+bx_context* make_context(const bxc::GpuHost& host, const float center[3], const Budgets& b);
+
+// Updates submitted and waited for, timed with GPU timestamps where the backend has them.
+struct Runner {
+    const bxc::GpuHost& host;
+    bool timestamps = false;
+
+    bx_update_stats stats(bx_context* ctx);
+    // One update (mask 0: bx_update), submitted and waited for; returns the GPU ms (or wall ms).
+    double update(bx_context* ctx, uint32_t mask = 0);
+    static bool deferred(const bx_update_stats& s) { return s.references_deferred > 0 || s.allocation_failures > 0; }
+    // bx_update until nothing is deferred; returns the updates made (max_updates + 1 if still deferred).
+    uint32_t drain(bx_context* ctx, uint32_t max_updates, bx_update_stats* last = nullptr);
+};
+
+// Deferred work over the soak context's updates: how many updates deferred, and for how many updates in a
+// row each cascade had work pending.
+struct UpdateLedger {
+    uint64_t updates = 0, deferred_updates = 0;
+    uint32_t pending[kCascades] = {0, 0, 0}, max_pending = 0;
+
+    // One update of the cascades in mask with its stats. Stats are per update (all cascades in it): a
+    // deferral is charged to every cascade the update held.
+    void account(uint32_t mask, const bx_update_stats& s);
+    // At the end: max_pending includes the runs still open; returns whether any cascade still has work.
+    bool finish();
+};
+
+// A voxel map entry that names a brick (not BX_VOXEL_EMPTY or BX_VOXEL_UNBUILT).
+inline bool is_brick(uint32_t e) { return e != BX_VOXEL_EMPTY && e != BX_VOXEL_UNBUILT; }
+
+// A figure as the soak's report writes it: 6 significant digits, "null" when not finite.
+std::string num(double v);
+
+}  // namespace bxsoak
+
+#endif
