@@ -120,7 +120,7 @@ endif()
 # shared: gpu_passes_support.h). hard_cases_test: bad input and hard geometry on small scenes.
 # conformance_test: every conformance bound on the suite's scenes. robustness_test: every suite scene and
 # hard case, seeds 1-3, at the fit and 3x coarser, with the full bounds.
-if(TARGET brixel_conformance AND TARGET brixel_vulkan)
+if(TARGET brixel_conformance_vulkan)
   set(gpu_passes_test_sources gpu_passes_main.cpp gpu_voxelize_test.cpp gpu_emit_test.cpp
       gpu_brick_aabb_tree_test.cpp gpu_budget_gate_test.cpp gpu_invalidate_test.cpp gpu_trace_test.cpp)
   foreach(name conformance_test robustness_test gpu_passes_test hard_cases_test)
@@ -129,7 +129,7 @@ if(TARGET brixel_conformance AND TARGET brixel_vulkan)
       set(sources ${${name}_sources})
     endif()
     add_executable(${name} ${sources})
-    target_link_libraries(${name} PRIVATE brixel_conformance brixel brixel_vulkan GTest::gtest_main)
+    target_link_libraries(${name} PRIVATE brixel_conformance_vulkan brixel brixel_vulkan GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE BRIXEL_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes")
     target_compile_options(${name} PRIVATE -Wall -Wextra)
     brixel_gpu_environment(${name})
@@ -161,10 +161,9 @@ endif()
 # ---- GPU: `brixel bench` and its sweep (tools/bench.cpp, tools/sweep.cpp, tools/plot_bench.py) ----------
 # One run_bench of proc:spheres (repeat 1, 2000 rays, peers when built), its JSON / CSV, the sweep's plan,
 # and the plot script on a small CSV (skipped without python3 + matplotlib). ~10 s on lavapipe, 2 cores.
-if(TARGET brixel_conformance AND TARGET brixel_vulkan)
-  add_executable(bench_test bench_test.cpp ${PROJECT_SOURCE_DIR}/tools/bench.cpp ${PROJECT_SOURCE_DIR}/tools/sweep.cpp)
-  target_include_directories(bench_test PRIVATE ${PROJECT_SOURCE_DIR}/tools)
-  target_link_libraries(bench_test PRIVATE brixel_conformance brixel brixel_vulkan GTest::gtest)
+if(TARGET brixel_lab AND TARGET brixel_conformance_vulkan)
+  add_executable(bench_test bench_test.cpp)
+  target_link_libraries(bench_test PRIVATE brixel_lab brixel_conformance_vulkan brixel brixel_vulkan GTest::gtest)
   target_compile_definitions(bench_test PRIVATE BRIXEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(TARGET brixel_peers)
     target_link_libraries(bench_test PRIVATE brixel_peers)

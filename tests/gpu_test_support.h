@@ -22,6 +22,7 @@
 
 #include "brixel/brixel.h"
 #include "brixel_conformance/bake.h"
+#include "brixel_conformance/check.h"
 #include "brixel_conformance/field.h"
 #include "brixel_conformance/vulkan_host.h"
 
@@ -75,12 +76,7 @@ inline GpuEnvironment*& gpu() {
     return env;
 }
 
-inline void check(bx_result r, const char* what, const bx_context* ctx = nullptr) {
-    if (r == BX_OK) return;
-    std::string msg = std::string(what) + " failed: " + bx_result_name(r);
-    if (ctx && bx_context_last_error(ctx)[0]) msg += ": " + std::string(bx_context_last_error(ctx));
-    throw std::runtime_error(msg);
-}
+using bxc::check;  // a failed call as an exception (brixel_conformance/check.h)
 
 // Packed box (brixels of the cascade grid, brixel_shared.h).
 struct Box {

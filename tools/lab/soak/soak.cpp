@@ -1,0 +1,229 @@
+// soak.cpp - `brixel soak` (see soak.h): the timings, then the scenario's frames with a check every
+// check_every frames, then the report.
+#include "soak.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <sstream>
+#include <vector>
+
+#include "brixel/brixel.h"
+#include "brixel_conformance/bake.h"
+#include "brixel_conformance/check.h"
+#include "brixel_conformance/json.h"
+#include "brixel_conformance/scene.h"
+#include "brixel_conformance/stats.h"
+#include "soak_checker.h"
+#include "soak_scenario.h"
+#include "soak_world.h"
+
+namespace bxsoak {
+namespace {
+
+using bxc::check;
+
+// GPU times (medians of 5) of the basic update kinds, on a context of the initial static scene.
+struct Timings {
+    double full_ms = 0, nochange_ms = 0, scroll_ms = 0, dynamic_ms = 0;
+    uint32_t full_bricks = 0;         // bricks of the full build (all cascades)
+    uint32_t max_cascade_bricks = 0;  // of its largest cascade
+};
+
+Timings measure_timings(const bxc::GpuHost& host, const Pool& pool, Runner& run, const Budgets& budgets,
+                        const std::vector<Placement>& statics, std::ostream& log) {
+    const float home[3] = {0, 0, 0};
+    const float v = budgets.voxel;
+    log << "soak: timing context (" << statics.size() << " static instances)\n";
+    Timings t;
+    std::vector<double> full, nochange, scroll, dynamic;
+    for (int rep = 0; rep < 5; ++rep) {
+        bx_context* ctx = make_context(host, home, budgets);
+        for (const Placement& p : statics) pool.create(ctx, p, BX_INSTANCE_STATIC);
+        full.push_back(run.update(ctx));
+        bx_update_stats s = run.stats(ctx);
+        if (Runner::deferred(s)) log << "soak: warning: the full build deferred work with an ample budget\n";
+        if (rep == 0) {
+            t.full_bricks = s.bricks_in_use;
+            std::vector<uint32_t> map(BX_CASCADE_VOXELS);
+            for (uint32_t c = 0; c < kCascades; ++c) {
+                check(bx_read_voxel_map(ctx, c, map.data()), "bx_read_voxel_map", ctx);
+                uint32_t n = uint32_t(std::count_if(map.begin(), map.end(), is_brick));
+                t.max_cascade_bricks = std::max(t.max_cascade_bricks, n);
+            }
+        }
+        if (rep == 4) {
+            for (int k = 0; k < 6; ++k) {  // the first no-change update after the stats may still clean up
+                double ms = run.update(ctx);
+                run.stats(ctx);
+                if (k >= 1) nochange.push_back(ms);
+            }
+            float c[3] = {home[0], home[1], home[2]};
+            for (int k = 0; k < 5; ++k) {
+                c[0] += (k % 2 ? -v : v);
+                check(bx_set_center(ctx, c), "bx_set_center", ctx);
+                scroll.push_back(run.update(ctx));
+                run.stats(ctx);
+                run.update(ctx);  // settle
+                run.stats(ctx);
+            }
+            for (int k = 0; k < 6; ++k) {
+                const float tr[3] = {float(0.3 * k - 0.8), 0.1f, 0.2f};
+                pool.create(ctx, place(Scenario::kSphere, 0, 0.4f, tr), BX_INSTANCE_DYNAMIC);
+                double ms = run.update(ctx);
+                run.stats(ctx);
+                if (k >= 1) dynamic.push_back(ms);
+            }
+        }
+        bx_context_destroy(ctx);
+    }
+    t.full_ms = bxc::median(full);
+    t.nochange_ms = bxc::median(nochange);
+    t.scroll_ms = bxc::median(scroll);
+    t.dynamic_ms = bxc::median(dynamic);
+    return t;
+}
+
+}  // namespace
+
+SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostream& out, std::ostream& log) {
+    auto wall0 = std::chrono::steady_clock::now();
+    const bx_backend& be = *host.backend;
+    bx_backend_caps caps;
+    std::memset(&caps, 0, sizeof caps);
+    check(be.get_caps(be.user, &caps), "get_caps");
+    Runner run{host, caps.timestamps && be.cmd_timestamp && be.read_timestamps};
+    auto validation = [&]() { return host.validation_messages ? host.validation_messages(host.user) : 0u; };
+    const uint32_t validation0 = validation();
+
+    Pool pool;
+    pool.host = &host;
+    pool.meshes.push_back(normalized(bxc::load_scene(opt.data_dir + "/bunny.obj"), "bunny"));
+    pool.meshes.push_back(normalized(bxc::load_scene(opt.data_dir + "/teapot.obj"), "teapot"));
+    pool.meshes.push_back(uv_sphere());
+    pool.upload_all();
+
+    // Debugging knobs (environment): BRIXEL_SOAK_CHECK_EVERY=N checks every N frames; BRIXEL_SOAK_NO_DYNAMIC=1
+    // leaves the dynamic instances out, BRIXEL_SOAK_FIXED_CENTER=1 keeps the centre still (the random draws stay
+    // the same).
+    uint32_t check_every = opt.check_every;
+    if (const char* e = std::getenv("BRIXEL_SOAK_CHECK_EVERY")) check_every = std::max(1, std::atoi(e));
+    const bool no_dynamic = std::getenv("BRIXEL_SOAK_NO_DYNAMIC") != nullptr;
+    const bool fixed_center = std::getenv("BRIXEL_SOAK_FIXED_CENTER") != nullptr;
+
+    const Budgets timing = timing_budgets();
+    const float v = timing.voxel;
+    Scenario scenario(pool, opt.seed, v, fixed_center, no_dynamic);
+    const Timings t = measure_timings(host, pool, run, timing, scenario.statics(), log);
+    const SoakBudgets budgets = soak_budgets(timing, t.full_bricks);
+    log << "soak: full bake " << t.full_bricks << " bricks (largest cascade " << t.max_cascade_bricks
+        << "); max_bricks_per_update " << budgets.small.max_bricks << ", atlas " << budgets.small.atlas
+        << " bricks\n";
+
+    bx_context* ctx = make_context(host, scenario.first_center(), budgets.small);
+    scenario.start(ctx);
+    Checker checker(host, pool, run, budgets.ample);
+    UpdateLedger ledger;
+    std::vector<CheckRecord> checks;
+
+    log << "soak: " << opt.frames << " frames, seed " << opt.seed << "\n";
+    for (uint32_t frame = 1; frame <= opt.frames; ++frame) {
+        std::vector<Placement> dyn = scenario.frame(ctx, frame);
+        uint32_t mask = bx_time_slice_dynamic(ctx, frame);
+        run.update(ctx, mask);
+        ledger.account(mask, run.stats(ctx));
+
+        if (frame % check_every == 0 || frame == opt.frames) {
+            CheckInput in;
+            in.ctx = ctx;
+            in.frame = frame;
+            in.first_center = scenario.first_center();
+            in.center = scenario.center();
+            in.statics = &scenario.statics();
+            in.dynamics = &dyn;
+            checks.push_back(checker.run(in, ledger, log));
+        }
+        if (frame % 250 == 0)
+            log << "soak: frame " << frame << ", " << scenario.statics().size() << " statics, deferred updates "
+                << ledger.deferred_updates << ", "
+                << std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() << " s\n";
+    }
+    const bool still_pending = ledger.finish();
+    bx_context_destroy(ctx);
+    pool.release();
+    const uint32_t validation_errors = validation() - validation0;
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+    uint64_t mismatched = 0, leaked = 0, double_owned = 0;
+    for (const CheckRecord& c : checks) {
+        mismatched += c.mismatched;
+        leaked += c.leaked;
+        double_owned += c.double_owned;
+    }
+    const uint64_t deferred_updates = ledger.deferred_updates, total_updates = ledger.updates;
+    const uint32_t max_pending = ledger.max_pending;
+
+    // ---- Report ------------------------------------------------------------------------------------
+    const std::string device = host.device_name.empty() ? caps.device_name : host.device_name;
+    const double r_nochange = t.full_ms > 0 ? t.nochange_ms / t.full_ms : NAN;
+    const double r_scroll = t.full_ms > 0 ? t.scroll_ms / t.full_ms : NAN;
+    std::ostringstream j;
+    j << "{\n  \"frames\": " << opt.frames << ",\n  \"checks\": " << checks.size()
+      << ",\n  \"mismatched_brixels\": " << mismatched << ",\n  \"leaked_bricks\": " << leaked
+      << ",\n  \"double_owned_bricks\": " << double_owned << ",\n  \"validation_errors\": " << validation_errors
+      << ",\n  \"deferred_updates\": " << deferred_updates << ",\n  \"max_pending_frames\": " << max_pending
+      << ",\n  \"timings_ms\": {\"full_build\": " << num(t.full_ms) << ", \"nochange_update\": " << num(t.nochange_ms)
+      << ", \"scroll_1_voxel\": " << num(t.scroll_ms) << ", \"dynamic_update\": " << num(t.dynamic_ms) << "},\n"
+      << "  \"seed\": " << opt.seed << ",\n  \"device\": " << bxc::json_quote(device)
+      << ",\n  \"gpu_timestamps\": " << (run.timestamps ? "true" : "false")
+      << ",\n  \"ratio_nochange_full\": " << num(r_nochange) << ",\n  \"ratio_scroll_full\": " << num(r_scroll)
+      << ",\n  \"updates\": " << total_updates << ",\n  \"pending_at_end\": " << (still_pending ? "true" : "false")
+      << ",\n  \"static_creates\": " << scenario.creates() << ",\n  \"static_deletes\": " << scenario.deletes()
+      << ",\n  \"static_moves\": " << scenario.moves() << ",\n  \"teleports\": " << scenario.teleports()
+      << ",\n  \"config\": {\"cascades\": " << kCascades << ", \"voxel_sizes\": [" << num(v) << ", " << num(2 * v)
+      << ", " << num(4 * v) << "], \"max_bricks_per_update\": " << budgets.small.max_bricks
+      << ", \"atlas_brick_capacity\": " << budgets.small.atlas << ", \"full_build_bricks\": " << t.full_bricks
+      << ", \"largest_cascade_bricks\": " << t.max_cascade_bricks << "},\n  \"wall_s\": " << num(wall_s)
+      << ",\n  \"check_details\": [";
+    for (size_t i = 0; i < checks.size(); ++i) {
+        const CheckRecord& c = checks[i];
+        j << (i ? "," : "") << "\n    {\"frame\": " << c.frame << ", \"mismatched_brixels\": " << c.mismatched
+          << ", \"mismatched_per_cascade\": [" << c.mismatched_per_cascade[0] << ", " << c.mismatched_per_cascade[1]
+          << ", " << c.mismatched_per_cascade[2] << "], \"leaked_bricks\": " << c.leaked
+          << ", \"double_owned_bricks\": " << c.double_owned << ", \"bricks_in_use\": " << c.bricks_in_use
+          << ", \"owned_bricks\": " << c.owned << ", \"static_instances\": " << c.statics
+          << ", \"dynamic_instances\": " << c.dynamics << ", \"drain_updates\": " << c.drain_updates
+          << ", \"drain_incomplete\": " << (c.drain_incomplete ? "true" : "false")
+          << ", \"check_update_deferred\": " << (c.check_update_deferred ? "true" : "false")
+          << ", \"reference_updates\": " << c.reference_updates << ", \"center\": [" << num(c.center[0]) << ", "
+          << num(c.center[1]) << ", " << num(c.center[2]) << "], \"first_mismatch\": " << bxc::json_quote(c.first_mismatch)
+          << ", \"reference_repeat_diff\": " << c.reference_repeat_diff << ", \"soak_vs_repeat_diff\": " << c.soak_vs_repeat_diff
+          << "}";
+    }
+    j << "\n  ]\n}\n";
+
+    auto pf = [](bool ok) { return ok ? "PASS" : "FAIL"; };
+    out << "brixel soak: " << opt.frames << " frames, seed " << opt.seed << ", " << checks.size() << " checks, "
+        << num(wall_s) << " s on " << device << "\n";
+    out << "  " << pf(mismatched == 0) << " mismatched_brixels   " << mismatched << " (bound 0)\n";
+    out << "  " << pf(leaked == 0) << " leaked_bricks        " << leaked << " (bound 0)\n";
+    out << "  " << pf(double_owned == 0) << " double_owned_bricks  " << double_owned << " (bound 0)\n";
+    out << "  " << pf(validation_errors == 0) << " validation_errors    " << validation_errors << " (bound 0)\n";
+    out << "  " << pf(deferred_updates > 0) << " deferred_updates     " << deferred_updates << " of " << total_updates
+        << " updates (bound > 0)\n";
+    out << "  " << pf(max_pending <= 8) << " max_pending_frames   " << max_pending << " (bound <= 8)\n";
+    out << "  timings_ms (GPU" << (run.timestamps ? " timestamps" : ", wall clock") << ", medians of 5): full_build "
+        << num(t.full_ms) << ", nochange_update " << num(t.nochange_ms) << ", scroll_1_voxel " << num(t.scroll_ms)
+        << ", dynamic_update " << num(t.dynamic_ms) << "\n";
+    out << "  " << pf(r_nochange <= 0.05) << " nochange / full      " << num(r_nochange) << " (bound <= 0.05)\n";
+    out << "  " << pf(r_scroll <= 0.15) << " scroll / full        " << num(r_scroll) << " (bound <= 0.15)\n";
+
+    SoakResult res;
+    res.json = j.str();
+    res.correct = mismatched == 0 && leaked == 0 && double_owned == 0 && validation_errors == 0;
+    return res;
+}
+
+}  // namespace bxsoak
