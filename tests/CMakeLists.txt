@@ -140,7 +140,7 @@ if(TARGET brixel_conformance_vulkan)
   brixel_gpu_test(hard_cases_test 300)
 endif()
 
-# The soak (issue 3): `brixel soak --frames 200 --seed 3` exits 0 and its JSON shows no mismatched brixel,
+# The soak: `brixel soak --frames 200 --seed 3` exits 0 and its JSON shows no mismatched brixel,
 # no leaked or double-owned brick and no validation message (tests/soak_check.cmake).
 if(TARGET brixel_cli)
   add_test(NAME soak_test

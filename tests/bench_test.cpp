@@ -226,7 +226,7 @@ TEST_F(Bench, AttachPeers) {
     EXPECT_THROW(bxbench::attach_peers(r, no_peers), std::invalid_argument);
 }
 
-// The JSON carries the issue's names (and the new exact_brick_max_triangles), no NaN or inf literal.
+// The JSON carries the keys of to_json (bench.h) and the bake settings, no NaN or inf literal.
 TEST_F(Bench, JsonNames) {
     const bxbench::BenchResult& r = result();
     std::string j = bxbench::to_json(r);
@@ -332,7 +332,7 @@ TEST_F(Bench, ExactMaxTrianglesIsRecorded) {
     EXPECT_THROW(bxbench::run_bench(wall, bxt::gpu()->host(), o, nullptr), std::invalid_argument);
 }
 
-// The sweep's plan: the rows the issue asks for, one axis varied at a time around the bunny's defaults.
+// The sweep's plan (sweep.h): the default row, then one axis varied at a time around the bunny's defaults.
 TEST(SweepPlan, FullAndQuick) {
     std::vector<bxbench::SweepRow> quick = bxbench::sweep_plan(true);
     ASSERT_EQ(quick.size(), 4u);

@@ -399,7 +399,7 @@ TEST(Json, NamesAndNull) {
     EXPECT_NE(j.find("a \\\"quoted\\\" name"), std::string::npos);
 }
 
-// The bounds of the issue, and the stricter dt bounds on closed, consistently wound scenes.
+// The bounds of check_bounds, and the stricter dt bounds on closed, consistently wound scenes.
 TEST(Bounds, NewBoundsAndClosedScenes) {
     Measurement m;
     m.distance.near = {10, 0.01, 0.04, 0.2};

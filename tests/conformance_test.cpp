@@ -1,4 +1,4 @@
-// conformance_test.cpp - the conformance suite of issue 2: bakes each scene on a backend, through the
+// conformance_test.cpp - the conformance suite: bakes each scene on a backend, through the
 // bx_backend table only, and checks every bound against Embree (tools/conformance measures).
 //
 // Links: brixel_conformance, brixel, brixel_vulkan, GTest::gtest_main.
@@ -9,8 +9,8 @@
 // brixel_conformance_external_host(), described there). Its validation_messages hook feeds the validation
 // bound.
 //
-// All distances are in brixels (voxel_size / 7). The bounds are issue 2's "Done when" list, stated next to
-// each assertion with its reason.
+// All distances are in brixels (voxel_size / 7). The bounds are the suite's own list (docs/conformance.md,
+// "Bounds"; check_bounds holds the stricter ones), stated next to each assertion with its reason.
 #include <iostream>
 #include <string>
 #include <utility>
@@ -43,7 +43,7 @@ std::string scene_spec(const std::string& name) {
     return ::testing::AssertionSuccess();
 }
 
-// Every bound of issue 2 on one measurement (with several cascades: the pooled distances and the rays
+// Every bound of the suite on one measurement (with several cascades: the pooled distances and the rays
 // judged in the brixels of the finest cascade containing each hit, docs/conformance.md).
 void expect_issue2_bounds(const bxc::Measurement& m) {
     // Nothing may be left unbuilt: every bound below assumes the whole cascade was baked.
@@ -87,7 +87,7 @@ class Conformance : public ::testing::TestWithParam<std::string> {};
 TEST_P(Conformance, MeetsIssue2Bounds) {
     bxc::Scene scene;
     ASSERT_TRUE(load(GetParam(), scene));
-    bxc::ConformOptions options;  // default fit, 20000 rays, seed 1: the issue's measurement
+    bxc::ConformOptions options;  // default fit, 20000 rays, seed 1: what `brixel conform` measures
     bxc::Measurement m;
     ASSERT_NO_THROW(m = bxc::run_conformance(scene, bxt::gpu()->host(), options, nullptr));
     bxc::print_summary(m, std::cout);
@@ -105,8 +105,8 @@ INSTANTIATE_TEST_SUITE_P(Scenes, Conformance,
                              return n;
                          });
 
-// Several static cascades nested around the scene's centre (issue 3, "Done when": `brixel conform
-// --cascades 4` on the bunny meets issue 2's bounds). The bunny's centre lies inside its body: with 4
+// Several static cascades nested around the scene's centre (`brixel conform --cascades 4` on the bunny
+// meets the suite's bounds). The bunny's centre lies inside its body: with 4
 // cascades the finest (1/8 of the coarsest per axis) holds no surface, so it is traced through but has
 // nothing to measure; with 3 the finest holds surface and every cascade is measured.
 class ConformanceCascades : public ::testing::TestWithParam<std::pair<std::string, uint32_t>> {};
@@ -114,7 +114,7 @@ class ConformanceCascades : public ::testing::TestWithParam<std::pair<std::strin
 TEST_P(ConformanceCascades, MeetsIssue2Bounds) {
     bxc::Scene scene;
     ASSERT_TRUE(load(GetParam().first, scene));
-    bxc::ConformOptions options;  // the issue's measurement, with N cascades
+    bxc::ConformOptions options;  // what `brixel conform` measures, with N cascades
     options.cascades = GetParam().second;
     bxc::Measurement m;
     ASSERT_NO_THROW(m = bxc::run_conformance(scene, bxt::gpu()->host(), options, nullptr));

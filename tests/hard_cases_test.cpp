@@ -152,11 +152,12 @@ TEST_F(HardCases, DegenerateTrianglesMixedWithAGoodMesh) {
                 near.p99, near.max);
     EXPECT_EQ(bad_ids, 0u);
     ASSERT_GT(near.count, 0u);
-    // Issue 2's near bounds: p99 <= 0.1 (R8 rounding 0.0275 plus float error), max <= 0.5 brixel.
+    // The suite's near bounds (conformance_test.cpp): p99 <= 0.1 (R8 rounding 0.0275 plus float error),
+    // max <= 0.5 brixel.
     EXPECT_LE(near.p99, 0.1);
     EXPECT_LE(near.max, 0.5);
-    // The surface is that of the good mesh: the rays of the issue agree with Embree on it (>= 0.995 on
-    // clean rays, issue 2), so the segments must not flip the sides the tracer sees.
+    // The surface is that of the good mesh: the suite's rays agree with Embree on it (>= 0.995 on
+    // clean rays, conformance_test.cpp), so the segments must not flip the sides the tracer sees.
     std::vector<bx_ray> rays = bxc::make_rays(good, truth, view.grid, 4000, 7);
     std::vector<bxc::RayTruth> rt = bxc::classify_rays(truth, rays, view.grid);
     bxc::RayMeasures rm = bxc::measure_rays(rays, rt, bench.trace(rays), view.grid);
@@ -333,7 +334,7 @@ TEST_F(HardCases, HugeCoordinatesBunnyMatchesUntranslated) {
     }
     ASSERT_GT(huge.dist.near.count, 0u);
     EXPECT_EQ(huge.dist.bad_brick_ids, 0u);
-    // Issue 2's bounds (see conformance_test.cpp for the reasons): near p99 <= 0.1, max <= 0.5 brixel;
+    // The suite's bounds (see conformance_test.cpp for the reasons): near p99 <= 0.1, max <= 0.5 brixel;
     // agreement >= 0.995; dt p50 <= 0.25, p99 <= 1.0 brixel; normal p50 <= 10 degrees.
     EXPECT_LE(huge.dist.near.p99, 0.1);
     EXPECT_LE(huge.dist.near.max, 0.5);
@@ -341,8 +342,8 @@ TEST_F(HardCases, HugeCoordinatesBunnyMatchesUntranslated) {
     EXPECT_LE(huge.rays.dt.p50, 0.25);
     EXPECT_LE(huge.rays.dt.p99, 1.0);
     EXPECT_LE(huge.rays.normal_deg.p50, 10.0);
-    // distance.local (the fill) is held to issue 2 by conformance_test; here: the offset must not make it
-    // worse than at the origin by more than 0.05 brixel (a different sub-voxel placement of the grid
+    // distance.local (the fill) is held to the suite's bounds by conformance_test; here: the offset must not
+    // make it worse than at the origin by more than 0.05 brixel (a different sub-voxel placement of the grid
     // changes the samples a little, float error at 3e5 would change them by brixels).
     EXPECT_LE(huge.dist.local.p99, base.dist.local.p99 + 0.05);
     EXPECT_LE(huge.dist.local.max, std::max(1.5, base.dist.local.max + 0.05));
@@ -377,7 +378,7 @@ TEST_F(HardCases, ThinWallHitFromBothSides) {
         bxc::RayMeasures m = bxc::measure_rays(rays, rt, field.trace(rays, nullptr), grid);
         print_rays(side > 0 ? "wall from +x" : "wall from -x", m);
         ASSERT_GT(m.clean_hits, 2000u);
-        // Issue 2's agreement bound on clean rays (a hit within 2 brixels of Embree's, or both miss): the
+        // The suite's agreement bound on clean rays (a hit within 2 brixels of Embree's, or both miss): the
         // wall is one brixel thick, so every sample row across it sees both faces' signs.
         EXPECT_GE(m.agreement, 0.995);
     }
@@ -431,7 +432,7 @@ void print_grazing(const char* what, GrazingReport& r) {
                 s.max, r.worst_surface);
 }
 
-// Grazing rays, |cos(dir, normal)| in [0.02, 0.1] (not clean in issue 2's sense): the field may miss them
+// Grazing rays, |cos(dir, normal)| in [0.02, 0.1] (not clean in the sense of rays.h): the field may miss them
 // or hit a little along the ray from Embree's point (a normal error e moves the hit by e / cos along the
 // ray), but it must never report a hit where there is no surface. Bound: every field hit point lies
 // within 2 brixels of the surface. Reason: a hit is a zero crossing inside a brixel cell (diagonal

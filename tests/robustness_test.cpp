@@ -5,8 +5,8 @@
 //
 // A bound of check_bounds that a case does not meet yet is listed in kOpen below with the level the case
 // holds today (the measured figure with a small margin). Such an entry is not a pass: the test prints it as
-// OPEN with the issue's limit, so the shortfall is in the log of every run, and it fails if the case gets
-// worse than the level, or if it meets the issue's limit (then the entry must go). docs/conformance.md
+// OPEN with the bound's target limit, so the shortfall is in the log of every run, and it fails if the case
+// gets worse than the level, or if it meets the target limit (then the entry must go). docs/conformance.md
 // has the table of every case's figures.
 //
 // Links: brixel_conformance, brixel, brixel_vulkan, GTest::gtest.
@@ -108,7 +108,7 @@ TEST_P(Robustness, EveryBoundAtSeeds1To3) {
                                     << b.value << (b.at_least ? " < " : " > ") << b.limit;
                 continue;
             }
-            std::printf("  OPEN %s: %.4f (issue: %s %g; held today: %s %g)\n", b.name.c_str(), b.value,
+            std::printf("  OPEN %s: %.4f (target: %s %g; held today: %s %g)\n", b.name.c_str(), b.value,
                         b.at_least ? ">=" : "<=", b.limit, b.at_least ? ">=" : "<=", open->level);
             bool holds = b.at_least ? b.value >= open->level : b.value <= open->level;
             EXPECT_TRUE(holds) << name << " x" << c.voxel_scale << " seed " << m.seed << ": " << b.name << " = "
@@ -144,7 +144,7 @@ TEST_P(Robustness, EveryBoundAtSeeds1To3) {
             for (const bxc::BoundCheck& b : bxc::check_bounds(m))
                 if (b.name == o.bound && !b.pass) all_pass = false;
         EXPECT_FALSE(all_pass) << name << " x" << c.voxel_scale << ": " << o.bound
-                               << " now meets the issue's limit at seeds 1-3; remove it from robustness_open.inc";
+                               << " now meets the target limit at seeds 1-3; remove it from robustness_open.inc";
     }
     EXPECT_EQ(bxt::gpu()->validation_messages(), 0u);
 }

@@ -11,7 +11,7 @@
 // MESH is a mesh file (OBJ, PLY, OFF, glTF, ...), proc:NAME (room|spheres|wall|smalltris|blob-N or a hard
 // case) or mod:MODIFIER:MESH (scene.h). Bakes one 64^3
 // cascade (or N nested ones) on the Vulkan backend (headless device, validation on), measures it against Embree, prints a
-// summary with PASS/FAIL per bound of issue 2, writes JSON and a PNG of the traced field.
+// summary with PASS/FAIL per bound (check_bounds, docs/conformance.md), writes JSON and a PNG of the traced field.
 // Exit status: 0 when the run completed (even if a bound failed), 1 on an error, 2 on bad arguments.
 #include <cerrno>
 #include <algorithm>

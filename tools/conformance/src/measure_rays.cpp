@@ -1,4 +1,4 @@
-// measure_rays.cpp - ray agreement, dt and normal angle (measure.h), and the bounds of issue 2.
+// measure_rays.cpp - ray agreement, dt and normal angle (measure.h), and the bounds (check_bounds).
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -112,7 +112,7 @@ std::vector<BoundCheck> check_bounds(const Measurement& m) {
         b.pass = at_least ? (value >= limit) : (value <= limit);  // NaN compares false: fails
         return b;
     };
-    // The issue's bounds; docs/conformance.md, "Bounds", says why each is what it is.
+    // The bounds; docs/conformance.md, "Bounds", says why each is what it is.
     const bool closed = m.closed_consistent;
     std::vector<BoundCheck> out = {bound("distance.near.p99", m.distance.near.p99, 0.05, false),
             bound("distance.near.max", m.distance.near.max, 0.5, false),

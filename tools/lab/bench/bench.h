@@ -92,7 +92,7 @@ void attach_peers(BenchResult& r, const BenchResult& from);
 // field_bytes / openvdb_bytes; NaN where the peer is missing.
 void compute_ratios(BenchResult& r);
 
-// JSON of one result (the names: mesh, triangles, brixel_size, device, brixel{...}, openvdb{...},
+// JSON of one result (keys: mesh, triangles, brixel_size, device, brixel{...}, openvdb{...},
 // embree{...}, ratios{...}, plus more).
 std::string to_json(const BenchResult& r);
 

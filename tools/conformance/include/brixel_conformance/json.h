@@ -1,4 +1,4 @@
-// json.h - the Measurement as JSON (issue 2's names, plus extra fields).
+// json.h - the Measurement as JSON (the key names of docs/conformance.md).
 #ifndef BRIXEL_CONFORMANCE_JSON_H
 #define BRIXEL_CONFORMANCE_JSON_H
 

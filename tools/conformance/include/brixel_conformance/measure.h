@@ -1,4 +1,4 @@
-// measure.h - the measures of issue 2 (all distances in brixels, brixel = voxel_size / 7) and the
+// measure.h - the conformance measures (docs/conformance.md; all distances in brixels, brixel = voxel_size / 7) and the
 // Measurement that the CLI prints and writes as JSON.
 #ifndef BRIXEL_CONFORMANCE_MEASURE_H
 #define BRIXEL_CONFORMANCE_MEASURE_H
@@ -133,7 +133,7 @@ struct Measurement {
     uint32_t updates = 0;          // bx_update calls the bake took
 };
 
-// One bound of the issue ("Done when").
+// One bound of check_bounds (docs/conformance.md, "Bounds").
 struct BoundCheck {
     std::string name;   // e.g. "distance.near.p99"
     double value = 0;
