@@ -21,8 +21,8 @@ test: build
 clean:
 	rm -rf $(BUILD)
 
-# Benchmarks (docs in tools/bench.h and tools/sweep.h). On lavapipe both take long: blob-1m bakes for
-# minutes at the default --repeat 5; pass e.g. BENCH_ARGS="--repeat 1" or SWEEP_ARGS="--quick".
+# Benchmarks (docs in tools/lab/bench/bench.h and tools/lab/sweep/sweep.h). On lavapipe both take long:
+# blob-1m bakes for minutes at the default --repeat 5; pass e.g. BENCH_ARGS="--repeat 1" or SWEEP_ARGS="--quick".
 .PHONY: sweep bench
 BENCH_ARGS ?=
 SWEEP_ARGS ?=

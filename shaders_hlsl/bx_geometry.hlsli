@@ -1,7 +1,7 @@
 // bx_geometry.hlsli - exact geometric queries shared by the HLSL passes and the C++ reference code.
 //
-// Compiles as HLSL (glslang) and as C++17 through sdk/src/hlsl_compat.h (GLM vectors), so the CPU
-// reference used by the conformance suite runs the very same math as the GPU.
+// Compiles as HLSL (glslang) and as C++17 through sdk/geometry/include/brixel_geometry/hlsl_compat.h
+// (GLM vectors), so the CPU reference used by the conformance suite runs the very same math as the GPU.
 // Conventions (after Inigo Quilez): squared distances until the one final sqrt; every function says
 // whether it is exact.
 #ifndef BX_GEOMETRY_HLSLI

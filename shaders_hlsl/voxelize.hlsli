@@ -57,8 +57,8 @@ void bx_voxelize(uint3 gid, uint tid)
     uint kept = 0;
     // One flat loop over the candidate box (x fastest) with running coordinates (no integer division per
     // candidate). Written as three nested loops with early continues, lavapipe (LLVM 15) skipped
-    // iterations for large triangles (a miscompile found by gpu_passes_test's scroll test, which compares
-    // against the CPU count).
+    // iterations for large triangles (a miscompile; the scroll test in tests/gpu_invalidate_test.cpp,
+    // which compares against a fresh bake, covers it).
     uint3 n = (uint3)(vhi - vlo + 1);
     uint candidates = active ? n.x * n.y * n.z : 0u;
     int3 cell = vlo;

@@ -150,7 +150,7 @@ if(TARGET brixel_cli)
   set_tests_properties(soak_test PROPERTIES TIMEOUT 120 RESOURCE_LOCK gpu LABELS gpu)
 endif()
 
-# ---- CPU: the benchmark peers (OpenVDB, Embree), where tools/bench made them ---------------------------
+# ---- CPU: the benchmark peers (OpenVDB, Embree), where tools/lab/peers made them ----------------------
 if(TARGET brixel_peers)
   add_executable(peers_test peers_test.cpp)
   target_link_libraries(peers_test PRIVATE brixel_peers GTest::gtest_main)
@@ -158,7 +158,7 @@ if(TARGET brixel_peers)
   gtest_discover_tests(peers_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 120)
 endif()
 
-# ---- GPU: `brixel bench` and its sweep (tools/bench.cpp, tools/sweep.cpp, tools/plot_bench.py) ----------
+# ---- GPU: `brixel bench` and its sweep (tools/lab/bench, tools/lab/sweep, plot_bench.py) --------------
 # One run_bench of proc:spheres (repeat 1, 2000 rays, peers when built), its JSON / CSV, the sweep's plan,
 # and the plot script on a small CSV (skipped without python3 + matplotlib). ~10 s on lavapipe, 2 cores.
 if(TARGET brixel_lab AND TARGET brixel_conformance_vulkan)

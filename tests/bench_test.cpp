@@ -1,10 +1,12 @@
-// bench_test.cpp - `brixel bench` (tools/bench.h) and its sweep (tools/sweep.h, tools/plot_bench.py) on a
-// small scene: one run_bench of proc:spheres (repeat 1, 2000 rays, peers when the build has them) whose
-// figures are checked for what they claim, its JSON and CSV, attach_peers, the sweep's plan, and the plot
-// script on a CSV made of real rows. A few seconds on lavapipe (2 cores), about half of it OpenVDB.
+// bench_test.cpp - `brixel bench` (tools/lab/bench/bench.h) and its sweep (tools/lab/sweep/sweep.h,
+// tools/lab/sweep/plot_bench.py) on a small scene: one run_bench of proc:spheres (repeat 1, 2000 rays,
+// peers when the build has them) whose figures are checked for what they claim, its JSON and CSV,
+// attach_peers, the sweep's plan, and the plot script on a CSV made of real rows. A few seconds on lavapipe
+// (2 cores), about half of it OpenVDB.
 //
-// Links: tools/bench.cpp, tools/sweep.cpp, brixel_conformance, brixel, brixel_vulkan, brixel_peers (when
-// built: BRIXEL_BENCH_PEERS), GTest::gtest. BRIXEL_SOURCE_DIR locates tools/plot_bench.py.
+// Links: brixel_lab (tools/lab: bench.cpp, sweep.cpp), brixel_conformance_vulkan, brixel, brixel_vulkan,
+// brixel_peers (when built: BRIXEL_BENCH_PEERS), GTest::gtest. BRIXEL_SOURCE_DIR locates
+// tools/lab/sweep/plot_bench.py.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -368,7 +370,7 @@ TEST(SweepPlan, FullAndQuick) {
     }
 }
 
-// tools/plot_bench.py turns a CSV of real rows (this run, and copies standing in for the other settings,
+// tools/lab/sweep/plot_bench.py turns a CSV of real rows (this run, and copies standing in for the other settings,
 // blobs and voxel sizes) into the four PNGs.
 TEST_F(Bench, PlotScriptWritesThePngs) {
     const std::string python = bxbench::plot_python();

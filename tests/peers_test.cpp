@@ -1,4 +1,4 @@
-// peers_test.cpp - the benchmark peers (tools/bench, brixel_bench/peers.h) on a small procedural scene:
+// peers_test.cpp - the benchmark peers (tools/lab/peers, brixel_bench/peers.h) on a small procedural scene:
 // OpenVDB's level set is timed, sized and close to the exact distance; Embree's rays hit what the ground
 // truth hits. CPU only (no GPU), a few seconds.
 //

@@ -4,7 +4,7 @@
  * graphics API header; it creates resources and pipelines through the table and records jobs into the
  * caller's command list (an opaque pointer: a VkCommandBuffer for the Vulkan backend).
  *
- * Contract for every backend (tests/conformance checks it):
+ * Contract for every backend (tests/conformance_test.cpp checks it, docs/backend.md):
  *  - Ordering: jobs recorded into one command list execute in recording order, and every job sees all
  *    memory writes (buffers and images, shader or transfer) of every job recorded before it, in this or an
  *    earlier submitted command list on the same queue. The backend inserts the barriers.
