@@ -1,6 +1,13 @@
 # The Vulkan backend of Brixel (brixel_vulkan.h) and the headless device helper (bxvk_headless.h).
 # Expects find_package(Vulkan) and the `brixel` target (for its public headers) from the top level.
-add_library(brixel_vulkan STATIC brixel_vulkan.cpp bxvk_headless.cpp)
+# The backend's files share bxvk_internal.h (it lists what each holds); users include brixel_vulkan.h only.
+add_library(brixel_vulkan STATIC
+  brixel_vulkan.cpp
+  bxvk_resources.cpp
+  bxvk_pipelines.cpp
+  bxvk_commands.cpp
+  bxvk_transfers.cpp
+  bxvk_headless.cpp)
 target_include_directories(brixel_vulkan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(brixel_vulkan PUBLIC brixel Vulkan::Vulkan)
 # -Wno-missing-field-initializers: the `VkFoo info = {VK_STRUCTURE_TYPE_FOO};` idiom zero-fills the rest.
