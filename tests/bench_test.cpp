@@ -1,10 +1,12 @@
-// bench_test.cpp - `brixel bench` (tools/bench.h) and its sweep (tools/sweep.h, tools/plot_bench.py) on a
-// small scene: one run_bench of proc:spheres (repeat 1, 2000 rays, peers when the build has them) whose
-// figures are checked for what they claim, its JSON and CSV, attach_peers, the sweep's plan, and the plot
-// script on a CSV made of real rows. A few seconds on lavapipe (2 cores), about half of it OpenVDB.
+// bench_test.cpp - `brixel bench` (tools/lab/bench/bench.h) and its sweep (tools/lab/sweep/sweep.h,
+// tools/lab/sweep/plot_bench.py) on a small scene: one run_bench of proc:spheres (repeat 1, 2000 rays,
+// peers when the build has them) whose figures are checked for what they claim, its JSON and CSV,
+// attach_peers, the sweep's plan, and the plot script on a CSV made of real rows. A few seconds on lavapipe
+// (2 cores), about half of it OpenVDB.
 //
-// Links: tools/bench.cpp, tools/sweep.cpp, brixel_conformance, brixel, brixel_vulkan, brixel_peers (when
-// built: BRIXEL_BENCH_PEERS), GTest::gtest. BRIXEL_SOURCE_DIR locates tools/plot_bench.py.
+// Links: brixel_lab (tools/lab: bench.cpp, sweep.cpp), brixel_conformance_vulkan, brixel, brixel_vulkan,
+// brixel_peers (when built: BRIXEL_BENCH_PEERS), GTest::gtest. BRIXEL_SOURCE_DIR locates
+// tools/lab/sweep/plot_bench.py.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -226,7 +228,7 @@ TEST_F(Bench, AttachPeers) {
     EXPECT_THROW(bxbench::attach_peers(r, no_peers), std::invalid_argument);
 }
 
-// The JSON carries the issue's names (and the new exact_brick_max_triangles), no NaN or inf literal.
+// The JSON carries the keys of to_json (bench.h) and the bake settings, no NaN or inf literal.
 TEST_F(Bench, JsonNames) {
     const bxbench::BenchResult& r = result();
     std::string j = bxbench::to_json(r);
@@ -332,7 +334,7 @@ TEST_F(Bench, ExactMaxTrianglesIsRecorded) {
     EXPECT_THROW(bxbench::run_bench(wall, bxt::gpu()->host(), o, nullptr), std::invalid_argument);
 }
 
-// The sweep's plan: the rows the issue asks for, one axis varied at a time around the bunny's defaults.
+// The sweep's plan (sweep.h): the default row, then one axis varied at a time around the bunny's defaults.
 TEST(SweepPlan, FullAndQuick) {
     std::vector<bxbench::SweepRow> quick = bxbench::sweep_plan(true);
     ASSERT_EQ(quick.size(), 4u);
@@ -368,7 +370,7 @@ TEST(SweepPlan, FullAndQuick) {
     }
 }
 
-// tools/plot_bench.py turns a CSV of real rows (this run, and copies standing in for the other settings,
+// tools/lab/sweep/plot_bench.py turns a CSV of real rows (this run, and copies standing in for the other settings,
 // blobs and voxel sizes) into the four PNGs.
 TEST_F(Bench, PlotScriptWritesThePngs) {
     const std::string python = bxbench::plot_python();
