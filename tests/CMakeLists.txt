@@ -9,7 +9,7 @@ include(GoogleTest)
 # inspection, read-backs, profiling, field bytes); recording_backend_test checks the recording backend
 # itself. Shared: core_test_support.h.
 add_executable(core_api_test
-  context_test.cpp instance_test.cpp update_test.cpp update_fault_test.cpp trace_api_test.cpp
+  context_test.cpp instance_test.cpp update_test.cpp trace_api_test.cpp
   readback_profile_test.cpp recording_backend.cpp recording_backend_test.cpp)
 target_link_libraries(core_api_test PRIVATE brixel GTest::gtest_main)
 target_compile_options(core_api_test PRIVATE -Wall -Wextra)
@@ -17,6 +17,15 @@ target_compile_options(core_api_test PRIVATE -Wall -Wextra)
 target_include_directories(core_api_test PRIVATE ${PROJECT_SOURCE_DIR}/sdk/src)
 # PRE_TEST: tests are listed when ctest runs, so a build does not need to run the binary.
 gtest_discover_tests(core_api_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 120)
+
+# ---- CPU: faults (ctest -L faults) -----------------------------------------------------------------------
+# update_fault_test: a failure at every job of an update changes nothing. fault_injection_test: a failure at
+# every backend call of a whole scenario (create, instances, updates, traces, readbacks, profiling,
+# destroy), each returned with a message, no exception, no leak, and the same jobs after the retry.
+add_executable(fault_test update_fault_test.cpp fault_injection_test.cpp fault_backend.cpp recording_backend.cpp)
+target_link_libraries(fault_test PRIVATE brixel GTest::gtest_main)
+target_compile_options(fault_test PRIVATE -Wall -Wextra)
+gtest_discover_tests(fault_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 300 LABELS faults)
 
 # ---- CPU: the public header is strict C99 ------------------------------------------------------------
 add_executable(c99_header_test c99_header_test.c)

@@ -20,62 +20,9 @@
 
 using bxtest::Job;
 using bxtest::RecordingBackend;
+using bxtest::describe_jobs;
 
 namespace {
-
-// A job as text, with every handle replaced by its resource's name or its pipeline's pass, so the jobs
-// of two contexts compare equal when they do the same work.
-std::string describe(const RecordingBackend& backend, const Job& job)
-{
-    auto name = [&](bx_resource handle) -> std::string {
-        if (handle == 0) return "-";
-        const bxtest::Resource* r = backend.resource(handle);
-        return r ? r->name : "<dead " + std::to_string(handle) + ">";
-    };
-    auto bytes = [](const std::vector<uint8_t>& data) {
-        std::string text;
-        char hex[4];
-        for (uint8_t b : data) {
-            std::snprintf(hex, sizeof hex, "%02x", b);
-            text += hex;
-        }
-        return text;
-    };
-    std::string text;
-    switch (job.type) {
-    case Job::DISPATCH:
-        text = std::string("dispatch ") + bx_pass_name(job.pass) + " groups " + std::to_string(job.groups[0]) +
-               "," + std::to_string(job.groups[1]) + "," + std::to_string(job.groups[2]);
-        if (job.indirect) text += " indirect " + name(job.indirect_buffer) + "+" + std::to_string(job.indirect_offset);
-        for (const bx_binding& b : job.bindings)
-            text += " [" + name(b.resource) + "+" + std::to_string(b.offset) + ":" + std::to_string(b.size) + "]";
-        text += " pc " + bytes(job.push_constants);
-        break;
-    case Job::COPY:
-        text = "copy " + name(job.src) + "+" + std::to_string(job.src_offset) + " -> " + name(job.dst) + "+" +
-               std::to_string(job.dst_offset) + ":" + std::to_string(job.size);
-        break;
-    case Job::FILL:
-        text = "fill " + name(job.dst) + "+" + std::to_string(job.dst_offset) + ":" + std::to_string(job.size) +
-               " = " + std::to_string(job.value);
-        break;
-    case Job::UPDATE:
-        text = "update " + name(job.dst) + "+" + std::to_string(job.dst_offset) + ":" + std::to_string(job.size) +
-               " " + bytes(job.data);
-        break;
-    case Job::TIMESTAMP:
-        text = "timestamp " + std::to_string(job.query);
-        break;
-    }
-    return text;
-}
-
-std::vector<std::string> describe_jobs(const RecordingBackend& backend)
-{
-    std::vector<std::string> out;
-    for (const Job& job : backend.jobs()) out.push_back(describe(backend, job));
-    return out;
-}
 
 // What a context shows of its state without recording anything.
 struct Observed {

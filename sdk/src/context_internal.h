@@ -141,6 +141,19 @@ inline void bx_context_buffers(bx_context* c, bx_buffer_slot* out[BX_CONTEXT_BUF
 
 // Profiling (profile.cpp): a timestamp at the start of a recording (bx_update, bx_trace) and one after
 // each dispatch, while bx_profile_begin is in effect and query slots remain.
+// A recording that fails gives its query slots back: the profiling state is restored unless kept.
+struct bx_profile_rollback {
+    explicit bx_profile_rollback(bx_context* c) : ctx(c), saved(c->profile) {}
+    ~bx_profile_rollback()
+    {
+        if (!keep) ctx->profile = saved;
+    }
+    bx_profile_rollback(const bx_profile_rollback&) = delete;
+    bx_profile_rollback& operator=(const bx_profile_rollback&) = delete;
+    bx_context* ctx;
+    bx_context::Profile saved;
+    bool keep = false;  // set once the recording succeeded
+};
 bx_result bx_profile_recording_start(bx_context* ctx, void* cmd);
 bx_result bx_profile_dispatch_end(bx_context* ctx, void* cmd, bx_pass pass);
 

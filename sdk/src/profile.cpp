@@ -63,14 +63,16 @@ extern "C" bx_result bx_profile_end(bx_context* ctx, bx_profile* out)
     if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!out) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out_profile is NULL");
     if (!ctx->profile.active) return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "profiling is off");
-    bx_context::Profile p = ctx->profile;
+    const bx_context::Profile p = ctx->profile;
+    std::vector<uint64_t> ns(p.used);
+    if (p.used > 0) {
+        // On failure profiling stays on, as it was: bx_profile_end may be called again.
+        bx_result r = ctx->backend.read_timestamps(ctx->backend.user, p.first_query, p.used, ns.data());
+        if (r != BX_OK) return bx_fail(ctx, r, "backend failed to read the timestamps");
+    }
     ctx->profile = bx_context::Profile{};
     memset(out, 0, sizeof *out);
     out->untimed_dispatches = p.untimed;
-    if (p.used == 0) return bx_ok(ctx);
-    std::vector<uint64_t> ns(p.used);
-    bx_result r = ctx->backend.read_timestamps(ctx->backend.user, p.first_query, p.used, ns.data());
-    if (r != BX_OK) return bx_fail(ctx, r, "backend failed to read the timestamps");
     for (uint32_t i = 0; i < p.used; ++i) {
         int32_t pass = p.slot_pass[i];
         if (pass < 0) {

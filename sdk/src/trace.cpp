@@ -91,11 +91,14 @@ extern "C" bx_result bx_trace(bx_context* ctx, const bx_trace_desc* d)
     b[6].size = (uint64_t)d->ray_count * sizeof(bx_hit);
     // One pass: the scratch bindings (7..10) are the hits buffer, which the pass never reads through them.
     for (int i = 7; i <= 10; ++i) b[i].size = b[6].size;
+    bx_profile_rollback rollback(ctx);
     bx_result r = bx_profile_recording_start(ctx, d->command_list);
     if (r != BX_OK) return r;
     if (!d->scratch) {
         r = bx_record_dispatch(ctx, d->command_list, BX_PASS_TRACE, b, BX_N(b), &pc, groups);
-        return r == BX_OK ? bx_ok(ctx) : r;
+        if (r != BX_OK) return r;
+        rollback.keep = true;
+        return bx_ok(ctx);
     }
     // Wavefront: pass p resumes the rays queue (p - 1) % 2 holds and queues those it stops in the other.
     const ScratchLayout lay(ctx, d->ray_count);
@@ -133,5 +136,6 @@ extern "C" bx_result bx_trace(bx_context* ctx, const bx_trace_desc* d)
         }
         if (r != BX_OK) return r;
     }
+    rollback.keep = true;
     return bx_ok(ctx);
 }

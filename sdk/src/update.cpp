@@ -544,7 +544,9 @@ extern "C" bx_result bx_update_cascades(bx_context* ctx, void* command_list, uin
                        cascade_mask, count);
     UpdatePlan plan;
     BX_TRY(plan_update(ctx, cascade_mask, plan));
+    bx_profile_rollback rollback(ctx);
     BX_TRY(record_update(ctx, command_list, plan));
+    rollback.keep = true;
     commit_update(ctx, plan);
     return bx_ok(ctx);
 }

@@ -335,8 +335,8 @@ bx_result bx_profile_begin(bx_context* context, uint32_t first_query, uint32_t q
 
 /* Stop profiling and fill out_profile (not NULL) from the timestamps: call once every command list
  * recorded since bx_profile_begin has finished on the GPU (read_timestamps waits for the device).
- * Errors: BX_ERROR_INVALID_ARGUMENT when profiling is off; BX_ERROR_BACKEND when the read fails
- * (profiling is off afterwards in every case). */
+ * Errors: BX_ERROR_NULL_POINTER (out_profile NULL); BX_ERROR_INVALID_ARGUMENT when profiling is off;
+ * the backend's code when the read fails (profiling then stays on, and the call may be made again). */
 bx_result bx_profile_end(bx_context* context, bx_profile* out_profile);
 
 #ifdef __cplusplus

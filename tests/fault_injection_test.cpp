@@ -1,0 +1,214 @@
+// fault_injection_test.cpp - a failure at every backend call of a whole scenario.
+//
+// The scenario creates a context (two cascades, one of them also for dynamic instances), static and
+// dynamic instances, updates (the first, a gated one that resumes possibly deferred work, one after a
+// scroll and an instance deleted), traces (one pass and wavefront), reads the stats, the voxel map and the
+// atlas, profiles an update, and destroys the context. It runs once on the recording backend without a
+// fault, logging the jobs each call records; then once for every failable backend call k, with call k
+// failing (FaultBackend). In every run:
+//  - the call that meets the failure returns an error code and a message, and nothing else fails;
+//  - no C++ exception leaves the API;
+//  - the failed call is made again and succeeds, and from then on every call records exactly the jobs
+//    of the run without the fault: a failed update changed nothing its retry depends on, so the GPU
+//    runs the same work and ends with the same field;
+//  - once the context is destroyed every resource and pipeline it created is gone.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "brixel/brixel.h"
+#include "core_test_support.h"
+#include "fault_backend.h"
+#include "recording_backend.h"
+
+using bxtest::FaultBackend;
+using bxtest::RecordingBackend;
+
+namespace {
+
+// What one run saw: per API call, its name and the jobs it recorded (after a retry, the retry's).
+struct RunLog {
+    std::vector<std::string> calls;
+    std::vector<std::vector<std::string>> jobs;
+    std::vector<std::string> problems;  // broken expectations, one message each
+    uint32_t failures = 0;               // calls that met the injected failure
+};
+
+class Scenario {
+public:
+    Scenario(RecordingBackend& recording, FaultBackend& faults) : rec_(recording), faults_(faults) {}
+
+    // Runs the whole scenario; returns its log.
+    RunLog run()
+    {
+        RunLog log;
+        log_ = &log;
+        mesh_.reset(new bxtest::Mesh(rec_, 12));
+        rays_ = rec_.make_buffer(nullptr, kRays * sizeof(bx_ray), BX_BUFFER_USAGE_STORAGE, "rays");
+        hits_ = rec_.make_buffer(nullptr, kRays * sizeof(bx_hit), BX_BUFFER_USAGE_STORAGE, "hits");
+        const size_t own_resources = rec_.live_resources();
+
+        bx_context_desc desc = bxtest::small_desc(faults_.table());
+        desc.cascade_count = 2;
+        desc.cascades[0] = {0.25f, BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC};
+        desc.cascades[1] = {1.0f, BX_CASCADE_STATIC};
+        bx_context* ctx = nullptr;
+        call("bx_context_create", [&] {
+            char message[256] = "";
+            bx_result r = bx_context_create(&desc, &ctx, message, sizeof message);
+            if (r != BX_OK && std::strlen(message) == 0) log.problems.push_back("bx_context_create: no message");
+            return r;
+        }, nullptr);
+        if (!ctx) {
+            log.problems.push_back("no context");
+            return finish(log, own_resources);
+        }
+        scratch_ = rec_.make_buffer(nullptr, bx_trace_scratch_bytes(ctx, kRays),
+                                    BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT, "trace scratch");
+
+        bx_instance_id a = 0, b = 0;
+        bx_instance_desc sa = mesh_->instance(0.0f), sb = mesh_->instance(3.0f), dyn = mesh_->instance(-1.5f);
+        dyn.flags = BX_INSTANCE_DYNAMIC;
+        call("bx_instance_create a", [&] { return bx_instance_create(ctx, &sa, &a); }, ctx);
+        call("bx_instance_create b", [&] { return bx_instance_create(ctx, &sb, &b); }, ctx);
+        bx_instance_id d = 0;
+        call("bx_instance_create dynamic", [&] { return bx_instance_create(ctx, &dyn, &d); }, ctx);
+        call("bx_update first", [&] { return bx_update(ctx, cmd_); }, ctx);
+        call("bx_update gated", [&] { return bx_update(ctx, cmd_); }, ctx);
+        bx_update_stats stats;
+        call("bx_read_stats", [&] { return bx_read_stats(ctx, &stats); }, ctx);
+        const float center[3] = {1.3f, 0.2f, -0.6f};
+        call("bx_set_center", [&] { return bx_set_center(ctx, center); }, ctx);
+        call("bx_instance_destroy b", [&] { return bx_instance_destroy(ctx, b); }, ctx);
+        call("bx_update scroll", [&] { return bx_update(ctx, cmd_); }, ctx);
+        bx_trace_desc one{cmd_, rays_, hits_, kRays, 0, 1, 512, 0};
+        call("bx_trace one pass", [&] { return bx_trace(ctx, &one); }, ctx);
+        bx_trace_desc wave = one;
+        wave.scratch = scratch_;
+        call("bx_trace wavefront", [&] { return bx_trace(ctx, &wave); }, ctx);
+        call("bx_read_stats after scroll", [&] { return bx_read_stats(ctx, &stats); }, ctx);
+        std::vector<uint32_t> voxels(BX_CASCADE_VOXELS);
+        call("bx_read_voxel_map", [&] { return bx_read_voxel_map(ctx, 0, voxels.data()); }, ctx);
+        std::vector<uint8_t> atlas(bx_atlas_bytes(ctx));
+        call("bx_read_atlas", [&] { return bx_read_atlas(ctx, atlas.data(), atlas.size()); }, ctx);
+        call("bx_profile_begin", [&] { return bx_profile_begin(ctx, 0, 64); }, ctx);
+        call("bx_update profiled", [&] { return bx_update(ctx, cmd_); }, ctx);
+        bx_profile profile;
+        call("bx_profile_end", [&] { return bx_profile_end(ctx, &profile); }, ctx);
+        call("bx_update last", [&] { return bx_update(ctx, cmd_); }, ctx);
+        bx_context_destroy(ctx);
+        rec_.table()->destroy_resource(rec_.table()->user, scratch_);
+        return finish(log, own_resources);
+    }
+
+private:
+    static constexpr uint32_t kRays = 64;
+
+    // Makes one API call (again, once, if it met the injected failure) and logs the jobs it recorded.
+    void call(const std::string& name, const std::function<bx_result()>& f, const bx_context* ctx)
+    {
+        RunLog& log = *log_;
+        rec_.clear_jobs();
+        const bool fired_before = faults_.fired();
+        bx_result r = BX_OK;
+        try {
+            r = f();
+        } catch (...) {
+            log.problems.push_back(name + ": a C++ exception left the API");
+            return;
+        }
+        if (r != BX_OK) {
+            if (fired_before || !faults_.fired()) {
+                log.problems.push_back(name + ": failed (" + bx_result_name(r) + ") without the injected failure");
+                return;
+            }
+            ++log.failures;
+            if (ctx && std::strlen(bx_context_last_error(ctx)) == 0)
+                log.problems.push_back(name + ": failed without a message (" + faults_.fired_entry() + ")");
+            rec_.clear_jobs();  // the caller discards the command list of a failed call
+            try {
+                r = f();
+            } catch (...) {
+                log.problems.push_back(name + ": a C++ exception left the API on the retry");
+                return;
+            }
+            if (r != BX_OK) {
+                log.problems.push_back(name + ": the retry failed too: " + (ctx ? bx_context_last_error(ctx) : ""));
+                return;
+            }
+        } else if (ctx && bx_context_last_error(ctx)[0] != '\0') {
+            log.problems.push_back(name + ": succeeded but left a message: " + bx_context_last_error(ctx));
+        }
+        log.calls.push_back(name);
+        log.jobs.push_back(bxtest::describe_jobs(rec_));
+    }
+
+    RunLog finish(RunLog& log, size_t own_resources)
+    {
+        if (rec_.live_resources() != own_resources)
+            log.problems.push_back("resources leaked: " + std::to_string(rec_.live_resources()) + " live, " +
+                                   std::to_string(own_resources) + " expected");
+        if (rec_.live_pipelines() != 0)
+            log.problems.push_back("pipelines leaked: " + std::to_string(rec_.live_pipelines()));
+        rec_.table()->destroy_resource(rec_.table()->user, rays_);
+        rec_.table()->destroy_resource(rec_.table()->user, hits_);
+        mesh_.reset();
+        if (!rec_.violations().empty()) log.problems.push_back("contract violations:\n" + rec_.violation_report());
+        rec_.clear_violations();
+        log_ = nullptr;
+        return log;
+    }
+
+    RecordingBackend& rec_;
+    FaultBackend& faults_;
+    RunLog* log_ = nullptr;
+    std::unique_ptr<bxtest::Mesh> mesh_;
+    bx_resource rays_ = 0, hits_ = 0, scratch_ = 0;
+    int command_storage_ = 0;
+    void* cmd_ = &command_storage_;
+};
+
+TEST(FaultInjection, EveryBackendCallOfAScenarioFailsOnceAndNothingBreaks)
+{
+    RecordingBackend recording;
+    FaultBackend faults(recording.table());
+    Scenario scenario(recording, faults);
+    const uint64_t calls_before = faults.calls();
+    const RunLog reference = scenario.run();
+    const uint64_t calls = faults.calls() - calls_before;
+    for (const std::string& p : reference.problems) ADD_FAILURE() << "without a fault: " << p;
+    ASSERT_GT(calls, 100u) << "the scenario makes too few backend calls to test";
+    ASSERT_EQ(reference.failures, 0u);
+
+    uint64_t failed_runs = 0;
+    for (uint64_t k = 1; k <= calls; ++k) {
+        faults.fail_call(k);
+        const RunLog run = scenario.run();
+        const bool fired = faults.fired();
+        SCOPED_TRACE("failure at backend call " + std::to_string(k) + " of " + std::to_string(calls) + " (" +
+                     faults.fired_entry() + ")");
+        faults.fail_call(0);
+        EXPECT_TRUE(fired) << "the failure never happened";
+        EXPECT_EQ(run.failures, 1u) << "one call should have met the failure";
+        for (const std::string& p : run.problems) ADD_FAILURE() << p;
+        EXPECT_EQ(run.calls, reference.calls);
+        bool same = run.jobs.size() == reference.jobs.size();
+        for (size_t c = 0; same && c < run.jobs.size(); ++c) {
+            if (run.jobs[c] == reference.jobs[c]) continue;
+            same = false;
+            ADD_FAILURE() << run.calls[c] << " recorded other jobs than without the fault";
+        }
+        if (HasFailure()) {
+            ++failed_runs;
+            if (failed_runs >= 3) break;  // a few failing k say it all
+        }
+    }
+    std::printf("fault injection: %llu backend calls, each failed once\n", (unsigned long long)calls);
+}
+
+}  // namespace
