@@ -2,10 +2,10 @@
 # spirv-val and embedded into the brixel library as a uint32_t array (see sdk/src/passes.cpp).
 set(BX_PASSES
   init_free_list transform voxelize_count allocate build_args
-  emit_light emit_sdf brick_aabb tree_bottom tree_top trace invalidate gate trace_args)
+  emit_light emit_heavy brick_aabb tree_bottom tree_top trace invalidate gate trace_args)
 # Passes that write the R8 atlas are compiled with --nsf (format-less storage image writes);
 # glslang ignores [[vk::image_format("r8")]] (see docs/toolchain notes).
-set(BX_NSF_PASSES emit_light emit_sdf)
+set(BX_NSF_PASSES emit_light emit_heavy)
 
 set(BX_SPIRV_SOURCES)
 file(GLOB BX_HLSL_HEADERS ${CMAKE_CURRENT_SOURCE_DIR}/*.hlsli ${PROJECT_SOURCE_DIR}/sdk/include/brixel/brixel_shared.h

@@ -1,8 +1,8 @@
 // allocate: one thread per voxel. Every voxel that is not built yet becomes either EMPTY (no triangle
 // touches its own box) or gets, in this order, a range in the reference buffer, a build-list entry and a
 // brick from the free list. When any of the three is over budget the voxel stays UNBUILT (it is retried
-// by a later update) and the shortfall is counted. Bricks with more than pc.light_brick_triangles references
-// also go on the heavy list, the only bricks emit_sdf visits.
+// by a later update) and the shortfall is counted. Bricks with more than pc.light_brick_max_triangles references
+// also go on the heavy list, the only bricks emit_heavy visits.
 #include "bx_common.hlsli"
 #include "pass_constants.h"
 
@@ -68,7 +68,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     voxel_map[pc.voxel_map_offset + v] = e.brick;
     InterlockedAdd(counters[BX_COUNTER_BRICKS_ALLOCATED], 1u);
     for (uint k = 0; k < BX_BRICK_BOX_UINTS; ++k) brick_boxes[slot * BX_BRICK_BOX_UINTS + k] = 0u;  // no surface yet
-    if (count > pc.light_brick_triangles) {
+    if (count > pc.light_brick_max_triangles) {
         uint h;
         InterlockedAdd(counters[BX_COUNTER_HEAVY_COUNT], 1u, h);
         heavy_list[h] = slot;  // h <= slot < build_capacity

@@ -1,4 +1,4 @@
-// brick_aabb: one thread per brick of the build list. Turns the box scratch that emit_light and emit_sdf
+// brick_aabb: one thread per brick of the build list. Turns the box scratch that emit_light and emit_heavy
 // merged (BX_MERGE_BRICK_BOX: the box of the brick's samples within BX_SURFACE_SAMPLE_BRIXELS of the
 // surface) into the brick AABB, grown by one brixel: every surface point inside the voxel lies in a brixel
 // cell with such a corner, so the box holds all of the voxel's surface. A brick with no such sample turned

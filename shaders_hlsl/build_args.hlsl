@@ -1,5 +1,5 @@
 // build_args: one thread. Turns the build-list count into indirect dispatch arguments for the per-brick
-// passes (one group per brick: args[0..3]) and for emit_sdf (one group per heavy brick: args[4..7]), split
+// passes (one group per brick: args[0..3]) and for emit_heavy (one group per heavy brick: args[4..7]), split
 // into a 2D grid when it exceeds the device's group count limit; and for brick_aabb (one thread per brick:
 // args[8..11]).
 #include "bx_common.hlsli"
@@ -27,7 +27,7 @@ void main()
     uint n = min(counters[BX_COUNTER_BUILD_COUNT], pc.build_capacity);
     counters[BX_COUNTER_BUILD_COUNT] = n;
     write_args(0u, n, BX_COUNTER_BRICK_GROUPS_X);
-    uint h = min(counters[BX_COUNTER_HEAVY_COUNT], n);  // the heavy list (emit_sdf)
+    uint h = min(counters[BX_COUNTER_HEAVY_COUNT], n);  // the heavy list (emit_heavy)
     counters[BX_COUNTER_HEAVY_COUNT] = h;
     write_args(4u, h, BX_COUNTER_HEAVY_GROUPS_X);
     write_args(8u, (n + BX_GROUP_1D - 1u) / BX_GROUP_1D, BX_COUNTER_SLOT_GROUPS_X);  // brick_aabb

@@ -68,7 +68,7 @@ uint2 bx_union_aabb(uint2 a, uint2 b)
 // Distance keys: a 32-bit value whose unsigned order is (|d|, then how squarely the triangle faces the
 // point, then a hash of the triangle), so a min picks the closest triangle, breaks ties at shared edges by
 // the triangle that gives the most reliable sign, and never depends on the order triangles were seen in
-// (emit_sdf's seed transform carries the winners to far samples, so an order-dependent choice would change
+// (emit_heavy's seed transform carries the winners to far samples, so an order-dependent choice would change
 // them).
 // Bits: |d| in voxel/16384 units (15 bits, saturated at 2 voxels) | (1 - facing) in 1/255 (8 bits) |
 // triangle hash (8 bits) | sign bit of the distance (1 = behind, also for -0).

@@ -1,5 +1,5 @@
 // emit_light: one group per brick of the build list, one thread per 8 brixels; bricks with at most
-// pc.light_brick_triangles references (the others are on the heavy list, see emit_sdf.hlsl). Every brixel
+// pc.light_brick_max_triangles references (the others are on the heavy list, see emit_heavy.hlsl). Every brixel
 // gets its exact locally oriented distance to all of the brick's triangles (bx_oriented_distance, the
 // smallest key bx_make_key wins), is written to the R8 atlas (format-less storage image writes, compiled
 // with --nsf), and the box of the brick's surface samples is merged into its slot of the box scratch
@@ -28,7 +28,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     bx_build_entry e = build_list[slot];
     if (e.brick == BX_INVALID_BRICK) return;  // uniform per group
     uint n = min(e.ref_count, voxel_cursor[e.voxel]);
-    if (e.ref_count > pc.light_brick_triangles) return;  // on the heavy list (allocate decides by ref_count)
+    if (e.ref_count > pc.light_brick_max_triangles) return;  // on the heavy list (allocate decides by ref_count)
     // The brick's voxel in the anchored frame (where the triangles are): storage slot -> logical -> frame.
     float3 voxel = (float3)((int3)bx_logical_voxel(bx_voxel_coord(e.voxel), pc.voxel_offset) + pc.grid_origin);
     const float inv_cells = 1.0f / (float)BX_BRICK_CELLS;

@@ -108,7 +108,7 @@ TEST_F(Bench, BrixelFiguresAreMeasured) {
     EXPECT_EQ(r.rays, 2000u);
     EXPECT_EQ(r.repeat, 1u);
     EXPECT_EQ(r.max_iterations, 1024u);
-    EXPECT_EQ(r.exact_brick_max_triangles, 32u);  // bxc::BakeOptions' default
+    EXPECT_EQ(r.light_brick_max_triangles, 32u);  // bxc::BakeOptions' default
     EXPECT_DOUBLE_EQ(r.voxel_scale, 1.0);          // voxel_size 0: the fitted grid
     EXPECT_FLOAT_EQ(r.brixel_size, r.voxel_size / 7.0f);
 
@@ -226,7 +226,7 @@ TEST_F(Bench, AttachPeers) {
     EXPECT_THROW(bxbench::attach_peers(r, no_peers), std::invalid_argument);
 }
 
-// The JSON carries the names (and the new exact_brick_max_triangles), no NaN or inf literal.
+// The JSON carries the names (and the new light_brick_max_triangles), no NaN or inf literal.
 TEST_F(Bench, JsonNames) {
     const bxbench::BenchResult& r = result();
     std::string j = bxbench::to_json(r);
@@ -234,7 +234,7 @@ TEST_F(Bench, JsonNames) {
                              "\"trace_passes_ms\"",
                              "\"distance_near_p99\"", "\"agreement\"", "\"dt_p99\"", "\"openvdb\"", "\"embree\"",
                              "\"ratios\"", "\"bake_vs_openvdb\"", "\"trace_vs_embree\"", "\"bytes_vs_openvdb\"",
-                             "\"exact_brick_max_triangles\": 32", "\"max_iterations\": 1024", "\"voxel_scale\": 1",
+                             "\"light_brick_max_triangles\": 32", "\"max_iterations\": 1024", "\"voxel_scale\": 1",
                              "\"peers_reused\": false"})
         EXPECT_NE(j.find(name), std::string::npos) << name;
     if (r.has_openvdb) {
@@ -275,7 +275,7 @@ TEST_F(Bench, CsvRowMatchesHeader) {
     };
     EXPECT_EQ(cell("mesh"), "proc:spheres");
     EXPECT_EQ(cell("setting"), "test");
-    EXPECT_EQ(cell("exact_brick_max_triangles"), "32");
+    EXPECT_EQ(cell("light_brick_max_triangles"), "32");
     EXPECT_EQ(cell("max_iterations"), "1024");
     EXPECT_EQ(cell("voxel_scale"), "1");
     EXPECT_EQ(cell("bricks"), std::to_string(r.bricks));
@@ -303,32 +303,32 @@ TEST_F(Bench, CsvRowMatchesHeader) {
     }
 }
 
-// --exact-max-triangles reaches the bake and the result; out of range is refused. proc:wall (12 triangles,
-// 3528 bricks): with 0 every brick is filled by the jump flood, still exact near the triangles (~1 s).
-TEST_F(Bench, ExactMaxTrianglesIsRecorded) {
+// --light-brick-max-triangles reaches the bake and the result; out of range is refused. proc:wall (12
+// triangles, 3528 bricks): with 0 every brick is heavy (emit_heavy), still exact near the triangles (~1 s).
+TEST_F(Bench, LightBrickMaxTrianglesIsRecorded) {
     const bxc::Scene wall = bxc::make_procedural("wall");
     bxbench::BenchOptions o;
     o.repeat = 1;
     o.rays = 200;
     o.peers = false;
-    o.bake.exact_brick_max_triangles = 0;
+    o.bake.light_brick_max_triangles = 0;
     bxbench::BenchResult flood = bxbench::run_bench(wall, bxt::gpu()->host(), o, nullptr);
-    o.bake.exact_brick_max_triangles = 128;
+    o.bake.light_brick_max_triangles = 128;
     o.accuracy = false;
     bxbench::BenchResult exact = bxbench::run_bench(wall, bxt::gpu()->host(), o, nullptr);
-    EXPECT_EQ(flood.exact_brick_max_triangles, 0u);
-    EXPECT_EQ(exact.exact_brick_max_triangles, 128u);
+    EXPECT_EQ(flood.light_brick_max_triangles, 0u);
+    EXPECT_EQ(exact.light_brick_max_triangles, 128u);
     EXPECT_GT(flood.bricks, 0u);
-    EXPECT_EQ(flood.bricks, exact.bricks);  // the same bricks, filled another way
+    EXPECT_EQ(flood.bricks, exact.bricks);  // the same bricks, heavy instead of light
     EXPECT_GT(flood.bake_ms, 0.0);
     EXPECT_TRUE(flood.accuracy);
     EXPECT_LE(flood.distance_near.p99, 0.1);
     EXPECT_FALSE(exact.accuracy);
     EXPECT_TRUE(std::isnan(exact.distance_near.p99));
-    EXPECT_NE(bxbench::to_json(flood).find("\"exact_brick_max_triangles\": 0"), std::string::npos);
-    EXPECT_NE(bxbench::to_json(exact).find("\"exact_brick_max_triangles\": 128"), std::string::npos);
+    EXPECT_NE(bxbench::to_json(flood).find("\"light_brick_max_triangles\": 0"), std::string::npos);
+    EXPECT_NE(bxbench::to_json(exact).find("\"light_brick_max_triangles\": 128"), std::string::npos);
     EXPECT_NE(bxbench::to_json(exact).find("\"distance_near_p99\": null"), std::string::npos);
-    o.bake.exact_brick_max_triangles = 129;
+    o.bake.light_brick_max_triangles = 129;
     EXPECT_THROW(bxbench::run_bench(wall, bxt::gpu()->host(), o, nullptr), std::invalid_argument);
 }
 
@@ -337,14 +337,14 @@ TEST(SweepPlan, FullAndQuick) {
     std::vector<bxbench::SweepRow> quick = bxbench::sweep_plan(true);
     ASSERT_EQ(quick.size(), 4u);
     EXPECT_EQ(quick[0].setting, "default");
-    EXPECT_EQ(quick[1].setting, "exact=8");
-    EXPECT_EQ(quick[1].exact_brick_max_triangles, 8u);
+    EXPECT_EQ(quick[1].setting, "light=8");
+    EXPECT_EQ(quick[1].light_brick_max_triangles, 8u);
     EXPECT_EQ(quick[2].setting, "iters=16");
     EXPECT_EQ(quick[2].max_iterations, 16u);
     EXPECT_EQ(quick[3].name, "proc:blob-4k");
 
     std::vector<bxbench::SweepRow> full = bxbench::sweep_plan(false);
-    std::vector<std::string> want = {"default", "exact=0", "exact=8", "exact=128", "iters=8", "iters=16", "iters=32",
+    std::vector<std::string> want = {"default", "light=0", "light=8", "light=128", "iters=8", "iters=16", "iters=32",
                                      "iters=64", "voxel=1.5x", "voxel=2x", "voxel=3x"};
     ASSERT_EQ(full.size(), want.size() + 5);
     for (size_t i = 0; i < want.size(); ++i) {
@@ -353,11 +353,11 @@ TEST(SweepPlan, FullAndQuick) {
         EXPECT_EQ(p.mesh, "bunny.obj");
         EXPECT_EQ(p.setting, want[i]);
         // one axis away from the defaults (32, 1024, 1x)
-        int changed = (p.exact_brick_max_triangles != 32) + (p.max_iterations != 1024) + (p.voxel_scale != 1.0f);
+        int changed = (p.light_brick_max_triangles != 32) + (p.max_iterations != 1024) + (p.voxel_scale != 1.0f);
         EXPECT_EQ(changed, i == 0 ? 0 : 1) << p.setting;
         EXPECT_TRUE(p.accuracy);
     }
-    EXPECT_EQ(full[3].exact_brick_max_triangles, 128u);
+    EXPECT_EQ(full[3].light_brick_max_triangles, 128u);
     EXPECT_EQ(full[10].voxel_scale, 3.0f);
     const char* blobs[] = {"proc:blob-4k", "proc:blob-16k", "proc:blob-64k", "proc:blob-256k", "proc:blob-1m"};
     for (size_t k = 0; k < 5; ++k) {
@@ -390,7 +390,7 @@ TEST_F(Bench, PlotScriptWritesThePngs) {
         csv += bxbench::csv_row(r);
     };
     add("bunny", "default", 1, 3674, true);
-    add("bunny", "exact=8", 1, 3674, true);
+    add("bunny", "light=8", 1, 3674, true);
     add("bunny", "voxel=2x", 2, 3674, true);
     add("proc:blob-4k", "default", 1, 3888, true);
     add("proc:blob-16k", "default", 1, 16428, false);

@@ -62,11 +62,11 @@ void expect_issue2_bounds(const bxc::Measurement& m) {
     // distance.near max <= 0.5: no sample within a brixel of the surface may be off by half a brixel,
     // which would move the zero crossing visibly.
     EXPECT_LE(m.distance.near.max, 0.5);
-    // distance.local p99 <= 0.5: farther samples come from the fill (jump flood), which is approximate;
-    // half a brixel keeps the tracer's step estimate safe.
+    // distance.local p99 <= 0.5: heavy bricks' farther samples come from emit_heavy's seed passes, which
+    // are approximate; half a brixel keeps the tracer's step estimate safe.
     EXPECT_LE(m.distance.local.p99, 0.5);
-    // distance.local max <= 1.5: the fill may be wrong by a little more than a brixel at worst (flood
-    // seeds chosen a cell off), never by a voxel.
+    // distance.local max <= 1.5: emit_heavy may be wrong by a little more than a brixel at worst (seeds
+    // chosen a cell off), never by a voxel.
     EXPECT_LE(m.distance.local.max, 1.5);
     // agreement >= 0.995: on clean rays (no grazing hits, no near misses within 2 brixels) the field
     // must hit what Embree hits, within 2 brixels, and miss what it misses; 0.5% slack covers thin

@@ -59,7 +59,7 @@ TEST(ResultName, UnknownCodeIsNotNull) {
 
 TEST(PassName, EveryPassIsNamedAfterItsShader) {
     const char* names[BX_PASS_COUNT] = {"init_free_list", "transform", "voxelize_count", "allocate",
-                                        "voxelize_scatter", "build_args", "emit_light", "emit_sdf",
+                                        "voxelize_scatter", "build_args", "emit_light", "emit_heavy",
                                         "brick_aabb", "tree_bottom", "tree_top", "trace", "invalidate", "gate",
                                         "trace_args"};
     for (uint32_t pass = 0; pass < BX_PASS_COUNT; ++pass) {
@@ -98,7 +98,7 @@ TEST(ContextDesc, DefaultsAreTheDocumentedValues) {
     EXPECT_EQ(desc.max_references_per_update, 1u << 21);
     EXPECT_EQ(desc.max_bricks_per_update, 8192u);
     EXPECT_EQ(desc.atlas_brick_capacity, 32768u);
-    EXPECT_EQ(desc.exact_brick_max_triangles, 32u);
+    EXPECT_EQ(desc.light_brick_max_triangles, 32u);
 }
 
 TEST(ContextDesc, DefaultsWithABackendCreateAContext) {
@@ -188,8 +188,8 @@ TEST(ContextCreate, RejectsInvalidDescriptions) {
          [](bx_context_desc& d, bx_backend&) { d.max_bricks_per_update = 0; }},
         {"atlas_brick_capacity 0", BX_ERROR_INVALID_ARGUMENT,
          [](bx_context_desc& d, bx_backend&) { d.atlas_brick_capacity = 0; }},
-        {"exact_brick_max_triangles over the limit", BX_ERROR_INVALID_ARGUMENT,
-         [](bx_context_desc& d, bx_backend&) { d.exact_brick_max_triangles = BX_EXACT_BRICK_MAX_TRIANGLES_LIMIT + 1; }},
+        {"light_brick_max_triangles over the limit", BX_ERROR_INVALID_ARGUMENT,
+         [](bx_context_desc& d, bx_backend&) { d.light_brick_max_triangles = BX_LIGHT_BRICK_MAX_TRIANGLES_LIMIT + 1; }},
         {"cascade flags 0 (holds nothing)", BX_ERROR_INVALID_ARGUMENT,
          [](bx_context_desc& d, bx_backend&) { d.cascades[0].flags = 0; }},
         {"unknown flags on the second cascade", BX_ERROR_INVALID_ARGUMENT,

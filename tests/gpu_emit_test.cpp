@@ -1,5 +1,5 @@
-// gpu_emit_test.cpp - emit_light and emit_sdf (in gpu_passes_test): every sample near the surface holds its
-// exact distance and side, within the band for emit_sdf, independent of the order of a brick's triangles.
+// gpu_emit_test.cpp - emit_light and emit_heavy (in gpu_passes_test): every sample near the surface holds its
+// exact distance and side, within the band for emit_heavy, independent of the order of a brick's triangles.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -83,24 +83,24 @@ void expect_exact_samples(const Baked& b, double within_brixels) {
     EXPECT_EQ(wrong_side, 0u) << "samples on the wrong side, first: " << first_side;
 }
 
-// emit + fill (the default: bricks of up to 32 references through emit_light, exact everywhere).
-TEST_P(Passes, EmitFillExactDistancesAndSides) { expect_exact_samples(baked(GetParam()), INFINITY); }
+// emit_light (the default: bricks of up to 32 references are light, exact everywhere).
+TEST_P(Passes, EmitLightExactDistancesAndSides) { expect_exact_samples(baked(GetParam()), INFINITY); }
 
-// emit_sdf is exact within its band: exact_brick_max_triangles 0 sends every brick through emit_sdf, whose
+// emit_heavy is exact within its band: light_brick_max_triangles 0 sends every brick through emit_heavy, whose
 // triangles each visit only the brixels their band walk (bx_band_walk) finds near both their box and their
 // plane. Every sample within BX_EMIT_BAND = 2 brixels of the surface must still hold its exact distance and
 // side (a walk that missed part of the band, e.g. one with too thin a slab, leaves larger distances there).
 // The quad and the triangle are large tilted triangles, the boxes small axis-aligned ones.
-TEST_P(Passes, EmitSdfIsExactWithinItsBand) {
+TEST_P(Passes, EmitHeavyIsExactWithinItsBand) {
     bxt::BenchDesc d = bench_desc();
-    d.exact_brick_max_triangles = 0;
+    d.light_brick_max_triangles = 0;
     std::unique_ptr<Baked> b = bake_scene(make_scene(GetParam()), d, 1);
     expect_exact_samples(*b, 2.0);
 }
 
-// emit_sdf (the heavy bricks) must not depend on the order the voxelizer wrote a brick's references in:
+// emit_heavy (the heavy bricks) must not depend on the order the voxelizer wrote a brick's references in:
 // the same triangles in reverse order (so the scatter's atomics hand out other positions) give the same
-// bricks, brixel for brixel. exact_brick_max_triangles 0 sends every brick through emit_sdf, and the
+// bricks, brixel for brixel. light_brick_max_triangles 0 sends every brick through emit_heavy, and the
 // spheres' shared edges and vertices give many equidistant triangles, the ties a careless tie-break
 // would resolve by order.
 TEST_F(PassesOther, HeavyBricksDoNotDependOnTheOrderOfTheirTriangles) {
@@ -112,7 +112,7 @@ TEST_F(PassesOther, HeavyBricksDoNotDependOnTheOrderOfTheirTriangles) {
     d.max_triangles = uint32_t(scene.triangle_count());
     d.max_bricks = 16384;
     d.atlas_capacity = 16384;
-    d.exact_brick_max_triangles = 0;
+    d.light_brick_max_triangles = 0;
     std::vector<float> xyz;
     for (const auto& p : scene.positions) xyz.insert(xyz.end(), {p.x, p.y, p.z});
     std::vector<uint32_t> reversed;

@@ -120,7 +120,7 @@ struct BenchDesc {
     uint32_t atlas_capacity = 8192;
     uint32_t cascade_flags = BX_CASCADE_STATIC;  // which instances the cascades hold
     uint32_t cascade_count = 1;                  // cascade i has voxel_size * 2^i (nested, same centre)
-    uint32_t exact_brick_max_triangles = 32;     // bx_context_desc.exact_brick_max_triangles
+    uint32_t light_brick_max_triangles = 32;     // bx_context_desc.light_brick_max_triangles
 };
 
 // One context with one static cascade on the shared device.
@@ -142,7 +142,7 @@ public:
         desc.max_references_per_update = d.max_references;
         desc.max_bricks_per_update = d.max_bricks;
         desc.atlas_brick_capacity = d.atlas_capacity;
-        desc.exact_brick_max_triangles = d.exact_brick_max_triangles;
+        desc.light_brick_max_triangles = d.light_brick_max_triangles;
         char message[512] = {0};
         bx_result r = bx_context_create(&desc, &ctx_, message, sizeof message);
         if (r != BX_OK) throw std::runtime_error(std::string("bx_context_create: ") + bx_result_name(r) + ": " + message);

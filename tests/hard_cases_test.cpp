@@ -341,7 +341,7 @@ TEST_F(HardCases, HugeCoordinatesBunnyMatchesUntranslated) {
     EXPECT_LE(huge.rays.dt.p50, 0.25);
     EXPECT_LE(huge.rays.dt.p99, 1.0);
     EXPECT_LE(huge.rays.normal_deg.p50, 10.0);
-    // distance.local (the fill) is held to issue 2 by conformance_test; here: the offset must not make it
+    // distance.local (the emit passes) is held to issue 2 by conformance_test; here: the offset must not make it
     // worse than at the origin by more than 0.05 brixel (a different sub-voxel placement of the grid
     // changes the samples a little, float error at 3e5 would change them by brixels).
     EXPECT_LE(huge.dist.local.p99, base.dist.local.p99 + 0.05);

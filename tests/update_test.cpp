@@ -79,7 +79,7 @@ TEST_F(CoreTest, UpdateRecordsTheBakeInPipelineOrder) {
     for (const Job& job : backend.jobs()) {
         if (job.type != Job::DISPATCH) continue;
         if (job.pass == BX_PASS_BUILD_ARGS) build_args = &job;
-        if (job.pass == BX_PASS_EMIT_LIGHT || job.pass == BX_PASS_EMIT_SDF ||
+        if (job.pass == BX_PASS_EMIT_LIGHT || job.pass == BX_PASS_EMIT_HEAVY ||
             job.pass == BX_PASS_BRICK_AABB) {
             EXPECT_TRUE(job.indirect) << bx_pass_name(job.pass) << " is a per-brick pass: indirect";
             ASSERT_NE(build_args, nullptr) << bx_pass_name(job.pass) << " before build_args";

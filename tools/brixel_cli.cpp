@@ -3,8 +3,9 @@
 //   brixel conform MESH [--voxel-size S] [--voxel-scale K] [--rays N] [--seed K] [--json FILE] [--image FILE]
 //                       [--cascades N] [--max-bricks-per-update N] [--index-format uint16|uint32]
 //   brixel soak [--frames N] [--seed K] [--json FILE]   (tools/lab/soak/soak.h)
-//   brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N] [--exact-max-triangles N]
-//                     [--one-pass-trace] [--no-peers] [--no-accuracy] [--json FILE]   (tools/lab/bench/bench.h)
+//   brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N]
+//                     [--light-brick-max-triangles N] [--one-pass-trace] [--no-peers] [--no-accuracy]
+//                     [--json FILE]   (tools/lab/bench/bench.h)
 //   brixel bench --sweep [--out DIR] [--repeat R] [--rays N] [--quick] [--no-peers] [--no-accuracy] [--no-plot]
 //                                                                   (tools/lab/sweep/sweep.h)
 //
@@ -69,28 +70,28 @@ const char* kUsage =
     "  --seed K        scenario seed (default 1)\n"
     "  --json FILE     write the report as JSON\n"
     "usage: brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N]\n"
-    "                    [--exact-max-triangles N] [--one-pass-trace] [--no-peers] [--no-accuracy]\n"
+    "                    [--light-brick-max-triangles N] [--one-pass-trace] [--no-peers] [--no-accuracy]\n"
     "                    [--json FILE]\n"
     "  Brixel's bake (GPU timestamps per pass) and trace against OpenVDB meshToLevelSet (voxel = brixel,\n"
     "  half width 3, all cores) and Embree rtcIntersect1 (all cores) on the same mesh and rays; ratios\n"
     "  --repeat R      timed runs of each after one warm-up, medians reported (default 5)\n"
     "  --rays N        conformance rays traced by Brixel and Embree (default 20000)\n"
     "  --max-iterations N  bx_trace_desc.max_iterations (default 1024)\n"
-    "  --exact-max-triangles N  bx_context_desc.exact_brick_max_triangles (0..128, default 32): bricks with\n"
-    "                  at most N triangles get exact distances everywhere, heavier ones near their\n"
-    "                  triangles (and the nearest triangles of nearby exact brixels elsewhere)\n"
+    "  --light-brick-max-triangles N  bx_context_desc.light_brick_max_triangles (0..128, default 32):\n"
+    "                  light bricks (at most N triangles) get exact distances everywhere, heavy ones near\n"
+    "                  their triangles (and the nearest triangles of nearby exact brixels elsewhere)\n"
     "  --one-pass-trace  bx_trace without a scratch buffer: one pass instead of the wavefront\n"
     "  --no-peers      Brixel only;  --no-accuracy  skip the distance measures (large meshes)\n"
     "usage: brixel bench --sweep [--out DIR] [--repeat R] [--rays N] [--quick] [--no-peers] [--no-accuracy]\n"
     "                    [--no-plot]\n"
-    "  the bunny at the defaults and with one of exact=0|8|128, iters=8|16|32|64, voxel=1.5x|2x|3x (x the\n"
+    "  the bunny at the defaults and with one of light=0|8|128, iters=8|16|32|64, voxel=1.5x|2x|3x (x the\n"
     "  fitted voxel), then proc:blob-4k|16k|64k|256k|1m; peers once per (mesh, voxel size), reused by the\n"
     "  rows that share them; writes DIR/sweep.csv, DIR/sweep.json and, with tools/lab/sweep/plot_bench.py\n"
     "  (python3 with matplotlib; $BRIXEL_PYTHON picks one), DIR/*.png. Every row measures the distances\n"
     "  (blob-256k: ~8 s of CPU). The bunny is read from $BRIXEL_DATA_DIR (default: the source tree)\n"
     "  --out DIR       output folder (default build/sweep)\n"
     "  --repeat R      as above (default 5; 1 with --quick);  --rays N  (default 20000; 2000 with --quick)\n"
-    "  --quick         the bunny's default, exact=8 and iters=16 rows and proc:blob-4k only\n"
+    "  --quick         the bunny's default, light=8 and iters=16 rows and proc:blob-4k only\n"
     "  --no-plot       do not run the plot script\n"
     "  exit status of all: 0 when the run completed (even if a bound failed), 1 on an error, 2 on bad arguments\n";
 
@@ -301,8 +302,8 @@ BenchArgs parse_bench(int argc, char** argv) {
         } else if (arg == "--one-pass-trace") {
             a.options.bake.wavefront = false;
             a.single_only.push_back(arg);
-        } else if (arg == "--exact-max-triangles") {
-            a.options.bake.exact_brick_max_triangles = integer_in(arg, args.value(), 0, BX_EXACT_BRICK_MAX_TRIANGLES_LIMIT);
+        } else if (arg == "--light-brick-max-triangles") {
+            a.options.bake.light_brick_max_triangles = integer_in(arg, args.value(), 0, BX_LIGHT_BRICK_MAX_TRIANGLES_LIMIT);
             a.single_only.push_back(arg);
         } else if (arg == "--seed") {
             a.options.seed = uint64_t(parse_number(arg, args.value(), true));

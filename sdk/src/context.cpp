@@ -119,9 +119,9 @@ bx_result validate_desc(bx_context* err, const bx_context_desc* d)
         return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "budgets and atlas_brick_capacity must be > 0");
     if (d->atlas_brick_capacity >= BX_INVALID_BRICK)
         return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "atlas_brick_capacity too large");
-    if (d->exact_brick_max_triangles > BX_EXACT_BRICK_MAX_TRIANGLES_LIMIT)
-        return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "exact_brick_max_triangles %u is not in 0..128",
-                       d->exact_brick_max_triangles);
+    if (d->light_brick_max_triangles > BX_LIGHT_BRICK_MAX_TRIANGLES_LIMIT)
+        return bx_fail(err, BX_ERROR_INVALID_ARGUMENT, "light_brick_max_triangles %u is not in 0..128",
+                       d->light_brick_max_triangles);
     return BX_OK;
 }
 
@@ -181,7 +181,7 @@ extern "C" void bx_context_desc_defaults(bx_context_desc* desc)
     desc->max_references_per_update = 1u << 21;
     desc->max_bricks_per_update = 8192;
     desc->atlas_brick_capacity = 32768;
-    desc->exact_brick_max_triangles = 32;
+    desc->light_brick_max_triangles = 32;
 }
 
 extern "C" uint64_t bx_context_gpu_bytes(const bx_context_desc* desc)

@@ -42,8 +42,9 @@ struct bx_build_entry {
 #define BX_COUNTER_DEGENERATE 10u      /* zero-area triangles (kept as segments/points) */
 #define BX_COUNTER_BRICKS_INVALIDATED 12u /* bricks freed because an instance change invalidated their voxel */
 #define BX_COUNTER_BRICK_GROUPS_X 11u /* dispatch width of the per-brick passes (set by build_args) */
-#define BX_COUNTER_HEAVY_COUNT 13u     /* entries in the heavy list (build slots of bricks over light_brick_triangles) */
-#define BX_COUNTER_HEAVY_GROUPS_X 14u  /* dispatch width of emit_sdf over the heavy list (set by build_args) */
+#define BX_COUNTER_HEAVY_COUNT 13u     /* entries in the heavy list (build slots of bricks over
+                                        * light_brick_max_triangles) */
+#define BX_COUNTER_HEAVY_GROUPS_X 14u  /* dispatch width of emit_heavy over the heavy list (set by build_args) */
 #define BX_COUNTER_SLOT_GROUPS_X 15u   /* dispatch width of brick_aabb, one thread per build slot (build_args) */
 #define BX_COUNTER_CASCADE_PENDING 16u /* + cascade: work its last build left unbuilt (persists) */
 #define BX_COUNTER_COUNT 24u
@@ -79,7 +80,8 @@ struct bx_cascade_constants {
     BX_UINT max_group_count;    /* device limit on groups per dispatch dimension */
     BX_UINT phase;              /* voxelizer: 0 counts references, 1 writes them */
     BX_UINT3 voxel_offset;      /* toroidal scroll: logical voxel v is stored at (v + voxel_offset) & 63 */
-    BX_UINT light_brick_triangles; /* bricks with at most this many references are computed exactly by fill */
+    BX_UINT light_brick_max_triangles; /* light bricks (at most this many references) are computed exactly
+                                        * by emit_light; the others are heavy (emit_heavy) */
     BX_INT3 grid_origin;        /* logical voxel (0,0,0) in the context's anchored voxel frame (voxels) */
     BX_UINT pad2;
 };

@@ -15,7 +15,7 @@ BX_DECLARE_SPIRV(voxelize_count)
 BX_DECLARE_SPIRV(allocate)
 BX_DECLARE_SPIRV(build_args)
 BX_DECLARE_SPIRV(emit_light)
-BX_DECLARE_SPIRV(emit_sdf)
+BX_DECLARE_SPIRV(emit_heavy)
 BX_DECLARE_SPIRV(brick_aabb)
 BX_DECLARE_SPIRV(tree_bottom)
 BX_DECLARE_SPIRV(tree_top)
@@ -56,7 +56,7 @@ const PassDecl kPasses[] = {
     BX_PASS(voxelize_scatter, voxelize_count, CASCADE_PC, SB, SB, SB, SB, SB, SB, SB),
     BX_PASS(build_args, build_args, CASCADE_PC, SB, SB),
     BX_PASS(emit_light, emit_light, CASCADE_PC, SB, SB, SB, SB, SI, SB, SB),
-    BX_PASS(emit_sdf, emit_sdf, CASCADE_PC, SB, SB, SB, SB, SI, SB, SB, SB),
+    BX_PASS(emit_heavy, emit_heavy, CASCADE_PC, SB, SB, SB, SB, SI, SB, SB, SB),
     BX_PASS(brick_aabb, brick_aabb, CASCADE_PC, SB, SB, SB, SB, SB, SB),
     BX_PASS(tree_bottom, tree_bottom, CASCADE_PC, SB, SB, SB),
     BX_PASS(tree_top, tree_top, CASCADE_PC, SB),

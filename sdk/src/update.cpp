@@ -9,7 +9,7 @@
 //    they only visit UNBUILT voxels)
 //   stats:    counters := 0 (but the free count)
 //   per cascade: voxel scratch := 0, transform (one dispatch per instance), voxelize_count, allocate,
-//             voxelize_scatter, build_args, emit_light (indirect, one group per brick), emit_sdf (indirect,
+//             voxelize_scatter, build_args, emit_light (indirect, one group per brick), emit_heavy (indirect,
 //             one group per heavy brick), brick_aabb (indirect, one thread per brick),
 //             tree_bottom, tree_top
 //   cascades: upload the cascade infos the tracer reads
@@ -69,7 +69,7 @@ bx_cascade_constants cascade_constants(const bx_context* ctx, uint32_t cascade, 
     c.voxel_map_offset = cascade * BX_CASCADE_VOXELS;
     c.tree_offset = cascade * BX_TREE_NODES;
     c.max_group_count = ctx->caps.max_group_count;
-    c.light_brick_triangles = ctx->desc.exact_brick_max_triangles;
+    c.light_brick_max_triangles = ctx->desc.light_brick_max_triangles;
     c.voxel_offset.x = cs.voxel_offset[0];
     c.voxel_offset.y = cs.voxel_offset[1];
     c.voxel_offset.z = cs.voxel_offset[2];
@@ -349,7 +349,7 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const b
     bx_binding heavy[] = {bx_bind(ctx->build_list),   bx_bind(ctx->refs),        bx_bind(ctx->triangles),
                           bx_bind(ctx->voxel_cursor), bx_bind_resource(ctx->atlas), bx_bind(ctx->counters),
                           bx_bind(ctx->heavy_list),   bx_bind(ctx->box_scratch)};
-    BX_TRY(rec.indirect(BX_PASS_EMIT_SDF, heavy, BX_N(heavy), pc, 16));
+    BX_TRY(rec.indirect(BX_PASS_EMIT_HEAVY, heavy, BX_N(heavy), pc, 16));
     bx_binding box[] = {bx_bind(ctx->build_list), bx_bind(ctx->box_scratch), bx_bind(ctx->brick_aabbs),
                         bx_bind(ctx->voxel_map),  bx_bind(ctx->free_list),   bx_bind(ctx->counters)};
     BX_TRY(rec.indirect(BX_PASS_BRICK_AABB, box, BX_N(box), pc, 32));

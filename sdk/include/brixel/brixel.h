@@ -70,16 +70,16 @@ typedef struct bx_context_desc {
     uint32_t max_references_per_update;     /* (triangle, voxel) pairs one cascade update may hold */
     uint32_t max_bricks_per_update;         /* bricks one cascade update may build */
     uint32_t atlas_brick_capacity;          /* bricks in the atlas (512 bytes of GPU memory each) */
-    uint32_t exact_brick_max_triangles;     /* bricks with at most this many triangle references get the
-                                               exact distance at every brixel; heavier ones get it near their
+    uint32_t light_brick_max_triangles;     /* light bricks (at most this many triangle references) get the
+                                               exact distance at every brixel; heavy ones get it near their
                                                triangles and, elsewhere, the exact distance to the nearest
                                                triangles of nearby band brixels (0..128; the speed/accuracy
                                                trade-off, see docs/performance.md) */
 } bx_context_desc;
 
 /* Fill desc with defaults: one static cascade of voxel_size 1 at the origin, 1024 instances,
- * 2^19 triangles, 2^21 references and 8192 bricks per update, exact_brick_max_triangles 32, 32768 atlas bricks (about 53 MiB of GPU
- * memory, see bx_context_gpu_bytes). backend is set to NULL. */
+ * 2^19 triangles, 2^21 references and 8192 bricks per update, light_brick_max_triangles 32, 32768 atlas
+ * bricks (about 53 MiB of GPU memory, see bx_context_gpu_bytes). backend is set to NULL. */
 void bx_context_desc_defaults(bx_context_desc* desc);
 
 /* GPU memory (bytes) a context created from desc allocates, or 0 when desc is invalid. desc may be NULL (0). */

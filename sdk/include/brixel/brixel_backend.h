@@ -49,7 +49,7 @@ typedef enum bx_pass {
     BX_PASS_VOXELIZE_SCATTER,     /* write each voxel's triangle references */
     BX_PASS_BUILD_ARGS,           /* indirect dispatch arguments for the per-brick passes */
     BX_PASS_EMIT_LIGHT,           /* light bricks: exact distance at every brixel, atlas, surface box */
-    BX_PASS_EMIT_SDF,             /* heavy bricks: exact distances near the triangles, seed passes for the
+    BX_PASS_EMIT_HEAVY,           /* heavy bricks: exact distances near the triangles, seed passes for the
                                      rest, atlas, surface box */
     BX_PASS_BRICK_AABB,           /* brick AABBs from the surface boxes; free bricks that turned out empty */
     BX_PASS_TREE_BOTTOM,          /* bottom AABB tree nodes (4^3 voxels each) */
@@ -160,7 +160,7 @@ typedef struct bx_backend {
 
 /* SPIR-V of a pass, as embedded in the library (for backends that build pipelines themselves). */
 const uint32_t* bx_pass_spirv(bx_pass pass, size_t* out_size_bytes);
-/* Name of a pass, e.g. "emit_sdf". Never NULL. */
+/* Name of a pass, e.g. "emit_heavy". Never NULL. */
 const char* bx_pass_name(bx_pass pass);
 
 #ifdef __cplusplus

@@ -92,8 +92,9 @@ typedef struct bx_int3 { int32_t x, y, z; } bx_int3;
  * triangle exactly a brixel from the voxel (a step a brixel high on the grid) is still gathered whatever
  * the float rounding of its coordinates and of 1/7. */
 #define BX_GATHER_GROW_VOXELS ((1.0f + 1.0e-3f) / (float)BX_BRICK_CELLS)
-#define BX_EXACT_BRICK_MAX_TRIANGLES_LIMIT 128u  /* largest bx_context_desc.exact_brick_max_triangles: the
-                                                    fill pass stages that many triangles in groupshared memory */
+#define BX_LIGHT_BRICK_MAX_TRIANGLES_LIMIT 128u  /* largest bx_context_desc.light_brick_max_triangles
+                                                    (emit_light evaluates each of a light brick's references
+                                                    at all 512 brixels) */
 
 /* ---- GPU structs -------------------------------------------------------------------------- */
 

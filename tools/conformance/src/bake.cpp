@@ -155,7 +155,7 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
         desc.cascades[c].flags = BX_CASCADE_STATIC;
     }
     desc.max_instances = 1;
-    desc.exact_brick_max_triangles = options_.exact_brick_max_triangles;
+    desc.light_brick_max_triangles = options_.light_brick_max_triangles;
     // Budgets from the CPU estimate (not the larger defaults: scratch buffers must fit the device's
     // largest storage binding). When the device still cannot bind them, halve the per-update budgets
     // and let several updates build the cascade.

@@ -67,8 +67,8 @@ void print_passes(const std::map<std::string, double>& passes_ms, const char* fo
 BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const BenchOptions& o, std::ostream* log) {
     if (o.rays == 0) throw std::invalid_argument("--rays must be > 0");
     if (o.repeat == 0) throw std::invalid_argument("--repeat must be > 0");
-    if (o.bake.exact_brick_max_triangles > 128)
-        throw std::invalid_argument("exact_brick_max_triangles must be in 0..128");
+    if (o.bake.light_brick_max_triangles > 128)
+        throw std::invalid_argument("light_brick_max_triangles must be in 0..128");
     BenchResult r;
     r.mesh = scene.name;
     r.device = host.device_name;
@@ -79,7 +79,7 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
     r.seed = o.seed;
     r.max_iterations = o.bake.max_iterations;
     r.wavefront = o.bake.wavefront;
-    r.exact_brick_max_triangles = o.bake.exact_brick_max_triangles;
+    r.light_brick_max_triangles = o.bake.light_brick_max_triangles;
     bxc::CascadeFit fit = bxc::fit_cascade(scene, o.voxel_size);
     const float default_voxel = bxc::fit_cascade(scene, 0.0f).voxel_size;
     bxc::GroundTruth truth(scene);
@@ -236,7 +236,7 @@ std::string to_json(const BenchResult& r) {
     o << "  \"seed\": " << r.seed << ",\n";
     o << "  \"max_iterations\": " << r.max_iterations << ",\n";
     o << "  \"trace_wavefront\": " << (r.wavefront ? "true" : "false") << ",\n";
-    o << "  \"exact_brick_max_triangles\": " << r.exact_brick_max_triangles << ",\n";
+    o << "  \"light_brick_max_triangles\": " << r.light_brick_max_triangles << ",\n";
     o << "  \"voxel_scale\": " << json_number(r.voxel_scale) << ",\n";
     o << "  \"peers_reused\": " << (r.peers_reused ? "true" : "false") << ",\n";
     o << "  \"brixel\": {\n";
@@ -301,8 +301,8 @@ void print_bench(const BenchResult& r, std::ostream& out) {
     out << "mesh        " << r.mesh << " (" << r.triangles << " triangles)\n";
     out << "device      " << r.device << "\n";
     out << "settings    " << r.setting << ", voxel " << fmt(r.voxel_size, "%.6g") << " (" << fmt(r.voxel_scale, "%.4g")
-        << "x fitted), brixel " << fmt(r.brixel_size, "%.6g") << ", exact_brick_max_triangles "
-        << r.exact_brick_max_triangles << ", max_iterations " << r.max_iterations << ", "
+        << "x fitted), brixel " << fmt(r.brixel_size, "%.6g") << ", light_brick_max_triangles "
+        << r.light_brick_max_triangles << ", max_iterations " << r.max_iterations << ", "
         << (r.wavefront ? "wavefront" : "one-pass") << " trace, " << r.rays
         << " rays, median of " << r.repeat << " after a warm-up\n";
     out << "brixel      bake " << fmt(r.bake_ms, "%.1f") << " ms (" << r.updates << " update(s)), " << r.bricks
@@ -336,7 +336,7 @@ void print_bench(const BenchResult& r, std::ostream& out) {
 }
 
 std::string csv_header() {
-    return "mesh,setting,triangles,voxel_size,voxel_scale,brixel_size,max_iterations,exact_brick_max_triangles,"
+    return "mesh,setting,triangles,voxel_size,voxel_scale,brixel_size,max_iterations,light_brick_max_triangles,"
            "rays,repeat,bake_ms,updates,trace_ms,trace_mrays,iterations_p50,bricks,field_bytes,gpu_bytes,near_p99,"
            "near_max,local_p99,local_max,agreement,dt_p50,dt_p99,validation_errors,distance_wall_ms,openvdb_ms,"
            "openvdb_bytes,openvdb_error_p99,openvdb_error_band_p99,embree_ms,embree_mrays,peer_threads,peers_reused,"
@@ -349,7 +349,7 @@ std::string csv_row(const BenchResult& r) {
     const bool v = r.has_openvdb, e = r.has_embree;
     std::ostringstream o;
     o << csv_text(r.mesh) << "," << csv_text(r.setting) << "," << r.triangles << "," << n(r.voxel_size) << ","
-      << n(r.voxel_scale) << "," << n(r.brixel_size) << "," << r.max_iterations << "," << r.exact_brick_max_triangles
+      << n(r.voxel_scale) << "," << n(r.brixel_size) << "," << r.max_iterations << "," << r.light_brick_max_triangles
       << "," << r.rays << "," << r.repeat << "," << n(r.bake_ms) << "," << r.updates << "," << n(r.trace_ms) << ","
       << n(r.trace_mrays) << "," << n(r.iterations_p50) << "," << r.bricks << "," << r.field_bytes << ","
       << r.gpu_bytes << "," << n(r.distance_near.p99) << "," << n(r.distance_near.max) << ","

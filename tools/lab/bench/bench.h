@@ -33,7 +33,7 @@ struct BenchOptions {
     uint64_t seed = 1;          // ray seed
     bool peers = true;          // run OpenVDB and Embree (when built with them)
     bool accuracy = true;       // measure the distance figures (the slowest CPU part on large meshes)
-    bxc::BakeOptions bake;      // Brixel settings (max_iterations of the trace, fill method, ...)
+    bxc::BakeOptions bake;      // Brixel settings (max_iterations of the trace, light_brick_max_triangles, ...)
     std::string setting;        // label of the settings in the sweep's CSV ("default" when empty)
 };
 
@@ -45,7 +45,7 @@ struct BenchResult {
     uint64_t seed = 0;
     uint32_t max_iterations = 0;                     // bx_trace_desc.max_iterations used
     bool wavefront = true;                           // traced with a scratch buffer (the wavefront)
-    uint32_t exact_brick_max_triangles = 0;          // bx_context_desc.exact_brick_max_triangles used
+    uint32_t light_brick_max_triangles = 0;          // bx_context_desc.light_brick_max_triangles used
     double voxel_scale = 0;                          // voxel_size / fit_cascade's default (1: the fitted grid),
                                                      // rounded to 1e-4
     // Brixel

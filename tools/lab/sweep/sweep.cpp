@@ -57,8 +57,8 @@ std::vector<SweepRow> sweep_plan(bool quick) {
     const std::string bunny = "bunny.obj";
     rows.push_back(row(bunny, "bunny", "default"));
     if (quick) {
-        SweepRow e = row(bunny, "bunny", "exact=8");
-        e.exact_brick_max_triangles = 8;
+        SweepRow e = row(bunny, "bunny", "light=8");
+        e.light_brick_max_triangles = 8;
         rows.push_back(e);
         SweepRow i = row(bunny, "bunny", "iters=16");
         i.max_iterations = 16;
@@ -67,8 +67,8 @@ std::vector<SweepRow> sweep_plan(bool quick) {
         return rows;
     }
     for (uint32_t n : {0u, 8u, 128u}) {  // 32 is the default row
-        SweepRow e = row(bunny, "bunny", "exact=" + std::to_string(n));
-        e.exact_brick_max_triangles = n;
+        SweepRow e = row(bunny, "bunny", "light=" + std::to_string(n));
+        e.light_brick_max_triangles = n;
         rows.push_back(e);
     }
     for (uint32_t n : {8u, 16u, 32u, 64u}) {  // 1024 is the default row
@@ -128,7 +128,7 @@ SweepReport run_sweep(const bxc::GpuHost& host, const SweepOptions& so, std::ost
         o.seed = so.seed;
         o.accuracy = so.accuracy && p.accuracy;
         o.bake.max_iterations = p.max_iterations;
-        o.bake.exact_brick_max_triangles = p.exact_brick_max_triangles;
+        o.bake.light_brick_max_triangles = p.light_brick_max_triangles;
         o.setting = p.setting;
         const std::pair<std::string, float> key(p.name, o.voxel_size);
         auto cached = peers_of.find(key);

@@ -2,16 +2,16 @@
 // one JSON of every row, then tools/lab/sweep/plot_bench.py for the plots (docs in tools/lab/sweep/plot_bench.py's header).
 //
 // The full plan (sweep_plan(false)):
-//  (a) the bunny (DATA_DIR/bunny.obj, named "bunny") at the defaults ("default": exact_brick_max_triangles
+//  (a) the bunny (DATA_DIR/bunny.obj, named "bunny") at the defaults ("default": light_brick_max_triangles
 //      32, max_iterations 1024, the fitted voxel size), then one axis varied at a time around them:
-//      "exact=0|8|128", "iters=8|16|32|64", "voxel=1.5x|2x|3x" (x fit_cascade(scene, 0).voxel_size);
+//      "light=0|8|128", "iters=8|16|32|64", "voxel=1.5x|2x|3x" (x fit_cascade(scene, 0).voxel_size);
 //  (b) scaling with triangle count: proc:blob-4k, -16k, -64k, -256k, -1m at their default (same) voxel
 //      size, "default" (the bunny's "default" row is the bunny of this series);
 //  (c) the voxel rows of (a) with the bunny's "default" row are the scaling against voxel size.
 // Every row measures the distance figures: on proc:blob-1m they take about 10 s of wall time (2 cores,
 // next to six bakes of 3-5 s on lavapipe), so blob-256k and blob-1m keep them too (SweepRow.accuracy exists
 // to turn them off per row; --no-accuracy turns them off for all, as empty CSV cells).
-// The quick plan (sweep_plan(true), for tests): the bunny's "default", "exact=8", "iters=16" and
+// The quick plan (sweep_plan(true), for tests): the bunny's "default", "light=8", "iters=16" and
 // proc:blob-4k, repeat 1 and 2000 rays unless given.
 //
 // Peers (OpenVDB at brixel size, Embree on the same rays) run once per distinct (mesh, voxel size): the
@@ -33,10 +33,10 @@ namespace bxbench {
 struct SweepRow {
     std::string mesh;           // load_scene spec: a path under the data dir ("bunny.obj") or "proc:NAME"
     std::string name;           // the mesh column: "bunny", "proc:blob-4k", ...
-    std::string setting;        // "default", "exact=8", "iters=16", "voxel=1.5x", ...
+    std::string setting;        // "default", "light=8", "iters=16", "voxel=1.5x", ...
     float voxel_scale = 1.0f;   // x fit_cascade(scene, 0).voxel_size
     uint32_t max_iterations = 1024;
-    uint32_t exact_brick_max_triangles = 32;
+    uint32_t light_brick_max_triangles = 32;
     bool accuracy = true;       // measure the distance figures
 };
 

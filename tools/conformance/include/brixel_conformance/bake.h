@@ -39,7 +39,7 @@ struct BakeOptions {
     uint32_t max_iterations = 1024;  // bx_trace_desc.max_iterations
     bool wavefront = true;           // trace with a scratch buffer (bx_trace_desc.scratch): the wavefront
     uint32_t max_bricks_per_update = 0;  // 0: sized from the scene; else forces deferral over updates
-    uint32_t exact_brick_max_triangles = 32;  // bx_context_desc.exact_brick_max_triangles
+    uint32_t light_brick_max_triangles = 32;  // bx_context_desc.light_brick_max_triangles
     // Index buffer format of the uploaded scene: BX_INDEX_FORMAT_UINT32, or BX_INDEX_FORMAT_UINT16 (every
     // index must be <= 65535: GpuField throws std::invalid_argument otherwise).
     bx_index_format index_format = BX_INDEX_FORMAT_UINT32;

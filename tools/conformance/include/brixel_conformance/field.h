@@ -30,7 +30,7 @@ inline bool is_brick(uint32_t entry) { return entry < BX_INVALID_BRICK; }
 inline float decode_distance(uint8_t v, float voxel_size) {
     return BX_ATLAS_DECODE_VOXELS(v) * BX_ATLAS_RANGE_VOXELS * voxel_size;
 }
-// Stored byte for signed distance d (world), as the fill pass writes it (d == -0 counts as behind).
+// Stored byte for signed distance d (world), as emit_light and emit_heavy write it (d == -0 counts as behind).
 uint8_t encode_distance(float d, float voxel_size);
 // Saturated bytes stand for |d| >= one voxel, not a distance.
 inline bool is_saturated(uint8_t v) { return v == 0 || v == 255; }

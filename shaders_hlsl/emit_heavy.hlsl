@@ -1,5 +1,5 @@
-// emit_sdf: one group per brick of the heavy list (build slots of bricks with more than
-// pc.light_brick_triangles references, written by allocate). Uses 14 KiB of groupshared memory (the
+// emit_heavy: one group per brick of the heavy list (build slots of bricks with more than
+// pc.light_brick_max_triangles references, written by allocate). Uses 14 KiB of groupshared memory (the
 // Vulkan minimum of maxComputeSharedMemorySize is 16 KiB).
 //  0. Order: the brick's references (at most BX_SORTED_REFS) get a sorted index, the rank of a 32-bit hash
 //     of their vertices (counting sorts, step 0 below), so "the first triangle" means the same triangle
@@ -51,7 +51,7 @@ groupshared uint nearest[BX_BRICK_SAMPLES];   // sorted bricks: bx_nearest_value
 #define BX_NEAREST_INDEX_MASK 511u             // sorted bricks have at most BX_SORTED_REFS = 512 references
 groupshared uint order_key[BX_SORTED_REFS];   // vertex hashes per reference; then the list of brixels outside the band
 groupshared uint order_tri[BX_SORTED_REFS];   // triangle ids (per reference, then by sorted index)
-groupshared uint fill_count;
+groupshared uint outside_count;  // brixels outside the band, listed in order_key for the finish
 
 // What a sorted brick's emit keeps per brixel (nearest[]): the key's distance and the upper 7 of its 8
 // facing bits, its side, and the sorted index i of the triangle, so the smallest value names the nearest
@@ -366,7 +366,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     // sort) for the finish, takes a seed with a small d(seed) + |p - seed| from the three seed passes;
     // cells[0] keeps every emitted key.
     const float band_voxels = BX_EMIT_BAND * inv_cells;
-    if (tid == 0u) fill_count = 0u;
+    if (tid == 0u) outside_count = 0u;
     GroupMemoryBarrierWithGroupSync();
     for (uint k3 = 0; k3 < PER_THREAD; ++k3) {
         uint s = tid + k3 * BX_GROUP_1D;
@@ -380,13 +380,13 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         seeds[1][s] = offer;
         if (!is_seed) {
             uint at;
-            InterlockedAdd(fill_count, 1u, at);
+            InterlockedAdd(outside_count, 1u, at);
             order_key[at] = s;  // at < 512: a heavy brick's voxel holds a triangle, so some brixel is in the band
         }
     }
     // Three passes (x, y, z), ping-ponging between seeds[0] and seeds[1].
     GroupMemoryBarrierWithGroupSync();
-    uint count = fill_count;
+    uint count = outside_count;
     bx_seed_pass(tid, 0u, 0, band_voxels);  // seeds[0] -> seeds[1]
     GroupMemoryBarrierWithGroupSync();
     bx_seed_pass(tid, 1u, 1, band_voxels);  // seeds[1] -> seeds[0]
