@@ -92,7 +92,8 @@ void expect_passes_tile(const std::map<std::string, double>& passes_ms, double t
     EXPECT_LE(sum, total_ms * 1.001) << what;
 }
 
-class Bench : public ::testing::Test {
+// The tests of `brixel bench` and its sweep: every one ends without a validation message.
+class BenchCommandTest : public ::testing::Test {
 protected:
     void TearDown() override { EXPECT_EQ(bxt::gpu()->validation_messages(), 0u); }
 };
@@ -100,7 +101,7 @@ protected:
 }  // namespace
 
 // The Brixel side: times, sizes and accuracy are real measurements, not placeholders.
-TEST_F(Bench, BrixelFiguresAreMeasured) {
+TEST_F(BenchCommandTest, BrixelFiguresAreMeasured) {
     const bxbench::BenchResult& r = result();
     EXPECT_EQ(r.mesh, "proc:spheres");
     EXPECT_EQ(r.setting, "test");
@@ -153,7 +154,7 @@ TEST_F(Bench, BrixelFiguresAreMeasured) {
 }
 
 // The peers: present exactly when the build has them, timed, sized, and the ratios are the quotients.
-TEST_F(Bench, PeersAndRatios) {
+TEST_F(BenchCommandTest, PeersAndRatios) {
     const bxbench::BenchResult& r = result();
     EXPECT_FALSE(r.peers_reused);
 #if BRIXEL_BENCH_PEERS
@@ -187,7 +188,7 @@ TEST_F(Bench, PeersAndRatios) {
 
 // attach_peers copies the peers of a run on the same grid and rays and recomputes the ratios from the
 // receiving run's own figures; it refuses another grid, other rays, or a run without peers.
-TEST_F(Bench, AttachPeers) {
+TEST_F(BenchCommandTest, AttachPeers) {
     const bxbench::BenchResult& with = result();
     bxbench::BenchResult r = with;
     r.has_openvdb = r.has_embree = false;
@@ -227,7 +228,7 @@ TEST_F(Bench, AttachPeers) {
 }
 
 // The JSON carries the names (and the new light_brick_max_triangles), no NaN or inf literal.
-TEST_F(Bench, JsonNames) {
+TEST_F(BenchCommandTest, JsonNames) {
     const bxbench::BenchResult& r = result();
     std::string j = bxbench::to_json(r);
     for (const char* name : {"\"bake_ms\"", "\"bake_passes_ms\"", "\"bricks\"", "\"gpu_bytes\"", "\"trace_mrays\"",
@@ -258,7 +259,7 @@ TEST_F(Bench, JsonNames) {
 
 // csv_row has the header's fields, in the header's order; missing figures are empty cells; names that
 // hold a comma or a quote are quoted.
-TEST_F(Bench, CsvRowMatchesHeader) {
+TEST_F(BenchCommandTest, CsvRowMatchesHeader) {
     const bxbench::BenchResult& r = result();
     std::string header = bxbench::csv_header(), row = bxbench::csv_row(r);
     ASSERT_EQ(header.back(), '\n');
@@ -305,7 +306,7 @@ TEST_F(Bench, CsvRowMatchesHeader) {
 
 // --light-brick-max-triangles reaches the bake and the result; out of range is refused. proc:wall (12
 // triangles, 3528 bricks): with 0 every brick is heavy (emit_heavy), still exact near the triangles (~1 s).
-TEST_F(Bench, LightBrickMaxTrianglesIsRecorded) {
+TEST_F(BenchCommandTest, LightBrickMaxTrianglesIsRecorded) {
     const bxc::Scene wall = bxc::make_procedural("wall");
     bxbench::BenchOptions o;
     o.repeat = 1;
@@ -370,7 +371,7 @@ TEST(SweepPlan, FullAndQuick) {
 
 // tools/plot_bench.py turns a CSV of real rows (this run, and copies standing in for the other settings,
 // blobs and voxel sizes) into the four PNGs.
-TEST_F(Bench, PlotScriptWritesThePngs) {
+TEST_F(BenchCommandTest, PlotScriptWritesThePngs) {
     const std::string python = bxbench::plot_python();
     if (python.empty()) GTEST_SKIP() << "no python3 with matplotlib (python3, /usr/bin/python3, $BRIXEL_PYTHON)";
     const bxbench::BenchResult& base = result();

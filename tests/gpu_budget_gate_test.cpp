@@ -12,7 +12,7 @@
 
 using bxpass::Baked;
 using bxpass::baked;
-using bxpass::bench_desc;
+using bxpass::passes_context_desc;
 using bxpass::brick_entries;
 using bxpass::BrickRef;
 using bxpass::check_tree;
@@ -33,12 +33,12 @@ TEST_F(PassesOther, BrickBudgetDefersAndLaterUpdatesFinish) {
     const Baked& ref = baked("boxes");
     size_t total = brick_entries(ref.map).size();
     ASSERT_GT(total, 600u);
-    bxt::BenchDesc d = bench_desc();
+    bxt::TestContextDesc d = passes_context_desc();
     d.max_bricks = 256;
-    bxt::Bench bench(d);
-    bench.add_instance(world_xyz(s), s.idx);
-    bx_update_stats first = bench.update();
-    std::vector<uint32_t> map1 = bench.voxel_map();
+    bxt::TestContext context(d);
+    context.add_instance(world_xyz(s), s.idx);
+    bx_update_stats first = context.update();
+    std::vector<uint32_t> map1 = context.voxel_map();
     EXPECT_GT(first.allocation_failures, 0u);
     EXPECT_EQ(first.references_deferred, 0u);
     EXPECT_LE(brick_entries(map1).size(), 256u);
@@ -50,19 +50,19 @@ TEST_F(PassesOther, BrickBudgetDefersAndLaterUpdatesFinish) {
     bx_update_stats last = first;
     const uint32_t limit = uint32_t((total + 255) / 256) + 2;
     while ((last.allocation_failures || last.references_deferred) && updates < limit) {
-        last = bench.update();
+        last = context.update();
         ++updates;
     }
     EXPECT_EQ(last.allocation_failures, 0u) << "still deferred after " << updates << " updates";
     EXPECT_LE(updates, uint32_t((total + 255) / 256) + 1);
-    std::vector<uint32_t> map = bench.voxel_map();
-    std::vector<uint8_t> atlas = bench.atlas();
+    std::vector<uint32_t> map = context.voxel_map();
+    std::vector<uint8_t> atlas = context.atlas();
     EXPECT_EQ(count_entries(map, BX_VOXEL_UNBUILT), 0u);
     EXPECT_EQ(last.bricks_in_use, total);
     std::set<uint32_t> ids;
     for (const BrickRef& r : brick_entries(map)) EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick;
-    expect_same_content(map, bench.view(map, atlas), ref.map, ref.view(), false);
-    check_tree(map, bench.brick_aabbs(), bench.tree());
+    expect_same_content(map, context.view(map, atlas), ref.map, ref.view(), false);
+    check_tree(map, context.brick_aabbs(), context.tree());
 }
 
 // A too-small atlas: allocation failures are reported, the bricks that were built are valid, unique and
@@ -71,13 +71,13 @@ TEST_F(PassesOther, TooSmallAtlasFailsCleanly) {
     TestScene s = make_scene("boxes");
     const Baked& ref = baked("boxes");
     size_t total = brick_entries(ref.map).size();
-    bxt::BenchDesc d = bench_desc();
+    bxt::TestContextDesc d = passes_context_desc();
     d.atlas_capacity = uint32_t(total / 3);
-    bxt::Bench bench(d);
-    bench.add_instance(world_xyz(s), s.idx);
-    bx_update_stats st = bench.update();
-    std::vector<uint32_t> map = bench.voxel_map();
-    std::vector<uint8_t> atlas = bench.atlas();
+    bxt::TestContext context(d);
+    context.add_instance(world_xyz(s), s.idx);
+    bx_update_stats st = context.update();
+    std::vector<uint32_t> map = context.voxel_map();
+    std::vector<uint8_t> atlas = context.atlas();
     std::vector<BrickRef> bricks = brick_entries(map);
     EXPECT_GT(st.allocation_failures, 0u);
     EXPECT_EQ(bricks.size(), d.atlas_capacity) << "the atlas fills up completely";
@@ -93,13 +93,13 @@ TEST_F(PassesOther, TooSmallAtlasFailsCleanly) {
         if (map[v] == BX_VOXEL_UNBUILT) {
             EXPECT_TRUE(bxc::is_brick(ref.map[v])) << "voxel " << v << " has no surface";
         }
-    expect_same_content(map, bench.view(map, atlas), ref.map, ref.view(), true);
-    check_tree(map, bench.brick_aabbs(), bench.tree());
+    expect_same_content(map, context.view(map, atlas), ref.map, ref.view(), true);
+    check_tree(map, context.brick_aabbs(), context.tree());
     // The atlas is still full: the next update retries, fails the same way and corrupts nothing.
-    bx_update_stats again = bench.update();
+    bx_update_stats again = context.update();
     EXPECT_EQ(again.allocation_failures, st.allocation_failures);
-    EXPECT_EQ(bench.voxel_map(), map);
-    EXPECT_EQ(bench.atlas(), atlas);
+    EXPECT_EQ(context.voxel_map(), map);
+    EXPECT_EQ(context.atlas(), atlas);
 }
 
 // Deferred work is resumed without any readback: updates that never read the stats finish a bake over
@@ -109,23 +109,23 @@ TEST_F(PassesOther, PendingWorkIsDecidedOnTheGpuWithoutReadback) {
     TestScene s = make_scene("boxes");
     const Baked& ref = baked("boxes");
     size_t total = brick_entries(ref.map).size();
-    bxt::BenchDesc d = bench_desc();
+    bxt::TestContextDesc d = passes_context_desc();
     d.max_bricks = 256;
-    bxt::Bench bench(d);
-    bench.add_instance(world_xyz(s), s.idx);
+    bxt::TestContext context(d);
+    context.add_instance(world_xyz(s), s.idx);
     const uint32_t updates = uint32_t((total + 255) / 256) + 1;
-    for (uint32_t u = 0; u < updates; ++u) bench.update_no_stats();
-    std::vector<uint32_t> map = bench.voxel_map();
-    std::vector<uint8_t> atlas = bench.atlas();
+    for (uint32_t u = 0; u < updates; ++u) context.update_no_stats();
+    std::vector<uint32_t> map = context.voxel_map();
+    std::vector<uint8_t> atlas = context.atlas();
     EXPECT_EQ(count_entries(map, BX_VOXEL_UNBUILT), 0u) << "unfinished after " << updates << " updates";
-    expect_same_content(map, bench.view(map, atlas), ref.map, ref.view(), false);
-    bench.update_no_stats();  // the previous update left nothing: the gate closes
-    bx_update_stats st = bench.stats();
+    expect_same_content(map, context.view(map, atlas), ref.map, ref.view(), false);
+    context.update_no_stats();  // the previous update left nothing: the gate closes
+    bx_update_stats st = context.stats();
     EXPECT_EQ(st.triangles, 0u) << "a closed gate voxelizes nothing";
     EXPECT_EQ(st.bricks_allocated, 0u);
     EXPECT_EQ(st.bricks_in_use, total);
-    EXPECT_EQ(bench.voxel_map(), map);
-    EXPECT_EQ(bench.atlas(), atlas);
+    EXPECT_EQ(context.voxel_map(), map);
+    EXPECT_EQ(context.atlas(), atlas);
 }
 
 // Atlas exhausted, then freed: with two instances and an atlas too small for both, the update reports
@@ -136,24 +136,24 @@ TEST_F(PassesOther, AtlasExhaustedThenFreedFinishesTheBake) {
     const Baked& ref = baked("boxes");
     size_t total = brick_entries(ref.map).size();
     const double shift[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 5.0 * kVoxel};  // a copy 5 voxels up
-    bxt::BenchDesc d = bench_desc();
+    bxt::TestContextDesc d = passes_context_desc();
     d.atlas_capacity = uint32_t(total + total / 2);  // room for one copy and a half
-    bxt::Bench bench(d);
-    bench.add_instance(world_xyz(s), s.idx);
-    bx_instance_id copy = bench.add_instance(world_xyz(s), s.idx, shift);
-    bx_update_stats st = bench.update();
+    bxt::TestContext context(d);
+    context.add_instance(world_xyz(s), s.idx);
+    bx_instance_id copy = context.add_instance(world_xyz(s), s.idx, shift);
+    bx_update_stats st = context.update();
     EXPECT_GT(st.allocation_failures, 0u) << "the atlas is exhausted";
     EXPECT_EQ(st.bricks_in_use, d.atlas_capacity);
-    ASSERT_EQ(bx_instance_destroy(bench.ctx(), copy), BX_OK);
-    bench.bake(4, &st);
-    std::vector<uint32_t> map = bench.voxel_map();
-    std::vector<uint8_t> atlas = bench.atlas();
+    ASSERT_EQ(bx_instance_destroy(context.ctx(), copy), BX_OK);
+    context.bake(4, &st);
+    std::vector<uint32_t> map = context.voxel_map();
+    std::vector<uint8_t> atlas = context.atlas();
     EXPECT_EQ(st.allocation_failures, 0u);
     EXPECT_EQ(count_entries(map, BX_VOXEL_UNBUILT), 0u);
     EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
     std::set<uint32_t> ids;
     for (const BrickRef& r : brick_entries(map)) EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick;
-    expect_same_content(map, bench.view(map, atlas), ref.map, ref.view(), false);
+    expect_same_content(map, context.view(map, atlas), ref.map, ref.view(), false);
 }
 
 }  // namespace

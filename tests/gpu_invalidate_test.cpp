@@ -12,7 +12,7 @@
 
 using bxpass::Baked;
 using bxpass::baked;
-using bxpass::bench_desc;
+using bxpass::passes_context_desc;
 using bxpass::brick_entries;
 using bxpass::BrickRef;
 using bxpass::check_tree;
@@ -33,43 +33,44 @@ TEST_F(PassesOther, DynamicInstanceMovesAndExpires) {
     TestScene s = make_scene("boxes");
     TestScene t = make_scene("triangle");
     const Baked& ref_static = baked("boxes");
-    bxt::BenchDesc d = bench_desc();
+    bxt::TestContextDesc d = passes_context_desc();
     d.cascade_flags = BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC;
-    bxt::Bench bench(d);
-    bench.add_instance(world_xyz(s), s.idx);
-    bench.bake(4);
+    bxt::TestContext context(d);
+    context.add_instance(world_xyz(s), s.idx);
+    context.bake(4);
     for (int frame = 0; frame < 3; ++frame) {
         const double step = 2.5 * frame * kVoxel;  // the dynamic triangle moves 2.5 voxels per frame
         const double move[12] = {1, 0, 0, step, 0, 1, 0, 0.5 * step, 0, 0, 1, 0};
-        bx_instance_id dyn = bench.add_instance(world_xyz(t), t.idx, move, 0, BX_INSTANCE_DYNAMIC);
-        bench.update();
-        EXPECT_EQ(bx_instance_destroy(bench.ctx(), dyn), BX_ERROR_UNKNOWN_ID) << "a dynamic instance lasts one update";
-        std::vector<uint32_t> map = bench.voxel_map();
-        std::vector<uint8_t> atlas = bench.atlas();
-        bxt::Bench ref(bench_desc());
+        bx_instance_id dyn = context.add_instance(world_xyz(t), t.idx, move, 0, BX_INSTANCE_DYNAMIC);
+        context.update();
+        EXPECT_EQ(bx_instance_destroy(context.ctx(), dyn), BX_ERROR_UNKNOWN_ID)
+            << "a dynamic instance lasts one update";
+        std::vector<uint32_t> map = context.voxel_map();
+        std::vector<uint8_t> atlas = context.atlas();
+        bxt::TestContext ref(passes_context_desc());
         ref.add_instance(world_xyz(s), s.idx);
         ref.add_instance(world_xyz(t), t.idx, move);
         ref.bake(4);
         std::vector<uint32_t> ref_map = ref.voxel_map();
         std::vector<uint8_t> ref_atlas = ref.atlas();
         SCOPED_TRACE("frame " + std::to_string(frame));
-        expect_same_content(map, bench.view(map, atlas), ref_map, ref.view(ref_map, ref_atlas), false);
-        bx_update_stats st = bench.stats();
+        expect_same_content(map, context.view(map, atlas), ref_map, ref.view(ref_map, ref_atlas), false);
+        bx_update_stats st = context.stats();
         EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
     }
-    bench.update();  // no dynamic instance this time
-    std::vector<uint32_t> map = bench.voxel_map();
-    std::vector<uint8_t> atlas = bench.atlas();
-    expect_same_content(map, bench.view(map, atlas), ref_static.map, ref_static.view(), false);
-    check_tree(map, bench.brick_aabbs(), bench.tree());
+    context.update();  // no dynamic instance this time
+    std::vector<uint32_t> map = context.voxel_map();
+    std::vector<uint8_t> atlas = context.atlas();
+    expect_same_content(map, context.view(map, atlas), ref_static.map, ref_static.view(), false);
+    check_tree(map, context.brick_aabbs(), context.tree());
 }
 
 // A cascade that holds static instances only ignores dynamic ones (and the other way round).
 TEST_F(PassesOther, CascadesHoldOnlyTheirKindOfInstance) {
     TestScene s = make_scene("boxes");
     const Baked& ref_static = baked("boxes");
-    bxt::BenchDesc d = bench_desc();
-    bxt::Bench static_only(d);
+    bxt::TestContextDesc d = passes_context_desc();
+    bxt::TestContext static_only(d);
     static_only.add_instance(world_xyz(s), s.idx);
     static_only.add_instance(world_xyz(s), s.idx, nullptr, 0, BX_INSTANCE_DYNAMIC);
     static_only.bake(4);
@@ -77,7 +78,7 @@ TEST_F(PassesOther, CascadesHoldOnlyTheirKindOfInstance) {
     std::vector<uint8_t> atlas = static_only.atlas();
     expect_same_content(map, static_only.view(map, atlas), ref_static.map, ref_static.view(), false);
     d.cascade_flags = BX_CASCADE_DYNAMIC;
-    bxt::Bench dynamic_only(d);
+    bxt::TestContext dynamic_only(d);
     dynamic_only.add_instance(world_xyz(s), s.idx);
     dynamic_only.bake(4);
     EXPECT_TRUE(brick_entries(dynamic_only.voxel_map()).empty()) << "a dynamic-only cascade ignores static instances";
@@ -101,13 +102,13 @@ TEST_F(PassesOther, ScrollingMatchesAFreshBakeAtTheNewCentre) {
                                        -30, 30, zp(-30, 30), xp(-30, -30), -30, -30, xp(30, -30), 30, -30,
                                        xp(30, 30), 30, 30, xp(-30, 30), -30, 30};
     const std::vector<uint32_t> plane_idx = {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
-    bxt::BenchDesc big = bench_desc();  // the planes need ~8300 bricks
+    bxt::TestContextDesc big = passes_context_desc();  // the planes need ~8300 bricks
     big.max_bricks = 16384;
     big.atlas_capacity = 16384;
-    bxt::Bench bench(big);
-    bench.add_instance(xyz, s.idx);
-    bench.add_instance(planes, plane_idx);
-    bench.bake(4);
+    bxt::TestContext context(big);
+    context.add_instance(xyz, s.idx);
+    context.add_instance(planes, plane_idx);
+    context.bake(4);
     const int moves[][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1},
                             {5, -3, 2}, {100, 0, 0}, {-100, 0, 0}};
     int at[3] = {0, 0, 0};  // grid position in voxels from the first centre
@@ -116,30 +117,30 @@ TEST_F(PassesOther, ScrollingMatchesAFreshBakeAtTheNewCentre) {
         SCOPED_TRACE("grid moved to (" + std::to_string(at[0]) + ", " + std::to_string(at[1]) + ", " +
                      std::to_string(at[2]) + ") voxels");
         const float center[3] = {at[0] * kVoxel, at[1] * kVoxel, at[2] * kVoxel};
-        ASSERT_EQ(bx_set_center(bench.ctx(), center), BX_OK);
-        bx_update_stats st = bench.update();
+        ASSERT_EQ(bx_set_center(context.ctx(), center), BX_OK);
+        bx_update_stats st = context.update();
         EXPECT_EQ(st.allocation_failures, 0u);
-        std::vector<uint32_t> map = bench.voxel_map();
-        std::vector<uint8_t> atlas = bench.atlas();
+        std::vector<uint32_t> map = context.voxel_map();
+        std::vector<uint8_t> atlas = context.atlas();
         EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
         std::set<uint32_t> ids;
         for (const BrickRef& r : brick_entries(map)) EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick;
-        bxt::Bench jump(big);  // created at the first centre, moved in one jump before its bake
+        bxt::TestContext jump(big);  // created at the first centre, moved in one jump before its bake
         ASSERT_EQ(bx_set_center(jump.ctx(), center), BX_OK);
         jump.add_instance(xyz, s.idx);
         jump.add_instance(planes, plane_idx);
         jump.bake(4);
         std::vector<uint32_t> jmap = jump.voxel_map();
         std::vector<uint8_t> jatlas = jump.atlas();
-        expect_same_content(map, bench.view(map, atlas), jmap, jump.view(jmap, jatlas), false);
-        bx_cascade_info info = bench.info();
+        expect_same_content(map, context.view(map, atlas), jmap, jump.view(jmap, jatlas), false);
+        bx_cascade_info info = context.info();
         if (!brick_entries(map).empty())
-            check_tree(map, bench.brick_aabbs(), bench.tree(),
+            check_tree(map, context.brick_aabbs(), context.tree(),
                        glm::uvec3(info.voxel_offset.x, info.voxel_offset.y, info.voxel_offset.z));
         // Trace against a context baked at the new centre in its own frame.
-        bxt::BenchDesc d = big;
+        bxt::TestContextDesc d = big;
         for (int i = 0; i < 3; ++i) d.center[i] = center[i];
-        bxt::Bench direct(d);
+        bxt::TestContext direct(d);
         direct.add_instance(xyz, s.idx);
         direct.add_instance(planes, plane_idx);
         direct.bake(4);
@@ -152,7 +153,7 @@ TEST_F(PassesOther, ScrollingMatchesAFreshBakeAtTheNewCentre) {
             r.t_max = 15.0f;
             rays.push_back(r);
         }
-        std::vector<bx_hit> a = bench.trace(rays), b = direct.trace(rays);
+        std::vector<bx_hit> a = context.trace(rays), b = direct.trace(rays);
         size_t both = 0, differ = 0;
         for (size_t k = 0; k < rays.size(); ++k) {
             if ((a[k].t >= 0) != (b[k].t >= 0)) ++differ;
@@ -178,64 +179,64 @@ TEST_F(PassesOther, CreateAndDeleteInvalidateOnlyWhatTheyTouch) {
     const Baked& ref_a = baked("boxes");
     const double shift[12] = {1, 0, 0, 3.5 * kVoxel, 0, 1, 0, 2.25 * kVoxel, 0, 0, 1, 1.75 * kVoxel};
     // Reference: a fresh context that sees both instances before its first update.
-    bxt::Bench ref_ab(bench_desc());
+    bxt::TestContext ref_ab(passes_context_desc());
     ref_ab.add_instance(world_xyz(s), s.idx);
     ref_ab.add_instance(world_xyz(s), s.idx, shift);
     ref_ab.bake(4);
     std::vector<uint32_t> map_ab = ref_ab.voxel_map();
     std::vector<uint8_t> atlas_ab = ref_ab.atlas();
 
-    bxt::Bench bench(bench_desc());
-    bench.add_instance(world_xyz(s), s.idx);
-    bench.bake(4);
-    size_t bricks_a = brick_entries(bench.voxel_map()).size();
-    bx_instance_id b = bench.add_instance(world_xyz(s), s.idx, shift);
-    bx_update_stats st = bench.update();
-    std::vector<uint32_t> map = bench.voxel_map();
-    std::vector<uint8_t> atlas = bench.atlas();
+    bxt::TestContext context(passes_context_desc());
+    context.add_instance(world_xyz(s), s.idx);
+    context.bake(4);
+    size_t bricks_a = brick_entries(context.voxel_map()).size();
+    bx_instance_id b = context.add_instance(world_xyz(s), s.idx, shift);
+    bx_update_stats st = context.update();
+    std::vector<uint32_t> map = context.voxel_map();
+    std::vector<uint8_t> atlas = context.atlas();
     EXPECT_GT(st.bricks_invalidated, 0u) << "voxels under the new instance were rebuilt";
     EXPECT_LT(st.bricks_invalidated, bricks_a) << "voxels far from it stayed cached";
     EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
     std::set<uint32_t> ids;
     for (const BrickRef& r : brick_entries(map)) EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick;
-    expect_same_content(map, bench.view(map, atlas), map_ab, ref_ab.view(map_ab, atlas_ab), false);
-    check_tree(map, bench.brick_aabbs(), bench.tree());
+    expect_same_content(map, context.view(map, atlas), map_ab, ref_ab.view(map_ab, atlas_ab), false);
+    check_tree(map, context.brick_aabbs(), context.tree());
 
-    ASSERT_EQ(bx_instance_destroy(bench.ctx(), b), BX_OK);
-    EXPECT_EQ(bx_instance_destroy(bench.ctx(), b), BX_ERROR_UNKNOWN_ID) << "deleted twice";
-    st = bench.update();
-    map = bench.voxel_map();
-    atlas = bench.atlas();
+    ASSERT_EQ(bx_instance_destroy(context.ctx(), b), BX_OK);
+    EXPECT_EQ(bx_instance_destroy(context.ctx(), b), BX_ERROR_UNKNOWN_ID) << "deleted twice";
+    st = context.update();
+    map = context.voxel_map();
+    atlas = context.atlas();
     EXPECT_GT(st.bricks_invalidated, 0u);
     EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
-    expect_same_content(map, bench.view(map, atlas), ref_a.map, ref_a.view(), false);
-    check_tree(map, bench.brick_aabbs(), bench.tree());
+    expect_same_content(map, context.view(map, atlas), ref_a.map, ref_a.view(), false);
+    check_tree(map, context.brick_aabbs(), context.tree());
 }
 
 // Caching: an update without changes leaves everything bit-identical; destroying the instance and updating
 // empties the cascade.
 TEST_F(PassesOther, UnchangedUpdateKeepsEverythingAndDestroyEmpties) {
     TestScene s = make_scene("triangle");
-    bxt::Bench bench(bench_desc());
-    bx_instance_id id = bench.add_instance(world_xyz(s), s.idx);
-    bx_update_stats st = bench.update();
+    bxt::TestContext context(passes_context_desc());
+    bx_instance_id id = context.add_instance(world_xyz(s), s.idx);
+    bx_update_stats st = context.update();
     ASSERT_EQ(st.allocation_failures, 0u);
-    std::vector<uint32_t> map = bench.voxel_map(), boxes = bench.brick_aabbs(), tree = bench.tree();
-    std::vector<uint8_t> atlas = bench.atlas();
+    std::vector<uint32_t> map = context.voxel_map(), boxes = context.brick_aabbs(), tree = context.tree();
+    std::vector<uint8_t> atlas = context.atlas();
     ASSERT_GT(brick_entries(map).size(), 0u);
-    bx_update_stats st2 = bench.update();
-    EXPECT_EQ(bench.voxel_map(), map);
-    EXPECT_EQ(bench.atlas(), atlas);
-    EXPECT_EQ(bench.brick_aabbs(), boxes);
-    EXPECT_EQ(bench.tree(), tree);
+    bx_update_stats st2 = context.update();
+    EXPECT_EQ(context.voxel_map(), map);
+    EXPECT_EQ(context.atlas(), atlas);
+    EXPECT_EQ(context.brick_aabbs(), boxes);
+    EXPECT_EQ(context.tree(), tree);
     EXPECT_EQ(st2.bricks_in_use, st.bricks_in_use);
     EXPECT_EQ(st2.bricks_allocated, 0u) << "nothing was left to build";
-    ASSERT_EQ(bx_instance_destroy(bench.ctx(), id), BX_OK);
-    bx_update_stats st3 = bench.update();
-    std::vector<uint32_t> empty_map = bench.voxel_map();
+    ASSERT_EQ(bx_instance_destroy(context.ctx(), id), BX_OK);
+    bx_update_stats st3 = context.update();
+    std::vector<uint32_t> empty_map = context.voxel_map();
     EXPECT_EQ(count_entries(empty_map, BX_VOXEL_EMPTY), size_t(BX_CASCADE_VOXELS));
     EXPECT_EQ(st3.bricks_in_use, 0u);
-    std::vector<uint32_t> t = bench.tree();
+    std::vector<uint32_t> t = context.tree();
     EXPECT_EQ(t[2 * BX_TREE_ROOT], BX_AABB_EMPTY);
 }
 

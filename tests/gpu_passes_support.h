@@ -131,8 +131,8 @@ inline int expected_side(const TestScene& s, glm::dvec3 p) {
     return 1;
 }
 
-inline bxt::BenchDesc bench_desc() {
-    bxt::BenchDesc d;
+inline bxt::TestContextDesc passes_context_desc() {
+    bxt::TestContextDesc d;
     d.voxel_size = kVoxel;
     d.max_triangles = 4096;
     d.max_references = 1u << 18;
@@ -162,7 +162,7 @@ inline size_t count_entries(const std::vector<uint32_t>& map, uint32_t value) {
 struct Baked {
     TestScene scene;
     bxc::Scene world;
-    std::unique_ptr<bxt::Bench> bench;
+    std::unique_ptr<bxt::TestContext> context;
     std::vector<uint32_t> map, boxes, tree;
     std::vector<uint8_t> atlas;
     bx_update_stats stats{};
@@ -172,24 +172,24 @@ struct Baked {
         bxc::FieldView f;
         f.voxel_map = map.data();
         f.atlas = atlas.data();
-        for (int k = 0; k < 3; ++k) f.atlas_bricks[k] = bench->resources().atlas_bricks[k];
+        for (int k = 0; k < 3; ++k) f.atlas_bricks[k] = context->resources().atlas_bricks[k];
         f.grid = grid;
         return f;
     }
 };
 
-inline std::unique_ptr<Baked> bake_scene(const TestScene& s, const bxt::BenchDesc& desc, uint32_t max_updates) {
+inline std::unique_ptr<Baked> bake_scene(const TestScene& s, const bxt::TestContextDesc& desc, uint32_t max_updates) {
     auto b = std::make_unique<Baked>();
     b->scene = s;
     b->world = world_scene(s);
-    b->bench = std::make_unique<bxt::Bench>(desc);
-    b->bench->add_instance(world_xyz(s), s.idx);
-    b->updates = b->bench->bake(max_updates, &b->stats);
-    b->map = b->bench->voxel_map();
-    b->atlas = b->bench->atlas();
-    b->boxes = b->bench->brick_aabbs();
-    b->tree = b->bench->tree();
-    b->grid = bxc::grid_from_info(b->bench->info());
+    b->context = std::make_unique<bxt::TestContext>(desc);
+    b->context->add_instance(world_xyz(s), s.idx);
+    b->updates = b->context->bake(max_updates, &b->stats);
+    b->map = b->context->voxel_map();
+    b->atlas = b->context->atlas();
+    b->boxes = b->context->brick_aabbs();
+    b->tree = b->context->tree();
+    b->grid = bxc::grid_from_info(b->context->info());
     return b;
 }
 
@@ -202,7 +202,7 @@ inline std::map<std::string, std::unique_ptr<Baked>>& cache() {
 inline const Baked& baked(const std::string& name) {
     auto& c = cache();
     auto it = c.find(name);
-    if (it == c.end()) it = c.emplace(name, bake_scene(make_scene(name), bench_desc(), 1)).first;
+    if (it == c.end()) it = c.emplace(name, bake_scene(make_scene(name), passes_context_desc(), 1)).first;
     return *it->second;
 }
 

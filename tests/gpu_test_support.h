@@ -1,7 +1,7 @@
 // gpu_test_support.h - what every GPU suite shares (gpu_passes_test, hard_cases_test, conformance_test,
 // robustness_test, bench_test): the one test environment, which gives the whole binary one backend (by
-// default a Vulkan headless device with validation on), the main() that installs it, and a Bench: a
-// context built by hand (budgets, atlas size, centre chosen by the test), instances from raw vertex /
+// default a Vulkan headless device with validation on), the main() that installs it, and a TestContext:
+// a context built by hand (budgets, atlas size, centre chosen by the test), instances from raw vertex /
 // index arrays with any transform, updates, and every read-back the tests look at (voxel map, atlas,
 // brick boxes, tree, stats, trace).
 //
@@ -111,7 +111,7 @@ inline bool same_box(const Box& a, const Box& b) {
     return true;
 }
 
-struct BenchDesc {
+struct TestContextDesc {
     float center[3] = {0, 0, 0};
     float voxel_size = 1.0f;
     uint32_t max_triangles = 1u << 16;
@@ -124,9 +124,9 @@ struct BenchDesc {
 };
 
 // One context with one static cascade on the shared device.
-class Bench {
+class TestContext {
 public:
-    explicit Bench(const BenchDesc& d) : host_(gpu()->host()), be_(*host_.backend) {
+    explicit TestContext(const TestContextDesc& d) : host_(gpu()->host()), be_(*host_.backend) {
         bx_context_desc desc;
         bx_context_desc_defaults(&desc);
         desc.backend = host_.backend;
@@ -150,12 +150,12 @@ public:
         check(bx_get_cascade_info(ctx_, 0, &info_), "bx_get_cascade_info", ctx_);
         capacity_ = d.atlas_capacity;
     }
-    ~Bench() {
+    ~TestContext() {
         bx_context_destroy(ctx_);
         for (bx_resource b : buffers_) be_.destroy_resource(be_.user, b);
     }
-    Bench(const Bench&) = delete;
-    Bench& operator=(const Bench&) = delete;
+    TestContext(const TestContext&) = delete;
+    TestContext& operator=(const TestContext&) = delete;
 
     bx_context* ctx() { return ctx_; }
     uint32_t capacity() const { return capacity_; }

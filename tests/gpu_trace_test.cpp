@@ -11,7 +11,7 @@
 #include "brixel_conformance/random.h"
 #include "gpu_passes_support.h"
 
-using bxpass::bench_desc;
+using bxpass::passes_context_desc;
 using bxpass::count_entries;
 using bxpass::kVoxel;
 using bxpass::make_scene;
@@ -40,12 +40,12 @@ std::vector<bx_ray> box_face_rays(const TestScene& s) {
 }
 
 // Scene s in two nested cascades (voxels of 0.25 and 0.5 world units), nothing updated yet.
-std::unique_ptr<bxt::Bench> two_cascade_bench(const TestScene& s) {
-    bxt::BenchDesc d = bench_desc();
+std::unique_ptr<bxt::TestContext> two_cascade_context(const TestScene& s) {
+    bxt::TestContextDesc d = passes_context_desc();
     d.cascade_count = 2;
-    auto bench = std::make_unique<bxt::Bench>(d);
-    bench->add_instance(world_xyz(s), s.idx);
-    return bench;
+    auto context = std::make_unique<bxt::TestContext>(d);
+    context->add_instance(world_xyz(s), s.idx);
+    return context;
 }
 
 // Time slicing: a cascade left out of an update keeps its voxels unbuilt, and tracing falls back to the
@@ -54,16 +54,16 @@ std::unique_ptr<bxt::Bench> two_cascade_bench(const TestScene& s) {
 // fine cascade is updated, the hits come from it.
 TEST_F(PassesOther, LeftOutCascadesFallBackToCoarserOnes) {
     TestScene s = make_scene("boxes");
-    std::unique_ptr<bxt::Bench> two = two_cascade_bench(s);
-    bxt::Bench& bench = *two;
+    std::unique_ptr<bxt::TestContext> two = two_cascade_context(s);
+    bxt::TestContext& context = *two;
     // No ray passes within 2 coarse brixels of an edge (where the coarse field cannot promise a hit).
     std::vector<bx_ray> rays = box_face_rays(s);
-    bench.update_mask(2u);  // the coarse cascade only
-    std::vector<uint32_t> fine = bench.voxel_map();
+    context.update_mask(2u);  // the coarse cascade only
+    std::vector<uint32_t> fine = context.voxel_map();
     EXPECT_EQ(count_entries(fine, BX_VOXEL_UNBUILT), BX_CASCADE_VOXELS) << "the fine cascade was left out";
-    std::vector<bx_hit> coarse_hits = bench.trace(rays);
-    bench.update_mask(1u);  // now the fine one
-    std::vector<bx_hit> fine_hits = bench.trace(rays);
+    std::vector<bx_hit> coarse_hits = context.trace(rays);
+    context.update_mask(1u);  // now the fine one
+    std::vector<bx_hit> fine_hits = context.trace(rays);
     size_t hits = 0, from_fine = 0;
     for (size_t k = 0; k < rays.size(); ++k) {
         EXPECT_EQ(coarse_hits[k].t >= 0, fine_hits[k].t >= 0) << "ray " << k;
@@ -84,8 +84,8 @@ TEST_F(PassesOther, LeftOutCascadesFallBackToCoarserOnes) {
 // random rays through the grid.
 TEST_F(PassesOther, WavefrontTraceGivesTheOnePassHitsBitForBit) {
     TestScene s = make_scene("boxes");
-    std::unique_ptr<bxt::Bench> two = two_cascade_bench(s);
-    bxt::Bench& bench = *two;
+    std::unique_ptr<bxt::TestContext> two = two_cascade_context(s);
+    bxt::TestContext& context = *two;
     std::vector<bx_ray> rays = box_face_rays(s);
     bxc::Rng rng(7);
     for (int k = 0; k < 3000; ++k) {
@@ -101,11 +101,11 @@ TEST_F(PassesOther, WavefrontTraceGivesTheOnePassHitsBitForBit) {
     }
     auto same = [](const bx_hit& a, const bx_hit& b) { return std::memcmp(&a, &b, sizeof a) == 0; };
     for (int phase = 0; phase < 2; ++phase) {
-        bench.update_mask(phase == 0 ? 2u : 1u);  // the coarse cascade only, then the fine one too
+        context.update_mask(phase == 0 ? 2u : 1u);  // the coarse cascade only, then the fine one too
         for (uint32_t max_iterations : {1024u, 40u, 17u}) {
             SCOPED_TRACE("phase " + std::to_string(phase) + ", max_iterations " + std::to_string(max_iterations));
-            std::vector<bx_hit> one = bench.trace(rays, max_iterations, false);
-            std::vector<bx_hit> wave = bench.trace(rays, max_iterations, true);
+            std::vector<bx_hit> one = context.trace(rays, max_iterations, false);
+            std::vector<bx_hit> wave = context.trace(rays, max_iterations, true);
             size_t differ = 0, hits = 0, third_pass = 0;
             for (size_t k = 0; k < rays.size(); ++k) {
                 if (!same(one[k], wave[k]) && ++differ <= 5)

@@ -13,7 +13,7 @@
 using bxpass::all_voxels;
 using bxpass::Baked;
 using bxpass::baked;
-using bxpass::bench_desc;
+using bxpass::passes_context_desc;
 using bxpass::brick_entries;
 using bxpass::BrickRef;
 using bxpass::check_tree;
@@ -68,7 +68,7 @@ TEST_P(Passes, StatsMatchVoxelMapAndBrickIdsAreUnique) {
     EXPECT_EQ(b.stats.references, all.triangles.size());
     std::set<uint32_t> ids;
     for (const BrickRef& r : bricks) {
-        EXPECT_LT(r.brick, b.bench->capacity()) << "voxel " << r.voxel;
+        EXPECT_LT(r.brick, b.context->capacity()) << "voxel " << r.voxel;
         EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick << " owned twice (voxel " << r.voxel << ")";
     }
 }
@@ -79,20 +79,20 @@ TEST_F(PassesOther, SpheresStatsAndTreeConsistent) {
     bxc::Scene scene = bxc::make_procedural("spheres");
     bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.0f);
     std::vector<uint32_t> touched = bxc::touched_voxels(scene, fit.grid);
-    bxt::BenchDesc d;
+    bxt::TestContextDesc d;
     for (int k = 0; k < 3; ++k) d.center[k] = fit.center[k];
     d.voxel_size = fit.voxel_size;
     d.max_triangles = uint32_t(scene.triangle_count());
     d.max_references = 1u << 20;
     d.max_bricks = uint32_t(2 * touched.size() + 256);
     d.atlas_capacity = uint32_t(2 * touched.size() + 256);
-    bxt::Bench bench(d);
+    bxt::TestContext context(d);
     std::vector<float> xyz;
     for (const auto& p : scene.positions) xyz.insert(xyz.end(), {p.x, p.y, p.z});
-    bench.add_instance(xyz, scene.indices);
+    context.add_instance(xyz, scene.indices);
     bx_update_stats s{};
-    ASSERT_EQ(bench.bake(1, &s), 1u);
-    std::vector<uint32_t> map = bench.voxel_map();
+    ASSERT_EQ(context.bake(1, &s), 1u);
+    std::vector<uint32_t> map = context.voxel_map();
     std::vector<BrickRef> bricks = brick_entries(map);
     EXPECT_EQ(s.bricks_in_use, bricks.size());
     EXPECT_EQ(s.bricks_allocated - s.bricks_freed, bricks.size());
@@ -107,7 +107,7 @@ TEST_F(PassesOther, SpheresStatsAndTreeConsistent) {
     }
     EXPECT_EQ(dup, 0u) << "double-owned bricks";
     EXPECT_EQ(out, 0u) << "brick ids beyond the atlas";
-    check_tree(map, bench.brick_aabbs(), bench.tree());
+    check_tree(map, context.brick_aabbs(), context.tree());
 }
 
 // Large triangles: a triangle far larger than the grid (a tilted plane through it) keeps every reference
@@ -117,24 +117,24 @@ TEST_F(PassesOther, LargeTrianglesKeepEveryReference) {
     const std::vector<float> xyz = {0.9f, -30, -30, 2.1f, 30, -30, 1.7f, 30, 30, 1.1f, -30, 30,
                                     -30, -30, 2.0f, 30, -30, 3.5f, 30, 30, 2.9f, -30, 30, 1.4f};
     const std::vector<uint32_t> idx = {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
-    bxt::BenchDesc d = bench_desc();
+    bxt::TestContextDesc d = passes_context_desc();
     d.max_bricks = 16384;
     d.atlas_capacity = 16384;
-    bxt::Bench bench(d);
-    bench.add_instance(xyz, idx);
+    bxt::TestContext context(d);
+    context.add_instance(xyz, idx);
     bx_update_stats st;
-    bench.bake(4, &st);
+    context.bake(4, &st);
     bxc::Scene world;
     for (size_t i = 0; i < xyz.size(); i += 3) world.positions.push_back(glm::vec3(xyz[i], xyz[i + 1], xyz[i + 2]));
     world.indices = idx;
-    bx_cascade_info info = bench.info();
+    bx_cascade_info info = context.info();
     bxc::Grid grid;
     grid.grid_min = glm::vec3(info.grid_min.x, info.grid_min.y, info.grid_min.z);
     grid.voxel_size = info.voxel_size;
     bxc::VoxelTriangles all = bxc::bin_triangles(world, grid, all_voxels(), BX_GATHER_GROW_VOXELS);
     EXPECT_GT(all.triangles.size(), 10000u);
     EXPECT_EQ(st.references, all.triangles.size()) << "(triangle, voxel) references lost or invented";
-    EXPECT_EQ(brick_entries(bench.voxel_map()).size(), bxc::touched_voxels(world, grid).size());
+    EXPECT_EQ(brick_entries(context.voxel_map()).size(), bxc::touched_voxels(world, grid).size());
 }
 
 }  // namespace

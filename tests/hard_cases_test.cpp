@@ -49,11 +49,11 @@ std::vector<float> xyz_of(const bxc::Scene& s) {
     return out;
 }
 
-// A Bench sized for `scene` fitted as the conformance suite fits it; center_offset (world) is added to
-// the fitted centre (for scenes moved by their instance transform).
-bxt::BenchDesc desc_for(const bxc::Scene& scene, const bxc::CascadeFit& fit, glm::dvec3 center_offset = {}) {
+// A TestContext sized for `scene` fitted as the conformance suite fits it; center_offset (world) is added
+// to the fitted centre (for scenes moved by their instance transform).
+bxt::TestContextDesc desc_for(const bxc::Scene& scene, const bxc::CascadeFit& fit, glm::dvec3 center_offset = {}) {
     std::vector<uint32_t> touched = bxc::touched_voxels(scene, fit.grid);
-    bxt::BenchDesc d;
+    bxt::TestContextDesc d;
     for (int k = 0; k < 3; ++k) d.center[k] = float(double(fit.center[k]) + center_offset[k]);
     d.voxel_size = fit.voxel_size;
     d.max_triangles = uint32_t(scene.triangle_count() + 1024);
@@ -67,7 +67,7 @@ struct Readback {
     std::vector<uint32_t> map;
     std::vector<uint8_t> atlas;
 };
-Readback read(bxt::Bench& b) { return {b.voxel_map(), b.atlas()}; }
+Readback read(bxt::TestContext& b) { return {b.voxel_map(), b.atlas()}; }
 
 // Area-weighted random surface points (double).
 class SurfacePoints {
@@ -137,14 +137,14 @@ TEST_F(HardCases, DegenerateTrianglesMixedWithAGoodMesh) {
         added += 2;
     }
     bxc::CascadeFit fit = bxc::fit_cascade(good, 0.0f);
-    bxt::Bench bench(desc_for(mixed, fit));
-    bench.add_instance(xyz_of(mixed), mixed.indices);
+    bxt::TestContext context(desc_for(mixed, fit));
+    context.add_instance(xyz_of(mixed), mixed.indices);
     bx_update_stats st{};
-    ASSERT_EQ(bench.bake(4, &st), 1u);
+    ASSERT_EQ(context.bake(4, &st), 1u);
     EXPECT_EQ(st.bad_triangles, 0u) << "zero-area triangles are kept as segments, not bad";
     EXPECT_EQ(st.triangles, mixed.triangle_count());
-    Readback rb = read(bench);
-    bxc::FieldView view = bench.view(rb.map, rb.atlas);
+    Readback rb = read(context);
+    bxc::FieldView view = context.view(rb.map, rb.atlas);
     bxc::GroundTruth truth(good);
     uint64_t bad_ids = 0;
     bxc::Summary near = bxc::measure_distance_near(view, truth, &bad_ids);
@@ -159,7 +159,7 @@ TEST_F(HardCases, DegenerateTrianglesMixedWithAGoodMesh) {
     // clean rays, issue 2), so the segments must not flip the sides the tracer sees.
     std::vector<bx_ray> rays = bxc::make_rays(good, truth, view.grid, 4000, 7);
     std::vector<bxc::RayTruth> rt = bxc::classify_rays(truth, rays, view.grid);
-    bxc::RayMeasures rm = bxc::measure_rays(rays, rt, bench.trace(rays), view.grid);
+    bxc::RayMeasures rm = bxc::measure_rays(rays, rt, context.trace(rays), view.grid);
     print_rays("degenerate", rm);
     EXPECT_GE(rm.agreement, 0.995);
 }
@@ -202,18 +202,18 @@ TEST_F(HardCases, OutOfRangeIndicesAreSkippedAndCounted) {
     std::vector<uint32_t> idx = g.scene.indices;
     const uint32_t bad[][3] = {{n, 0, 1}, {0, n + 5, 1}, {0, 1, 0xFFFFFFFFu}, {n, n, n}, {2, 3, 2 * n}};
     for (const auto& t : bad) idx.insert(idx.end(), {t[0], t[1], t[2]});
-    bxt::Bench ref(desc_for(g.scene, g.fit)), bench(desc_for(g.scene, g.fit));
+    bxt::TestContext ref(desc_for(g.scene, g.fit)), context(desc_for(g.scene, g.fit));
     ref.add_instance(xyz_of(g.scene), g.scene.indices);
-    bench.add_instance(xyz_of(g.scene), idx);
+    context.add_instance(xyz_of(g.scene), idx);
     bx_update_stats sr{}, sb{};
     ASSERT_EQ(ref.bake(4, &sr), 1u);
-    ASSERT_EQ(bench.bake(4, &sb), 1u);
+    ASSERT_EQ(context.bake(4, &sb), 1u);
     EXPECT_EQ(sb.bad_triangles, 5u);
     EXPECT_EQ(sr.bad_triangles, 0u);
     EXPECT_EQ(sb.references, sr.references);
     EXPECT_EQ(sb.bricks_in_use, sr.bricks_in_use);
-    Readback a = read(bench), b = read(ref);
-    expect_same_field(a, bench.view(a.map, a.atlas), b, ref.view(b.map, b.atlas));
+    Readback a = read(context), b = read(ref);
+    expect_same_field(a, context.view(a.map, a.atlas), b, ref.view(b.map, b.atlas));
 }
 
 // A NaN (and an Inf) vertex: the triangles using it are skipped and counted; the rest bakes unchanged.
@@ -224,16 +224,16 @@ TEST_F(HardCases, NonFiniteVerticesAreSkippedAndCounted) {
     xyz.insert(xyz.end(), {std::nanf(""), 0.0f, 0.0f, 0.0f, INFINITY, 0.0f});
     std::vector<uint32_t> idx = g.scene.indices;
     idx.insert(idx.end(), {nan_v, 0, 1, 2, nan_v, 3, 4, 5, inf_v});
-    bxt::Bench ref(desc_for(g.scene, g.fit)), bench(desc_for(g.scene, g.fit));
+    bxt::TestContext ref(desc_for(g.scene, g.fit)), context(desc_for(g.scene, g.fit));
     ref.add_instance(xyz_of(g.scene), g.scene.indices);
-    bench.add_instance(xyz, idx);
+    context.add_instance(xyz, idx);
     bx_update_stats sr{}, sb{};
     ASSERT_EQ(ref.bake(4, &sr), 1u);
-    ASSERT_EQ(bench.bake(4, &sb), 1u);
+    ASSERT_EQ(context.bake(4, &sb), 1u);
     EXPECT_EQ(sb.bad_triangles, 3u);
     EXPECT_EQ(sb.bricks_in_use, sr.bricks_in_use);
-    Readback a = read(bench), b = read(ref);
-    expect_same_field(a, bench.view(a.map, a.atlas), b, ref.view(b.map, b.atlas));
+    Readback a = read(context), b = read(ref);
+    expect_same_field(a, context.view(a.map, a.atlas), b, ref.view(b.map, b.atlas));
 }
 
 // ---- Huge coordinates ----------------------------------------------------------------------------------
@@ -288,17 +288,17 @@ struct OffsetResult {
 // centred on the moved scene; measure in the untranslated frame (grid_min - offset, exact in float).
 OffsetResult bake_offset(const bxc::Scene& scene, const bxc::GroundTruth& truth, glm::dvec3 offset) {
     bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.0f);
-    bxt::Bench bench(desc_for(scene, fit, offset));
+    bxt::TestContext context(desc_for(scene, fit, offset));
     const double transform[12] = {1, 0, 0, offset.x, 0, 1, 0, offset.y, 0, 0, 1, offset.z};
-    bench.add_instance(xyz_of(scene), scene.indices, transform);
+    context.add_instance(xyz_of(scene), scene.indices, transform);
     OffsetResult out;
-    EXPECT_EQ(bench.bake(4, &out.stats), 1u);
-    Readback rb = read(bench);
-    bxc::FieldView view = bench.view(rb.map, rb.atlas);
+    EXPECT_EQ(context.bake(4, &out.stats), 1u);
+    Readback rb = read(context);
+    bxc::FieldView view = context.view(rb.map, rb.atlas);
     bxc::Grid local = view.grid;
     // The exact placement is frame_min + grid_origin * voxel_size (bx_cascade_info); grid_min is its float
     // rounding, which at 3e5 world units is coarser than a brixel.
-    bx_cascade_info info = bench.info();
+    bx_cascade_info info = context.info();
     const glm::dvec3 world_min = bxc::grid_from_info(info).exact_min();
     for (int k = 0; k < 3; ++k) {
         double exact = world_min[k] - offset[k];
@@ -313,7 +313,7 @@ OffsetResult bake_offset(const bxc::Scene& scene, const bxc::GroundTruth& truth,
     std::vector<bx_ray> world, local_rays;
     offset_rays(scene, truth, local, offset, 4000, 11, world, local_rays);
     std::vector<bxc::RayTruth> rt = bxc::classify_rays(truth, local_rays, local);
-    out.rays = bxc::measure_rays(local_rays, rt, bench.trace(world), local);
+    out.rays = bxc::measure_rays(local_rays, rt, context.trace(world), local);
     return out;
 }
 
