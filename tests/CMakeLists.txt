@@ -60,7 +60,7 @@ function(brixel_gpu_test name timeout)
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} RESOURCE_LOCK gpu LABELS gpu)
 endfunction()
 
-# The backend of every GPU suite that runs through the GPU test environment (bxt::GpuEnvironment in
+# The backend of every GPU suite that runs through the GPU test environment (bxtest::GpuEnvironment in
 # gpu_test_support.h): the Vulkan headless device by default. BRIXEL_TEST_EXTERNAL_HOST names the source
 # file(s) of an integrator's backend, defining bxc::GpuHost brixel_conformance_external_host();
 # BRIXEL_TEST_EXTERNAL_HOST_LIBRARIES what they link. Then each such suite is compiled with

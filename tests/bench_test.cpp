@@ -65,17 +65,17 @@ const bxc::Scene& spheres() {
 }
 
 // The one full run of the binary (built on first use, after the GPU environment is up).
-const bxbench::BenchResult& result() {
-    static std::unique_ptr<bxbench::BenchResult> r;
+const bxlab::BenchResult& result() {
+    static std::unique_ptr<bxlab::BenchResult> r;
     if (!r) {
-        bxbench::BenchOptions o;
+        bxlab::BenchOptions o;
         o.repeat = 1;
         o.rays = 2000;
         o.setting = "test";
         std::ostringstream log;
-        r.reset(new bxbench::BenchResult(bxbench::run_bench(spheres(), bxt::gpu()->host(), o, &log)));
+        r.reset(new bxlab::BenchResult(bxlab::run_bench(spheres(), bxtest::gpu()->host(), o, &log)));
         std::printf("%s", log.str().c_str());
-        bxbench::print_bench(*r, std::cout);
+        bxlab::print_bench(*r, std::cout);
     }
     return *r;
 }
@@ -95,14 +95,14 @@ void expect_passes_tile(const std::map<std::string, double>& passes_ms, double t
 // The tests of `brixel bench` and its sweep: every one ends without a validation message.
 class BenchCommandTest : public ::testing::Test {
 protected:
-    void TearDown() override { EXPECT_EQ(bxt::gpu()->validation_messages(), 0u); }
+    void TearDown() override { EXPECT_EQ(bxtest::gpu()->validation_messages(), 0u); }
 };
 
 }  // namespace
 
 // The Brixel side: times, sizes and accuracy are real measurements, not placeholders.
 TEST_F(BenchCommandTest, BrixelFiguresAreMeasured) {
-    const bxbench::BenchResult& r = result();
+    const bxlab::BenchResult& r = result();
     EXPECT_EQ(r.mesh, "proc:spheres");
     EXPECT_EQ(r.setting, "test");
     EXPECT_EQ(r.triangles, spheres().triangle_count());
@@ -155,7 +155,7 @@ TEST_F(BenchCommandTest, BrixelFiguresAreMeasured) {
 
 // The peers: present exactly when the build has them, timed, sized, and the ratios are the quotients.
 TEST_F(BenchCommandTest, PeersAndRatios) {
-    const bxbench::BenchResult& r = result();
+    const bxlab::BenchResult& r = result();
     EXPECT_FALSE(r.peers_reused);
 #if BRIXEL_BENCH_PEERS
     ASSERT_TRUE(r.has_openvdb);
@@ -189,20 +189,20 @@ TEST_F(BenchCommandTest, PeersAndRatios) {
 // attach_peers copies the peers of a run on the same grid and rays and recomputes the ratios from the
 // receiving run's own figures; it refuses another grid, other rays, or a run without peers.
 TEST_F(BenchCommandTest, AttachPeers) {
-    const bxbench::BenchResult& with = result();
-    bxbench::BenchResult r = with;
+    const bxlab::BenchResult& with = result();
+    bxlab::BenchResult r = with;
     r.has_openvdb = r.has_embree = false;
     r.bake_ms *= 2;  // another setting: twice the bake, half the trace throughput
     r.trace_mrays /= 2;
-    bxbench::compute_ratios(r);
+    bxlab::compute_ratios(r);
     EXPECT_TRUE(std::isnan(r.bake_vs_openvdb));
     EXPECT_TRUE(std::isnan(r.trace_vs_embree));
     EXPECT_TRUE(std::isnan(r.bytes_vs_openvdb));
     if (!with.has_openvdb) {
-        EXPECT_THROW(bxbench::attach_peers(r, with), std::invalid_argument);
+        EXPECT_THROW(bxlab::attach_peers(r, with), std::invalid_argument);
         GTEST_SKIP() << "no peers in this build";
     }
-    bxbench::attach_peers(r, with);
+    bxlab::attach_peers(r, with);
     EXPECT_TRUE(r.peers_reused);
     EXPECT_TRUE(r.has_openvdb && r.has_embree);
     EXPECT_EQ(r.openvdb_ms, with.openvdb_ms);
@@ -212,25 +212,25 @@ TEST_F(BenchCommandTest, AttachPeers) {
     EXPECT_DOUBLE_EQ(r.trace_vs_embree, 0.5 * with.trace_vs_embree);
     EXPECT_DOUBLE_EQ(r.bytes_vs_openvdb, with.bytes_vs_openvdb);
 
-    bxbench::BenchResult other_grid = with;
+    bxlab::BenchResult other_grid = with;
     other_grid.has_openvdb = other_grid.has_embree = false;
     other_grid.voxel_size *= 2;
-    EXPECT_THROW(bxbench::attach_peers(other_grid, with), std::invalid_argument);
-    bxbench::BenchResult other_rays = with;
+    EXPECT_THROW(bxlab::attach_peers(other_grid, with), std::invalid_argument);
+    bxlab::BenchResult other_rays = with;
     other_rays.rays = 1000;
-    EXPECT_THROW(bxbench::attach_peers(other_rays, with), std::invalid_argument);
-    bxbench::BenchResult other_seed = with;
+    EXPECT_THROW(bxlab::attach_peers(other_rays, with), std::invalid_argument);
+    bxlab::BenchResult other_seed = with;
     other_seed.seed = 2;
-    EXPECT_THROW(bxbench::attach_peers(other_seed, with), std::invalid_argument);
-    bxbench::BenchResult no_peers = with;
+    EXPECT_THROW(bxlab::attach_peers(other_seed, with), std::invalid_argument);
+    bxlab::BenchResult no_peers = with;
     no_peers.has_openvdb = no_peers.has_embree = false;
-    EXPECT_THROW(bxbench::attach_peers(r, no_peers), std::invalid_argument);
+    EXPECT_THROW(bxlab::attach_peers(r, no_peers), std::invalid_argument);
 }
 
 // The JSON carries the issue's names (and the new light_brick_max_triangles), no NaN or inf literal.
 TEST_F(BenchCommandTest, JsonNames) {
-    const bxbench::BenchResult& r = result();
-    std::string j = bxbench::to_json(r);
+    const bxlab::BenchResult& r = result();
+    std::string j = bxlab::to_json(r);
     for (const char* name : {"\"bake_ms\"", "\"bake_passes_ms\"", "\"bricks\"", "\"gpu_bytes\"", "\"trace_mrays\"",
                              "\"trace_passes_ms\"",
                              "\"distance_near_p99\"", "\"agreement\"", "\"dt_p99\"", "\"openvdb\"", "\"embree\"",
@@ -260,8 +260,8 @@ TEST_F(BenchCommandTest, JsonNames) {
 // csv_row has the header's fields, in the header's order; missing figures are empty cells; names that
 // hold a comma or a quote are quoted.
 TEST_F(BenchCommandTest, CsvRowMatchesHeader) {
-    const bxbench::BenchResult& r = result();
-    std::string header = bxbench::csv_header(), row = bxbench::csv_row(r);
+    const bxlab::BenchResult& r = result();
+    std::string header = bxlab::csv_header(), row = bxlab::csv_row(r);
     ASSERT_EQ(header.back(), '\n');
     ASSERT_EQ(row.back(), '\n');
     std::vector<std::string> h = csv_fields(header), f = csv_fields(row);
@@ -286,14 +286,14 @@ TEST_F(BenchCommandTest, CsvRowMatchesHeader) {
     EXPECT_EQ(cell("openvdb_ms").empty(), !r.has_openvdb);
     EXPECT_EQ(cell("bake_vs_openvdb").empty(), !r.has_openvdb);
 
-    bxbench::BenchResult odd = r;
+    bxlab::BenchResult odd = r;
     odd.mesh = "a,b \"c\".obj";
     odd.setting = "x,y";
     odd.has_openvdb = odd.has_embree = false;
     odd.accuracy = false;
     odd.distance_near.p99 = odd.distance_near.max = std::nan("");
-    bxbench::compute_ratios(odd);
-    std::vector<std::string> g = csv_fields(bxbench::csv_row(odd));
+    bxlab::compute_ratios(odd);
+    std::vector<std::string> g = csv_fields(bxlab::csv_row(odd));
     ASSERT_EQ(g.size(), h.size());
     EXPECT_EQ(g[0], odd.mesh);
     EXPECT_EQ(g[1], odd.setting);
@@ -308,15 +308,15 @@ TEST_F(BenchCommandTest, CsvRowMatchesHeader) {
 // triangles, 3528 bricks): with 0 every brick is heavy (emit_heavy), still exact near the triangles (~1 s).
 TEST_F(BenchCommandTest, LightBrickMaxTrianglesIsRecorded) {
     const bxc::Scene wall = bxc::make_procedural("wall");
-    bxbench::BenchOptions o;
+    bxlab::BenchOptions o;
     o.repeat = 1;
     o.rays = 200;
     o.peers = false;
     o.bake.light_brick_max_triangles = 0;
-    bxbench::BenchResult flood = bxbench::run_bench(wall, bxt::gpu()->host(), o, nullptr);
+    bxlab::BenchResult flood = bxlab::run_bench(wall, bxtest::gpu()->host(), o, nullptr);
     o.bake.light_brick_max_triangles = 128;
     o.accuracy = false;
-    bxbench::BenchResult exact = bxbench::run_bench(wall, bxt::gpu()->host(), o, nullptr);
+    bxlab::BenchResult exact = bxlab::run_bench(wall, bxtest::gpu()->host(), o, nullptr);
     EXPECT_EQ(flood.light_brick_max_triangles, 0u);
     EXPECT_EQ(exact.light_brick_max_triangles, 128u);
     EXPECT_GT(flood.bricks, 0u);
@@ -326,16 +326,16 @@ TEST_F(BenchCommandTest, LightBrickMaxTrianglesIsRecorded) {
     EXPECT_LE(flood.distance_near.p99, 0.1);
     EXPECT_FALSE(exact.accuracy);
     EXPECT_TRUE(std::isnan(exact.distance_near.p99));
-    EXPECT_NE(bxbench::to_json(flood).find("\"light_brick_max_triangles\": 0"), std::string::npos);
-    EXPECT_NE(bxbench::to_json(exact).find("\"light_brick_max_triangles\": 128"), std::string::npos);
-    EXPECT_NE(bxbench::to_json(exact).find("\"distance_near_p99\": null"), std::string::npos);
+    EXPECT_NE(bxlab::to_json(flood).find("\"light_brick_max_triangles\": 0"), std::string::npos);
+    EXPECT_NE(bxlab::to_json(exact).find("\"light_brick_max_triangles\": 128"), std::string::npos);
+    EXPECT_NE(bxlab::to_json(exact).find("\"distance_near_p99\": null"), std::string::npos);
     o.bake.light_brick_max_triangles = 129;
-    EXPECT_THROW(bxbench::run_bench(wall, bxt::gpu()->host(), o, nullptr), std::invalid_argument);
+    EXPECT_THROW(bxlab::run_bench(wall, bxtest::gpu()->host(), o, nullptr), std::invalid_argument);
 }
 
 // The sweep's plan: the rows the issue asks for, one axis varied at a time around the bunny's defaults.
 TEST(SweepPlan, FullAndQuick) {
-    std::vector<bxbench::SweepRow> quick = bxbench::sweep_plan(true);
+    std::vector<bxlab::SweepRow> quick = bxlab::sweep_plan(true);
     ASSERT_EQ(quick.size(), 4u);
     EXPECT_EQ(quick[0].setting, "default");
     EXPECT_EQ(quick[1].setting, "light=8");
@@ -344,12 +344,12 @@ TEST(SweepPlan, FullAndQuick) {
     EXPECT_EQ(quick[2].max_iterations, 16u);
     EXPECT_EQ(quick[3].name, "proc:blob-4k");
 
-    std::vector<bxbench::SweepRow> full = bxbench::sweep_plan(false);
+    std::vector<bxlab::SweepRow> full = bxlab::sweep_plan(false);
     std::vector<std::string> want = {"default", "light=0", "light=8", "light=128", "iters=8", "iters=16", "iters=32",
                                      "iters=64", "voxel=1.5x", "voxel=2x", "voxel=3x"};
     ASSERT_EQ(full.size(), want.size() + 5);
     for (size_t i = 0; i < want.size(); ++i) {
-        const bxbench::SweepRow& p = full[i];
+        const bxlab::SweepRow& p = full[i];
         EXPECT_EQ(p.name, "bunny");
         EXPECT_EQ(p.mesh, "bunny.obj");
         EXPECT_EQ(p.setting, want[i]);
@@ -362,7 +362,7 @@ TEST(SweepPlan, FullAndQuick) {
     EXPECT_EQ(full[10].voxel_scale, 3.0f);
     const char* blobs[] = {"proc:blob-4k", "proc:blob-16k", "proc:blob-64k", "proc:blob-256k", "proc:blob-1m"};
     for (size_t k = 0; k < 5; ++k) {
-        const bxbench::SweepRow& p = full[want.size() + k];
+        const bxlab::SweepRow& p = full[want.size() + k];
         EXPECT_EQ(p.mesh, blobs[k]);
         EXPECT_EQ(p.setting, "default");
         EXPECT_EQ(p.voxel_scale, 1.0f);
@@ -372,23 +372,23 @@ TEST(SweepPlan, FullAndQuick) {
 // tools/plot_bench.py turns a CSV of real rows (this run, and copies standing in for the other settings,
 // blobs and voxel sizes) into the four PNGs.
 TEST_F(BenchCommandTest, PlotScriptWritesThePngs) {
-    const std::string python = bxbench::plot_python();
+    const std::string python = bxlab::plot_python();
     if (python.empty()) GTEST_SKIP() << "no python3 with matplotlib (python3, /usr/bin/python3, $BRIXEL_PYTHON)";
-    const bxbench::BenchResult& base = result();
+    const bxlab::BenchResult& base = result();
     namespace fs = std::filesystem;
     fs::path dir = fs::temp_directory_path() / ("brixel_bench_test_" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
-    std::string csv = bxbench::csv_header();
+    std::string csv = bxlab::csv_header();
     auto add = [&](const std::string& mesh, const std::string& setting, double scale, uint64_t triangles, bool acc) {
-        bxbench::BenchResult r = base;
+        bxlab::BenchResult r = base;
         r.mesh = mesh;
         r.setting = setting;
         r.voxel_scale = scale;
         r.triangles = triangles;
         r.bake_ms *= scale;
         if (!acc) r.distance_near.p99 = std::nan("");
-        csv += bxbench::csv_row(r);
+        csv += bxlab::csv_row(r);
     };
     add("bunny", "default", 1, 3674, true);
     add("bunny", "light=8", 1, 3674, true);
@@ -416,4 +416,4 @@ TEST_F(BenchCommandTest, PlotScriptWritesThePngs) {
     fs::remove_all(dir);
 }
 
-int main(int argc, char** argv) { return bxt::run_gpu_tests(argc, argv); }
+int main(int argc, char** argv) { return bxtest::run_gpu_tests(argc, argv); }

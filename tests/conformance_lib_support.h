@@ -14,7 +14,7 @@
 
 #include "brixel_conformance/scene.h"
 
-namespace bxclib {
+namespace bxtest {
 
 using bxc::Scene;
 
@@ -75,6 +75,6 @@ inline std::string base64(const void* data, size_t size) {
     return out;
 }
 
-}  // namespace bxclib
+}  // namespace bxtest
 
 #endif

@@ -32,7 +32,7 @@
 #include "conformance_lib_support.h"
 
 using namespace bxc;
-using bxclib::unit_quad;
+using bxtest::unit_quad;
 
 // ---- rays ------------------------------------------------------------------------------------------
 

@@ -32,12 +32,12 @@
 #include "conformance_lib_support.h"
 
 using namespace bxc;
-using bxclib::unit_quad;
-using bxclib::file_exists;
-using bxclib::data_path;
-using bxclib::signed_volume;
-using bxclib::expect_closed_consistent;
-using bxclib::base64;
+using bxtest::unit_quad;
+using bxtest::file_exists;
+using bxtest::data_path;
+using bxtest::signed_volume;
+using bxtest::expect_closed_consistent;
+using bxtest::base64;
 
 // ---- scenes ----------------------------------------------------------------------------------------
 

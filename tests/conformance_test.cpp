@@ -4,7 +4,7 @@
 // Links: brixel_conformance, brixel, brixel_vulkan, GTest::gtest_main.
 // Compile definition: BRIXEL_DATA_DIR="<source>/data/meshes" (bunny.obj, teapot.obj from scripts/setup.sh).
 //
-// Another backend: the suite runs on the backend of the GPU test environment (bxt::GpuEnvironment in
+// Another backend: the suite runs on the backend of the GPU test environment (bxtest::GpuEnvironment in
 // gpu_test_support.h: the Vulkan headless device with validation on, or your own backend through
 // brixel_conformance_external_host(), described there). Its validation_messages hook feeds the validation
 // bound.
@@ -89,7 +89,7 @@ TEST_P(Conformance, MeetsIssue2Bounds) {
     ASSERT_TRUE(load(GetParam(), scene));
     bxc::ConformOptions options;  // default fit, 20000 rays, seed 1: the issue's measurement
     bxc::Measurement m;
-    ASSERT_NO_THROW(m = bxc::run_conformance(scene, bxt::gpu()->host(), options, nullptr));
+    ASSERT_NO_THROW(m = bxc::run_conformance(scene, bxtest::gpu()->host(), options, nullptr));
     bxc::print_summary(m, std::cout);
     std::cout << bxc::to_json(m);
     expect_issue2_bounds(m);
@@ -117,7 +117,7 @@ TEST_P(ConformanceCascades, MeetsIssue2Bounds) {
     bxc::ConformOptions options;  // the issue's measurement, with N cascades
     options.cascades = GetParam().second;
     bxc::Measurement m;
-    ASSERT_NO_THROW(m = bxc::run_conformance(scene, bxt::gpu()->host(), options, nullptr));
+    ASSERT_NO_THROW(m = bxc::run_conformance(scene, bxtest::gpu()->host(), options, nullptr));
     bxc::print_summary(m, std::cout);
     std::cout << bxc::to_json(m);
 
@@ -165,4 +165,4 @@ INSTANTIATE_TEST_SUITE_P(Bunny, ConformanceCascades,
 
 }  // namespace
 
-int main(int argc, char** argv) { return bxt::run_gpu_tests(argc, argv); }
+int main(int argc, char** argv) { return bxtest::run_gpu_tests(argc, argv); }

@@ -8,15 +8,15 @@
 
 #include "gpu_passes_support.h"
 
-using bxpass::Baked;
-using bxpass::baked;
-using bxpass::brick_entries;
-using bxpass::BrickRef;
-using bxpass::check_tree;
-using bxpass::exact_distance2;
-using bxpass::kCells;
-using bxpass::Passes;
-using bxpass::voxel_coords;
+using bxtest::Baked;
+using bxtest::baked;
+using bxtest::brick_entries;
+using bxtest::BrickRef;
+using bxtest::check_tree;
+using bxtest::exact_distance2;
+using bxtest::kCells;
+using bxtest::Passes;
+using bxtest::voxel_coords;
 
 namespace {
 
@@ -31,7 +31,7 @@ TEST_P(Passes, BrickBoxHoldsNearSurfaceSamplesInsideItsVoxel) {
     size_t outside = 0, escaping = 0, empty = 0, near_samples = 0;
     for (size_t i = 0; i < bricks.size(); ++i) {
         glm::uvec3 v = voxel_coords(bricks[i].voxel);
-        bxt::Box box = bxt::unpack_box(b.boxes[2 * bricks[i].brick], b.boxes[2 * bricks[i].brick + 1]);
+        bxtest::Box box = bxtest::unpack_box(b.boxes[2 * bricks[i].brick], b.boxes[2 * bricks[i].brick + 1]);
         if (box.empty) {
             ++empty;
             continue;

@@ -10,19 +10,19 @@
 
 #include "gpu_passes_support.h"
 
-using bxpass::Baked;
-using bxpass::baked;
-using bxpass::passes_context_desc;
-using bxpass::brick_entries;
-using bxpass::BrickRef;
-using bxpass::check_tree;
-using bxpass::count_entries;
-using bxpass::expect_same_content;
-using bxpass::kVoxel;
-using bxpass::make_scene;
-using bxpass::PassesOther;
-using bxpass::TestScene;
-using bxpass::world_xyz;
+using bxtest::Baked;
+using bxtest::baked;
+using bxtest::passes_context_desc;
+using bxtest::brick_entries;
+using bxtest::BrickRef;
+using bxtest::check_tree;
+using bxtest::count_entries;
+using bxtest::expect_same_content;
+using bxtest::kVoxel;
+using bxtest::make_scene;
+using bxtest::PassesOther;
+using bxtest::TestScene;
+using bxtest::world_xyz;
 
 namespace {
 
@@ -33,9 +33,9 @@ TEST_F(PassesOther, BrickBudgetDefersAndLaterUpdatesFinish) {
     const Baked& ref = baked("boxes");
     size_t total = brick_entries(ref.map).size();
     ASSERT_GT(total, 600u);
-    bxt::TestContextDesc d = passes_context_desc();
+    bxtest::TestContextDesc d = passes_context_desc();
     d.max_bricks = 256;
-    bxt::TestContext context(d);
+    bxtest::TestContext context(d);
     context.add_instance(world_xyz(s), s.idx);
     bx_update_stats first = context.update();
     std::vector<uint32_t> map1 = context.voxel_map();
@@ -71,9 +71,9 @@ TEST_F(PassesOther, TooSmallAtlasFailsCleanly) {
     TestScene s = make_scene("boxes");
     const Baked& ref = baked("boxes");
     size_t total = brick_entries(ref.map).size();
-    bxt::TestContextDesc d = passes_context_desc();
+    bxtest::TestContextDesc d = passes_context_desc();
     d.atlas_capacity = uint32_t(total / 3);
-    bxt::TestContext context(d);
+    bxtest::TestContext context(d);
     context.add_instance(world_xyz(s), s.idx);
     bx_update_stats st = context.update();
     std::vector<uint32_t> map = context.voxel_map();
@@ -109,9 +109,9 @@ TEST_F(PassesOther, PendingWorkIsDecidedOnTheGpuWithoutReadback) {
     TestScene s = make_scene("boxes");
     const Baked& ref = baked("boxes");
     size_t total = brick_entries(ref.map).size();
-    bxt::TestContextDesc d = passes_context_desc();
+    bxtest::TestContextDesc d = passes_context_desc();
     d.max_bricks = 256;
-    bxt::TestContext context(d);
+    bxtest::TestContext context(d);
     context.add_instance(world_xyz(s), s.idx);
     const uint32_t updates = uint32_t((total + 255) / 256) + 1;
     for (uint32_t u = 0; u < updates; ++u) context.update_no_stats();
@@ -136,9 +136,9 @@ TEST_F(PassesOther, AtlasExhaustedThenFreedFinishesTheBake) {
     const Baked& ref = baked("boxes");
     size_t total = brick_entries(ref.map).size();
     const double shift[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 5.0 * kVoxel};  // a copy 5 voxels up
-    bxt::TestContextDesc d = passes_context_desc();
+    bxtest::TestContextDesc d = passes_context_desc();
     d.atlas_capacity = uint32_t(total + total / 2);  // room for one copy and a half
-    bxt::TestContext context(d);
+    bxtest::TestContext context(d);
     context.add_instance(world_xyz(s), s.idx);
     bx_instance_id copy = context.add_instance(world_xyz(s), s.idx, shift);
     bx_update_stats st = context.update();

@@ -12,20 +12,20 @@
 
 #include "gpu_passes_support.h"
 
-using bxpass::bake_scene;
-using bxpass::Baked;
-using bxpass::baked;
-using bxpass::passes_context_desc;
-using bxpass::brick_entries;
-using bxpass::BrickRef;
-using bxpass::exact_distance2;
-using bxpass::expect_same_content;
-using bxpass::expected_side;
-using bxpass::kCells;
-using bxpass::make_scene;
-using bxpass::Passes;
-using bxpass::PassesOther;
-using bxpass::voxel_coords;
+using bxtest::bake_scene;
+using bxtest::Baked;
+using bxtest::baked;
+using bxtest::passes_context_desc;
+using bxtest::brick_entries;
+using bxtest::BrickRef;
+using bxtest::exact_distance2;
+using bxtest::expect_same_content;
+using bxtest::expected_side;
+using bxtest::kCells;
+using bxtest::make_scene;
+using bxtest::Passes;
+using bxtest::PassesOther;
+using bxtest::voxel_coords;
 
 namespace {
 
@@ -92,7 +92,7 @@ TEST_P(Passes, EmitLightExactDistancesAndSides) { expect_exact_samples(baked(Get
 // side (a walk that missed part of the band, e.g. one with too thin a slab, leaves larger distances there).
 // The quad and the triangle are large tilted triangles, the boxes small axis-aligned ones.
 TEST_P(Passes, EmitHeavyIsExactWithinItsBand) {
-    bxt::TestContextDesc d = passes_context_desc();
+    bxtest::TestContextDesc d = passes_context_desc();
     d.light_brick_max_triangles = 0;
     std::unique_ptr<Baked> b = bake_scene(make_scene(GetParam()), d, 1);
     expect_exact_samples(*b, 2.0);
@@ -106,7 +106,7 @@ TEST_P(Passes, EmitHeavyIsExactWithinItsBand) {
 TEST_F(PassesOther, HeavyBricksDoNotDependOnTheOrderOfTheirTriangles) {
     bxc::Scene scene = bxc::make_procedural("spheres");
     bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.0f);
-    bxt::TestContextDesc d;
+    bxtest::TestContextDesc d;
     for (int k = 0; k < 3; ++k) d.center[k] = fit.center[k];
     d.voxel_size = fit.voxel_size;
     d.max_triangles = uint32_t(scene.triangle_count());
@@ -118,7 +118,7 @@ TEST_F(PassesOther, HeavyBricksDoNotDependOnTheOrderOfTheirTriangles) {
     std::vector<uint32_t> reversed;
     for (size_t t = scene.triangle_count(); t-- > 0;)
         reversed.insert(reversed.end(), {scene.indices[3 * t], scene.indices[3 * t + 1], scene.indices[3 * t + 2]});
-    bxt::TestContext forward(d), backward(d);
+    bxtest::TestContext forward(d), backward(d);
     forward.add_instance(xyz, scene.indices);
     backward.add_instance(xyz, reversed);
     forward.bake(1);

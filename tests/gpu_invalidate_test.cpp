@@ -10,19 +10,19 @@
 
 #include "gpu_passes_support.h"
 
-using bxpass::Baked;
-using bxpass::baked;
-using bxpass::passes_context_desc;
-using bxpass::brick_entries;
-using bxpass::BrickRef;
-using bxpass::check_tree;
-using bxpass::count_entries;
-using bxpass::expect_same_content;
-using bxpass::kVoxel;
-using bxpass::make_scene;
-using bxpass::PassesOther;
-using bxpass::TestScene;
-using bxpass::world_xyz;
+using bxtest::Baked;
+using bxtest::baked;
+using bxtest::passes_context_desc;
+using bxtest::brick_entries;
+using bxtest::BrickRef;
+using bxtest::check_tree;
+using bxtest::count_entries;
+using bxtest::expect_same_content;
+using bxtest::kVoxel;
+using bxtest::make_scene;
+using bxtest::PassesOther;
+using bxtest::TestScene;
+using bxtest::world_xyz;
 
 namespace {
 
@@ -33,9 +33,9 @@ TEST_F(PassesOther, DynamicInstanceMovesAndExpires) {
     TestScene s = make_scene("boxes");
     TestScene t = make_scene("triangle");
     const Baked& ref_static = baked("boxes");
-    bxt::TestContextDesc d = passes_context_desc();
+    bxtest::TestContextDesc d = passes_context_desc();
     d.cascade_flags = BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC;
-    bxt::TestContext context(d);
+    bxtest::TestContext context(d);
     context.add_instance(world_xyz(s), s.idx);
     context.bake(4);
     for (int frame = 0; frame < 3; ++frame) {
@@ -47,7 +47,7 @@ TEST_F(PassesOther, DynamicInstanceMovesAndExpires) {
             << "a dynamic instance lasts one update";
         std::vector<uint32_t> map = context.voxel_map();
         std::vector<uint8_t> atlas = context.atlas();
-        bxt::TestContext ref(passes_context_desc());
+        bxtest::TestContext ref(passes_context_desc());
         ref.add_instance(world_xyz(s), s.idx);
         ref.add_instance(world_xyz(t), t.idx, move);
         ref.bake(4);
@@ -69,8 +69,8 @@ TEST_F(PassesOther, DynamicInstanceMovesAndExpires) {
 TEST_F(PassesOther, CascadesHoldOnlyTheirKindOfInstance) {
     TestScene s = make_scene("boxes");
     const Baked& ref_static = baked("boxes");
-    bxt::TestContextDesc d = passes_context_desc();
-    bxt::TestContext static_only(d);
+    bxtest::TestContextDesc d = passes_context_desc();
+    bxtest::TestContext static_only(d);
     static_only.add_instance(world_xyz(s), s.idx);
     static_only.add_instance(world_xyz(s), s.idx, nullptr, 0, BX_INSTANCE_DYNAMIC);
     static_only.bake(4);
@@ -78,7 +78,7 @@ TEST_F(PassesOther, CascadesHoldOnlyTheirKindOfInstance) {
     std::vector<uint8_t> atlas = static_only.atlas();
     expect_same_content(map, static_only.view(map, atlas), ref_static.map, ref_static.view(), false);
     d.cascade_flags = BX_CASCADE_DYNAMIC;
-    bxt::TestContext dynamic_only(d);
+    bxtest::TestContext dynamic_only(d);
     dynamic_only.add_instance(world_xyz(s), s.idx);
     dynamic_only.bake(4);
     EXPECT_TRUE(brick_entries(dynamic_only.voxel_map()).empty()) << "a dynamic-only cascade ignores static instances";
@@ -102,10 +102,10 @@ TEST_F(PassesOther, ScrollingMatchesAFreshBakeAtTheNewCentre) {
                                        -30, 30, zp(-30, 30), xp(-30, -30), -30, -30, xp(30, -30), 30, -30,
                                        xp(30, 30), 30, 30, xp(-30, 30), -30, 30};
     const std::vector<uint32_t> plane_idx = {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
-    bxt::TestContextDesc big = passes_context_desc();  // the planes need ~8300 bricks
+    bxtest::TestContextDesc big = passes_context_desc();  // the planes need ~8300 bricks
     big.max_bricks = 16384;
     big.atlas_capacity = 16384;
-    bxt::TestContext context(big);
+    bxtest::TestContext context(big);
     context.add_instance(xyz, s.idx);
     context.add_instance(planes, plane_idx);
     context.bake(4);
@@ -125,7 +125,7 @@ TEST_F(PassesOther, ScrollingMatchesAFreshBakeAtTheNewCentre) {
         EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
         std::set<uint32_t> ids;
         for (const BrickRef& r : brick_entries(map)) EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick;
-        bxt::TestContext jump(big);  // created at the first centre, moved in one jump before its bake
+        bxtest::TestContext jump(big);  // created at the first centre, moved in one jump before its bake
         ASSERT_EQ(bx_set_center(jump.ctx(), center), BX_OK);
         jump.add_instance(xyz, s.idx);
         jump.add_instance(planes, plane_idx);
@@ -138,9 +138,9 @@ TEST_F(PassesOther, ScrollingMatchesAFreshBakeAtTheNewCentre) {
             check_tree(map, context.brick_aabbs(), context.tree(),
                        glm::uvec3(info.voxel_offset.x, info.voxel_offset.y, info.voxel_offset.z));
         // Trace against a context baked at the new centre in its own frame.
-        bxt::TestContextDesc d = big;
+        bxtest::TestContextDesc d = big;
         for (int i = 0; i < 3; ++i) d.center[i] = center[i];
-        bxt::TestContext direct(d);
+        bxtest::TestContext direct(d);
         direct.add_instance(xyz, s.idx);
         direct.add_instance(planes, plane_idx);
         direct.bake(4);
@@ -179,14 +179,14 @@ TEST_F(PassesOther, CreateAndDeleteInvalidateOnlyWhatTheyTouch) {
     const Baked& ref_a = baked("boxes");
     const double shift[12] = {1, 0, 0, 3.5 * kVoxel, 0, 1, 0, 2.25 * kVoxel, 0, 0, 1, 1.75 * kVoxel};
     // Reference: a fresh context that sees both instances before its first update.
-    bxt::TestContext ref_ab(passes_context_desc());
+    bxtest::TestContext ref_ab(passes_context_desc());
     ref_ab.add_instance(world_xyz(s), s.idx);
     ref_ab.add_instance(world_xyz(s), s.idx, shift);
     ref_ab.bake(4);
     std::vector<uint32_t> map_ab = ref_ab.voxel_map();
     std::vector<uint8_t> atlas_ab = ref_ab.atlas();
 
-    bxt::TestContext context(passes_context_desc());
+    bxtest::TestContext context(passes_context_desc());
     context.add_instance(world_xyz(s), s.idx);
     context.bake(4);
     size_t bricks_a = brick_entries(context.voxel_map()).size();
@@ -217,7 +217,7 @@ TEST_F(PassesOther, CreateAndDeleteInvalidateOnlyWhatTheyTouch) {
 // empties the cascade.
 TEST_F(PassesOther, UnchangedUpdateKeepsEverythingAndDestroyEmpties) {
     TestScene s = make_scene("triangle");
-    bxt::TestContext context(passes_context_desc());
+    bxtest::TestContext context(passes_context_desc());
     bx_instance_id id = context.add_instance(world_xyz(s), s.idx);
     bx_update_stats st = context.update();
     ASSERT_EQ(st.allocation_failures, 0u);

@@ -10,7 +10,7 @@
 
 namespace {
 
-using bxpass::Passes;
+using bxtest::Passes;
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Passes, ::testing::Values("quad", "triangle", "boxes"));
 
@@ -18,5 +18,5 @@ INSTANTIATE_TEST_SUITE_P(Scenes, Passes, ::testing::Values("quad", "triangle", "
 
 // The baked scenes are released before the device goes away.
 int main(int argc, char** argv) {
-    return bxt::run_gpu_tests(argc, argv, [] { bxpass::cache().clear(); });
+    return bxtest::run_gpu_tests(argc, argv, [] { bxtest::cache().clear(); });
 }

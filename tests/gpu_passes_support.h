@@ -33,7 +33,7 @@
 
 // A named namespace: the fixtures must be one class in every file of the binary (GoogleTest checks that
 // the tests of one suite share their fixture), and cache() one cache.
-namespace bxpass {
+namespace bxtest {
 
 const float kVoxel = 0.25f;         // world
 const double kCells = BX_BRICK_CELLS;
@@ -131,8 +131,8 @@ inline int expected_side(const TestScene& s, glm::dvec3 p) {
     return 1;
 }
 
-inline bxt::TestContextDesc passes_context_desc() {
-    bxt::TestContextDesc d;
+inline TestContextDesc passes_context_desc() {
+    TestContextDesc d;
     d.voxel_size = kVoxel;
     d.max_triangles = 4096;
     d.max_references = 1u << 18;
@@ -162,7 +162,7 @@ inline size_t count_entries(const std::vector<uint32_t>& map, uint32_t value) {
 struct Baked {
     TestScene scene;
     bxc::Scene world;
-    std::unique_ptr<bxt::TestContext> context;
+    std::unique_ptr<TestContext> context;
     std::vector<uint32_t> map, boxes, tree;
     std::vector<uint8_t> atlas;
     bx_update_stats stats{};
@@ -178,11 +178,11 @@ struct Baked {
     }
 };
 
-inline std::unique_ptr<Baked> bake_scene(const TestScene& s, const bxt::TestContextDesc& desc, uint32_t max_updates) {
+inline std::unique_ptr<Baked> bake_scene(const TestScene& s, const TestContextDesc& desc, uint32_t max_updates) {
     auto b = std::make_unique<Baked>();
     b->scene = s;
     b->world = world_scene(s);
-    b->context = std::make_unique<bxt::TestContext>(desc);
+    b->context = std::make_unique<TestContext>(desc);
     b->context->add_instance(world_xyz(s), s.idx);
     b->updates = b->context->bake(max_updates, &b->stats);
     b->map = b->context->voxel_map();
@@ -216,7 +216,7 @@ class Passes : public ::testing::TestWithParam<std::string> {
 protected:
     void TearDown() override {
         // The validation layer catches real bugs that lavapipe tolerates: none is allowed.
-        EXPECT_EQ(bxt::gpu()->validation_messages(), 0u);
+        EXPECT_EQ(gpu()->validation_messages(), 0u);
     }
 };
 
@@ -238,47 +238,47 @@ inline double exact_distance2(const Baked& b, const bxc::VoxelTriangles& bins, s
 // (logical + voxel_offset) & 63, and the tree in logical brixels (brixel_shared.h).
 inline void check_tree(const std::vector<uint32_t>& map, const std::vector<uint32_t>& boxes,
                        const std::vector<uint32_t>& tree, glm::uvec3 voxel_offset = glm::uvec3(0)) {
-    std::vector<bxt::Box> bottom(BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES), middle(64);
-    bxt::Box root;
+    std::vector<Box> bottom(BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES), middle(64);
+    Box root;
     for (uint32_t v = 0; v < BX_CASCADE_VOXELS; ++v) {
         if (!bxc::is_brick(map[v])) continue;
         glm::uvec3 logical = voxel_coords(v);
         glm::uvec3 slot = (logical + voxel_offset) & glm::uvec3(BX_CASCADE_RES - 1);
         glm::uvec3 c = logical / 4u;
-        bxt::Box b = bxt::unpack_box(boxes[2 * map[v]], boxes[2 * map[v] + 1]);
+        Box b = unpack_box(boxes[2 * map[v]], boxes[2 * map[v] + 1]);
         if (!b.empty)
             for (int k = 0; k < 3; ++k) {
                 int shift = 7 * (int(logical[k]) - int(slot[k]));
                 b.lo[k] += shift;
                 b.hi[k] += shift;
             }
-        bxt::unite(bottom[c.x + 16 * (c.y + 16 * c.z)], b);
+        unite(bottom[c.x + 16 * (c.y + 16 * c.z)], b);
     }
     for (uint32_t n = 0; n < bottom.size(); ++n) {
         glm::uvec3 c(n % 16, (n / 16) % 16, n / 256);
         c /= 4u;
-        bxt::unite(middle[c.x + 4 * (c.y + 4 * c.z)], bottom[n]);
+        unite(middle[c.x + 4 * (c.y + 4 * c.z)], bottom[n]);
     }
-    for (const auto& m : middle) bxt::unite(root, m);
+    for (const auto& m : middle) unite(root, m);
     size_t bad_bottom = 0, bad_middle = 0, nonempty = 0;
     for (uint32_t n = 0; n < bottom.size(); ++n) {
         nonempty += bottom[n].empty ? 0 : 1;
-        if (!bxt::same_box(bottom[n], bxt::unpack_box(tree[2 * n], tree[2 * n + 1]))) ++bad_bottom;
+        if (!same_box(bottom[n], unpack_box(tree[2 * n], tree[2 * n + 1]))) ++bad_bottom;
     }
     for (uint32_t m = 0; m < 64; ++m) {
         uint32_t n = BX_TREE_MIDDLE_BASE + m;
-        if (!bxt::same_box(middle[m], bxt::unpack_box(tree[2 * n], tree[2 * n + 1]))) ++bad_middle;
+        if (!same_box(middle[m], unpack_box(tree[2 * n], tree[2 * n + 1]))) ++bad_middle;
     }
     EXPECT_EQ(bad_bottom, 0u) << "bottom nodes differ from the union of their bricks' boxes";
     EXPECT_EQ(bad_middle, 0u) << "middle nodes differ from the union of their bottom nodes";
-    EXPECT_TRUE(bxt::same_box(root, bxt::unpack_box(tree[2 * BX_TREE_ROOT], tree[2 * BX_TREE_ROOT + 1])))
+    EXPECT_TRUE(same_box(root, unpack_box(tree[2 * BX_TREE_ROOT], tree[2 * BX_TREE_ROOT + 1])))
         << "root differs from the union of the middle nodes";
     EXPECT_GT(nonempty, 0u);
 }
 
 class PassesOther : public ::testing::Test {
 protected:
-    void TearDown() override { EXPECT_EQ(bxt::gpu()->validation_messages(), 0u); }
+    void TearDown() override { EXPECT_EQ(gpu()->validation_messages(), 0u); }
 };
 
 // Per voxel: the same classification (brick / EMPTY / UNBUILT) and, for bricks, the same 512 stored bytes.
@@ -310,6 +310,6 @@ inline void expect_same_content(const std::vector<uint32_t>& map_a, const bxc::F
     EXPECT_EQ(content_diff, 0u) << "bricks with different content, first voxel " << first;
 }
 
-}  // namespace bxpass
+}  // namespace bxtest
 
 #endif

@@ -31,10 +31,10 @@
 bxc::GpuHost brixel_conformance_external_host();
 #endif
 
-namespace bxt {
+namespace bxtest {
 
 // The backend under test, created once per binary (device creation and pipeline compilation are the slow
-// part) and released when the tests end. Every GPU suite gets its backend from here (bxt::gpu()->host()).
+// part) and released when the tests end. Every GPU suite gets its backend from here (bxtest::gpu()->host()).
 //
 // Another backend: by default the suites run on the Vulkan headless device (bxvk_headless.h) with the
 // validation layer on. To run them on your own backend, define it in a file of your own:
@@ -351,6 +351,6 @@ inline int run_gpu_tests(int argc, char** argv, void (*cleanup)() = nullptr) {
     return RUN_ALL_TESTS();
 }
 
-}  // namespace bxt
+}  // namespace bxtest
 
 #endif

@@ -11,13 +11,13 @@
 #include "brixel_conformance/random.h"
 #include "gpu_passes_support.h"
 
-using bxpass::passes_context_desc;
-using bxpass::count_entries;
-using bxpass::kVoxel;
-using bxpass::make_scene;
-using bxpass::PassesOther;
-using bxpass::TestScene;
-using bxpass::world_xyz;
+using bxtest::passes_context_desc;
+using bxtest::count_entries;
+using bxtest::kVoxel;
+using bxtest::make_scene;
+using bxtest::PassesOther;
+using bxtest::TestScene;
+using bxtest::world_xyz;
 
 namespace {
 
@@ -40,10 +40,10 @@ std::vector<bx_ray> box_face_rays(const TestScene& s) {
 }
 
 // Scene s in two nested cascades (voxels of 0.25 and 0.5 world units), nothing updated yet.
-std::unique_ptr<bxt::TestContext> two_cascade_context(const TestScene& s) {
-    bxt::TestContextDesc d = passes_context_desc();
+std::unique_ptr<bxtest::TestContext> two_cascade_context(const TestScene& s) {
+    bxtest::TestContextDesc d = passes_context_desc();
     d.cascade_count = 2;
-    auto context = std::make_unique<bxt::TestContext>(d);
+    auto context = std::make_unique<bxtest::TestContext>(d);
     context->add_instance(world_xyz(s), s.idx);
     return context;
 }
@@ -54,8 +54,8 @@ std::unique_ptr<bxt::TestContext> two_cascade_context(const TestScene& s) {
 // fine cascade is updated, the hits come from it.
 TEST_F(PassesOther, LeftOutCascadesFallBackToCoarserOnes) {
     TestScene s = make_scene("boxes");
-    std::unique_ptr<bxt::TestContext> two = two_cascade_context(s);
-    bxt::TestContext& context = *two;
+    std::unique_ptr<bxtest::TestContext> two = two_cascade_context(s);
+    bxtest::TestContext& context = *two;
     // No ray passes within 2 coarse brixels of an edge (where the coarse field cannot promise a hit).
     std::vector<bx_ray> rays = box_face_rays(s);
     context.update_mask(2u);  // the coarse cascade only
@@ -84,8 +84,8 @@ TEST_F(PassesOther, LeftOutCascadesFallBackToCoarserOnes) {
 // random rays through the grid.
 TEST_F(PassesOther, WavefrontTraceGivesTheOnePassHitsBitForBit) {
     TestScene s = make_scene("boxes");
-    std::unique_ptr<bxt::TestContext> two = two_cascade_context(s);
-    bxt::TestContext& context = *two;
+    std::unique_ptr<bxtest::TestContext> two = two_cascade_context(s);
+    bxtest::TestContext& context = *two;
     std::vector<bx_ray> rays = box_face_rays(s);
     bxc::Rng rng(7);
     for (int k = 0; k < 3000; ++k) {

@@ -10,17 +10,17 @@
 
 #include "gpu_passes_support.h"
 
-using bxpass::all_voxels;
-using bxpass::Baked;
-using bxpass::baked;
-using bxpass::passes_context_desc;
-using bxpass::brick_entries;
-using bxpass::BrickRef;
-using bxpass::check_tree;
-using bxpass::count_entries;
-using bxpass::kVoxel;
-using bxpass::Passes;
-using bxpass::PassesOther;
+using bxtest::all_voxels;
+using bxtest::Baked;
+using bxtest::baked;
+using bxtest::passes_context_desc;
+using bxtest::brick_entries;
+using bxtest::BrickRef;
+using bxtest::check_tree;
+using bxtest::count_entries;
+using bxtest::kVoxel;
+using bxtest::Passes;
+using bxtest::PassesOther;
 
 namespace {
 
@@ -79,14 +79,14 @@ TEST_F(PassesOther, SpheresStatsAndTreeConsistent) {
     bxc::Scene scene = bxc::make_procedural("spheres");
     bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.0f);
     std::vector<uint32_t> touched = bxc::touched_voxels(scene, fit.grid);
-    bxt::TestContextDesc d;
+    bxtest::TestContextDesc d;
     for (int k = 0; k < 3; ++k) d.center[k] = fit.center[k];
     d.voxel_size = fit.voxel_size;
     d.max_triangles = uint32_t(scene.triangle_count());
     d.max_references = 1u << 20;
     d.max_bricks = uint32_t(2 * touched.size() + 256);
     d.atlas_capacity = uint32_t(2 * touched.size() + 256);
-    bxt::TestContext context(d);
+    bxtest::TestContext context(d);
     std::vector<float> xyz;
     for (const auto& p : scene.positions) xyz.insert(xyz.end(), {p.x, p.y, p.z});
     context.add_instance(xyz, scene.indices);
@@ -117,10 +117,10 @@ TEST_F(PassesOther, LargeTrianglesKeepEveryReference) {
     const std::vector<float> xyz = {0.9f, -30, -30, 2.1f, 30, -30, 1.7f, 30, 30, 1.1f, -30, 30,
                                     -30, -30, 2.0f, 30, -30, 3.5f, 30, 30, 2.9f, -30, 30, 1.4f};
     const std::vector<uint32_t> idx = {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
-    bxt::TestContextDesc d = passes_context_desc();
+    bxtest::TestContextDesc d = passes_context_desc();
     d.max_bricks = 16384;
     d.atlas_capacity = 16384;
-    bxt::TestContext context(d);
+    bxtest::TestContext context(d);
     context.add_instance(xyz, idx);
     bx_update_stats st;
     context.bake(4, &st);

@@ -51,9 +51,9 @@ std::vector<float> xyz_of(const bxc::Scene& s) {
 
 // A TestContext sized for `scene` fitted as the conformance suite fits it; center_offset (world) is added
 // to the fitted centre (for scenes moved by their instance transform).
-bxt::TestContextDesc desc_for(const bxc::Scene& scene, const bxc::CascadeFit& fit, glm::dvec3 center_offset = {}) {
+bxtest::TestContextDesc desc_for(const bxc::Scene& scene, const bxc::CascadeFit& fit, glm::dvec3 center_offset = {}) {
     std::vector<uint32_t> touched = bxc::touched_voxels(scene, fit.grid);
-    bxt::TestContextDesc d;
+    bxtest::TestContextDesc d;
     for (int k = 0; k < 3; ++k) d.center[k] = float(double(fit.center[k]) + center_offset[k]);
     d.voxel_size = fit.voxel_size;
     d.max_triangles = uint32_t(scene.triangle_count() + 1024);
@@ -67,7 +67,7 @@ struct Readback {
     std::vector<uint32_t> map;
     std::vector<uint8_t> atlas;
 };
-Readback read(bxt::TestContext& b) { return {b.voxel_map(), b.atlas()}; }
+Readback read(bxtest::TestContext& b) { return {b.voxel_map(), b.atlas()}; }
 
 // Area-weighted random surface points (double).
 class SurfacePoints {
@@ -107,7 +107,7 @@ class HardCases : public ::testing::Test {
 protected:
     void TearDown() override {
         // The validation layer catches real bugs that lavapipe tolerates: none is allowed.
-        EXPECT_EQ(bxt::gpu()->validation_messages(), 0u);
+        EXPECT_EQ(bxtest::gpu()->validation_messages(), 0u);
     }
 };
 
@@ -137,7 +137,7 @@ TEST_F(HardCases, DegenerateTrianglesMixedWithAGoodMesh) {
         added += 2;
     }
     bxc::CascadeFit fit = bxc::fit_cascade(good, 0.0f);
-    bxt::TestContext context(desc_for(mixed, fit));
+    bxtest::TestContext context(desc_for(mixed, fit));
     context.add_instance(xyz_of(mixed), mixed.indices);
     bx_update_stats st{};
     ASSERT_EQ(context.bake(4, &st), 1u);
@@ -202,7 +202,7 @@ TEST_F(HardCases, OutOfRangeIndicesAreSkippedAndCounted) {
     std::vector<uint32_t> idx = g.scene.indices;
     const uint32_t bad[][3] = {{n, 0, 1}, {0, n + 5, 1}, {0, 1, 0xFFFFFFFFu}, {n, n, n}, {2, 3, 2 * n}};
     for (const auto& t : bad) idx.insert(idx.end(), {t[0], t[1], t[2]});
-    bxt::TestContext ref(desc_for(g.scene, g.fit)), context(desc_for(g.scene, g.fit));
+    bxtest::TestContext ref(desc_for(g.scene, g.fit)), context(desc_for(g.scene, g.fit));
     ref.add_instance(xyz_of(g.scene), g.scene.indices);
     context.add_instance(xyz_of(g.scene), idx);
     bx_update_stats sr{}, sb{};
@@ -224,7 +224,7 @@ TEST_F(HardCases, NonFiniteVerticesAreSkippedAndCounted) {
     xyz.insert(xyz.end(), {std::nanf(""), 0.0f, 0.0f, 0.0f, INFINITY, 0.0f});
     std::vector<uint32_t> idx = g.scene.indices;
     idx.insert(idx.end(), {nan_v, 0, 1, 2, nan_v, 3, 4, 5, inf_v});
-    bxt::TestContext ref(desc_for(g.scene, g.fit)), context(desc_for(g.scene, g.fit));
+    bxtest::TestContext ref(desc_for(g.scene, g.fit)), context(desc_for(g.scene, g.fit));
     ref.add_instance(xyz_of(g.scene), g.scene.indices);
     context.add_instance(xyz, idx);
     bx_update_stats sr{}, sb{};
@@ -288,7 +288,7 @@ struct OffsetResult {
 // centred on the moved scene; measure in the untranslated frame (grid_min - offset, exact in float).
 OffsetResult bake_offset(const bxc::Scene& scene, const bxc::GroundTruth& truth, glm::dvec3 offset) {
     bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.0f);
-    bxt::TestContext context(desc_for(scene, fit, offset));
+    bxtest::TestContext context(desc_for(scene, fit, offset));
     const double transform[12] = {1, 0, 0, offset.x, 0, 1, 0, offset.y, 0, 0, 1, offset.z};
     context.add_instance(xyz_of(scene), scene.indices, transform);
     OffsetResult out;
@@ -358,7 +358,7 @@ TEST_F(HardCases, ThinWallHitFromBothSides) {
     bxc::Scene scene = bxc::make_procedural("wall");
     bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.0f);
     bxc::GroundTruth truth(scene);
-    bxc::GpuField field(bxt::gpu()->host(), scene, fit);
+    bxc::GpuField field(bxtest::gpu()->host(), scene, fit);
     bxc::Grid grid = field.readback().grid();
     const float half = 0.5f * 0.1f / 7.0f;  // the wall's half thickness (world)
     for (int side : {+1, -1}) {
@@ -445,7 +445,7 @@ TEST_F(HardCases, GrazingRaysOnALargeQuad) {
     scene.indices = {0, 1, 2, 0, 2, 3};
     bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.1f);
     bxc::GroundTruth truth(scene);
-    bxc::GpuField field(bxt::gpu()->host(), scene, fit);
+    bxc::GpuField field(bxtest::gpu()->host(), scene, fit);
     bxc::Grid grid = field.readback().grid();
     bxc::Rng rng(31);
     std::vector<bx_ray> rays;
@@ -471,7 +471,7 @@ TEST_F(HardCases, GrazingRaysOnTheBunny) {
     bxc::Scene scene = load_or_fail(mesh_path("bunny.obj"));
     bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.0f);
     bxc::GroundTruth truth(scene);
-    bxc::GpuField field(bxt::gpu()->host(), scene, fit);
+    bxc::GpuField field(bxtest::gpu()->host(), scene, fit);
     bxc::Grid grid = field.readback().grid();
     SurfacePoints surface(scene);
     bxc::Aabb box = bxc::scene_bounds(scene);
@@ -513,7 +513,7 @@ TEST_F(HardCases, NoHitsBeyondTheTeapotsOpenBorder) {
     bxc::Scene scene = load_or_fail(mesh_path("teapot.obj"));
     bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.0f);
     bxc::GroundTruth truth(scene);
-    bxc::GpuField field(bxt::gpu()->host(), scene, fit);
+    bxc::GpuField field(bxtest::gpu()->host(), scene, fit);
     bxc::Grid grid = field.readback().grid();
     const double b = grid.brixel();
     std::map<std::pair<uint32_t, uint32_t>, std::vector<size_t>> edges;
@@ -568,4 +568,4 @@ TEST_F(HardCases, NoHitsBeyondTheTeapotsOpenBorder) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return bxt::run_gpu_tests(argc, argv); }
+int main(int argc, char** argv) { return bxtest::run_gpu_tests(argc, argv); }

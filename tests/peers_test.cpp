@@ -36,11 +36,11 @@ const Fixture& fixture() {
 TEST(PeersOpenVdb, LevelSetIsTimedSizedAndExactNearTheSurface) {
     const Fixture& f = fixture();
     const float brixel = f.fit.grid.brixel();
-    bxb::OpenVdbOptions options;
+    bxlab::OpenVdbOptions options;
     options.voxel_size = f.fit.voxel_size / 2.0f;  // 3.5 brixels: a band of ~10^5 voxels, well under a second
     options.repeat = 2;
     options.threads = 2;
-    bxb::OpenVdbResult r = bxb::run_openvdb(f.scene, f.truth, options, brixel);
+    bxlab::OpenVdbResult r = bxlab::run_openvdb(f.scene, f.truth, options, brixel);
     std::printf("openvdb proc:spheres voxel %g: %.2f ms, %llu bytes, %llu active, near p50 %.3g p99 %.3g max %.3g "
                 "(%zu), band p50 %.3g p99 %.3g max %.3g (%zu) brixels\n",
                 options.voxel_size, r.ms, (unsigned long long)r.bytes, (unsigned long long)r.active_voxels,
@@ -67,23 +67,23 @@ TEST(PeersOpenVdb, LevelSetIsTimedSizedAndExactNearTheSurface) {
 
 TEST(PeersOpenVdb, RejectsBadInput) {
     const Fixture& f = fixture();
-    bxb::OpenVdbOptions options;  // voxel_size 0
-    EXPECT_THROW(bxb::run_openvdb(f.scene, f.truth, options, 1.0f), std::invalid_argument);
+    bxlab::OpenVdbOptions options;  // voxel_size 0
+    EXPECT_THROW(bxlab::run_openvdb(f.scene, f.truth, options, 1.0f), std::invalid_argument);
     options.voxel_size = 0.1f;
-    EXPECT_THROW(bxb::run_openvdb(f.scene, f.truth, options, 0.0f), std::invalid_argument);
+    EXPECT_THROW(bxlab::run_openvdb(f.scene, f.truth, options, 0.0f), std::invalid_argument);
     options.repeat = 0;
-    EXPECT_THROW(bxb::run_openvdb(f.scene, f.truth, options, 1.0f), std::invalid_argument);
-    EXPECT_THROW(bxb::run_openvdb(bxc::Scene{}, f.truth, bxb::OpenVdbOptions{0.1f}, 1.0f), std::invalid_argument);
+    EXPECT_THROW(bxlab::run_openvdb(f.scene, f.truth, options, 1.0f), std::invalid_argument);
+    EXPECT_THROW(bxlab::run_openvdb(bxc::Scene{}, f.truth, bxlab::OpenVdbOptions{0.1f}, 1.0f), std::invalid_argument);
 }
 
 TEST(PeersEmbree, HitsWhatTheGroundTruthHits) {
     const Fixture& f = fixture();
     const float brixel = f.fit.grid.brixel();
     std::vector<bx_ray> rays = bxc::make_rays(f.scene, f.truth, f.fit.grid, 400, 1);
-    bxb::EmbreeOptions options;
+    bxlab::EmbreeOptions options;
     options.repeat = 2;
     options.threads = 2;
-    bxb::EmbreeResult r = bxb::run_embree(f.scene, rays, options);
+    bxlab::EmbreeResult r = bxlab::run_embree(f.scene, rays, options);
     std::printf("embree proc:spheres: build %.3f ms, trace %.3f ms, %.3f Mrays/s, %llu hits of %zu\n", r.build_ms,
                 r.ms, r.mrays, (unsigned long long)r.hits, rays.size());
 
@@ -123,8 +123,8 @@ TEST(PeersEmbree, HitsWhatTheGroundTruthHits) {
 
 TEST(PeersEmbree, RejectsBadInput) {
     const Fixture& f = fixture();
-    bxb::EmbreeOptions options;
+    bxlab::EmbreeOptions options;
     options.repeat = 0;
-    EXPECT_THROW(bxb::run_embree(f.scene, {}, options), std::invalid_argument);
-    EXPECT_THROW(bxb::run_embree(bxc::Scene{}, {}, bxb::EmbreeOptions{}), std::invalid_argument);
+    EXPECT_THROW(bxlab::run_embree(f.scene, {}, options), std::invalid_argument);
+    EXPECT_THROW(bxlab::run_embree(bxc::Scene{}, {}, bxlab::EmbreeOptions{}), std::invalid_argument);
 }

@@ -90,7 +90,7 @@ TEST_P(Robustness, EveryBoundAtSeeds1To3) {
     options.rays = 20000;
     options.voxel_size = bxc::fit_cascade(scene, 0.0f).voxel_size * float(c.voxel_scale);
     std::vector<bxc::Measurement> ms =
-        bxc::run_conformance_seeds(scene, bxt::gpu()->host(), options, {1, 2, 3}, nullptr);
+        bxc::run_conformance_seeds(scene, bxtest::gpu()->host(), options, {1, 2, 3}, nullptr);
     const std::string name = short_name(c.name);
     for (const bxc::Measurement& m : ms) {
         // Nothing may be left unbuilt: every bound assumes the whole cascade was baked.
@@ -146,7 +146,7 @@ TEST_P(Robustness, EveryBoundAtSeeds1To3) {
         EXPECT_FALSE(all_pass) << name << " x" << c.voxel_scale << ": " << o.bound
                                << " now meets the issue's limit at seeds 1-3; remove it from robustness_open.inc";
     }
-    EXPECT_EQ(bxt::gpu()->validation_messages(), 0u);
+    EXPECT_EQ(bxtest::gpu()->validation_messages(), 0u);
 }
 
 std::vector<Case> all_cases() {
@@ -167,4 +167,4 @@ INSTANTIATE_TEST_SUITE_P(Cases, Robustness, ::testing::ValuesIn(all_cases()), pa
 
 }  // namespace
 
-int main(int argc, char** argv) { return bxt::run_gpu_tests(argc, argv); }
+int main(int argc, char** argv) { return bxtest::run_gpu_tests(argc, argv); }

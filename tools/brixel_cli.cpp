@@ -250,7 +250,7 @@ int conform(const Args& a) {
 }
 
 struct SoakArgs {
-    bxsoak::SoakOptions options;
+    bxlab::SoakOptions options;
     std::string json;
 };
 
@@ -275,9 +275,9 @@ SoakArgs parse_soak(int argc, char** argv) {
 
 struct BenchArgs {
     std::string mesh, json;
-    bxbench::BenchOptions options;
+    bxlab::BenchOptions options;
     bool sweep = false, plot = true;
-    bxbench::SweepOptions sweep_options;
+    bxlab::SweepOptions sweep_options;
     std::vector<std::string> single_only;  // options given that only a single bench takes
     std::vector<std::string> sweep_only;   // options given that only --sweep takes
 };
@@ -347,7 +347,7 @@ BenchArgs parse_bench(int argc, char** argv) {
 
 int sweep(const BenchArgs& a) {
     bxc::VulkanHeadless vk(/*enable_validation=*/true);
-    bxbench::SweepReport r = bxbench::run_sweep(vk.host(), a.sweep_options, &std::cerr);
+    bxlab::SweepReport r = bxlab::run_sweep(vk.host(), a.sweep_options, &std::cerr);
     std::cout << "sweep: " << r.results.size() << " rows in " << r.wall_s << " s\n";
     std::cout << "wrote " << r.csv_path << "\nwrote " << r.json_path << "\n";
     if (r.plot_status > 0) {
@@ -363,15 +363,15 @@ int bench(const BenchArgs& a) {
     if (a.sweep) return sweep(a);
     bxc::Scene scene = load_mesh(a.mesh);
     bxc::VulkanHeadless vk(/*enable_validation=*/true);
-    bxbench::BenchResult r = bxbench::run_bench(scene, vk.host(), a.options, &std::cerr);
-    bxbench::print_bench(r, std::cout);
-    write_json(a.json, bxbench::to_json(r));
+    bxlab::BenchResult r = bxlab::run_bench(scene, vk.host(), a.options, &std::cerr);
+    bxlab::print_bench(r, std::cout);
+    write_json(a.json, bxlab::to_json(r));
     return 0;
 }
 
 int soak(const SoakArgs& a) {
     bxc::VulkanHeadless vk(/*enable_validation=*/true);
-    bxsoak::SoakResult r = bxsoak::run_soak(vk.host(), a.options, std::cout, std::cerr);
+    bxlab::SoakResult r = bxlab::run_soak(vk.host(), a.options, std::cout, std::cerr);
     write_json(a.json, r.json);
     return 0;
 }

@@ -19,7 +19,7 @@
 #include "brixel_bench/peers.h"
 #endif
 
-namespace bxbench {
+namespace bxlab {
 namespace {
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -154,11 +154,11 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
     r.bake_vs_openvdb = r.trace_vs_embree = r.bytes_vs_openvdb = kNaN;
 #if BRIXEL_BENCH_PEERS
     if (o.peers) {
-        bxb::OpenVdbOptions vo;
+        bxlab::OpenVdbOptions vo;
         vo.voxel_size = r.brixel_size;
         vo.half_width = 3.0f;
         vo.repeat = o.repeat;
-        bxb::OpenVdbResult v = bxb::run_openvdb(scene, truth, vo, r.brixel_size);
+        bxlab::OpenVdbResult v = bxlab::run_openvdb(scene, truth, vo, r.brixel_size);
         r.has_openvdb = true;
         r.openvdb_ms = v.ms;
         r.openvdb_runs_ms = v.runs_ms;
@@ -169,9 +169,9 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
         r.peer_threads = v.threads;
         if (log) *log << "openvdb meshToLevelSet: " << fmt(v.ms, "%.1f") << " ms, " << v.bytes << " bytes\n";
 
-        bxb::EmbreeOptions eo;
+        bxlab::EmbreeOptions eo;
         eo.repeat = o.repeat;
-        bxb::EmbreeResult e = bxb::run_embree(scene, rays, eo);
+        bxlab::EmbreeResult e = bxlab::run_embree(scene, rays, eo);
         r.has_embree = true;
         r.embree_ms = e.ms;
         r.embree_mrays = e.mrays;
@@ -363,4 +363,4 @@ std::string csv_row(const BenchResult& r) {
     return o.str();
 }
 
-}  // namespace bxbench
+}  // namespace bxlab

@@ -24,7 +24,7 @@
 #include "brixel_conformance/bake.h"
 #include "brixel_conformance/measure.h"
 
-namespace bxbench {
+namespace bxlab {
 
 struct BenchOptions {
     float voxel_size = 0;       // world, of the cascade; 0: fit_cascade's default (the scene in 64^3 voxels)
@@ -104,6 +104,6 @@ void print_bench(const BenchResult& r, std::ostream& out);
 std::string csv_header();
 std::string csv_row(const BenchResult& r);
 
-}  // namespace bxbench
+}  // namespace bxlab
 
 #endif

@@ -20,7 +20,7 @@
 #include "soak_scenario.h"
 #include "soak_world.h"
 
-namespace bxsoak {
+namespace bxlab {
 namespace {
 
 using bxc::check;
@@ -226,4 +226,4 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
     return res;
 }
 
-}  // namespace bxsoak
+}  // namespace bxlab

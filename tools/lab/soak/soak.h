@@ -20,7 +20,7 @@ namespace bxc {
 struct GpuHost;
 }
 
-namespace bxsoak {
+namespace bxlab {
 
 struct SoakOptions {
     uint32_t frames = 2000;
@@ -38,6 +38,6 @@ struct SoakResult {
 // Prints the human summary to out. Throws std::runtime_error on an API failure.
 SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& options, std::ostream& out, std::ostream& log);
 
-}  // namespace bxsoak
+}  // namespace bxlab
 
 #endif

@@ -7,7 +7,7 @@
 
 #include "brixel_conformance/check.h"
 
-namespace bxsoak {
+namespace bxlab {
 namespace {
 
 using bxc::check;
@@ -181,4 +181,4 @@ CheckRecord Checker::run(const CheckInput& in, UpdateLedger& ledger, std::ostrea
     return rec;
 }
 
-}  // namespace bxsoak
+}  // namespace bxlab

@@ -12,7 +12,7 @@
 
 #include "soak_world.h"
 
-namespace bxsoak {
+namespace bxlab {
 
 struct CheckRecord {
     uint32_t frame = 0, drain_updates = 0, reference_updates = 0;
@@ -54,6 +54,6 @@ private:
     Budgets ample_;
 };
 
-}  // namespace bxsoak
+}  // namespace bxlab
 
 #endif

@@ -7,7 +7,7 @@
 
 #include "brixel_conformance/check.h"
 
-namespace bxsoak {
+namespace bxlab {
 
 using bxc::check;
 
@@ -121,4 +121,4 @@ std::vector<Placement> Scenario::frame(bx_context* ctx, uint32_t frame) {
     return dyn;
 }
 
-}  // namespace bxsoak
+}  // namespace bxlab

@@ -12,7 +12,7 @@
 
 #include "soak_world.h"
 
-namespace bxsoak {
+namespace bxlab {
 
 const uint32_t kMaxStatic = 12;     // static instances at most
 const uint32_t kInitialStatic = 7;  // static instances at frame 0
@@ -72,6 +72,6 @@ private:
     uint64_t creates_ = 0, deletes_ = 0, moves_ = 0, teleports_ = 0;
 };
 
-}  // namespace bxsoak
+}  // namespace bxlab
 
 #endif

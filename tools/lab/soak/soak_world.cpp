@@ -10,7 +10,7 @@
 
 #include "brixel_conformance/check.h"
 
-namespace bxsoak {
+namespace bxlab {
 namespace {
 
 using bxc::check;
@@ -238,4 +238,4 @@ std::string num(double v) {
     return o.str();
 }
 
-}  // namespace bxsoak
+}  // namespace bxlab

@@ -12,7 +12,7 @@
 #include "brixel_conformance/bake.h"
 #include "brixel_conformance/scene.h"
 
-namespace bxsoak {
+namespace bxlab {
 
 const uint32_t kCascades = 3;
 const uint32_t kAllCascades = (1u << kCascades) - 1;
@@ -97,6 +97,6 @@ inline bool is_brick(uint32_t e) { return e != BX_VOXEL_EMPTY && e != BX_VOXEL_U
 // A figure as the soak's report writes it: 6 significant digits, "null" when not finite.
 std::string num(double v);
 
-}  // namespace bxsoak
+}  // namespace bxlab
 
 #endif

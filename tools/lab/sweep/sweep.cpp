@@ -17,7 +17,7 @@
 #include "brixel_conformance/json.h"
 #include "brixel_conformance/scene.h"
 
-namespace bxbench {
+namespace bxlab {
 namespace {
 
 SweepRow row(const std::string& mesh, const std::string& name, const std::string& setting) {
@@ -161,4 +161,4 @@ SweepReport run_sweep(const bxc::GpuHost& host, const SweepOptions& so, std::ost
     return report;
 }
 
-}  // namespace bxbench
+}  // namespace bxlab

@@ -28,7 +28,7 @@
 #include "bench.h"
 #include "brixel_conformance/bake.h"
 
-namespace bxbench {
+namespace bxlab {
 
 struct SweepRow {
     std::string mesh;           // load_scene spec: a path under the data dir ("bunny.obj") or "proc:NAME"
@@ -73,6 +73,6 @@ struct SweepReport {
 // NULL). Throws as run_bench, or std::runtime_error when a file cannot be written.
 SweepReport run_sweep(const bxc::GpuHost& host, const SweepOptions& options, std::ostream* log);
 
-}  // namespace bxbench
+}  // namespace bxlab
 
 #endif

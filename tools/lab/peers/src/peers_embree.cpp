@@ -12,7 +12,7 @@
 #include "brixel_bench/peers.h"
 #include "brixel_conformance/embree_scene.h"
 
-namespace bxb {
+namespace bxlab {
 
 namespace {
 
@@ -101,4 +101,4 @@ EmbreeResult run_embree(const bxc::Scene& scene, const std::vector<bx_ray>& rays
     return result;
 }
 
-}  // namespace bxb
+}  // namespace bxlab

@@ -19,7 +19,7 @@
 
 #include "brixel_bench/peers.h"
 
-namespace bxb {
+namespace bxlab {
 
 namespace {
 
@@ -128,4 +128,4 @@ OpenVdbResult run_openvdb(const bxc::Scene& scene, const bxc::GroundTruth& truth
     return result;
 }
 
-}  // namespace bxb
+}  // namespace bxlab

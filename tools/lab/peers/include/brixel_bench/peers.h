@@ -16,7 +16,7 @@
 #include "brixel_conformance/scene.h"         // bxc::Scene
 #include "brixel_conformance/stats.h"         // bxc::Summary
 
-namespace bxb {
+namespace bxlab {
 
 // ---- OpenVDB -----------------------------------------------------------------------------------------
 
@@ -90,6 +90,6 @@ struct EmbreeResult {
 // Embree fails.
 EmbreeResult run_embree(const bxc::Scene& scene, const std::vector<bx_ray>& rays, const EmbreeOptions& options);
 
-}  // namespace bxb
+}  // namespace bxlab
 
 #endif
