@@ -4,7 +4,7 @@
 // Links: brixel_conformance, brixel, brixel_vulkan, GTest::gtest_main.
 // Compile definition: BRIXEL_DATA_DIR="<source>/data/meshes" (bunny.obj, teapot.obj from scripts/setup.sh).
 //
-// Another backend: the suite runs on the backend of the GPU test environment (bxt::GpuEnvironment in
+// Another backend: the suite runs on the backend of the GPU test environment (bxtest::GpuEnvironment in
 // gpu_test_support.h: the Vulkan headless device with validation on, or your own backend through
 // brixel_conformance_external_host(), described there). Its validation_messages hook feeds the validation
 // bound.
@@ -62,11 +62,11 @@ void expect_issue2_bounds(const bxc::Measurement& m) {
     // distance.near max <= 0.5: no sample within a brixel of the surface may be off by half a brixel,
     // which would move the zero crossing visibly.
     EXPECT_LE(m.distance.near.max, 0.5);
-    // distance.local p99 <= 0.5: farther samples come from the fill (jump flood), which is approximate;
-    // half a brixel keeps the tracer's step estimate safe.
+    // distance.local p99 <= 0.5: heavy bricks' farther samples come from emit_heavy's seed passes, which
+    // are approximate; half a brixel keeps the tracer's step estimate safe.
     EXPECT_LE(m.distance.local.p99, 0.5);
-    // distance.local max <= 1.5: the fill may be wrong by a little more than a brixel at worst (flood
-    // seeds chosen a cell off), never by a voxel.
+    // distance.local max <= 1.5: emit_heavy may be wrong by a little more than a brixel at worst (seeds
+    // chosen a cell off), never by a voxel.
     EXPECT_LE(m.distance.local.max, 1.5);
     // agreement >= 0.995: on clean rays (no grazing hits, no near misses within 2 brixels) the field
     // must hit what Embree hits, within 2 brixels, and miss what it misses; 0.5% slack covers thin
@@ -89,7 +89,7 @@ TEST_P(Conformance, MeetsIssue2Bounds) {
     ASSERT_TRUE(load(GetParam(), scene));
     bxc::ConformOptions options;  // default fit, 20000 rays, seed 1: what `brixel conform` measures
     bxc::Measurement m;
-    ASSERT_NO_THROW(m = bxc::run_conformance(scene, bxt::gpu()->host(), options, nullptr));
+    ASSERT_NO_THROW(m = bxc::run_conformance(scene, bxtest::gpu()->host(), options, nullptr));
     bxc::print_summary(m, std::cout);
     std::cout << bxc::to_json(m);
     expect_issue2_bounds(m);
@@ -117,7 +117,7 @@ TEST_P(ConformanceCascades, MeetsIssue2Bounds) {
     bxc::ConformOptions options;  // what `brixel conform` measures, with N cascades
     options.cascades = GetParam().second;
     bxc::Measurement m;
-    ASSERT_NO_THROW(m = bxc::run_conformance(scene, bxt::gpu()->host(), options, nullptr));
+    ASSERT_NO_THROW(m = bxc::run_conformance(scene, bxtest::gpu()->host(), options, nullptr));
     bxc::print_summary(m, std::cout);
     std::cout << bxc::to_json(m);
 
@@ -165,4 +165,4 @@ INSTANTIATE_TEST_SUITE_P(Bunny, ConformanceCascades,
 
 }  // namespace
 
-int main(int argc, char** argv) { return bxt::run_gpu_tests(argc, argv); }
+int main(int argc, char** argv) { return bxtest::run_gpu_tests(argc, argv); }

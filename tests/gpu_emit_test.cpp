@@ -1,5 +1,5 @@
-// gpu_emit_test.cpp - emit_light and emit_sdf (in gpu_passes_test): every sample near the surface holds its
-// exact distance and side, within the band for emit_sdf, independent of the order of a brick's triangles.
+// gpu_emit_test.cpp - emit_light and emit_heavy (in gpu_passes_test): every sample near the surface holds its
+// exact distance and side, within the band for emit_heavy, independent of the order of a brick's triangles.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,20 +12,20 @@
 
 #include "gpu_passes_support.h"
 
-using bxpass::bake_scene;
-using bxpass::Baked;
-using bxpass::baked;
-using bxpass::bench_desc;
-using bxpass::brick_entries;
-using bxpass::BrickRef;
-using bxpass::exact_distance2;
-using bxpass::expect_same_content;
-using bxpass::expected_side;
-using bxpass::kCells;
-using bxpass::make_scene;
-using bxpass::Passes;
-using bxpass::PassesOther;
-using bxpass::voxel_coords;
+using bxtest::bake_scene;
+using bxtest::Baked;
+using bxtest::baked;
+using bxtest::passes_context_desc;
+using bxtest::brick_entries;
+using bxtest::BrickRef;
+using bxtest::exact_distance2;
+using bxtest::expect_same_content;
+using bxtest::expected_side;
+using bxtest::kCells;
+using bxtest::make_scene;
+using bxtest::Passes;
+using bxtest::PassesOther;
+using bxtest::voxel_coords;
 
 namespace {
 
@@ -83,42 +83,42 @@ void expect_exact_samples(const Baked& b, double within_brixels) {
     EXPECT_EQ(wrong_side, 0u) << "samples on the wrong side, first: " << first_side;
 }
 
-// emit + fill (the default: bricks of up to 32 references through emit_light, exact everywhere).
-TEST_P(Passes, EmitFillExactDistancesAndSides) { expect_exact_samples(baked(GetParam()), INFINITY); }
+// emit_light (the default: bricks of up to 32 references are light, exact everywhere).
+TEST_P(Passes, EmitLightExactDistancesAndSides) { expect_exact_samples(baked(GetParam()), INFINITY); }
 
-// emit_sdf is exact within its band: exact_brick_max_triangles 0 sends every brick through emit_sdf, whose
+// emit_heavy is exact within its band: light_brick_max_triangles 0 sends every brick through emit_heavy, whose
 // triangles each visit only the brixels their band walk (bx_band_walk) finds near both their box and their
 // plane. Every sample within BX_EMIT_BAND = 2 brixels of the surface must still hold its exact distance and
 // side (a walk that missed part of the band, e.g. one with too thin a slab, leaves larger distances there).
 // The quad and the triangle are large tilted triangles, the boxes small axis-aligned ones.
-TEST_P(Passes, EmitSdfIsExactWithinItsBand) {
-    bxt::BenchDesc d = bench_desc();
-    d.exact_brick_max_triangles = 0;
+TEST_P(Passes, EmitHeavyIsExactWithinItsBand) {
+    bxtest::TestContextDesc d = passes_context_desc();
+    d.light_brick_max_triangles = 0;
     std::unique_ptr<Baked> b = bake_scene(make_scene(GetParam()), d, 1);
     expect_exact_samples(*b, 2.0);
 }
 
-// emit_sdf (the heavy bricks) must not depend on the order the voxelizer wrote a brick's references in:
+// emit_heavy (the heavy bricks) must not depend on the order the voxelizer wrote a brick's references in:
 // the same triangles in reverse order (so the scatter's atomics hand out other positions) give the same
-// bricks, brixel for brixel. exact_brick_max_triangles 0 sends every brick through emit_sdf, and the
+// bricks, brixel for brixel. light_brick_max_triangles 0 sends every brick through emit_heavy, and the
 // spheres' shared edges and vertices give many equidistant triangles, the ties a careless tie-break
 // would resolve by order.
 TEST_F(PassesOther, HeavyBricksDoNotDependOnTheOrderOfTheirTriangles) {
     bxc::Scene scene = bxc::make_procedural("spheres");
     bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.0f);
-    bxt::BenchDesc d;
+    bxtest::TestContextDesc d;
     for (int k = 0; k < 3; ++k) d.center[k] = fit.center[k];
     d.voxel_size = fit.voxel_size;
     d.max_triangles = uint32_t(scene.triangle_count());
     d.max_bricks = 16384;
     d.atlas_capacity = 16384;
-    d.exact_brick_max_triangles = 0;
+    d.light_brick_max_triangles = 0;
     std::vector<float> xyz;
     for (const auto& p : scene.positions) xyz.insert(xyz.end(), {p.x, p.y, p.z});
     std::vector<uint32_t> reversed;
     for (size_t t = scene.triangle_count(); t-- > 0;)
         reversed.insert(reversed.end(), {scene.indices[3 * t], scene.indices[3 * t + 1], scene.indices[3 * t + 2]});
-    bxt::Bench forward(d), backward(d);
+    bxtest::TestContext forward(d), backward(d);
     forward.add_instance(xyz, scene.indices);
     backward.add_instance(xyz, reversed);
     forward.bake(1);

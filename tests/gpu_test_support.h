@@ -1,7 +1,7 @@
 // gpu_test_support.h - what every GPU suite shares (gpu_passes_test, hard_cases_test, conformance_test,
 // robustness_test, bench_test): the one test environment, which gives the whole binary one backend (by
-// default a Vulkan headless device with validation on), the main() that installs it, and a Bench: a
-// context built by hand (budgets, atlas size, centre chosen by the test), instances from raw vertex /
+// default a Vulkan headless device with validation on), the main() that installs it, and a TestContext:
+// a context built by hand (budgets, atlas size, centre chosen by the test), instances from raw vertex /
 // index arrays with any transform, updates, and every read-back the tests look at (voxel map, atlas,
 // brick boxes, tree, stats, trace).
 //
@@ -31,10 +31,10 @@
 bxc::GpuHost brixel_conformance_external_host();
 #endif
 
-namespace bxt {
+namespace bxtest {
 
 // The backend under test, created once per binary (device creation and pipeline compilation are the slow
-// part) and released when the tests end. Every GPU suite gets its backend from here (bxt::gpu()->host()).
+// part) and released when the tests end. Every GPU suite gets its backend from here (bxtest::gpu()->host()).
 //
 // Another backend: by default the suites run on the Vulkan headless device (bxvk_headless.h) with the
 // validation layer on. To run them on your own backend, define it in a file of your own:
@@ -111,7 +111,7 @@ inline bool same_box(const Box& a, const Box& b) {
     return true;
 }
 
-struct BenchDesc {
+struct TestContextDesc {
     float center[3] = {0, 0, 0};
     float voxel_size = 1.0f;
     uint32_t max_triangles = 1u << 16;
@@ -120,13 +120,13 @@ struct BenchDesc {
     uint32_t atlas_capacity = 8192;
     uint32_t cascade_flags = BX_CASCADE_STATIC;  // which instances the cascades hold
     uint32_t cascade_count = 1;                  // cascade i has voxel_size * 2^i (nested, same centre)
-    uint32_t exact_brick_max_triangles = 32;     // bx_context_desc.exact_brick_max_triangles
+    uint32_t light_brick_max_triangles = 32;     // bx_context_desc.light_brick_max_triangles
 };
 
 // One context with one static cascade on the shared device.
-class Bench {
+class TestContext {
 public:
-    explicit Bench(const BenchDesc& d) : host_(gpu()->host()), be_(*host_.backend) {
+    explicit TestContext(const TestContextDesc& d) : host_(gpu()->host()), be_(*host_.backend) {
         bx_context_desc desc;
         bx_context_desc_defaults(&desc);
         desc.backend = host_.backend;
@@ -142,7 +142,7 @@ public:
         desc.max_references_per_update = d.max_references;
         desc.max_bricks_per_update = d.max_bricks;
         desc.atlas_brick_capacity = d.atlas_capacity;
-        desc.exact_brick_max_triangles = d.exact_brick_max_triangles;
+        desc.light_brick_max_triangles = d.light_brick_max_triangles;
         char message[512] = {0};
         bx_result r = bx_context_create(&desc, &ctx_, message, sizeof message);
         if (r != BX_OK) throw std::runtime_error(std::string("bx_context_create: ") + bx_result_name(r) + ": " + message);
@@ -150,12 +150,12 @@ public:
         check(bx_get_cascade_info(ctx_, 0, &info_), "bx_get_cascade_info", ctx_);
         capacity_ = d.atlas_capacity;
     }
-    ~Bench() {
+    ~TestContext() {
         bx_context_destroy(ctx_);
         for (bx_resource b : buffers_) be_.destroy_resource(be_.user, b);
     }
-    Bench(const Bench&) = delete;
-    Bench& operator=(const Bench&) = delete;
+    TestContext(const TestContext&) = delete;
+    TestContext& operator=(const TestContext&) = delete;
 
     bx_context* ctx() { return ctx_; }
     uint32_t capacity() const { return capacity_; }
@@ -351,6 +351,6 @@ inline int run_gpu_tests(int argc, char** argv, void (*cleanup)() = nullptr) {
     return RUN_ALL_TESTS();
 }
 
-}  // namespace bxt
+}  // namespace bxtest
 
 #endif
