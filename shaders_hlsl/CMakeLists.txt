@@ -4,7 +4,7 @@ set(BX_PASSES
   init_free_list transform voxelize_count allocate build_args
   emit_light emit_heavy brick_aabb tree_bottom tree_top trace invalidate gate trace_args)
 # Passes that write the R8 atlas are compiled with --nsf (format-less storage image writes);
-# glslang ignores [[vk::image_format("r8")]] (see docs/toolchain notes).
+# glslang ignores [[vk::image_format("r8")]] (docs/shaders.md).
 set(BX_NSF_PASSES emit_light emit_heavy)
 
 set(BX_SPIRV_SOURCES)

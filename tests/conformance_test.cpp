@@ -45,7 +45,7 @@ std::string scene_spec(const std::string& name) {
 
 // Every bound of the suite on one measurement (with several cascades: the pooled distances and the rays
 // judged in the brixels of the finest cascade containing each hit, docs/conformance.md).
-void expect_issue2_bounds(const bxc::Measurement& m) {
+void expect_suite_bounds(const bxc::Measurement& m) {
     // Nothing may be left unbuilt: every bound below assumes the whole cascade was baked.
     EXPECT_EQ(m.stat_references_deferred, 0u);
     EXPECT_EQ(m.stat_allocation_failures, 0u);
@@ -84,7 +84,7 @@ void expect_issue2_bounds(const bxc::Measurement& m) {
 
 class Conformance : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(Conformance, MeetsIssue2Bounds) {
+TEST_P(Conformance, MeetsTheSuiteBounds) {
     bxc::Scene scene;
     ASSERT_TRUE(load(GetParam(), scene));
     bxc::ConformOptions options;  // default fit, 20000 rays, seed 1: what `brixel conform` measures
@@ -92,7 +92,7 @@ TEST_P(Conformance, MeetsIssue2Bounds) {
     ASSERT_NO_THROW(m = bxc::run_conformance(scene, bxtest::gpu()->host(), options, nullptr));
     bxc::print_summary(m, std::cout);
     std::cout << bxc::to_json(m);
-    expect_issue2_bounds(m);
+    expect_suite_bounds(m);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Conformance,
@@ -111,7 +111,7 @@ INSTANTIATE_TEST_SUITE_P(Scenes, Conformance,
 // nothing to measure; with 3 the finest holds surface and every cascade is measured.
 class ConformanceCascades : public ::testing::TestWithParam<std::pair<std::string, uint32_t>> {};
 
-TEST_P(ConformanceCascades, MeetsIssue2Bounds) {
+TEST_P(ConformanceCascades, MeetsTheSuiteBounds) {
     bxc::Scene scene;
     ASSERT_TRUE(load(GetParam().first, scene));
     bxc::ConformOptions options;  // what `brixel conform` measures, with N cascades
@@ -126,7 +126,7 @@ TEST_P(ConformanceCascades, MeetsIssue2Bounds) {
     // "cascade" stays the coarsest cascade, which is the one-cascade fit.
     EXPECT_FLOAT_EQ(m.voxel_size, m.cascades.back().voxel_size);
     for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(m.grid_min[k], m.cascades.back().grid_min[k]);
-    expect_issue2_bounds(m);
+    expect_suite_bounds(m);
 
     // The pooled distances hold every cascade's samples; each cascade with bricks meets the bounds on its own
     // too (same limits and reasons as above, in that cascade's brixels).
