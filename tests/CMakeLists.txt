@@ -190,3 +190,9 @@ add_executable(pass_bindings_test pass_bindings_test.cpp recording_backend.cpp)
 target_link_libraries(pass_bindings_test PRIVATE brixel PkgConfig::SPIRV_CROSS_C GTest::gtest_main)
 target_compile_options(pass_bindings_test PRIVATE -Wall -Wextra)
 gtest_discover_tests(pass_bindings_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 60)
+
+# ---- GPU: the documentation's example (docs/examples/bake_and_trace.c, the README's sample) runs ----------
+if(TARGET example_bake_and_trace)
+  add_test(NAME example_bake_and_trace COMMAND example_bake_and_trace)
+  set_tests_properties(example_bake_and_trace PROPERTIES TIMEOUT 120 LABELS gpu RESOURCE_LOCK gpu)
+endif()
