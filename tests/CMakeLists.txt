@@ -21,8 +21,10 @@ gtest_discover_tests(core_api_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 12
 # ---- CPU: faults (ctest -L faults) -----------------------------------------------------------------------
 # update_fault_test: a failure at every job of an update changes nothing. fault_injection_test: a failure at
 # every backend call of a whole scenario (create, instances, updates, traces, readbacks, profiling,
-# destroy), each returned with a message, no exception, no leak, and the same jobs after the retry.
-add_executable(fault_test update_fault_test.cpp fault_injection_test.cpp fault_backend.cpp recording_backend.cpp)
+# destroy), and at every host allocation the core makes in it (alloc_faults.cpp replaces operator new in
+# this binary), each returned with a message, no exception, no leak, and the same jobs after the retry.
+add_executable(fault_test update_fault_test.cpp fault_injection_test.cpp fault_backend.cpp alloc_faults.cpp
+  recording_backend.cpp)
 target_link_libraries(fault_test PRIVATE brixel GTest::gtest_main)
 target_compile_options(fault_test PRIVATE -Wall -Wextra)
 gtest_discover_tests(fault_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 300 LABELS faults)

@@ -3,6 +3,7 @@
 //
 // A failed create_* returns BX_ERROR_OUT_OF_MEMORY and creates nothing; any other failed call returns
 // BX_ERROR_BACKEND and records or reads nothing. The failure is one-shot: the calls after it are forwarded.
+// Host allocations inside the wrapped backend are not counted by alloc_faults (alloc_faults.h).
 // Not thread-safe (neither is the core for one context).
 #ifndef BX_FAULT_BACKEND_H
 #define BX_FAULT_BACKEND_H

@@ -23,10 +23,12 @@
 
 #include "brixel/brixel.h"
 #include "core_test_support.h"
+#include "alloc_faults.h"
 #include "fault_backend.h"
 #include "recording_backend.h"
 
 using bxtest::FaultBackend;
+namespace alloc_faults = bxtest::alloc_faults;
 using bxtest::RecordingBackend;
 
 namespace {
@@ -114,25 +116,27 @@ private:
     {
         RunLog& log = *log_;
         rec_.clear_jobs();
-        const bool fired_before = faults_.fired();
+        const bool fired_before = fired();
         bx_result r = BX_OK;
         try {
-            r = f();
+            r = counted(f);
         } catch (...) {
             log.problems.push_back(name + ": a C++ exception left the API");
             return;
         }
         if (r != BX_OK) {
-            if (fired_before || !faults_.fired()) {
+            if (fired_before || !fired()) {
                 log.problems.push_back(name + ": failed (" + bx_result_name(r) + ") without the injected failure");
                 return;
             }
             ++log.failures;
             if (ctx && std::strlen(bx_context_last_error(ctx)) == 0)
                 log.problems.push_back(name + ": failed without a message (" + faults_.fired_entry() + ")");
+            if (alloc_faults::fired() && r != BX_ERROR_OUT_OF_MEMORY)
+                log.problems.push_back(name + ": a host allocation failure returned " + bx_result_name(r));
             rec_.clear_jobs();  // the caller discards the command list of a failed call
             try {
-                r = f();
+                r = counted(f);
             } catch (...) {
                 log.problems.push_back(name + ": a C++ exception left the API on the retry");
                 return;
@@ -146,6 +150,19 @@ private:
         }
         log.calls.push_back(name);
         log.jobs.push_back(bxtest::describe_jobs(rec_));
+    }
+
+    // Either injected failure (only one is armed at a time).
+    bool fired() const { return faults_.fired() || alloc_faults::fired(); }
+
+    // The call with the host allocations it makes counted (and failed when armed).
+    static bx_result counted(const std::function<bx_result()>& f)
+    {
+        struct Counting {
+            Counting() { alloc_faults::set_counting(true); }
+            ~Counting() { alloc_faults::set_counting(false); }
+        } counting;
+        return f();
     }
 
     RunLog finish(RunLog& log, size_t own_resources)
@@ -209,6 +226,40 @@ TEST(FaultInjection, EveryBackendCallOfAScenarioFailsOnceAndNothingBreaks)
         }
     }
     std::printf("fault injection: %llu backend calls, each failed once\n", (unsigned long long)calls);
+}
+
+// The same scenario with each host allocation the core makes failing in turn: the call returns
+// BX_ERROR_OUT_OF_MEMORY with a message, changes nothing its retry depends on, and nothing throws or leaks.
+TEST(FaultInjection, EveryHostAllocationOfAScenarioFailsOnceAndNothingBreaks)
+{
+    RecordingBackend recording;
+    FaultBackend faults(recording.table());
+    Scenario scenario(recording, faults);
+    const uint64_t before = alloc_faults::counted();
+    const RunLog reference = scenario.run();
+    const uint64_t allocations = alloc_faults::counted() - before;
+    for (const std::string& p : reference.problems) ADD_FAILURE() << "without a fault: " << p;
+    ASSERT_GT(allocations, 10u) << "the scenario makes too few host allocations to test";
+
+    uint64_t failed_runs = 0;
+    for (uint64_t k = 1; k <= allocations; ++k) {
+        alloc_faults::arm(k);
+        const RunLog run = scenario.run();
+        const bool fired = alloc_faults::fired();
+        alloc_faults::arm(0);
+        SCOPED_TRACE("failure at host allocation " + std::to_string(k) + " of " + std::to_string(allocations));
+        EXPECT_TRUE(fired) << "the failure never happened";
+        EXPECT_EQ(run.failures, 1u) << "one call should have met the failure";
+        for (const std::string& p : run.problems) ADD_FAILURE() << p;
+        EXPECT_EQ(run.calls, reference.calls);
+        for (size_t c = 0; c < run.jobs.size() && c < reference.jobs.size(); ++c)
+            if (run.jobs[c] != reference.jobs[c]) {
+                ADD_FAILURE() << run.calls[c] << " recorded other jobs than without the fault";
+                break;
+            }
+        if (HasFailure() && ++failed_runs >= 3) break;
+    }
+    std::printf("fault injection: %llu host allocations, each failed once\n", (unsigned long long)allocations);
 }
 
 }  // namespace

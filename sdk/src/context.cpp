@@ -1,6 +1,7 @@
 // context.cpp - context creation and destruction: validates the description, sizes and creates every
 // GPU resource and pipeline through the backend table. Nothing is written on the GPU here.
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <new>
 
@@ -187,8 +188,12 @@ extern "C" void bx_context_desc_defaults(bx_context_desc* desc)
 extern "C" uint64_t bx_context_gpu_bytes(const bx_context_desc* desc)
 {
     if (!desc) return 0;
-    bx_context scratch;
-    if (validate_desc(&scratch, desc) != BX_OK) return 0;
+    try {
+        bx_context scratch;  // only holds validate_desc's message
+        if (validate_desc(&scratch, desc) != BX_OK) return 0;
+    } catch (const std::bad_alloc&) {
+        return 0;
+    }
     Sizes s;
     bool atlas_ok;
     compute_sizes(*desc, 2048, s, atlas_ok);  // 2048: the Vulkan minimum of maxImageDimension3D
@@ -257,11 +262,10 @@ static void anchor_cascades(bx_context* ctx, const float center[3])
     memcpy(ctx->center, center, sizeof ctx->center);
 }
 
-extern "C" bx_result bx_context_create(const bx_context_desc* desc, bx_context** out_context, char* message,
-                                       size_t message_size)
+namespace {
+bx_result create_context(bx_context* ctx, const bx_context_desc* desc, bx_context** out_context, char* message,
+                         size_t message_size)
 {
-    bx_context* ctx = new (std::nothrow) bx_context();
-    if (!ctx) return BX_ERROR_OUT_OF_MEMORY;
     bx_result r = BX_OK;
     if (!desc || !out_context) {
         r = bx_fail(ctx, BX_ERROR_NULL_POINTER, "%s is NULL", desc ? "out_context" : "desc");
@@ -334,26 +338,49 @@ extern "C" bx_result bx_context_create(const bx_context_desc* desc, bx_context**
             r = bx_fail(ctx, r, "backend could not create the pipeline of pass %s", info.name);
         }
     }
-    if (r != BX_OK) {
-        copy_message(ctx, message, message_size);
-        if (desc && desc->backend && ctx->backend.destroy_resource) destroy_resources(ctx);
-        delete ctx;
-        return r;
-    }
+    if (r != BX_OK) return r;
     anchor_cascades(ctx, ctx->desc.center);
     ctx->last_error.clear();
     copy_message(ctx, message, message_size);
     *out_context = ctx;
     return BX_OK;
 }
+}  // namespace
 
-extern "C" bx_result bx_set_center(bx_context* ctx, const float center[3])
+extern "C" bx_result bx_context_create(const bx_context_desc* desc, bx_context** out_context, char* message,
+                                       size_t message_size)
+{
+    bx_context* ctx = nullptr;
+    try {
+        ctx = new bx_context();
+    } catch (...) {
+        if (message && message_size) snprintf(message, message_size, "BX_ERROR_OUT_OF_MEMORY: out of host memory");
+        return BX_ERROR_OUT_OF_MEMORY;
+    }
+    bx_result r = bx_guard(ctx, [&] { return create_context(ctx, desc, out_context, message, message_size); });
+    if (r != BX_OK) {
+        // Whatever was created so far goes; the context itself too.
+        copy_message(ctx, message, message_size);
+        if (desc && desc->backend && ctx->backend.destroy_resource) destroy_resources(ctx);
+        delete ctx;
+    }
+    return r;
+}
+
+namespace {
+bx_result bx_set_center_body(bx_context* ctx, const float center[3])
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!center) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "center is NULL");
     if (bx_result r = check_center(ctx, center, ctx->desc.cascades, ctx->desc.cascade_count)) return r;
     memcpy(ctx->center, center, sizeof ctx->center);
     return bx_ok(ctx);
+}
+}  // namespace
+
+extern "C" bx_result bx_set_center(bx_context* ctx, const float center[3])
+{
+    return bx_guard(ctx, [&] { return bx_set_center_body(ctx, center); });
 }
 
 extern "C" void bx_context_destroy(bx_context* context)

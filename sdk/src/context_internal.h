@@ -3,6 +3,7 @@
 #define BX_CONTEXT_INTERNAL_H
 
 #include <map>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -88,7 +89,11 @@ struct bx_context {
     bx_backend backend{};
     bx_backend_caps caps{};
     bx_context_desc desc{};
-    mutable std::string last_error;  // bx_context_last_error; also set by the calls that take a const context
+    // bx_context_last_error; also set by the calls that take a const context. Its capacity is reserved
+    // (bx_context()) so that storing a message never allocates: a failure is reported even without memory.
+    mutable std::string last_error;
+    bx_context() { last_error.reserve(kMessageCapacity); }
+    static constexpr size_t kMessageCapacity = 640;
 
     bx_cascade_state cascades[BX_MAX_CASCADES];
     std::map<bx_instance_id, bx_instance_desc> instances;  // ordered: deterministic triangle order
@@ -157,7 +162,8 @@ struct bx_profile_rollback {
 bx_result bx_profile_recording_start(bx_context* ctx, void* cmd);
 bx_result bx_profile_dispatch_end(bx_context* ctx, void* cmd, bx_pass pass);
 
-// Store a message and return code (printf-style).
+// Store a message and return code (printf-style). Never allocates (the message is cut to the reserved
+// capacity), so it also reports an allocation failure.
 bx_result bx_fail(const bx_context* ctx, bx_result code, const char* fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
@@ -170,6 +176,24 @@ inline bx_result bx_ok(const bx_context* ctx)
 }
 
 bool bx_finite(float v);
+
+// Runs the body of an API entry point: a host allocation failure inside it returns
+// BX_ERROR_OUT_OF_MEMORY with a message instead of throwing through the C API. Bodies make their
+// allocations before they change the context, so such a failure changes nothing.
+template <typename Body> bx_result bx_guard(const bx_context* ctx, Body&& body) noexcept
+{
+    try {
+        return body();
+    } catch (const std::bad_alloc&) {
+        return bx_fail(ctx, BX_ERROR_OUT_OF_MEMORY, "out of host memory");
+    } catch (...) {
+        return bx_fail(ctx, BX_ERROR_OUT_OF_MEMORY, "internal: an unexpected exception (treated as out of memory)");
+    }
+}
+
+// Reserve room for one more invalidation in every cascade that an instance of `flags` would invalidate,
+// so that bx_invalidate_instance cannot fail afterwards (may throw std::bad_alloc itself).
+void bx_reserve_invalidation(bx_context* ctx, uint32_t instance_flags);
 
 // Pass table (passes.cpp).
 struct bx_pass_info {

@@ -3,7 +3,8 @@
 
 #include "context_internal.h"
 
-extern "C" bx_result bx_read_voxel_map(bx_context* ctx, uint32_t index, uint32_t* out_entries)
+namespace {
+bx_result bx_read_voxel_map_body(bx_context* ctx, uint32_t index, uint32_t* out_entries)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!out_entries) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out_entries is NULL");
@@ -27,10 +28,17 @@ extern "C" bx_result bx_read_voxel_map(bx_context* ctx, uint32_t index, uint32_t
             }
     return bx_ok(ctx);
 }
+}  // namespace
+
+extern "C" bx_result bx_read_voxel_map(bx_context* ctx, uint32_t index, uint32_t* out_entries)
+{
+    return bx_guard(ctx, [&] { return bx_read_voxel_map_body(ctx, index, out_entries); });
+}
 
 extern "C" uint64_t bx_atlas_bytes(const bx_context* ctx) { return ctx ? ctx->atlas_bytes : 0; }
 
-extern "C" bx_result bx_read_atlas(bx_context* ctx, void* out_texels, uint64_t size)
+namespace {
+bx_result bx_read_atlas_body(bx_context* ctx, void* out_texels, uint64_t size)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!out_texels) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out_texels is NULL");
@@ -40,8 +48,15 @@ extern "C" bx_result bx_read_atlas(bx_context* ctx, void* out_texels, uint64_t s
     bx_result r = ctx->backend.read_image(ctx->backend.user, ctx->atlas, out_texels);
     return r == BX_OK ? bx_ok(ctx) : bx_fail(ctx, r, "backend could not read the atlas");
 }
+}  // namespace
 
-extern "C" bx_result bx_read_brick_aabbs(bx_context* ctx, uint32_t* out_boxes, uint64_t size)
+extern "C" bx_result bx_read_atlas(bx_context* ctx, void* out_texels, uint64_t size)
+{
+    return bx_guard(ctx, [&] { return bx_read_atlas_body(ctx, out_texels, size); });
+}
+
+namespace {
+bx_result bx_read_brick_aabbs_body(bx_context* ctx, uint32_t* out_boxes, uint64_t size)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!out_boxes) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out_boxes is NULL");
@@ -51,4 +66,10 @@ extern "C" bx_result bx_read_brick_aabbs(bx_context* ctx, uint32_t* out_boxes, u
     bx_result r = ctx->backend.read_buffer(ctx->backend.user, ctx->brick_aabbs.handle, 0, ctx->brick_aabbs.bytes,
                                            out_boxes);
     return r == BX_OK ? bx_ok(ctx) : bx_fail(ctx, r, "backend could not read the brick boxes");
+}
+}  // namespace
+
+extern "C" bx_result bx_read_brick_aabbs(bx_context* ctx, uint32_t* out_boxes, uint64_t size)
+{
+    return bx_guard(ctx, [&] { return bx_read_brick_aabbs_body(ctx, out_boxes, size); });
 }

@@ -46,7 +46,8 @@ bx_result validate_instance(bx_context* ctx, const bx_instance_desc* d)
 }
 }  // namespace
 
-extern "C" bx_result bx_instance_create(bx_context* ctx, const bx_instance_desc* desc, bx_instance_id* out_id)
+namespace {
+bx_result bx_instance_create_body(bx_context* ctx, const bx_instance_desc* desc, bx_instance_id* out_id)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!desc || !out_id) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "%s is NULL", desc ? "out_id" : "desc");
@@ -55,22 +56,47 @@ extern "C" bx_result bx_instance_create(bx_context* ctx, const bx_instance_desc*
     if (ctx->instances.size() >= ctx->desc.max_instances)
         return bx_fail(ctx, BX_ERROR_CAPACITY, "already %u live instances (max_instances)", ctx->desc.max_instances);
     if (ctx->next_id == 0xFFFFFFFFu) return bx_fail(ctx, BX_ERROR_CAPACITY, "instance ids exhausted");
-    bx_instance_id id = ctx->next_id++;
+    bx_reserve_invalidation(ctx, desc->flags);  // the allocations first: a failure changes nothing
+    bx_instance_id id = ctx->next_id;
     ctx->instances.emplace(id, *desc);
+    ++ctx->next_id;
     bx_invalidate_instance(ctx, *desc);
     *out_id = id;
     return bx_ok(ctx);
 }
+}  // namespace
 
-extern "C" bx_result bx_instance_destroy(bx_context* ctx, bx_instance_id id)
+extern "C" bx_result bx_instance_create(bx_context* ctx, const bx_instance_desc* desc, bx_instance_id* out_id)
+{
+    return bx_guard(ctx, [&] { return bx_instance_create_body(ctx, desc, out_id); });
+}
+
+namespace {
+bx_result bx_instance_destroy_body(bx_context* ctx, bx_instance_id id)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
     auto it = ctx->instances.find(id);
     if (it == ctx->instances.end())
         return bx_fail(ctx, BX_ERROR_UNKNOWN_ID, "instance id %u does not exist (never created or deleted)", id);
+    bx_reserve_invalidation(ctx, it->second.flags);
     bx_invalidate_instance(ctx, it->second);
     ctx->instances.erase(it);
     return bx_ok(ctx);
+}
+}  // namespace
+
+extern "C" bx_result bx_instance_destroy(bx_context* ctx, bx_instance_id id)
+{
+    return bx_guard(ctx, [&] { return bx_instance_destroy_body(ctx, id); });
+}
+
+void bx_reserve_invalidation(bx_context* ctx, uint32_t instance_flags)
+{
+    for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
+        bx_cascade_state& cs = ctx->cascades[c];
+        if (ctx->gpu_initialised && bx_cascade_holds(cs.desc.flags, instance_flags))
+            cs.invalidations.reserve(cs.invalidations.size() + 1);
+    }
 }
 
 void bx_invalidate_instance(bx_context* ctx, const bx_instance_desc& d)

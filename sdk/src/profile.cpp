@@ -43,7 +43,8 @@ bx_result bx_profile_dispatch_end(bx_context* ctx, void* cmd, bx_pass pass)
     return write_timestamp(ctx, cmd, (int32_t)pass);
 }
 
-extern "C" bx_result bx_profile_begin(bx_context* ctx, uint32_t first_query, uint32_t query_count)
+namespace {
+bx_result bx_profile_begin_body(bx_context* ctx, uint32_t first_query, uint32_t query_count)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!ctx->caps.timestamps) return bx_fail(ctx, BX_ERROR_UNSUPPORTED, "the backend has no timestamps");
@@ -51,14 +52,23 @@ extern "C" bx_result bx_profile_begin(bx_context* ctx, uint32_t first_query, uin
     if (query_count < 2 || first_query > 64 || query_count > 64 - first_query)
         return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "query slots %u..%u+%u: need 2 or more within 0..63",
                        first_query, first_query, query_count);
-    ctx->profile = bx_context::Profile{};
-    ctx->profile.active = true;
-    ctx->profile.first_query = first_query;
-    ctx->profile.query_count = query_count;
+    bx_context::Profile p;
+    p.slot_pass.reserve(query_count);  // recordings then never allocate for their timestamps
+    p.active = true;
+    p.first_query = first_query;
+    p.query_count = query_count;
+    ctx->profile = std::move(p);
     return bx_ok(ctx);
 }
+}  // namespace
 
-extern "C" bx_result bx_profile_end(bx_context* ctx, bx_profile* out)
+extern "C" bx_result bx_profile_begin(bx_context* ctx, uint32_t first_query, uint32_t query_count)
+{
+    return bx_guard(ctx, [&] { return bx_profile_begin_body(ctx, first_query, query_count); });
+}
+
+namespace {
+bx_result bx_profile_end_body(bx_context* ctx, bx_profile* out)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!out) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out_profile is NULL");
@@ -89,4 +99,10 @@ extern "C" bx_result bx_profile_end(bx_context* ctx, bx_profile* out)
         out->total_ms += ms;
     }
     return bx_ok(ctx);
+}
+}  // namespace
+
+extern "C" bx_result bx_profile_end(bx_context* ctx, bx_profile* out)
+{
+    return bx_guard(ctx, [&] { return bx_profile_end_body(ctx, out); });
 }

@@ -1,5 +1,7 @@
 // result.cpp - names of result codes, and the context's error message.
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <cstdarg>
 #include <cstdio>
 
@@ -28,7 +30,15 @@ bx_result bx_fail(const bx_context* ctx, bx_result code, const char* fmt, ...)
     va_start(args, fmt);
     vsnprintf(buf, sizeof buf, fmt, args);
     va_end(args);
-    if (ctx) ctx->last_error = std::string(bx_result_name(code)) + ": " + buf;
+    if (ctx) {
+        std::string& m = ctx->last_error;  // capacity reserved: these never allocate
+        m.clear();
+        const char* name = bx_result_name(code);
+        size_t room = m.capacity();
+        m.append(name, std::min(std::strlen(name), room));
+        m.append(": ", std::min<size_t>(2, room - m.size()));
+        m.append(buf, std::min(std::strlen(buf), room - m.size()));
+    }
     return code;
 }
 

@@ -3,7 +3,8 @@
 
 #include "context_internal.h"
 
-extern "C" bx_result bx_get_trace_resources(const bx_context* ctx, bx_trace_resources* out)
+namespace {
+bx_result bx_get_trace_resources_body(const bx_context* ctx, bx_trace_resources* out)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!out) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out_resources is NULL");
@@ -17,8 +18,15 @@ extern "C" bx_result bx_get_trace_resources(const bx_context* ctx, bx_trace_reso
     out->cascade_count = ctx->desc.cascade_count;
     return bx_ok(ctx);
 }
+}  // namespace
 
-extern "C" bx_result bx_get_cascade_info(const bx_context* ctx, uint32_t index, bx_cascade_info* out)
+extern "C" bx_result bx_get_trace_resources(const bx_context* ctx, bx_trace_resources* out)
+{
+    return bx_guard(ctx, [&] { return bx_get_trace_resources_body(ctx, out); });
+}
+
+namespace {
+bx_result bx_get_cascade_info_body(const bx_context* ctx, uint32_t index, bx_cascade_info* out)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!out) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out_info is NULL");
@@ -27,6 +35,12 @@ extern "C" bx_result bx_get_cascade_info(const bx_context* ctx, uint32_t index, 
                        ctx->desc.cascade_count);
     *out = bx_cascade_info_of(ctx->cascades[index], index);
     return bx_ok(ctx);
+}
+}  // namespace
+
+extern "C" bx_result bx_get_cascade_info(const bx_context* ctx, uint32_t index, bx_cascade_info* out)
+{
+    return bx_guard(ctx, [&] { return bx_get_cascade_info_body(ctx, index, out); });
 }
 
 namespace {
@@ -53,7 +67,8 @@ extern "C" uint64_t bx_trace_scratch_bytes(const bx_context* ctx, uint32_t ray_c
     return ScratchLayout(ctx, ray_count).total;
 }
 
-extern "C" bx_result bx_trace(bx_context* ctx, const bx_trace_desc* d)
+namespace {
+bx_result bx_trace_body(bx_context* ctx, const bx_trace_desc* d)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!d) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "desc is NULL");
@@ -138,4 +153,10 @@ extern "C" bx_result bx_trace(bx_context* ctx, const bx_trace_desc* d)
     }
     rollback.keep = true;
     return bx_ok(ctx);
+}
+}  // namespace
+
+extern "C" bx_result bx_trace(bx_context* ctx, const bx_trace_desc* d)
+{
+    return bx_guard(ctx, [&] { return bx_trace_body(ctx, d); });
 }

@@ -423,6 +423,13 @@ bx_result plan_update(bx_context* ctx, uint32_t cascade_mask, UpdatePlan& plan)
     // A build with nothing invalidated only resumes work a previous build may have left: it is gated on
     // the GPU (no readback). When some cascade needs a direct build, every build of the update is direct.
     plan.gated = !any_direct && any_pending;
+    // Room for what commit_update stores (the boxes of the dynamic instances it consumes), so the commit
+    // cannot fail.
+    size_t dynamic = 0;
+    for (const auto& kv : ctx->instances) dynamic += (kv.second.flags & BX_INSTANCE_DYNAMIC) ? 1 : 0;
+    for (uint32_t c = 0; c < count; ++c)
+        if (plan.included(c) && bx_cascade_holds(plan.cascades[c].desc.flags, BX_INSTANCE_DYNAMIC))
+            plan.cascades[c].invalidations.reserve(dynamic);
     return BX_OK;
 }
 
@@ -494,7 +501,7 @@ bx_result record_update(bx_context* ctx, void* command_list, const UpdatePlan& p
 }
 
 // The context after a recorded update: the new placement, nothing left to invalidate, dynamic instances
-// consumed.
+// consumed. Allocates nothing (plan_update reserved the room), so it cannot fail.
 void commit_update(bx_context* ctx, UpdatePlan& plan)
 {
     const uint32_t count = ctx->desc.cascade_count;
@@ -534,7 +541,8 @@ extern "C" bx_result bx_update(bx_context* ctx, void* command_list)
     return bx_update_cascades(ctx, command_list, (1u << ctx->desc.cascade_count) - 1u);
 }
 
-extern "C" bx_result bx_update_cascades(bx_context* ctx, void* command_list, uint32_t cascade_mask)
+namespace {
+bx_result bx_update_cascades_body(bx_context* ctx, void* command_list, uint32_t cascade_mask)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!command_list) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "command_list is NULL");
@@ -550,8 +558,15 @@ extern "C" bx_result bx_update_cascades(bx_context* ctx, void* command_list, uin
     commit_update(ctx, plan);
     return bx_ok(ctx);
 }
+}  // namespace
 
-extern "C" bx_result bx_read_stats(bx_context* ctx, bx_update_stats* out)
+extern "C" bx_result bx_update_cascades(bx_context* ctx, void* command_list, uint32_t cascade_mask)
+{
+    return bx_guard(ctx, [&] { return bx_update_cascades_body(ctx, command_list, cascade_mask); });
+}
+
+namespace {
+bx_result bx_read_stats_body(bx_context* ctx, bx_update_stats* out)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!out) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out_stats is NULL");
@@ -579,6 +594,12 @@ extern "C" bx_result bx_read_stats(bx_context* ctx, bx_update_stats* out)
     }
     *out = s;
     return bx_ok(ctx);
+}
+}  // namespace
+
+extern "C" bx_result bx_read_stats(bx_context* ctx, bx_update_stats* out)
+{
+    return bx_guard(ctx, [&] { return bx_read_stats_body(ctx, out); });
 }
 
 extern "C" uint32_t bx_time_slice_alternating(uint64_t frame, uint32_t cascade_count)
