@@ -12,6 +12,13 @@ endif()
 option(BRIXEL_BUILD_VULKAN "Build the Vulkan backend" ON)
 option(BRIXEL_BUILD_TOOLS "Build the brixel CLI (needs Embree, assimp)" ON)
 option(BRIXEL_BUILD_TESTS "Build the tests (needs GoogleTest)" ON)
+option(BRIXEL_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (make test-sanitize)" OFF)
+
+if(BRIXEL_SANITIZE)
+  # Every error halts: UBSan does not recover, ASan stops at the first report.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(glm CONFIG REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)

@@ -2,7 +2,7 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: setup build demo test clean
+.PHONY: setup build demo test test-sanitize clean
 
 setup:
 	./scripts/setup.sh
@@ -18,8 +18,22 @@ demo: build
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j 2
 
+# The whole suite built with AddressSanitizer and UndefinedBehaviorSanitizer (docs/reliability.md); every
+# report halts the test that made it. The validation layer's own process-lifetime caches are the only
+# leaks suppressed (tests/sanitize/lsan.supp); the layer is preloaded so that it stays loaded when the
+# loader lets it go, and its frames keep a module name to match.
+SAN_BUILD ?= build-sanitize
+VK_LAYER_LIB ?= $(firstword $(wildcard /usr/lib/*/libVkLayer_khronos_validation.so))
+test-sanitize: setup
+	cmake -S . -B $(SAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBRIXEL_SANITIZE=ON
+	cmake --build $(SAN_BUILD) -j $(JOBS)
+	cd $(SAN_BUILD) && LD_PRELOAD=$(VK_LAYER_LIB) \
+	  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:verify_asan_link_order=0 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp:print_suppressions=0 \
+	  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ctest --output-on-failure -j 2
+
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) $(SAN_BUILD)
 
 # Benchmarks (docs in tools/lab/bench/bench.h and tools/lab/sweep/sweep.h). On lavapipe both take long:
 # blob-1m bakes for minutes at the default --repeat 5; pass e.g. BENCH_ARGS="--repeat 1" or SWEEP_ARGS="--quick".
