@@ -582,6 +582,12 @@ bool bx_trace_continue(float3 origin, float3 direction, float t_min, float t_max
     uint3 atlas_bricks = uint3(dims_x / BX_ATLAS_BRICK_WIDTH, dims_y / BX_ATLAS_BRICK_HEIGHT, dims_z);
     const float res = (float)BX_CASCADE_RES;
     uint trip_limit = pass_trips == 0u ? 0xFFFFFFFFu : s.iterations + min(pass_trips, 0xFFFFFFFFu - s.iterations);
+    // A ray whose interval is empty or not a number (t_min above t_max, either NaN) misses; min and max
+    // would otherwise drop a NaN bound. A non-finite origin or direction gives an empty span below.
+    if (!(t_min <= t_max)) {
+        s.cascade = cascade_last + 1u;
+        return true;
+    }
     float t_best = s.hit_cascade == 0xFFFFFFFFu ? t_max : s.t_hit;
     for (uint ci = s.cascade; ci <= cascade_last; ++ci) {
         bx_cascade_info info = bx_cascades[ci];

@@ -1,5 +1,6 @@
 // gpu_trace_test.cpp - trace and trace_args (in gpu_passes_test): cascades left out of an update fall back to
 // coarser ones, and the wavefront trace gives the one-pass hits bit for bit.
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -125,6 +126,56 @@ TEST_F(PassesOther, WavefrontTraceGivesTheOnePassHitsBitForBit) {
             if (phase == 0 && max_iterations >= 40u) {
                 EXPECT_GT(third_pass, 100u) << "rays that reach the third pass";
             }
+        }
+    }
+}
+
+// Rays that describe no segment: a NaN or infinite origin or direction, a zero direction, t_min above t_max,
+// a NaN t_min or t_max. Each misses (t < 0, no brick, no cascade), within max_iterations steps, one pass and
+// wavefront alike, and the good rays traced in the same dispatch hit exactly as when traced alone.
+TEST_F(PassesOther, DegenerateRaysMissAndLeaveTheOthersAlone) {
+    TestScene s = make_scene("boxes");
+    std::unique_ptr<bxtest::TestContext> two = two_cascade_context(s);
+    bxtest::TestContext& context = *two;
+    context.update_mask(3u);
+    std::vector<bx_ray> good = box_face_rays(s);
+    good.resize(200);
+    const float nan = std::nanf(""), inf = INFINITY;
+    std::vector<bx_ray> bad;
+    auto add = [&](bx_ray r) { bad.push_back(r); };
+    const bx_ray g = good[0];
+    bx_ray r = g;
+    r.origin.x = nan; add(r);
+    r = g; r.origin.y = inf; add(r);
+    r = g; r.direction.x = nan; add(r);
+    r = g; r.direction.z = -inf; add(r);
+    r = g; r.direction = {0.0f, 0.0f, 0.0f}; add(r);
+    r = g; r.t_min = 5.0f; r.t_max = 1.0f; add(r);
+    r = g; r.t_min = nan; add(r);
+    r = g; r.t_max = nan; add(r);
+    r = g; r.t_max = -1.0f; add(r);
+    // Interleaved: bad rays share SIMD groups with good ones.
+    std::vector<bx_ray> mixed;
+    for (size_t k = 0; k < good.size(); ++k) {
+        mixed.push_back(good[k]);
+        mixed.push_back(bad[k % bad.size()]);
+    }
+    const uint32_t max_iterations = 512;
+    std::vector<bx_hit> alone = context.trace(good, max_iterations, false);
+    size_t good_hits = 0;
+    for (const bx_hit& h : alone) good_hits += h.t >= 0.0f;
+    EXPECT_GT(good_hits, 150u) << "the good rays cross the boxes";
+    for (bool wavefront : {false, true}) {
+        SCOPED_TRACE(wavefront ? "wavefront" : "one pass");
+        std::vector<bx_hit> hits = context.trace(mixed, max_iterations, wavefront);
+        for (size_t k = 0; k < good.size(); ++k) {
+            const bx_hit& h = hits[2 * k];
+            EXPECT_EQ(std::memcmp(&h, &alone[k], sizeof h), 0) << "good ray " << k << " changed";
+            const bx_hit& b = hits[2 * k + 1];
+            EXPECT_TRUE(b.t < 0.0f) << "degenerate ray " << k % bad.size() << " hit at t " << b.t;
+            EXPECT_EQ(b.brick, BX_INVALID_BRICK) << "degenerate ray " << k % bad.size();
+            EXPECT_EQ(b.cascade, 0xFFFFFFFFu) << "degenerate ray " << k % bad.size();
+            EXPECT_LE(b.iterations, max_iterations) << "degenerate ray " << k % bad.size();
         }
     }
 }

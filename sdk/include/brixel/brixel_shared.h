@@ -124,7 +124,8 @@ struct bx_ray {
                                  * tell the surface it leaves from one a fraction of a brixel away */
     BX_FLOAT3 direction;        /* need not be normalised; t is in units of |direction| */
     BX_FLOAT t_max;
-};
+};                              /* A ray with a non-finite or zero direction, a non-finite origin, t_min above
+                                 * t_max or a NaN bound misses (t < 0), like a ray that meets nothing. */
 
 /* Result of the trace pass for one ray. */
 struct bx_hit {
