@@ -275,14 +275,19 @@ bx_result record_transform(bx_context* ctx, Recorder& rec, const bx_cascade_stat
     pc.anchor.y = (float)anchor[1];
     pc.anchor.z = (float)anchor[2];
     const double a[3] = {pc.anchor.x, pc.anchor.y, pc.anchor.z};  // as the shader subtracts it
-    float* rows[3] = {&pc.row0.x, &pc.row1.x, &pc.row2.x};
+    // Each row's components by name (a float* walked across a struct's members is undefined behaviour).
+    bx_float4* rows[3] = {&pc.row0, &pc.row1, &pc.row2};
     for (int r = 0; r < 3; ++r) {
         double at = (double)d.transform[r * 4 + 3];
+        float m[3];
         for (int c = 0; c < 3; ++c) {
-            rows[r][c] = (float)(d.transform[r * 4 + c] * inv);
+            m[c] = (float)(d.transform[r * 4 + c] * inv);
             at += (double)d.transform[r * 4 + c] * a[c];
         }
-        rows[r][3] = (float)((at - cs.frame_min[r]) * inv);  // anchored frame
+        rows[r]->x = m[0];
+        rows[r]->y = m[1];
+        rows[r]->z = m[2];
+        rows[r]->w = (float)((at - cs.frame_min[r]) * inv);  // anchored frame
     }
     pc.triangle_offset = ci.triangle_offset;
     pc.triangle_count = d.triangle_count;
