@@ -115,15 +115,20 @@ private:
     void call(const std::string& name, const std::function<bx_result()>& f, const bx_context* ctx)
     {
         RunLog& log = *log_;
+        // One attempt of the call; false (and a problem logged) when an exception left the API.
+        auto attempt = [&](bx_result& r, const char* which) {
+            try {
+                r = counted(f);
+                return true;
+            } catch (...) {
+                log.problems.push_back(name + ": a C++ exception left the API" + which);
+                return false;
+            }
+        };
         rec_.clear_jobs();
         const bool fired_before = fired();
         bx_result r = BX_OK;
-        try {
-            r = counted(f);
-        } catch (...) {
-            log.problems.push_back(name + ": a C++ exception left the API");
-            return;
-        }
+        if (!attempt(r, "")) return;
         if (r != BX_OK) {
             if (fired_before || !fired()) {
                 log.problems.push_back(name + ": failed (" + bx_result_name(r) + ") without the injected failure");
@@ -135,12 +140,7 @@ private:
             if (alloc_faults::fired() && r != BX_ERROR_OUT_OF_MEMORY)
                 log.problems.push_back(name + ": a host allocation failure returned " + bx_result_name(r));
             rec_.clear_jobs();  // the caller discards the command list of a failed call
-            try {
-                r = counted(f);
-            } catch (...) {
-                log.problems.push_back(name + ": a C++ exception left the API on the retry");
-                return;
-            }
+            if (!attempt(r, " on the retry")) return;
             if (r != BX_OK) {
                 log.problems.push_back(name + ": the retry failed too: " + (ctx ? bx_context_last_error(ctx) : ""));
                 return;
@@ -190,6 +190,20 @@ private:
     void* cmd_ = &command_storage_;
 };
 
+// What every run with one injected failure must show, against the run without a fault.
+void expect_like_reference(const RunLog& run, const RunLog& reference, bool fired)
+{
+    EXPECT_TRUE(fired) << "the failure never happened";
+    EXPECT_EQ(run.failures, 1u) << "one call should have met the failure";
+    for (const std::string& p : run.problems) ADD_FAILURE() << p;
+    EXPECT_EQ(run.calls, reference.calls);
+    for (size_t c = 0; c < run.jobs.size() && c < reference.jobs.size(); ++c)
+        if (run.jobs[c] != reference.jobs[c]) {
+            ADD_FAILURE() << run.calls[c] << " recorded other jobs than without the fault";
+            break;
+        }
+}
+
 TEST(FaultInjection, EveryBackendCallOfAScenarioFailsOnceAndNothingBreaks)
 {
     RecordingBackend recording;
@@ -210,20 +224,8 @@ TEST(FaultInjection, EveryBackendCallOfAScenarioFailsOnceAndNothingBreaks)
         SCOPED_TRACE("failure at backend call " + std::to_string(k) + " of " + std::to_string(calls) + " (" +
                      faults.fired_entry() + ")");
         faults.fail_call(0);
-        EXPECT_TRUE(fired) << "the failure never happened";
-        EXPECT_EQ(run.failures, 1u) << "one call should have met the failure";
-        for (const std::string& p : run.problems) ADD_FAILURE() << p;
-        EXPECT_EQ(run.calls, reference.calls);
-        bool same = run.jobs.size() == reference.jobs.size();
-        for (size_t c = 0; same && c < run.jobs.size(); ++c) {
-            if (run.jobs[c] == reference.jobs[c]) continue;
-            same = false;
-            ADD_FAILURE() << run.calls[c] << " recorded other jobs than without the fault";
-        }
-        if (HasFailure()) {
-            ++failed_runs;
-            if (failed_runs >= 3) break;  // a few failing k say it all
-        }
+        expect_like_reference(run, reference, fired);
+        if (HasFailure() && ++failed_runs >= 3) break;  // a few failing k say it all
     }
     std::printf("fault injection: %llu backend calls, each failed once\n", (unsigned long long)calls);
 }
@@ -248,15 +250,7 @@ TEST(FaultInjection, EveryHostAllocationOfAScenarioFailsOnceAndNothingBreaks)
         const bool fired = alloc_faults::fired();
         alloc_faults::arm(0);
         SCOPED_TRACE("failure at host allocation " + std::to_string(k) + " of " + std::to_string(allocations));
-        EXPECT_TRUE(fired) << "the failure never happened";
-        EXPECT_EQ(run.failures, 1u) << "one call should have met the failure";
-        for (const std::string& p : run.problems) ADD_FAILURE() << p;
-        EXPECT_EQ(run.calls, reference.calls);
-        for (size_t c = 0; c < run.jobs.size() && c < reference.jobs.size(); ++c)
-            if (run.jobs[c] != reference.jobs[c]) {
-                ADD_FAILURE() << run.calls[c] << " recorded other jobs than without the fault";
-                break;
-            }
+        expect_like_reference(run, reference, fired);
         if (HasFailure() && ++failed_runs >= 3) break;
     }
     std::printf("fault injection: %llu host allocations, each failed once\n", (unsigned long long)allocations);
