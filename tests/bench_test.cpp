@@ -118,6 +118,8 @@ TEST_F(BenchCommandTest, BrixelFiguresAreMeasured) {
     ASSERT_GT(r.bake_ms, 0.0);
     ASSERT_EQ(r.bake_runs_ms.size(), 1u);
     EXPECT_DOUBLE_EQ(r.bake_ms, r.bake_runs_ms[0]);  // the median of one run
+    ASSERT_EQ(r.trace_runs_ms.size(), 1u);
+    EXPECT_DOUBLE_EQ(r.trace_ms, r.trace_runs_ms[0]);
     EXPECT_GE(r.updates, 1u);
     EXPECT_EQ(r.untimed_dispatches, 0u);
     // The passes' GPU times (bx_profile: each from the previous timestamp of its recording to the end of its

@@ -112,7 +112,6 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
 
     // Trace: the conformance rays, warm-up then `repeat` timed traces of all of them.
     std::vector<bx_ray> rays = bxc::make_rays(scene, truth, grid, o.rays, o.seed);
-    std::vector<double> trace_runs;
     PassRuns trace_pass_runs;
     std::vector<bx_hit> hits;
     for (uint32_t run = 0; run <= o.repeat; ++run) {
@@ -120,10 +119,10 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
         bx_profile profile;
         hits = field->trace(rays, &ms, &profile);
         if (run == 0) continue;
-        trace_runs.push_back(ms);
+        r.trace_runs_ms.push_back(ms);
         add_pass_run(profile, trace_pass_runs);
     }
-    r.trace_ms = bxc::median(trace_runs);
+    r.trace_ms = bxc::median(r.trace_runs_ms);
     r.trace_passes_ms = pass_medians(trace_pass_runs);
     r.trace_mrays = double(rays.size()) / r.trace_ms / 1000.0;
     if (log) *log << "brixel trace: " << fmt(r.trace_ms, "%.2f") << " ms for " << rays.size() << " rays\n";
@@ -259,6 +258,7 @@ std::string to_json(const BenchResult& r) {
     o << "    \"field_bytes\": " << r.field_bytes << ",\n";
     o << "    \"gpu_bytes\": " << r.gpu_bytes << ",\n";
     o << "    \"trace_ms\": " << json_number(r.trace_ms) << ",\n";
+    o << "    \"trace_runs_ms\": " << list(r.trace_runs_ms) << ",\n";
     o << "    \"trace_mrays\": " << json_number(r.trace_mrays) << ",\n";
     o << "    \"trace_passes_ms\": " << passes(r.trace_passes_ms) << ",\n";
     o << "    \"iterations_p50\": " << json_number(r.iterations_p50) << ",\n";

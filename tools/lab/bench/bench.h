@@ -50,12 +50,13 @@ struct BenchResult {
                                                      // rounded to 1e-4
     // Brixel
     double bake_ms = 0;                              // median GPU time of a full bake (all its updates)
-    std::vector<double> bake_runs_ms;
+    std::vector<double> bake_runs_ms;               // ms: each timed bake, in order (repeat entries)
     std::map<std::string, double> bake_passes_ms;    // pass name -> median GPU ms over the runs
     uint32_t untimed_dispatches = 0;                 // dispatches over the profile's query slots (0 normally)
     uint32_t updates = 0;                            // bx_update calls one bake took
     uint64_t bricks = 0, field_bytes = 0, gpu_bytes = 0;
     double trace_ms = 0, trace_mrays = 0;            // median GPU time of tracing all rays; rays / ms / 1000
+    std::vector<double> trace_runs_ms;              // ms: each timed trace, in order (repeat entries)
     std::map<std::string, double> trace_passes_ms;   // pass name -> median GPU ms of the trace over the runs
     double iterations_p50 = 0;                       // traversal steps per ray
     double iterations_p99 = 0;                       // traversal steps per ray, 99th percentile
