@@ -157,6 +157,52 @@ TEST_F(CoreTest, TransformDispatchReadsTheInstance) {
     }
 }
 
+// Vertex data far from its origin: the shader computes row.xyz . (v - anchor) + row.w in float, with the
+// anchor a float, so row.w must be the translation of exactly that float anchor, composed in double:
+// ((t + M anchor) - frame_min) / voxel_size. The AABB centre below is a tie between two floats on x and y,
+// so the anchor differs from the centre in double by half a float ulp (0.004 and 0.008 world units,
+// 0.04 and 0.08 voxels of 0.1); a row.w computed from the centre rather than from the float anchor is off
+// by that much, while row.w itself is within one float ulp (7.6e-6 at 64..128 voxels) of the double value.
+// It checks the rounding of the anchor that round_to_float (update.cpp) does without a float round trip,
+// which GCC 12.2 -O2 miscompiles when it vectorises two of them.
+TEST_F(CoreTest, FarInstanceTransformMatchesItsAnchorInDouble) {
+    const float aabb_min[3] = {99998.0f, -200001.25f, 299998.8125f};
+    const float aabb_max[3] = {100001.9921875f, -199998.703125f, 300001.0f};
+    for (int i = 0; i < 3; ++i) desc.center[i] = 0.5f * (aabb_min[i] + aabb_max[i]);
+    desc.cascades[0].voxel_size = 0.1f;
+    create();
+    Mesh& cube = mesh();
+    bx_instance_desc instance = cube.instance();
+    std::memcpy(instance.aabb_min, aabb_min, sizeof aabb_min);
+    std::memcpy(instance.aabb_max, aabb_max, sizeof aabb_max);
+    add_instance(instance);
+    update();
+    bx_cascade_info info{};
+    ASSERT_EQ(bx_get_cascade_info(context, 0, &info), BX_OK);
+    const Job* transform = nullptr;
+    for (const Job& job : backend.jobs())
+        if (job.type == Job::DISPATCH && job.pass == BX_PASS_TRANSFORM) transform = &job;
+    ASSERT_NE(transform, nullptr);
+    const bx_transform_constants pc = transform->constants<bx_transform_constants>();
+    // The AABB centre (identity transform) rounded to float, ties to even: 99999.99609375 -> 100000,
+    // -199999.9765625 -> -199999.96875; 299999.90625 is a float.
+    EXPECT_EQ(pc.anchor.x, 100000.0f);
+    EXPECT_EQ(pc.anchor.y, -199999.96875f);
+    EXPECT_EQ(pc.anchor.z, 299999.90625f);
+    const double anchor[3] = {pc.anchor.x, pc.anchor.y, pc.anchor.z};
+    const double frame_min[3] = {info.frame_min.x, info.frame_min.y, info.frame_min.z};
+    const float rows[3][4] = {{pc.row0.x, pc.row0.y, pc.row0.z, pc.row0.w},
+                              {pc.row1.x, pc.row1.y, pc.row1.z, pc.row1.w},
+                              {pc.row2.x, pc.row2.y, pc.row2.z, pc.row2.w}};
+    const double inv = 1.0 / (double)info.voxel_size;
+    for (int r = 0; r < 3; ++r) {
+        double at = instance.transform[4 * r + 3];
+        for (int c = 0; c < 3; ++c) at += (double)instance.transform[4 * r + c] * anchor[c];
+        const double w = (at - frame_min[r]) * inv;
+        EXPECT_NEAR(rows[r][3], w, 1e-5) << "row " << r << ": the translation of the float anchor";
+    }
+}
+
 TEST_F(CoreTest, UpdateAfterABuildRevisitsUnbuiltVoxelsUntilStatsShowNoneLeft) {
     create();
     Mesh& cube = mesh();

@@ -17,6 +17,7 @@
 // recorded as indirect dispatches whose group counts the gate pass zeroes on the GPU when the previous
 // update left nothing unbuilt: no readback, no stall.
 #include <cassert>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -235,8 +236,23 @@ void scroll_slabs(const int64_t delta[3], std::vector<int64_t>& out)
     }
 }
 
+// x rounded to the nearest float (round to nearest even, as a conversion to float rounds), as a double
+// computed without converting to float and back: GCC 12.2 at -O2 folds (double)(float)x to x when its
+// SLP vectoriser turns two such round trips into one vector pair of conversions (wrong code: the rounding
+// is lost; update_test FarInstanceTransformMatchesItsAnchorInDouble). 0 below FLT_MIN and for NaN.
+double round_to_float(double x)
+{
+    if (!(std::fabs(x) >= (double)FLT_MIN)) return 0.0;
+    int e;
+    std::frexp(x, &e);                          // |x| in [2^(e-1), 2^e)
+    const double ulp = std::ldexp(1.0, e - 24);  // float's spacing there: 24 significant bits
+    return std::nearbyint(x / ulp) * ulp;        // both scalings by a power of two are exact
+}
+
 // The object-space point that the instance's world AABB centre comes from (the inverse of the transform's
-// 3x3 part, in double); the origin when that part is singular.
+// 3x3 part, in double), rounded to float values (round_to_float): the shader subtracts it in float and
+// record_transform composes the translation with the same values in double. The origin when that part is
+// singular.
 void object_anchor(const bx_instance_desc& d, double out[3])
 {
     const float* m = d.transform;
@@ -257,6 +273,7 @@ void object_anchor(const bx_instance_desc& d, double out[3])
     out[2] = (c20 * c[0] + c21 * c[1] + c22 * c[2]) / det;
     for (int k = 0; k < 3; ++k)
         if (!std::isfinite(out[k]) || std::fabs(out[k]) > 3.0e38) out[0] = out[1] = out[2] = 0.0;
+    for (int k = 0; k < 3; ++k) out[k] = round_to_float(out[k]);
 }
 
 bx_result record_transform(bx_context* ctx, Recorder& rec, const bx_cascade_state& cs, const CulledInstance& ci)
@@ -270,11 +287,10 @@ bx_result record_transform(bx_context* ctx, Recorder& rec, const bx_cascade_stat
     // own origin keeps its precision too.
     double inv = 1.0 / cs.desc.voxel_size;
     double anchor[3];
-    object_anchor(d, anchor);
+    object_anchor(d, anchor);  // float values: these conversions are exact, the shader subtracts `anchor`
     pc.anchor.x = (float)anchor[0];
     pc.anchor.y = (float)anchor[1];
     pc.anchor.z = (float)anchor[2];
-    const double a[3] = {pc.anchor.x, pc.anchor.y, pc.anchor.z};  // as the shader subtracts it
     // Each row's components by name (a float* walked across a struct's members is undefined behaviour).
     bx_float4* rows[3] = {&pc.row0, &pc.row1, &pc.row2};
     for (int r = 0; r < 3; ++r) {
@@ -282,7 +298,7 @@ bx_result record_transform(bx_context* ctx, Recorder& rec, const bx_cascade_stat
         float m[3];
         for (int c = 0; c < 3; ++c) {
             m[c] = (float)(d.transform[r * 4 + c] * inv);
-            at += (double)d.transform[r * 4 + c] * a[c];
+            at += (double)d.transform[r * 4 + c] * anchor[c];
         }
         rows[r]->x = m[0];
         rows[r]->y = m[1];
