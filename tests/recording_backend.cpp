@@ -18,6 +18,20 @@ std::string hex(uint64_t value) {
 
 std::string num(uint64_t value) { return std::to_string(value); }
 
+// A resource's bytes for writing: allocated (zero-filled) at the first write, so that resources nothing
+// writes cost no host memory.
+uint8_t* contents(Resource& res) {
+    if (res.bytes.empty()) res.bytes.assign(static_cast<size_t>(res.size), 0);
+    return res.bytes.data();
+}
+
+// Copies [offset, offset + size) of res into dst (zeros while nothing has written it).
+void read_contents(const Resource& res, uint64_t offset, uint64_t size, void* dst) {
+    if (size == 0) return;
+    if (res.bytes.empty()) std::memset(dst, 0, static_cast<size_t>(size));
+    else std::memcpy(dst, res.bytes.data() + offset, static_cast<size_t>(size));
+}
+
 // Pass names of the job log's messages (kept here so that the checker does not depend on the core).
 const char* pass_label(bx_pass pass) { return bx_pass_name(pass); }  // "unknown" out of range
 
@@ -112,6 +126,12 @@ bool RecordingBackend::next_job_fails() {
     return false;
 }
 
+bool RecordingBackend::fits_limit(uint64_t size) const {
+    if (live_bytes_limit_ == 0) return true;
+    const uint64_t live = live_bytes();
+    return live <= live_bytes_limit_ && size <= live_bytes_limit_ - live;
+}
+
 // ---- Queries ---------------------------------------------------------------------------------------
 
 size_t RecordingBackend::live_buffers() const {
@@ -166,7 +186,7 @@ bx_resource RecordingBackend::make_buffer(const void* data, uint64_t size, uint3
     bx_buffer_desc desc = {(size + 3) & ~uint64_t(3), usage, name};
     bx_resource buffer = 0;
     if (table_.create_buffer(this, &desc, &buffer) != BX_OK) return 0;
-    if (data && size) std::memcpy(resources_[buffer].bytes.data(), data, size);
+    if (data && size) std::memcpy(contents(resources_[buffer]), data, size);
     return buffer;
 }
 
@@ -239,12 +259,12 @@ bx_result RecordingBackend::create_buffer(const bx_buffer_desc* desc, bx_resourc
     if (next_create_fails()) return BX_ERROR_OUT_OF_MEMORY;
     if (desc->size == 0) return BX_ERROR_INVALID_ARGUMENT;
     if (!next_buffer_virtual_ && desc->size > (uint64_t(1) << 36)) return BX_ERROR_OUT_OF_MEMORY;  // host memory guard
+    if (!fits_limit(desc->size)) return BX_ERROR_OUT_OF_MEMORY;
     Resource res;
     res.size = desc->size;
     res.usage = desc->usage;
     res.name = desc->name ? desc->name : "";
     res.backed = !next_buffer_virtual_;
-    if (res.backed) res.bytes.assign(static_cast<size_t>(desc->size), 0);
     const bx_resource handle = next_handle_++;
     resources_.emplace(handle, std::move(res));
     *out_buffer = handle;
@@ -266,12 +286,12 @@ bx_result RecordingBackend::create_image(const bx_image_desc* desc, bx_resource*
     if (next_create_fails()) return BX_ERROR_OUT_OF_MEMORY;
     const uint64_t size = uint64_t(desc->width) * desc->height * desc->depth;
     if (size == 0 || size > (uint64_t(1) << 36)) return BX_ERROR_OUT_OF_MEMORY;
+    if (!fits_limit(size)) return BX_ERROR_OUT_OF_MEMORY;
     Resource res;
     res.image = true;
     res.size = size;
     std::memcpy(res.extent, extent, sizeof(extent));
     res.name = desc->name ? desc->name : "";
-    res.bytes.assign(static_cast<size_t>(size), 0);
     const bx_resource handle = next_handle_++;
     resources_.emplace(handle, std::move(res));
     *out_image = handle;
@@ -429,8 +449,10 @@ bx_result RecordingBackend::cmd_copy_buffer(void* command_list, bx_resource src,
         ok = false;
     }
     if (ok && !from->backed) violate(call, "src '" + from->name + "' is a virtual buffer (test bug)");
-    if (ok && from->backed && to->backed)
-        std::memmove(to->bytes.data() + dst_offset, from->bytes.data() + src_offset, static_cast<size_t>(size));
+    if (ok && from->backed && to->backed && !(from->bytes.empty() && to->bytes.empty())) {
+        if (from->bytes.empty()) std::memset(contents(*to) + dst_offset, 0, static_cast<size_t>(size));
+        else std::memmove(contents(*to) + dst_offset, from->bytes.data() + src_offset, static_cast<size_t>(size));
+    }
     Job job;
     job.type = Job::COPY;
     job.command_list = command_list;
@@ -449,8 +471,10 @@ bx_result RecordingBackend::cmd_fill_buffer(void* command_list, bx_resource dst,
     if (!command_list) violate(call, "command_list is NULL");
     if (next_job_fails()) return BX_ERROR_BACKEND;
     Resource* to = buffer_for(call, dst, "dst");
-    if (to && check_range(call, *to, offset, size, "dst") && to->backed)
-        for (uint64_t at = offset; at < offset + size; at += 4) std::memcpy(to->bytes.data() + at, &value, 4);
+    if (to && check_range(call, *to, offset, size, "dst") && to->backed && !(value == 0 && to->bytes.empty())) {
+        uint8_t* bytes = contents(*to);
+        for (uint64_t at = offset; at < offset + size; at += 4) std::memcpy(bytes + at, &value, 4);
+    }
     Job job;
     job.type = Job::FILL;
     job.command_list = command_list;
@@ -480,7 +504,7 @@ bx_result RecordingBackend::cmd_update_buffer(void* command_list, bx_resource ds
         job.data.assign(bytes, bytes + size);  // copied at record time, as the contract says
     }
     if (to && check_range(call, *to, offset, size, "dst") && data && to->backed)
-        std::memcpy(to->bytes.data() + offset, data, static_cast<size_t>(size));
+        std::memcpy(contents(*to) + offset, data, static_cast<size_t>(size));
     jobs_.push_back(std::move(job));
     return BX_OK;
 }
@@ -518,7 +542,7 @@ bx_result RecordingBackend::read_buffer(bx_resource buffer, uint64_t offset, uin
         violate(call, "'" + res->name + "' is a virtual buffer (test bug)");
         return BX_ERROR_INVALID_ARGUMENT;
     }
-    if (size) std::memcpy(dst, res->bytes.data() + offset, static_cast<size_t>(size));
+    read_contents(*res, offset, size, dst);
     return BX_OK;
 }
 
@@ -533,7 +557,7 @@ bx_result RecordingBackend::read_image(bx_resource image, void* dst) {
         violate(call, hex(image) + " is not a live image");
         return BX_ERROR_INVALID_ARGUMENT;
     }
-    std::memcpy(dst, res->bytes.data(), static_cast<size_t>(res->size));
+    read_contents(*res, 0, res->size, dst);
     return BX_OK;
 }
 

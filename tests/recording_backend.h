@@ -2,7 +2,7 @@
 // core without a GPU.
 //
 // What it implements
-//  - Resources live in host memory. Transfer jobs (copy, fill, update) run on the host the moment they are
+//  - Resources live in host memory, allocated at their first write. Transfer jobs (copy, fill, update) run on the host the moment they are
 //    recorded, so read_buffer/read_image return what they wrote. Dispatches are recorded, never executed:
 //    what shaders would write stays as it was.
 //  - Every live resource and pipeline is tracked; handles are never reused, so a stale handle is detected.
@@ -13,6 +13,7 @@
 //  - Every job is appended to jobs(): type, command list, pipeline and its pass, groups or indirect source,
 //    bindings, push constants, transfer ranges.
 //  - Fault injection: fail the Nth create_* call (or the Nth cmd_* call) from the moment it is armed.
+//  - An optional device memory limit: creations beyond it fail with BX_ERROR_OUT_OF_MEMORY.
 //
 // No global state: every RecordingBackend is independent, and its table's `user` points to it.
 // Not thread-safe (neither is the core for one context).
@@ -67,7 +68,8 @@ struct Resource {
     uint32_t usage = 0;                 // bx_buffer_usage bits (buffers)
     uint32_t extent[3] = {0, 0, 0};     // texels (images)
     std::string name;
-    std::vector<uint8_t> bytes;         // contents (zero-initialised; the contract says undefined)
+    std::vector<uint8_t> bytes;         // contents, zero-initialised (the contract says undefined); empty
+                                        // until the first write that is not all zeros
     bool backed = true;                 // false: a virtual buffer without host memory (make_virtual_buffer)
 };
 
@@ -106,6 +108,9 @@ public:
     // The nth cmd_* call from now fails with BX_ERROR_BACKEND and records nothing; 0 disarms.
     void fail_job_call(uint32_t nth) { fail_job_at_ = nth ? job_calls_ + nth : 0; }
     uint32_t job_calls() const { return job_calls_; }
+    // Device memory: a create_buffer/create_image that would take live_bytes() above `bytes` fails with
+    // BX_ERROR_OUT_OF_MEMORY and creates nothing (virtual buffers count too). 0: no limit (the default).
+    void limit_live_bytes(uint64_t bytes) { live_bytes_limit_ = bytes; }
 
     // Live objects.
     size_t live_buffers() const;
@@ -147,6 +152,7 @@ private:
     void violate(const char* call, const std::string& what);
     bool next_create_fails();
     bool next_job_fails();
+    bool fits_limit(uint64_t size) const;  // a new resource of `size` bytes stays within limit_live_bytes
     Resource* buffer_for(const char* call, bx_resource handle, const char* role);
     bool check_range(const char* call, const Resource& buffer, uint64_t offset, uint64_t size,
                      const char* role);
@@ -183,6 +189,7 @@ private:
     uint32_t job_calls_ = 0;
     uint32_t fail_job_at_ = 0;
     bool next_buffer_virtual_ = false;
+    uint64_t live_bytes_limit_ = 0;
 };
 
 template <typename T> T Job::constants() const {
