@@ -233,6 +233,33 @@ TEST_F(CoreTest, InstanceChangesInvalidateUntilTheThresholdThenClear) {
     }
 }
 
+// An instance whose world box lies further from a fine cascade than int64 counts voxels (1e38 at a voxel
+// of 1e-3: 1e41 voxels) invalidates nothing there, and the update records the rest as usual. The voxel
+// range is clamped before its conversion to an integer (out of range, the conversion is undefined: the
+// fuzzer's UBSan build reported it).
+TEST_F(CoreTest, InstanceFarBeyondTheGridInvalidatesNothing) {
+    desc.cascades[0].voxel_size = 1e-3f;
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    update();
+    expect_nothing_pending(context);
+    for (float far : {3e38f, -3e38f}) {
+        bx_instance_desc d = cube.instance();
+        const float t[12] = {1e-30f, 0, 0, far, 0, 1e-30f, 0, far, 0, 0, 1e-30f, far};
+        std::memcpy(d.transform, t, sizeof t);
+        for (int k = 0; k < 3; ++k) d.aabb_min[k] = d.aabb_max[k] = far;
+        const bx_instance_id id = add_instance(d);
+        std::vector<bx_pass> passes = update();
+        EXPECT_EQ(count_pass(passes, BX_PASS_INVALIDATE), 0u) << "nothing of the grid to invalidate";
+        expect_nothing_pending(context);
+        ASSERT_EQ(bx_instance_destroy(context, id), BX_OK);
+        passes = update();
+        EXPECT_EQ(count_pass(passes, BX_PASS_INVALIDATE), 0u);
+        expect_nothing_pending(context);
+    }
+}
+
 // brixel.h: a dynamic instance lasts one update; the update after it rebuilds the voxels it touched.
 TEST_F(CoreTest, DynamicInstancesLastOneUpdate) {
     desc.cascades[0].flags = BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC;

@@ -16,6 +16,7 @@
 // While the previous build may have left work (see bx_update in brixel.h), the per-cascade jobs are
 // recorded as indirect dispatches whose group counts the gate pass zeroes on the GPU when the previous
 // update left nothing unbuilt: no readback, no stall.
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <cstring>
@@ -206,11 +207,14 @@ bx_result record_invalidate(bx_context* ctx, Recorder& rec, uint32_t index, cons
 {
     if (!bx_cascade_holds(cs.desc.flags, inv.instance_flags)) return BX_OK;
     double vs = cs.desc.voxel_size, grow = 1.0 / BX_BRICK_CELLS;
+    // A box far outside the grid (a world box of 1e38 at a voxel of 1e-3) is beyond int64's range in
+    // voxels: clamp before converting, to a bound that still lies outside the grid.
+    auto voxel = [](double v) { return (int64_t)std::floor(std::min(std::max(v, -1.0e15), 1.0e15)); };
     int64_t lo[3], hi[3];
     for (int i = 0; i < 3; ++i) {
         // Logical voxel coordinates: frame coordinates minus the grid's origin.
-        lo[i] = (int64_t)std::floor(((double)inv.aabb_min[i] - cs.frame_min[i]) / vs - (double)cs.origin[i] - grow);
-        hi[i] = (int64_t)std::floor(((double)inv.aabb_max[i] - cs.frame_min[i]) / vs - (double)cs.origin[i] + grow);
+        lo[i] = voxel(((double)inv.aabb_min[i] - cs.frame_min[i]) / vs - (double)cs.origin[i] - grow);
+        hi[i] = voxel(((double)inv.aabb_max[i] - cs.frame_min[i]) / vs - (double)cs.origin[i] + grow);
     }
     return record_invalidate_range(ctx, rec, index, cs, lo, hi);
 }
