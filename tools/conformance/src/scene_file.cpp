@@ -42,7 +42,7 @@ void add_node(const aiScene& ai, const aiNode& node, const aiMatrix4x4& parent, 
 
 Scene load_mesh(const std::string& path) {
     Assimp::Importer importer;
-    const aiScene* ai = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+    const aiScene* ai = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
     if (!ai || !ai->mRootNode)
         throw std::runtime_error("cannot load mesh '" + path + "': " + importer.GetErrorString());
     Scene scene;
