@@ -13,10 +13,21 @@ option(BRIXEL_BUILD_VULKAN "Build the Vulkan backend" ON)
 option(BRIXEL_BUILD_TOOLS "Build the brixel CLI (needs Embree, assimp)" ON)
 option(BRIXEL_BUILD_TESTS "Build the tests (needs GoogleTest)" ON)
 option(BRIXEL_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (make test-sanitize)" OFF)
+option(BRIXEL_FUZZ "Build the libFuzzer targets of tests/fuzz, everything with ASan and UBSan (clang; make fuzz)" OFF)
 
 if(BRIXEL_SANITIZE)
   # Every error halts: UBSan does not recover, ASan stops at the first report.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(BRIXEL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "BRIXEL_FUZZ needs clang (libFuzzer): -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # The library code gets libFuzzer's coverage instrumentation without its main (the fuzz targets link
+  # -fsanitize=fuzzer); every sanitizer report halts.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -45,4 +56,7 @@ endif()
 if(BRIXEL_BUILD_TESTS)
   find_package(GTest CONFIG REQUIRED)
   add_subdirectory(tests)
+endif()
+if(BRIXEL_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

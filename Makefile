@@ -2,7 +2,7 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: setup build demo test test-sanitize clean
+.PHONY: setup build demo test test-sanitize fuzz clean
 
 setup:
 	./scripts/setup.sh
@@ -32,8 +32,20 @@ test-sanitize: setup
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp:print_suppressions=0 \
 	  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ctest --output-on-failure -j 2
 
+# libFuzzer (docs/reliability.md): the targets of tests/fuzz built with clang, ASan and UBSan in
+# build-fuzz/, each run FUZZ_SECONDS on a copy of its seed corpus; fails on any crash, leak, hang or
+# sanitizer report and prints each target's executions. Not part of `make test`.
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS ?= fuzz_descs fuzz_sequence fuzz_mesh_load
+fuzz: setup
+	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBRIXEL_FUZZ=ON -DBRIXEL_BUILD_VULKAN=OFF \
+	  -DBRIXEL_BUILD_TESTS=OFF -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(FUZZ_TARGETS)
+	./tests/fuzz/run_fuzz.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+
 clean:
-	rm -rf $(BUILD) $(SAN_BUILD)
+	rm -rf $(BUILD) $(SAN_BUILD) $(FUZZ_BUILD)
 
 # Benchmarks (docs in tools/lab/bench/bench.h and tools/lab/sweep/sweep.h). On lavapipe both take long:
 # blob-1m bakes for minutes at the default --repeat 5; pass e.g. BENCH_ARGS="--repeat 1" or SWEEP_ARGS="--quick".

@@ -4,7 +4,7 @@
 set -eu
 cd "$(dirname "$0")/.."
 
-PACKAGES="cmake g++ make pkg-config mesa-vulkan-drivers libvulkan-dev vulkan-tools vulkan-validationlayers
+PACKAGES="cmake g++ clang make pkg-config mesa-vulkan-drivers libvulkan-dev vulkan-tools vulkan-validationlayers
 glslang-tools glslang-dev spirv-tools spirv-cross libspirv-cross-c-shared-dev libglm-dev libembree-dev libgtest-dev googletest libassimp-dev
 libstb-dev libopenvdb-dev libboost-iostreams-dev libtbb-dev python3-matplotlib"
 # npm fetches the test meshes; use the one on PATH when there is one.
