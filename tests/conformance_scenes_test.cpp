@@ -254,6 +254,15 @@ TEST(Scenes, BlobSurfacesConverge) {
 
 TEST(Scenes, LoadMeshErrors) { EXPECT_THROW(load_mesh("/nonexistent/mesh.obj"), std::runtime_error); }
 
+// An OFF file whose face list is cut short by garbage leaves assimp a face without indices; triangulating
+// it hits an ai_assert, which aborts the process. load_mesh validates the scene first and throws instead.
+TEST(Scenes, MalformedFacesThrowInsteadOfAborting) {
+    const std::string path = testing::TempDir() + "brixel_malformed_faces_test.off";
+    write_text_file(path, "OFF\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1\"3\n3 0 3\003solid t\n");
+    EXPECT_THROW(load_mesh(path), std::runtime_error);
+    std::remove(path.c_str());
+}
+
 TEST(Scenes, LoadBunny) {
     std::string path = data_path("bunny.obj");
     if (!file_exists(path)) GTEST_SKIP() << path << " missing (scripts/setup.sh fetches it)";
