@@ -98,6 +98,13 @@ FaultBackend::FaultBackend(const bx_backend* inner) : inner_(inner)
         if (f->fail_now("read_image")) return BX_ERROR_BACKEND;
         return f->inner_->read_image(f->inner_->user, image, dst);
     };
+    if (inner->get_buffer_size)
+        table_.get_buffer_size = [](void* u, bx_resource buffer, uint64_t* out_bytes) {
+            FaultBackend* f = self(u);
+            alloc_faults::Suspend backend_allocations;
+            if (f->fail_now("get_buffer_size")) return BX_ERROR_BACKEND;
+            return f->inner_->get_buffer_size(f->inner_->user, buffer, out_bytes);
+        };
     if (inner->read_timestamps)
         table_.read_timestamps = [](void* u, uint32_t first, uint32_t count, uint64_t* out) {
             FaultBackend* f = self(u);

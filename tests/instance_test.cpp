@@ -66,6 +66,21 @@ std::vector<BadInstance> bad_instances() {
          [](bx_instance_desc& d) { d.index_format = static_cast<bx_index_format>(8); }},
         {"index_format 0", BX_ERROR_INVALID_ARGUMENT,
          [](bx_instance_desc& d) { d.index_format = static_cast<bx_index_format>(0); }},
+        // The mesh's buffers hold exactly its 8 vertices and its indices: any range beyond them is refused
+        // on the host (the recording backend reports buffer sizes, as the Vulkan backend does).
+        {"vertex_count past the vertex buffer", BX_ERROR_INVALID_ARGUMENT, [](bx_instance_desc& d) { ++d.vertex_count; }},
+        {"vertex_offset 4 past the vertex buffer", BX_ERROR_INVALID_ARGUMENT,
+         [](bx_instance_desc& d) { d.vertex_offset = 4; }},
+        {"vertex_stride 16 past the vertex buffer", BX_ERROR_INVALID_ARGUMENT,
+         [](bx_instance_desc& d) { d.vertex_stride = 16; }},
+        {"vertex_offset 2^64 - 4", BX_ERROR_INVALID_ARGUMENT, [](bx_instance_desc& d) { d.vertex_offset = ~3ull; }},
+        {"triangle_count past the index buffer", BX_ERROR_INVALID_ARGUMENT,
+         [](bx_instance_desc& d) { ++d.triangle_count; }},
+        {"index_offset 4 past the index buffer", BX_ERROR_INVALID_ARGUMENT, [](bx_instance_desc& d) { d.index_offset = 4; }},
+        {"index_buffer is the (smaller) vertex buffer", BX_ERROR_INVALID_ARGUMENT,
+         [](bx_instance_desc& d) { d.index_buffer = d.vertex_buffer; }},
+        {"vertex_buffer an unknown handle", BX_ERROR_INVALID_ARGUMENT,
+         [](bx_instance_desc& d) { d.vertex_buffer = 0x7777777777ull; }},
     };
     for (int i = 0; i < 12; ++i) {
         cases.push_back({"transform[" + std::to_string(i) + "] NaN", BX_ERROR_INVALID_ARGUMENT,
@@ -124,10 +139,24 @@ TEST_F(CoreTest, InstanceCreateRejectsNullPointers) {
 TEST_F(CoreTest, InstanceCreateAcceptsTheBoundaries) {
     create();
     Mesh& cube = mesh();
+    // Room for the cube's 8 vertices at stride 252 from offset 4, the last one ending at the buffer's end.
+    const std::vector<uint8_t> zeros(4 + 7 * 252 + 12);
+    const bx_resource roomy = backend.make_buffer(zeros.data(), zeros.size(), BX_BUFFER_USAGE_STORAGE, "roomy vertices");
     std::vector<std::pair<const char*, std::function<void(bx_instance_desc&)>>> cases = {
         {"vertex_stride 12", [](bx_instance_desc& d) { d.vertex_stride = 12; }},
-        {"vertex_stride 252", [](bx_instance_desc& d) { d.vertex_stride = 252; }},
-        {"vertex_offset 4", [](bx_instance_desc& d) { d.vertex_offset = 4; }},
+        {"vertex_stride 252", [roomy](bx_instance_desc& d) {
+             d.vertex_buffer = roomy;
+             d.vertex_stride = 252;
+         }},
+        {"vertex_offset 4", [roomy](bx_instance_desc& d) {
+             d.vertex_buffer = roomy;
+             d.vertex_offset = 4;
+         }},
+        {"vertex_offset 4, vertex_stride 252, ending at the buffer's end", [roomy](bx_instance_desc& d) {
+             d.vertex_buffer = roomy;
+             d.vertex_offset = 4;
+             d.vertex_stride = 252;
+         }},
         {"index_offset 4, UINT16", [](bx_instance_desc& d) {
              d.index_format = BX_INDEX_FORMAT_UINT16;
              d.index_offset = 4;
@@ -144,6 +173,9 @@ TEST_F(CoreTest, InstanceCreateAcceptsTheBoundaries) {
         EXPECT_EQ(bx_instance_create(context, &instance, &id), BX_OK) << bx_context_last_error(context);
         EXPECT_EQ(bx_instance_count(context), ++count);
     }
+    bx_context_destroy(context);  // the instances read roomy: it must outlive them
+    context = nullptr;
+    backend.table()->destroy_resource(backend.table()->user, roomy);
 }
 
 TEST_F(CoreTest, InstanceCreateStopsAtMaxInstances) {

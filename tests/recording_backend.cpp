@@ -94,6 +94,9 @@ RecordingBackend::RecordingBackend(const bx_backend_caps& caps) : caps_(caps) {
     table_.read_timestamps = [](void* user, uint32_t first, uint32_t count, uint64_t* out_ns) {
         return self(user)->read_timestamps(first, count, out_ns);
     };
+    table_.get_buffer_size = [](void* user, bx_resource buffer, uint64_t* out_bytes) {
+        return self(user)->get_buffer_size(buffer, out_bytes);
+    };
     if (!caps_.timestamps) {
         table_.cmd_timestamp = nullptr;
         table_.read_timestamps = nullptr;
@@ -543,6 +546,18 @@ bx_result RecordingBackend::read_buffer(bx_resource buffer, uint64_t offset, uin
         return BX_ERROR_INVALID_ARGUMENT;
     }
     read_contents(*res, offset, size, dst);
+    return BX_OK;
+}
+
+bx_result RecordingBackend::get_buffer_size(bx_resource buffer, uint64_t* out_bytes) {
+    const char* call = "get_buffer_size";
+    if (!out_bytes) {
+        violate(call, "out_bytes is NULL");
+        return BX_ERROR_NULL_POINTER;
+    }
+    const Resource* res = resource(buffer);
+    if (!res || res->image) return BX_ERROR_INVALID_ARGUMENT;  // the core asks about the caller's handles
+    *out_bytes = res->size;
     return BX_OK;
 }
 

@@ -174,6 +174,7 @@ private:
     bx_result read_buffer(bx_resource buffer, uint64_t offset, uint64_t size, void* dst);
     bx_result read_image(bx_resource image, void* dst);
     bx_result read_timestamps(uint32_t first, uint32_t count, uint64_t* out_ns);
+    bx_result get_buffer_size(bx_resource buffer, uint64_t* out_bytes);
 
     bx_backend table_;
     bx_backend_caps caps_;

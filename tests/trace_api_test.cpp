@@ -6,6 +6,7 @@
 
 #include <cstring>
 #include <functional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -61,6 +62,10 @@ TEST_F(TraceTest, RejectsInvalidInput) {
         {"cascade_first == cascade_last == cascade_count", [](bx_trace_desc& t) { t.cascade_first = t.cascade_last = 2; }},
         {"cascade_last huge", [](bx_trace_desc& t) { t.cascade_last = 0xFFFFFFFFu; }},
         {"max_iterations 0", [](bx_trace_desc& t) { t.max_iterations = 0; }},
+        // The buffers hold 1024 rays and hits (the recording backend reports buffer sizes).
+        {"ray_count past the rays and hits buffers", [](bx_trace_desc& t) { t.ray_count = 1025; }},
+        {"rays an unknown handle", [](bx_trace_desc& t) { t.rays = 0x7777777777ull; }},
+        {"scratch too small (the hits buffer)", [this](bx_trace_desc& t) { t.scratch = hits; }},
     };
     for (const auto& entry : cases) {
         SCOPED_TRACE(entry.first);
@@ -77,6 +82,17 @@ TEST_F(TraceTest, RejectsInvalidInput) {
         EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u);
     }
     EXPECT_TRUE(backend.jobs().empty()) << "a rejected bx_trace recorded work";
+}
+
+TEST_F(TraceTest, RejectsAHitsBufferTooSmallForTheRays) {
+    const bx_resource more_rays = backend.make_virtual_buffer(2048 * sizeof(bx_ray), BX_BUFFER_USAGE_STORAGE, "2048 rays");
+    bx_trace_desc trace = valid(1025);
+    trace.rays = more_rays;
+    EXPECT_EQ(bx_trace(context, &trace), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_NE(std::string(bx_context_last_error(context)).find("hits"), std::string::npos) << bx_context_last_error(context);
+    trace.ray_count = 1024;  // what the hits buffer holds
+    EXPECT_EQ(bx_trace(context, &trace), BX_OK) << bx_context_last_error(context);
+    backend.table()->destroy_resource(backend.table()->user, more_rays);
 }
 
 TEST_F(TraceTest, RecordsOneTraceDispatch) {

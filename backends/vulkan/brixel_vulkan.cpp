@@ -210,6 +210,7 @@ bx_result bxvk_create(const bxvk_desc* desc, bxvk_backend** out) {
     t.read_buffer = read_buffer;
     t.read_image = read_image;
     t.read_timestamps = b->query_pool ? read_timestamps : nullptr;
+    t.get_buffer_size = get_buffer_size;
     *out = b;
     return BX_OK;
 }

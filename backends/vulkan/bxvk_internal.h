@@ -147,6 +147,7 @@ VkCommandBuffer begin_immediate(bxvk_backend* b);
 bx_result submit_immediate(bxvk_backend* b);
 void destroy_staging(bxvk_backend* b);
 bx_result read_buffer(void* user, bx_resource buffer, uint64_t offset, uint64_t size, void* dst);
+bx_result get_buffer_size(void* user, bx_resource buffer, uint64_t* out_bytes);
 bx_result read_image(void* user, bx_resource image, void* dst);
 bx_result read_timestamps(void* user, uint32_t first, uint32_t count, uint64_t* out_ns);
 

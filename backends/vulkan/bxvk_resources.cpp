@@ -1,6 +1,6 @@
 // bxvk_resources.cpp - the Vulkan backend's resources (bxvk_internal.h): resource slots and their
-// handles, device memory, the table's create_buffer / create_image / destroy_resource, and the public
-// bxvk_import_buffer, bxvk_buffer and bxvk_image_view.
+// handles, device memory, the table's create_buffer / create_image / destroy_resource / get_buffer_size,
+// and the public bxvk_import_buffer, bxvk_buffer and bxvk_image_view.
 #include <cstdio>
 #include <new>
 
@@ -219,6 +219,15 @@ void destroy_resource(void* user, bx_resource resource) {
         return;
     }
     release_resource(b, uint32_t(resource & 0xffffffffu) - 1u);
+}
+
+bx_result get_buffer_size(void* user, bx_resource buffer, uint64_t* out_bytes) {
+    bxvk_backend* b = static_cast<bxvk_backend*>(user);
+    if (!b || !out_bytes) return BX_ERROR_NULL_POINTER;
+    const Resource* r = find_buffer(b, buffer);
+    if (!r) return BX_ERROR_INVALID_ARGUMENT;
+    *out_bytes = r->size;
+    return BX_OK;
 }
 
 }  // namespace bxvk_detail

@@ -177,6 +177,11 @@ inline bx_result bx_ok(const bx_context* ctx)
 
 bool bx_finite(float v);
 
+// BX_OK when the caller's buffer holds `bytes` bytes from `offset`, or when the backend cannot tell
+// (no get_buffer_size); otherwise a failure naming `what`.
+bx_result bx_check_buffer_range(const bx_context* ctx, bx_resource buffer, uint64_t offset, uint64_t bytes,
+                                const char* what);
+
 // Runs the body of an API entry point: a host allocation failure inside it returns
 // BX_ERROR_OUT_OF_MEMORY with a message instead of throwing through the C API. Bodies make their
 // allocations before they change the context, so such a failure changes nothing.

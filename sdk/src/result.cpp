@@ -1,4 +1,4 @@
-// result.cpp - names of result codes, and the context's error message.
+// result.cpp - names of result codes, the context's error message, and the check of a caller's buffer range.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -43,6 +43,21 @@ bx_result bx_fail(const bx_context* ctx, bx_result code, const char* fmt, ...)
 }
 
 bool bx_finite(float v) { return std::isfinite(v); }
+
+bx_result bx_check_buffer_range(const bx_context* ctx, bx_resource buffer, uint64_t offset, uint64_t bytes,
+                                const char* what)
+{
+    if (!ctx->backend.get_buffer_size) return BX_OK;
+    uint64_t size = 0;
+    bx_result r = ctx->backend.get_buffer_size(ctx->backend.user, buffer, &size);
+    if (r == BX_ERROR_INVALID_ARGUMENT)
+        return bx_fail(ctx, r, "%s: 0x%llx is not a buffer of this backend", what, (unsigned long long)buffer);
+    if (r != BX_OK) return bx_fail(ctx, r, "%s: the backend failed to report the buffer's size", what);
+    if (offset > size || bytes > size - offset)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "%s: %llu bytes from offset %llu, but the buffer holds %llu",
+                       what, (unsigned long long)bytes, (unsigned long long)offset, (unsigned long long)size);
+    return BX_OK;
+}
 
 extern "C" const char* bx_context_last_error(const bx_context* context)
 {

@@ -85,6 +85,12 @@ bx_result bx_trace_body(bx_context* ctx, const bx_trace_desc* d)
                        d->ray_count);
     if (!ctx->gpu_initialised)
         return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "bx_update must be recorded before the first bx_trace");
+    bx_result checked = bx_check_buffer_range(ctx, d->rays, 0, (uint64_t)d->ray_count * sizeof(bx_ray), "rays");
+    if (checked == BX_OK)
+        checked = bx_check_buffer_range(ctx, d->hits, 0, (uint64_t)d->ray_count * sizeof(bx_hit), "hits");
+    if (checked == BX_OK && d->scratch)
+        checked = bx_check_buffer_range(ctx, d->scratch, 0, bx_trace_scratch_bytes(ctx, d->ray_count), "scratch");
+    if (checked != BX_OK) return checked;
     bx_trace_constants pc;
     memset(&pc, 0, sizeof pc);
     pc.ray_count = d->ray_count;

@@ -143,7 +143,9 @@ typedef struct bx_instance_desc {
  * next update rebuilds. The mesh is read on the GPU by later updates (triangles whose indices are out of
  * range are skipped and counted in bx_update_stats.bad_triangles). out_id must not be NULL.
  * Errors: NULL pointers, non-finite transform or AABB, zero counts, bad alignment or stride, unknown
- * format, more than max_instances live instances (BX_ERROR_CAPACITY). */
+ * format, a vertex or index range its buffer does not hold or a handle that is not a buffer (checked
+ * when the backend has get_buffer_size; BX_ERROR_INVALID_ARGUMENT), more than max_instances live
+ * instances (BX_ERROR_CAPACITY). */
 bx_result bx_instance_create(bx_context* context, const bx_instance_desc* desc, bx_instance_id* out_id);
 
 /* Delete an instance; its id is never reused by this context. The voxels its AABB touches are rebuilt
@@ -262,8 +264,9 @@ uint64_t bx_trace_scratch_bytes(const bx_context* context, uint32_t ray_count);
 /* Record the trace: every ray is traced through the cascades, fine to coarse, and its bx_hit written.
  * Errors: BX_ERROR_NULL_POINTER (desc or desc->command_list NULL); BX_ERROR_INVALID_ARGUMENT (no rays or
  * hits buffer, ray_count or max_iterations 0, a cascade range outside 0..cascade_count - 1, more rays than
- * the device's storage buffer range holds, or no bx_update recorded yet: update first); the backend's
- * code when it fails to record a job. */
+ * the device's storage buffer range holds, a rays, hits or scratch buffer smaller than ray_count needs
+ * (checked when the backend has get_buffer_size), or no bx_update recorded yet: update first); the
+ * backend's code when it fails to record a job. */
 bx_result bx_trace(bx_context* context, const bx_trace_desc* desc);
 
 /* ---- Inspection (synchronous; for tests and tools) -------------------------------------------- */

@@ -32,7 +32,7 @@
 extern "C" {
 #endif
 
-#define BX_BACKEND_VERSION 3u          /* bump on any change of bx_backend's layout or contract */
+#define BX_BACKEND_VERSION 4u          /* bump on any change of bx_backend's layout or contract */
 #define BX_MAX_PUSH_CONSTANT_BYTES 128u
 #define BX_MAX_BINDINGS 12u            /* bindings per pipeline */
 #define BX_MIN_GROUP_COUNT 4096u       /* smallest caps.max_group_count the core accepts (Vulkan guarantees 65535) */
@@ -156,6 +156,12 @@ typedef struct bx_backend {
     bx_result (*read_image)(void* user, bx_resource image, void* dst);
     /* Optional: nanoseconds of `count` query slots starting at `first`, after the device is idle. */
     bx_result (*read_timestamps)(void* user, uint32_t first, uint32_t count, uint64_t* out_ns);
+
+    /* Optional: *out_bytes = the size of `buffer`, a buffer created or imported on this backend;
+     * BX_ERROR_INVALID_ARGUMENT for anything else. With it the core rejects, when they are given to it, the
+     * vertex and index ranges (bx_instance_create) and the ray, hit and scratch buffers (bx_trace) that
+     * their buffers cannot hold; without it only cmd_dispatch can catch them, when the work is recorded. */
+    bx_result (*get_buffer_size)(void* user, bx_resource buffer, uint64_t* out_bytes);
 } bx_backend;
 
 /* SPIR-V of a pass, as embedded in the library (for backends that build pipelines themselves). */
