@@ -152,13 +152,19 @@ if(TARGET brixel_conformance_vulkan)
 endif()
 
 # The soak: `brixel soak --frames 200 --seed 3` exits 0 and its JSON shows no mismatched brixel,
-# no leaked or double-owned brick and no validation message (tests/soak_check.cmake).
+# no leaked or double-owned brick, no validation message and constant GPU memory (tests/soak_check.cmake).
 if(TARGET brixel_cli)
   add_test(NAME soak_test
            COMMAND ${CMAKE_COMMAND} -E env --unset=VK_INSTANCE_LAYERS
                    ${CMAKE_COMMAND} -DBRIXEL=$<TARGET_FILE:brixel_cli> -DFRAMES=200 -DSEED=3
                    -DJSON=${CMAKE_CURRENT_BINARY_DIR}/soak_test.json -P ${CMAKE_CURRENT_SOURCE_DIR}/soak_check.cmake)
   set_tests_properties(soak_test PROPERTIES TIMEOUT 120 RESOURCE_LOCK gpu LABELS gpu)
+  # The harsh scenario (brixel soak --harsh), 150 frames: its first teleport and two checks.
+  add_test(NAME soak_harsh_test
+           COMMAND ${CMAKE_COMMAND} -E env --unset=VK_INSTANCE_LAYERS BRIXEL_SOAK_CHECK_EVERY=75
+                   ${CMAKE_COMMAND} -DBRIXEL=$<TARGET_FILE:brixel_cli> -DFRAMES=150 -DSEED=2 -DHARSH=1
+                   -DJSON=${CMAKE_CURRENT_BINARY_DIR}/soak_harsh_test.json -P ${CMAKE_CURRENT_SOURCE_DIR}/soak_check.cmake)
+  set_tests_properties(soak_harsh_test PROPERTIES TIMEOUT 300 RESOURCE_LOCK gpu LABELS gpu)
 endif()
 
 # ---- CPU: the benchmark peers (OpenVDB, Embree), where tools/lab/peers made them ----------------------

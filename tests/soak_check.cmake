@@ -1,7 +1,12 @@
-# soak_check.cmake - runs `brixel soak` (BRIXEL, FRAMES, SEED, JSON) and checks its exit status and the
-# correctness figures of its JSON: mismatched_brixels, leaked_bricks, double_owned_bricks and
-# validation_errors must all be 0.
-execute_process(COMMAND ${BRIXEL} soak --frames ${FRAMES} --seed ${SEED} --json ${JSON} RESULT_VARIABLE rc)
+# soak_check.cmake - runs `brixel soak` (BRIXEL, FRAMES, SEED, JSON; HARSH=1 adds --harsh) and checks its
+# exit status and the correctness figures of its JSON: mismatched_brixels, leaked_bricks,
+# double_owned_bricks and validation_errors must all be 0, and the context's GPU memory the same after
+# every update (gpu_bytes_min == gpu_bytes_max).
+set(extra)
+if(HARSH)
+  set(extra --harsh)
+endif()
+execute_process(COMMAND ${BRIXEL} soak --frames ${FRAMES} --seed ${SEED} ${extra} --json ${JSON} RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "brixel soak exited with ${rc}")
 endif()
@@ -13,3 +18,8 @@ foreach(key mismatched_brixels leaked_bricks double_owned_bricks validation_erro
   endif()
   message(STATUS "soak: ${key} = ${value}")
 endforeach()
+string(JSON lo GET "${text}" gpu_bytes_min)
+string(JSON hi GET "${text}" gpu_bytes_max)
+if(NOT lo EQUAL hi)
+  message(FATAL_ERROR "soak: the context's GPU memory changed: ${lo} .. ${hi} bytes")
+endif()

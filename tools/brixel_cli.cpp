@@ -2,7 +2,7 @@
 //
 //   brixel conform MESH [--voxel-size S] [--voxel-scale K] [--rays N] [--seed K] [--json FILE] [--image FILE]
 //                       [--cascades N] [--max-bricks-per-update N] [--index-format uint16|uint32]
-//   brixel soak [--frames N] [--seed K] [--json FILE]   (tools/lab/soak/soak.h)
+//   brixel soak [--frames N] [--seed K] [--harsh] [--json FILE]   (tools/lab/soak/soak.h)
 //   brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N]
 //                     [--light-brick-max-triangles N] [--one-pass-trace] [--no-peers] [--no-accuracy]
 //                     [--json FILE]   (tools/lab/bench/bench.h)
@@ -63,11 +63,13 @@ const char* kUsage =
     "  --seeds A,B,..  several ray seeds on one bake: one summary each (the JSON is then an array)\n"
     "  --json FILE     write the measurement as JSON\n"
     "  --image FILE    write a PNG of the traced field (normals as colours)\n"
-    "usage: brixel soak [--frames N] [--seed K] [--json FILE]\n"
+    "usage: brixel soak [--frames N] [--seed K] [--harsh] [--json FILE]\n"
     "  seeded scenario on 3 cascades (static and dynamic instances of the bunny, the teapot and a sphere,\n"
     "  centre steps and teleports, small budgets); every 100 frames the field is compared with a fresh bake\n"
     "  --frames N      frames (default 2000)\n"
     "  --seed K        scenario seed (default 1)\n"
+    "  --harsh         a tenth of a full bake per update, teleports onto the meshes, the atlas within 10%\n"
+    "                  of full, near max_instances instances, dynamic instances on every cascade\n"
     "  --json FILE     write the report as JSON\n"
     "usage: brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N]\n"
     "                    [--light-brick-max-triangles N] [--one-pass-trace] [--no-peers] [--no-accuracy]\n"
@@ -266,6 +268,8 @@ SoakArgs parse_soak(int argc, char** argv) {
             a.options.seed = uint64_t(parse_number(arg, args.value(), true));
         } else if (arg == "--json") {
             a.json = args.value();
+        } else if (arg == "--harsh") {
+            a.options.harsh = true;
         } else {
             other_argument(arg, "unknown soak argument", nullptr);
         }

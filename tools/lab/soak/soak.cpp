@@ -113,11 +113,12 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
     const bool no_dynamic = std::getenv("BRIXEL_SOAK_NO_DYNAMIC") != nullptr;
     const bool fixed_center = std::getenv("BRIXEL_SOAK_FIXED_CENTER") != nullptr;
 
-    const Budgets timing = timing_budgets();
+    const ScenarioShape shape = opt.harsh ? harsh_shape() : normal_shape();
+    const Budgets timing = timing_budgets(shape);
     const float v = timing.voxel;
-    Scenario scenario(pool, opt.seed, v, fixed_center, no_dynamic);
+    Scenario scenario(pool, shape, opt.seed, v, fixed_center, no_dynamic);
     const Timings t = measure_timings(host, pool, run, timing, scenario.statics(), log);
-    const SoakBudgets budgets = soak_budgets(timing, t.full_bricks);
+    const SoakBudgets budgets = soak_budgets(shape, timing, t.full_bricks);
     log << "soak: full bake " << t.full_bricks << " bricks (largest cascade " << t.max_cascade_bricks
         << "); max_bricks_per_update " << budgets.small.max_bricks << ", atlas " << budgets.small.atlas
         << " bricks\n";
@@ -128,12 +129,25 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
     UpdateLedger ledger;
     std::vector<CheckRecord> checks;
 
-    log << "soak: " << opt.frames << " frames, seed " << opt.seed << "\n";
+    // The context's GPU memory (bx_gpu_bytes) after every update, the atlas's fullest, the most live
+    // instances and the voxels left unbuilt for want of a brick.
+    const uint64_t gpu_bytes0 = bx_gpu_bytes(ctx);
+    uint64_t gpu_bytes_min = gpu_bytes0, gpu_bytes_max = gpu_bytes0, allocation_failures = 0;
+    uint32_t peak_bricks = 0, max_live = 0;
+
+    log << "soak: " << opt.frames << " frames, seed " << opt.seed << (opt.harsh ? ", harsh" : "") << "\n";
     for (uint32_t frame = 1; frame <= opt.frames; ++frame) {
         std::vector<Placement> dyn = scenario.frame(ctx, frame);
+        max_live = std::max(max_live, bx_instance_count(ctx));
         uint32_t mask = bx_time_slice_dynamic(ctx, frame);
         run.update(ctx, mask);
-        ledger.account(mask, run.stats(ctx));
+        const bx_update_stats s = run.stats(ctx);
+        ledger.account(mask, s);
+        peak_bricks = std::max(peak_bricks, s.bricks_in_use);
+        allocation_failures += s.allocation_failures;
+        const uint64_t bytes = bx_gpu_bytes(ctx);
+        gpu_bytes_min = std::min(gpu_bytes_min, bytes);
+        gpu_bytes_max = std::max(gpu_bytes_max, bytes);
 
         if (frame % check_every == 0 || frame == opt.frames) {
             CheckInput in;
@@ -164,6 +178,7 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
     }
     const uint64_t deferred_updates = ledger.deferred_updates, total_updates = ledger.updates;
     const uint32_t max_pending = ledger.max_pending;
+    const double atlas_fill = double(peak_bricks) / double(budgets.small.atlas);
 
     // ---- Report ------------------------------------------------------------------------------------
     const std::string device = host.device_name.empty() ? caps.device_name : host.device_name;
@@ -174,6 +189,9 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
       << ",\n  \"mismatched_brixels\": " << mismatched << ",\n  \"leaked_bricks\": " << leaked
       << ",\n  \"double_owned_bricks\": " << double_owned << ",\n  \"validation_errors\": " << validation_errors
       << ",\n  \"deferred_updates\": " << deferred_updates << ",\n  \"max_pending_frames\": " << max_pending
+      << ",\n  \"harsh\": " << (opt.harsh ? "true" : "false") << ",\n  \"gpu_bytes_min\": " << gpu_bytes_min
+      << ",\n  \"gpu_bytes_max\": " << gpu_bytes_max << ",\n  \"atlas_peak_fill\": " << num(atlas_fill)
+      << ",\n  \"allocation_failures\": " << allocation_failures << ",\n  \"max_live_instances\": " << max_live
       << ",\n  \"timings_ms\": {\"full_build\": " << num(t.full_ms) << ", \"nochange_update\": " << num(t.nochange_ms)
       << ", \"scroll_1_voxel\": " << num(t.scroll_ms) << ", \"dynamic_update\": " << num(t.dynamic_ms) << "},\n"
       << "  \"seed\": " << opt.seed << ",\n  \"device\": " << bxc::json_quote(device)
@@ -185,7 +203,9 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
       << ",\n  \"config\": {\"cascades\": " << kCascades << ", \"voxel_sizes\": [" << num(v) << ", " << num(2 * v)
       << ", " << num(4 * v) << "], \"max_bricks_per_update\": " << budgets.small.max_bricks
       << ", \"atlas_brick_capacity\": " << budgets.small.atlas << ", \"full_build_bricks\": " << t.full_bricks
-      << ", \"largest_cascade_bricks\": " << t.max_cascade_bricks << "},\n  \"wall_s\": " << num(wall_s)
+      << ", \"largest_cascade_bricks\": " << t.max_cascade_bricks << ", \"max_instances\": " << kMaxInstances
+      << ", \"initial_statics\": " << shape.initial_statics << ", \"max_statics\": " << shape.max_statics
+      << "},\n  \"wall_s\": " << num(wall_s)
       << ",\n  \"check_details\": [";
     for (size_t i = 0; i < checks.size(); ++i) {
         const CheckRecord& c = checks[i];
@@ -211,9 +231,15 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
     out << "  " << pf(leaked == 0) << " leaked_bricks        " << leaked << " (bound 0)\n";
     out << "  " << pf(double_owned == 0) << " double_owned_bricks  " << double_owned << " (bound 0)\n";
     out << "  " << pf(validation_errors == 0) << " validation_errors    " << validation_errors << " (bound 0)\n";
-    out << "  " << pf(deferred_updates > 0) << " deferred_updates     " << deferred_updates << " of " << total_updates
-        << " updates (bound > 0)\n";
-    out << "  " << pf(max_pending <= 8) << " max_pending_frames   " << max_pending << " (bound <= 8)\n";
+    out << "  " << pf(deferred_updates >= shape.min_deferred_bound) << " deferred_updates     " << deferred_updates
+        << " of " << total_updates << " updates (bound >= " << shape.min_deferred_bound << ")\n";
+    out << "  " << pf(max_pending <= shape.max_pending_bound) << " max_pending_frames   " << max_pending
+        << " (bound <= " << shape.max_pending_bound << ")\n";
+    out << "  " << pf(gpu_bytes_min == gpu_bytes_max) << " gpu_bytes            " << gpu_bytes_min << " .. "
+        << gpu_bytes_max << " (bound: constant)\n";
+    out << "  atlas                " << peak_bricks << " of " << budgets.small.atlas << " bricks at its fullest ("
+        << num(atlas_fill) << "), " << allocation_failures << " allocation failures; " << max_live << " of "
+        << kMaxInstances << " instances at most\n";
     out << "  timings_ms (GPU" << (run.timestamps ? " timestamps" : ", wall clock") << ", medians of 5): full_build "
         << num(t.full_ms) << ", nochange_update " << num(t.nochange_ms) << ", scroll_1_voxel " << num(t.scroll_ms)
         << ", dynamic_update " << num(t.dynamic_ms) << "\n";
@@ -222,7 +248,8 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
 
     SoakResult res;
     res.json = j.str();
-    res.correct = mismatched == 0 && leaked == 0 && double_owned == 0 && validation_errors == 0;
+    res.correct = mismatched == 0 && leaked == 0 && double_owned == 0 && validation_errors == 0 &&
+                  gpu_bytes_min == gpu_bytes_max;
     return res;
 }
 

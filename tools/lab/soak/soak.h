@@ -5,7 +5,9 @@
 // and the budgets are small enough that work is deferred. Every 100 frames the field is compared, voxel by
 // voxel and brixel by brixel, with a fresh bake of the same scene at the same centre, and the brick
 // bookkeeping (leaked / double-owned bricks) is checked. GPU timings of the basic update kinds are measured
-// once at the start on a separate context.
+// once at the start on a separate context. --harsh: a tenth of a full bake per update, teleports onto the
+// meshes, the atlas within 10% of full, instance counts near max_instances, dynamic instances on every
+// cascade; the context's GPU memory is checked to stay the same over the run.
 //
 // The parts: soak_scenario.h (the frames), soak_checker.h (the check), soak_world.h (the mesh pool,
 // contexts and updates both use); soak.cpp runs them and writes the report.
@@ -27,11 +29,12 @@ struct SoakOptions {
     uint64_t seed = 1;
     uint32_t check_every = 100;
     std::string data_dir;  // folder holding bunny.obj and teapot.obj
+    bool harsh = false;    // the harsh scenario (soak_scenario.h, harsh_shape)
 };
 
 struct SoakResult {
     std::string json;  // the whole report
-    bool correct = false;  // mismatched, leaked, double owned and validation all 0
+    bool correct = false;  // mismatched, leaked, double owned and validation all 0, GPU memory constant
 };
 
 // Runs the soak on `host` (validation counter read from host.validation_messages). Progress goes to log.

@@ -11,25 +11,50 @@ namespace bxlab {
 
 using bxc::check;
 
-Budgets timing_budgets() {
+ScenarioShape normal_shape() { return ScenarioShape(); }
+
+ScenarioShape harsh_shape() {
+    ScenarioShape s;
+    s.initial_statics = 56;
+    s.max_statics = kMaxInstances - kCascades - 1;  // with the dynamic instances, one below max_instances
+    s.brick_budget_divisor = 10;
+    s.atlas_factor = 1.1;
+    s.teleport_onto_meshes = true;
+    s.teleport_after = 60;
+    s.teleport_spread = 60;
+    s.dynamic_per_cascade = true;
+    s.max_pending_bound = 16;
+    s.min_deferred_bound = 200;
+    return s;
+}
+
+Budgets timing_budgets(const ScenarioShape& shape) {
     Budgets b;
     b.voxel = 1.0f / 20.0f;
+    // The defaults hold the normal shape's 7 initial instances; scaled for more.
+    const uint32_t scale = (shape.initial_statics + 6) / 7;
+    b.max_triangles *= scale;
+    b.max_references *= scale;
+    b.max_bricks *= scale;
+    b.atlas *= scale;
     return b;
 }
 
-SoakBudgets soak_budgets(const Budgets& timing, uint32_t full_bricks) {
+SoakBudgets soak_budgets(const ScenarioShape& shape, const Budgets& timing, uint32_t full_bricks) {
     SoakBudgets b{timing, timing};
-    b.small.max_bricks = std::max<uint32_t>(64, full_bricks / 3);
-    // 3x what the largest static scene needs (kMaxStatic instances, scaled from the initial ones) plus dynamics.
-    b.small.atlas = std::max<uint32_t>(4096, 3 * (full_bricks * kMaxStatic / kInitialStatic + 2000));
+    b.small.max_bricks = std::max<uint32_t>(64, full_bricks / shape.brick_budget_divisor);
+    // 2000 bricks: the dynamic instances' (a sphere of 0.4 and a teapot of 0.35 world units take about 600).
+    const double largest = double(full_bricks) * shape.max_statics / shape.initial_statics + 2000.0;
+    b.small.atlas = std::max<uint32_t>(4096, uint32_t(std::ceil(shape.atlas_factor * largest)));
     b.ample.atlas = b.small.atlas;
     b.ample.max_bricks = b.small.atlas;
     return b;
 }
 
-Scenario::Scenario(const Pool& pool, uint64_t seed, float finest_voxel, bool fixed_center, bool no_dynamic)
-    : pool_(pool), rng_(seed), v_(finest_voxel), fixed_center_(fixed_center), no_dynamic_(no_dynamic) {
-    for (uint32_t i = 0; i < kInitialStatic; ++i) statics_.push_back(random_static());
+Scenario::Scenario(const Pool& pool, const ScenarioShape& shape, uint64_t seed, float finest_voxel, bool fixed_center,
+                   bool no_dynamic)
+    : pool_(pool), shape_(shape), rng_(seed), v_(finest_voxel), fixed_center_(fixed_center), no_dynamic_(no_dynamic) {
+    for (uint32_t i = 0; i < shape_.initial_statics; ++i) statics_.push_back(random_static());
     // The first one sits at the centre, so the finest cascade holds a bunny from the start.
     const float t[3] = {0, 0, 0};
     statics_[0] = place(0, 0.3f, 1.0f, t);
@@ -44,13 +69,13 @@ Placement Scenario::random_static() {
 }
 
 void Scenario::start(bx_context* ctx) {
-    next_teleport_ = 150 + pick(300);
+    next_teleport_ = shape_.teleport_after * 3 / 5 + pick(3 * shape_.teleport_spread);  // 150-449
     for (Placement& p : statics_) p.id = pool_.create(ctx, p, BX_INSTANCE_STATIC);
 }
 
 void Scenario::change_statics(bx_context* ctx) {
     double r = uni(0, 1);
-    if (r < 0.03 && statics_.size() < kMaxStatic) {
+    if (r < 0.03 && statics_.size() < shape_.max_statics) {
         Placement p = random_static();
         p.id = pool_.create(ctx, p, BX_INSTANCE_STATIC);
         statics_.push_back(p);
@@ -72,14 +97,20 @@ void Scenario::change_statics(bx_context* ctx) {
     }
 }
 
-// A small step (0..1 finest voxel), flattened vertically; every 250-350 frames a teleport of 70-100
-// finest voxels away, or (60% of the times it is away) back to where it left.
+// A small step (0..1 finest voxel), flattened vertically; every teleport_after + 0..teleport_spread - 1
+// frames (250-349) a teleport of 70-100 finest voxels away (harsh: onto a static instance), or (60% of the
+// times it is away) back to where it left.
 void Scenario::move_center(uint32_t frame) {
     if (frame == next_teleport_) {
         ++teleports_;
         if (away_ && uni(0, 1) < 0.6) {
             std::memcpy(center_, before_teleport_, sizeof center_);
             away_ = false;
+        } else if (shape_.teleport_onto_meshes && !statics_.empty()) {
+            if (!away_) std::memcpy(before_teleport_, center_, sizeof center_);
+            const Placement& onto = statics_[pick(uint32_t(statics_.size()))];
+            for (int a = 0; a < 3; ++a) center_[a] = onto.transform[4 * a + 3];
+            away_ = true;
         } else {
             if (!away_) std::memcpy(before_teleport_, center_, sizeof center_);
             double ang = uni(0, 2 * M_PI), dist = v_ * uni(70, 100);
@@ -87,7 +118,7 @@ void Scenario::move_center(uint32_t frame) {
             center_[2] += float(dist * std::sin(ang));
             away_ = true;
         }
-        next_teleport_ = frame + 250 + pick(100);
+        next_teleport_ = frame + shape_.teleport_after + pick(shape_.teleport_spread);
     } else {
         double len = v_ * uni(0, 1), th = uni(0, M_PI), ph = uni(0, 2 * M_PI);
         center_[0] += float(len * std::sin(th) * std::cos(ph));
@@ -98,14 +129,18 @@ void Scenario::move_center(uint32_t frame) {
 }
 
 // A sphere circling the centre and, while n_dynamic_ is 2 (drawn again every 97 frames), a teapot on a
-// circle twice as wide.
+// circle twice as wide. With dynamic_per_cascade, kCascades of them, the k-th on a circle of radius
+// 1.2 x 2^k world units: inside cascade k (half-extent 32 x 2^k finest voxels, 1.6 x 2^k units) and, for
+// k > 0, mostly outside cascade k - 1.
 std::vector<Placement> Scenario::dynamic_placements(uint32_t frame) const {
     std::vector<Placement> dyn;
-    for (uint32_t k = 0; k < n_dynamic_; ++k) {
+    const uint32_t n = shape_.dynamic_per_cascade ? kCascades : n_dynamic_;
+    for (uint32_t k = 0; k < n; ++k) {
         double ph = 0.013 * frame + 2.1 * k;
-        float t[3] = {center_[0] + float(1.2 * std::cos(ph) * (1 + k)), center_[1] + float(0.4 * std::sin(3 * ph)),
-                      center_[2] + float(1.2 * std::sin(ph) * (1 + k))};
-        dyn.push_back(place(k == 0 ? kSphere : 1u, float(ph), k == 0 ? 0.4f : 0.35f, t));
+        double radius = shape_.dynamic_per_cascade ? 1.2 * double(1u << k) : 1.2 * (1 + k);
+        float t[3] = {center_[0] + float(radius * std::cos(ph)), center_[1] + float(0.4 * std::sin(3 * ph)),
+                      center_[2] + float(radius * std::sin(ph))};
+        dyn.push_back(place(k % 2 == 0 ? kSphere : 1u, float(ph), k % 2 == 0 ? 0.4f : 0.35f, t));
     }
     return dyn;
 }

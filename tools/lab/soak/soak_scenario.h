@@ -1,6 +1,7 @@
 // soak_scenario.h - what happens to the soak context frame by frame: static instances of the pool are
 // created, deleted and moved at random frames, the centre takes small steps and teleports away and back,
 // 1-2 dynamic instances circle the centre, and the brick budget is small enough that work is deferred.
+// The harsh shape (brixel soak --harsh) pushes each of these to its limit.
 // Every random draw comes from one generator seeded by SoakOptions.seed, in a fixed order, so a seed
 // gives the same frames on every run.
 #ifndef BRIXEL_LAB_SOAK_SCENARIO_H
@@ -14,24 +15,45 @@
 
 namespace bxlab {
 
-const uint32_t kMaxStatic = 12;     // static instances at most
-const uint32_t kInitialStatic = 7;  // static instances at frame 0
+// How hard the scenario is.
+struct ScenarioShape {
+    uint32_t initial_statics = 7;  // static instances at frame 0
+    uint32_t max_statics = 12;     // at most
+    // The brick budget per update: a full bake of the initial scene divided by this.
+    uint32_t brick_budget_divisor = 3;
+    // The atlas: this many times what the largest static scene needs (the initial scene's bricks scaled to
+    // max_statics) plus room for the dynamic instances.
+    double atlas_factor = 3.0;
+    bool teleport_onto_meshes = false;  // teleports land on a static instance instead of empty space
+    uint32_t teleport_after = 250, teleport_spread = 100;  // frames to the next teleport: after + 0..spread-1
+    bool dynamic_per_cascade = false;   // one dynamic instance in each cascade (beyond the finer ones)
+                                        // every frame, instead of 1-2 around the centre
+    uint32_t max_pending_bound = 8;     // the report's bound on max_pending_frames
+    uint32_t min_deferred_bound = 1;    // and on deferred_updates
+};
+ScenarioShape normal_shape();
+// A tenth of a full bake per update, teleports onto the meshes, the atlas within 10% of full, instance
+// counts near max_instances, dynamic instances on every cascade.
+ScenarioShape harsh_shape();
 
-// The budgets of the timing context: the bunny (unit extent at scale 1) spans ~20 finest voxels.
-Budgets timing_budgets();
+// The budgets of the timing context, ample for the shape's initial scene (nothing deferred): the bunny
+// (unit extent at scale 1) spans ~20 finest voxels.
+Budgets timing_budgets(const ScenarioShape& shape);
 
-// The soak context's budgets (a brick budget of a third of a full bake of the initial scene, full_bricks
-// bricks) and the reference bakes' (ample: nothing deferred), both with an atlas for the largest scene.
+// The soak context's budgets (a brick budget of a full bake of the initial scene, full_bricks bricks,
+// divided by the shape's divisor) and the reference bakes' (ample: nothing deferred), both with the
+// shape's atlas.
 struct SoakBudgets {
     Budgets small, ample;
 };
-SoakBudgets soak_budgets(const Budgets& timing, uint32_t full_bricks);
+SoakBudgets soak_budgets(const ScenarioShape& shape, const Budgets& timing, uint32_t full_bricks);
 
 class Scenario {
 public:
     // Draws the initial static instances. fixed_center keeps the centre still and no_dynamic leaves the
     // dynamic instances out (debugging knobs: the random draws stay the same).
-    Scenario(const Pool& pool, uint64_t seed, float finest_voxel, bool fixed_center, bool no_dynamic);
+    Scenario(const Pool& pool, const ScenarioShape& shape, uint64_t seed, float finest_voxel, bool fixed_center,
+             bool no_dynamic);
 
     // Creates the static instances in ctx, the soak context (centre first_center()), and draws the first
     // teleport frame.
@@ -59,6 +81,7 @@ private:
     std::vector<Placement> dynamic_placements(uint32_t frame) const;
 
     const Pool& pool_;
+    const ScenarioShape shape_;
     std::mt19937_64 rng_;
     const float v_;  // finest voxel
     const bool fixed_center_, no_dynamic_;

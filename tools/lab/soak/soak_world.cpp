@@ -158,7 +158,7 @@ bx_context* make_context(const bxc::GpuHost& host, const float center[3], const 
         desc.cascades[c].voxel_size = b.voxel * float(1u << c);
         desc.cascades[c].flags = BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC;
     }
-    desc.max_instances = 64;
+    desc.max_instances = kMaxInstances;
     desc.max_triangles_per_update = b.max_triangles;
     desc.max_references_per_update = b.max_references;
     desc.max_bricks_per_update = b.max_bricks;
