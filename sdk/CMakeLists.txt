@@ -9,9 +9,15 @@ add_library(brixel STATIC
   src/inspect.cpp
   src/result.cpp
   $<TARGET_OBJECTS:brixel_spirv>)
-target_include_directories(brixel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+# brixel/brixel_version.h: the project's version (CMakeLists.txt's project()), generated.
+configure_file(brixel_version.h.in ${PROJECT_BINARY_DIR}/include/brixel/brixel_version.h @ONLY)
+target_include_directories(brixel PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+                                         $<INSTALL_INTERFACE:include>
                                   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(brixel PRIVATE glm::glm)
+# GLM is header-only and used in .cpp files only: the installed library does not need it.
+target_link_libraries(brixel PRIVATE $<BUILD_INTERFACE:glm::glm>)
+add_library(Brixel::brixel ALIAS brixel)
 target_compile_options(brixel PRIVATE -Wall -Wextra)
 set_target_properties(brixel PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

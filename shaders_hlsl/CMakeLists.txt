@@ -33,3 +33,14 @@ foreach(pass ${BX_PASSES})
 endforeach()
 add_library(brixel_spirv OBJECT ${BX_SPIRV_SOURCES})
 set_target_properties(brixel_spirv PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The HLSL a user's shader includes (brixel_trace.hlsli and what it includes), gathered in one folder so a
+# shader needs one include path: ${Brixel_HLSL_DIR} in the build tree, share/brixel/hlsl when installed.
+set(BRIXEL_HLSL_FILES ${CMAKE_CURRENT_SOURCE_DIR}/brixel_trace.hlsli ${CMAKE_CURRENT_SOURCE_DIR}/bx_common.hlsli
+    ${CMAKE_CURRENT_SOURCE_DIR}/bx_geometry.hlsli ${PROJECT_SOURCE_DIR}/sdk/include/brixel/brixel_shared.h)
+set(BRIXEL_HLSL_FILES ${BRIXEL_HLSL_FILES} PARENT_SCOPE)
+foreach(f ${BRIXEL_HLSL_FILES})
+  get_filename_component(name ${f} NAME)
+  configure_file(${f} ${PROJECT_BINARY_DIR}/hlsl/${name} COPYONLY)
+endforeach()
+set(Brixel_HLSL_DIR ${PROJECT_BINARY_DIR}/hlsl CACHE INTERNAL "the folder of brixel_trace.hlsli (build tree)")

@@ -3,7 +3,7 @@
 // Usage (see docs/tracing.md):
 //     #define BX_TRACE_SET 1            // descriptor set of the five resources (default 0)
 //     #define BX_TRACE_BINDING_BASE 0   // first binding; the five use BASE .. BASE+4 (default 0)
-//     #include "brixel_trace.hlsli"     // needs -I sdk/include/brixel and -I shaders_hlsl
+//     #include "brixel_trace.hlsli"     // one include path: Brixel_HLSL_DIR (CMake package)
 //     bx_trace_result r = bx_trace_ray(origin, direction, t_min, t_max, 0, cascade_count - 1, 512);
 // Bind the resources of bx_get_trace_resources(): BASE+0 cascades, +1 voxel map, +2 brick boxes,
 // +3 tree, +4 atlas (sampled image, read with Load; no sampler).

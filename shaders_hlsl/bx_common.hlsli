@@ -2,6 +2,10 @@
 #ifndef BX_COMMON_HLSLI
 #define BX_COMMON_HLSLI
 
+// brixel_shared.h compiles as HLSL with BX_HLSL defined; a .hlsli is only ever compiled as HLSL.
+#ifndef BX_HLSL
+#define BX_HLSL
+#endif
 #include "brixel_shared.h"
 #include "bx_geometry.hlsli"
 

@@ -31,7 +31,7 @@ gtest_discover_tests(fault_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 300 L
 
 # ---- CPU: the public header is strict C99 ------------------------------------------------------------
 add_executable(c99_header_test c99_header_test.c)
-target_include_directories(c99_header_test PRIVATE ${PROJECT_SOURCE_DIR}/sdk/include)
+target_include_directories(c99_header_test PRIVATE $<TARGET_PROPERTY:brixel,INTERFACE_INCLUDE_DIRECTORIES>)
 set_target_properties(c99_header_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_compile_options(c99_header_test PRIVATE -std=c99 -pedantic -Werror -Wall)
 add_test(NAME c99_header_test COMMAND c99_header_test)
@@ -203,4 +203,23 @@ gtest_discover_tests(pass_bindings_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEO
 if(TARGET example_bake_and_trace)
   add_test(NAME example_bake_and_trace COMMAND example_bake_and_trace)
   set_tests_properties(example_bake_and_trace PROPERTIES TIMEOUT 120 LABELS gpu RESOURCE_LOCK gpu)
+endif()
+
+# ---- The CMake package, as an outside project uses it (tests/package/consume.cmake) ------------------
+# package_install_test: `cmake --install` of this build, then a consumer that find_package(Brixel)s it.
+# The consumer includes <brixel/...>, links Brixel::brixel and Brixel::vulkan,
+# compiles a shader with Brixel_HLSL_DIR as its one include path and records an update on the headless
+# device. Not in sanitizer builds: the consumer does not link the sanitizer runtimes.
+if(BRIXEL_BUILD_VULKAN AND BRIXEL_INSTALL AND NOT BRIXEL_SANITIZE AND NOT BRIXEL_FUZZ)
+  foreach(mode install)
+    set(m ${mode})
+    if(mode STREQUAL "install")
+      set(m package)
+    endif()
+    add_test(NAME package_${mode}_test
+             COMMAND ${CMAKE_COMMAND} -E env --unset=VK_INSTANCE_LAYERS
+                     ${CMAKE_COMMAND} -DMODE=${m} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package_${mode} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/consume.cmake)
+    set_tests_properties(package_${mode}_test PROPERTIES TIMEOUT 600 RESOURCE_LOCK gpu LABELS "gpu;package")
+  endforeach()
 endif()

@@ -1,4 +1,5 @@
-// result.cpp - names of result codes, the context's error message, and the check of a caller's buffer range.
+// result.cpp - names of result codes, the library's version, the context's error message, and the check
+// of a caller's buffer range.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -58,6 +59,8 @@ bx_result bx_check_buffer_range(const bx_context* ctx, bx_resource buffer, uint6
                        what, (unsigned long long)bytes, (unsigned long long)offset, (unsigned long long)size);
     return BX_OK;
 }
+
+extern "C" uint32_t bx_version(void) { return BX_VERSION; }
 
 extern "C" const char* bx_context_last_error(const bx_context* context)
 {

@@ -26,7 +26,7 @@ add_library(brixel_conformance_core STATIC
   src/json.cpp
   src/image.cpp)
 target_include_directories(brixel_conformance_core
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/sdk/include)
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include $<TARGET_PROPERTY:brixel,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(brixel_conformance_core
   PUBLIC glm::glm embree Threads::Threads
   PRIVATE assimp::assimp brixel_geometry)

@@ -30,6 +30,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "brixel/brixel_version.h" /* generated: BX_VERSION_MAJOR, _MINOR, _PATCH, BX_VERSION */
 #include "brixel_backend.h"
 #include "brixel_shared.h"
 #include "brixel_types.h"
@@ -38,8 +39,9 @@
 extern "C" {
 #endif
 
-#define BX_VERSION_MAJOR 0
-#define BX_VERSION_MINOR 1
+/* The version of the library linked (BX_MAKE_VERSION(major, minor, patch)); BX_VERSION is the headers'.
+ * A program can compare the two to catch a mismatched library. Never fails. */
+uint32_t bx_version(void);
 
 #define BX_MAX_CASCADES 8u        /* cascade levels per context */
 #define BX_MAX_INSTANCES 65536u   /* live instances per context */

@@ -1,0 +1,11 @@
+// A user's compute shader that traces the field through the default declaration block.
+#include "brixel_trace.hlsli"
+
+[[vk::binding(5, 0)]] RWStructuredBuffer<float> out_t;
+
+[numthreads(64, 1, 1)]
+void main(uint3 id : SV_DispatchThreadID)
+{
+    bx_trace_result r = bx_trace_ray(float3(0.0f, 0.0f, -2.0f), float3(0.0f, 0.0f, 1.0f), 0.0f, 10.0f, 0, 0, 512);
+    out_t[id.x] = r.t;
+}
