@@ -1,12 +1,22 @@
 // brixel_trace.hlsli - trace rays against Brixel's sparse distance field from your own HLSL shader.
 //
 // Usage (see docs/tracing.md):
-//     #define BX_TRACE_SET 1            // descriptor set of the five resources (default 0)
-//     #define BX_TRACE_BINDING_BASE 0   // first binding; the five use BASE .. BASE+4 (default 0)
 //     #include "brixel_trace.hlsli"     // one include path: Brixel_HLSL_DIR (CMake package)
 //     bx_trace_result r = bx_trace_ray(origin, direction, t_min, t_max, 0, cascade_count - 1, 512);
-// Bind the resources of bx_get_trace_resources(): BASE+0 cascades, +1 voxel map, +2 brick boxes,
-// +3 tree, +4 atlas (sampled image, read with Load; no sampler).
+// The field's five resources (bx_get_trace_resources) are reached through six accessor functions:
+//     bx_cascade_info bx_field_cascade(uint field, uint index);    // cascades buffer
+//     uint  bx_field_voxel(uint field, uint index);                 // voxel map
+//     uint2 bx_field_brick_aabb(uint field, uint index);            // brick boxes
+//     uint2 bx_field_tree(uint field, uint index);                  // tree
+//     float bx_field_atlas(uint field, int3 texel);                 // atlas texel, 0..1 (Load, no sampler)
+//     uint3 bx_field_atlas_size(uint field);                        // atlas size in texels
+// Either define BX_TRACE_USER_ACCESSORS and the six functions before including this file (any binding
+// scheme; `field` picks one of several fields, passed to bx_trace_ray_field; the types come from
+// brixel_shared.h, included after #define BX_HLSL), or take the default block below, which declares
+// field 0's resources:
+//     Vulkan: set BX_TRACE_SET (default 0), bindings BX_TRACE_BINDING_BASE + 0..4 (default 0): cascades,
+//             voxel map, brick boxes, tree, atlas;
+//     D3D12:  registers BX_TRACE_REGISTER_CASCADES .. _ATLAS (default t0..t4) in BX_TRACE_SPACE (space0).
 //
 // The stored field is the locally oriented distance (positive on the side the nearest triangle faces).
 // A ray stops at the first of two kinds of hit (docs/tracing.md):
@@ -23,18 +33,55 @@
 
 #include "bx_common.hlsli"
 
+#ifndef BX_TRACE_USER_ACCESSORS
 #ifndef BX_TRACE_SET
 #define BX_TRACE_SET 0
 #endif
 #ifndef BX_TRACE_BINDING_BASE
 #define BX_TRACE_BINDING_BASE 0
 #endif
+#ifndef BX_TRACE_SPACE
+#define BX_TRACE_SPACE space0
+#endif
+#ifndef BX_TRACE_REGISTER_CASCADES
+#define BX_TRACE_REGISTER_CASCADES t0
+#endif
+#ifndef BX_TRACE_REGISTER_VOXEL_MAP
+#define BX_TRACE_REGISTER_VOXEL_MAP t1
+#endif
+#ifndef BX_TRACE_REGISTER_BRICK_AABBS
+#define BX_TRACE_REGISTER_BRICK_AABBS t2
+#endif
+#ifndef BX_TRACE_REGISTER_TREE
+#define BX_TRACE_REGISTER_TREE t3
+#endif
+#ifndef BX_TRACE_REGISTER_ATLAS
+#define BX_TRACE_REGISTER_ATLAS t4
+#endif
 
-[[vk::binding(BX_TRACE_BINDING_BASE + 0, BX_TRACE_SET)]] StructuredBuffer<bx_cascade_info> bx_cascades;
-[[vk::binding(BX_TRACE_BINDING_BASE + 1, BX_TRACE_SET)]] StructuredBuffer<uint> bx_voxel_map;
-[[vk::binding(BX_TRACE_BINDING_BASE + 2, BX_TRACE_SET)]] StructuredBuffer<uint2> bx_brick_aabbs;
-[[vk::binding(BX_TRACE_BINDING_BASE + 3, BX_TRACE_SET)]] StructuredBuffer<uint2> bx_tree;
-[[vk::binding(BX_TRACE_BINDING_BASE + 4, BX_TRACE_SET)]] Texture3D<float> bx_atlas;
+[[vk::binding(BX_TRACE_BINDING_BASE + 0, BX_TRACE_SET)]] StructuredBuffer<bx_cascade_info> bx_cascades
+    : register(BX_TRACE_REGISTER_CASCADES, BX_TRACE_SPACE);
+[[vk::binding(BX_TRACE_BINDING_BASE + 1, BX_TRACE_SET)]] StructuredBuffer<uint> bx_voxel_map
+    : register(BX_TRACE_REGISTER_VOXEL_MAP, BX_TRACE_SPACE);
+[[vk::binding(BX_TRACE_BINDING_BASE + 2, BX_TRACE_SET)]] StructuredBuffer<uint2> bx_brick_aabbs
+    : register(BX_TRACE_REGISTER_BRICK_AABBS, BX_TRACE_SPACE);
+[[vk::binding(BX_TRACE_BINDING_BASE + 3, BX_TRACE_SET)]] StructuredBuffer<uint2> bx_tree
+    : register(BX_TRACE_REGISTER_TREE, BX_TRACE_SPACE);
+[[vk::binding(BX_TRACE_BINDING_BASE + 4, BX_TRACE_SET)]] Texture3D<float> bx_atlas
+    : register(BX_TRACE_REGISTER_ATLAS, BX_TRACE_SPACE);
+
+bx_cascade_info bx_field_cascade(uint field, uint index) { return bx_cascades[index]; }
+uint bx_field_voxel(uint field, uint index) { return bx_voxel_map[index]; }
+uint2 bx_field_brick_aabb(uint field, uint index) { return bx_brick_aabbs[index]; }
+uint2 bx_field_tree(uint field, uint index) { return bx_tree[index]; }
+float bx_field_atlas(uint field, int3 texel) { return bx_atlas.Load(int4(texel, 0)); }
+uint3 bx_field_atlas_size(uint field)
+{
+    uint3 size;
+    bx_atlas.GetDimensions(size.x, size.y, size.z);
+    return size;
+}
+#endif
 
 struct bx_trace_result {
     float t;            // hit parameter along the ray (units of |direction|), negative on a miss
@@ -177,7 +224,7 @@ bool bx_first_crossing(float4 c, out float4 bracket)
 }
 
 // Distance (brixels) of the atlas texel at `texel`.
-float bx_atlas_brixels(int3 texel) { return bx_decode_brixels(bx_atlas.Load(int4(texel, 0))); }
+float bx_atlas_brixels(uint field, int3 texel) { return bx_decode_brixels(bx_field_atlas(field, texel)); }
 
 // The voxel (clamped to the grid) and the brixel cell of a brick (clamped to the brick) that the ray is in
 // just after parameter t (eps_t further): the walk and the march locate themselves the same way
@@ -202,7 +249,7 @@ float3 bx_cell_after(float3 qo, float3 qd, float t, float eps_t)
 // through the brixel cells of the brick the walk entered. On SIMD hardware a nested loop (walk, then a
 // march inside) runs its inner loop for the lanes in a brick while the others wait; one flat loop keeps
 // every lane busy with its own next step.
-bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, float t0, float t1, float t_origin,
+bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float3 inv_d, float t0, float t1, float t_origin,
                      uint3 atlas_bricks, uint max_iterations, uint trip_limit, inout uint iterations, inout bool leaving,
                      inout bool complete, out bool stopped, out float t_stop, out float t_hit, out float3 normal,
                      out uint brick)
@@ -214,7 +261,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
     brick = BX_INVALID_BRICK;
     const float cells = (float)BX_BRICK_CELLS;
     float eps_t = 1e-4f / max(length(d), 1e-30f);  // 1e-4 voxel along the ray
-    uint2 root = bx_tree[info.tree_offset + BX_TREE_ROOT];
+    uint2 root = bx_field_tree(field, info.tree_offset + BX_TREE_ROOT);
     float t = t0;
     float t_end = t1;
     // A node's box bounds its bricks only; nodes flagged BX_TREE_UNBUILT_BIT are entered anyway, so the walk
@@ -299,7 +346,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
             // (Nodes with unbuilt voxels are walked voxel by voxel.)
             uint3 v = bx_voxel_after(o, d, t, eps_t);
             uint3 m = v >> 4;
-            uint2 mbox = bx_tree[info.tree_offset + BX_TREE_MIDDLE_BASE + m.x + 4u * (m.y + 4u * m.z)];
+            uint2 mbox = bx_field_tree(field, info.tree_offset + BX_TREE_MIDDLE_BASE + m.x + 4u * (m.y + 4u * m.z));
             float3 mlo = (float3)(m * 16u);
             float m_exit = max(t, bx_exit(o, inv_d, ahead, mlo, 16.0f));
             float2 ms = mbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f) : bx_ray_packed_box(o, inv_d, mbox);
@@ -312,7 +359,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
                     v = bx_voxel_after(o, d, t, eps_t);
                 }
                 uint3 bn = v >> 2;
-                uint2 bbox = bx_tree[info.tree_offset + bn.x + BX_TREE_BOTTOM_RES * (bn.y + BX_TREE_BOTTOM_RES * bn.z)];
+                uint2 bbox = bx_field_tree(field, info.tree_offset + bn.x + BX_TREE_BOTTOM_RES * (bn.y + BX_TREE_BOTTOM_RES * bn.z));
                 float3 blo = (float3)(bn * 4u);
                 float b_exit = max(t, bx_exit(o, inv_d, ahead, blo, 4.0f));
                 float2 bs = bbox.x == BX_AABB_EMPTY ? float2(1.0f, 0.0f) : bx_ray_packed_box(o, inv_d, bbox);
@@ -332,11 +379,11 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
                     if (b_cull && next >= bs.y) next = max(next, b_exit);
                     if (m_cull && next >= ms.y) next = max(next, m_exit);
                     uint3 slot = bx_storage_voxel(v, info.voxel_offset);
-                    uint entry = bx_voxel_map[info.voxel_map_offset + bx_voxel_index(slot)];
+                    uint entry = bx_field_voxel(field, info.voxel_map_offset + bx_voxel_index(slot));
                     if (entry == BX_VOXEL_UNBUILT) complete = false;
                     float ta = 1.0f, tz = 0.0f;
                     if (entry < BX_INVALID_BRICK) {
-                        uint2 bb = bx_brick_aabbs[entry];
+                        uint2 bb = bx_field_brick_aabb(field, entry);
                         uint3 shift = (v - slot) * BX_BRICK_CELLS;  // storage -> logical brixels (wrapping)
                         uint2 box = bx_pack_aabb(bx_unpack_lo(bb) + shift, bx_unpack_hi(bb) + shift);
                         float2 sb = bx_ray_packed_box(o, inv_d, box);
@@ -352,7 +399,7 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
                         tb = tz;
                         uint3 vp = bx_voxel_after(o, d, ta, -2.0f * eps_t);
                         entered = ta > t_origin + eps_t &&
-                                  bx_voxel_map[info.voxel_map_offset + bx_voxel_index(bx_storage_voxel(vp, info.voxel_offset))] >= BX_INVALID_BRICK;
+                                  bx_field_voxel(field, info.voxel_map_offset + bx_voxel_index(bx_storage_voxel(vp, info.voxel_offset))) >= BX_INVALID_BRICK;
                         leaving = leaving && (!first_march || ta <= t_origin + eps_t);
                         first_march = false;
                         march_first = true;
@@ -372,8 +419,8 @@ bool bx_walk_cascade(bx_cascade_info info, float3 o, float3 d, float3 inv_d, flo
             int3 eu = bx_atlas_offset(k == 0u ? int3(0, 1, 0) : int3(1, 0, 0));
             int3 ev = bx_atlas_offset(k == 2u ? int3(0, 1, 0) : int3(0, 0, 1));
             int3 f0 = origin + bx_atlas_offset((int3)at + (up ? ek : int3(0, 0, 0)));
-            float n0 = bx_atlas_brixels(f0), n1 = bx_atlas_brixels(f0 + eu);
-            float n2 = bx_atlas_brixels(f0 + ev), n3 = bx_atlas_brixels(f0 + eu + ev);
+            float n0 = bx_atlas_brixels(field, f0), n1 = bx_atlas_brixels(field, f0 + eu);
+            float n2 = bx_atlas_brixels(field, f0 + ev), n3 = bx_atlas_brixels(field, f0 + eu + ev);
             // Corner i of (a, b) is at (i & 1, (i >> 1) & 1, i >> 2); the kept face moves to the other side.
             float4 a_x = up ? float4(a.y, n0, a.w, n1) : float4(n0, a.x, n1, a.z);
             float4 b_x = up ? float4(b.y, n2, b.w, n3) : float4(n2, b.x, n3, b.z);
@@ -574,12 +621,12 @@ bx_trace_state bx_trace_begin(uint cascade_first)
 // pass_trips: 0 traces the ray to its end and returns true. Otherwise the ray may take about that many
 // more steps: once past them it stops between two bricks and the function returns false with s ready to
 // go on (the same origin, direction, t_min, t_max and cascade range must be passed again).
-bool bx_trace_continue(float3 origin, float3 direction, float t_min, float t_max, uint cascade_last,
-                       uint max_iterations, uint pass_trips, inout bx_trace_state s)
+// bx_trace_continue_field traces the field `field` (the accessors' argument); bx_trace_continue field 0.
+bool bx_trace_continue_field(uint field, float3 origin, float3 direction, float t_min, float t_max, uint cascade_last,
+                             uint max_iterations, uint pass_trips, inout bx_trace_state s)
 {
-    uint dims_x, dims_y, dims_z;
-    bx_atlas.GetDimensions(dims_x, dims_y, dims_z);
-    uint3 atlas_bricks = uint3(dims_x / BX_ATLAS_BRICK_WIDTH, dims_y / BX_ATLAS_BRICK_HEIGHT, dims_z);
+    uint3 dims = bx_field_atlas_size(field);
+    uint3 atlas_bricks = uint3(dims.x / BX_ATLAS_BRICK_WIDTH, dims.y / BX_ATLAS_BRICK_HEIGHT, dims.z);
     const float res = (float)BX_CASCADE_RES;
     uint trip_limit = pass_trips == 0u ? 0xFFFFFFFFu : s.iterations + min(pass_trips, 0xFFFFFFFFu - s.iterations);
     // A ray whose interval is empty or not a number (t_min above t_max, either NaN) misses; min and max
@@ -590,7 +637,7 @@ bool bx_trace_continue(float3 origin, float3 direction, float t_min, float t_max
     }
     float t_best = s.hit_cascade == 0xFFFFFFFFu ? t_max : s.t_hit;
     for (uint ci = s.cascade; ci <= cascade_last; ++ci) {
-        bx_cascade_info info = bx_cascades[ci];
+        bx_cascade_info info = bx_field_cascade(field, ci);
         // A cascade entered afresh (not one this ray stopped in) starts complete, at its first piece.
         bool fresh = ci != s.cascade;
         s.cascade = ci;
@@ -625,7 +672,7 @@ bool bx_trace_continue(float3 origin, float3 direction, float t_min, float t_max
             float t_stop, t_hit;
             float3 n;
             uint brick;
-            bool hit = bx_walk_cascade(info, o, d, inv_d, piece.x, piece.y, t_origin, atlas_bricks, max_iterations,
+            bool hit = bx_walk_cascade(field, info, o, d, inv_d, piece.x, piece.y, t_origin, atlas_bricks, max_iterations,
                                        trip_limit, s.iterations, leaving, complete, stopped, t_stop, t_hit, n, brick);
             if (stopped) {
                 s.t = t_stop;
@@ -654,14 +701,20 @@ bool bx_trace_continue(float3 origin, float3 direction, float t_min, float t_max
     s.cascade = cascade_last + 1u;
     return true;
 }
+bool bx_trace_continue(float3 origin, float3 direction, float t_min, float t_max, uint cascade_last,
+                       uint max_iterations, uint pass_trips, inout bx_trace_state s)
+{
+    return bx_trace_continue_field(0u, origin, direction, t_min, t_max, cascade_last, max_iterations, pass_trips, s);
+}
 
 // Trace one ray (world space) through cascades cascade_first..cascade_last, fine to coarse, to its end
-// (bx_trace_continue from bx_trace_begin, with no step limit per pass).
-bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float t_max, uint cascade_first,
-                             uint cascade_last, uint max_iterations)
+// (bx_trace_continue from bx_trace_begin, with no step limit per pass). bx_trace_ray_field traces the
+// field `field`, bx_trace_ray field 0.
+bx_trace_result bx_trace_ray_field(uint field, float3 origin, float3 direction, float t_min, float t_max,
+                                   uint cascade_first, uint cascade_last, uint max_iterations)
 {
     bx_trace_state s = bx_trace_begin(cascade_first);
-    bx_trace_continue(origin, direction, t_min, t_max, cascade_last, max_iterations, 0u, s);
+    bx_trace_continue_field(field, origin, direction, t_min, t_max, cascade_last, max_iterations, 0u, s);
     bx_trace_result r;
     r.t = s.t_hit;
     r.normal = s.normal;
@@ -669,6 +722,11 @@ bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float
     r.iterations = s.iterations;
     r.cascade = s.hit_cascade;
     return r;
+}
+bx_trace_result bx_trace_ray(float3 origin, float3 direction, float t_min, float t_max, uint cascade_first,
+                             uint cascade_last, uint max_iterations)
+{
+    return bx_trace_ray_field(0u, origin, direction, t_min, t_max, cascade_first, cascade_last, max_iterations);
 }
 
 #endif // BRIXEL_TRACE_HLSLI

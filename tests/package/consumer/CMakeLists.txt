@@ -20,10 +20,18 @@ endif()
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE Brixel::brixel Brixel::vulkan)
 
-# A shader of the consumer's own that traces the field: one include path, no defines (glslang -D: HLSL).
+# Shaders of the consumer's own that trace the field, compiled with one include path and no defines
+# (glslang -D: HLSL) and validated: user_trace.hlsl through the default declarations, user_two_fields.hlsl
+# through its own accessors, two fields in one shader.
 find_program(GLSLANG glslangValidator REQUIRED)
-add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/user_trace.spv
-                   COMMAND ${GLSLANG} -D -V --target-env vulkan1.1 -e main -S comp -I${Brixel_HLSL_DIR}
-                           ${CMAKE_CURRENT_SOURCE_DIR}/user_trace.hlsl -o ${CMAKE_CURRENT_BINARY_DIR}/user_trace.spv
-                   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/user_trace.hlsl VERBATIM)
-add_custom_target(user_shader ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/user_trace.spv)
+find_program(SPIRV_VAL spirv-val REQUIRED)
+set(spirv)
+foreach(shader user_trace user_two_fields)
+  add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/${shader}.spv
+                     COMMAND ${GLSLANG} -D -V --target-env vulkan1.1 -e main -S comp -I${Brixel_HLSL_DIR}
+                             ${CMAKE_CURRENT_SOURCE_DIR}/${shader}.hlsl -o ${CMAKE_CURRENT_BINARY_DIR}/${shader}.spv
+                     COMMAND ${SPIRV_VAL} --target-env vulkan1.1 ${CMAKE_CURRENT_BINARY_DIR}/${shader}.spv
+                     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${shader}.hlsl VERBATIM)
+  list(APPEND spirv ${CMAKE_CURRENT_BINARY_DIR}/${shader}.spv)
+endforeach()
+add_custom_target(user_shaders ALL DEPENDS ${spirv})
