@@ -231,3 +231,81 @@ TEST_F(CoreTest, InstanceIdsAreNeverReused) {
 }
 
 }  // namespace
+
+// ---- Moves (bx_instance_set_transform) ----------------------------------------------------------------
+
+namespace {
+
+// The transform and world AABB of the test cube moved by dx along x.
+struct Placement {
+    float transform[12], lo[3], hi[3];
+    explicit Placement(float dx) : transform{1, 0, 0, dx, 0, 1, 0, 0, 0, 0, 1, 0}, lo{dx - 1, -1, -1}, hi{dx + 1, 1, 1} {}
+};
+
+}  // namespace
+
+TEST_F(CoreTest, SetTransformRejectsBadInputAndChangesNothing) {
+    create();
+    Mesh& cube = mesh();
+    const bx_instance_id id = add_instance(cube.instance());
+    update();
+    expect_nothing_pending(context);
+    const Placement p(0.5f);
+    EXPECT_EQ(bx_instance_set_transform(nullptr, id, p.transform, p.lo, p.hi), BX_ERROR_NULL_POINTER);
+    EXPECT_EQ(bx_instance_set_transform(context, id, nullptr, p.lo, p.hi), BX_ERROR_NULL_POINTER);
+    EXPECT_EQ(bx_instance_set_transform(context, id, p.transform, nullptr, p.hi), BX_ERROR_NULL_POINTER);
+    EXPECT_EQ(bx_instance_set_transform(context, id, p.transform, p.lo, nullptr), BX_ERROR_NULL_POINTER);
+    EXPECT_EQ(bx_instance_set_transform(context, id + 1, p.transform, p.lo, p.hi), BX_ERROR_UNKNOWN_ID);
+    for (int i = 0; i < 12; ++i) {
+        Placement bad(0.5f);
+        bad.transform[i] = kNaN;
+        EXPECT_EQ(bx_instance_set_transform(context, id, bad.transform, bad.lo, bad.hi), BX_ERROR_INVALID_ARGUMENT) << i;
+    }
+    for (int axis = 0; axis < 3; ++axis) {
+        Placement bad(0.5f);
+        bad.lo[axis] = bad.hi[axis] + 1.0f;
+        EXPECT_EQ(bx_instance_set_transform(context, id, bad.transform, bad.lo, bad.hi), BX_ERROR_INVALID_ARGUMENT) << axis;
+        Placement inf(0.5f);
+        inf.hi[axis] = kInf;
+        EXPECT_EQ(bx_instance_set_transform(context, id, inf.transform, inf.lo, inf.hi), BX_ERROR_INVALID_ARGUMENT) << axis;
+    }
+    EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u);
+    EXPECT_EQ(bx_instance_count(context), 1u);
+    EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 0u) << "a rejected move changed the scene";
+}
+
+// A move records, in the next update, exactly the work of deleting the instance and creating it at the
+// new place (in a second context on the same backend), and keeps its id.
+TEST_F(CoreTest, SetTransformDoesWhatADeleteAndACreateDo) {
+    create();
+    Mesh& cube = mesh();
+    const bx_instance_id moved = add_instance(cube.instance());
+    update();
+    expect_nothing_pending(context);
+    const Placement p(0.75f);
+    ASSERT_EQ(bx_instance_set_transform(context, moved, p.transform, p.lo, p.hi), BX_OK) << bx_context_last_error(context);
+    EXPECT_STREQ(bx_context_last_error(context), "");
+    EXPECT_GT(count_pass(update(), BX_PASS_TRANSFORM), 0u);
+    const std::vector<std::string> by_move = bxtest::describe_jobs(backend);
+
+    bx_context* other = nullptr;
+    char message[256] = "";
+    ASSERT_EQ(bx_context_create(&desc, &other, message, sizeof message), BX_OK) << message;
+    bx_instance_desc at_origin = cube.instance(), at_new = cube.instance(0.75f);
+    bx_instance_id first = 0, second = 0;
+    ASSERT_EQ(bx_instance_create(other, &at_origin, &first), BX_OK);
+    backend.clear_jobs();
+    ASSERT_EQ(bx_update(other, command_list), BX_OK);
+    expect_nothing_pending(other);
+    ASSERT_EQ(bx_instance_destroy(other, first), BX_OK);
+    ASSERT_EQ(bx_instance_create(other, &at_new, &second), BX_OK);
+    backend.clear_jobs();
+    ASSERT_EQ(bx_update(other, command_list), BX_OK);
+    const std::vector<std::string> by_delete_create = bxtest::describe_jobs(backend);
+    bx_context_destroy(other);
+
+    EXPECT_EQ(by_move, by_delete_create);
+    // The moved instance is still there under its id: deleting it works once.
+    EXPECT_EQ(bx_instance_destroy(context, moved), BX_OK);
+    EXPECT_EQ(bx_instance_destroy(context, moved), BX_ERROR_UNKNOWN_ID);
+}

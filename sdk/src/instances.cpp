@@ -1,9 +1,25 @@
-// instances.cpp - instance creation and deletion: input validation and the persistent id table.
+// instances.cpp - instance creation, moves and deletion: input validation and the persistent id table.
 #include <cstring>
 
 #include "context_internal.h"
 
 namespace {
+// Where an instance is: its transform and world AABB.
+bx_result validate_placement(bx_context* ctx, const float transform[12], const float aabb_min[3],
+                             const float aabb_max[3])
+{
+    for (int i = 0; i < 12; ++i)
+        if (!bx_finite(transform[i]))
+            return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "transform[%d] is not finite", i);
+    for (int i = 0; i < 3; ++i) {
+        if (!bx_finite(aabb_min[i]) || !bx_finite(aabb_max[i]))
+            return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "aabb component %d is not finite", i);
+        if (aabb_min[i] > aabb_max[i])
+            return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "aabb_min[%d] > aabb_max[%d]", i, i);
+    }
+    return BX_OK;
+}
+
 bx_result validate_instance(bx_context* ctx, const bx_instance_desc* d)
 {
     if (d->flags != BX_INSTANCE_STATIC && d->flags != BX_INSTANCE_DYNAMIC)
@@ -37,16 +53,7 @@ bx_result validate_instance(bx_context* ctx, const bx_instance_desc* d)
     if (d->triangle_count > ctx->desc.max_triangles_per_update)
         return bx_fail(ctx, BX_ERROR_CAPACITY, "triangle_count %u exceeds max_triangles_per_update %u",
                        d->triangle_count, ctx->desc.max_triangles_per_update);
-    for (int i = 0; i < 12; ++i)
-        if (!bx_finite(d->transform[i]))
-            return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "transform[%d] is not finite", i);
-    for (int i = 0; i < 3; ++i) {
-        if (!bx_finite(d->aabb_min[i]) || !bx_finite(d->aabb_max[i]))
-            return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "aabb component %d is not finite", i);
-        if (d->aabb_min[i] > d->aabb_max[i])
-            return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "aabb_min[%d] > aabb_max[%d]", i, i);
-    }
-    return BX_OK;
+    return validate_placement(ctx, d->transform, d->aabb_min, d->aabb_max);
 }
 }  // namespace
 
@@ -94,12 +101,41 @@ extern "C" bx_result bx_instance_destroy(bx_context* ctx, bx_instance_id id)
     return bx_guard(ctx, [&] { return bx_instance_destroy_body(ctx, id); });
 }
 
-void bx_reserve_invalidation(bx_context* ctx, uint32_t instance_flags)
+namespace {
+bx_result bx_instance_set_transform_body(bx_context* ctx, bx_instance_id id, const float transform[12],
+                                         const float aabb_min[3], const float aabb_max[3])
+{
+    if (!ctx) return BX_ERROR_NULL_POINTER;
+    if (!transform || !aabb_min || !aabb_max)
+        return bx_fail(ctx, BX_ERROR_NULL_POINTER, "%s is NULL", !transform ? "transform" : !aabb_min ? "aabb_min" : "aabb_max");
+    auto it = ctx->instances.find(id);
+    if (it == ctx->instances.end())
+        return bx_fail(ctx, BX_ERROR_UNKNOWN_ID, "instance id %u does not exist (never created or deleted)", id);
+    bx_result r = validate_placement(ctx, transform, aabb_min, aabb_max);
+    if (r != BX_OK) return r;
+    bx_instance_desc& d = it->second;
+    bx_reserve_invalidation(ctx, d.flags, 2);  // the allocations first: a failure changes nothing
+    bx_invalidate_instance(ctx, d);            // where it was
+    memcpy(d.transform, transform, sizeof d.transform);
+    memcpy(d.aabb_min, aabb_min, sizeof d.aabb_min);
+    memcpy(d.aabb_max, aabb_max, sizeof d.aabb_max);
+    bx_invalidate_instance(ctx, d);            // where it is
+    return bx_ok(ctx);
+}
+}  // namespace
+
+extern "C" bx_result bx_instance_set_transform(bx_context* ctx, bx_instance_id id, const float transform[12],
+                                               const float aabb_min[3], const float aabb_max[3])
+{
+    return bx_guard(ctx, [&] { return bx_instance_set_transform_body(ctx, id, transform, aabb_min, aabb_max); });
+}
+
+void bx_reserve_invalidation(bx_context* ctx, uint32_t instance_flags, uint32_t count)
 {
     for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
         bx_cascade_state& cs = ctx->cascades[c];
         if (ctx->gpu_initialised && bx_cascade_holds(cs.desc.flags, instance_flags))
-            cs.invalidations.reserve(cs.invalidations.size() + 1);
+            cs.invalidations.reserve(cs.invalidations.size() + count);
     }
 }
 

@@ -154,6 +154,14 @@ bx_result bx_instance_create(bx_context* context, const bx_instance_desc* desc, 
  * by the next update. Errors: BX_ERROR_UNKNOWN_ID for an unknown or deleted id. */
 bx_result bx_instance_destroy(bx_context* context, bx_instance_id id);
 
+/* Move an instance: a new object -> world transform (row-major 3x4, as in bx_instance_desc) and the world
+ * AABB of the mesh under it, the id and everything else kept. The next update rebuilds the voxels of
+ * the old and the new AABB, as a delete and a create would (two changes towards the rebuild limit).
+ * transform and the AABB must not be NULL. Errors: BX_ERROR_NULL_POINTER, BX_ERROR_UNKNOWN_ID,
+ * BX_ERROR_INVALID_ARGUMENT (a non-finite component, aabb_min > aabb_max); nothing changes on error. */
+bx_result bx_instance_set_transform(bx_context* context, bx_instance_id id, const float transform[12],
+                                    const float aabb_min[3], const float aabb_max[3]);
+
 /* Number of live instances. */
 uint32_t bx_instance_count(const bx_context* context);
 

@@ -1,8 +1,8 @@
 // soak.h - `brixel soak`: a seeded long-running scenario on one multi-cascade context.
 //
-// Static instances of a small mesh pool (bunny, teapot, a sphere) are created, deleted and moved at random
-// frames, 1-2 dynamic instances are re-created every frame, the centre moves by small steps and teleports,
-// and the budgets are small enough that work is deferred. Every 100 frames the field is compared, voxel by
+// Static instances of a small mesh pool (bunny, teapot, a sphere) are created, deleted and moved
+// (bx_instance_set_transform) at random frames, 1-2 dynamic instances are re-created every frame, the
+// centre moves by small steps and teleports, and the budgets are small enough that work is deferred. Every 100 frames the field is compared, voxel by
 // voxel and brixel by brixel, with a fresh bake of the same scene at the same centre, and the brick
 // bookkeeping (leaked / double-owned bricks) is checked. GPU timings of the basic update kinds are measured
 // once at the start on a separate context. --harsh: a tenth of a full bake per update, teleports onto the

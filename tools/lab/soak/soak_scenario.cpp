@@ -86,13 +86,9 @@ void Scenario::change_statics(bx_context* ctx) {
         statics_.erase(statics_.begin() + k);
         ++deletes_;
     } else if (r < 0.08 && !statics_.empty()) {
-        uint32_t k = pick(uint32_t(statics_.size()));
-        check(bx_instance_destroy(ctx, statics_[k].id), "bx_instance_destroy", ctx);
-        Placement p = statics_[k];
+        Placement& p = statics_[pick(uint32_t(statics_.size()))];
         for (int a = 0; a < 3; ++a) p.transform[4 * a + 3] += float(uni(-0.4, 0.4));
-        p.id = pool_.create(ctx, p, BX_INSTANCE_STATIC);
-        statics_.erase(statics_.begin() + k);
-        statics_.push_back(p);  // order of creation, as the reference gets them
+        pool_.move(ctx, p);  // the same instance, its creation order kept
         ++moves_;
     }
 }

@@ -136,16 +136,26 @@ bx_instance_id Pool::create(bx_context* ctx, const Placement& p, uint32_t flags)
     d.index_format = BX_INDEX_FORMAT_UINT32;
     d.triangle_count = uint32_t(m.idx.size() / 3);
     std::memcpy(d.transform, p.transform, sizeof d.transform);
-    double lo[3], hi[3];
-    aabb(p, lo, hi);
-    // One float step outwards, so that the float AABB holds every vertex.
-    for (int r = 0; r < 3; ++r) {
-        d.aabb_min[r] = std::nextafter(float(lo[r]), -INFINITY);
-        d.aabb_max[r] = std::nextafter(float(hi[r]), INFINITY);
-    }
+    float_aabb(p, d.aabb_min, d.aabb_max);
     bx_instance_id id = BX_INVALID_INSTANCE;
     check(bx_instance_create(ctx, &d, &id), "bx_instance_create", ctx);
     return id;
+}
+
+void Pool::float_aabb(const Placement& p, float lo[3], float hi[3]) const {
+    double dlo[3], dhi[3];
+    aabb(p, dlo, dhi);
+    // One float step outwards, so that the float AABB holds every vertex.
+    for (int r = 0; r < 3; ++r) {
+        lo[r] = std::nextafter(float(dlo[r]), -INFINITY);
+        hi[r] = std::nextafter(float(dhi[r]), INFINITY);
+    }
+}
+
+void Pool::move(bx_context* ctx, const Placement& p) const {
+    float lo[3], hi[3];
+    float_aabb(p, lo, hi);
+    check(bx_instance_set_transform(ctx, p.id, p.transform, lo, hi), "bx_instance_set_transform", ctx);
 }
 
 bx_context* make_context(const bxc::GpuHost& host, const float center[3], const Budgets& b) {

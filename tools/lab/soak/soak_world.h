@@ -50,6 +50,10 @@ struct Pool {
     void aabb(const Placement& p, double lo[3], double hi[3]) const;
     // A new instance of p in ctx (flags: BX_INSTANCE_STATIC or BX_INSTANCE_DYNAMIC).
     bx_instance_id create(bx_context* ctx, const Placement& p, uint32_t flags) const;
+    // Instance p.id of ctx moved to p's transform (bx_instance_set_transform).
+    void move(bx_context* ctx, const Placement& p) const;
+    // The world AABB as the instance gets it: aabb's, one float step outwards.
+    void float_aabb(const Placement& p, float lo[3], float hi[3]) const;
 
 private:
     bx_resource buffer(const void* data, uint64_t size, const char* name);
