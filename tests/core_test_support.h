@@ -33,6 +33,14 @@ inline size_t count_pass(const std::vector<bx_pass>& passes, bx_pass pass) {
     return static_cast<size_t>(std::count(passes.begin(), passes.end(), pass));
 }
 
+// The last recorded dispatch of `pass`, or NULL.
+inline const Job* last_dispatch(const RecordingBackend& backend, bx_pass pass) {
+    const Job* found = nullptr;
+    for (const Job& job : backend.jobs())
+        if (job.type == Job::DISPATCH && job.pass == pass) found = &job;
+    return found;
+}
+
 inline std::string pass_list(const std::vector<bx_pass>& passes) {
     std::string text;
     for (bx_pass pass : passes) text += std::string(text.empty() ? "" : " ") + bx_pass_name(pass);

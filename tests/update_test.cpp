@@ -117,9 +117,7 @@ TEST_F(CoreTest, TransformDispatchReadsTheInstance) {
     update();
     bx_cascade_info info{};
     ASSERT_EQ(bx_get_cascade_info(context, 0, &info), BX_OK);
-    const Job* transform = nullptr;
-    for (const Job& job : backend.jobs())
-        if (job.type == Job::DISPATCH && job.pass == BX_PASS_TRANSFORM) transform = &job;
+    const Job* transform = bxtest::last_dispatch(backend, BX_PASS_TRANSFORM);
     ASSERT_NE(transform, nullptr);
     ASSERT_FALSE(transform->indirect);
 
@@ -179,9 +177,7 @@ TEST_F(CoreTest, FarInstanceTransformMatchesItsAnchorInDouble) {
     update();
     bx_cascade_info info{};
     ASSERT_EQ(bx_get_cascade_info(context, 0, &info), BX_OK);
-    const Job* transform = nullptr;
-    for (const Job& job : backend.jobs())
-        if (job.type == Job::DISPATCH && job.pass == BX_PASS_TRANSFORM) transform = &job;
+    const Job* transform = bxtest::last_dispatch(backend, BX_PASS_TRANSFORM);
     ASSERT_NE(transform, nullptr);
     const bx_transform_constants pc = transform->constants<bx_transform_constants>();
     // The AABB centre (identity transform) rounded to float, ties to even: 99999.99609375 -> 100000,
