@@ -118,8 +118,24 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
     const float v = timing.voxel;
     Scenario scenario(pool, shape, opt.seed, v, fixed_center, no_dynamic);
     const Timings t = measure_timings(host, pool, run, timing, scenario.statics(), log);
-    const SoakBudgets budgets = soak_budgets(shape, timing, t.full_bricks);
-    log << "soak: full bake " << t.full_bricks << " bricks (largest cascade " << t.max_cascade_bricks
+    // Teleports onto the meshes put the finest cascades where the scene is densest: the full bake that
+    // sizes the budgets and the atlas is the largest of those centred on the first centre and on up to
+    // 15 of the initial static instances.
+    uint32_t full_bricks = t.full_bricks;
+    if (shape.teleport_onto_meshes) {
+        const std::vector<Placement>& statics = scenario.statics();
+        for (size_t k = 1; k < statics.size() && k <= 15; ++k) {
+            const float at[3] = {statics[k].transform[3], statics[k].transform[7], statics[k].transform[11]};
+            bx_context* probe = make_context(host, at, timing);
+            for (const Placement& p : statics) pool.create(probe, p, BX_INSTANCE_STATIC);
+            run.update(probe);
+            full_bricks = std::max(full_bricks, run.stats(probe).bricks_in_use);
+            bx_context_destroy(probe);
+        }
+    }
+    const SoakBudgets budgets = soak_budgets(shape, timing, full_bricks);
+    log << "soak: full bake " << t.full_bricks << " bricks (the largest over the centres " << full_bricks
+        << ", largest cascade " << t.max_cascade_bricks
         << "); max_bricks_per_update " << budgets.small.max_bricks << ", atlas " << budgets.small.atlas
         << " bricks\n";
 
@@ -203,6 +219,7 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
       << ",\n  \"config\": {\"cascades\": " << kCascades << ", \"voxel_sizes\": [" << num(v) << ", " << num(2 * v)
       << ", " << num(4 * v) << "], \"max_bricks_per_update\": " << budgets.small.max_bricks
       << ", \"atlas_brick_capacity\": " << budgets.small.atlas << ", \"full_build_bricks\": " << t.full_bricks
+      << ", \"sizing_full_build_bricks\": " << full_bricks
       << ", \"largest_cascade_bricks\": " << t.max_cascade_bricks << ", \"max_instances\": " << kMaxInstances
       << ", \"initial_statics\": " << shape.initial_statics << ", \"max_statics\": " << shape.max_statics
       << "},\n  \"wall_s\": " << num(wall_s)

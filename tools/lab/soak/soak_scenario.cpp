@@ -46,8 +46,9 @@ SoakBudgets soak_budgets(const ScenarioShape& shape, const Budgets& timing, uint
     // 2000 bricks: the dynamic instances' (a sphere of 0.4 and a teapot of 0.35 world units take about 600).
     const double largest = double(full_bricks) * shape.max_statics / shape.initial_statics + 2000.0;
     b.small.atlas = std::max<uint32_t>(4096, uint32_t(std::ceil(shape.atlas_factor * largest)));
-    b.ample.atlas = b.small.atlas;
-    b.ample.max_bricks = b.small.atlas;
+    // The reference bakes hold the scene even where the soak context's atlas would not.
+    b.ample.atlas = std::max<uint32_t>(b.small.atlas, uint32_t(std::ceil(3.0 * largest)));
+    b.ample.max_bricks = b.ample.atlas;
     return b;
 }
 

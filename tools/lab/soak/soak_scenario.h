@@ -41,8 +41,8 @@ ScenarioShape harsh_shape();
 Budgets timing_budgets(const ScenarioShape& shape);
 
 // The soak context's budgets (a brick budget of a full bake of the initial scene, full_bricks bricks,
-// divided by the shape's divisor) and the reference bakes' (ample: nothing deferred), both with the
-// shape's atlas.
+// divided by the shape's divisor, and the shape's atlas) and the reference bakes' (ample: nothing
+// deferred, an atlas of at least 3x the largest static scene).
 struct SoakBudgets {
     Budgets small, ample;
 };
