@@ -1,5 +1,5 @@
 // invalidate: one thread per voxel of a box of logical voxels (the voxels an instance's AABB touches, grown
-// by one brixel, or a slab that scrolled into the cascade).
+// by a brick's reach, or a slab that scrolled into the cascade).
 // Every voxel of the box becomes BX_VOXEL_UNBUILT, so the next build redoes it with all current instances;
 // its brick, if any, goes back to the free list. Runs before allocate, never concurrently with pops.
 #include "bx_common.hlsli"

@@ -479,3 +479,40 @@ TEST_P(GroupLimitTest, UpdateAndTraceStayWithinMaxGroupCount) {
 INSTANTIATE_TEST_SUITE_P(Limits, GroupLimitTest, ::testing::Values(8u, 64u, BX_MIN_GROUP_COUNT, 65535u));
 
 }  // namespace
+
+// A brick gathers the triangles within BX_GATHER_GROW_VOXELS (a brixel and a hair) of its voxel, so a
+// change must invalidate every voxel that close to the instance's box: here a box whose face lies past
+// one brixel from voxel 9 but within the gather's reach; deleting the instance must rebuild voxel 9.
+TEST_F(CoreTest, InvalidationReachesAsFarAsABrickGathers) {
+    desc.cascades[0].voxel_size = 1.0f;
+    create();
+    Mesh& cube = mesh();
+    update();
+    bx_cascade_info info{};
+    ASSERT_EQ(bx_get_cascade_info(context, 0, &info), BX_OK);
+    const double brixel = 1.0 / BX_BRICK_CELLS, reach = (double)BX_GATHER_GROW_VOXELS;
+    ASSERT_GT(reach - brixel, 1e-5) << "the gather reaches past a brixel";
+    // The box's lower x face, in world units: logical voxel 10's lower face plus halfway between a brixel
+    // and the gather's reach (voxels are world units here).
+    const double face = (double)info.frame_min.x + (double)info.grid_origin.x + 10.0 + 0.5 * (brixel + reach);
+    bx_instance_desc d = cube.instance();
+    const float t[12] = {0.25f, 0, 0, float(face) + 0.25f, 0, 0.25f, 0, 0, 0, 0, 0.25f, 0};
+    std::memcpy(d.transform, t, sizeof t);
+    d.aabb_min[0] = float(face);
+    d.aabb_max[0] = float(face) + 0.5f;
+    for (int k = 1; k < 3; ++k) {
+        d.aabb_min[k] = -0.25f;
+        d.aabb_max[k] = 0.25f;
+    }
+    ASSERT_GT((double)d.aabb_min[0] - ((double)info.frame_min.x + info.grid_origin.x + 10.0), brixel);
+    const bx_instance_id id = add_instance(d);
+    update();
+    expect_nothing_pending(context);
+    ASSERT_EQ(bx_instance_destroy(context, id), BX_OK);
+    update();
+    const Job* invalidate = bxtest::last_dispatch(backend, BX_PASS_INVALIDATE);
+    ASSERT_NE(invalidate, nullptr);
+    const bx_invalidate_constants pc = invalidate->constants<bx_invalidate_constants>();
+    EXPECT_LE(pc.voxel_min.x, 9u) << "voxel 9 gathers the box's triangles and must be rebuilt";
+    EXPECT_GE(pc.voxel_min.x + pc.voxel_count.x, 11u);
+}

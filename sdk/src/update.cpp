@@ -32,13 +32,19 @@ struct CulledInstance {
     uint32_t triangle_offset;
 };
 
-// Instances whose AABB touches the cascade's box (grown by one brixel), with their triangle offsets.
+// How far from a voxel (voxels) a triangle can reach into its brick: the gather's grow
+// (BX_GATHER_GROW_VOXELS, a brixel and a hair) plus slack for the float rounding of the transformed
+// vertices. Invalidations and culling use it, so that a change can never miss a brick whose gather saw
+// (or would see) the triangles it moves.
+constexpr double kReachVoxels = (double)BX_GATHER_GROW_VOXELS + 1.0e-3;
+
+// Instances whose AABB touches the cascade's box (grown by kReachVoxels), with their triangle offsets.
 bool cull(const bx_context* ctx, const bx_cascade_state& cs, std::vector<CulledInstance>& out, uint64_t& triangles)
 {
     out.clear();
     triangles = 0;
     double vs = cs.desc.voxel_size;
-    double grow = vs / BX_BRICK_CELLS;
+    double grow = vs * kReachVoxels;
     for (const auto& kv : ctx->instances) {
         const bx_instance_desc& d = kv.second;
         if (!bx_cascade_holds(cs.desc.flags, d.flags)) continue;
@@ -201,13 +207,13 @@ bx_result record_invalidate_range(bx_context* ctx, Recorder& rec, uint32_t index
     return rec.dispatch(BX_PASS_INVALIDATE, b, BX_N(b), &pc, groups);
 }
 
-// Mark unbuilt the voxels of cascade `index` (placed as `cs`) whose grown box (one brixel) an instance's
-// world box touches.
+// Mark unbuilt the voxels of cascade `index` (placed as `cs`) whose box grown by kReachVoxels an
+// instance's world box touches.
 bx_result record_invalidate(bx_context* ctx, Recorder& rec, uint32_t index, const bx_cascade_state& cs,
                             const bx_invalidation& inv)
 {
     if (!bx_cascade_holds(cs.desc.flags, inv.instance_flags)) return BX_OK;
-    double vs = cs.desc.voxel_size, grow = 1.0 / BX_BRICK_CELLS;
+    double vs = cs.desc.voxel_size, grow = kReachVoxels;
     // A box far outside the grid (a world box of 1e38 at a voxel of 1e-3) is beyond int64's range in
     // voxels: clamp before converting, to a bound that still lies outside the grid.
     auto voxel = [](double v) { return (int64_t)std::floor(std::min(std::max(v, -1.0e15), 1.0e15)); };

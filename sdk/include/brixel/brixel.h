@@ -169,10 +169,11 @@ uint32_t bx_instance_count(const bx_context* context);
 
 /* Record the work that brings every cascade up to date into command_list (a VkCommandBuffer for the
  * Vulkan backend, in the recording state). Static cascades keep what they built: creating or deleting a
- * static instance invalidates, in every cascade, the voxels its AABB touches (grown by one brixel), and
- * the next update rebuilds just those, from all current instances (dynamic instances invalidate the
- * voxels they touch in the update that bakes them and in the next one); after more than
- * max(64, 2 x live instances) such changes between two updates the cascades are cleared and rebuilt. Work over the reference or brick
+ * static instance invalidates, in every cascade, the voxels its AABB touches (grown by a brixel and a
+ * hair: as far as a brick gathers triangles), and the next update rebuilds just those, from all current
+ * instances (dynamic instances invalidate the voxels they touch in the update that bakes them and in the
+ * next one); after more than max(64, 2 x live instances) such changes between two updates the cascades
+ * are cleared and rebuilt. Work over the reference or brick
  * budget (or a full atlas) stays unbuilt, is counted in the stats and is built by the following updates,
  * without any readback: after an update that built anything, the next one records the build as indirect
  * dispatches that a gate pass empties on the GPU when nothing was left. Once bx_read_stats has shown that
