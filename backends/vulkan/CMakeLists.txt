@@ -6,6 +6,7 @@ add_library(brixel_vulkan STATIC
   bxvk_resources.cpp
   bxvk_pipelines.cpp
   bxvk_commands.cpp
+  bxvk_descriptors.cpp
   bxvk_transfers.cpp
   bxvk_headless.cpp)
 target_include_directories(brixel_vulkan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

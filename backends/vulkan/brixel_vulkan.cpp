@@ -66,6 +66,7 @@ bool device_has_extension(VkPhysicalDevice physical_device, const char* name) {
 void destroy_device_objects(bxvk_backend* b) {
     VkDevice device = b->desc.device;
     destroy_staging(b);
+    destroy_descriptor_pools(b);
     if (b->query_pool) vkDestroyQueryPool(device, b->query_pool, nullptr);
     if (b->fence) vkDestroyFence(device, b->fence, nullptr);
     if (b->command_pool) vkDestroyCommandPool(device, b->command_pool, nullptr);
@@ -77,8 +78,12 @@ void destroy_device_objects(bxvk_backend* b) {
 // ---- Public functions ------------------------------------------------------------------------------
 
 const char* const* bxvk_required_device_extensions(uint32_t* count) {
+    return bxvk_required_device_extensions_for(BXVK_DESCRIPTORS_PUSH, count);
+}
+
+const char* const* bxvk_required_device_extensions_for(bxvk_descriptors mode, uint32_t* count) {
     static const char* const extensions[] = {VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME};
-    if (count) *count = uint32_t(sizeof(extensions) / sizeof(extensions[0]));
+    if (count) *count = mode == BXVK_DESCRIPTORS_PUSH ? uint32_t(sizeof(extensions) / sizeof(extensions[0])) : 0u;
     return extensions;
 }
 
@@ -86,6 +91,11 @@ bx_result bxvk_create(const bxvk_desc* desc, bxvk_backend** out) {
     if (!desc || !out || !desc->instance || !desc->physical_device || !desc->device || !desc->queue) {
         return BX_ERROR_NULL_POINTER;
     }
+    if (desc->descriptors != BXVK_DESCRIPTORS_PUSH && desc->descriptors != BXVK_DESCRIPTORS_SETS) {
+        std::fprintf(stderr, "brixel_vulkan: unknown descriptor mode %d\n", int(desc->descriptors));
+        return BX_ERROR_INVALID_ARGUMENT;
+    }
+    const bool push = desc->descriptors == BXVK_DESCRIPTORS_PUSH;
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(desc->physical_device, &props);
     if (props.apiVersion < VK_API_VERSION_1_1) {
@@ -107,12 +117,13 @@ bx_result bxvk_create(const bxvk_desc* desc, bxvk_backend** out) {
                      desc->queue_family);
         return BX_ERROR_UNSUPPORTED;
     }
+    // SETS mode needs no extension (the device may lack VK_KHR_push_descriptor or not have it enabled).
     PFN_vkCmdPushDescriptorSetKHR push_descriptor_set = nullptr;
-    if (device_has_extension(desc->physical_device, VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME)) {
+    if (push && device_has_extension(desc->physical_device, VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME)) {
         push_descriptor_set = reinterpret_cast<PFN_vkCmdPushDescriptorSetKHR>(
             vkGetDeviceProcAddr(desc->device, "vkCmdPushDescriptorSetKHR"));
     }
-    if (!push_descriptor_set) {
+    if (push && !push_descriptor_set) {
         std::fprintf(stderr, "brixel_vulkan: the device was not created with %s\n", VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME);
         return BX_ERROR_UNSUPPORTED;
     }
@@ -139,8 +150,11 @@ bx_result bxvk_create(const bxvk_desc* desc, bxvk_backend** out) {
     VkPhysicalDeviceSubgroupProperties subgroup = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
     VkPhysicalDeviceProperties2 props2 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
     props2.pNext = &subgroup;
-    subgroup.pNext = &push_props;
-    push_props.pNext = &maintenance3;
+    subgroup.pNext = &maintenance3;
+    if (push) {  // the structure may only be chained when the device supports the extension
+        subgroup.pNext = &push_props;
+        push_props.pNext = &maintenance3;
+    }
     const bool has_size_control = device_has_extension(desc->physical_device, VK_EXT_SUBGROUP_SIZE_CONTROL_EXTENSION_NAME);
     if (has_size_control) maintenance3.pNext = &size_control;
     vkGetPhysicalDeviceProperties2(desc->physical_device, &props2);

@@ -27,14 +27,21 @@
  *  - create_buffer: device-local, usage STORAGE_BUFFER | TRANSFER_SRC | TRANSFER_DST, plus INDIRECT_BUFFER
  *    for BX_BUFFER_USAGE_INDIRECT. Unknown usage bits: BX_ERROR_INVALID_ARGUMENT.
  *  - create_image: submits the layout transition and waits for it.
- *  - create_pipeline: push-descriptor set layout (set 0, binding i = desc.bindings[i]), one push constant
- *    range of push_constant_bytes (none when 0), entry point "main", the backend's VkPipelineCache.
+ *  - create_pipeline: one descriptor set layout (set 0, binding i = desc.bindings[i]; with the push flag in
+ *    BXVK_DESCRIPTORS_PUSH mode, without it in BXVK_DESCRIPTORS_SETS mode), one push constant range of
+ *    push_constant_bytes (none when 0), entry point "main", the backend's VkPipelineCache.
  *    BX_ERROR_INVALID_ARGUMENT for a bad desc (SPIR-V size not a positive multiple of 4, more than
  *    BX_MAX_BINDINGS bindings, unknown binding type, push_constant_bytes over 128 or maxPushConstantsSize
- *    or not a multiple of 4, more bindings than maxPushDescriptors); BX_ERROR_UNSUPPORTED when the
- *    bindings exceed the device's per-stage / per-set descriptor limits.
+ *    or not a multiple of 4, in PUSH mode more bindings than maxPushDescriptors); BX_ERROR_UNSUPPORTED
+ *    when the bindings exceed the device's per-stage / per-set descriptor limits.
+ *  - cmd_dispatch binds the job's resources with vkCmdPushDescriptorSetKHR (PUSH mode), or (SETS mode)
+ *    allocates a descriptor set from the backend's descriptor pools, writes it with vkUpdateDescriptorSets
+ *    and binds it with vkCmdBindDescriptorSets. Such a set lives until bxvk_recycle_descriptors or
+ *    bxvk_destroy; see there for when the caller may recycle. A pool holds
+ *    BXVK_DESCRIPTOR_SETS_PER_POOL sets; when the pools are full the backend creates another one.
  *  - cmd_dispatch, cmd_copy_buffer, cmd_fill_buffer, cmd_update_buffer validate everything before recording
- *    and record nothing on error: BX_ERROR_NULL_POINTER (command_list, desc, or push_constants when the
+ *    and record nothing on error (cmd_dispatch in SETS mode also returns BX_ERROR_OUT_OF_MEMORY when no
+ *    descriptor set can be allocated, BX_ERROR_BACKEND when the pool cannot be created otherwise): BX_ERROR_NULL_POINTER (command_list, desc, or push_constants when the
  *    pipeline has constants), BX_ERROR_INVALID_ARGUMENT (unknown or destroyed handle, a buffer where an
  *    image is bound or the reverse, binding count different from the pipeline's, a group count over
  *    maxComputeWorkGroupCount of its dimension, a misaligned offset, a range outside the buffer, a binding
@@ -54,6 +61,15 @@
  * time. Functions that submit work (bxvk_create, create_image, read_buffer, read_image, bxvk_upload,
  * bxvk_destroy) use `queue`; the caller must not use that queue from another thread meanwhile
  * (Vulkan requires external synchronisation of a VkQueue).
+ *
+ * Descriptor modes (bxvk_desc.descriptors):
+ *  - BXVK_DESCRIPTORS_PUSH (0, the default): every dispatch pushes its descriptors into the command buffer
+ *    (VK_KHR_push_descriptor). Nothing outlives the recording; no pools.
+ *  - BXVK_DESCRIPTORS_SETS: ordinary descriptor sets from backend-owned pools, for devices or renderers
+ *    without VK_KHR_push_descriptor and for tools that do not track push descriptors (the validation
+ *    layer's GPU-assisted validation in version 1.3.239). The device then needs no extension at all.
+ *    The caller must call bxvk_recycle_descriptors from time to time (e.g. once per frame, after the
+ *    fence of the oldest frame in flight), or the pools grow without bound.
  */
 #ifndef BRIXEL_VULKAN_H
 #define BRIXEL_VULKAN_H
@@ -70,34 +86,54 @@ extern "C" {
 
 typedef struct bxvk_backend bxvk_backend;
 
+/* How cmd_dispatch binds a job's resources (see "Descriptor modes" above). */
+typedef enum bxvk_descriptors {
+    BXVK_DESCRIPTORS_PUSH = 0, /* vkCmdPushDescriptorSetKHR; needs VK_KHR_push_descriptor */
+    BXVK_DESCRIPTORS_SETS = 1  /* descriptor sets from backend-owned pools; needs bxvk_recycle_descriptors */
+} bxvk_descriptors;
+
+/* Descriptor sets per backend descriptor pool (BXVK_DESCRIPTORS_SETS): one dispatch takes one set. */
+#define BXVK_DESCRIPTOR_SETS_PER_POOL 256u
+
 /* What the backend runs on. All handles are owned by the caller and must outlive the backend. */
 typedef struct bxvk_desc {
     VkInstance instance;              /* required; created with apiVersion >= VK_API_VERSION_1_1 */
     VkPhysicalDevice physical_device; /* required; the device's physical device, Vulkan >= 1.1 */
     VkDevice device;                  /* required; created from physical_device with every extension of
-                                         bxvk_required_device_extensions() enabled, and the feature
-                                         shaderStorageImageWriteWithoutFormat when the Brixel passes that
-                                         write the atlas will run on it */
+                                         bxvk_required_device_extensions_for(descriptors) enabled, and
+                                         the feature shaderStorageImageWriteWithoutFormat when the Brixel
+                                         passes that write the atlas will run on it */
     VkQueue queue;                    /* required; a queue of queue_family from device; used by the
                                          backend's own synchronous submits (see Threading above) */
     uint32_t queue_family;            /* index of the queue family of `queue`; it must support COMPUTE */
+    bxvk_descriptors descriptors;     /* how dispatches bind resources; 0 (zero-initialised desc) =
+                                         BXVK_DESCRIPTORS_PUSH */
 } bxvk_desc;
 
-/* Device extensions the VkDevice must have been created with (currently VK_KHR_push_descriptor).
+/* Device extensions the VkDevice must have been created with in BXVK_DESCRIPTORS_PUSH mode (the
+ * default): VK_KHR_push_descriptor. Same as bxvk_required_device_extensions_for(BXVK_DESCRIPTORS_PUSH).
  * Returns a static array of `*count` extension names, never NULL; count may be NULL.
  * Thread-safe (pure). */
 const char* const* bxvk_required_device_extensions(uint32_t* count);
 
+/* Device extensions the VkDevice must have been created with for descriptor mode `mode`:
+ * VK_KHR_push_descriptor for BXVK_DESCRIPTORS_PUSH, none (*count = 0) for BXVK_DESCRIPTORS_SETS and for
+ * unknown modes (bxvk_create rejects those). Returns a static array of `*count` extension names, never
+ * NULL; count may be NULL. Thread-safe (pure). */
+const char* const* bxvk_required_device_extensions_for(bxvk_descriptors mode, uint32_t* count);
+
 /* Create a backend on the caller's device. desc and out must not be NULL; *out is set only on success.
- * Errors: BX_ERROR_NULL_POINTER (desc, out or a required handle is NULL), BX_ERROR_UNSUPPORTED (Vulkan
- * < 1.1, the push descriptor extension is not enabled, queue_family lacks COMPUTE or is out of range,
+ * Errors: BX_ERROR_NULL_POINTER (desc, out or a required handle is NULL), BX_ERROR_INVALID_ARGUMENT
+ * (desc->descriptors is not a bxvk_descriptors value), BX_ERROR_UNSUPPORTED (Vulkan < 1.1, in PUSH mode
+ * the push descriptor extension is not enabled, queue_family lacks COMPUTE or is out of range,
  * R8_UNORM 3D images lack STORAGE or SAMPLED support), BX_ERROR_OUT_OF_MEMORY, BX_ERROR_BACKEND (another
- * Vulkan failure). On error a reason is printed to stderr. Submits one command buffer to the queue and
+ * Vulkan failure). No descriptor pool is created here: SETS mode creates the first at the first dispatch. On error a reason is printed to stderr. Submits one command buffer to the queue and
  * waits for it (to reset the timestamp query pool). */
 bx_result bxvk_create(const bxvk_desc* desc, bxvk_backend** out);
 
-/* Destroy a backend and every Vulkan object it created. Resources and pipelines that were not destroyed
- * through the table are destroyed too, and their count is printed to stderr. Imported buffers are
+/* Destroy a backend and every Vulkan object it created (descriptor pools included). Resources and
+ * pipelines that were not destroyed through the table are destroyed too, and their count is printed to
+ * stderr. Imported buffers are
  * forgotten, never destroyed. Waits for the queue to be idle first; the caller must not have command
  * buffers that reference the backend's objects pending on another queue. NULL is ignored.
  * The bx_backend table of this backend is invalid afterwards. */
@@ -134,6 +170,26 @@ VkImageView bxvk_image_view(bxvk_backend* backend, bx_resource image);
  * Uploads over 32 MiB go in several submits; after a Vulkan failure part of the range may be written. */
 bx_result bxvk_upload(bxvk_backend* backend, bx_resource buffer, uint64_t offset, const void* data,
                       uint64_t size);
+
+/* BXVK_DESCRIPTORS_SETS: make every descriptor set that cmd_dispatch allocated so far free for reuse
+ * (vkResetDescriptorPool on each of the backend's pools; the pools are kept, so a steady workload stops
+ * creating pools). Contract: call it only when no command buffer that recorded a cmd_dispatch of this
+ * backend since the previous recycle (or since bxvk_create) is pending execution: each has completed
+ * (its fence signalled, or vkQueueWaitIdle / vkDeviceWaitIdle returned after its submission), or was
+ * never submitted and will not be (freed or reset). Such command buffers must not be submitted after
+ * the call: the sets they bind are reset. The backend cannot tell when this holds, so it never recycles
+ * by itself, not even in its own waiting calls (read_buffer, read_image, bxvk_upload wait for `queue`,
+ * but a command buffer recorded and not yet submitted may still use its sets); bxvk_destroy frees the
+ * pools after waiting for the queue to be idle.
+ * Returns BX_OK (also in BXVK_DESCRIPTORS_PUSH mode, where there is nothing to recycle and it does
+ * nothing); BX_ERROR_NULL_POINTER when backend is NULL. Not thread-safe: like the table's entries, call
+ * it from the thread that uses the backend, never while another thread records a dispatch of it. */
+bx_result bxvk_recycle_descriptors(bxvk_backend* backend);
+
+/* Number of descriptor pools the backend holds (each of BXVK_DESCRIPTOR_SETS_PER_POOL sets), for tests
+ * and memory accounting: 0 in BXVK_DESCRIPTORS_PUSH mode and before the first dispatch, and 0 when
+ * backend is NULL. Recycling keeps the pools; only bxvk_destroy frees them. */
+uint32_t bxvk_descriptor_pool_count(const bxvk_backend* backend);
 
 #ifdef __cplusplus
 }

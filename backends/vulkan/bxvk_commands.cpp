@@ -112,10 +112,25 @@ bx_result cmd_dispatch(void* user, void* command_list, const bx_dispatch_desc* d
         }
     }
 
+    // SETS mode: the set is allocated and written before anything is recorded, so that a failed allocation
+    // leaves the command buffer untouched; nothing after the allocation can fail.
+    VkDescriptorSet set = VK_NULL_HANDLE;
+    const bool push = b->desc.descriptors == BXVK_DESCRIPTORS_PUSH;
+    if (!push && p->binding_count) {
+        bx_result r = allocate_descriptor_set(b, *p, &set);
+        if (r != BX_OK) return r;
+        for (uint32_t i = 0; i < p->binding_count; ++i) writes[i].dstSet = set;
+        vkUpdateDescriptorSets(b->desc.device, p->binding_count, writes, 0, nullptr);
+    }
+
     record_job_barrier(cb);
     vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
     if (p->binding_count) {
-        b->cmd_push_descriptor_set(cb, VK_PIPELINE_BIND_POINT_COMPUTE, p->layout, 0, p->binding_count, writes);
+        if (push) {
+            b->cmd_push_descriptor_set(cb, VK_PIPELINE_BIND_POINT_COMPUTE, p->layout, 0, p->binding_count, writes);
+        } else {
+            vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, p->layout, 0, 1, &set, 0, nullptr);
+        }
     }
     if (p->push_constant_bytes) {
         vkCmdPushConstants(cb, p->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, p->push_constant_bytes, desc->push_constants);

@@ -7,6 +7,7 @@
 //   bxvk_resources.cpp  resource slots, device memory, buffers and images, bxvk_import_buffer and friends
 //   bxvk_pipelines.cpp  pipeline slots, compute pipelines with their push-descriptor set layouts
 //   bxvk_commands.cpp   barriers and the recorded jobs: dispatch, copy, fill, update, timestamp
+//   bxvk_descriptors.cpp  the descriptor pools of BXVK_DESCRIPTORS_SETS mode, bxvk_recycle_descriptors
 //   bxvk_transfers.cpp  one-time submits, the staging buffer, read_buffer / read_image / read_timestamps,
 //                       bxvk_upload
 #ifndef BXVK_INTERNAL_H
@@ -23,6 +24,16 @@ constexpr uint32_t kQueryCount = 64;                     // slots of the timesta
 constexpr uint64_t kUpdateChunkBytes = 65536;            // vkCmdUpdateBuffer's dataSize limit
 constexpr uint64_t kStagingChunkBytes = 32ull << 20;     // largest staging buffer kept (bytes)
 constexpr uint64_t kStagingMinBytes = 1ull << 20;        // smallest staging buffer created (bytes)
+
+// Descriptors of each type in one descriptor pool (BXVK_DESCRIPTORS_SETS): room for the pool's
+// BXVK_DESCRIPTOR_SETS_PER_POOL sets at 8 storage buffers and one image of each kind per set on average
+// (Brixel's passes bind 1 to 11 storage buffers and at most one image). A set takes its pool's
+// descriptors; when they run out first, the next set goes to the next pool. Each count is at least
+// BX_MAX_BINDINGS, so any set fits an empty pool.
+constexpr uint32_t kPoolDescriptors[3] = {BXVK_DESCRIPTOR_SETS_PER_POOL * 8u,  // storage buffers
+                                          BXVK_DESCRIPTOR_SETS_PER_POOL,       // storage images
+                                          BXVK_DESCRIPTOR_SETS_PER_POOL};      // sampled images
+static_assert(BXVK_DESCRIPTOR_SETS_PER_POOL >= BX_MAX_BINDINGS, "a set must fit an empty pool");
 
 enum class ResourceKind : uint8_t { free, buffer, image };
 
@@ -46,9 +57,18 @@ struct Pipeline {
     uint32_t binding_count = 0;
     bx_binding_type bindings[BX_MAX_BINDINGS] = {};
     uint32_t push_constant_bytes = 0;
+    uint32_t descriptor_counts[3] = {0, 0, 0};  // bindings per bx_binding_type (storage buffer, storage
+                                                 // image, sampled image)
     VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
     VkPipelineLayout layout = VK_NULL_HANDLE;
     VkPipeline pipeline = VK_NULL_HANDLE;
+};
+
+// One descriptor pool of BXVK_DESCRIPTORS_SETS mode and what is left in it until the next reset.
+struct DescriptorPool {
+    VkDescriptorPool pool = VK_NULL_HANDLE;
+    uint32_t sets_left = 0;
+    uint32_t descriptors_left[3] = {0, 0, 0};  // per bx_binding_type, as Pipeline::descriptor_counts
 };
 
 // Handles: low 32 bits = slot index + 1 (never 0), high 32 bits = the slot's generation.
@@ -98,6 +118,11 @@ struct bxvk_backend {
     std::vector<uint32_t> free_resources;
     std::vector<bxvk_detail::Pipeline> pipelines;
     std::vector<uint32_t> free_pipelines;
+
+    // BXVK_DESCRIPTORS_SETS: every pool created so far (reset, never freed, by bxvk_recycle_descriptors);
+    // sets come from descriptor_pools[current_pool] and the pools after it.
+    std::vector<bxvk_detail::DescriptorPool> descriptor_pools;
+    size_t current_pool = 0;
 };
 
 namespace bxvk_detail {
@@ -141,6 +166,10 @@ bx_result cmd_fill_buffer(void* user, void* command_list, bx_resource dst, uint6
 bx_result cmd_update_buffer(void* user, void* command_list, bx_resource dst, uint64_t offset, uint64_t size,
                             const void* data);
 bx_result cmd_timestamp(void* user, void* command_list, uint32_t query);
+
+// ---- bxvk_descriptors.cpp
+bx_result allocate_descriptor_set(bxvk_backend* b, const Pipeline& p, VkDescriptorSet* out_set);
+void destroy_descriptor_pools(bxvk_backend* b);
 
 // ---- bxvk_transfers.cpp
 VkCommandBuffer begin_immediate(bxvk_backend* b);

@@ -1,5 +1,5 @@
 // bxvk_pipelines.cpp - the Vulkan backend's pipelines (bxvk_internal.h): pipeline slots and the table's
-// create_pipeline (push-descriptor set layout, push constant range, compute pipeline in the backend's
+// create_pipeline (set layout for push descriptors or for pool sets, push constant range, compute pipeline in the backend's
 // cache) and destroy_pipeline.
 #include <cstdio>
 #include <new>
@@ -51,8 +51,10 @@ void release_pipeline(bxvk_backend* b, uint32_t index) {
 bx_result create_pipeline(void* user, const bx_pipeline_desc* desc, bx_pipeline* out_pipeline) {
     bxvk_backend* b = static_cast<bxvk_backend*>(user);
     if (!b || !desc || !out_pipeline || !desc->spirv) return BX_ERROR_NULL_POINTER;
+    const bool push = b->desc.descriptors == BXVK_DESCRIPTORS_PUSH;
     if (desc->spirv_size == 0 || desc->spirv_size % 4 != 0 || desc->binding_count > BX_MAX_BINDINGS ||
-        desc->binding_count > b->max_push_descriptors || desc->push_constant_bytes > BX_MAX_PUSH_CONSTANT_BYTES ||
+        (push && desc->binding_count > b->max_push_descriptors) ||
+        desc->push_constant_bytes > BX_MAX_PUSH_CONSTANT_BYTES ||
         desc->push_constant_bytes > b->properties.limits.maxPushConstantsSize || desc->push_constant_bytes % 4 != 0) {
         return BX_ERROR_INVALID_ARGUMENT;
     }
@@ -74,8 +76,10 @@ bx_result create_pipeline(void* user, const bx_pipeline_desc* desc, bx_pipeline*
         bindings[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
     }
 
+    // One set (set 0) per pipeline layout: maxBoundDescriptorSets is at least 4 on every device, so only
+    // the per-set and per-stage counts can be exceeded.
     const VkPhysicalDeviceLimits& limits = b->properties.limits;
-    if (per_type[0] > limits.maxPerStageDescriptorStorageBuffers || per_type[0] > limits.maxDescriptorSetStorageBuffers ||
+    if (limits.maxBoundDescriptorSets < 1 || per_type[0] > limits.maxPerStageDescriptorStorageBuffers || per_type[0] > limits.maxDescriptorSetStorageBuffers ||
         per_type[1] > limits.maxPerStageDescriptorStorageImages || per_type[1] > limits.maxDescriptorSetStorageImages ||
         per_type[2] > limits.maxPerStageDescriptorSampledImages || per_type[2] > limits.maxDescriptorSetSampledImages ||
         desc->binding_count > limits.maxPerStageResources) {
@@ -88,7 +92,7 @@ bx_result create_pipeline(void* user, const bx_pipeline_desc* desc, bx_pipeline*
     VkDevice device = b->desc.device;
 
     VkDescriptorSetLayoutCreateInfo set_info = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    set_info.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
+    set_info.flags = push ? VkDescriptorSetLayoutCreateFlags(VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR) : 0u;
     set_info.bindingCount = desc->binding_count;
     set_info.pBindings = bindings;
     VkResult vr = vkCreateDescriptorSetLayout(device, &set_info, nullptr, &p.set_layout);
@@ -127,6 +131,7 @@ bx_result create_pipeline(void* user, const bx_pipeline_desc* desc, bx_pipeline*
     p.binding_count = desc->binding_count;
     for (uint32_t i = 0; i < desc->binding_count; ++i) p.bindings[i] = desc->bindings[i];
     p.push_constant_bytes = desc->push_constant_bytes;
+    for (int t = 0; t < 3; ++t) p.descriptor_counts[t] = per_type[t];
     *out_pipeline = make_handle(index, p.generation);
     return BX_OK;
 }
