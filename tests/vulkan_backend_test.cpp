@@ -1,6 +1,8 @@
 // vulkan_backend_test.cpp - tests the Vulkan backend (brixel_vulkan.h) and the headless helper
 // (bxvk_headless.h) on the first suitable Vulkan device (lavapipe on CI), with the validation layer on.
 // Synchronization validation is on too unless BRIXEL_SYNC_VALIDATION is set to something else than 1.
+// The fixture's backend binds descriptors as BRIXEL_VK_DESCRIPTORS says (push by default, bxvk_headless.h);
+// the DescriptorSets tests make their own backends in BXVK_DESCRIPTORS_SETS mode.
 // Every test fails on any validation warning or error.
 //
 // Build target (tests/CMakeLists.txt): links brixel_vulkan, bxvk_test_spirv (compile definitions
@@ -74,10 +76,11 @@ protected:
         bxvk_headless_destroy(headless_);
     }
 
-    static bxvk_headless* create_headless() {
+    static bxvk_headless* create_headless(bool descriptor_sets = false) {
         bxvk_headless_desc desc = {};
         desc.enable_validation = 1;
         desc.verbose = 0;
+        desc.descriptor_sets = descriptor_sets ? 1 : 0;
         bxvk_headless* h = nullptr;
         bx_result r = bxvk_headless_create(&desc, &h);
         EXPECT_EQ(r, BX_OK) << "bxvk_headless_create failed (reason on stderr)";
@@ -166,6 +169,18 @@ TEST_F(VulkanBackend, TableAndCaps) {
     const char* const* ext = bxvk_required_device_extensions(&count);
     ASSERT_EQ(count, 1u);
     EXPECT_STREQ(ext[0], VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME);
+    EXPECT_EQ(bxvk_required_device_extensions_for(BXVK_DESCRIPTORS_PUSH, &count), ext);
+    EXPECT_EQ(count, 1u);
+    EXPECT_NE(bxvk_required_device_extensions_for(BXVK_DESCRIPTORS_SETS, &count), nullptr);
+    EXPECT_EQ(count, 0u);
+    EXPECT_NE(bxvk_required_device_extensions_for(BXVK_DESCRIPTORS_SETS, nullptr), nullptr);
+    EXPECT_EQ(bxvk_recycle_descriptors(nullptr), BX_ERROR_NULL_POINTER);
+    EXPECT_EQ(bxvk_descriptor_pool_count(nullptr), 0u);
+    EXPECT_EQ(bxvk_headless_descriptors(nullptr), BXVK_DESCRIPTORS_PUSH);
+    if (bxvk_headless_descriptors(headless_) == BXVK_DESCRIPTORS_PUSH) {
+        EXPECT_EQ(bxvk_recycle_descriptors(backend_), BX_OK);  // nothing to recycle
+        EXPECT_EQ(bxvk_descriptor_pool_count(backend_), 0u);
+    }
 }
 
 TEST_F(VulkanBackend, BufferFillUpdateCopyRead) {
@@ -501,6 +516,114 @@ TEST_F(VulkanBackend, ImportedBufferIsNotDestroyed) {
     EXPECT_EQ(bxvk_buffer(backend_, imported), VK_NULL_HANDLE);
     std::vector<uint32_t> got = read_u32(owned, 0, 64);  // validation flags a destroyed VkBuffer here
     for (uint32_t i = 0; i < 64; ++i) ASSERT_EQ(got[i], i + 5);
+}
+
+// BXVK_DESCRIPTORS_SETS: the fixture's device is remade in SETS mode whatever BRIXEL_VK_DESCRIPTORS says.
+class DescriptorSets : public VulkanBackend {
+protected:
+    void SetUp() override {
+        setenv("BRIXEL_SYNC_VALIDATION", "1", 0);
+        headless_ = create_headless(/*descriptor_sets=*/true);
+        ASSERT_NE(headless_, nullptr);
+        ASSERT_EQ(bxvk_headless_descriptors(headless_), BXVK_DESCRIPTORS_SETS);
+        backend_ = bxvk_headless_backend(headless_);
+        table_ = bxvk_headless_table(headless_);
+        ASSERT_NE(table_, nullptr);
+        ASSERT_EQ(table_->get_caps(table_->user, &caps_), BX_OK);
+    }
+
+    // Bytes between the regions of `region_words` uints that record_regions binds, one per dispatch.
+    uint64_t region_stride(uint32_t region_words) const {
+        uint64_t a = caps_.storage_buffer_offset_alignment;
+        return (uint64_t(region_words) * 4 + a - 1) / a * a;
+    }
+
+    // Records `count` fill_index dispatches into cb, dispatch k writing region `first + k` of buf with
+    // value first + k: a dispatch that read another dispatch's descriptors would write the wrong region.
+    void record_regions(VkCommandBuffer cb, bx_pipeline p, bx_resource buf, uint32_t first, uint32_t count,
+                        uint32_t region_words) {
+        for (uint32_t k = first; k < first + count; ++k) {
+            FillIndexConstants pc = {k, region_words};
+            bx_dispatch_desc d = fill_index_dispatch(p, buf, &pc, (region_words + 63) / 64);
+            d.bindings[0] = {buf, k * region_stride(region_words), region_words * 4};
+            ASSERT_EQ(table_->cmd_dispatch(table_->user, cb, &d), BX_OK) << "dispatch " << k;
+        }
+    }
+
+    void expect_regions(bx_resource buf, uint32_t first, uint32_t count, uint32_t region_words) {
+        for (uint32_t k = first; k < first + count; ++k) {
+            std::vector<uint32_t> got = read_u32(buf, k * region_stride(region_words), region_words);
+            for (uint32_t i = 0; i < region_words; ++i) ASSERT_EQ(got[i], i + k) << "region " << k << ", element " << i;
+        }
+    }
+};
+
+TEST_F(DescriptorSets, DispatchWritesItsBinding) {
+    EXPECT_EQ(bxvk_descriptor_pool_count(backend_), 0u);  // the first pool comes with the first dispatch
+    bx_pipeline p = fill_index_pipeline();
+    const uint32_t count = 1000;
+    const uint64_t offset = caps_.storage_buffer_offset_alignment * 4;
+    bx_resource buf = buffer(offset + 1024 * 4);
+    FillIndexConstants pc = {7, count};
+    bx_dispatch_desc d = fill_index_dispatch(p, buf, &pc, (count + 63) / 64);
+    d.bindings[0] = {buf, offset, count * 4};
+
+    VkCommandBuffer cb = bxvk_headless_begin(headless_);
+    ASSERT_NE(cb, VK_NULL_HANDLE);
+    ASSERT_EQ(table_->cmd_fill_buffer(table_->user, cb, buf, 0, offset + 1024 * 4, 0xffffffffu), BX_OK);
+    ASSERT_EQ(table_->cmd_dispatch(table_->user, cb, &d), BX_OK);
+    EXPECT_EQ(bxvk_descriptor_pool_count(backend_), 1u);
+    d.bindings[0].size = offset + 1024 * 4 + 4;  // past the end: rejected, allocates no set, records nothing
+    d.bindings[0].offset = 0;
+    EXPECT_EQ(table_->cmd_dispatch(table_->user, cb, &d), BX_ERROR_INVALID_ARGUMENT);
+    submit(cb);
+
+    std::vector<uint32_t> got = read_u32(buf, offset, 1024);
+    for (uint32_t i = 0; i < 1024; ++i) ASSERT_EQ(got[i], i < count ? i + 7 : 0xffffffffu) << i;
+    EXPECT_EQ(read_u32(buf, 0, 1)[0], 0xffffffffu);
+    EXPECT_EQ(bxvk_descriptor_pool_count(backend_), 1u);
+}
+
+// More dispatches than three pools hold, in one command buffer, twice: the pools grow, every set keeps its
+// own descriptors, and after the recycle (bxvk_headless_submit_wait calls it) the second round reuses the
+// same pools instead of creating more.
+TEST_F(DescriptorSets, PoolsGrowAndRecycle) {
+    bx_pipeline p = fill_index_pipeline();
+    const uint32_t words = 16, dispatches = 3 * BXVK_DESCRIPTOR_SETS_PER_POOL + 10;
+    bx_resource buf = buffer(dispatches * region_stride(words));
+    for (uint32_t round = 0; round < 2; ++round) {
+        VkCommandBuffer cb = bxvk_headless_begin(headless_);
+        ASSERT_NE(cb, VK_NULL_HANDLE);
+        ASSERT_EQ(table_->cmd_fill_buffer(table_->user, cb, buf, 0, dispatches * region_stride(words), 0u), BX_OK);
+        record_regions(cb, p, buf, 0, dispatches, words);
+        EXPECT_EQ(bxvk_descriptor_pool_count(backend_), 4u) << "round " << round;
+        submit(cb);
+        expect_regions(buf, 0, dispatches, words);
+    }
+    // An explicit recycle with nothing pending is fine too, and keeps the pools.
+    EXPECT_EQ(bxvk_recycle_descriptors(backend_), BX_OK);
+    EXPECT_EQ(bxvk_descriptor_pool_count(backend_), 4u);
+}
+
+// The headless helper recycles only when none of its command buffers is still being recorded: here A's sets
+// must survive B's submit.
+TEST_F(DescriptorSets, NoRecycleWhileAnotherCommandBufferRecords) {
+    bx_pipeline p = fill_index_pipeline();
+    const uint32_t words = 16, n = BXVK_DESCRIPTOR_SETS_PER_POOL + 4;  // A's sets span two pools
+    bx_resource buf_a = buffer(n * region_stride(words));
+    bx_resource buf_b = buffer(8 * region_stride(words));
+    VkCommandBuffer a = bxvk_headless_begin(headless_);
+    ASSERT_NE(a, VK_NULL_HANDLE);
+    record_regions(a, p, buf_a, 0, n / 2, words);
+    VkCommandBuffer b = bxvk_headless_begin(headless_);
+    ASSERT_NE(b, VK_NULL_HANDLE);
+    record_regions(b, p, buf_b, 0, 8, words);
+    submit(b);
+    expect_regions(buf_b, 0, 8, words);
+    record_regions(a, p, buf_a, n / 2, n - n / 2, words);
+    submit(a);
+    expect_regions(buf_a, 0, n, words);
+    EXPECT_EQ(bxvk_descriptor_pool_count(backend_), 2u);
 }
 
 TEST_F(VulkanBackend, TwoBackendsCoexistAndLeaksAreFreed) {

@@ -20,6 +20,8 @@ struct bxvk_headless {
     VkCommandPool command_pool = VK_NULL_HANDLE;
     VkFence fence = VK_NULL_HANDLE;
     bxvk_backend* backend = nullptr;
+    bxvk_descriptors descriptors = BXVK_DESCRIPTORS_PUSH;
+    uint32_t recording = 0;  // command buffers from bxvk_headless_begin not yet given to submit_wait
     std::atomic<uint32_t> validation_messages{0};
     char device_name[VK_MAX_PHYSICAL_DEVICE_NAME_SIZE] = {};
 };
@@ -70,7 +72,7 @@ bool has_instance_layer(const char* name) {
 
 // Why physical device `pd` cannot run Brixel ("" when it can); sets *out_family to its compute queue family
 // (one with timestamps preferred).
-std::string device_problem(VkPhysicalDevice pd, uint32_t* out_family) {
+std::string device_problem(VkPhysicalDevice pd, bxvk_descriptors mode, uint32_t* out_family) {
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(pd, &props);
     if (props.apiVersion < VK_API_VERSION_1_1) return "supports only Vulkan 1.0";
@@ -98,7 +100,7 @@ std::string device_problem(VkPhysicalDevice pd, uint32_t* out_family) {
         extensions.resize(ext_count);
     }
     uint32_t required_count = 0;
-    const char* const* required = bxvk_required_device_extensions(&required_count);
+    const char* const* required = bxvk_required_device_extensions_for(mode, &required_count);
     for (uint32_t i = 0; i < required_count; ++i) {
         if (!has_extension(extensions, required[i])) return std::string("lacks the extension ") + required[i];
     }
@@ -150,6 +152,15 @@ bx_result create_impl(const bxvk_headless_desc* desc, bxvk_headless* h) {
     const bool sync_validation = sync_env && std::strcmp(sync_env, "1") == 0;
     if (sync_validation && !validation && verbose) {
         std::fprintf(stderr, "bxvk_headless: BRIXEL_SYNC_VALIDATION=1 ignored: validation is off\n");
+    }
+    const char* descriptors_env = std::getenv("BRIXEL_VK_DESCRIPTORS");
+    if (desc->descriptor_sets) {
+        h->descriptors = BXVK_DESCRIPTORS_SETS;
+    } else if (descriptors_env && std::strcmp(descriptors_env, "sets") == 0) {
+        h->descriptors = BXVK_DESCRIPTORS_SETS;
+    } else if (descriptors_env && *descriptors_env && std::strcmp(descriptors_env, "push") != 0) {
+        std::fprintf(stderr, "bxvk_headless: BRIXEL_VK_DESCRIPTORS=%s: expected push or sets\n", descriptors_env);
+        return fail(h, BX_ERROR_INVALID_ARGUMENT, "bad BRIXEL_VK_DESCRIPTORS");
     }
 
     uint32_t loader_version = VK_API_VERSION_1_0;
@@ -254,7 +265,7 @@ bx_result create_impl(const bxvk_headless_desc* desc, bxvk_headless* h) {
         VkPhysicalDeviceProperties props;
         vkGetPhysicalDeviceProperties(devices[i], &props);
         uint32_t family = 0;
-        std::string problem = device_problem(devices[i], &family);
+        std::string problem = device_problem(devices[i], h->descriptors, &family);
         if (problem.empty()) {
             h->physical_device = devices[i];
             h->queue_family = family;
@@ -269,7 +280,8 @@ bx_result create_impl(const bxvk_headless_desc* desc, bxvk_headless* h) {
         return fail(h, BX_ERROR_UNSUPPORTED, "no suitable Vulkan device");
     }
     if (verbose) {
-        std::fprintf(stderr, "bxvk_headless: using %s, queue family %u%s%s\n", h->device_name, h->queue_family,
+        std::fprintf(stderr, "bxvk_headless: using %s, queue family %u, %s descriptors%s%s\n", h->device_name,
+                     h->queue_family, h->descriptors == BXVK_DESCRIPTORS_SETS ? "set" : "push",
                      validation ? ", validation on" : "", use_validation_features ? " (with synchronization)" : "");
     }
 
@@ -282,7 +294,7 @@ bx_result create_impl(const bxvk_headless_desc* desc, bxvk_headless* h) {
     VkPhysicalDeviceFeatures features = {};
     features.shaderStorageImageWriteWithoutFormat = VK_TRUE;
     uint32_t required_count = 0;
-    const char* const* required = bxvk_required_device_extensions(&required_count);
+    const char* const* required = bxvk_required_device_extensions_for(h->descriptors, &required_count);
     VkDeviceCreateInfo device_info = {VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
     device_info.queueCreateInfoCount = 1;
     device_info.pQueueCreateInfos = &queue_info;
@@ -303,7 +315,7 @@ bx_result create_impl(const bxvk_headless_desc* desc, bxvk_headless* h) {
     if (vr != VK_SUCCESS) return fail(h, BX_ERROR_BACKEND, "vkCreateFence failed", vr);
 
     // ---- Backend
-    bxvk_desc backend_desc = {h->instance, h->physical_device, h->device, h->queue, h->queue_family};
+    bxvk_desc backend_desc = {h->instance, h->physical_device, h->device, h->queue, h->queue_family, h->descriptors};
     bx_result res = bxvk_create(&backend_desc, &h->backend);
     if (res != BX_OK) return fail(h, res, "bxvk_create failed");
     return BX_OK;
@@ -364,6 +376,7 @@ VkCommandBuffer bxvk_headless_begin(bxvk_headless* headless) {
         vkFreeCommandBuffers(headless->device, headless->command_pool, 1, &cb);
         return VK_NULL_HANDLE;
     }
+    ++headless->recording;
     return cb;
 }
 
@@ -386,7 +399,17 @@ bx_result bxvk_headless_submit_wait(bxvk_headless* headless, VkCommandBuffer com
         vkDeviceWaitIdle(headless->device);  // never free a command buffer that may still be pending
     }
     vkFreeCommandBuffers(headless->device, headless->command_pool, 1, &command_buffer);
+    if (headless->recording) --headless->recording;
+    // The command buffer has completed (or the device is idle after a failure) and no other one of ours
+    // is being recorded: no descriptor set of the backend is in use any more.
+    if (headless->descriptors == BXVK_DESCRIPTORS_SETS && headless->recording == 0) {
+        bxvk_recycle_descriptors(headless->backend);
+    }
     return vr == VK_SUCCESS ? BX_OK : BX_ERROR_BACKEND;
+}
+
+bxvk_descriptors bxvk_headless_descriptors(const bxvk_headless* headless) {
+    return headless ? headless->descriptors : BXVK_DESCRIPTORS_PUSH;
 }
 
 uint32_t bxvk_headless_validation_messages(const bxvk_headless* headless) {

@@ -2,15 +2,24 @@
  *
  * C99 and C++. bxvk_headless_create makes a VkInstance (Vulkan 1.1), optionally with the Khronos
  * validation layer and a VK_EXT_debug_utils messenger, picks a physical device, creates a VkDevice with
- * one compute queue, the extensions of bxvk_required_device_extensions() and the feature
+ * one compute queue, the extensions of bxvk_required_device_extensions_for(mode) and the feature
  * shaderStorageImageWriteWithoutFormat (the passes write the R8 atlas without a format), a command pool,
- * and a bxvk_backend (brixel_vulkan.h) on that device.
+ * and a bxvk_backend (brixel_vulkan.h) on that device, in descriptor mode `mode` (see below).
  *
  * Environment variables (read by bxvk_headless_create only):
  *  - BRIXEL_DEVICE_INDEX=N: use physical device N (as vkEnumeratePhysicalDevices orders them) instead of
  *    the first suitable one; creation fails when device N is unsuitable.
  *  - BRIXEL_SYNC_VALIDATION=1: with enable_validation, also enable synchronization validation
  *    (VkValidationFeaturesEXT); ignored without enable_validation.
+ *  - BRIXEL_VK_DESCRIPTORS=push|sets: the backend's descriptor mode (bxvk_desc.descriptors) when
+ *    desc.descriptor_sets is 0: BXVK_DESCRIPTORS_PUSH (also when unset or empty) or BXVK_DESCRIPTORS_SETS.
+ *    Any other value fails creation. With `sets`, GPU-assisted validation
+ *    (VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_GPU_ASSISTED_EXT) sees every descriptor.
+ *
+ * Descriptor sets (BXVK_DESCRIPTORS_SETS): bxvk_headless_submit_wait calls bxvk_recycle_descriptors once
+ * the submitted command buffer has completed and no other command buffer from bxvk_headless_begin is still
+ * being recorded; command buffers recorded with the headless backend by other means must be completed by
+ * then too (or the caller recycles itself; see bxvk_recycle_descriptors).
  *
  * No global state: each bxvk_headless owns its instance, device and backend; several may coexist.
  * Threading: a bxvk_headless is not thread-safe; use it from one thread at a time. The validation
@@ -35,14 +44,18 @@ typedef struct bxvk_headless bxvk_headless;
 typedef struct bxvk_headless_desc {
     int enable_validation;  /* nonzero: enable VK_LAYER_KHRONOS_validation and count its messages */
     int verbose;            /* nonzero: print the chosen device and the reasons devices were skipped */
+    int descriptor_sets;    /* nonzero: BXVK_DESCRIPTORS_SETS whatever BRIXEL_VK_DESCRIPTORS says; zero:
+                               BRIXEL_VK_DESCRIPTORS decides (PUSH when unset) */
 } bxvk_headless_desc;
 
 /* Create the instance, device and backend. desc and out must not be NULL; *out is set only on success.
  * Every failure prints a one-line reason to stderr.
- * Errors: BX_ERROR_NULL_POINTER; BX_ERROR_UNSUPPORTED (no Vulkan 1.1 loader, validation requested but
+ * Errors: BX_ERROR_NULL_POINTER; BX_ERROR_INVALID_ARGUMENT (BRIXEL_VK_DESCRIPTORS is neither push nor
+ * sets); BX_ERROR_UNSUPPORTED (no Vulkan 1.1 loader, validation requested but
  * VK_LAYER_KHRONOS_validation or VK_EXT_debug_utils missing, no suitable physical device: one with a
- * compute queue, Vulkan 1.1, VK_KHR_push_descriptor and shaderStorageImageWriteWithoutFormat, or
- * BRIXEL_DEVICE_INDEX out of range or naming an unsuitable device); BX_ERROR_OUT_OF_MEMORY;
+ * compute queue, Vulkan 1.1, VK_KHR_push_descriptor (PUSH mode only) and
+ * shaderStorageImageWriteWithoutFormat, or BRIXEL_DEVICE_INDEX out of range or naming an unsuitable
+ * device); BX_ERROR_OUT_OF_MEMORY;
  * BX_ERROR_BACKEND (another Vulkan failure). Validation messages emitted during creation are counted. */
 bx_result bxvk_headless_create(const bxvk_headless_desc* desc, bxvk_headless** out);
 
@@ -63,10 +76,15 @@ const bx_backend* bxvk_headless_table(bxvk_headless* headless);
 VkCommandBuffer bxvk_headless_begin(bxvk_headless* headless);
 
 /* End command_buffer (from bxvk_headless_begin, still recording), submit it to the queue, wait for it to
- * finish and free it. command_buffer is invalid afterwards, also on error.
+ * finish and free it. command_buffer is invalid afterwards, also on error. In BXVK_DESCRIPTORS_SETS mode
+ * it then recycles the backend's descriptor sets when no other command buffer from bxvk_headless_begin
+ * is outstanding (see the top of this file).
  * Errors: BX_ERROR_NULL_POINTER (headless or command_buffer NULL), BX_ERROR_BACKEND (Vulkan failed,
  * e.g. device lost). */
 bx_result bxvk_headless_submit_wait(bxvk_headless* headless, VkCommandBuffer command_buffer);
+
+/* The backend's descriptor mode (BXVK_DESCRIPTORS_PUSH when headless is NULL). */
+bxvk_descriptors bxvk_headless_descriptors(const bxvk_headless* headless);
 
 /* Number of WARNING or ERROR messages the validation layer (or loader) reported so far; 0 when
  * validation is off or headless is NULL. Each message was also printed to stderr. */

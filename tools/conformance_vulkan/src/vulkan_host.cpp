@@ -22,7 +22,7 @@ uint32_t host_validation_messages(void* user) {
 }  // namespace
 
 VulkanHeadless::VulkanHeadless(bool enable_validation, bool verbose) {
-    bxvk_headless_desc desc;
+    bxvk_headless_desc desc = {};  // descriptor_sets 0: BRIXEL_VK_DESCRIPTORS decides
     desc.enable_validation = enable_validation ? 1 : 0;
     desc.verbose = verbose ? 1 : 0;
     bx_result r = bxvk_headless_create(&desc, &headless_);
