@@ -371,7 +371,10 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     for (uint k3 = 0; k3 < PER_THREAD; ++k3) {
         uint s = tid + k3 * BX_GROUP_1D;
         uint win = nearest[s];
-        uint key = sorted && win != BX_KEY_NONE ? bx_nearest_key(win, triangles[3u * order_tri[win & BX_NEAREST_INDEX_MASK] + 1u]) : win;
+        // An if, not ?: (HLSL evaluates both operands): a brixel no walk reached (win == BX_KEY_NONE) would
+        // read order_tri[511], unwritten below 512 references, and load a triangle from any index.
+        uint key = win;
+        if (sorted && win != BX_KEY_NONE) key = bx_nearest_key(win, triangles[3u * order_tri[win & BX_NEAREST_INDEX_MASK] + 1u]);
         cells[0][s] = key;
         cells[1][s] = key;
         bool is_seed = bx_is_seed(key, band_voxels);

@@ -26,6 +26,7 @@ using bxtest::make_scene;
 using bxtest::Passes;
 using bxtest::PassesOther;
 using bxtest::voxel_coords;
+const float kVoxelWorld = bxtest::kVoxel;
 
 namespace {
 
@@ -127,6 +128,52 @@ TEST_F(PassesOther, HeavyBricksDoNotDependOnTheOrderOfTheirTriangles) {
     std::vector<uint8_t> atlas_f = forward.atlas(), atlas_b = backward.atlas();
     EXPECT_GT(brick_entries(map_f).size(), 5000u);
     expect_same_content(map_f, forward.view(map_f, atlas_f), map_b, backward.view(map_b, atlas_b), false);
+}
+
+// A heavy brick whose triangles reach only some of its brixels: the others keep no nearest triangle
+// (BX_KEY_NONE) and must not look one up. emit_heavy once did, through a ?: that HLSL evaluates on both
+// sides, reading order_tri[511] (unwritten below 512 references) and then the triangle at whatever index
+// it held. lavapipe's bounds-checked reads hide that, so only GPU-assisted validation (`make
+// test-validation`) sees it fail: VUID-vkCmdDispatchIndirect-None-02706 on the triangle buffer.
+// order_tri[511] holds what the groupshared memory held before. So each round first bakes a brick of
+// exactly 512 references (512 tiny triangles in the middle of one voxel, sorted: it writes order_tri[511]
+// with an id up to 511), then 8 bricks of one tiny corner triangle each in a context whose triangle buffer
+// holds 8 triangles: a stale id past 7 reads outside it. All bricks go through emit_heavy.
+TEST_F(PassesOther, HeavyBrickBrixelsNoTriangleReachesLookUpNoTriangle) {
+    bxtest::TestContextDesc d = passes_context_desc();
+    d.light_brick_max_triangles = 0;
+    const float v = kVoxelWorld, e = 0.02f * v;
+    std::vector<float> full_xyz, corner_xyz;
+    std::vector<uint32_t> full_idx, corner_idx;
+    for (uint32_t t = 0; t < 512; ++t) {  // inside [0.3, 0.7] of voxel (32, 32, 32): no neighbour sees them
+        float x = -8.0f + v * (32.3f + 0.05f * float(t % 8)), y = -8.0f + v * (32.3f + 0.05f * float(t / 8 % 8));
+        float z = -8.0f + v * (32.3f + 0.05f * float(t / 64));
+        uint32_t base = uint32_t(full_xyz.size() / 3);
+        full_xyz.insert(full_xyz.end(), {x, y, z, x + e, y, z, x, y + e, z + e});
+        full_idx.insert(full_idx.end(), {base, base + 1, base + 2});
+    }
+    for (uint32_t i = 0; i < 8; ++i) {  // brick i: a triangle of 0.1 voxel near the low corner of voxel 8i
+        float x0 = -8.0f + v * (8.0f * float(i) + 0.05f), y0 = -8.0f + 0.05f * v, z0 = -8.0f + 0.05f * v;
+        uint32_t base = uint32_t(corner_xyz.size() / 3);
+        corner_xyz.insert(corner_xyz.end(), {x0, y0, z0, x0 + 0.1f * v, y0, z0, x0, y0 + 0.1f * v, z0 + 0.1f * v});
+        corner_idx.insert(corner_idx.end(), {base, base + 1, base + 2});
+    }
+    for (int round = 0; round < 4; ++round) {
+        {
+            bxtest::TestContext full(d);
+            full.add_instance(full_xyz, full_idx);
+            bx_update_stats s{};
+            ASSERT_LE(full.bake(2, &s), 2u);
+            EXPECT_GT(s.bricks_in_use, 0u);
+        }
+        bxtest::TestContextDesc small = d;
+        small.max_triangles = 8;
+        bxtest::TestContext corners(small);
+        corners.add_instance(corner_xyz, corner_idx);
+        bx_update_stats s{};
+        ASSERT_LE(corners.bake(2, &s), 2u);
+        EXPECT_GT(s.bricks_in_use, 0u);
+    }
 }
 
 }  // namespace
