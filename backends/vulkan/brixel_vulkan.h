@@ -40,9 +40,10 @@
  *    bxvk_destroy; see there for when the caller may recycle. A pool holds
  *    BXVK_DESCRIPTOR_SETS_PER_POOL sets; when the pools are full the backend creates another one.
  *  - cmd_dispatch, cmd_copy_buffer, cmd_fill_buffer, cmd_update_buffer validate everything before recording
- *    and record nothing on error (cmd_dispatch in SETS mode also returns BX_ERROR_OUT_OF_MEMORY when no
- *    descriptor set can be allocated, BX_ERROR_BACKEND when the pool cannot be created otherwise): BX_ERROR_NULL_POINTER (command_list, desc, or push_constants when the
- *    pipeline has constants), BX_ERROR_INVALID_ARGUMENT (unknown or destroyed handle, a buffer where an
+ *    and record nothing on error: BX_ERROR_NULL_POINTER (command_list, desc, or push_constants when the
+ *    pipeline has constants), BX_ERROR_OUT_OF_MEMORY (SETS mode: no descriptor set or pool could be
+ *    allocated), BX_ERROR_BACKEND (SETS mode: another Vulkan failure creating a pool or a set),
+ *    BX_ERROR_INVALID_ARGUMENT (unknown or destroyed handle, a buffer where an
  *    image is bound or the reverse, binding count different from the pipeline's, a group count over
  *    maxComputeWorkGroupCount of its dimension, a misaligned offset, a range outside the buffer, a binding
  *    range over maxStorageBufferRange, an indirect buffer created without BX_BUFFER_USAGE_INDIRECT,
