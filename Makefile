@@ -35,6 +35,24 @@ test-sanitize: setup
 clean:
 	rm -rf $(BUILD) $(SAN_BUILD)
 
+# Every GPU test (ctest -L gpu) twice, in $(BUILD), each failing on any validation message as always
+# (docs/reliability.md, "GPU-assisted validation"): first with synchronization validation, then with
+# GPU-assisted validation and the Vulkan backend in descriptor-set mode (BRIXEL_VK_DESCRIPTORS=sets: the
+# 1.3.239 layer's GPU-AV does not follow push descriptors). BRIXEL_SYNC_VALIDATION=0 keeps
+# vulkan_backend_test from adding synchronization validation to the GPU-AV pass. Both passes run even
+# when the first fails. Not part of `make test` or CI: about 15 minutes on 2 cores with lavapipe (4 for
+# synchronization validation, 10.5 for GPU-AV; up to 18 for GPU-AV on a busy machine).
+.PHONY: test-validation
+test-validation: build
+	@status=0; cd $(BUILD) && \
+	echo "== synchronization validation" && \
+	{ VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT \
+	  ctest -L gpu --output-on-failure || status=1; } && \
+	echo "== GPU-assisted validation, descriptor sets" && \
+	{ VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_GPU_ASSISTED_EXT BRIXEL_VK_DESCRIPTORS=sets \
+	  BRIXEL_SYNC_VALIDATION=0 ctest -L gpu --output-on-failure || status=1; } && \
+	exit $$status
+
 # Benchmarks (docs in tools/lab/bench/bench.h and tools/lab/sweep/sweep.h). On lavapipe both take long:
 # blob-1m bakes for minutes at the default --repeat 5; pass e.g. BENCH_ARGS="--repeat 1" or SWEEP_ARGS="--quick".
 .PHONY: sweep bench
