@@ -206,12 +206,13 @@ if(TARGET example_bake_and_trace)
 endif()
 
 # ---- The CMake package, as an outside project uses it (tests/package/consume.cmake) ------------------
-# package_install_test: `cmake --install` of this build, then a consumer that find_package(Brixel)s it.
-# The consumer includes <brixel/...>, links Brixel::brixel and Brixel::vulkan,
+# package_install_test: `cmake --install` of this build, then a consumer that find_package(Brixel)s it;
+# package_subdirectory_test: a consumer that add_subdirectory()s the source tree (and must get only the
+# SDK and the backend). Each consumer includes <brixel/...>, links Brixel::brixel and Brixel::vulkan,
 # compiles a shader with Brixel_HLSL_DIR as its one include path and records an update on the headless
 # device. Not in sanitizer builds: the consumer does not link the sanitizer runtimes.
 if(BRIXEL_BUILD_VULKAN AND BRIXEL_INSTALL AND NOT BRIXEL_SANITIZE AND NOT BRIXEL_FUZZ)
-  foreach(mode install)
+  foreach(mode install subdirectory)
     set(m ${mode})
     if(mode STREQUAL "install")
       set(m package)

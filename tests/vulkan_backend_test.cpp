@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "brixel_vulkan.h"
-#include "bxvk_headless.h"
+#include "brixel/brixel_vulkan.h"
+#include "brixel/bxvk_headless.h"
 
 #ifndef BXVK_TEST_SPV
 #error "BXVK_TEST_SPV (path of fill_index.spv) must be defined; link bxvk_test_spirv"

@@ -1,6 +1,6 @@
 // bxvk_headless.cpp - implements bxvk_headless.h: a headless Vulkan 1.1 instance and compute device, with
 // optional validation (and synchronization validation), carrying a Brixel Vulkan backend.
-#include "bxvk_headless.h"
+#include "brixel/bxvk_headless.h"
 
 #include <atomic>
 #include <cstdio>

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "brixel_vulkan.h"
+#include "brixel/brixel_vulkan.h"
 
 namespace bxvk_detail {
 

@@ -7,8 +7,8 @@
 #include <string.h>
 
 #include <brixel/brixel.h>
-#include "brixel_vulkan.h"
-#include "bxvk_headless.h"
+#include "brixel/brixel_vulkan.h"
+#include "brixel/bxvk_headless.h"
 
 #define CHECK(call)                                                          \
     do {                                                                     \

@@ -3,7 +3,7 @@
 #include <string>
 
 #include "brixel_conformance/vulkan_host.h"
-#include "bxvk_headless.h"
+#include "brixel/bxvk_headless.h"
 
 namespace bxc {
 namespace {

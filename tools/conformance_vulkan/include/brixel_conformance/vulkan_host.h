@@ -1,4 +1,4 @@
-// vulkan_host.h - a GpuHost (bake.h) on the Vulkan headless device (backends/vulkan/bxvk_headless.h).
+// vulkan_host.h - a GpuHost (bake.h) on the Vulkan headless device (brixel/bxvk_headless.h).
 // The only part of the conformance library that knows the Vulkan backend; no Vulkan header here.
 #ifndef BRIXEL_CONFORMANCE_VULKAN_HOST_H
 #define BRIXEL_CONFORMANCE_VULKAN_HOST_H
