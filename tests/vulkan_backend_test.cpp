@@ -654,4 +654,28 @@ TEST_F(VulkanBackend, TwoBackendsCoexistAndLeaksAreFreed) {
     EXPECT_EQ(err.find("[vulkan"), std::string::npos) << err;  // no validation message on destroy
 }
 
+// With bxvk_desc.log the backend's lines go to the caller's callback, not to stderr.
+TEST_F(VulkanBackend, ReportsThroughTheLogCallback) {
+    std::vector<std::string> lines;
+    bxvk_headless_desc desc = {};
+    desc.enable_validation = 1;
+    desc.log = [](void* user, const char* message) { static_cast<std::vector<std::string>*>(user)->push_back(message); };
+    desc.log_user = &lines;
+    bxvk_headless* logged = nullptr;
+    ASSERT_EQ(bxvk_headless_create(&desc, &logged), BX_OK);
+    const bx_backend* t = bxvk_headless_table(logged);
+    bx_buffer_desc bd = {256, BX_BUFFER_USAGE_STORAGE, "leaked"};
+    bx_resource leaked = 0;
+    ASSERT_EQ(t->create_buffer(t->user, &bd, &leaked), BX_OK);
+    testing::internal::CaptureStderr();
+    t->destroy_resource(t->user, leaked + 0x100000000ull);  // a stale generation: an unknown handle
+    bxvk_headless_destroy(logged);                           // the leaked buffer is reported
+    const std::string err = testing::internal::GetCapturedStderr();
+    ASSERT_EQ(lines.size(), 2u);
+    EXPECT_NE(lines[0].find("destroy_resource: unknown handle"), std::string::npos) << lines[0];
+    EXPECT_NE(lines[1].find("1 resource(s) and 0 pipeline(s)"), std::string::npos) << lines[1];
+    EXPECT_EQ(lines[1].find('\n'), std::string::npos) << "one line, no newline";
+    EXPECT_EQ(err.find("brixel_vulkan"), std::string::npos) << "the backend wrote to stderr: " << err;
+}
+
 }  // namespace

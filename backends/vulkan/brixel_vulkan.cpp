@@ -3,6 +3,7 @@
 //
 // This file: the device checks and caps, bxvk_create (the backend's own objects and the table) and
 // bxvk_destroy. The table's entries live in the files listed in bxvk_internal.h.
+#include <cstdarg>
 #include <cstdio>
 #include <cstring>
 #include <new>
@@ -12,8 +13,21 @@
 
 namespace bxvk_detail {
 
-void log_vk(const char* what, VkResult r) {
-    std::fprintf(stderr, "brixel_vulkan: %s failed (VkResult %d)\n", what, int(r));
+void bxvk_log(const bxvk_desc& desc, const char* fmt, ...) {
+    char line[512];
+    std::va_list args;
+    va_start(args, fmt);
+    std::vsnprintf(line, sizeof line, fmt, args);
+    va_end(args);
+    if (desc.log) {
+        desc.log(desc.log_user, line);
+    } else {
+        std::fprintf(stderr, "%s\n", line);
+    }
+}
+
+void log_vk(const bxvk_desc& desc, const char* what, VkResult r) {
+    bxvk_log(desc, "brixel_vulkan: %s failed (VkResult %d)", what, int(r));
 }
 
 bx_result result_from_vk(VkResult r) {
@@ -92,14 +106,14 @@ bx_result bxvk_create(const bxvk_desc* desc, bxvk_backend** out) {
         return BX_ERROR_NULL_POINTER;
     }
     if (desc->descriptors != BXVK_DESCRIPTORS_PUSH && desc->descriptors != BXVK_DESCRIPTORS_SETS) {
-        std::fprintf(stderr, "brixel_vulkan: unknown descriptor mode %d\n", int(desc->descriptors));
+        bxvk_log(*desc, "brixel_vulkan: unknown descriptor mode %d", int(desc->descriptors));
         return BX_ERROR_INVALID_ARGUMENT;
     }
     const bool push = desc->descriptors == BXVK_DESCRIPTORS_PUSH;
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(desc->physical_device, &props);
     if (props.apiVersion < VK_API_VERSION_1_1) {
-        std::fprintf(stderr, "brixel_vulkan: %s supports Vulkan %u.%u; Vulkan 1.1 is required\n", props.deviceName,
+        bxvk_log(*desc, "brixel_vulkan: %s supports Vulkan %u.%u; Vulkan 1.1 is required", props.deviceName,
                      VK_API_VERSION_MAJOR(props.apiVersion), VK_API_VERSION_MINOR(props.apiVersion));
         return BX_ERROR_UNSUPPORTED;
     }
@@ -113,7 +127,7 @@ bx_result bxvk_create(const bxvk_desc* desc, bxvk_backend** out) {
     }
     vkGetPhysicalDeviceQueueFamilyProperties(desc->physical_device, &family_count, families.data());
     if (desc->queue_family >= family_count || !(families[desc->queue_family].queueFlags & VK_QUEUE_COMPUTE_BIT)) {
-        std::fprintf(stderr, "brixel_vulkan: queue family %u does not exist or lacks VK_QUEUE_COMPUTE_BIT\n",
+        bxvk_log(*desc, "brixel_vulkan: queue family %u does not exist or lacks VK_QUEUE_COMPUTE_BIT",
                      desc->queue_family);
         return BX_ERROR_UNSUPPORTED;
     }
@@ -124,14 +138,14 @@ bx_result bxvk_create(const bxvk_desc* desc, bxvk_backend** out) {
             vkGetDeviceProcAddr(desc->device, "vkCmdPushDescriptorSetKHR"));
     }
     if (push && !push_descriptor_set) {
-        std::fprintf(stderr, "brixel_vulkan: the device was not created with %s\n", VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME);
+        bxvk_log(*desc, "brixel_vulkan: the device was not created with %s", VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME);
         return BX_ERROR_UNSUPPORTED;
     }
     VkFormatProperties format_props;
     vkGetPhysicalDeviceFormatProperties(desc->physical_device, VK_FORMAT_R8_UNORM, &format_props);
     const VkFormatFeatureFlags needed = VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT | VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT;
     if ((format_props.optimalTilingFeatures & needed) != needed) {
-        std::fprintf(stderr, "brixel_vulkan: R8_UNORM images lack STORAGE_IMAGE or SAMPLED_IMAGE support\n");
+        bxvk_log(*desc, "brixel_vulkan: R8_UNORM images lack STORAGE_IMAGE or SAMPLED_IMAGE support");
         return BX_ERROR_UNSUPPORTED;
     }
 
@@ -201,7 +215,7 @@ bx_result bxvk_create(const bxvk_desc* desc, bxvk_backend** out) {
         }
     }
     if (vr != VK_SUCCESS) {
-        log_vk("bxvk_create", vr);
+        log_vk(b->desc, "bxvk_create", vr);
         destroy_device_objects(b);
         delete b;
         return result_from_vk(vr);
@@ -245,8 +259,8 @@ void bxvk_destroy(bxvk_backend* backend) {
         release_pipeline(b, i);
     }
     if (leaked_resources || leaked_pipelines) {
-        std::fprintf(stderr, "brixel_vulkan: bxvk_destroy: %u resource(s) and %u pipeline(s) were not destroyed; "
-                     "freed now\n", leaked_resources, leaked_pipelines);
+        bxvk_log(b->desc, "brixel_vulkan: bxvk_destroy: %u resource(s) and %u pipeline(s) were not destroyed; "
+                     "freed now", leaked_resources, leaked_pipelines);
     }
     destroy_device_objects(b);
     delete b;

@@ -45,7 +45,7 @@ bx_result add_pool(bxvk_backend* b) {
     DescriptorPool pool;
     VkResult vr = vkCreateDescriptorPool(b->desc.device, &info, nullptr, &pool.pool);
     if (vr != VK_SUCCESS) {
-        log_vk("vkCreateDescriptorPool", vr);
+        log_vk(b->desc, "vkCreateDescriptorPool", vr);
         return result_from_vk(vr);
     }
     refill(pool);
@@ -80,7 +80,7 @@ bx_result allocate_descriptor_set(bxvk_backend* b, const Pipeline& p, VkDescript
             return BX_OK;
         }
         if ((vr != VK_ERROR_OUT_OF_POOL_MEMORY && vr != VK_ERROR_FRAGMENTED_POOL) || fresh) {
-            log_vk("vkAllocateDescriptorSets", vr);
+            log_vk(b->desc, "vkAllocateDescriptorSets", vr);
             return vr == VK_ERROR_OUT_OF_POOL_MEMORY || vr == VK_ERROR_FRAGMENTED_POOL ? BX_ERROR_OUT_OF_MEMORY
                                                                                         : result_from_vk(vr);
         }

@@ -315,7 +315,8 @@ bx_result create_impl(const bxvk_headless_desc* desc, bxvk_headless* h) {
     if (vr != VK_SUCCESS) return fail(h, BX_ERROR_BACKEND, "vkCreateFence failed", vr);
 
     // ---- Backend
-    bxvk_desc backend_desc = {h->instance, h->physical_device, h->device, h->queue, h->queue_family, h->descriptors};
+    bxvk_desc backend_desc = {h->instance, h->physical_device, h->device, h->queue, h->queue_family, h->descriptors,
+                              desc->log, desc->log_user};
     bx_result res = bxvk_create(&backend_desc, &h->backend);
     if (res != BX_OK) return fail(h, res, "bxvk_create failed");
     return BX_OK;

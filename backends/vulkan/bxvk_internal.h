@@ -128,7 +128,14 @@ struct bxvk_backend {
 namespace bxvk_detail {
 
 // ---- brixel_vulkan.cpp
-void log_vk(const char* what, VkResult r);
+// A line for the caller's log (bxvk_desc.log; stderr without one), printf-style.
+void bxvk_log(const bxvk_desc& desc, const char* fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+// "<what> failed (VkResult r)" as a log line.
+void log_vk(const bxvk_desc& desc, const char* what, VkResult r);
 bx_result result_from_vk(VkResult r);
 bx_result get_caps(void* user, bx_backend_caps* out_caps);
 

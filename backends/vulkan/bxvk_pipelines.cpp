@@ -123,7 +123,7 @@ bx_result create_pipeline(void* user, const bx_pipeline_desc* desc, bx_pipeline*
     }
     if (module) vkDestroyShaderModule(device, module, nullptr);
     if (vr != VK_SUCCESS) {
-        log_vk("create_pipeline", vr);
+        log_vk(b->desc, "create_pipeline", vr);
         release_pipeline(b, index);
         return result_from_vk(vr);
     }
@@ -140,7 +140,7 @@ void destroy_pipeline(void* user, bx_pipeline pipeline) {
     bxvk_backend* b = static_cast<bxvk_backend*>(user);
     if (!b || pipeline == 0) return;
     if (!find_pipeline(b, pipeline)) {
-        std::fprintf(stderr, "brixel_vulkan: destroy_pipeline: unknown handle 0x%llx ignored\n",
+        bxvk_log(b->desc, "brixel_vulkan: destroy_pipeline: unknown handle 0x%llx ignored",
                      (unsigned long long)pipeline);
         return;
     }

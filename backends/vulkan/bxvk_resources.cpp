@@ -214,7 +214,7 @@ void destroy_resource(void* user, bx_resource resource) {
     bxvk_backend* b = static_cast<bxvk_backend*>(user);
     if (!b || resource == 0) return;
     if (!find_resource(b, resource)) {
-        std::fprintf(stderr, "brixel_vulkan: destroy_resource: unknown handle 0x%llx ignored\n",
+        bxvk_log(b->desc, "brixel_vulkan: destroy_resource: unknown handle 0x%llx ignored",
                      (unsigned long long)resource);
         return;
     }

@@ -14,7 +14,7 @@ VkCommandBuffer begin_immediate(bxvk_backend* b) {
     begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     VkResult r = vkBeginCommandBuffer(b->command_buffer, &begin);  // the pool allows implicit reset
     if (r != VK_SUCCESS) {
-        log_vk("vkBeginCommandBuffer", r);
+        log_vk(b->desc, "vkBeginCommandBuffer", r);
         return VK_NULL_HANDLE;
     }
     return b->command_buffer;
@@ -23,7 +23,7 @@ VkCommandBuffer begin_immediate(bxvk_backend* b) {
 bx_result submit_immediate(bxvk_backend* b) {
     VkResult r = vkEndCommandBuffer(b->command_buffer);
     if (r != VK_SUCCESS) {
-        log_vk("vkEndCommandBuffer", r);
+        log_vk(b->desc, "vkEndCommandBuffer", r);
         return result_from_vk(r);
     }
     VkSubmitInfo submit = {VK_STRUCTURE_TYPE_SUBMIT_INFO};
@@ -31,13 +31,13 @@ bx_result submit_immediate(bxvk_backend* b) {
     submit.pCommandBuffers = &b->command_buffer;
     r = vkQueueSubmit(b->desc.queue, 1, &submit, b->fence);
     if (r != VK_SUCCESS) {
-        log_vk("vkQueueSubmit", r);
+        log_vk(b->desc, "vkQueueSubmit", r);
         return result_from_vk(r);
     }
     r = vkWaitForFences(b->desc.device, 1, &b->fence, VK_TRUE, UINT64_MAX);
     VkResult reset = vkResetFences(b->desc.device, 1, &b->fence);
     if (r != VK_SUCCESS || reset != VK_SUCCESS) {
-        log_vk("vkWaitForFences/vkResetFences", r != VK_SUCCESS ? r : reset);
+        log_vk(b->desc, "vkWaitForFences/vkResetFences", r != VK_SUCCESS ? r : reset);
         return BX_ERROR_BACKEND;
     }
     return BX_OK;
@@ -48,7 +48,7 @@ namespace {
 bx_result wait_queue_idle(bxvk_backend* b) {
     VkResult r = vkQueueWaitIdle(b->desc.queue);
     if (r != VK_SUCCESS) {
-        log_vk("vkQueueWaitIdle", r);
+        log_vk(b->desc, "vkQueueWaitIdle", r);
         return BX_ERROR_BACKEND;
     }
     return BX_OK;
@@ -95,7 +95,7 @@ bx_result ensure_staging(bxvk_backend* b, uint64_t size) {
         if (r == VK_SUCCESS) r = vkMapMemory(b->desc.device, b->staging_memory, 0, VK_WHOLE_SIZE, 0, &b->staging_mapped);
     }
     if (r != VK_SUCCESS) {
-        log_vk("staging buffer creation", r);
+        log_vk(b->desc, "staging buffer creation", r);
         destroy_staging(b);
         return result_from_vk(r);
     }
@@ -204,7 +204,7 @@ bx_result read_timestamps(void* user, uint32_t first, uint32_t count, uint64_t* 
                                         sizeof(uint64_t), VK_QUERY_RESULT_64_BIT);
     if (vr == VK_NOT_READY) return BX_ERROR_INVALID_ARGUMENT;  // a slot was never written (or not submitted)
     if (vr != VK_SUCCESS) {
-        log_vk("vkGetQueryPoolResults", vr);
+        log_vk(b->desc, "vkGetQueryPoolResults", vr);
         return BX_ERROR_BACKEND;
     }
     const uint64_t mask = b->timestamp_valid_bits >= 64 ? ~0ull : (1ull << b->timestamp_valid_bits) - 1ull;

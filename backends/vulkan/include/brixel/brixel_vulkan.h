@@ -109,6 +109,11 @@ typedef struct bxvk_desc {
     uint32_t queue_family;            /* index of the queue family of `queue`; it must support COMPUTE */
     bxvk_descriptors descriptors;     /* how dispatches bind resources; 0 (zero-initialised desc) =
                                          BXVK_DESCRIPTORS_PUSH */
+    /* Optional: where the backend reports why a call failed (a Vulkan error, a rejected handle) and, in
+     * bxvk_destroy, what was not destroyed: one line per message, without a newline, passed with
+     * log_user, on the thread of the call. NULL: the lines go to stderr. */
+    void (*log)(void* log_user, const char* message);
+    void* log_user;
 } bxvk_desc;
 
 /* Device extensions the VkDevice must have been created with in BXVK_DESCRIPTORS_PUSH mode (the
@@ -128,14 +133,14 @@ const char* const* bxvk_required_device_extensions_for(bxvk_descriptors mode, ui
  * (desc->descriptors is not a bxvk_descriptors value), BX_ERROR_UNSUPPORTED (Vulkan < 1.1, in PUSH mode
  * the push descriptor extension is not enabled, queue_family lacks COMPUTE or is out of range,
  * R8_UNORM 3D images lack STORAGE or SAMPLED support), BX_ERROR_OUT_OF_MEMORY, BX_ERROR_BACKEND (another
- * Vulkan failure). No descriptor pool is created here: SETS mode creates the first at the first dispatch. On error a reason is printed to stderr. Submits one command buffer to the queue and
- * waits for it (to reset the timestamp query pool). */
+ * Vulkan failure). No descriptor pool is created here: SETS mode creates the first at the first
+ * dispatch. On error a reason goes to desc->log (stderr without one). Submits one command buffer to the
+ * queue and waits for it (to reset the timestamp query pool). */
 bx_result bxvk_create(const bxvk_desc* desc, bxvk_backend** out);
 
 /* Destroy a backend and every Vulkan object it created (descriptor pools included). Resources and
- * pipelines that were not destroyed through the table are destroyed too, and their count is printed to
- * stderr. Imported buffers are
- * forgotten, never destroyed. Waits for the queue to be idle first; the caller must not have command
+ * pipelines that were not destroyed through the table are destroyed too, and their count is reported
+ * through desc->log (stderr without one). Imported buffers are forgotten, never destroyed. Waits for the queue to be idle first; the caller must not have command
  * buffers that reference the backend's objects pending on another queue. NULL is ignored.
  * The bx_backend table of this backend is invalid afterwards. */
 void bxvk_destroy(bxvk_backend* backend);

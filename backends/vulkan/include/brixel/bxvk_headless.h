@@ -46,6 +46,9 @@ typedef struct bxvk_headless_desc {
     int verbose;            /* nonzero: print the chosen device and the reasons devices were skipped */
     int descriptor_sets;    /* nonzero: BXVK_DESCRIPTORS_SETS whatever BRIXEL_VK_DESCRIPTORS says; zero:
                                BRIXEL_VK_DESCRIPTORS decides (PUSH when unset) */
+    void (*log)(void* log_user, const char* message);  /* the backend's bxvk_desc.log (NULL: stderr); the
+                                                          headless helper's own lines go to stderr */
+    void* log_user;
 } bxvk_headless_desc;
 
 /* Create the instance, device and backend. desc and out must not be NULL; *out is set only on success.
