@@ -137,6 +137,8 @@ TEST_F(BenchCommandTest, BrixelFiguresAreMeasured) {
     EXPECT_GT(r.bricks, 0u);
     EXPECT_GT(r.field_bytes, 0u);
     EXPECT_LT(r.field_bytes, r.gpu_bytes);  // the field is part of what the context holds on the GPU
+    EXPECT_EQ(r.gpu_memory.total, r.gpu_bytes);
+    EXPECT_EQ(r.gpu_memory.field, r.field_bytes);
     EXPECT_GE(r.field_bytes, r.bricks * 512u);  // 8^3 R8 samples per brick at least
 
     ASSERT_GT(r.trace_ms, 0.0);
@@ -235,7 +237,7 @@ TEST_F(BenchCommandTest, AttachPeers) {
 TEST_F(BenchCommandTest, JsonNames) {
     const bxlab::BenchResult& r = result();
     std::string j = bxlab::to_json(r);
-    for (const char* name : {"\"bake_ms\"", "\"bake_passes_ms\"", "\"bricks\"", "\"gpu_bytes\"", "\"trace_mrays\"",
+    for (const char* name : {"\"bake_ms\"", "\"bake_passes_ms\"", "\"bricks\"", "\"gpu_bytes\"", "\"gpu_memory\"", "\"trace_mrays\"",
                              "\"trace_passes_ms\"",
                              "\"distance_near_p99\"", "\"agreement\"", "\"dt_p99\"", "\"openvdb\"", "\"embree\"",
                              "\"ratios\"", "\"bake_vs_openvdb\"", "\"trace_vs_embree\"", "\"bytes_vs_openvdb\"",

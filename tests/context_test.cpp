@@ -472,3 +472,26 @@ TEST(ContextDestroy, TwoContextsOnOneBackendAreIndependent) {
 }
 
 }  // namespace
+
+// bx_get_gpu_memory: bx_gpu_bytes split by what the memory holds; the parts add up to it.
+TEST_F(CoreTest, GpuMemoryAddsUpToGpuBytes) {
+    create();
+    for (uint32_t bricks : {0u, 1000u, desc.atlas_brick_capacity}) {
+        SCOPED_TRACE(bricks);
+        bx_gpu_memory m;
+        ASSERT_EQ(bx_get_gpu_memory(context, bricks, &m), BX_OK) << bx_context_last_error(context);
+        EXPECT_EQ(m.total, bx_gpu_bytes(context));
+        EXPECT_EQ(m.field + m.atlas_unused + m.triangles + m.references + m.build_lists + m.other, m.total);
+        EXPECT_EQ(m.field, bx_field_bytes(context, bricks));
+        EXPECT_EQ(m.triangles, uint64_t(desc.max_triangles_per_update) * 48u) << "48 bytes per triangle";
+        EXPECT_GE(m.references, uint64_t(desc.max_references_per_update) * 4u);
+        EXPECT_GT(m.build_lists, 0u);
+        EXPECT_GT(m.other, 0u);
+        if (bricks == desc.atlas_brick_capacity) EXPECT_LT(m.atlas_unused, m.field) << "a full atlas has little spare";
+    }
+    bx_gpu_memory m;
+    EXPECT_EQ(bx_get_gpu_memory(nullptr, 0, &m), BX_ERROR_NULL_POINTER);
+    EXPECT_EQ(bx_get_gpu_memory(context, 0, nullptr), BX_ERROR_NULL_POINTER);
+    EXPECT_EQ(bx_get_gpu_memory(context, desc.atlas_brick_capacity + 1, &m), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u);
+}

@@ -1,5 +1,6 @@
 // context.cpp - context creation and destruction: validates the description, sizes and creates every
 // GPU resource and pipeline through the backend table. Nothing is written on the GPU here.
+#include <cassert>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -302,7 +303,7 @@ bx_result create_context(bx_context* ctx, const bx_context_desc* desc, bx_contex
         uint32_t usage;
         const char* name;
     } kBuffers[BX_CONTEXT_BUFFER_COUNT] = {
-#define BX_BUFFER_ENTRY(member, usage) {usage, "brixel." #member},
+#define BX_BUFFER_ENTRY(member, usage, kind) {usage, "brixel." #member},
         BX_CONTEXT_BUFFERS(BX_BUFFER_ENTRY)
 #undef BX_BUFFER_ENTRY
     };
@@ -405,4 +406,39 @@ extern "C" uint64_t bx_field_bytes(const bx_context* ctx, uint32_t bricks_in_use
     if (!ctx) return 0;
     uint64_t per_brick = BX_BRICK_SAMPLES + 8ull;  // one byte per sample + the brick AABB (uint2)
     return bricks_in_use * per_brick + ctx->voxel_map.bytes + ctx->tree.bytes + ctx->cascade_infos.bytes;
+}
+
+extern "C" bx_result bx_get_gpu_memory(const bx_context* ctx, uint32_t bricks_in_use, bx_gpu_memory* out)
+{
+    if (!ctx) return BX_ERROR_NULL_POINTER;
+    if (!out) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out is NULL");
+    if (bricks_in_use > ctx->desc.atlas_brick_capacity)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "bricks_in_use %u exceeds atlas_brick_capacity %u", bricks_in_use,
+                       ctx->desc.atlas_brick_capacity);
+    bx_gpu_memory m;
+    memset(&m, 0, sizeof m);
+    m.total = bx_gpu_bytes(ctx);
+    // The atlas and the brick AABBs hold bricks_in_use bricks of the field (a byte per sample, a uint2
+    // box); the rest is capacity.
+    const uint64_t bricks = bricks_in_use;
+    m.field = bricks * (BX_BRICK_SAMPLES + 8ull);
+    m.atlas_unused = ctx->atlas_bytes - bricks * BX_BRICK_SAMPLES;
+#define BX_COUNT_BUFFER(member, usage, kind) BX_MEMORY_##kind(ctx->member.bytes);
+#define BX_MEMORY_FIELD(bytes) m.field += (bytes)
+#define BX_MEMORY_ATLAS(bytes) m.atlas_unused += (bytes) - bricks * 8ull
+#define BX_MEMORY_TRIANGLES(bytes) m.triangles += (bytes)
+#define BX_MEMORY_REFERENCES(bytes) m.references += (bytes)
+#define BX_MEMORY_BUILD(bytes) m.build_lists += (bytes)
+#define BX_MEMORY_OTHER(bytes) m.other += (bytes)
+    BX_CONTEXT_BUFFERS(BX_COUNT_BUFFER)
+#undef BX_COUNT_BUFFER
+#undef BX_MEMORY_FIELD
+#undef BX_MEMORY_ATLAS
+#undef BX_MEMORY_TRIANGLES
+#undef BX_MEMORY_REFERENCES
+#undef BX_MEMORY_BUILD
+#undef BX_MEMORY_OTHER
+    assert(m.field + m.atlas_unused + m.triangles + m.references + m.build_lists + m.other == m.total);
+    *out = m;
+    return bx_ok(ctx);
 }

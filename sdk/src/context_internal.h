@@ -56,30 +56,31 @@ int64_t bx_anchor_for(double center, double voxel_size);
 // re-anchors and rebuilds the cascade.
 #define BX_ANCHOR_LATTICE_VOXELS 512
 
-// Every GPU buffer of a context, once: X(member, usage bits). The buffer's debug name is "brixel." followed
-// by the member's name (the cascade infos: "brixel.cascade_infos"); its size comes from compute_sizes
-// (context.cpp).
-#define BX_CONTEXT_BUFFERS(X)                                                   \
-    X(counters, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK)             \
-    X(triangles, BX_BUFFER_USAGE_STORAGE)                                       \
-    X(voxel_count, BX_BUFFER_USAGE_STORAGE)                                     \
-    X(voxel_ref_offset, BX_BUFFER_USAGE_STORAGE)                                \
-    X(voxel_cursor, BX_BUFFER_USAGE_STORAGE)                                    \
-    X(refs, BX_BUFFER_USAGE_STORAGE)                                            \
-    X(build_list, BX_BUFFER_USAGE_STORAGE)                                      \
-    X(dispatch_args, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT)        \
-    X(heavy_list, BX_BUFFER_USAGE_STORAGE)                                      \
-    X(box_scratch, BX_BUFFER_USAGE_STORAGE)                                     \
-    X(voxel_map, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK)            \
-    X(free_list, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK)            \
-    X(brick_aabbs, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK)          \
-    X(tree, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK)                 \
-    X(cascade_infos, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK)        \
-    X(gate_args, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT)
+// Every GPU buffer of a context, once: X(member, usage bits, what it holds as bx_gpu_memory counts it:
+// FIELD, ATLAS (its capacity beyond the bricks in use), TRIANGLES, REFERENCES, BUILD, OTHER). The buffer's
+// debug name is "brixel." followed by the member's name (the cascade infos: "brixel.cascade_infos"); its
+// size comes from compute_sizes (context.cpp).
+#define BX_CONTEXT_BUFFERS(X)                                                               \
+    X(counters, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK, OTHER)                  \
+    X(triangles, BX_BUFFER_USAGE_STORAGE, TRIANGLES)                                        \
+    X(voxel_count, BX_BUFFER_USAGE_STORAGE, REFERENCES)                                     \
+    X(voxel_ref_offset, BX_BUFFER_USAGE_STORAGE, REFERENCES)                                \
+    X(voxel_cursor, BX_BUFFER_USAGE_STORAGE, REFERENCES)                                    \
+    X(refs, BX_BUFFER_USAGE_STORAGE, REFERENCES)                                            \
+    X(build_list, BX_BUFFER_USAGE_STORAGE, BUILD)                                           \
+    X(dispatch_args, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT, BUILD)             \
+    X(heavy_list, BX_BUFFER_USAGE_STORAGE, BUILD)                                           \
+    X(box_scratch, BX_BUFFER_USAGE_STORAGE, BUILD)                                          \
+    X(voxel_map, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK, FIELD)                 \
+    X(free_list, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK, OTHER)                 \
+    X(brick_aabbs, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK, ATLAS)               \
+    X(tree, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK, FIELD)                      \
+    X(cascade_infos, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK, FIELD)             \
+    X(gate_args, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT, BUILD)
 
 // Index of each buffer in BX_CONTEXT_BUFFERS.
 enum bx_context_buffer {
-#define BX_BUFFER_INDEX(member, usage) BX_BUFFER_##member,
+#define BX_BUFFER_INDEX(member, usage, kind) BX_BUFFER_##member,
     BX_CONTEXT_BUFFERS(BX_BUFFER_INDEX)
 #undef BX_BUFFER_INDEX
     BX_CONTEXT_BUFFER_COUNT
@@ -100,7 +101,7 @@ struct bx_context {
     bx_instance_id next_id = 1;
 
     // GPU resources, all created at context creation (sizes from the desc's budgets).
-#define BX_DECLARE_SLOT(member, usage) bx_buffer_slot member;
+#define BX_DECLARE_SLOT(member, usage, kind) bx_buffer_slot member;
     BX_CONTEXT_BUFFERS(BX_DECLARE_SLOT)
 #undef BX_DECLARE_SLOT
     bx_resource atlas = 0;
@@ -137,7 +138,7 @@ inline bool bx_cascade_holds(uint32_t cascade_flags, uint32_t instance_flags)
 inline void bx_context_buffers(bx_context* c, bx_buffer_slot* out[BX_CONTEXT_BUFFER_COUNT])
 {
     bx_buffer_slot* all[BX_CONTEXT_BUFFER_COUNT] = {
-#define BX_SLOT_ADDRESS(member, usage) &c->member,
+#define BX_SLOT_ADDRESS(member, usage, kind) &c->member,
         BX_CONTEXT_BUFFERS(BX_SLOT_ADDRESS)
 #undef BX_SLOT_ADDRESS
     };

@@ -323,6 +323,23 @@ uint64_t bx_gpu_bytes(const bx_context* context);
  * sized by the per-update budgets. */
 uint64_t bx_field_bytes(const bx_context* context, uint32_t bricks_in_use);
 
+/* bx_gpu_bytes by what the memory holds (bytes); the parts add up to total. */
+typedef struct bx_gpu_memory {
+    uint64_t total;         /* bx_gpu_bytes */
+    uint64_t field;         /* bx_field_bytes(bricks_in_use): what a tracer reads */
+    uint64_t atlas_unused;  /* the atlas's and the brick AABBs' capacity beyond bricks_in_use */
+    uint64_t triangles;     /* the transformed triangles of one update (max_triangles_per_update) */
+    uint64_t references;    /* triangle references (max_references_per_update) and the per-voxel
+                               counts, offsets and cursors */
+    uint64_t build_lists;   /* the build and heavy lists, indirect arguments, the per-brick box scratch
+                               (max_bricks_per_update) */
+    uint64_t other;         /* counters, the free list */
+} bx_gpu_memory;
+
+/* Fill *out for the context with bricks_in_use bricks in use (bx_update_stats.bricks_in_use). Errors:
+ * BX_ERROR_NULL_POINTER, BX_ERROR_INVALID_ARGUMENT (bricks_in_use above atlas_brick_capacity). */
+bx_result bx_get_gpu_memory(const bx_context* context, uint32_t bricks_in_use, bx_gpu_memory* out);
+
 /* ---- Profiling ------------------------------------------------------------------------------ */
 
 /* GPU time per pass of the recordings made between bx_profile_begin and bx_profile_end. */

@@ -251,6 +251,7 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
                                  ") != 512 * atlas bricks (" + std::to_string(expected) + ")");
     rb.gpu_bytes = bx_gpu_bytes(context_);
     rb.field_bytes = bx_field_bytes(context_, rb.last_stats.bricks_in_use);
+    check(bx_get_gpu_memory(context_, rb.last_stats.bricks_in_use, &rb.gpu_memory), "bx_get_gpu_memory", context_);
 }
 
 GpuField::~GpuField() { release(); }

@@ -105,6 +105,7 @@ BenchResult run_bench(const bxc::Scene& scene, const bxc::GpuHost& host, const B
     r.bricks = rb.last_stats.bricks_in_use;
     r.field_bytes = rb.field_bytes;
     r.gpu_bytes = rb.gpu_bytes;
+    r.gpu_memory = rb.gpu_memory;
     bxc::Grid grid = rb.grid();
     r.voxel_size = grid.voxel_size;
     r.brixel_size = grid.brixel();
@@ -257,6 +258,10 @@ std::string to_json(const BenchResult& r) {
     o << "    \"bricks\": " << r.bricks << ",\n";
     o << "    \"field_bytes\": " << r.field_bytes << ",\n";
     o << "    \"gpu_bytes\": " << r.gpu_bytes << ",\n";
+    const bx_gpu_memory& m = r.gpu_memory;
+    o << "    \"gpu_memory\": {\"field\": " << m.field << ", \"atlas_unused\": " << m.atlas_unused
+      << ", \"triangles\": " << m.triangles << ", \"references\": " << m.references << ", \"build_lists\": "
+      << m.build_lists << ", \"other\": " << m.other << "},\n";
     o << "    \"trace_ms\": " << json_number(r.trace_ms) << ",\n";
     o << "    \"trace_runs_ms\": " << list(r.trace_runs_ms) << ",\n";
     o << "    \"trace_mrays\": " << json_number(r.trace_mrays) << ",\n";

@@ -55,6 +55,7 @@ struct BenchResult {
     uint32_t untimed_dispatches = 0;                 // dispatches over the profile's query slots (0 normally)
     uint32_t updates = 0;                            // bx_update calls one bake took
     uint64_t bricks = 0, field_bytes = 0, gpu_bytes = 0;
+    bx_gpu_memory gpu_memory{};                      // gpu_bytes by what it holds (bx_get_gpu_memory)
     double trace_ms = 0, trace_mrays = 0;            // median GPU time of tracing all rays; rays / ms / 1000
     std::vector<double> trace_runs_ms;              // ms: each timed trace, in order (repeat entries)
     std::map<std::string, double> trace_passes_ms;   // pass name -> median GPU ms of the trace over the runs

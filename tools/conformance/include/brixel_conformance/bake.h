@@ -57,6 +57,7 @@ struct BakeReadback {
     uint64_t references = 0, references_deferred = 0, allocation_failures = 0, bad_triangles = 0,
              bricks_freed = 0;        // summed over the updates
     uint64_t gpu_bytes = 0;           // bx_gpu_bytes (field + build scratch)
+    bx_gpu_memory gpu_memory{};       // gpu_bytes by what it holds (bx_get_gpu_memory at bricks_in_use)
     uint64_t field_bytes = 0;         // bx_field_bytes: what a tracer reads
     bx_profile profile{};             // GPU time per pass of the updates (bx_profile_end; zero without timestamps)
     uint32_t updates = 0;             // bx_update calls made
