@@ -65,10 +65,15 @@ endif()
 # Each runs with VK_INSTANCE_LAYERS unset (the headless helper enables validation itself and fails the
 # test on any validation message), holds the `gpu` lock so that two never share the device under
 # `ctest -j`, and has a timeout. One ctest entry per binary: the binary's own GoogleTest output names
-# the failing cases.
+# the failing cases. Each binary runs twice: with the Vulkan backend's default push descriptors, and as
+# NAME_sets with descriptor sets (BRIXEL_VK_DESCRIPTORS=sets: a device without VK_KHR_push_descriptor);
+# the second kind has the label gpu_sets instead of gpu (make test-validation runs -L gpu).
 function(brixel_gpu_test name timeout)
   add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} -E env --unset=VK_INSTANCE_LAYERS $<TARGET_FILE:${name}>)
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} RESOURCE_LOCK gpu LABELS gpu)
+  add_test(NAME ${name}_sets COMMAND ${CMAKE_COMMAND} -E env --unset=VK_INSTANCE_LAYERS BRIXEL_VK_DESCRIPTORS=sets
+                                     $<TARGET_FILE:${name}>)
+  set_tests_properties(${name}_sets PROPERTIES TIMEOUT ${timeout} RESOURCE_LOCK gpu LABELS gpu_sets)
 endfunction()
 
 # The backend of every GPU suite that runs through the GPU test environment (bxtest::GpuEnvironment in
@@ -203,6 +208,9 @@ gtest_discover_tests(pass_bindings_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEO
 if(TARGET example_bake_and_trace)
   add_test(NAME example_bake_and_trace COMMAND example_bake_and_trace)
   set_tests_properties(example_bake_and_trace PROPERTIES TIMEOUT 120 LABELS gpu RESOURCE_LOCK gpu)
+  add_test(NAME example_bake_and_trace_sets COMMAND ${CMAKE_COMMAND} -E env BRIXEL_VK_DESCRIPTORS=sets
+                                                    $<TARGET_FILE:example_bake_and_trace>)
+  set_tests_properties(example_bake_and_trace_sets PROPERTIES TIMEOUT 120 LABELS gpu_sets RESOURCE_LOCK gpu)
 endif()
 
 # ---- The CMake package, as an outside project uses it (tests/package/consume.cmake) ------------------
