@@ -418,26 +418,18 @@ extern "C" bx_result bx_get_gpu_memory(const bx_context* ctx, uint32_t bricks_in
     bx_gpu_memory m;
     memset(&m, 0, sizeof m);
     m.total = bx_gpu_bytes(ctx);
-    // The atlas and the brick AABBs hold bricks_in_use bricks of the field (a byte per sample, a uint2
-    // box); the rest is capacity.
+    // Each buffer by its kind; the atlas image and the ATLAS buffers (the brick AABBs, one uint2 per brick
+    // slot) hold bricks_in_use bricks of the field (a byte per sample, a box each) and capacity beyond.
     const uint64_t bricks = bricks_in_use;
-    m.field = bricks * (BX_BRICK_SAMPLES + 8ull);
-    m.atlas_unused = ctx->atlas_bytes - bricks * BX_BRICK_SAMPLES;
-#define BX_COUNT_BUFFER(member, usage, kind) BX_MEMORY_##kind(ctx->member.bytes);
-#define BX_MEMORY_FIELD(bytes) m.field += (bytes)
-#define BX_MEMORY_ATLAS(bytes) m.atlas_unused += (bytes) - bricks * 8ull
-#define BX_MEMORY_TRIANGLES(bytes) m.triangles += (bytes)
-#define BX_MEMORY_REFERENCES(bytes) m.references += (bytes)
-#define BX_MEMORY_BUILD(bytes) m.build_lists += (bytes)
-#define BX_MEMORY_OTHER(bytes) m.other += (bytes)
+    uint64_t* part[] = {&m.field, &m.atlas_unused, &m.triangles, &m.references, &m.build_lists, &m.other};
+    static_assert(sizeof part / sizeof part[0] == BX_KIND_OTHER + 1, "one part per bx_buffer_kind, in its order");
+#define BX_COUNT_BUFFER(member, usage, kind) *part[BX_KIND_##kind] += ctx->member.bytes;
     BX_CONTEXT_BUFFERS(BX_COUNT_BUFFER)
 #undef BX_COUNT_BUFFER
-#undef BX_MEMORY_FIELD
-#undef BX_MEMORY_ATLAS
-#undef BX_MEMORY_TRIANGLES
-#undef BX_MEMORY_REFERENCES
-#undef BX_MEMORY_BUILD
-#undef BX_MEMORY_OTHER
+    m.atlas_unused += ctx->atlas_bytes;
+    const uint64_t in_use = bricks * (BX_BRICK_SAMPLES + 8ull);
+    m.atlas_unused -= in_use;
+    m.field += in_use;
     assert(m.field + m.atlas_unused + m.triangles + m.references + m.build_lists + m.other == m.total);
     *out = m;
     return bx_ok(ctx);

@@ -57,7 +57,7 @@ int64_t bx_anchor_for(double center, double voxel_size);
 #define BX_ANCHOR_LATTICE_VOXELS 512
 
 // Every GPU buffer of a context, once: X(member, usage bits, what it holds as bx_gpu_memory counts it:
-// FIELD, ATLAS (its capacity beyond the bricks in use), TRIANGLES, REFERENCES, BUILD, OTHER). The buffer's
+// bx_buffer_kind below without its BX_KIND_ prefix). The buffer's
 // debug name is "brixel." followed by the member's name (the cascade infos: "brixel.cascade_infos"); its
 // size comes from compute_sizes (context.cpp).
 #define BX_CONTEXT_BUFFERS(X)                                                               \
@@ -77,6 +77,10 @@ int64_t bx_anchor_for(double center, double voxel_size);
     X(tree, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK, FIELD)                      \
     X(cascade_infos, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK, FIELD)             \
     X(gate_args, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT, BUILD)
+
+// What a context buffer holds (BX_CONTEXT_BUFFERS' third column), in bx_gpu_memory's terms. ATLAS: sized
+// by the atlas capacity, one entry per brick slot; the entries of the bricks in use are field.
+enum bx_buffer_kind { BX_KIND_FIELD, BX_KIND_ATLAS, BX_KIND_TRIANGLES, BX_KIND_REFERENCES, BX_KIND_BUILD, BX_KIND_OTHER };
 
 // Index of each buffer in BX_CONTEXT_BUFFERS.
 enum bx_context_buffer {
