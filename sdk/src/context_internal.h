@@ -182,6 +182,17 @@ inline bx_result bx_ok(const bx_context* ctx)
 
 bool bx_finite(float v);
 
+// The bytes an instance's mesh reads: from vertex_offset up to the end of the last vertex's 3 floats,
+// and from index_offset its 3 indices per triangle.
+inline uint64_t bx_vertex_range_bytes(const bx_instance_desc& d)
+{
+    return (uint64_t)(d.vertex_count - 1) * d.vertex_stride + 12u;
+}
+inline uint64_t bx_index_range_bytes(const bx_instance_desc& d)
+{
+    return (uint64_t)d.triangle_count * 3u * ((uint32_t)d.index_format / 8u);
+}
+
 // BX_OK when the caller's buffer holds `bytes` bytes from `offset`, or when the backend cannot tell
 // (no get_buffer_size); otherwise a failure naming `what`.
 bx_result bx_check_buffer_range(const bx_context* ctx, bx_resource buffer, uint64_t offset, uint64_t bytes,

@@ -43,11 +43,11 @@ bx_result validate_instance(bx_context* ctx, const bx_instance_desc* d)
     if (d->vertex_count == 0) return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "vertex_count is 0");
     if (d->triangle_count == 0) return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "triangle_count is 0");
     uint64_t vbytes = (uint64_t)d->vertex_count * d->vertex_stride;
-    uint64_t ibytes = (uint64_t)d->triangle_count * 3u * (d->index_format / 8u);
+    uint64_t ibytes = bx_index_range_bytes(*d);
     if (vbytes > ctx->caps.max_storage_buffer_bytes || ibytes > ctx->caps.max_storage_buffer_bytes)
         return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "mesh larger than the device's storage buffer range");
-    bx_result r = bx_check_buffer_range(ctx, d->vertex_buffer, d->vertex_offset,
-                                        (uint64_t)(d->vertex_count - 1) * d->vertex_stride + 12u, "vertex_buffer");
+    bx_result r = bx_check_buffer_range(ctx, d->vertex_buffer, d->vertex_offset, bx_vertex_range_bytes(*d),
+                                        "vertex_buffer");
     if (r == BX_OK) r = bx_check_buffer_range(ctx, d->index_buffer, d->index_offset, ibytes, "index_buffer");
     if (r != BX_OK) return r;
     if (d->triangle_count > ctx->desc.max_triangles_per_update)

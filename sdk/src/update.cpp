@@ -320,10 +320,8 @@ bx_result record_transform(bx_context* ctx, Recorder& rec, const bx_cascade_stat
     pc.vertex_stride = d.vertex_stride;
     pc.index_format = (uint32_t)d.index_format;
     pc.vertex_count = d.vertex_count;
-    uint64_t vbytes = (uint64_t)(d.vertex_count - 1) * d.vertex_stride + 12;
-    uint64_t ibytes = (uint64_t)d.triangle_count * 3u * ((uint32_t)d.index_format / 8u);
-    bx_binding b[] = {bind_range(ctx, d.vertex_buffer, d.vertex_offset, vbytes, &pc.vertex_offset),
-                      bind_range(ctx, d.index_buffer, d.index_offset, ibytes, &pc.index_offset),
+    bx_binding b[] = {bind_range(ctx, d.vertex_buffer, d.vertex_offset, bx_vertex_range_bytes(d), &pc.vertex_offset),
+                      bind_range(ctx, d.index_buffer, d.index_offset, bx_index_range_bytes(d), &pc.index_offset),
                       bx_bind(ctx->triangles), bx_bind(ctx->counters)};
     uint32_t groups[3];
     bx_groups_2d(ctx, d.triangle_count, BX_GROUP_1D, groups);
