@@ -221,13 +221,9 @@ endif()
 # device. Not in sanitizer builds: the consumer does not link the sanitizer runtimes.
 if(BRIXEL_BUILD_VULKAN AND BRIXEL_INSTALL AND NOT BRIXEL_SANITIZE AND NOT BRIXEL_FUZZ)
   foreach(mode install subdirectory)
-    set(m ${mode})
-    if(mode STREQUAL "install")
-      set(m package)
-    endif()
     add_test(NAME package_${mode}_test
              COMMAND ${CMAKE_COMMAND} -E env --unset=VK_INSTANCE_LAYERS
-                     ${CMAKE_COMMAND} -DMODE=${m} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                     ${CMAKE_COMMAND} -DMODE=${mode} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package_${mode} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/consume.cmake)
     set_tests_properties(package_${mode}_test PROPERTIES TIMEOUT 600 RESOURCE_LOCK gpu LABELS "gpu;package")
   endforeach()

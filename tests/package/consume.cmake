@@ -1,5 +1,5 @@
 # consume.cmake - configures and builds tests/package/consumer against Brixel the way an outside project
-# would, and runs it. MODE=package: `cmake --install` of the build tree BUILD_DIR into WORK/prefix first,
+# would, and runs it. MODE=install: `cmake --install` of the build tree BUILD_DIR into WORK/prefix first,
 # then find_package(Brixel); MODE=subdirectory: add_subdirectory(SOURCE_DIR). Any failing step fails.
 function(run)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -8,7 +8,7 @@ function(run)
   endif()
 endfunction()
 file(REMOVE_RECURSE ${WORK})
-if(MODE STREQUAL "package")
+if(MODE STREQUAL "install")
   run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK}/prefix)
   foreach(f include/brixel/brixel.h include/brixel/brixel_vulkan.h include/brixel/brixel_version.h
             share/brixel/hlsl/brixel_trace.hlsli lib/cmake/Brixel/BrixelConfig.cmake
