@@ -1,11 +1,11 @@
 // fault_injection_test.cpp - a failure at every backend call of a whole scenario.
 //
 // The scenario creates a context (two cascades, one of them also for dynamic instances), static and
-// dynamic instances, updates (the first, a gated one that resumes possibly deferred work, one after a
-// scroll and an instance deleted), traces (one pass and wavefront), reads the stats, the voxel map and the
-// atlas, profiles an update, and destroys the context. It runs once on the recording backend without a
-// fault, logging the jobs each call records; then once for every failable backend call k, with call k
-// failing (FaultBackend). In every run:
+// dynamic instances (one at a time and two in one call), updates (the first, a gated one that resumes
+// possibly deferred work, one after a scroll and instances deleted), traces (one pass and wavefront),
+// reads the stats, the voxel map and the atlas, profiles an update, and destroys the context. It runs
+// once on the recording backend without a fault, logging the jobs each call records; then once for
+// every failable backend call k, with call k failing (FaultBackend). In every run:
 //  - the call that meets the failure returns an error code and a message, and nothing else fails;
 //  - no C++ exception leaves the API;
 //  - the failed call is made again and succeeds, and from then on every call records exactly the jobs
@@ -80,6 +80,9 @@ public:
         call("bx_instance_create b", [&] { return bx_instance_create(ctx, &sb, &b); }, ctx);
         bx_instance_id d = 0;
         call("bx_instance_create dynamic", [&] { return bx_instance_create(ctx, &dyn, &d); }, ctx);
+        bx_instance_id many[2] = {0, 0};
+        const bx_instance_desc pair[2] = {mesh_->instance(1.5f), mesh_->instance(-3.0f)};
+        call("bx_instance_create_many", [&] { return bx_instance_create_many(ctx, 2, pair, many); }, ctx);
         call("bx_update first", [&] { return bx_update(ctx, cmd_); }, ctx);
         call("bx_update gated", [&] { return bx_update(ctx, cmd_); }, ctx);
         bx_update_stats stats;
@@ -87,6 +90,7 @@ public:
         const float center[3] = {1.3f, 0.2f, -0.6f};
         call("bx_set_center", [&] { return bx_set_center(ctx, center); }, ctx);
         call("bx_instance_destroy b", [&] { return bx_instance_destroy(ctx, b); }, ctx);
+        call("bx_instance_destroy_many", [&] { return bx_instance_destroy_many(ctx, 2, many); }, ctx);
         call("bx_update scroll", [&] { return bx_update(ctx, cmd_); }, ctx);
         bx_trace_desc one{cmd_, rays_, hits_, kRays, 0, 1, 512, 0};
         call("bx_trace one pass", [&] { return bx_trace(ctx, &one); }, ctx);

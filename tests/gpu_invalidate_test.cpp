@@ -18,6 +18,9 @@ using bxtest::BrickRef;
 using bxtest::check_tree;
 using bxtest::count_entries;
 using bxtest::expect_same_content;
+using bxtest::add_box;
+using bxtest::f64;
+using bxtest::kRes;
 using bxtest::kVoxel;
 using bxtest::make_scene;
 using bxtest::PassesOther;
@@ -210,6 +213,73 @@ TEST_F(PassesOther, CreateAndDeleteInvalidateOnlyWhatTheyTouch) {
     EXPECT_GT(st.bricks_invalidated, 0u);
     EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
     expect_same_content(map, context.view(map, atlas), ref_a.map, ref_a.view(), false);
+    check_tree(map, context.brick_aabbs(), context.tree());
+}
+
+// A move (bx_instance_set_transform) of a small box between the two boxes of "boxes" rebuilds only the
+// voxels near its old and new AABB: every voxel map entry farther than a voxel from both boxes keeps its
+// brick (cached, not rebuilt), and the field equals a fresh bake with the box at its new place.
+TEST_F(PassesOther, MoveRebuildsOnlyItsTwoBoxesAndMatchesAFreshBake) {
+    TestScene s = make_scene("boxes");
+    TestScene m;
+    add_box(m, {f64(24, 19), f64(24, 13), f64(24, 7)}, {f64(27, 37), f64(27, 33), f64(27, 29)});
+    const std::vector<float> box = world_xyz(m);
+    const double before[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+    const double after[12] = {1, 0, 0, 2.5 * kVoxel, 0, 1, 0, 1.25 * kVoxel, 0, 0, 1, 0.75 * kVoxel};
+
+    bxtest::TestContext context(passes_context_desc());
+    context.add_instance(world_xyz(s), s.idx);
+    const bx_instance_id moved = context.add_instance(box, m.idx, before);
+    context.bake(4);
+    const std::vector<uint32_t> map_before = context.voxel_map();
+    float transform[12], lo[2][3], hi[2][3];
+    for (int i = 0; i < 12; ++i) transform[i] = float(before[i]);
+    bxtest::world_aabb(box, m.idx, transform, lo[0], hi[0]);
+    for (int i = 0; i < 12; ++i) transform[i] = float(after[i]);
+    bxtest::world_aabb(box, m.idx, transform, lo[1], hi[1]);
+    ASSERT_EQ(bx_instance_set_transform(context.ctx(), moved, transform, lo[1], hi[1]), BX_OK)
+        << bx_context_last_error(context.ctx());
+    const bx_update_stats st = context.update();
+    const std::vector<uint32_t> map = context.voxel_map();
+    const std::vector<uint8_t> atlas = context.atlas();
+    EXPECT_GT(st.bricks_invalidated, 0u);
+    EXPECT_EQ(st.bricks_in_use, brick_entries(map).size()) << "no leaked brick";
+
+    // Voxels more than one voxel from both boxes were not touched.
+    const bx_cascade_info info = context.info();
+    const double grid_min[3] = {info.grid_min.x, info.grid_min.y, info.grid_min.z};
+    const auto near_a_box = [&](uint32_t x, uint32_t y, uint32_t z) {
+        const uint32_t v[3] = {x, y, z};
+        for (int b = 0; b < 2; ++b) {
+            bool inside = true;
+            for (int k = 0; k < 3; ++k) {
+                const double v_lo = grid_min[k] + double(v[k]) * info.voxel_size;
+                inside = inside && v_lo <= hi[b][k] + info.voxel_size && v_lo + info.voxel_size >= lo[b][k] - info.voxel_size;
+            }
+            if (inside) return true;
+        }
+        return false;
+    };
+    size_t kept = 0, far_bricks = 0;
+    for (uint32_t z = 0; z < kRes; ++z)
+        for (uint32_t y = 0; y < kRes; ++y)
+            for (uint32_t x = 0; x < kRes; ++x) {
+                const size_t i = x + size_t(kRes) * (y + size_t(kRes) * z);
+                if (near_a_box(x, y, z)) continue;
+                if (map_before[i] < BX_INVALID_BRICK) ++far_bricks;
+                if (map[i] == map_before[i]) ++kept;
+                else ADD_FAILURE() << "voxel (" << x << ", " << y << ", " << z << ") far from both boxes changed";
+            }
+    EXPECT_GT(far_bricks, 0u) << "the scene has bricks far from the moved box";
+    EXPECT_LT(st.bricks_invalidated, brick_entries(map_before).size() - far_bricks + 1);
+
+    bxtest::TestContext ref(passes_context_desc());
+    ref.add_instance(world_xyz(s), s.idx);
+    ref.add_instance(box, m.idx, after);
+    ref.bake(4);
+    const std::vector<uint32_t> ref_map = ref.voxel_map();
+    const std::vector<uint8_t> ref_atlas = ref.atlas();
+    expect_same_content(map, context.view(map, atlas), ref_map, ref.view(ref_map, ref_atlas), false);
     check_tree(map, context.brick_aabbs(), context.tree());
 }
 

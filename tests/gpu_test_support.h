@@ -123,6 +123,28 @@ struct TestContextDesc {
     uint32_t light_brick_max_triangles = 32;     // bx_context_desc.light_brick_max_triangles
 };
 
+// The world AABB of the finite vertices that `indices` reference, under the row-major 3x4 `transform`:
+// computed in double, rounded outward to float.
+inline void world_aabb(const std::vector<float>& xyz, const std::vector<uint32_t>& indices, const float transform[12],
+                       float aabb_min[3], float aabb_max[3]) {
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    for (uint32_t idx : indices) {
+        if (size_t(idx) * 3 + 2 >= xyz.size()) continue;
+        const float* v = &xyz[size_t(idx) * 3];
+        if (!(std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]))) continue;
+        for (int r = 0; r < 3; ++r) {
+            double w = double(transform[4 * r + 3]);
+            for (int c = 0; c < 3; ++c) w += double(transform[4 * r + c]) * double(v[c]);
+            lo[r] = std::min(lo[r], w);
+            hi[r] = std::max(hi[r], w);
+        }
+    }
+    for (int r = 0; r < 3; ++r) {
+        aabb_min[r] = std::nextafter(float(lo[r]), -INFINITY);
+        aabb_max[r] = std::nextafter(float(hi[r]), INFINITY);
+    }
+}
+
 // One context with one static cascade on the shared device.
 class TestContext {
 public:
@@ -186,22 +208,7 @@ public:
         const double identity[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
         const double* t = transform ? transform : identity;
         for (int i = 0; i < 12; ++i) inst.transform[i] = float(t[i]);
-        double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-        for (uint32_t idx : indices) {
-            if (size_t(idx) * 3 + 2 >= xyz.size()) continue;
-            const float* v = &xyz[size_t(idx) * 3];
-            if (!(std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]))) continue;
-            for (int r = 0; r < 3; ++r) {
-                double w = double(inst.transform[4 * r + 3]);
-                for (int c = 0; c < 3; ++c) w += double(inst.transform[4 * r + c]) * double(v[c]);
-                lo[r] = std::min(lo[r], w);
-                hi[r] = std::max(hi[r], w);
-            }
-        }
-        for (int r = 0; r < 3; ++r) {
-            inst.aabb_min[r] = std::nextafter(float(lo[r]), -INFINITY);
-            inst.aabb_max[r] = std::nextafter(float(hi[r]), INFINITY);
-        }
+        world_aabb(xyz, indices, inst.transform, inst.aabb_min, inst.aabb_max);
         bx_instance_id id = BX_INVALID_INSTANCE;
         check(bx_instance_create(ctx_, &inst, &id), "bx_instance_create", ctx_);
         return id;

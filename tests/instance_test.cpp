@@ -309,3 +309,104 @@ TEST_F(CoreTest, SetTransformDoesWhatADeleteAndACreateDo) {
     EXPECT_EQ(bx_instance_destroy(context, moved), BX_OK);
     EXPECT_EQ(bx_instance_destroy(context, moved), BX_ERROR_UNKNOWN_ID);
 }
+
+// ---- Many in one call (bx_instance_create_many, bx_instance_destroy_many) ------------------------------
+
+// Creating three instances in one call records, in the next update, the work of creating them one by one
+// (in a second context on the same backend); destroying them in one call, that of destroying them one by one.
+TEST_F(CoreTest, ManyInOneCallDoWhatOneByOneDoes) {
+    create();
+    Mesh& cube = mesh();
+    update();
+    const bx_instance_desc descs[3] = {cube.instance(-2.0f), cube.instance(0.5f), cube.instance(3.0f)};
+    bx_instance_id ids[3] = {0, 0, 0};
+    ASSERT_EQ(bx_instance_create_many(context, 3, descs, ids), BX_OK) << bx_context_last_error(context);
+    EXPECT_STREQ(bx_context_last_error(context), "");
+    EXPECT_EQ(bx_instance_count(context), 3u);
+    EXPECT_LT(ids[0], ids[1]);
+    EXPECT_LT(ids[1], ids[2]);
+    update();
+    const std::vector<std::string> created_many = bxtest::describe_jobs(backend);
+    ASSERT_EQ(bx_instance_destroy_many(context, 3, ids), BX_OK) << bx_context_last_error(context);
+    EXPECT_EQ(bx_instance_count(context), 0u);
+    update();
+    const std::vector<std::string> destroyed_many = bxtest::describe_jobs(backend);
+    for (bx_instance_id id : ids) EXPECT_EQ(bx_instance_destroy(context, id), BX_ERROR_UNKNOWN_ID) << id;
+
+    bx_context* other = nullptr;
+    char message[256] = "";
+    ASSERT_EQ(bx_context_create(&desc, &other, message, sizeof message), BX_OK) << message;
+    backend.clear_jobs();
+    ASSERT_EQ(bx_update(other, command_list), BX_OK);
+    bx_instance_id one[3] = {0, 0, 0};
+    for (int i = 0; i < 3; ++i) ASSERT_EQ(bx_instance_create(other, &descs[i], &one[i]), BX_OK);
+    backend.clear_jobs();
+    ASSERT_EQ(bx_update(other, command_list), BX_OK);
+    const std::vector<std::string> created_one_by_one = bxtest::describe_jobs(backend);
+    for (int i = 0; i < 3; ++i) ASSERT_EQ(bx_instance_destroy(other, one[i]), BX_OK);
+    backend.clear_jobs();
+    ASSERT_EQ(bx_update(other, command_list), BX_OK);
+    const std::vector<std::string> destroyed_one_by_one = bxtest::describe_jobs(backend);
+    bx_context_destroy(other);
+
+    EXPECT_EQ(created_many, created_one_by_one);
+    EXPECT_EQ(destroyed_many, destroyed_one_by_one);
+}
+
+// Any bad element fails the whole call, names the element, and changes nothing.
+TEST_F(CoreTest, ManyInOneCallIsAllOrNothing) {
+    desc.max_instances = 4;
+    create();
+    Mesh& cube = mesh();
+    const bx_instance_id kept = add_instance(cube.instance());
+    update();
+    expect_nothing_pending(context);
+    const auto nothing_changed = [&](const char* what) {
+        SCOPED_TRACE(what);
+        EXPECT_EQ(bx_instance_count(context), 1u);
+        EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u) << "no message";
+        EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 0u) << "a rejected call changed the scene";
+    };
+    for (const BadInstance& bad : bad_instances()) {
+        SCOPED_TRACE(bad.what);
+        // The spoilers are made for the cube at the origin: the bad one is that, the last of three.
+        bx_instance_desc descs[3] = {cube.instance(1.0f), cube.instance(2.0f), cube.instance()};
+        bad.spoil(descs[2]);
+        bx_instance_id ids[3] = {0xDEADu, 0xDEADu, 0xDEADu};
+        EXPECT_EQ(bx_instance_create_many(context, 3, descs, ids), bad.expected);
+        EXPECT_NE(std::string(bx_context_last_error(context)).find("descs[2]: "), std::string::npos)
+            << bx_context_last_error(context);
+        for (bx_instance_id id : ids) EXPECT_EQ(id, 0xDEADu) << "out_ids written on error";
+        EXPECT_EQ(bx_instance_count(context), 1u);
+    }
+    nothing_changed("bad descriptions");
+
+    // Four would be over max_instances (4) with the one live instance.
+    const bx_instance_desc four[4] = {cube.instance(1.0f), cube.instance(2.0f), cube.instance(3.0f), cube.instance(4.0f)};
+    bx_instance_id ids[4] = {0, 0, 0, 0};
+    EXPECT_EQ(bx_instance_create_many(context, 4, four, ids), BX_ERROR_CAPACITY);
+    nothing_changed("over max_instances");
+    EXPECT_EQ(bx_instance_create_many(context, 2, nullptr, ids), BX_ERROR_NULL_POINTER);
+    EXPECT_EQ(bx_instance_create_many(context, 2, four, nullptr), BX_ERROR_NULL_POINTER);
+    EXPECT_EQ(bx_instance_create_many(nullptr, 2, four, ids), BX_ERROR_NULL_POINTER);
+    nothing_changed("NULL pointers");
+
+    EXPECT_EQ(bx_instance_create_many(context, 0, nullptr, nullptr), BX_OK);
+    EXPECT_EQ(bx_instance_destroy_many(context, 0, nullptr), BX_OK);
+    EXPECT_EQ(bx_instance_count(context), 1u);
+
+    const bx_instance_id unknown[2] = {kept, kept + 1000u};
+    EXPECT_EQ(bx_instance_destroy_many(context, 2, unknown), BX_ERROR_UNKNOWN_ID);
+    EXPECT_NE(std::string(bx_context_last_error(context)).find("ids[1]"), std::string::npos)
+        << bx_context_last_error(context);
+    nothing_changed("an unknown id");
+    const bx_instance_id twice[2] = {kept, kept};
+    EXPECT_EQ(bx_instance_destroy_many(context, 2, twice), BX_ERROR_INVALID_ARGUMENT);
+    nothing_changed("an id given twice");
+    EXPECT_EQ(bx_instance_destroy_many(context, 1, nullptr), BX_ERROR_NULL_POINTER);
+    nothing_changed("ids NULL");
+
+    // Exactly up to max_instances is accepted.
+    ASSERT_EQ(bx_instance_create_many(context, 3, four, ids), BX_OK) << bx_context_last_error(context);
+    EXPECT_EQ(bx_instance_count(context), 4u);
+}

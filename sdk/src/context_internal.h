@@ -215,6 +215,8 @@ template <typename Body> bx_result bx_guard(const bx_context* ctx, Body&& body) 
 // Reserve room for `count` more invalidations in every cascade that an instance of `flags` would invalidate,
 // so that bx_invalidate_instance cannot fail afterwards (may throw std::bad_alloc itself).
 void bx_reserve_invalidation(bx_context* ctx, uint32_t instance_flags, uint32_t count = 1);
+// The same for `static_count` static and `dynamic_count` dynamic instances at once.
+void bx_reserve_invalidations(bx_context* ctx, uint32_t static_count, uint32_t dynamic_count);
 
 // Pass table (passes.cpp).
 struct bx_pass_info {

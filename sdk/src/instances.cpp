@@ -1,5 +1,9 @@
 // instances.cpp - instance creation, moves and deletion: input validation and the persistent id table.
+#include <algorithm>
+#include <cstdio>
 #include <cstring>
+#include <map>
+#include <vector>
 
 #include "context_internal.h"
 
@@ -83,6 +87,85 @@ extern "C" bx_result bx_instance_create(bx_context* ctx, const bx_instance_desc*
 }
 
 namespace {
+// Puts "what[index]: " in front of the message of a failed check of one element of an array argument.
+bx_result fail_at(bx_context* ctx, bx_result code, const char* what, uint32_t index)
+{
+    char message[bx_context::kMessageCapacity + 1];
+    const std::string& m = ctx->last_error;
+    const size_t colon = m.find(": ");
+    snprintf(message, sizeof message, "%s", colon == std::string::npos ? m.c_str() : m.c_str() + colon + 2);
+    return bx_fail(ctx, code, "%s[%u]: %s", what, index, message);
+}
+
+bx_result bx_instance_create_many_body(bx_context* ctx, uint32_t count, const bx_instance_desc* descs,
+                                       bx_instance_id* out_ids)
+{
+    if (!ctx) return BX_ERROR_NULL_POINTER;
+    if (count == 0) return bx_ok(ctx);
+    if (!descs || !out_ids) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "%s is NULL", descs ? "out_ids" : "descs");
+    uint32_t static_count = 0, dynamic_count = 0;
+    for (uint32_t i = 0; i < count; ++i) {
+        bx_result r = validate_instance(ctx, &descs[i]);
+        if (r != BX_OK) return fail_at(ctx, r, "descs", i);
+        (descs[i].flags == BX_INSTANCE_STATIC ? static_count : dynamic_count) += 1;
+    }
+    if (count > ctx->desc.max_instances - ctx->instances.size())
+        return bx_fail(ctx, BX_ERROR_CAPACITY, "%u live instances and %u more exceed max_instances %u",
+                       (uint32_t)ctx->instances.size(), count, ctx->desc.max_instances);
+    if (count > 0xFFFFFFFFu - ctx->next_id) return bx_fail(ctx, BX_ERROR_CAPACITY, "instance ids exhausted");
+    // Every allocation first (the invalidations' room, the map's nodes): a failure changes nothing.
+    bx_reserve_invalidations(ctx, static_count, dynamic_count);
+    std::map<bx_instance_id, bx_instance_desc> created;
+    for (uint32_t i = 0; i < count; ++i) created.emplace(ctx->next_id + i, descs[i]);
+    ctx->instances.merge(created);  // moves the nodes: the new ids are all above the existing ones
+    for (uint32_t i = 0; i < count; ++i) {
+        bx_invalidate_instance(ctx, descs[i]);
+        out_ids[i] = ctx->next_id + i;
+    }
+    ctx->next_id += count;
+    return bx_ok(ctx);
+}
+
+bx_result bx_instance_destroy_many_body(bx_context* ctx, uint32_t count, const bx_instance_id* ids)
+{
+    if (!ctx) return BX_ERROR_NULL_POINTER;
+    if (count == 0) return bx_ok(ctx);
+    if (!ids) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "ids is NULL");
+    uint32_t static_count = 0, dynamic_count = 0;
+    std::vector<bx_instance_id> sorted(ids, ids + count);
+    std::sort(sorted.begin(), sorted.end());
+    for (uint32_t i = 0; i < count; ++i) {
+        auto it = ctx->instances.find(ids[i]);
+        if (it == ctx->instances.end())
+            return bx_fail(ctx, BX_ERROR_UNKNOWN_ID, "ids[%u]: instance id %u does not exist (never created or deleted)",
+                           i, ids[i]);
+        (it->second.flags == BX_INSTANCE_STATIC ? static_count : dynamic_count) += 1;
+    }
+    auto twice = std::adjacent_find(sorted.begin(), sorted.end());
+    if (twice != sorted.end())
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "instance id %u is given more than once", *twice);
+    bx_reserve_invalidations(ctx, static_count, dynamic_count);
+    for (uint32_t i = 0; i < count; ++i) {
+        auto it = ctx->instances.find(ids[i]);
+        bx_invalidate_instance(ctx, it->second);
+        ctx->instances.erase(it);
+    }
+    return bx_ok(ctx);
+}
+}  // namespace
+
+extern "C" bx_result bx_instance_create_many(bx_context* ctx, uint32_t count, const bx_instance_desc* descs,
+                                             bx_instance_id* out_ids)
+{
+    return bx_guard(ctx, [&] { return bx_instance_create_many_body(ctx, count, descs, out_ids); });
+}
+
+extern "C" bx_result bx_instance_destroy_many(bx_context* ctx, uint32_t count, const bx_instance_id* ids)
+{
+    return bx_guard(ctx, [&] { return bx_instance_destroy_many_body(ctx, count, ids); });
+}
+
+namespace {
 bx_result bx_instance_destroy_body(bx_context* ctx, bx_instance_id id)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
@@ -130,13 +213,21 @@ extern "C" bx_result bx_instance_set_transform(bx_context* ctx, bx_instance_id i
     return bx_guard(ctx, [&] { return bx_instance_set_transform_body(ctx, id, transform, aabb_min, aabb_max); });
 }
 
-void bx_reserve_invalidation(bx_context* ctx, uint32_t instance_flags, uint32_t count)
+void bx_reserve_invalidations(bx_context* ctx, uint32_t static_count, uint32_t dynamic_count)
 {
+    if (!ctx->gpu_initialised) return;  // nothing is built yet: creations and deletions record no box
     for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
         bx_cascade_state& cs = ctx->cascades[c];
-        if (ctx->gpu_initialised && bx_cascade_holds(cs.desc.flags, instance_flags))
-            cs.invalidations.reserve(cs.invalidations.size() + count);
+        const size_t count = (bx_cascade_holds(cs.desc.flags, BX_INSTANCE_STATIC) ? static_count : 0u) +
+                             (bx_cascade_holds(cs.desc.flags, BX_INSTANCE_DYNAMIC) ? dynamic_count : 0u);
+        cs.invalidations.reserve(cs.invalidations.size() + count);
     }
+}
+
+void bx_reserve_invalidation(bx_context* ctx, uint32_t instance_flags, uint32_t count)
+{
+    bx_reserve_invalidations(ctx, instance_flags == BX_INSTANCE_STATIC ? count : 0u,
+                             instance_flags == BX_INSTANCE_STATIC ? 0u : count);
 }
 
 void bx_invalidate_instance(bx_context* ctx, const bx_instance_desc& d)

@@ -178,11 +178,11 @@ private:
         const Snapshot before = snapshot();
         int command_storage = 0;
         void* cmd = in_.ConsumeIntegral<uint8_t>() == 0 ? nullptr : &command_storage;
-        switch (op % 16) {
+        switch (op % 18) {
         case 0:
         case 1: {  // instance create: a valid one (static or dynamic, anywhere near) or a fuzzed one
-            bx_instance_desc d = op % 16 == 0 ? mesh_.instance(pick_float(in_, 50.0f)) : bxfuzz::fuzz_instance_desc(in_, mesh_);
-            if (op % 16 == 0) {
+            bx_instance_desc d = op % 18 == 0 ? mesh_.instance(pick_float(in_, 50.0f)) : bxfuzz::fuzz_instance_desc(in_, mesh_);
+            if (op % 18 == 0) {
                 if (in_.ConsumeBool()) d.flags = BX_INSTANCE_DYNAMIC;
                 if (!std::isfinite(d.transform[3])) d = mesh_.instance();
             }
@@ -336,6 +336,42 @@ private:
         case 15: {  // the context destroyed, and (mostly) created again
             destroy();
             if (in_.ConsumeIntegral<uint8_t>() != 0) create();
+            break;
+        }
+        case 16: {  // several instances created in one call, valid or fuzzed: all or none
+            const uint32_t count = in_.ConsumeIntegralInRange<uint32_t>(0, 4);
+            std::vector<bx_instance_desc> descs;
+            for (uint32_t i = 0; i < count; ++i)
+                descs.push_back(in_.ConsumeBool() ? mesh_.instance(pick_float(in_, 50.0f)) : bxfuzz::fuzz_instance_desc(in_, mesh_));
+            for (bx_instance_desc& d : descs)
+                if (!std::isfinite(d.transform[3])) d = mesh_.instance();
+            std::vector<bx_instance_id> ids(count, BX_INVALID_INSTANCE);
+            const bx_result r = bx_instance_create_many(ctx_, count, count ? descs.data() : nullptr, count ? ids.data() : nullptr);
+            result("bx_instance_create_many", r, {BX_ERROR_INVALID_ARGUMENT, BX_ERROR_CAPACITY, BX_ERROR_OUT_OF_MEMORY},
+                   before);
+            if (r == BX_OK)
+                for (uint32_t i = 0; i < count; ++i) {
+                    BXF_CHECK(ids[i] != BX_INVALID_INSTANCE && (i == 0 || ids[i] > ids[i - 1]), "ids of create_many");
+                    for (const Live& l : live_) BXF_CHECK(l.id != ids[i], "an id returned twice");
+                    live_.push_back({ids[i], descs[i].flags == BX_INSTANCE_DYNAMIC});
+                }
+            break;
+        }
+        case 17: {  // several instances destroyed in one call: live ids, dead ones, repeats
+            const uint32_t count = in_.ConsumeIntegralInRange<uint32_t>(0, 4);
+            std::vector<bx_instance_id> ids;
+            for (uint32_t i = 0; i < count; ++i)
+                ids.push_back(!live_.empty() && in_.ConsumeBool()
+                                  ? live_[in_.ConsumeIntegralInRange<size_t>(0, live_.size() - 1)].id
+                                  : in_.ConsumeIntegral<uint32_t>());
+            const bx_result r = bx_instance_destroy_many(ctx_, count, count ? ids.data() : nullptr);
+            result("bx_instance_destroy_many", r, {BX_ERROR_UNKNOWN_ID, BX_ERROR_INVALID_ARGUMENT}, before);
+            if (r == BX_OK)
+                for (bx_instance_id id : ids) {
+                    auto it = std::find_if(live_.begin(), live_.end(), [&](const Live& l) { return l.id == id; });
+                    BXF_CHECK(it != live_.end(), "bx_instance_destroy_many destroyed an id that was not live");
+                    if (it != live_.end()) live_.erase(it);
+                }
             break;
         }
         }

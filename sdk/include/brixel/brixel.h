@@ -162,6 +162,20 @@ bx_result bx_instance_destroy(bx_context* context, bx_instance_id id);
 bx_result bx_instance_set_transform(bx_context* context, bx_instance_id id, const float transform[12],
                                     const float aabb_min[3], const float aabb_max[3]);
 
+/* Create `count` instances in one call: all of them or, on any error, none (the context is unchanged).
+ * out_ids[i] receives the id of descs[i]; the ids ascend in the order of descs. Each description is
+ * checked as bx_instance_create checks it, and the message names the first bad one ("descs[i]: ...").
+ * count 0 does nothing and succeeds. Errors: BX_ERROR_NULL_POINTER (descs or out_ids NULL, count > 0);
+ * bx_instance_create's codes for a bad description; BX_ERROR_CAPACITY (more than max_instances live
+ * instances after the call). */
+bx_result bx_instance_create_many(bx_context* context, uint32_t count, const bx_instance_desc* descs,
+                                  bx_instance_id* out_ids);
+
+/* Delete `count` instances in one call: all of them or, on any error, none. count 0 does nothing and
+ * succeeds. Errors: BX_ERROR_NULL_POINTER (ids NULL, count > 0); BX_ERROR_UNKNOWN_ID (an unknown or
+ * deleted id, named by its index); BX_ERROR_INVALID_ARGUMENT (an id given twice). */
+bx_result bx_instance_destroy_many(bx_context* context, uint32_t count, const bx_instance_id* ids);
+
 /* Number of live instances. */
 uint32_t bx_instance_count(const bx_context* context);
 
