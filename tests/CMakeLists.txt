@@ -217,8 +217,10 @@ endif()
 # package_install_test: `cmake --install` of this build, then a consumer that find_package(Brixel)s it;
 # package_subdirectory_test: a consumer that add_subdirectory()s the source tree (and must get only the
 # SDK and the backend). Each consumer includes <brixel/...>, links Brixel::brixel and Brixel::vulkan,
-# compiles a shader with Brixel_HLSL_DIR as its one include path and records an update on the headless
-# device. Not in sanitizer builds: the consumer does not link the sanitizer runtimes.
+# compiles its shaders with Brixel_HLSL_DIR as their one include path, and runs on a Vulkan instance and
+# device of its own (validation on when installed; any message fails it): an update of its own mesh,
+# bx_trace and its own trace shader over the same rays, hits compared bit for bit. Not in sanitizer
+# builds: the consumer does not link the sanitizer runtimes.
 if(BRIXEL_BUILD_VULKAN AND BRIXEL_INSTALL AND NOT BRIXEL_SANITIZE AND NOT BRIXEL_FUZZ)
   foreach(mode install subdirectory)
     add_test(NAME package_${mode}_test
