@@ -2,6 +2,7 @@
 #include "gpu.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <vector>
 
@@ -153,6 +154,11 @@ GpuStatus gpu_create(Gpu& gpu, std::string& why)
         why = "no device with Vulkan 1.1, a compute queue and shaderStorageImageWriteWithoutFormat";
         return GpuStatus::no_device;
     }
+    // BRIXEL_VK_DESCRIPTORS=sets asks for descriptor sets even where push descriptors exist, as for the
+    // SDK's own tests: the GPU-assisted validation of `make test-validation` does not follow push
+    // descriptors.
+    const char* descriptors_env = std::getenv("BRIXEL_VK_DESCRIPTORS");
+    if (descriptors_env && std::strcmp(descriptors_env, "sets") == 0) gpu.descriptors = BXVK_DESCRIPTORS_SETS;
     VkPhysicalDeviceProperties props;
     vkGetPhysicalDeviceProperties(gpu.physical_device, &props);
     std::snprintf(gpu.device_name, sizeof gpu.device_name, "%s", props.deviceName);

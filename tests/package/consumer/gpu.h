@@ -22,7 +22,8 @@ struct Gpu {
     uint32_t queue_family = 0;
     VkQueue queue = VK_NULL_HANDLE;
     // How Brixel's dispatches bind their descriptors: PUSH when the device has VK_KHR_push_descriptor
-    // (enabled then), SETS otherwise (no extension needed; the frame loop recycles Brixel's sets).
+    // (enabled then), SETS otherwise or with BRIXEL_VK_DESCRIPTORS=sets in the environment (no extension
+    // needed; the frame loop recycles Brixel's sets).
     bxvk_descriptors descriptors = BXVK_DESCRIPTORS_PUSH;
     VkCommandPool command_pool = VK_NULL_HANDLE;
     VkFence fence = VK_NULL_HANDLE;
