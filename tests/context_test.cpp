@@ -41,6 +41,7 @@ TEST(ResultName, EveryCodeHasItsName) {
         {BX_ERROR_BACKEND, "BX_ERROR_BACKEND"},
         {BX_ERROR_UNSUPPORTED, "BX_ERROR_UNSUPPORTED"},
         {BX_ERROR_VERSION, "BX_ERROR_VERSION"},
+        {BX_ERROR_NOT_READY, "BX_ERROR_NOT_READY"},
     };
     for (const auto& entry : codes) {
         const char* name = bx_result_name(entry.code);

@@ -105,6 +105,13 @@ FaultBackend::FaultBackend(const bx_backend* inner) : inner_(inner)
             if (f->fail_now("get_buffer_size")) return BX_ERROR_BACKEND;
             return f->inner_->get_buffer_size(f->inner_->user, buffer, out_bytes);
         };
+    if (inner->map_buffer)
+        table_.map_buffer = [](void* u, bx_resource buffer, const void** out_data) {
+            FaultBackend* f = self(u);
+            alloc_faults::Suspend backend_allocations;
+            if (f->fail_now("map_buffer")) return BX_ERROR_BACKEND;
+            return f->inner_->map_buffer(f->inner_->user, buffer, out_data);
+        };
     if (inner->read_timestamps)
         table_.read_timestamps = [](void* u, uint32_t first, uint32_t count, uint64_t* out) {
             FaultBackend* f = self(u);

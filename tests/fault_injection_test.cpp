@@ -3,8 +3,9 @@
 // The scenario creates a context (two cascades, one of them also for dynamic instances), static and
 // dynamic instances (one at a time and two in one call), updates (the first, a gated one that resumes
 // possibly deferred work, one after a scroll and instances deleted), traces (one pass and wavefront),
-// reads the stats, the voxel map and the atlas, profiles an update, and destroys the context. It runs
-// once on the recording backend without a fault, logging the jobs each call records; then once for
+// reads the stats (synchronously and from the ring), the voxel map and the atlas, profiles an update,
+// and destroys the context. It runs once on the recording backend without a fault, logging the jobs each
+// call records; then once for
 // every failable backend call k, with call k failing (FaultBackend). In every run:
 //  - the call that meets the failure returns an error code and a message, and nothing else fails;
 //  - no C++ exception leaves the API;
@@ -98,6 +99,8 @@ public:
         wave.scratch = scratch_;
         call("bx_trace wavefront", [&] { return bx_trace(ctx, &wave); }, ctx);
         call("bx_read_stats after scroll", [&] { return bx_read_stats(ctx, &stats); }, ctx);
+        bx_delayed_stats delayed;
+        call("bx_get_stats", [&] { return bx_get_stats(ctx, 1, &delayed); }, ctx);
         std::vector<uint32_t> voxels(BX_CASCADE_VOXELS);
         call("bx_read_voxel_map", [&] { return bx_read_voxel_map(ctx, 0, voxels.data()); }, ctx);
         std::vector<uint8_t> atlas(bx_atlas_bytes(ctx));

@@ -1,7 +1,9 @@
 // gpu_budget_gate_test.cpp - budgets and the gate pass (in gpu_passes_test): a brick budget or an atlas too
 // small defers work, later updates finish it (also without any readback, the gate deciding on the GPU),
-// and a freed atlas lets a bake finish.
+// a freed atlas lets a bake finish, and the stats ring gives the stats of each update without a wait.
 #include <cstdint>
+#include <cstring>
+#include <string>
 #include <set>
 #include <vector>
 
@@ -25,6 +27,68 @@ using bxtest::TestScene;
 using bxtest::world_xyz;
 
 namespace {
+
+// The stats ring on the GPU: after each update of a two-cascade bake under a small brick budget (so work is
+// deferred and resumed), bx_get_stats gives, for the update just finished and the one before, exactly the
+// stats bx_read_stats gave right after it, and per-cascade counts that add up to them. Before its command
+// list has run, an update's slot is not ready.
+TEST_F(PassesOther, DelayedStatsAreTheSynchronousOnes) {
+    TestScene s = make_scene("boxes");
+    bxtest::TestContextDesc d = passes_context_desc();
+    d.cascade_count = 2;
+    d.max_bricks = 256;
+    bxtest::TestContext context(d);
+    context.add_instance(world_xyz(s), s.idx);
+    std::vector<bx_update_stats> sync;
+    const auto same = [](const bx_update_stats& a, const bx_update_stats& b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+    bool deferred = false;
+    for (uint32_t u = 1; u <= 8; ++u) {
+        SCOPED_TRACE("update " + std::to_string(u));
+        sync.push_back(context.update());
+        deferred = deferred || sync.back().references_deferred || sync.back().allocation_failures;
+        for (uint32_t latency = 0; latency < 2 && latency < u; ++latency) {
+            bx_delayed_stats got;
+            ASSERT_EQ(bx_get_stats(context.ctx(), latency, &got), BX_OK) << bx_context_last_error(context.ctx());
+            EXPECT_EQ(got.update, u - latency);
+            EXPECT_TRUE(same(got.total, sync[u - 1 - latency])) << "latency " << latency;
+            bx_cascade_stats sum{};
+            for (uint32_t c = 0; c < 2; ++c) {
+                EXPECT_EQ(got.cascades[c].updated, 1u);
+                sum.triangles += got.cascades[c].triangles;
+                sum.references += got.cascades[c].references;
+                sum.references_deferred += got.cascades[c].references_deferred;
+                sum.bricks_allocated += got.cascades[c].bricks_allocated;
+                sum.bricks_freed += got.cascades[c].bricks_freed;
+                sum.allocation_failures += got.cascades[c].allocation_failures;
+            }
+            EXPECT_EQ(sum.triangles, got.total.triangles);
+            EXPECT_EQ(sum.references, got.total.references);
+            EXPECT_EQ(sum.references_deferred, got.total.references_deferred);
+            EXPECT_EQ(sum.bricks_allocated, got.total.bricks_allocated);
+            EXPECT_EQ(sum.bricks_freed, got.total.bricks_freed);
+            EXPECT_EQ(sum.allocation_failures, got.total.allocation_failures);
+            if (latency == 0 && u == 1) {
+                EXPECT_GT(got.cascades[0].triangles, 0u);
+                EXPECT_GT(got.cascades[1].triangles, 0u);
+            }
+        }
+    }
+    EXPECT_TRUE(deferred) << "the budget deferred work";
+    bx_delayed_stats last;
+    ASSERT_EQ(bx_get_stats(context.ctx(), 0, &last), BX_OK);
+    EXPECT_EQ(last.cascades[0].pending + last.cascades[1].pending, 0u) << "the bake finished within 8 updates";
+
+    // Recorded, not yet submitted: its slot still holds the update of 4 before.
+    const bxc::GpuHost& host = bxtest::gpu()->host();
+    void* cmd = host.begin(host.user);
+    ASSERT_NE(cmd, nullptr);
+    ASSERT_EQ(bx_update(context.ctx(), cmd), BX_OK);
+    bx_delayed_stats early;
+    EXPECT_EQ(bx_get_stats(context.ctx(), 0, &early), BX_ERROR_NOT_READY);
+    ASSERT_EQ(host.submit_wait(host.user, cmd), BX_OK);
+    ASSERT_EQ(bx_get_stats(context.ctx(), 0, &early), BX_OK) << bx_context_last_error(context.ctx());
+    EXPECT_EQ(early.update, 9u);
+}
 
 // Budgets: a brick budget below the scene's brick count defers work; later updates (stats read in between,
 // see bx_update) finish the bake, with the same result per voxel as one update with an ample budget.

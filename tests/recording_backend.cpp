@@ -97,6 +97,9 @@ RecordingBackend::RecordingBackend(const bx_backend_caps& caps) : caps_(caps) {
     table_.get_buffer_size = [](void* user, bx_resource buffer, uint64_t* out_bytes) {
         return self(user)->get_buffer_size(buffer, out_bytes);
     };
+    table_.map_buffer = [](void* user, bx_resource buffer, const void** out_data) {
+        return self(user)->map_buffer(buffer, out_data);
+    };
     if (!caps_.timestamps) {
         table_.cmd_timestamp = nullptr;
         table_.read_timestamps = nullptr;
@@ -258,7 +261,8 @@ bx_result RecordingBackend::create_buffer(const bx_buffer_desc* desc, bx_resourc
     const std::string what = std::string("buffer '") + (desc->name ? desc->name : "") + "'";
     if (desc->size == 0 || desc->size % 4 != 0) violate(call, what + " size " + num(desc->size) + " not a positive multiple of 4");
     const uint32_t known = BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT | BX_BUFFER_USAGE_READBACK;
-    if (desc->usage == 0 || (desc->usage & ~known) != 0) violate(call, what + " usage " + hex(desc->usage) + " invalid");
+    if (desc->usage != BX_BUFFER_USAGE_HOST_READ && (desc->usage == 0 || (desc->usage & ~known) != 0))
+        violate(call, what + " usage " + hex(desc->usage) + " invalid (HOST_READ goes alone)");
     if (next_create_fails()) return BX_ERROR_OUT_OF_MEMORY;
     if (desc->size == 0) return BX_ERROR_INVALID_ARGUMENT;
     if (!next_buffer_virtual_ && desc->size > (uint64_t(1) << 36)) return BX_ERROR_OUT_OF_MEMORY;  // host memory guard
@@ -528,6 +532,7 @@ bx_result RecordingBackend::cmd_timestamp(void* command_list, uint32_t query) {
 
 bx_result RecordingBackend::read_buffer(bx_resource buffer, uint64_t offset, uint64_t size, void* dst) {
     const char* call = "read_buffer";
+    ++waits_;
     if (!dst) {
         violate(call, "dst is NULL");
         return BX_ERROR_NULL_POINTER;
@@ -549,6 +554,23 @@ bx_result RecordingBackend::read_buffer(bx_resource buffer, uint64_t offset, uin
     return BX_OK;
 }
 
+bx_result RecordingBackend::map_buffer(bx_resource buffer, const void** out_data) {
+    const char* call = "map_buffer";
+    if (!out_data) {
+        violate(call, "out_data is NULL");
+        return BX_ERROR_NULL_POINTER;
+    }
+    Resource* res = buffer_for(call, buffer, "buffer");
+    if (!res) return BX_ERROR_INVALID_ARGUMENT;
+    if (res->usage != BX_BUFFER_USAGE_HOST_READ) {
+        violate(call, "buffer '" + res->name + "' was not created with BX_BUFFER_USAGE_HOST_READ alone");
+        return BX_ERROR_INVALID_ARGUMENT;
+    }
+    *out_data = contents(*res);  // allocated now, never moved: jobs write into the same bytes
+    ++maps_;
+    return BX_OK;
+}
+
 bx_result RecordingBackend::get_buffer_size(bx_resource buffer, uint64_t* out_bytes) {
     const char* call = "get_buffer_size";
     if (!out_bytes) {
@@ -563,6 +585,7 @@ bx_result RecordingBackend::get_buffer_size(bx_resource buffer, uint64_t* out_by
 
 bx_result RecordingBackend::read_image(bx_resource image, void* dst) {
     const char* call = "read_image";
+    ++waits_;
     if (!dst) {
         violate(call, "dst is NULL");
         return BX_ERROR_NULL_POINTER;
@@ -578,6 +601,7 @@ bx_result RecordingBackend::read_image(bx_resource image, void* dst) {
 
 bx_result RecordingBackend::read_timestamps(uint32_t first, uint32_t count, uint64_t* out_ns) {
     const char* call = "read_timestamps";
+    ++waits_;
     if (!out_ns) {
         violate(call, "out_ns is NULL");
         return BX_ERROR_NULL_POINTER;

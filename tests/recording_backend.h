@@ -126,6 +126,10 @@ public:
     const Pipeline* pipeline(bx_pipeline handle) const;  // NULL when not live
     bx_pipeline pipeline_of(bx_pass pass) const;         // a live pipeline of that pass, or 0
 
+    // Calls that wait for the device (read_buffer, read_image, read_timestamps), and map_buffer calls, so far.
+    uint32_t waits() const { return waits_; }
+    uint32_t maps() const { return maps_; }
+
     // Recorded jobs, in recording order (all command lists).
     const std::vector<Job>& jobs() const { return jobs_; }
     void clear_jobs() { jobs_.clear(); }
@@ -175,6 +179,7 @@ private:
     bx_result read_image(bx_resource image, void* dst);
     bx_result read_timestamps(uint32_t first, uint32_t count, uint64_t* out_ns);
     bx_result get_buffer_size(bx_resource buffer, uint64_t* out_bytes);
+    bx_result map_buffer(bx_resource buffer, const void** out_data);
 
     bx_backend table_;
     bx_backend_caps caps_;
@@ -188,6 +193,8 @@ private:
     uint32_t create_calls_ = 0;
     uint32_t fail_create_at_ = 0;
     uint32_t job_calls_ = 0;
+    uint32_t waits_ = 0;
+    uint32_t maps_ = 0;
     uint32_t fail_job_at_ = 0;
     bool next_buffer_virtual_ = false;
     uint64_t live_bytes_limit_ = 0;

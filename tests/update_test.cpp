@@ -13,6 +13,7 @@
 
 #include "brixel/brixel.h"
 #include "core_test_support.h"
+#include "context_internal.h"  // BX_STATS_SLOT_WORDS
 #include "pass_constants.h"  // the passes' push constants, as the recorded jobs carry them
 #include "recording_backend.h"
 
@@ -515,4 +516,79 @@ TEST_F(CoreTest, InvalidationReachesAsFarAsABrickGathers) {
     const bx_invalidate_constants pc = invalidate->constants<bx_invalidate_constants>();
     EXPECT_LE(pc.voxel_min.x, 9u) << "voxel 9 gathers the box's triangles and must be rebuilt";
     EXPECT_GE(pc.voxel_min.x + pc.voxel_count.x, 11u);
+}
+
+// ---- Stats without a stall (bx_get_stats) ----------------------------------------------------------------
+
+// 100 updates, each with a change and each followed by bx_get_stats: no call waits for the device (the
+// backend counts read_buffer, read_image and read_timestamps) and each returns the update `latency` back.
+TEST_F(CoreTest, DelayedStatsNeverWait) {
+    desc.cascade_count = 2;
+    desc.cascades[1] = {2.0f, BX_CASCADE_STATIC};
+    create();
+    Mesh& cube = mesh();
+    EXPECT_EQ(backend.maps(), 1u) << "the stats ring is mapped once, at creation";
+    const uint32_t waits = backend.waits();
+    bx_instance_id id = add_instance(cube.instance());
+    for (uint32_t u = 1; u <= 100; ++u) {
+        if (u % 2) {
+            ASSERT_EQ(bx_instance_destroy(context, id), BX_OK);
+        } else {
+            id = add_instance(cube.instance(0.1f * float(u)));
+        }
+        update();
+        for (uint32_t latency = 0; latency < BX_STATS_RING_SLOTS; ++latency) {
+            bx_delayed_stats d;
+            ASSERT_EQ(bx_get_stats(context, latency, &d), BX_OK) << bx_context_last_error(context);
+            EXPECT_EQ(d.update, u > latency ? u - latency : 0u) << "update " << u << ", latency " << latency;
+            EXPECT_EQ(d.cascades[0].updated, d.update ? 1u : 0u);
+        }
+    }
+    EXPECT_EQ(backend.waits(), waits) << "an update or bx_get_stats waited for the device";
+    EXPECT_EQ(backend.maps(), 1u);
+
+    bx_delayed_stats d;
+    EXPECT_EQ(bx_get_stats(context, BX_STATS_RING_SLOTS, &d), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u);
+    EXPECT_EQ(bx_get_stats(context, 0, nullptr), BX_ERROR_NULL_POINTER);
+    EXPECT_EQ(bx_get_stats(nullptr, 0, &d), BX_ERROR_NULL_POINTER);
+}
+
+// Without map_buffer in the table there is no ring (and no memory for it): bx_get_stats is unsupported.
+TEST_F(CoreTest, DelayedStatsNeedMapBuffer) {
+    const uint64_t with_ring = bx_context_gpu_bytes(&desc);
+    bx_backend table = backend.table_copy();
+    table.map_buffer = nullptr;
+    desc.backend = &table;
+    EXPECT_EQ(bx_context_gpu_bytes(&desc), with_ring - BX_STATS_RING_SLOTS * BX_STATS_SLOT_WORDS * 4ull);
+    create();
+    update();
+    bx_delayed_stats d;
+    EXPECT_EQ(bx_get_stats(context, 0, &d), BX_ERROR_UNSUPPORTED);
+    EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u);
+    EXPECT_EQ(backend.maps(), 0u);
+}
+
+// The delayed stats make the decision the synchronous ones make: once the stats of an update show a cascade
+// with nothing left, and no later update built it directly, updates without changes dispatch nothing.
+TEST_F(CoreTest, DelayedStatsLetIdleUpdatesSkipTheGatedBuild) {
+    create();
+    Mesh& cube = mesh();
+    add_instance(cube.instance());
+    EXPECT_GT(update().size(), 0u);  // update 1: a direct build
+    EXPECT_GT(count_pass(update(), BX_PASS_GATE), 0u) << "update 2: gated, nothing known yet";
+    bx_delayed_stats d;
+    ASSERT_EQ(bx_get_stats(context, 1, &d), BX_OK);  // update 1: all built (the recording backend defers nothing)
+    EXPECT_EQ(d.update, 1u);
+    EXPECT_EQ(d.cascades[0].pending, 0u);
+    EXPECT_TRUE(update().empty()) << "update 3: nothing to resume";
+
+    add_instance(cube.instance(0.5f));
+    EXPECT_GT(count_pass(update(), BX_PASS_TRANSFORM), 0u);  // update 4: a direct build after the change
+    ASSERT_EQ(bx_get_stats(context, 1, &d), BX_OK);          // update 3's stats say nothing of update 4's build
+    EXPECT_EQ(d.update, 3u);
+    EXPECT_GT(count_pass(update(), BX_PASS_GATE), 0u) << "update 5: still gated";
+    ASSERT_EQ(bx_get_stats(context, 1, &d), BX_OK);  // update 4's
+    EXPECT_EQ(d.update, 4u);
+    EXPECT_TRUE(update().empty()) << "update 6: nothing to resume";
 }

@@ -518,6 +518,84 @@ TEST_F(VulkanBackend, ImportedBufferIsNotDestroyed) {
     for (uint32_t i = 0; i < 64; ++i) ASSERT_EQ(got[i], i + 5);
 }
 
+// The table's import_buffer does what bxvk_import_buffer does, from a bx_buffer_import_desc, and refuses
+// what it cannot import.
+TEST_F(VulkanBackend, TableImportsACallerBuffer) {
+    ASSERT_NE(table_->import_buffer, nullptr);
+    bx_resource owned = buffer(64 * 4);
+    VkBuffer vk_buffer = bxvk_buffer(backend_, owned);
+    bx_buffer_import_desc desc = {reinterpret_cast<uint64_t>(vk_buffer), 64 * 4, BX_BUFFER_USAGE_STORAGE, "caller's"};
+    bx_resource imported = 0;
+    ASSERT_EQ(table_->import_buffer(table_->user, &desc, &imported), BX_OK);
+    EXPECT_EQ(bxvk_buffer(backend_, imported), vk_buffer);
+    uint64_t size = 0;
+    ASSERT_EQ(table_->get_buffer_size(table_->user, imported, &size), BX_OK);
+    EXPECT_EQ(size, 64u * 4u);
+    bx_resource none = 0;
+    bx_buffer_import_desc bad = desc;
+    bad.native = 0;
+    EXPECT_EQ(table_->import_buffer(table_->user, &bad, &none), BX_ERROR_INVALID_ARGUMENT);
+    bad = desc;
+    bad.size = 0;
+    EXPECT_EQ(table_->import_buffer(table_->user, &bad, &none), BX_ERROR_INVALID_ARGUMENT);
+    bad = desc;
+    bad.usage = BX_BUFFER_USAGE_HOST_READ;
+    EXPECT_EQ(table_->import_buffer(table_->user, &bad, &none), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(table_->import_buffer(table_->user, nullptr, &none), BX_ERROR_NULL_POINTER);
+    EXPECT_EQ(none, 0u);
+
+    bx_pipeline p = fill_index_pipeline();
+    FillIndexConstants pc = {7, 64};
+    bx_dispatch_desc d = fill_index_dispatch(p, imported, &pc, 1);
+    VkCommandBuffer cb = bxvk_headless_begin(headless_);
+    ASSERT_NE(cb, VK_NULL_HANDLE);
+    ASSERT_EQ(table_->cmd_dispatch(table_->user, cb, &d), BX_OK);
+    submit(cb);
+    table_->destroy_resource(table_->user, imported);  // forgets the handle only
+    std::vector<uint32_t> got = read_u32(owned, 0, 64);
+    for (uint32_t i = 0; i < 64; ++i) ASSERT_EQ(got[i], i + 7);
+}
+
+// A HOST_READ buffer is mapped for its whole life; what copy, fill and update jobs write into it is there,
+// without read_buffer, once the command buffer has finished. It cannot be bound to a dispatch.
+TEST_F(VulkanBackend, HostReadBufferIsSeenThroughItsMapping) {
+    ASSERT_NE(table_->map_buffer, nullptr);
+    bx_buffer_desc desc = {64, BX_BUFFER_USAGE_HOST_READ, "host read"};
+    bx_resource ring = 0;
+    ASSERT_EQ(table_->create_buffer(table_->user, &desc, &ring), BX_OK);
+    const void* mapped = nullptr;
+    ASSERT_EQ(table_->map_buffer(table_->user, ring, &mapped), BX_OK);
+    ASSERT_NE(mapped, nullptr);
+    bx_resource source = buffer(16);
+    const void* not_mapped = nullptr;
+    EXPECT_EQ(table_->map_buffer(table_->user, source, &not_mapped), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(not_mapped, nullptr);
+    bx_buffer_desc mixed = {64, BX_BUFFER_USAGE_HOST_READ | BX_BUFFER_USAGE_STORAGE, "mixed"};
+    bx_resource rejected = 0;
+    EXPECT_EQ(table_->create_buffer(table_->user, &mixed, &rejected), BX_ERROR_INVALID_ARGUMENT);
+
+    const uint32_t words[4] = {11, 22, 33, 44};
+    VkCommandBuffer cb = bxvk_headless_begin(headless_);
+    ASSERT_NE(cb, VK_NULL_HANDLE);
+    ASSERT_EQ(table_->cmd_update_buffer(table_->user, cb, source, 0, 16, words), BX_OK);
+    ASSERT_EQ(table_->cmd_copy_buffer(table_->user, cb, source, 0, ring, 16, 16), BX_OK);
+    ASSERT_EQ(table_->cmd_fill_buffer(table_->user, cb, ring, 0, 16, 0x5A5A5A5Au), BX_OK);
+    ASSERT_EQ(table_->cmd_update_buffer(table_->user, cb, ring, 32, 16, words), BX_OK);
+    bx_pipeline p = fill_index_pipeline();
+    FillIndexConstants pc = {0, 4};
+    bx_dispatch_desc d = fill_index_dispatch(p, ring, &pc, 1);
+    EXPECT_EQ(table_->cmd_dispatch(table_->user, cb, &d), BX_ERROR_INVALID_ARGUMENT) << "bound a HOST_READ buffer";
+    submit(cb);
+    uint32_t got[12];
+    std::memcpy(got, mapped, sizeof got);
+    for (int i = 0; i < 4; ++i) {
+        EXPECT_EQ(got[i], 0x5A5A5A5Au) << i;
+        EXPECT_EQ(got[4 + i], words[i]) << i;
+        EXPECT_EQ(got[8 + i], words[i]) << i;
+    }
+    table_->destroy_resource(table_->user, ring);
+}
+
 // BXVK_DESCRIPTORS_SETS: the fixture's device is remade in SETS mode whatever BRIXEL_VK_DESCRIPTORS says.
 class DescriptorSets : public VulkanBackend {
 protected:

@@ -239,6 +239,8 @@ bx_result bxvk_create(const bxvk_desc* desc, bxvk_backend** out) {
     t.read_image = read_image;
     t.read_timestamps = b->query_pool ? read_timestamps : nullptr;
     t.get_buffer_size = get_buffer_size;
+    t.import_buffer = import_buffer;
+    t.map_buffer = map_buffer;
     *out = b;
     return BX_OK;
 }

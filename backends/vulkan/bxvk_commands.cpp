@@ -1,6 +1,7 @@
 // bxvk_commands.cpp - what the Vulkan backend records (bxvk_internal.h): the barriers (the job barrier
 // before every job, those of the synchronous copies, image layout transitions) and the table's cmd_*
-// entries: dispatch, copy, fill, update and timestamp.
+// entries: dispatch, copy, fill, update and timestamp. A transfer into a host-read buffer is followed by
+// a barrier to the host, so the host sees it through map_buffer once the command buffer has finished.
 #include "bxvk_internal.h"
 
 namespace bxvk_detail {
@@ -80,7 +81,7 @@ bx_result cmd_dispatch(void* user, void* command_list, const bx_dispatch_desc* d
         w.descriptorCount = 1;
         if (p->bindings[i] == BX_BINDING_STORAGE_BUFFER) {
             const Resource* r = find_buffer(b, binding.resource);
-            if (!r || binding.offset % limits.minStorageBufferOffsetAlignment != 0 || binding.offset >= r->size ||
+            if (!r || r->mapped || binding.offset % limits.minStorageBufferOffsetAlignment != 0 || binding.offset >= r->size ||
                 !range_ok(binding.offset, binding.size, r->size)) {
                 return BX_ERROR_INVALID_ARGUMENT;
             }
@@ -161,6 +162,7 @@ bx_result cmd_copy_buffer(void* user, void* command_list, bx_resource src, uint6
     record_job_barrier(cb);
     VkBufferCopy region = {src_offset, dst_offset, size};
     vkCmdCopyBuffer(cb, s->buffer, d->buffer, 1, &region);
+    if (d->mapped) record_transfer_to_host(cb);
     return BX_OK;
 }
 
@@ -174,6 +176,7 @@ bx_result cmd_fill_buffer(void* user, void* command_list, bx_resource dst, uint6
     VkCommandBuffer cb = static_cast<VkCommandBuffer>(command_list);
     record_job_barrier(cb);
     vkCmdFillBuffer(cb, d->buffer, offset, size, value);
+    if (d->mapped) record_transfer_to_host(cb);
     return BX_OK;
 }
 
@@ -192,6 +195,7 @@ bx_result cmd_update_buffer(void* user, void* command_list, bx_resource dst, uin
         vkCmdUpdateBuffer(cb, d->buffer, offset + done, chunk, bytes + done);
         done += chunk;
     }
+    if (d->mapped) record_transfer_to_host(cb);
     return BX_OK;
 }
 

@@ -48,6 +48,7 @@ struct Resource {
     VkImage image = VK_NULL_HANDLE;
     VkImageView view = VK_NULL_HANDLE;
     VkDeviceMemory memory = VK_NULL_HANDLE;
+    void* mapped = nullptr;        // BX_BUFFER_USAGE_HOST_READ buffers: mapped for their whole life
     std::string name;
 };
 
@@ -184,6 +185,8 @@ bx_result submit_immediate(bxvk_backend* b);
 void destroy_staging(bxvk_backend* b);
 bx_result read_buffer(void* user, bx_resource buffer, uint64_t offset, uint64_t size, void* dst);
 bx_result get_buffer_size(void* user, bx_resource buffer, uint64_t* out_bytes);
+bx_result import_buffer(void* user, const bx_buffer_import_desc* desc, bx_resource* out_buffer);
+bx_result map_buffer(void* user, bx_resource buffer, const void** out_data);
 bx_result read_image(void* user, bx_resource image, void* dst);
 bx_result read_timestamps(void* user, uint32_t first, uint32_t count, uint64_t* out_ns);
 

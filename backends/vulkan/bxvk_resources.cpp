@@ -1,6 +1,6 @@
 // bxvk_resources.cpp - the Vulkan backend's resources (bxvk_internal.h): resource slots and their
-// handles, device memory, the table's create_buffer / create_image / destroy_resource / get_buffer_size,
-// and the public bxvk_import_buffer, bxvk_buffer and bxvk_image_view.
+// handles, device memory, the table's create_buffer / create_image / destroy_resource / get_buffer_size /
+// import_buffer / map_buffer, and the public bxvk_import_buffer, bxvk_buffer and bxvk_image_view.
 #include <cstdio>
 #include <new>
 
@@ -50,6 +50,7 @@ void release_resource(bxvk_backend* b, uint32_t index) {
     if (r.view) vkDestroyImageView(device, r.view, nullptr);
     if (r.image) vkDestroyImage(device, r.image, nullptr);
     if (r.buffer && !r.imported) vkDestroyBuffer(device, r.buffer, nullptr);
+    if (r.mapped) vkUnmapMemory(device, r.memory);
     if (r.memory) vkFreeMemory(device, r.memory, nullptr);
     uint32_t generation = r.generation + 1u;
     r = Resource();
@@ -91,7 +92,9 @@ bx_result create_buffer(void* user, const bx_buffer_desc* desc, bx_resource* out
     bxvk_backend* b = static_cast<bxvk_backend*>(user);
     if (!b || !desc || !out_buffer) return BX_ERROR_NULL_POINTER;
     const uint32_t known_usage = BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT | BX_BUFFER_USAGE_READBACK;
-    if (desc->size == 0 || desc->size % 4 != 0 || (desc->usage & ~known_usage) != 0) return BX_ERROR_INVALID_ARGUMENT;
+    const bool host_read = desc->usage == BX_BUFFER_USAGE_HOST_READ;
+    if (desc->size == 0 || desc->size % 4 != 0 || (!host_read && (desc->usage & ~known_usage) != 0))
+        return BX_ERROR_INVALID_ARGUMENT;
     if (desc->size > b->max_memory_allocation_size) return BX_ERROR_OUT_OF_MEMORY;
 
     uint32_t index;
@@ -101,16 +104,24 @@ bx_result create_buffer(void* user, const bx_buffer_desc* desc, bx_resource* out
 
     VkBufferCreateInfo info = {VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
     info.size = desc->size;
-    info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+    info.usage = VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+    if (!host_read) info.usage |= VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
     if (desc->usage & BX_BUFFER_USAGE_INDIRECT) info.usage |= VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT;
     info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
     VkResult vr = vkCreateBuffer(device, &info, nullptr, &r.buffer);
     if (vr == VK_SUCCESS) {
         VkMemoryRequirements req;
         vkGetBufferMemoryRequirements(device, r.buffer, &req);
-        vr = allocate_memory(b, req, 0, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, &r.memory, nullptr);
+        // Host-read buffers: coherent host memory (cached when there is such), so the host reads what a
+        // finished command list copied there without a flush or an invalidate.
+        if (host_read)
+            vr = allocate_memory(b, req, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                                 VK_MEMORY_PROPERTY_HOST_CACHED_BIT, &r.memory, nullptr);
+        else
+            vr = allocate_memory(b, req, 0, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, &r.memory, nullptr);
     }
     if (vr == VK_SUCCESS) vr = vkBindBufferMemory(device, r.buffer, r.memory, 0);
+    if (vr == VK_SUCCESS && host_read) vr = vkMapMemory(device, r.memory, 0, VK_WHOLE_SIZE, 0, &r.mapped);
     if (vr != VK_SUCCESS) {
         release_resource(b, index);
         return result_from_vk(vr);
@@ -230,21 +241,46 @@ bx_result get_buffer_size(void* user, bx_resource buffer, uint64_t* out_bytes) {
     return BX_OK;
 }
 
+bx_result import_buffer(void* user, const bx_buffer_import_desc* desc, bx_resource* out_buffer) {
+    bxvk_backend* b = static_cast<bxvk_backend*>(user);
+    if (!b || !desc || !out_buffer) return BX_ERROR_NULL_POINTER;
+    if (desc->native == 0 || desc->size == 0 ||
+        (desc->usage & ~(uint32_t)(BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT)) != 0)
+        return BX_ERROR_INVALID_ARGUMENT;
+    uint32_t index;
+    if (!acquire_resource_slot(b, &index)) return BX_ERROR_OUT_OF_MEMORY;
+    Resource& r = b->resources[index];
+    r.kind = ResourceKind::buffer;
+    r.imported = true;
+    r.buffer = reinterpret_cast<VkBuffer>(desc->native);
+    r.size = desc->size;
+    r.usage = desc->usage;
+    try {
+        if (desc->name) r.name = desc->name;
+    } catch (const std::bad_alloc&) {
+    }
+    *out_buffer = make_handle(index, r.generation);
+    return BX_OK;
+}
+
+bx_result map_buffer(void* user, bx_resource buffer, const void** out_data) {
+    bxvk_backend* b = static_cast<bxvk_backend*>(user);
+    if (!b || !out_data) return BX_ERROR_NULL_POINTER;
+    const Resource* r = find_buffer(b, buffer);
+    if (!r || !r->mapped) return BX_ERROR_INVALID_ARGUMENT;
+    *out_data = r->mapped;
+    return BX_OK;
+}
+
 }  // namespace bxvk_detail
 
 using namespace bxvk_detail;
 
 bx_resource bxvk_import_buffer(bxvk_backend* backend, VkBuffer buffer, VkDeviceSize size) {
-    if (!backend || buffer == VK_NULL_HANDLE || size == 0) return 0;
-    uint32_t index;
-    if (!acquire_resource_slot(backend, &index)) return 0;
-    Resource& r = backend->resources[index];
-    r.kind = ResourceKind::buffer;
-    r.imported = true;
-    r.buffer = buffer;
-    r.size = size;
-    r.usage = BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT | BX_BUFFER_USAGE_READBACK;  // not checkable
-    return make_handle(index, r.generation);
+    bx_buffer_import_desc desc = {reinterpret_cast<uint64_t>(buffer), size,
+                                  BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT, nullptr};
+    bx_resource handle = 0;
+    return import_buffer(backend, &desc, &handle) == BX_OK ? handle : 0;
 }
 
 VkBuffer bxvk_buffer(bxvk_backend* backend, bx_resource buffer) {

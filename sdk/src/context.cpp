@@ -58,6 +58,7 @@ void compute_sizes(const bx_context_desc& d, uint32_t max_dim, Sizes& s, bool& a
     b[BX_BUFFER_box_scratch] = (uint64_t)d.max_bricks_per_update * BX_BRICK_BOX_UINTS * 4ull;  // surface boxes
     b[BX_BUFFER_voxel_map] = (uint64_t)d.cascade_count * BX_CASCADE_VOXELS * 4ull;
     b[BX_BUFFER_free_list] = (uint64_t)d.atlas_brick_capacity * 4ull;
+    b[BX_BUFFER_stats_ring] = d.backend && d.backend->map_buffer ? BX_STATS_RING_SLOTS * BX_STATS_SLOT_WORDS * 4ull : 0;
     b[BX_BUFFER_brick_aabbs] = (uint64_t)d.atlas_brick_capacity * 8ull;
     b[BX_BUFFER_tree] = (uint64_t)d.cascade_count * BX_TREE_NODES * 8ull;
     b[BX_BUFFER_cascade_infos] = (uint64_t)d.cascade_count * sizeof(bx_cascade_info);
@@ -310,7 +311,11 @@ bx_result create_context(bx_context* ctx, const bx_context_desc* desc, bx_contex
     bx_buffer_slot* slots[BX_CONTEXT_BUFFER_COUNT];
     bx_context_buffers(ctx, slots);
     for (uint32_t i = 0; i < BX_CONTEXT_BUFFER_COUNT && r == BX_OK; ++i)
-        r = create_buffer(ctx, *slots[i], s.buffer[i], kBuffers[i].usage, kBuffers[i].name);
+        if (s.buffer[i]) r = create_buffer(ctx, *slots[i], s.buffer[i], kBuffers[i].usage, kBuffers[i].name);
+    if (r == BX_OK && ctx->stats_ring.handle) {
+        r = ctx->backend.map_buffer(ctx->backend.user, ctx->stats_ring.handle, &ctx->stats_host);
+        if (r != BX_OK) r = bx_fail(ctx, r, "backend could not map the stats ring");
+    }
     if (r == BX_OK) {
         bx_image_desc id{s.atlas_bricks[0] * BX_ATLAS_BRICK_WIDTH, s.atlas_bricks[1] * BX_ATLAS_BRICK_HEIGHT,
                          s.atlas_bricks[2], "brixel.atlas"};

@@ -38,7 +38,8 @@ struct bx_cascade_state {
     // cascade's last update: their voxels are invalidated by its next update. Past
     // max(64, 2 x live instances) boxes the cascade is cleared instead.
     std::vector<bx_invalidation> invalidations;
-    bool maybe_pending = false;  // its last build may have left work (cleared by bx_read_stats)
+    bool maybe_pending = false;  // its last build may have left work (cleared by bx_read_stats / bx_get_stats)
+    uint64_t last_direct_build = 0;  // number of the last update that built it directly (not gated)
 };
 
 // Set origin, voxel_offset and grid_min of a cascade for a centre (world).
@@ -76,7 +77,22 @@ int64_t bx_anchor_for(double center, double voxel_size);
     X(brick_aabbs, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK, ATLAS)               \
     X(tree, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK, FIELD)                      \
     X(cascade_infos, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK, FIELD)             \
-    X(gate_args, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT, BUILD)
+    X(gate_args, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT, BUILD)                 \
+    X(stats_ring, BX_BUFFER_USAGE_HOST_READ, OTHER)
+
+// The stats ring (bx_get_stats), one slot per update in turn (update u in slot u % BX_STATS_RING_SLOTS):
+// BX_STATS_SNAPSHOTS copies of the counters, then the number of the update that wrote it (low 32 bits).
+// Snapshot 0 is taken at the end of the update, 1 + 2c after cascade c's invalidations, 2 + 2c after
+// its build. Only made when the backend has map_buffer (0 bytes otherwise).
+#define BX_STATS_SNAPSHOTS (1u + 2u * BX_MAX_CASCADES)
+#define BX_STATS_SLOT_WORDS (BX_STATS_SNAPSHOTS * BX_COUNTER_COUNT + 4u)
+
+// What the host knows of a ring slot: which update recorded it and which snapshots that update took.
+struct bx_stats_slot_info {
+    uint64_t update = 0;     // 0: none yet
+    uint32_t mask = 0;       // the cascades the update included
+    uint32_t snapshots = 0;  // bit s: snapshot s was taken
+};
 
 // What a context buffer holds (BX_CONTEXT_BUFFERS' third column), in bx_gpu_memory's terms. ATLAS: sized
 // by the atlas capacity, one entry per brick slot; the entries of the bricks in use are field.
@@ -119,6 +135,10 @@ struct bx_context {
         uint32_t first_query = 0, query_count = 0, used = 0, untimed = 0;
         std::vector<int32_t> slot_pass;  // per used slot: the pass whose dispatch it ends, -1: a recording's start
     } profile;
+
+    const void* stats_host = nullptr;  // the stats ring, mapped (NULL without map_buffer)
+    uint64_t updates = 0;              // updates recorded: the number of the last one
+    bx_stats_slot_info stats_slots[BX_STATS_RING_SLOTS];
 
     bool gpu_initialised = false;  // free list and voxel maps written by an update
     uint32_t last_mask = 0;        // cascades the last update included

@@ -20,6 +20,7 @@ extern "C" const char* bx_result_name(bx_result result)
     case BX_ERROR_BACKEND: return "BX_ERROR_BACKEND";
     case BX_ERROR_UNSUPPORTED: return "BX_ERROR_UNSUPPORTED";
     case BX_ERROR_VERSION: return "BX_ERROR_VERSION";
+    case BX_ERROR_NOT_READY: return "BX_ERROR_NOT_READY";
     }
     return "BX_ERROR_(unknown)";
 }

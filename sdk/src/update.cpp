@@ -117,6 +117,14 @@ public:
         bx_result r = ctx_->backend.cmd_fill_buffer(ctx_->backend.user, cmd_, b.handle, offset, size, value);
         return r == BX_OK ? r : bx_fail(ctx_, r, "backend failed to record a fill job");
     }
+    bx_result copy(const bx_buffer_slot& src, uint64_t src_offset, const bx_buffer_slot& dst, uint64_t dst_offset,
+                   uint64_t size)
+    {
+        if (mode_ == kDry) return BX_OK;
+        bx_result r = ctx_->backend.cmd_copy_buffer(ctx_->backend.user, cmd_, src.handle, src_offset, dst.handle,
+                                                    dst_offset, size);
+        return r == BX_OK ? r : bx_fail(ctx_, r, "backend failed to record a copy job");
+    }
     bx_result update(const bx_buffer_slot& b, uint64_t offset, uint64_t size, const void* data)
     {
         if (mode_ == kDry) return BX_OK;
@@ -408,8 +416,21 @@ struct UpdatePlan {
     bool invalidate[BX_MAX_CASCADES] = {};            // invalidate the slabs and the instance boxes
     bool build[BX_MAX_CASCADES] = {};
     bool gated = false;                               // the builds are indirect, gated on the GPU
+    uint64_t number = 0;                              // the update's number (bx_delayed_stats.update)
+    uint32_t snapshots = 0;                           // bit s: stats snapshot s is taken (BX_STATS_SNAPSHOTS)
     bool included(uint32_t c) const { return ((mask >> c) & 1u) != 0; }
 };
+
+// Bytes from the start of the stats ring to update `number`'s slot.
+uint64_t stats_slot_offset(uint64_t number) { return (number % BX_STATS_RING_SLOTS) * BX_STATS_SLOT_WORDS * 4ull; }
+
+// Copy the counters into snapshot `s` of the update's stats ring slot, if the plan takes it.
+bx_result record_snapshot(bx_context* ctx, Recorder& rec, const UpdatePlan& plan, uint32_t s)
+{
+    if (!ctx->stats_ring.handle || !((plan.snapshots >> s) & 1u)) return BX_OK;
+    return rec.copy(ctx->counters, 0, ctx->stats_ring, stats_slot_offset(plan.number) + s * BX_COUNTER_COUNT * 4ull,
+                    BX_COUNTER_COUNT * 4ull);
+}
 
 bx_result plan_update(bx_context* ctx, uint32_t cascade_mask, UpdatePlan& plan)
 {
@@ -452,6 +473,12 @@ bx_result plan_update(bx_context* ctx, uint32_t cascade_mask, UpdatePlan& plan)
     // A build with nothing invalidated only resumes work a previous build may have left: it is gated on
     // the GPU (no readback). When some cascade needs a direct build, every build of the update is direct.
     plan.gated = !any_direct && any_pending;
+    plan.number = ctx->updates + 1;
+    plan.snapshots = 1u;  // the whole update's
+    for (uint32_t c = 0; c < count; ++c) {
+        if (plan.clear[c] || plan.invalidate[c]) plan.snapshots |= 1u << (1 + 2 * c);
+        if (plan.build[c]) plan.snapshots |= 1u << (2 + 2 * c);
+    }
     // Room for what commit_update stores (the boxes of the dynamic instances it consumes), so the commit
     // cannot fail.
     size_t dynamic = 0;
@@ -481,18 +508,27 @@ bx_result record_plan(bx_context* ctx, Recorder& rec, const UpdatePlan& plan)
     for (uint32_t c = 0; c < count; ++c) {
         const bx_cascade_state& cs = plan.cascades[c];
         if (plan.clear[c]) BX_TRY(record_invalidate_range(ctx, rec, c, cs, all_lo, all_hi));
-        if (!plan.invalidate[c]) continue;
-        for (size_t i = 0; i < plan.slabs[c].size(); i += 6)
-            BX_TRY(record_invalidate_range(ctx, rec, c, cs, &plan.slabs[c][i], &plan.slabs[c][i + 3]));
-        for (const bx_invalidation& inv : cs.invalidations) BX_TRY(record_invalidate(ctx, rec, c, cs, inv));
+        if (plan.invalidate[c]) {
+            for (size_t i = 0; i < plan.slabs[c].size(); i += 6)
+                BX_TRY(record_invalidate_range(ctx, rec, c, cs, &plan.slabs[c][i], &plan.slabs[c][i + 3]));
+            for (const bx_invalidation& inv : cs.invalidations) BX_TRY(record_invalidate(ctx, rec, c, cs, inv));
+        }
+        BX_TRY(record_snapshot(ctx, rec, plan, 1 + 2 * c));
     }
     for (uint32_t c = 0; c < count; ++c) {
         const bx_cascade_state& cs = plan.cascades[c];
         if (plan.build[c]) BX_TRY(record_cascade(ctx, rec, c, cs, plan.culled[c], (uint32_t)plan.triangles[c]));
         // A cascade the first update leaves out still needs a tree: all unbuilt, so tracing falls back.
         else if (plan.first) BX_TRY(record_tree(ctx, rec, c, cs));
+        BX_TRY(record_snapshot(ctx, rec, plan, 2 + 2 * c));
     }
-    return record_cascade_infos(ctx, rec, plan.cascades);
+    BX_TRY(record_cascade_infos(ctx, rec, plan.cascades));
+    BX_TRY(record_snapshot(ctx, rec, plan, 0));
+    if (!ctx->stats_ring.handle) return BX_OK;
+    // Last, the update's number: the slot holds this update's stats once the host sees it.
+    const uint32_t number = (uint32_t)plan.number;
+    return rec.update(ctx->stats_ring, stats_slot_offset(plan.number) + BX_STATS_SNAPSHOTS * BX_COUNTER_COUNT * 4ull, 4,
+                      &number);
 }
 
 bx_result record_update(bx_context* ctx, void* command_list, const UpdatePlan& plan)
@@ -541,8 +577,11 @@ void commit_update(bx_context* ctx, UpdatePlan& plan)
         cs = std::move(plan.cascades[c]);
         cs.invalidations.clear();
         cs.maybe_pending = plan.build[c];
+        if (plan.build[c] && !plan.gated) cs.last_direct_build = plan.number;
     }
     ctx->gpu_initialised = true;
+    ctx->updates = plan.number;
+    ctx->stats_slots[plan.number % BX_STATS_RING_SLOTS] = {plan.number, plan.mask, plan.snapshots};
     // Dynamic instances last one update: the next update of each cascade that baked one rebuilds the
     // voxels it touched without it.
     for (auto it = ctx->instances.begin(); it != ctx->instances.end();) {
@@ -595,6 +634,32 @@ extern "C" bx_result bx_update_cascades(bx_context* ctx, void* command_list, uin
 }
 
 namespace {
+// The update-wide stats of a copy of the counters.
+bx_update_stats stats_of(const bx_context* ctx, const uint32_t c[BX_COUNTER_COUNT])
+{
+    bx_update_stats s;
+    s.triangles = c[BX_COUNTER_TRIANGLES];
+    s.references = c[BX_COUNTER_REFERENCES];
+    s.references_deferred = c[BX_COUNTER_REFS_DEFERRED];
+    s.bricks_allocated = c[BX_COUNTER_BRICKS_ALLOCATED];
+    s.bricks_freed = c[BX_COUNTER_BRICKS_FREED];
+    s.bricks_invalidated = c[BX_COUNTER_BRICKS_INVALIDATED];
+    s.allocation_failures = c[BX_COUNTER_ALLOC_FAILED];
+    s.bad_triangles = c[BX_COUNTER_BAD_TRIANGLES];
+    int32_t free_count = (int32_t)c[BX_COUNTER_FREE_COUNT];
+    s.bricks_in_use = ctx->desc.atlas_brick_capacity - (uint32_t)(free_count < 0 ? 0 : free_count);
+    return s;
+}
+
+// The counters of a finished update `number`: a cascade whose work was all built by then, and that no
+// later update built directly (which may have left new work), has nothing for a gated build to resume.
+void note_finished_update(bx_context* ctx, uint64_t number, const uint32_t c[BX_COUNTER_COUNT])
+{
+    for (uint32_t k = 0; k < ctx->desc.cascade_count; ++k)
+        if (c[BX_COUNTER_CASCADE_PENDING + k] == 0 && ctx->cascades[k].last_direct_build <= number)
+            ctx->cascades[k].maybe_pending = false;
+}
+
 bx_result bx_read_stats_body(bx_context* ctx, bx_update_stats* out)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
@@ -605,26 +670,73 @@ bx_result bx_read_stats_body(bx_context* ctx, bx_update_stats* out)
         uint32_t c[BX_COUNTER_COUNT];
         bx_result r = ctx->backend.read_buffer(ctx->backend.user, ctx->counters.handle, 0, sizeof c, c);
         if (r != BX_OK) return bx_fail(ctx, r, "backend could not read the counters");
-        s.triangles = c[BX_COUNTER_TRIANGLES];
-        s.references = c[BX_COUNTER_REFERENCES];
-        s.references_deferred = c[BX_COUNTER_REFS_DEFERRED];
-        s.bricks_allocated = c[BX_COUNTER_BRICKS_ALLOCATED];
-        s.bricks_freed = c[BX_COUNTER_BRICKS_FREED];
-        s.bricks_invalidated = c[BX_COUNTER_BRICKS_INVALIDATED];
-        s.allocation_failures = c[BX_COUNTER_ALLOC_FAILED];
-        s.bad_triangles = c[BX_COUNTER_BAD_TRIANGLES];
-        int32_t free_count = (int32_t)c[BX_COUNTER_FREE_COUNT];
-        s.bricks_in_use = ctx->desc.atlas_brick_capacity - (uint32_t)(free_count < 0 ? 0 : free_count);
-        // The stats are those of the last update: if it left nothing unbuilt, later updates can skip the
-        // voxelizer until instances change.
-        if (s.references_deferred == 0 && s.allocation_failures == 0)
-            for (uint32_t k = 0; k < ctx->desc.cascade_count; ++k)
-                if ((ctx->last_mask >> k) & 1u) ctx->cascades[k].maybe_pending = false;
+        s = stats_of(ctx, c);
+        note_finished_update(ctx, ctx->updates, c);
     }
     *out = s;
     return bx_ok(ctx);
 }
+
+// The per-cascade counts between two snapshots of the counters, added to *out.
+void add_cascade_counts(const uint32_t from[BX_COUNTER_COUNT], const uint32_t to[BX_COUNTER_COUNT], bx_cascade_stats* out)
+{
+    out->triangles += to[BX_COUNTER_TRIANGLES] - from[BX_COUNTER_TRIANGLES];
+    out->references += to[BX_COUNTER_REFERENCES] - from[BX_COUNTER_REFERENCES];
+    out->references_deferred += to[BX_COUNTER_REFS_DEFERRED] - from[BX_COUNTER_REFS_DEFERRED];
+    out->bricks_allocated += to[BX_COUNTER_BRICKS_ALLOCATED] - from[BX_COUNTER_BRICKS_ALLOCATED];
+    out->bricks_freed += to[BX_COUNTER_BRICKS_FREED] - from[BX_COUNTER_BRICKS_FREED];
+    out->bricks_invalidated += to[BX_COUNTER_BRICKS_INVALIDATED] - from[BX_COUNTER_BRICKS_INVALIDATED];
+    out->allocation_failures += to[BX_COUNTER_ALLOC_FAILED] - from[BX_COUNTER_ALLOC_FAILED];
+    out->bad_triangles += to[BX_COUNTER_BAD_TRIANGLES] - from[BX_COUNTER_BAD_TRIANGLES];
+}
+
+bx_result bx_get_stats_body(bx_context* ctx, uint32_t latency, bx_delayed_stats* out)
+{
+    if (!ctx) return BX_ERROR_NULL_POINTER;
+    if (!out) return bx_fail(ctx, BX_ERROR_NULL_POINTER, "out is NULL");
+    if (latency >= BX_STATS_RING_SLOTS)
+        return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "latency %u: must be below BX_STATS_RING_SLOTS (%u)", latency,
+                       BX_STATS_RING_SLOTS);
+    if (!ctx->stats_host) return bx_fail(ctx, BX_ERROR_UNSUPPORTED, "the backend has no map_buffer: use bx_read_stats");
+    bx_delayed_stats d;
+    memset(&d, 0, sizeof d);
+    if (ctx->updates > latency) {
+        const uint64_t number = ctx->updates - latency;
+        const bx_stats_slot_info& info = ctx->stats_slots[number % BX_STATS_RING_SLOTS];
+        uint32_t words[BX_STATS_SLOT_WORDS];
+        memcpy(words, static_cast<const uint8_t*>(ctx->stats_host) + stats_slot_offset(number), sizeof words);
+        if (info.update != number || words[BX_STATS_SNAPSHOTS * BX_COUNTER_COUNT] != (uint32_t)number)
+            return bx_fail(ctx, BX_ERROR_NOT_READY,
+                           "the stats of update %llu are not on the host yet: its command list has not finished",
+                           (unsigned long long)number);
+        const uint32_t* snapshot = words;  // snapshot s at words + s * BX_COUNTER_COUNT
+        d.update = number;
+        d.total = stats_of(ctx, snapshot);
+        // Walk the snapshots in the order they were taken; what changed between two is the cascade's.
+        uint32_t zero[BX_COUNTER_COUNT] = {};
+        const uint32_t* previous = zero;  // the counters at the update's start: reset
+        for (uint32_t phase = 1; phase <= 2; ++phase)
+            for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
+                const uint32_t s = phase + 2 * c;
+                if (!((info.snapshots >> s) & 1u)) continue;
+                add_cascade_counts(previous, snapshot + s * BX_COUNTER_COUNT, &d.cascades[c]);
+                previous = snapshot + s * BX_COUNTER_COUNT;
+            }
+        for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
+            d.cascades[c].updated = (info.mask >> c) & 1u;
+            d.cascades[c].pending = snapshot[BX_COUNTER_CASCADE_PENDING + c];
+        }
+        note_finished_update(ctx, number, snapshot);
+    }
+    *out = d;
+    return bx_ok(ctx);
+}
 }  // namespace
+
+extern "C" bx_result bx_get_stats(bx_context* ctx, uint32_t latency, bx_delayed_stats* out)
+{
+    return bx_guard(ctx, [&] { return bx_get_stats_body(ctx, latency, out); });
+}
 
 extern "C" bx_result bx_read_stats(bx_context* ctx, bx_update_stats* out)
 {

@@ -237,10 +237,49 @@ typedef struct bx_update_stats {
  * frame anchored on a 512-voxel lattice near the centre; crossing to another lattice cell rebuilds it.) */
 bx_result bx_set_center(bx_context* context, const float center[3]);
 
-/* Read the stats of the last update synchronously (waits for the GPU through the backend). Optional: when
- * they show nothing left unbuilt, later updates without changes also skip the (empty) gated build.
- * Errors: BX_ERROR_NULL_POINTER (out_stats NULL); the backend's code when the read fails. */
+/* Read the stats of the last update synchronously (waits for the GPU through the backend; for tools and
+ * tests; a renderer uses bx_get_stats). Optional: when they show nothing left unbuilt, later updates
+ * without changes also skip the (empty) gated build. Errors: BX_ERROR_NULL_POINTER (out_stats NULL); the
+ * backend's code when the read fails. */
 bx_result bx_read_stats(bx_context* context, bx_update_stats* out_stats);
+
+/* One cascade's part of an update's stats (the counts as in bx_update_stats). */
+typedef struct bx_cascade_stats {
+    uint32_t updated;              /* nonzero when the update included the cascade (else the counts are 0) */
+    uint32_t triangles;
+    uint32_t references;
+    uint32_t references_deferred;
+    uint32_t bricks_allocated;
+    uint32_t bricks_freed;
+    uint32_t bricks_invalidated;
+    uint32_t allocation_failures;
+    uint32_t bad_triangles;
+    uint32_t pending;              /* nonzero while the cascade's last build (in this or an earlier update)
+                                      left work unbuilt: its field is not complete yet */
+} bx_cascade_stats;
+
+/* An update's stats, read from the stats ring. */
+typedef struct bx_delayed_stats {
+    uint64_t update;          /* which update: 1 for the context's first bx_update / bx_update_cascades, 2 for
+                                 the next, ...; 0 when there is no such update yet (and all else is 0) */
+    bx_update_stats total;    /* what bx_read_stats returns right after that update */
+    bx_cascade_stats cascades[BX_MAX_CASCADES];  /* cascade_count entries; the rest are 0 */
+} bx_delayed_stats;
+
+/* Slots of the stats ring: the stats of the last BX_STATS_RING_SLOTS updates can be read. */
+#define BX_STATS_RING_SLOTS 4u
+
+/* Stats without a stall. Every update also records a copy of its stats into a ring of host-visible
+ * slots; this reads the slot of the update recorded `latency` updates before the newest one (0: the
+ * newest, 1: the one before, ... up to BX_STATS_RING_SLOTS - 1) and never waits for the GPU. The caller
+ * must know that that update's command list has finished executing: a renderer that waits for frame
+ * f - N's fence before recording frame f reads latency N after recording frame f's update. Like
+ * bx_read_stats, stats that show a cascade's work all built let later updates without changes skip
+ * its (empty) gated build: no decision of the core waits for the GPU.
+ * Errors: BX_ERROR_NULL_POINTER (out NULL); BX_ERROR_INVALID_ARGUMENT (latency >= BX_STATS_RING_SLOTS);
+ * BX_ERROR_UNSUPPORTED (the backend has no map_buffer); BX_ERROR_NOT_READY (the slot does not hold that
+ * update's stats yet: its command list has not finished, or was not submitted). */
+bx_result bx_get_stats(bx_context* context, uint32_t latency, bx_delayed_stats* out);
 
 /* ---- Tracing -------------------------------------------------------------------------------- */
 

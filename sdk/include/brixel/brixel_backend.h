@@ -32,7 +32,7 @@
 extern "C" {
 #endif
 
-#define BX_BACKEND_VERSION 4u          /* bump on any change of bx_backend's layout or contract */
+#define BX_BACKEND_VERSION 5u          /* bump on any change of bx_backend's layout or contract */
 #define BX_MAX_PUSH_CONSTANT_BYTES 128u
 #define BX_MAX_BINDINGS 12u            /* bindings per pipeline */
 #define BX_MIN_GROUP_COUNT 4096u       /* smallest caps.max_group_count the core accepts (Vulkan guarantees 65535) */
@@ -82,7 +82,10 @@ typedef struct bx_backend_caps {
 typedef enum bx_buffer_usage {
     BX_BUFFER_USAGE_STORAGE = 1u,    /* bound to passes */
     BX_BUFFER_USAGE_INDIRECT = 2u,   /* holds indirect dispatch arguments */
-    BX_BUFFER_USAGE_READBACK = 4u    /* read with read_buffer */
+    BX_BUFFER_USAGE_READBACK = 4u,   /* read with read_buffer */
+    BX_BUFFER_USAGE_HOST_READ = 8u   /* in host-visible memory, read by the host through map_buffer without
+                                        waiting for the device; written by copy and update jobs only, never
+                                        bound to passes, never combined with the other bits */
 } bx_buffer_usage;
 
 typedef struct bx_buffer_desc {
@@ -90,6 +93,15 @@ typedef struct bx_buffer_desc {
     uint32_t usage;        /* bx_buffer_usage bits */
     const char* name;      /* debug name, may be NULL */
 } bx_buffer_desc;
+
+/* A buffer the caller created with its graphics API, for import_buffer. */
+typedef struct bx_buffer_import_desc {
+    uint64_t native;    /* the API's buffer: a VkBuffer (Vulkan), an ID3D12Resource* (D3D12); nonzero */
+    uint64_t size;      /* bytes Brixel may use from the buffer's start, > 0, at most the buffer's size */
+    uint32_t usage;     /* what Brixel may do with it: BX_BUFFER_USAGE_STORAGE and/or _INDIRECT, bits the
+                           buffer was created to allow (a backend may not be able to check them) */
+    const char* name;   /* debug name, may be NULL */
+} bx_buffer_import_desc;
 
 typedef struct bx_image_desc {
     uint32_t width, height, depth;  /* texels, each <= caps.max_image_dimension_3d */
@@ -162,6 +174,21 @@ typedef struct bx_backend {
      * vertex and index ranges (bx_instance_create) and the ray, hit and scratch buffers (bx_trace) that
      * their buffers cannot hold; without it only cmd_dispatch can catch them, when the work is recorded. */
     bx_result (*get_buffer_size)(void* user, bx_resource buffer, uint64_t* out_bytes);
+
+    /* Optional: wrap a buffer the caller created with its graphics API as a bx_resource, usable wherever a
+     * buffer of this backend is (the vertex and index buffers of bx_instance_desc, the rays, hits and
+     * scratch of bx_trace). destroy_resource forgets the handle and leaves the caller's buffer alive.
+     * docs/backend.md says what state the buffer must be in when Brixel's jobs run. Errors:
+     * BX_ERROR_NULL_POINTER, BX_ERROR_INVALID_ARGUMENT (native 0, size 0, usage other than STORAGE and
+     * INDIRECT bits), BX_ERROR_OUT_OF_MEMORY (host memory). The core itself never calls it. */
+    bx_result (*import_buffer)(void* user, const bx_buffer_import_desc* desc, bx_resource* out_buffer);
+
+    /* Optional: *out_data = a host pointer to the whole of `buffer`, a buffer created with
+     * BX_BUFFER_USAGE_HOST_READ, valid until it is destroyed. Reading through it never waits: what a command
+     * list's jobs wrote into the buffer is there once that command list has finished executing (the backend
+     * makes those writes visible to the host). Errors: BX_ERROR_NULL_POINTER, BX_ERROR_INVALID_ARGUMENT
+     * (not a HOST_READ buffer of this backend). Without it bx_get_stats is unsupported. */
+    bx_result (*map_buffer)(void* user, bx_resource buffer, const void** out_data);
 } bx_backend;
 
 /* SPIR-V of a pass, as embedded in the library (for backends that build pipelines themselves). */

@@ -17,7 +17,8 @@ typedef enum bx_result {
     BX_ERROR_OUT_OF_MEMORY = 5,       /* host or device allocation failed */
     BX_ERROR_BACKEND = 6,             /* the backend failed; see the message */
     BX_ERROR_UNSUPPORTED = 7,         /* the device lacks a required feature or limit */
-    BX_ERROR_VERSION = 8              /* backend table of another BX_BACKEND_VERSION */
+    BX_ERROR_VERSION = 8,             /* backend table of another BX_BACKEND_VERSION */
+    BX_ERROR_NOT_READY = 9            /* the GPU has not finished the work asked about (bx_get_stats) */
 } bx_result;
 
 /* Short name of a result code, e.g. "BX_ERROR_UNKNOWN_ID". Never NULL. */

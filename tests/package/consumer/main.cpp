@@ -252,9 +252,12 @@ bool run(Gpu& gpu, Consumer& c)
         }
 
         if (frame == 0) {
-            bx_update_stats stats;
-            if (!check(bx_read_stats(c.ctx, &stats), "bx_read_stats", c)) return false;
-            std::printf("update: %u triangles, %u bricks in use\n", stats.triangles, stats.bricks_in_use);
+            // The frame's fence has signalled, so its update's stats are on the host: latency 0, no wait.
+            bx_delayed_stats delayed;
+            if (!check(bx_get_stats(c.ctx, 0, &delayed), "bx_get_stats", c)) return false;
+            const bx_update_stats& stats = delayed.total;
+            std::printf("update %llu: %u triangles, %u bricks in use\n", (unsigned long long)delayed.update,
+                        stats.triangles, stats.bricks_in_use);
             if (stats.bad_triangles || stats.references_deferred || stats.allocation_failures || !stats.bricks_in_use) {
                 std::fprintf(stderr, "the update left work undone: %u bad triangles, %u references deferred, "
                                      "%u allocation failures\n", stats.bad_triangles, stats.references_deferred,
