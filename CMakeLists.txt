@@ -24,9 +24,10 @@ option(BRIXEL_SANITIZE "Build everything with AddressSanitizer and UndefinedBeha
 option(BRIXEL_FUZZ "Build the libFuzzer targets of tests/fuzz, everything with ASan and UBSan (clang; make fuzz)" OFF)
 
 if(BRIXEL_SANITIZE)
-  # Every error halts: UBSan does not recover, ASan stops at the first report.
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  # Every error halts: UBSan does not recover, ASan stops at the first report. float-cast-overflow (a
+  # float converted to an integer type that cannot hold it) is not part of -fsanitize=undefined.
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 
 if(BRIXEL_FUZZ)
@@ -35,8 +36,9 @@ if(BRIXEL_FUZZ)
   endif()
   # The library code gets libFuzzer's coverage instrumentation without its main (the fuzz targets link
   # -fsanitize=fuzzer); every sanitizer report halts.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 
 find_package(glm CONFIG REQUIRED)

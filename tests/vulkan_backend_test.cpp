@@ -142,6 +142,23 @@ protected:
 
     void submit(VkCommandBuffer cb) { ASSERT_EQ(bxvk_headless_submit_wait(headless_, cb), BX_OK); }
 
+    // A dispatch writes first, first + 1, ... through `imported` (a handle of owned's VkBuffer), the handle
+    // is destroyed (forgotten, not the VkBuffer), and `owned` holds the values (validation flags a
+    // destroyed VkBuffer when it is read).
+    void expect_dispatch_writes_through(bx_resource imported, bx_resource owned, uint32_t first) {
+        bx_pipeline p = fill_index_pipeline();
+        FillIndexConstants pc = {first, 64};
+        bx_dispatch_desc d = fill_index_dispatch(p, imported, &pc, 1);
+        VkCommandBuffer cb = bxvk_headless_begin(headless_);
+        ASSERT_NE(cb, VK_NULL_HANDLE);
+        ASSERT_EQ(table_->cmd_dispatch(table_->user, cb, &d), BX_OK);
+        submit(cb);
+        table_->destroy_resource(table_->user, imported);
+        EXPECT_EQ(bxvk_buffer(backend_, imported), VK_NULL_HANDLE);
+        std::vector<uint32_t> got = read_u32(owned, 0, 64);
+        for (uint32_t i = 0; i < 64; ++i) ASSERT_EQ(got[i], i + first);
+    }
+
     bxvk_headless* headless_ = nullptr;
     bxvk_backend* backend_ = nullptr;
     const bx_backend* table_ = nullptr;
@@ -504,18 +521,7 @@ TEST_F(VulkanBackend, ImportedBufferIsNotDestroyed) {
     EXPECT_EQ(bxvk_image_view(backend_, imported), VK_NULL_HANDLE);
     EXPECT_EQ(bxvk_import_buffer(backend_, VK_NULL_HANDLE, 16), 0u);
     EXPECT_EQ(bxvk_import_buffer(backend_, vk_buffer, 0), 0u);
-
-    bx_pipeline p = fill_index_pipeline();
-    FillIndexConstants pc = {5, 64};
-    bx_dispatch_desc d = fill_index_dispatch(p, imported, &pc, 1);
-    VkCommandBuffer cb = bxvk_headless_begin(headless_);
-    ASSERT_NE(cb, VK_NULL_HANDLE);
-    ASSERT_EQ(table_->cmd_dispatch(table_->user, cb, &d), BX_OK);
-    submit(cb);
-    table_->destroy_resource(table_->user, imported);  // forgets the handle only
-    EXPECT_EQ(bxvk_buffer(backend_, imported), VK_NULL_HANDLE);
-    std::vector<uint32_t> got = read_u32(owned, 0, 64);  // validation flags a destroyed VkBuffer here
-    for (uint32_t i = 0; i < 64; ++i) ASSERT_EQ(got[i], i + 5);
+    expect_dispatch_writes_through(imported, owned, 5);
 }
 
 // The table's import_buffer does what bxvk_import_buffer does, from a bx_buffer_import_desc, and refuses
@@ -543,17 +549,7 @@ TEST_F(VulkanBackend, TableImportsACallerBuffer) {
     EXPECT_EQ(table_->import_buffer(table_->user, &bad, &none), BX_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(table_->import_buffer(table_->user, nullptr, &none), BX_ERROR_NULL_POINTER);
     EXPECT_EQ(none, 0u);
-
-    bx_pipeline p = fill_index_pipeline();
-    FillIndexConstants pc = {7, 64};
-    bx_dispatch_desc d = fill_index_dispatch(p, imported, &pc, 1);
-    VkCommandBuffer cb = bxvk_headless_begin(headless_);
-    ASSERT_NE(cb, VK_NULL_HANDLE);
-    ASSERT_EQ(table_->cmd_dispatch(table_->user, cb, &d), BX_OK);
-    submit(cb);
-    table_->destroy_resource(table_->user, imported);  // forgets the handle only
-    std::vector<uint32_t> got = read_u32(owned, 0, 64);
-    for (uint32_t i = 0; i < 64; ++i) ASSERT_EQ(got[i], i + 7);
+    expect_dispatch_writes_through(imported, owned, 7);
 }
 
 // A HOST_READ buffer is mapped for its whole life; what copy, fill and update jobs write into it is there,
