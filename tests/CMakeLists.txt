@@ -169,7 +169,9 @@ if(TARGET brixel_cli)
            COMMAND ${CMAKE_COMMAND} -E env --unset=VK_INSTANCE_LAYERS BRIXEL_SOAK_CHECK_EVERY=75
                    ${CMAKE_COMMAND} -DBRIXEL=$<TARGET_FILE:brixel_cli> -DFRAMES=150 -DSEED=2 -DHARSH=1
                    -DJSON=${CMAKE_CURRENT_BINARY_DIR}/soak_harsh_test.json -P ${CMAKE_CURRENT_SOURCE_DIR}/soak_check.cmake)
-  set_tests_properties(soak_harsh_test PROPERTIES TIMEOUT 300 RESOURCE_LOCK gpu LABELS gpu)
+  # A watchdog, not a bound: ~90 s alone, several times that under GPU-assisted validation (make
+  # test-validation) on a busy machine.
+  set_tests_properties(soak_harsh_test PROPERTIES TIMEOUT 1200 RESOURCE_LOCK gpu LABELS gpu)
 endif()
 
 # ---- CPU: the benchmark peers (OpenVDB, Embree), where tools/lab/peers made them ----------------------
@@ -194,6 +196,15 @@ if(TARGET brixel_lab AND TARGET brixel_conformance_vulkan)
   target_compile_options(bench_test PRIVATE -Wall -Wextra)
   brixel_gpu_environment(bench_test)
   brixel_gpu_test(bench_test 120)
+endif()
+
+# ---- GPU: the debug views (shaders_hlsl/brixel_views.hlsli through tools/lab/view) on a known scene ------
+if(TARGET brixel_lab AND TARGET brixel_conformance_vulkan)
+  add_executable(view_test view_test.cpp)
+  target_link_libraries(view_test PRIVATE brixel_lab brixel_conformance_vulkan brixel brixel_vulkan GTest::gtest)
+  target_compile_options(view_test PRIVATE -Wall -Wextra)
+  brixel_gpu_environment(view_test)
+  brixel_gpu_test(view_test 120)
 endif()
 
 # ---- CPU: every pass's declared bindings against its module's reflected ones (SPIRV-Cross) -------------

@@ -2,6 +2,8 @@
 //
 //   brixel conform MESH [--voxel-size S] [--voxel-scale K] [--rays N] [--seed K] [--json FILE] [--image FILE]
 //                       [--cascades N] [--max-bricks-per-update N] [--index-format uint16|uint32]
+//   brixel view MESH --mode MODE --image FILE [--cascades N] [--width W] [--height H] [--voxel-scale K]
+//                    [--camera EX,EY,EZ,TX,TY,TZ]   (tools/lab/view/view.h)
 //   brixel soak [--frames N] [--seed K] [--harsh] [--json FILE]   (tools/lab/soak/soak.h)
 //   brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N]
 //                     [--light-brick-max-triangles N] [--one-pass-trace] [--no-peers] [--no-accuracy]
@@ -23,13 +25,17 @@
 #include <string>
 #include <vector>
 
+#include <glm/glm.hpp>
+
 #include "brixel_conformance/conform.h"
 #include "brixel_conformance/fit.h"
+#include "brixel_conformance/image.h"
 #include "brixel_conformance/json.h"
 #include "brixel_conformance/vulkan_host.h"
 #include "bench.h"
 #include "soak.h"
 #include "sweep.h"
+#include "view.h"
 
 #ifndef BRIXEL_DATA_DIR
 #define BRIXEL_DATA_DIR "data/meshes"
@@ -63,6 +69,15 @@ const char* kUsage =
     "  --seeds A,B,..  several ray seeds on one bake: one summary each (the JSON is then an array)\n"
     "  --json FILE     write the measurement as JSON\n"
     "  --image FILE    write a PNG of the traced field (normals as colours)\n"
+    "usage: brixel view MESH --mode MODE --image FILE [--cascades N] [--width W] [--height H]\n"
+    "                   [--voxel-scale K] [--camera EX,EY,EZ,TX,TY,TZ]\n"
+    "  a debug view of the baked field (shaders_hlsl/brixel_views.hlsli) from a camera, as a PNG\n"
+    "  --mode MODE     normal | distance | uvw | iterations | gradient | brick | cascade | aabb\n"
+    "  --image FILE    the PNG to write\n"
+    "  --cascades N    N static cascades nested around the scene's centre (as conform; default 1)\n"
+    "  --width W, --height H  picture size in pixels (default 512 x 512)\n"
+    "  --voxel-scale K the fitted voxel size times K > 0 (default 1)\n"
+    "  --camera E,T    eye and target (world; default: conform's camera, the scene in view)\n"
     "usage: brixel soak [--frames N] [--seed K] [--harsh] [--json FILE]\n"
     "  seeded scenario on 3 cascades (static and dynamic instances of the bunny, the teapot and a sphere,\n"
     "  centre steps and teleports, small budgets); every 100 frames the field is compared with a fresh bake\n"
@@ -251,6 +266,100 @@ int conform(const Args& a) {
     return 0;
 }
 
+struct ViewArgs {
+    std::string mesh, image;
+    bxlab::ViewOptions options;
+    uint32_t cascades = 1, width = 512, height = 512;
+    float voxel_scale = 1.0f;
+    bool camera_given = false;
+    float camera[6] = {0, 0, 0, 0, 0, 0};  // eye, target (world)
+};
+
+ViewArgs parse_view(int argc, char** argv) {
+    ViewArgs a;
+    bool mode_given = false;
+    ArgList args(argc, argv);
+    while (args.next()) {
+        const std::string& arg = args.arg();
+        if (arg == "--mode") {
+            const std::string name = args.value();
+            try {
+                a.options.mode = bxlab::view_mode(name);
+            } catch (const std::invalid_argument&) {
+                throw UsageError{"--mode expects one of normal distance uvw iterations gradient brick cascade aabb, got '" +
+                                 name + "'"};
+            }
+            mode_given = true;
+        } else if (arg == "--image") {
+            a.image = args.value();
+        } else if (arg == "--cascades") {
+            a.cascades = integer_in(arg, args.value(), 1, BX_MAX_CASCADES);
+        } else if (arg == "--width") {
+            a.width = integer_in(arg, args.value(), 1, 8192);
+        } else if (arg == "--height") {
+            a.height = integer_in(arg, args.value(), 1, 8192);
+        } else if (arg == "--voxel-scale") {
+            a.voxel_scale = positive(arg, args.value());
+        } else if (arg == "--camera") {
+            const std::string list = args.value();
+            size_t at = 0;
+            for (int k = 0; k < 6; ++k) {
+                const size_t comma = k < 5 ? list.find(',', at) : list.size();
+                if (comma == std::string::npos) throw UsageError{"--camera expects six numbers EX,EY,EZ,TX,TY,TZ"};
+                a.camera[k] = float(parse_number(arg, list.substr(at, comma - at), false));
+                at = comma + 1;
+            }
+            a.camera_given = true;
+        } else {
+            other_argument(arg, "unknown view argument", &a.mesh);
+        }
+    }
+    if (a.mesh.empty()) throw UsageError{"view needs a MESH"};
+    if (!mode_given) throw UsageError{"view needs --mode"};
+    if (a.image.empty()) throw UsageError{"view needs --image FILE"};
+    return a;
+}
+
+int view(const ViewArgs& a) {
+    bxc::Scene scene = load_mesh(a.mesh);
+    float voxel_size = 0.0f;  // fitted
+    if (a.voxel_scale != 1.0f) voxel_size = bxc::fit_cascade(scene, 0.0f).voxel_size * a.voxel_scale;
+    std::vector<bxc::CascadeFit> fits = bxc::fit_cascades(scene, voxel_size, a.cascades);
+    bxc::VulkanHeadless vk(/*enable_validation=*/true);
+    bxc::GpuField field(vk.host(), scene, fits);
+    const bxc::Grid grid = field.readback().grid();  // the coarsest
+    bxc::Camera camera = bxc::default_camera(scene);
+    if (a.camera_given) {
+        camera.eye = glm::vec3(a.camera[0], a.camera[1], a.camera[2]);
+        camera.target = glm::vec3(a.camera[3], a.camera[4], a.camera[5]);
+    }
+    const bxc::CameraRays cam = bxc::camera_rays(camera, grid, a.width, a.height);
+    bxlab::ViewOptions options = a.options;
+    // The DISTANCE ramp spans the coarsest cascade's box as the eye sees it: from the distance of its
+    // nearest possible point to that of its farthest.
+    const float diagonal = grid.voxel_size * float(BX_CASCADE_RES) * std::sqrt(3.0f);
+    const glm::vec3 box_centre = grid.grid_min + 0.5f * grid.voxel_size * float(BX_CASCADE_RES);
+    options.distance_min = std::max(0.0f, glm::length(box_centre - camera.eye) - 0.5f * diagonal);
+    options.distance_range = diagonal;
+    options.edge_brixels = 0.5f;  // wide enough to see at a few pixels per voxel
+    const std::vector<bxlab::RayView> views = bxlab::run_view(field, cam.rays, options);
+    std::vector<uint8_t> rgb(size_t(a.width) * a.height * 3, 0);
+    for (size_t i = 0; i < rgb.size(); i += 3) rgb[i] = rgb[i + 1] = rgb[i + 2] = 20;  // no ray: outside the field
+    size_t hits = 0;
+    for (size_t i = 0; i < views.size(); ++i) {
+        uint8_t* px = &rgb[size_t(cam.pixels[i]) * 3];
+        for (int k = 0; k < 3; ++k) px[k] = uint8_t(views[i].rgba >> (8 * k));
+        hits += views[i].value != 0xFFFFFFFFu ? 1 : 0;  // a miss's value
+    }
+    bxc::write_png(a.image, a.width, a.height, rgb);
+    const uint32_t messages = vk.validation_messages();
+    std::cout << "view " << bxlab::view_mode_names()[a.options.mode] << ": " << hits << " of " << cam.rays.size()
+              << " rays hit, "
+              << field.readback().cascade_count() << " cascade(s), " << messages << " validation messages\n"
+              << "wrote " << a.image << "\n";
+    return messages == 0 ? 0 : 1;
+}
+
 struct SoakArgs {
     bxlab::SoakOptions options;
     std::string json;
@@ -391,6 +500,7 @@ int main(int argc, char** argv) {
             return 0;
         }
         if (cmd == "soak") return soak(parse_soak(argc, argv));
+        if (cmd == "view") return view(parse_view(argc, argv));
         if (cmd == "bench") return bench(parse_bench(argc, argv));
         if (cmd != "conform") throw UsageError{"unknown command '" + cmd + "'"};
         return conform(parse_conform(argc, argv));

@@ -158,6 +158,17 @@ struct bx_trace_state {
 #define BX_TRACE_STATE_COMPLETE 2u      /* the cascade's walk has met no unbuilt voxel and no step limit */
 #define BX_TRACE_STATE_LEAVING 4u       /* the walk is still near the surface the ray starts on (no unsigned hits) */
 
+/* ---- Debug views (brixel_views.hlsli; brixel view --mode) ---------------------------------- */
+#define BX_VIEW_NORMAL 0u      /* the field's normal at the hit */
+#define BX_VIEW_DISTANCE 1u    /* distance along the ray */
+#define BX_VIEW_UVW 2u         /* where the hit lies in its voxel (brick-local 0..1) */
+#define BX_VIEW_ITERATIONS 3u  /* traversal steps, as a heat map */
+#define BX_VIEW_GRADIENT 4u    /* length of the field's gradient at the hit */
+#define BX_VIEW_BRICK 5u       /* a colour per brick id */
+#define BX_VIEW_CASCADE 6u     /* a colour per cascade */
+#define BX_VIEW_AABB 7u        /* normals with the edges of the hit brick's surface box and voxel */
+#define BX_VIEW_COUNT 8u
+
 #ifndef BX_HLSL
 typedef struct bx_cascade_info bx_cascade_info;
 typedef struct bx_ray bx_ray;

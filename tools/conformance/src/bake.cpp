@@ -42,32 +42,38 @@ std::vector<Grid> BakeReadback::grids() const {
     return out;
 }
 
-bx_resource GpuField::create_buffer(uint64_t size, uint32_t usage, const char* name) {
+bx_resource create_host_buffer(const GpuHost& host, uint64_t size, uint32_t usage, const char* name) {
     bx_buffer_desc desc;
     desc.size = (std::max<uint64_t>(size, 4) + 3) & ~uint64_t(3);
     desc.usage = usage;
     desc.name = name;
     bx_resource r = 0;
-    check(host_.backend->create_buffer(host_.backend->user, &desc, &r), "create_buffer", nullptr);
+    check(host.backend->create_buffer(host.backend->user, &desc, &r), "create_buffer", nullptr);
     return r;
 }
 
-void GpuField::upload(bx_resource buffer, const void* data, uint64_t size) {
-    if (host_.upload) {
-        check(host_.upload(host_.user, buffer, 0, data, size), "upload", nullptr);
+void upload_buffer(const GpuHost& host, bx_resource buffer, const void* data, uint64_t size) {
+    if (host.upload) {
+        check(host.upload(host.user, buffer, 0, data, size), "upload", nullptr);
         return;
     }
     const uint64_t piece = 65536;
-    void* cmd = host_.begin(host_.user);
+    void* cmd = host.begin(host.user);
     if (!cmd) throw std::runtime_error("GpuHost.begin returned no command list");
     for (uint64_t off = 0; off < size; off += piece) {
         uint64_t n = std::min(piece, size - off);
-        check(host_.backend->cmd_update_buffer(host_.backend->user, cmd, buffer, off, n,
-                                               static_cast<const uint8_t*>(data) + off),
+        check(host.backend->cmd_update_buffer(host.backend->user, cmd, buffer, off, n,
+                                              static_cast<const uint8_t*>(data) + off),
               "cmd_update_buffer", nullptr);
     }
-    check(host_.submit_wait(host_.user, cmd), "submit_wait", nullptr);
+    check(host.submit_wait(host.user, cmd), "submit_wait", nullptr);
 }
+
+bx_resource GpuField::create_buffer(uint64_t size, uint32_t usage, const char* name) {
+    return create_host_buffer(host_, size, usage, name);
+}
+
+void GpuField::upload(bx_resource buffer, const void* data, uint64_t size) { upload_buffer(host_, buffer, data, size); }
 
 GpuField::GpuField(const GpuHost& host, const Scene& scene, const CascadeFit& fit, const BakeOptions& options)
     : GpuField(host, scene, std::vector<CascadeFit>{fit}, options) {}

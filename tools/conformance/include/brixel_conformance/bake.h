@@ -34,6 +34,13 @@ struct GpuHost {
     std::string device_name;  // human-readable
 };
 
+// A buffer of at least `size` bytes (rounded up to a multiple of 4) on the host's backend.
+// Throws std::runtime_error on failure.
+bx_resource create_host_buffer(const GpuHost& host, uint64_t size, uint32_t usage, const char* name);
+// Copy size bytes (a multiple of 4) of data to the start of buffer and wait until it is there (the
+// host's upload, or cmd_update_buffer in 64 KiB pieces submitted at once). Throws on failure.
+void upload_buffer(const GpuHost& host, bx_resource buffer, const void* data, uint64_t size);
+
 struct BakeOptions {
     uint32_t max_updates = 8;        // bx_update calls until nothing is deferred
     uint32_t max_iterations = 1024;  // bx_trace_desc.max_iterations
@@ -91,6 +98,7 @@ public:
 
     const BakeReadback& readback() const { return readback_; }
     bx_context* context() { return context_; }
+    const GpuHost& host() const { return host_; }
 
     // Trace rays (world, unit directions) through every cascade with bx_trace (cascade_first 0,
     // cascade_last cascade_count - 1: fine to coarse); one bx_hit per ray.

@@ -1,0 +1,27 @@
+// view: brixel_views.hlsli's debug view of every ray of a buffer (brixel view, view.cpp). It includes the
+// trace and views as a user's shader does (one include path, the default declarations at set 0,
+// bindings 0..4) and writes per ray the colour (RGBA8) and the value it shows.
+#include "brixel_trace.hlsli"
+#include "brixel_views.hlsli"
+#include "view_constants.h"
+
+[[vk::binding(5, 0)]] StructuredBuffer<bx_ray> rays;
+[[vk::binding(6, 0)]] RWStructuredBuffer<uint2> views;  // x: RGBA8 colour (R in the low byte), y: the value
+[[vk::push_constant]] ConstantBuffer<bxlab_view_constants> pc;
+
+[numthreads(BXLAB_VIEW_GROUP, 1, 1)]
+void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
+{
+    uint i = (gid.y * pc.groups_x + gid.x) * BXLAB_VIEW_GROUP + tid;
+    if (i >= pc.ray_count) return;
+    bx_ray ray = rays[i];
+    bx_trace_result r = bx_trace_ray(ray.origin, ray.direction, ray.t_min, ray.t_max, 0u, pc.cascade_last,
+                                     pc.max_iterations);
+    bx_view_params p = bx_view_defaults(pc.max_iterations);
+    p.distance_min = pc.distance_min;
+    p.distance_range = pc.distance_range;
+    p.edge_brixels = pc.edge_brixels;
+    bx_view v = bx_view_of(0u, pc.mode, r, ray.origin, ray.direction, p);
+    uint3 c = (uint3)round(saturate(v.colour) * 255.0f);
+    views[i] = uint2(c.x | c.y << 8 | c.z << 16 | 255u << 24, v.value);
+}
