@@ -42,6 +42,24 @@ endif()
 find_package(glm CONFIG REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 find_program(SPIRV_VAL spirv-val REQUIRED)
+# The register mapping of every HLSL compile (docs/shaders.md): register tN / uN / bN of space 0 is Vulkan set 0,
+# binding SHIFT_T / SHIFT_U / SHIFT_B + N. The shifts are read from brixel_backend.h, where the backends read
+# them, so that the two cannot drift apart.
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/sdk/include/brixel/brixel_backend.h bx_shift_lines
+     REGEX "^#define BX_SPIRV_BINDING_SHIFT_[TUB] [0-9]+u")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sdk/include/brixel/brixel_backend.h)
+set(BX_HLSL_REGISTER_FLAGS --hlsl-iomap)
+foreach(class T U B)
+  string(REGEX MATCH "#define BX_SPIRV_BINDING_SHIFT_${class} ([0-9]+)u" bx_shift_match "${bx_shift_lines}")
+  if(NOT bx_shift_match)
+    message(FATAL_ERROR "BX_SPIRV_BINDING_SHIFT_${class} not found in brixel_backend.h")
+  endif()
+  set(BX_SHIFT_${class} ${CMAKE_MATCH_1})
+endforeach()
+# glslang's HLSL mapping (--hlsl-iomap): t registers (textures and read-only buffers) take the texture shift, u
+# registers (RW textures and buffers) the UAV shift, b registers (cbuffers) the cbuffer shift.
+list(APPEND BX_HLSL_REGISTER_FLAGS --shift-texture-binding ${BX_SHIFT_T} --shift-UAV-binding ${BX_SHIFT_U}
+     --shift-cbuffer-binding ${BX_SHIFT_B})
 
 if(BRIXEL_BUILD_TESTS)
   enable_testing()

@@ -1,5 +1,7 @@
-# Every pass is one .hlsl file. Each is compiled by glslang's HLSL front end to SPIR-V, validated by
-# spirv-val and embedded into the brixel library as a uint32_t array (see sdk/src/passes.cpp).
+# Every pass is one .hlsl file. Each declares its resources with D3D12 registers only (register(tN, space0),
+# uN, bN); glslang's HLSL front end compiles it to SPIR-V with the register mapping BX_HLSL_REGISTER_FLAGS
+# (top-level CMakeLists.txt), spirv-val validates it, and it is embedded into the brixel library as a
+# uint32_t array (see sdk/src/passes.cpp).
 set(BX_PASSES
   init_free_list transform voxelize_count allocate build_args
   emit_light emit_heavy brick_aabb tree_bottom tree_top trace invalidate gate trace_args)
@@ -20,13 +22,15 @@ foreach(pass ${BX_PASSES})
   endif()
   add_custom_command(
     OUTPUT ${cfile}
-    COMMAND ${GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 -e main -S comp ${extra} -DBX_HLSL
+    COMMAND ${GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 -e main -S comp ${extra} ${BX_HLSL_REGISTER_FLAGS}
+            -DBX_HLSL
             -I${PROJECT_SOURCE_DIR}/sdk/include/brixel -I${PROJECT_SOURCE_DIR}/sdk/include
             -I${PROJECT_SOURCE_DIR}/sdk/src -I${CMAKE_CURRENT_SOURCE_DIR} ${src} -o ${spv}
     COMMAND ${SPIRV_VAL} --target-env vulkan1.1 ${spv}
     COMMAND ${CMAKE_COMMAND} -DINPUT=${spv} -DOUTPUT=${cfile} -DNAME=bx_spirv_${pass}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_spirv.cmake
     DEPENDS ${src} ${BX_HLSL_HEADERS} ${CMAKE_CURRENT_SOURCE_DIR}/embed_spirv.cmake
+            ${PROJECT_SOURCE_DIR}/sdk/include/brixel/brixel_backend.h
     COMMENT "HLSL -> SPIR-V: ${pass}"
     VERBATIM)
   list(APPEND BX_SPIRV_SOURCES ${cfile})

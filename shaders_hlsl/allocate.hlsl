@@ -6,14 +6,14 @@
 #include "bx_common.hlsli"
 #include "pass_constants.h"
 
-[[vk::binding(0, 0)]] StructuredBuffer<uint> voxel_count;
-[[vk::binding(1, 0)]] RWStructuredBuffer<uint> voxel_map;
-[[vk::binding(2, 0)]] RWStructuredBuffer<uint> voxel_ref_offset;
-[[vk::binding(3, 0)]] StructuredBuffer<uint> free_list;
-[[vk::binding(4, 0)]] RWStructuredBuffer<bx_build_entry> build_list;
-[[vk::binding(5, 0)]] RWStructuredBuffer<uint> counters;
-[[vk::binding(6, 0)]] RWStructuredBuffer<uint> heavy_list;
-[[vk::binding(7, 0)]] RWStructuredBuffer<uint> brick_boxes;
+StructuredBuffer<uint> voxel_count : register(t0, space0);
+RWStructuredBuffer<uint> voxel_map : register(u0, space0);
+RWStructuredBuffer<uint> voxel_ref_offset : register(u1, space0);
+StructuredBuffer<uint> free_list : register(t1, space0);
+RWStructuredBuffer<bx_build_entry> build_list : register(u2, space0);
+RWStructuredBuffer<uint> counters : register(u3, space0);
+RWStructuredBuffer<uint> heavy_list : register(u4, space0);
+RWStructuredBuffer<uint> brick_boxes : register(u5, space0);
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
 
 #define BX_CORE_FLAG 0x80000000u

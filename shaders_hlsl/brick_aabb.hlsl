@@ -6,12 +6,12 @@
 #include "bx_common.hlsli"
 #include "pass_constants.h"
 
-[[vk::binding(0, 0)]] StructuredBuffer<bx_build_entry> build_list;
-[[vk::binding(1, 0)]] StructuredBuffer<uint> brick_boxes;
-[[vk::binding(2, 0)]] RWStructuredBuffer<uint2> brick_aabbs;
-[[vk::binding(3, 0)]] RWStructuredBuffer<uint> voxel_map;
-[[vk::binding(4, 0)]] RWStructuredBuffer<uint> free_list;
-[[vk::binding(5, 0)]] RWStructuredBuffer<uint> counters;
+StructuredBuffer<bx_build_entry> build_list : register(t0, space0);
+StructuredBuffer<uint> brick_boxes : register(t1, space0);
+RWStructuredBuffer<uint2> brick_aabbs : register(u0, space0);
+RWStructuredBuffer<uint> voxel_map : register(u1, space0);
+RWStructuredBuffer<uint> free_list : register(u2, space0);
+RWStructuredBuffer<uint> counters : register(u3, space0);
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
 
 [numthreads(BX_GROUP_1D, 1, 1)]

@@ -15,7 +15,8 @@
 // brixel_shared.h, included after #define BX_HLSL), or take the default block below, which declares
 // field 0's resources:
 //     Vulkan: set BX_TRACE_SET (default 0), bindings BX_TRACE_BINDING_BASE + 0..4 (default 0): cascades,
-//             voxel map, brick boxes, tree, atlas;
+//             voxel map, brick boxes, tree, atlas (none with BX_TRACE_NO_VK_BINDING defined: then the
+//             compiler's register mapping places the registers below);
 //     D3D12:  registers BX_TRACE_REGISTER_CASCADES .. _ATLAS (default t0..t4) in BX_TRACE_SPACE (space0).
 //
 // The stored field is the locally oriented distance (positive on the side the nearest triangle faces).
@@ -59,16 +60,22 @@
 #define BX_TRACE_REGISTER_ATLAS t4
 #endif
 
-[[vk::binding(BX_TRACE_BINDING_BASE + 0, BX_TRACE_SET)]] StructuredBuffer<bx_cascade_info> bx_cascades
+// With BX_TRACE_NO_VK_BINDING defined, no [[vk::binding]]: the Vulkan bindings follow from the registers
+// through the compiler's register mapping (glslang --hlsl-iomap and --shift-*-binding, DXC -fvk-*-shift), as
+// in Brixel's own passes (docs/shaders.md).
+#ifdef BX_TRACE_NO_VK_BINDING
+#define BX_TRACE_VK_BINDING(i)
+#else
+#define BX_TRACE_VK_BINDING(i) [[vk::binding(BX_TRACE_BINDING_BASE + i, BX_TRACE_SET)]]
+#endif
+BX_TRACE_VK_BINDING(0) StructuredBuffer<bx_cascade_info> bx_cascades
     : register(BX_TRACE_REGISTER_CASCADES, BX_TRACE_SPACE);
-[[vk::binding(BX_TRACE_BINDING_BASE + 1, BX_TRACE_SET)]] StructuredBuffer<uint> bx_voxel_map
-    : register(BX_TRACE_REGISTER_VOXEL_MAP, BX_TRACE_SPACE);
-[[vk::binding(BX_TRACE_BINDING_BASE + 2, BX_TRACE_SET)]] StructuredBuffer<uint2> bx_brick_aabbs
+BX_TRACE_VK_BINDING(1) StructuredBuffer<uint> bx_voxel_map : register(BX_TRACE_REGISTER_VOXEL_MAP, BX_TRACE_SPACE);
+BX_TRACE_VK_BINDING(2) StructuredBuffer<uint2> bx_brick_aabbs
     : register(BX_TRACE_REGISTER_BRICK_AABBS, BX_TRACE_SPACE);
-[[vk::binding(BX_TRACE_BINDING_BASE + 3, BX_TRACE_SET)]] StructuredBuffer<uint2> bx_tree
-    : register(BX_TRACE_REGISTER_TREE, BX_TRACE_SPACE);
-[[vk::binding(BX_TRACE_BINDING_BASE + 4, BX_TRACE_SET)]] Texture3D<float> bx_atlas
-    : register(BX_TRACE_REGISTER_ATLAS, BX_TRACE_SPACE);
+BX_TRACE_VK_BINDING(3) StructuredBuffer<uint2> bx_tree : register(BX_TRACE_REGISTER_TREE, BX_TRACE_SPACE);
+BX_TRACE_VK_BINDING(4) Texture3D<float> bx_atlas : register(BX_TRACE_REGISTER_ATLAS, BX_TRACE_SPACE);
+#undef BX_TRACE_VK_BINDING
 
 bx_cascade_info bx_field_cascade(uint field, uint index) { return bx_cascades[index]; }
 uint bx_field_voxel(uint field, uint index) { return bx_voxel_map[index]; }

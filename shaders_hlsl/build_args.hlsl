@@ -5,8 +5,8 @@
 #include "bx_common.hlsli"
 #include "pass_constants.h"
 
-[[vk::binding(0, 0)]] RWStructuredBuffer<uint> counters;
-[[vk::binding(1, 0)]] RWStructuredBuffer<uint> args;
+RWStructuredBuffer<uint> counters : register(u0, space0);
+RWStructuredBuffer<uint> args : register(u1, space0);
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
 
 // Arguments of `groups` groups at args[at..at+3], as a 2D grid within the limit; the grid width goes to

@@ -28,14 +28,14 @@
 #include "bx_common.hlsli"
 #include "pass_constants.h"
 
-[[vk::binding(0, 0)]] StructuredBuffer<bx_build_entry> build_list;
-[[vk::binding(1, 0)]] StructuredBuffer<uint> refs;
-[[vk::binding(2, 0)]] StructuredBuffer<float4> triangles;
-[[vk::binding(3, 0)]] StructuredBuffer<uint> voxel_cursor;
-[[vk::binding(4, 0)]] RWTexture3D<float> atlas;
-[[vk::binding(5, 0)]] StructuredBuffer<uint> counters;
-[[vk::binding(6, 0)]] StructuredBuffer<uint> heavy_list;
-[[vk::binding(7, 0)]] RWStructuredBuffer<uint> brick_boxes;
+StructuredBuffer<bx_build_entry> build_list : register(t0, space0);
+StructuredBuffer<uint> refs : register(t1, space0);
+StructuredBuffer<float4> triangles : register(t2, space0);
+StructuredBuffer<uint> voxel_cursor : register(t3, space0);
+RWTexture3D<float> atlas : register(u0, space0);
+StructuredBuffer<uint> counters : register(t4, space0);
+StructuredBuffer<uint> heavy_list : register(t5, space0);
+RWStructuredBuffer<uint> brick_boxes : register(u1, space0);
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
 
 #define BX_EMIT_BAND 2.0f      // brixels

@@ -5,8 +5,8 @@
 #include "bx_common.hlsli"
 #include "pass_constants.h"
 
-[[vk::binding(0, 0)]] StructuredBuffer<uint> counters;
-[[vk::binding(1, 0)]] RWStructuredBuffer<uint> gate_args;
+StructuredBuffer<uint> counters : register(t0, space0);
+RWStructuredBuffer<uint> gate_args : register(u0, space0);
 [[vk::push_constant]] ConstantBuffer<bx_gate_constants> pc;
 
 [numthreads(BX_GROUP_1D, 1, 1)]

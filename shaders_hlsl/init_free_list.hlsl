@@ -2,8 +2,8 @@
 #include "bx_common.hlsli"
 #include "pass_constants.h"
 
-[[vk::binding(0, 0)]] RWStructuredBuffer<uint> counters;
-[[vk::binding(1, 0)]] RWStructuredBuffer<uint> free_list;
+RWStructuredBuffer<uint> counters : register(u0, space0);
+RWStructuredBuffer<uint> free_list : register(u1, space0);
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
 
 [numthreads(BX_GROUP_1D, 1, 1)]

@@ -5,9 +5,9 @@
 #include "bx_common.hlsli"
 #include "pass_constants.h"
 
-[[vk::binding(0, 0)]] RWStructuredBuffer<uint> voxel_map;
-[[vk::binding(1, 0)]] RWStructuredBuffer<uint> free_list;
-[[vk::binding(2, 0)]] RWStructuredBuffer<uint> counters;
+RWStructuredBuffer<uint> voxel_map : register(u0, space0);
+RWStructuredBuffer<uint> free_list : register(u1, space0);
+RWStructuredBuffer<uint> counters : register(u2, space0);
 [[vk::push_constant]] ConstantBuffer<bx_invalidate_constants> pc;
 
 [numthreads(BX_GROUP_1D, 1, 1)]

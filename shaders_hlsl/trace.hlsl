@@ -5,18 +5,18 @@
 // that has taken pass_trips steps stops between two bricks, and its state and index go to the other
 // queue. SIMD hardware runs a group of lanes until its longest ray ends, so short rays would wait for the
 // long ones; each later pass packs the long rays together.
-#define BX_TRACE_SET 0
-#define BX_TRACE_BINDING_BASE 0
+// The field's resources at t0..t4 (brixel_trace.hlsli's default registers), then the pass's own.
+#define BX_TRACE_NO_VK_BINDING
 #include "brixel_trace.hlsli"
 #include "pass_constants.h"
 
-[[vk::binding(5, 0)]] StructuredBuffer<bx_ray> rays;
-[[vk::binding(6, 0)]] RWStructuredBuffer<bx_hit> hits;
+StructuredBuffer<bx_ray> rays : register(t5, space0);
+RWStructuredBuffer<bx_hit> hits : register(u0, space0);
 // Wavefront scratch (bound to the hits buffer, and never touched, when pass_trips is 0).
-[[vk::binding(7, 0)]] RWStructuredBuffer<uint> header;            // BX_TRACE_QUEUE_COUNT / _ARGS words
-[[vk::binding(8, 0)]] RWStructuredBuffer<bx_trace_state> states;  // per ray index
-[[vk::binding(9, 0)]] StructuredBuffer<uint> queue_in;            // ray indices this pass resumes
-[[vk::binding(10, 0)]] RWStructuredBuffer<uint> queue_out;        // ray indices stopped in this pass
+RWStructuredBuffer<uint> header : register(u1, space0);            // BX_TRACE_QUEUE_COUNT / _ARGS words
+RWStructuredBuffer<bx_trace_state> states : register(u2, space0);  // per ray index
+StructuredBuffer<uint> queue_in : register(t6, space0);            // ray indices this pass resumes
+RWStructuredBuffer<uint> queue_out : register(u3, space0);         // ray indices stopped in this pass
 [[vk::push_constant]] ConstantBuffer<bx_trace_constants> pc;
 
 [numthreads(BX_GROUP_1D, 1, 1)]

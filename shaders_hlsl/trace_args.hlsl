@@ -5,7 +5,7 @@
 #include "bx_common.hlsli"
 #include "pass_constants.h"
 
-[[vk::binding(0, 0)]] RWStructuredBuffer<uint> header;
+RWStructuredBuffer<uint> header : register(u0, space0);
 [[vk::push_constant]] ConstantBuffer<bx_trace_args_constants> pc;
 
 [numthreads(1, 1, 1)]

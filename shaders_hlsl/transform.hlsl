@@ -5,10 +5,10 @@
 #include "bx_common.hlsli"
 #include "pass_constants.h"
 
-[[vk::binding(0, 0)]] ByteAddressBuffer vertices;
-[[vk::binding(1, 0)]] ByteAddressBuffer indices;
-[[vk::binding(2, 0)]] RWStructuredBuffer<float4> triangles;
-[[vk::binding(3, 0)]] RWStructuredBuffer<uint> counters;
+ByteAddressBuffer vertices : register(t0, space0);
+ByteAddressBuffer indices : register(t1, space0);
+RWStructuredBuffer<float4> triangles : register(u0, space0);
+RWStructuredBuffer<uint> counters : register(u1, space0);
 [[vk::push_constant]] ConstantBuffer<bx_transform_constants> pc;
 
 uint load_index(uint i)

@@ -3,9 +3,9 @@
 #include "bx_common.hlsli"
 #include "pass_constants.h"
 
-[[vk::binding(0, 0)]] StructuredBuffer<uint> voxel_map;
-[[vk::binding(1, 0)]] StructuredBuffer<uint2> brick_aabbs;
-[[vk::binding(2, 0)]] RWStructuredBuffer<uint2> tree;
+StructuredBuffer<uint> voxel_map : register(t0, space0);
+StructuredBuffer<uint2> brick_aabbs : register(t1, space0);
+RWStructuredBuffer<uint2> tree : register(u0, space0);
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
 
 [numthreads(BX_GROUP_1D, 1, 1)]

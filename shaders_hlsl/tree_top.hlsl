@@ -3,7 +3,7 @@
 #include "bx_common.hlsli"
 #include "pass_constants.h"
 
-[[vk::binding(0, 0)]] RWStructuredBuffer<uint2> tree;
+RWStructuredBuffer<uint2> tree : register(u0, space0);
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
 
 groupshared uint2 middle[64];

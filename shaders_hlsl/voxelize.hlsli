@@ -10,13 +10,13 @@
 #include "bx_common.hlsli"
 #include "pass_constants.h"
 
-[[vk::binding(0, 0)]] StructuredBuffer<float4> triangles;
-[[vk::binding(1, 0)]] StructuredBuffer<uint> voxel_map;
-[[vk::binding(2, 0)]] RWStructuredBuffer<uint> voxel_count;
-[[vk::binding(3, 0)]] StructuredBuffer<uint> voxel_ref_offset;
-[[vk::binding(4, 0)]] RWStructuredBuffer<uint> voxel_cursor;
-[[vk::binding(5, 0)]] RWStructuredBuffer<uint> refs;
-[[vk::binding(6, 0)]] RWStructuredBuffer<uint> counters;
+StructuredBuffer<float4> triangles : register(t0, space0);
+StructuredBuffer<uint> voxel_map : register(t1, space0);
+RWStructuredBuffer<uint> voxel_count : register(u0, space0);
+StructuredBuffer<uint> voxel_ref_offset : register(t2, space0);
+RWStructuredBuffer<uint> voxel_cursor : register(u1, space0);
+RWStructuredBuffer<uint> refs : register(u2, space0);
+RWStructuredBuffer<uint> counters : register(u3, space0);
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
 
 #define BX_CORE_FLAG 0x80000000u

@@ -95,8 +95,8 @@ endfunction()
 # ---- GPU: the Vulkan backend itself (brixel_vulkan.h, bxvk_headless.h) --------------------------------
 # Tests the Vulkan backend's own entries, so it makes its own devices instead of using the environment.
 if(TARGET brixel_vulkan)
-  # SPIR-V of its test shaders (tests/vulkan_test_shaders); bxvk_test_spirv gives their paths as the
-  # compile definitions BXVK_TEST_SPV / BXVK_TEST_IMAGE_SPV and builds them first.
+  # SPIR-V of its test shaders (tests/vulkan_test_shaders, registers mapped as the passes' are); bxvk_test_spirv
+  # gives their paths as the compile definitions BXVK_TEST_SPV / _IMAGE_SPV and builds them first.
   set(BXVK_TEST_SHADER_DIR ${CMAKE_CURRENT_BINARY_DIR}/vulkan_test_shaders)
   set(BXVK_TEST_SPV ${BXVK_TEST_SHADER_DIR}/fill_index.spv)            # buf[i] = i + pc.value
   set(BXVK_TEST_IMAGE_SPV ${BXVK_TEST_SHADER_DIR}/image_ops.spv)       # storage/sampled image round trip
@@ -111,7 +111,8 @@ if(TARGET brixel_vulkan)
     add_custom_command(
       OUTPUT ${spv}
       COMMAND ${CMAKE_COMMAND} -E make_directory ${BXVK_TEST_SHADER_DIR}
-      COMMAND ${GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 -e main -S comp ${extra} ${src} -o ${spv}
+      COMMAND ${GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 -e main -S comp ${extra} ${BX_HLSL_REGISTER_FLAGS}
+              ${src} -o ${spv}
       COMMAND ${SPIRV_VAL} --target-env vulkan1.1 ${spv}
       DEPENDS ${src}
       COMMENT "HLSL -> SPIR-V (Vulkan backend test): ${shader}"

@@ -319,9 +319,24 @@ bx_result RecordingBackend::create_pipeline(const bx_pipeline_desc* desc, bx_pip
     else if (desc->spirv[0] != kSpirvMagic)
         violate(call, what + ": SPIR-V magic " + hex(desc->spirv[0]));
     if (desc->binding_count > BX_MAX_BINDINGS) violate(call, what + ": binding_count " + num(desc->binding_count) + " > 12");
-    for (uint32_t i = 0; i < desc->binding_count && i < BX_MAX_BINDINGS; ++i)
-        if (static_cast<uint32_t>(desc->bindings[i]) > BX_BINDING_SAMPLED_IMAGE)
-            violate(call, what + ": binding " + num(i) + " has unknown type");
+    for (uint32_t i = 0; i < desc->binding_count && i < BX_MAX_BINDINGS; ++i) {
+        const bx_binding_layout& l = desc->bindings[i];
+        const std::string slot = what + ": binding " + num(i);
+        if (static_cast<uint32_t>(l.type) >= BX_BINDING_TYPE_COUNT) {
+            violate(call, slot + " has unknown type");
+            continue;
+        }
+        if (l.shader_register >= BX_MAX_REGISTERS)
+            violate(call, slot + " register " + num(l.shader_register) + " >= BX_MAX_REGISTERS");
+        for (uint32_t j = 0; j < i; ++j)
+            if (bx_binding_register_class(desc->bindings[j].type) == bx_binding_register_class(l.type) &&
+                desc->bindings[j].shader_register == l.shader_register)
+                violate(call, slot + " has the register of binding " + num(j));
+        const bool structured = l.type == BX_BINDING_BUFFER_SRV || l.type == BX_BINDING_BUFFER_UAV;
+        if (structured ? l.structure_stride % 4 != 0 : l.structure_stride != 0)
+            violate(call, slot + " structure_stride " + num(l.structure_stride) +
+                              (structured ? " not a multiple of 4" : " on a binding that is no buffer SRV/UAV"));
+    }
     if (desc->push_constant_bytes > BX_MAX_PUSH_CONSTANT_BYTES || desc->push_constant_bytes > caps_.max_push_constant_bytes ||
         desc->push_constant_bytes % 4 != 0)
         violate(call, what + ": push_constant_bytes " + num(desc->push_constant_bytes) +
@@ -386,8 +401,8 @@ bx_result RecordingBackend::cmd_dispatch(void* command_list, const bx_dispatch_d
             continue;
         }
         if (!pipe || i >= pipe->binding_count) continue;  // types unknown: only the handle is checked
-        const bx_binding_type type = pipe->bindings[i];
-        if (type == BX_BINDING_STORAGE_BUFFER) {
+        const bx_binding_type type = pipe->bindings[i].type;
+        if (type == BX_BINDING_BUFFER_SRV || type == BX_BINDING_BUFFER_UAV || type == BX_BINDING_CONSTANT_BUFFER) {
             if (res->image) {
                 violate(call, slot + " expects a buffer, got image '" + res->name + "'");
                 continue;

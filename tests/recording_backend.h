@@ -77,7 +77,7 @@ struct Resource {
 struct Pipeline {
     bx_pass pass = BX_PASS_COUNT;
     uint32_t binding_count = 0;
-    bx_binding_type bindings[BX_MAX_BINDINGS] = {};
+    bx_binding_layout bindings[BX_MAX_BINDINGS] = {};
     uint32_t push_constant_bytes = 0;
     std::vector<uint32_t> spirv;
 };

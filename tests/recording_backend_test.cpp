@@ -28,8 +28,8 @@ protected:
         desc.spirv = kFakeSpirv;
         desc.spirv_size = sizeof(kFakeSpirv);
         desc.binding_count = 2;
-        desc.bindings[0] = BX_BINDING_STORAGE_BUFFER;
-        desc.bindings[1] = BX_BINDING_STORAGE_IMAGE;
+        desc.bindings[0] = {BX_BINDING_BUFFER_UAV, 0, 4};
+        desc.bindings[1] = {BX_BINDING_TEXTURE_UAV, 1, 0};
         desc.push_constant_bytes = 16;
         ASSERT_EQ(table->create_pipeline(user, &desc, &pipeline), BX_OK);
         bx_image_desc image_desc = {8, 8, 8, "image"};
@@ -225,6 +225,33 @@ TEST_F(RecordingBackendTest, CreateRulesAreChecked) {
     table->destroy_pipeline(user, pipe);
     table->destroy_pipeline(user, pipe);
     expect_violation("not a live pipeline");
+
+    // Bindings: registers are per class (t0 and u0 may coexist), unique within one, below BX_MAX_REGISTERS;
+    // only buffer SRVs and UAVs have a structure stride.
+    desc.push_constant_bytes = 0;
+    desc.binding_count = 3;
+    desc.bindings[0] = {BX_BINDING_BUFFER_SRV, 0, 16};
+    desc.bindings[1] = {BX_BINDING_BUFFER_UAV, 0, 0};
+    desc.bindings[2] = {BX_BINDING_TEXTURE_SRV, 1, 0};
+    table->create_pipeline(user, &desc, &pipe);
+    EXPECT_TRUE(backend.violations().empty()) << backend.violation_report();
+    table->destroy_pipeline(user, pipe);
+    desc.bindings[2] = {BX_BINDING_TEXTURE_SRV, 0, 0};
+    table->create_pipeline(user, &desc, &pipe);
+    expect_violation("has the register of binding 0");
+    table->destroy_pipeline(user, pipe);
+    desc.bindings[2] = {BX_BINDING_TEXTURE_SRV, BX_MAX_REGISTERS, 0};
+    table->create_pipeline(user, &desc, &pipe);
+    expect_violation("BX_MAX_REGISTERS");
+    table->destroy_pipeline(user, pipe);
+    desc.bindings[2] = {BX_BINDING_TEXTURE_SRV, 1, 4};
+    table->create_pipeline(user, &desc, &pipe);
+    expect_violation("structure_stride 4 on a binding");
+    table->destroy_pipeline(user, pipe);
+    desc.bindings[2] = {BX_BINDING_TYPE_COUNT, 1, 0};
+    table->create_pipeline(user, &desc, &pipe);
+    expect_violation("unknown type");
+    table->destroy_pipeline(user, pipe);
 }
 
 TEST_F(RecordingBackendTest, FaultInjectionFailsTheNthCreateCall) {

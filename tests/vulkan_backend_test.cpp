@@ -113,7 +113,7 @@ protected:
         desc.spirv = spirv.data();
         desc.spirv_size = spirv.size() * 4;
         desc.binding_count = 1;
-        desc.bindings[0] = BX_BINDING_STORAGE_BUFFER;
+        desc.bindings[0] = {BX_BINDING_BUFFER_UAV, 0, 4};  // u0
         desc.push_constant_bytes = sizeof(FillIndexConstants);
         bx_pipeline p = 0;
         EXPECT_EQ(table_->create_pipeline(table_->user, &desc, &p), BX_OK);
@@ -247,9 +247,9 @@ TEST_F(VulkanBackend, StorageAndSampledImages) {
     pd.spirv = spirv.data();
     pd.spirv_size = spirv.size() * 4;
     pd.binding_count = 3;
-    pd.bindings[0] = BX_BINDING_STORAGE_IMAGE;
-    pd.bindings[1] = BX_BINDING_SAMPLED_IMAGE;
-    pd.bindings[2] = BX_BINDING_STORAGE_BUFFER;
+    pd.bindings[0] = {BX_BINDING_TEXTURE_UAV, 0, 0};  // u0
+    pd.bindings[1] = {BX_BINDING_TEXTURE_SRV, 0, 0};  // t0
+    pd.bindings[2] = {BX_BINDING_BUFFER_UAV, 1, 4};   // u1
     pd.push_constant_bytes = sizeof(ImageOpsConstants);
     bx_pipeline p = 0;
     ASSERT_EQ(table_->create_pipeline(table_->user, &pd, &p), BX_OK);

@@ -76,25 +76,27 @@ bx_result cmd_dispatch(void* user, void* command_list, const bx_dispatch_desc* d
         const bx_binding& binding = desc->bindings[i];
         VkWriteDescriptorSet& w = writes[i];
         w = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-        w.dstBinding = i;
+        w.dstBinding = p->vk_bindings[i];
         w.descriptorCount = 1;
-        if (p->bindings[i] == BX_BINDING_STORAGE_BUFFER) {
+        w.descriptorType = kDescriptorTypes[p->kinds[i]];
+        if (p->kinds[i] == kStorageBuffer || p->kinds[i] == kUniformBuffer) {
+            const bool uniform = p->kinds[i] == kUniformBuffer;
+            const uint64_t alignment =
+                uniform ? limits.minUniformBufferOffsetAlignment : limits.minStorageBufferOffsetAlignment;
             const Resource* r = find_buffer(b, binding.resource);
-            if (!r || binding.offset % limits.minStorageBufferOffsetAlignment != 0 || binding.offset >= r->size ||
+            if (!r || binding.offset % alignment != 0 || binding.offset >= r->size ||
                 !range_ok(binding.offset, binding.size, r->size)) {
                 return BX_ERROR_INVALID_ARGUMENT;
             }
             uint64_t range = binding.size ? binding.size : r->size - binding.offset;
-            if (range > limits.maxStorageBufferRange) return BX_ERROR_INVALID_ARGUMENT;
+            if (range > (uniform ? limits.maxUniformBufferRange : limits.maxStorageBufferRange))
+                return BX_ERROR_INVALID_ARGUMENT;
             buffer_infos[i] = {r->buffer, binding.offset, binding.size ? binding.size : VK_WHOLE_SIZE};
-            w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
             w.pBufferInfo = &buffer_infos[i];
         } else {
             const Resource* r = find_image(b, binding.resource);
             if (!r) return BX_ERROR_INVALID_ARGUMENT;
             image_infos[i] = {VK_NULL_HANDLE, r->view, VK_IMAGE_LAYOUT_GENERAL};
-            w.descriptorType = p->bindings[i] == BX_BINDING_STORAGE_IMAGE ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE
-                                                                           : VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE;
             w.pImageInfo = &image_infos[i];
         }
     }

@@ -10,7 +10,7 @@ namespace {
 
 bool fits(const DescriptorPool& pool, const Pipeline& p) {
     if (pool.sets_left == 0) return false;
-    for (int t = 0; t < 3; ++t) {
+    for (uint32_t t = 0; t < kDescriptorKinds; ++t) {
         if (p.descriptor_counts[t] > pool.descriptors_left[t]) return false;
     }
     return true;
@@ -18,12 +18,12 @@ bool fits(const DescriptorPool& pool, const Pipeline& p) {
 
 void take(DescriptorPool& pool, const Pipeline& p) {
     --pool.sets_left;
-    for (int t = 0; t < 3; ++t) pool.descriptors_left[t] -= p.descriptor_counts[t];
+    for (uint32_t t = 0; t < kDescriptorKinds; ++t) pool.descriptors_left[t] -= p.descriptor_counts[t];
 }
 
 void refill(DescriptorPool& pool) {
     pool.sets_left = BXVK_DESCRIPTOR_SETS_PER_POOL;
-    for (int t = 0; t < 3; ++t) pool.descriptors_left[t] = kPoolDescriptors[t];
+    for (uint32_t t = 0; t < kDescriptorKinds; ++t) pool.descriptors_left[t] = kPoolDescriptors[t];
 }
 
 // Appends a new, empty pool to b->descriptor_pools.
@@ -33,14 +33,11 @@ bx_result add_pool(bxvk_backend* b) {
     } catch (const std::bad_alloc&) {
         return BX_ERROR_OUT_OF_MEMORY;
     }
-    const VkDescriptorPoolSize sizes[3] = {
-        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kPoolDescriptors[BX_BINDING_STORAGE_BUFFER]},
-        {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, kPoolDescriptors[BX_BINDING_STORAGE_IMAGE]},
-        {VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE, kPoolDescriptors[BX_BINDING_SAMPLED_IMAGE]},
-    };
+    VkDescriptorPoolSize sizes[kDescriptorKinds];
+    for (uint32_t t = 0; t < kDescriptorKinds; ++t) sizes[t] = {kDescriptorTypes[t], kPoolDescriptors[t]};
     VkDescriptorPoolCreateInfo info = {VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     info.maxSets = BXVK_DESCRIPTOR_SETS_PER_POOL;  // no FREE_DESCRIPTOR_SET_BIT: sets are only reset together
-    info.poolSizeCount = 3;
+    info.poolSizeCount = kDescriptorKinds;
     info.pPoolSizes = sizes;
     DescriptorPool pool;
     VkResult vr = vkCreateDescriptorPool(b->desc.device, &info, nullptr, &pool.pool);

@@ -25,14 +25,35 @@ constexpr uint64_t kUpdateChunkBytes = 65536;            // vkCmdUpdateBuffer's 
 constexpr uint64_t kStagingChunkBytes = 32ull << 20;     // largest staging buffer kept (bytes)
 constexpr uint64_t kStagingMinBytes = 1ull << 20;        // smallest staging buffer created (bytes)
 
-// Descriptors of each type in one descriptor pool (BXVK_DESCRIPTORS_SETS): room for the pool's
-// BXVK_DESCRIPTOR_SETS_PER_POOL sets at 8 storage buffers and one image of each kind per set on average
-// (Brixel's passes bind 1 to 11 storage buffers and at most one image). A set takes its pool's
-// descriptors; when they run out first, the next set goes to the next pool. Each count is at least
-// BX_MAX_BINDINGS, so any set fits an empty pool.
-constexpr uint32_t kPoolDescriptors[3] = {BXVK_DESCRIPTOR_SETS_PER_POOL * 8u,  // storage buffers
-                                          BXVK_DESCRIPTOR_SETS_PER_POOL,       // storage images
-                                          BXVK_DESCRIPTOR_SETS_PER_POOL};      // sampled images
+// The Vulkan descriptor types a pipeline's bindings take (bx_binding_type -> descriptor_kind), counted per
+// pipeline and per descriptor pool.
+enum DescriptorKind : uint32_t { kStorageBuffer, kUniformBuffer, kStorageImage, kSampledImage, kDescriptorKinds };
+constexpr VkDescriptorType kDescriptorTypes[kDescriptorKinds] = {
+    VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+    VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE};
+
+// Buffer SRVs and UAVs are storage buffers (a read-only one is NonWritable in the SPIR-V), texture SRVs sampled
+// images, texture UAVs storage images, constant buffers uniform buffers. False for an unknown type.
+inline bool descriptor_kind(bx_binding_type type, DescriptorKind* out) {
+    switch (type) {
+    case BX_BINDING_BUFFER_SRV:
+    case BX_BINDING_BUFFER_UAV: *out = kStorageBuffer; return true;
+    case BX_BINDING_CONSTANT_BUFFER: *out = kUniformBuffer; return true;
+    case BX_BINDING_TEXTURE_UAV: *out = kStorageImage; return true;
+    case BX_BINDING_TEXTURE_SRV: *out = kSampledImage; return true;
+    default: return false;
+    }
+}
+
+// Descriptors of each kind in one descriptor pool (BXVK_DESCRIPTORS_SETS): room for the pool's
+// BXVK_DESCRIPTOR_SETS_PER_POOL sets at 8 storage buffers and one uniform buffer and one image of each kind per
+// set on average (Brixel's passes bind 1 to 11 storage buffers, at most one image and no uniform buffer). A
+// set takes its pool's descriptors; when they run out first, the next set goes to the next pool. Each count is
+// at least BX_MAX_BINDINGS, so any set fits an empty pool.
+constexpr uint32_t kPoolDescriptors[kDescriptorKinds] = {BXVK_DESCRIPTOR_SETS_PER_POOL * 8u,  // storage buffers
+                                                         BXVK_DESCRIPTOR_SETS_PER_POOL,       // uniform buffers
+                                                         BXVK_DESCRIPTOR_SETS_PER_POOL,       // storage images
+                                                         BXVK_DESCRIPTOR_SETS_PER_POOL};      // sampled images
 static_assert(BXVK_DESCRIPTOR_SETS_PER_POOL >= BX_MAX_BINDINGS, "a set must fit an empty pool");
 
 enum class ResourceKind : uint8_t { free, buffer, image };
@@ -55,10 +76,11 @@ struct Pipeline {
     bool live = false;
     uint32_t generation = 1;
     uint32_t binding_count = 0;
-    bx_binding_type bindings[BX_MAX_BINDINGS] = {};
+    bx_binding_layout bindings[BX_MAX_BINDINGS] = {};  // as the desc gave them
+    DescriptorKind kinds[BX_MAX_BINDINGS] = {};          // descriptor kind of each binding
+    uint32_t vk_bindings[BX_MAX_BINDINGS] = {};          // binding number (set 0) of each binding
     uint32_t push_constant_bytes = 0;
-    uint32_t descriptor_counts[3] = {0, 0, 0};  // bindings per bx_binding_type (storage buffer, storage
-                                                 // image, sampled image)
+    uint32_t descriptor_counts[kDescriptorKinds] = {};  // bindings per DescriptorKind
     VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
     VkPipelineLayout layout = VK_NULL_HANDLE;
     VkPipeline pipeline = VK_NULL_HANDLE;
@@ -68,7 +90,7 @@ struct Pipeline {
 struct DescriptorPool {
     VkDescriptorPool pool = VK_NULL_HANDLE;
     uint32_t sets_left = 0;
-    uint32_t descriptors_left[3] = {0, 0, 0};  // per bx_binding_type, as Pipeline::descriptor_counts
+    uint32_t descriptors_left[kDescriptorKinds] = {};  // per DescriptorKind, as Pipeline::descriptor_counts
 };
 
 // Handles: low 32 bits = slot index + 1 (never 0), high 32 bits = the slot's generation.

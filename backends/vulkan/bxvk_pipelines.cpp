@@ -58,20 +58,25 @@ bx_result create_pipeline(void* user, const bx_pipeline_desc* desc, bx_pipeline*
         desc->push_constant_bytes > b->properties.limits.maxPushConstantsSize || desc->push_constant_bytes % 4 != 0) {
         return BX_ERROR_INVALID_ARGUMENT;
     }
+    // Binding i of the desc is Vulkan binding bx_spirv_binding(type, register) of set 0, where the embedded
+    // SPIR-V (compiled with the register mapping of brixel_backend.h) declares it.
     VkDescriptorSetLayoutBinding bindings[BX_MAX_BINDINGS];
-    uint32_t per_type[3] = {0, 0, 0};  // storage buffers, storage images, sampled images
+    DescriptorKind kinds[BX_MAX_BINDINGS];
+    uint32_t per_kind[kDescriptorKinds] = {};
     for (uint32_t i = 0; i < desc->binding_count; ++i) {
-        VkDescriptorType type;
-        switch (desc->bindings[i]) {
-        case BX_BINDING_STORAGE_BUFFER: type = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER; break;
-        case BX_BINDING_STORAGE_IMAGE: type = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE; break;
-        case BX_BINDING_SAMPLED_IMAGE: type = VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE; break;
-        default: return BX_ERROR_INVALID_ARGUMENT;
+        const bx_binding_layout& l = desc->bindings[i];
+        if (!descriptor_kind(l.type, &kinds[i]) || l.shader_register >= BX_MAX_REGISTERS)
+            return BX_ERROR_INVALID_ARGUMENT;
+        for (uint32_t j = 0; j < i; ++j) {  // two bindings on one register would be one Vulkan binding
+            if (bx_binding_register_class(desc->bindings[j].type) == bx_binding_register_class(l.type) &&
+                desc->bindings[j].shader_register == l.shader_register) {
+                return BX_ERROR_INVALID_ARGUMENT;
+            }
         }
-        ++per_type[desc->bindings[i]];
+        ++per_kind[kinds[i]];
         bindings[i] = {};
-        bindings[i].binding = i;
-        bindings[i].descriptorType = type;
+        bindings[i].binding = bx_spirv_binding(l.type, l.shader_register);
+        bindings[i].descriptorType = kDescriptorTypes[kinds[i]];
         bindings[i].descriptorCount = 1;
         bindings[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
     }
@@ -79,9 +84,15 @@ bx_result create_pipeline(void* user, const bx_pipeline_desc* desc, bx_pipeline*
     // One set (set 0) per pipeline layout: maxBoundDescriptorSets is at least 4 on every device, so only
     // the per-set and per-stage counts can be exceeded.
     const VkPhysicalDeviceLimits& limits = b->properties.limits;
-    if (limits.maxBoundDescriptorSets < 1 || per_type[0] > limits.maxPerStageDescriptorStorageBuffers || per_type[0] > limits.maxDescriptorSetStorageBuffers ||
-        per_type[1] > limits.maxPerStageDescriptorStorageImages || per_type[1] > limits.maxDescriptorSetStorageImages ||
-        per_type[2] > limits.maxPerStageDescriptorSampledImages || per_type[2] > limits.maxDescriptorSetSampledImages ||
+    if (limits.maxBoundDescriptorSets < 1 ||
+        per_kind[kStorageBuffer] > limits.maxPerStageDescriptorStorageBuffers ||
+        per_kind[kStorageBuffer] > limits.maxDescriptorSetStorageBuffers ||
+        per_kind[kUniformBuffer] > limits.maxPerStageDescriptorUniformBuffers ||
+        per_kind[kUniformBuffer] > limits.maxDescriptorSetUniformBuffers ||
+        per_kind[kStorageImage] > limits.maxPerStageDescriptorStorageImages ||
+        per_kind[kStorageImage] > limits.maxDescriptorSetStorageImages ||
+        per_kind[kSampledImage] > limits.maxPerStageDescriptorSampledImages ||
+        per_kind[kSampledImage] > limits.maxDescriptorSetSampledImages ||
         desc->binding_count > limits.maxPerStageResources) {
         return BX_ERROR_UNSUPPORTED;
     }
@@ -129,9 +140,13 @@ bx_result create_pipeline(void* user, const bx_pipeline_desc* desc, bx_pipeline*
     }
     p.live = true;
     p.binding_count = desc->binding_count;
-    for (uint32_t i = 0; i < desc->binding_count; ++i) p.bindings[i] = desc->bindings[i];
+    for (uint32_t i = 0; i < desc->binding_count; ++i) {
+        p.bindings[i] = desc->bindings[i];
+        p.kinds[i] = kinds[i];
+        p.vk_bindings[i] = bindings[i].binding;
+    }
     p.push_constant_bytes = desc->push_constant_bytes;
-    for (int t = 0; t < 3; ++t) p.descriptor_counts[t] = per_type[t];
+    for (uint32_t t = 0; t < kDescriptorKinds; ++t) p.descriptor_counts[t] = per_kind[t];
     *out_pipeline = make_handle(index, p.generation);
     return BX_OK;
 }

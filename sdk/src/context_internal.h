@@ -222,7 +222,7 @@ struct bx_pass_info {
     const uint32_t* spirv;
     size_t spirv_size;
     uint32_t binding_count;
-    bx_binding_type bindings[BX_MAX_BINDINGS];
+    bx_binding_layout bindings[BX_MAX_BINDINGS];  // registers numbered per class in binding order
     uint32_t push_constant_bytes;
 };
 const bx_pass_info& bx_get_pass_info(bx_pass pass);

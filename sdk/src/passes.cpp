@@ -1,6 +1,7 @@
-// passes.cpp - the table of GPU passes: embedded SPIR-V (built from shaders_hlsl/), binding layouts
-// (checked against each module's reflected bindings by tests/pass_bindings_test.cpp) and push constant
-// sizes; and the helpers that record dispatches within the device's limits.
+// passes.cpp - the table of GPU passes: embedded SPIR-V (built from shaders_hlsl/), binding layouts (type,
+// D3D12 register, structure stride; checked against each module's reflected bindings by
+// tests/pass_bindings_test.cpp) and push constant sizes; and the helpers that record dispatches within the
+// device's limits.
 #include <cassert>
 #include <cstring>
 
@@ -25,16 +26,29 @@ BX_DECLARE_SPIRV(gate)
 BX_DECLARE_SPIRV(trace_args)
 
 namespace {
-constexpr bx_binding_type SB = BX_BINDING_STORAGE_BUFFER;
-constexpr bx_binding_type SI = BX_BINDING_STORAGE_IMAGE;
-constexpr bx_binding_type TX = BX_BINDING_SAMPLED_IMAGE;
 constexpr uint32_t CASCADE_PC = sizeof(bx_cascade_constants);
+
+// One binding as the .hlsl file declares it: its type and, for a structured buffer, the bytes of its element
+// type (the C twin of the HLSL struct, or 4 per 32-bit scalar of a vector). The register is not written here:
+// each class (t, u, b) is numbered 0, 1, ... in binding order, as the .hlsl files declare them.
+struct BindingDecl {
+    bx_binding_type type;
+    uint32_t stride;
+};
+constexpr BindingDecl srv(uint32_t stride) { return {BX_BINDING_BUFFER_SRV, stride}; }  // StructuredBuffer<T>
+constexpr BindingDecl uav(uint32_t stride) { return {BX_BINDING_BUFFER_UAV, stride}; }  // RWStructuredBuffer<T>
+constexpr BindingDecl RAW_SRV = {BX_BINDING_BUFFER_SRV, 0};   // ByteAddressBuffer
+constexpr BindingDecl TEX_SRV = {BX_BINDING_TEXTURE_SRV, 0};  // Texture3D<float>
+constexpr BindingDecl TEX_UAV = {BX_BINDING_TEXTURE_UAV, 0};  // RWTexture3D<float>
+constexpr uint32_t U1 = 4, U2 = 8, F4 = 16;                   // uint, uint2, float4
+constexpr uint32_t ENTRY = sizeof(bx_build_entry);
 
 template <typename... T> constexpr uint32_t bx_count(T...) { return (uint32_t)sizeof...(T); }
 
-// One entry per pass, in bx_pass order: its name, the SPIR-V module it runs, its push constant bytes and the
-// type of each of its bindings 0, 1, ... (set 0), as the .hlsl file declares them with [[vk::binding]].
-// tests/pass_bindings_test.cpp checks every entry against the module's own reflected bindings.
+// One entry per pass, in bx_pass order: its name, the SPIR-V module it runs, its push constant bytes and its
+// bindings 0, 1, ... (the order of the core's bx_dispatch_desc.bindings), each with its register declared as
+// register(tN / uN / bN, space0) in the .hlsl file. tests/pass_bindings_test.cpp checks every entry against
+// the module's own reflected bindings.
 #define BX_PASS(name, module, push, ...) \
     { #name, bx_spirv_##module, &bx_spirv_##module##_size, push, bx_count(__VA_ARGS__), {__VA_ARGS__} }
 
@@ -44,26 +58,31 @@ struct PassDecl {
     const size_t* spirv_size;
     uint32_t push_constant_bytes;
     uint32_t binding_count;
-    bx_binding_type bindings[BX_MAX_BINDINGS];
+    BindingDecl bindings[BX_MAX_BINDINGS];
 };
 
 const PassDecl kPasses[] = {
-    BX_PASS(init_free_list, init_free_list, CASCADE_PC, SB, SB),
-    BX_PASS(transform, transform, sizeof(bx_transform_constants), SB, SB, SB, SB),
-    BX_PASS(voxelize_count, voxelize_count, CASCADE_PC, SB, SB, SB, SB, SB, SB, SB),
-    BX_PASS(allocate, allocate, CASCADE_PC, SB, SB, SB, SB, SB, SB, SB, SB),
+    BX_PASS(init_free_list, init_free_list, CASCADE_PC, uav(U1), uav(U1)),
+    BX_PASS(transform, transform, sizeof(bx_transform_constants), RAW_SRV, RAW_SRV, uav(F4), uav(U1)),
+    BX_PASS(voxelize_count, voxelize_count, CASCADE_PC, srv(F4), srv(U1), uav(U1), srv(U1), uav(U1), uav(U1), uav(U1)),
+    BX_PASS(allocate, allocate, CASCADE_PC, srv(U1), uav(U1), uav(U1), srv(U1), uav(ENTRY), uav(U1), uav(U1), uav(U1)),
     // The same module as voxelize_count, run as its phase 1 (voxelize.hlsli).
-    BX_PASS(voxelize_scatter, voxelize_count, CASCADE_PC, SB, SB, SB, SB, SB, SB, SB),
-    BX_PASS(build_args, build_args, CASCADE_PC, SB, SB),
-    BX_PASS(emit_light, emit_light, CASCADE_PC, SB, SB, SB, SB, SI, SB, SB),
-    BX_PASS(emit_heavy, emit_heavy, CASCADE_PC, SB, SB, SB, SB, SI, SB, SB, SB),
-    BX_PASS(brick_aabb, brick_aabb, CASCADE_PC, SB, SB, SB, SB, SB, SB),
-    BX_PASS(tree_bottom, tree_bottom, CASCADE_PC, SB, SB, SB),
-    BX_PASS(tree_top, tree_top, CASCADE_PC, SB),
-    BX_PASS(trace, trace, sizeof(bx_trace_constants), SB, SB, SB, SB, TX, SB, SB, SB, SB, SB, SB),
-    BX_PASS(invalidate, invalidate, sizeof(bx_invalidate_constants), SB, SB, SB),
-    BX_PASS(gate, gate, sizeof(bx_gate_constants), SB, SB),
-    BX_PASS(trace_args, trace_args, sizeof(bx_trace_args_constants), SB),
+    BX_PASS(voxelize_scatter, voxelize_count, CASCADE_PC, srv(F4), srv(U1), uav(U1), srv(U1), uav(U1), uav(U1),
+            uav(U1)),
+    BX_PASS(build_args, build_args, CASCADE_PC, uav(U1), uav(U1)),
+    BX_PASS(emit_light, emit_light, CASCADE_PC, srv(ENTRY), srv(U1), srv(F4), srv(U1), TEX_UAV, srv(U1), uav(U1)),
+    BX_PASS(emit_heavy, emit_heavy, CASCADE_PC, srv(ENTRY), srv(U1), srv(F4), srv(U1), TEX_UAV, srv(U1), srv(U1),
+            uav(U1)),
+    BX_PASS(brick_aabb, brick_aabb, CASCADE_PC, srv(ENTRY), srv(U1), uav(U2), uav(U1), uav(U1), uav(U1)),
+    BX_PASS(tree_bottom, tree_bottom, CASCADE_PC, srv(U1), srv(U2), uav(U2)),
+    BX_PASS(tree_top, tree_top, CASCADE_PC, uav(U2)),
+    // Bindings 0..4 are brixel_trace.hlsli's field resources (t0..t4), then the trace pass's own.
+    BX_PASS(trace, trace, sizeof(bx_trace_constants), srv(sizeof(bx_cascade_info)), srv(U1), srv(U2), srv(U2),
+            TEX_SRV, srv(sizeof(bx_ray)), uav(sizeof(bx_hit)), uav(U1), uav(sizeof(bx_trace_state)), srv(U1),
+            uav(U1)),
+    BX_PASS(invalidate, invalidate, sizeof(bx_invalidate_constants), uav(U1), uav(U1), uav(U1)),
+    BX_PASS(gate, gate, sizeof(bx_gate_constants), srv(U1), uav(U1)),
+    BX_PASS(trace_args, trace_args, sizeof(bx_trace_args_constants), uav(U1)),
 };
 static_assert(sizeof(kPasses) / sizeof(kPasses[0]) == BX_PASS_COUNT, "one entry per bx_pass");
 // Every pass's constants fit the push constant range every backend guarantees.
@@ -90,7 +109,12 @@ const bx_pass_info& bx_get_pass_info(bx_pass pass)
                 p.spirv = d.spirv;
                 p.spirv_size = *d.spirv_size;
                 p.binding_count = d.binding_count;
-                for (uint32_t b = 0; b < BX_MAX_BINDINGS; ++b) p.bindings[b] = d.bindings[b];
+                uint32_t next[3] = {0, 0, 0};  // the next register of class t, u, b
+                for (uint32_t b = 0; b < d.binding_count; ++b) {
+                    const char c = bx_binding_register_class(d.bindings[b].type);
+                    uint32_t& reg = next[c == 't' ? 0 : c == 'u' ? 1 : 2];
+                    p.bindings[b] = {d.bindings[b].type, reg++, d.bindings[b].stride};
+                }
                 p.push_constant_bytes = d.push_constant_bytes;
             }
         }

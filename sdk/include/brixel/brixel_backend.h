@@ -11,7 +11,8 @@
  *  - Lifetime: a resource or pipeline passed to destroy_* must not be used by a command list still
  *    executing; the core only destroys objects in bx_context_destroy, after the caller has waited for
  *    the GPU (see brixel.h).
- *  - Alignment: binding offsets given by the core are multiples of caps.storage_buffer_offset_alignment.
+ *  - Alignment: buffer binding offsets given by the core are multiples of caps.storage_buffer_offset_alignment
+ *    (the core binds no constant buffer; a backend that takes one states its own alignment).
  *    Buffer sizes and offsets of copy/fill/update jobs are multiples of 4 bytes.
  *  - Limits: the core never dispatches more than caps.max_group_count groups per dimension and never
  *    pushes more than BX_MAX_PUSH_CONSTANT_BYTES (128) bytes of constants.
@@ -32,7 +33,7 @@
 extern "C" {
 #endif
 
-#define BX_BACKEND_VERSION 4u          /* bump on any change of bx_backend's layout or contract */
+#define BX_BACKEND_VERSION 5u          /* bump on any change of bx_backend's layout or contract */
 #define BX_MAX_PUSH_CONSTANT_BYTES 128u
 #define BX_MAX_BINDINGS 12u            /* bindings per pipeline */
 #define BX_MIN_GROUP_COUNT 4096u       /* smallest caps.max_group_count the core accepts (Vulkan guarantees 65535) */
@@ -61,11 +62,59 @@ typedef enum bx_pass {
     BX_PASS_COUNT
 } bx_pass;
 
+/* The kinds of resource a pass binds, as HLSL declares them. Every binding has a D3D12 register of the class
+ * its type names (t, u or b) in space 0; see bx_binding_layout. */
 typedef enum bx_binding_type {
-    BX_BINDING_STORAGE_BUFFER = 0,  /* RW/StructuredBuffer or (RW)ByteAddressBuffer */
-    BX_BINDING_STORAGE_IMAGE,       /* RWTexture3D<float>, write only, format-less (R8 atlas) */
-    BX_BINDING_SAMPLED_IMAGE        /* Texture3D<float>, read with Load (no sampler) */
+    BX_BINDING_BUFFER_SRV = 0,      /* StructuredBuffer<T> or ByteAddressBuffer: read only, register t */
+    BX_BINDING_BUFFER_UAV,          /* RWStructuredBuffer<T> or RWByteAddressBuffer: read-write, register u */
+    BX_BINDING_TEXTURE_SRV,         /* Texture3D<float>, read with Load (no sampler), register t */
+    BX_BINDING_TEXTURE_UAV,         /* RWTexture3D<float>, write only, format-less (R8 atlas), register u */
+    BX_BINDING_CONSTANT_BUFFER,     /* cbuffer / ConstantBuffer<T>, register b (no pass of the core uses one) */
+    BX_BINDING_TYPE_COUNT
 } bx_binding_type;
+
+/* One binding of a pipeline. A D3D12 backend puts it in its pass's root signature as a descriptor range of
+ * the register's class (SRV t, UAV u, CBV b) at shader_register, space 0, and makes a structured buffer's view
+ * with structure_stride; a Vulkan backend binds it at set 0, binding bx_spirv_binding(type, shader_register)
+ * (below) with the descriptor type that bx_binding_type maps to (docs/backend.md). */
+typedef struct bx_binding_layout {
+    bx_binding_type type;
+    uint32_t shader_register;   /* N of register(tN / uN / bN, space0); < BX_MAX_REGISTERS; the core numbers
+                                   each class 0, 1, ... in binding order */
+    uint32_t structure_stride;  /* bytes per element of a StructuredBuffer / RWStructuredBuffer (its T); 0 for
+                                   byte-address buffers, textures and constant buffers */
+} bx_binding_layout;
+
+/* Registers per class and pipeline: every register index is below it. */
+#define BX_MAX_REGISTERS 16u
+/* The register mapping of the embedded SPIR-V (bx_pass_spirv), compiled by glslang with --hlsl-iomap and these
+ * values as --shift-texture-binding / --shift-UAV-binding / --shift-cbuffer-binding: a resource declared at
+ * register(tN, space0), (uN, space0) or (bN, space0) is at Vulkan set 0, binding SHIFT_T + N, SHIFT_U + N or
+ * SHIFT_B + N. shaders_hlsl/CMakeLists.txt reads the three values from this file. */
+#define BX_SPIRV_BINDING_SHIFT_T 0u
+#define BX_SPIRV_BINDING_SHIFT_U 16u
+#define BX_SPIRV_BINDING_SHIFT_B 32u
+
+/* The register class of a binding type: 't', 'u' or 'b' (0 for an unknown type). */
+static inline char bx_binding_register_class(bx_binding_type type)
+{
+    switch (type) {
+    case BX_BINDING_BUFFER_SRV:
+    case BX_BINDING_TEXTURE_SRV: return 't';
+    case BX_BINDING_BUFFER_UAV:
+    case BX_BINDING_TEXTURE_UAV: return 'u';
+    case BX_BINDING_CONSTANT_BUFFER: return 'b';
+    default: return 0;
+    }
+}
+
+/* The Vulkan binding number (set 0) of register `shader_register` of `type`'s class in the embedded SPIR-V. */
+static inline uint32_t bx_spirv_binding(bx_binding_type type, uint32_t shader_register)
+{
+    const char c = bx_binding_register_class(type);
+    return (c == 't' ? BX_SPIRV_BINDING_SHIFT_T : c == 'u' ? BX_SPIRV_BINDING_SHIFT_U : BX_SPIRV_BINDING_SHIFT_B) +
+           shader_register;
+}
 
 typedef struct bx_backend_caps {
     uint32_t max_group_count;                  /* min over x, y, z of maxComputeWorkGroupCount */
@@ -100,8 +149,9 @@ typedef struct bx_pipeline_desc {
     bx_pass pass;                        /* which pass (for debugging and backends that ship their own code) */
     const uint32_t* spirv;               /* SPIR-V words of the compute shader, entry point "main" */
     size_t spirv_size;                   /* bytes */
-    uint32_t binding_count;              /* <= BX_MAX_BINDINGS; binding i is (set 0, binding i) */
-    bx_binding_type bindings[BX_MAX_BINDINGS];
+    uint32_t binding_count;              /* <= BX_MAX_BINDINGS */
+    bx_binding_layout bindings[BX_MAX_BINDINGS];  /* bx_dispatch_desc.bindings[i] is bound as bindings[i]; no two
+                                                     share a class and register */
     uint32_t push_constant_bytes;        /* <= 128, multiple of 4 */
 } bx_pipeline_desc;
 

@@ -24,14 +24,18 @@
  *
  * Table entries, beyond brixel_backend.h:
  *  - Handles are (generation << 32 | slot + 1): a destroyed handle is never accepted again.
- *  - create_buffer: device-local, usage STORAGE_BUFFER | TRANSFER_SRC | TRANSFER_DST, plus INDIRECT_BUFFER
- *    for BX_BUFFER_USAGE_INDIRECT. Unknown usage bits: BX_ERROR_INVALID_ARGUMENT.
+ *  - create_buffer: device-local, usage STORAGE_BUFFER | UNIFORM_BUFFER | TRANSFER_SRC | TRANSFER_DST, plus
+ *    INDIRECT_BUFFER *    for BX_BUFFER_USAGE_INDIRECT. Unknown usage bits: BX_ERROR_INVALID_ARGUMENT.
  *  - create_image: submits the layout transition and waits for it.
- *  - create_pipeline: one descriptor set layout (set 0, binding i = desc.bindings[i]; with the push flag in
- *    BXVK_DESCRIPTORS_PUSH mode, without it in BXVK_DESCRIPTORS_SETS mode), one push constant range of
- *    push_constant_bytes (none when 0), entry point "main", the backend's VkPipelineCache.
+ *  - create_pipeline: one descriptor set layout (set 0; desc.bindings[i] at binding
+ *    bx_spirv_binding(type, shader_register), the register mapping of brixel_backend.h, as STORAGE_BUFFER
+ *    (buffer SRV and UAV), SAMPLED_IMAGE (texture SRV), STORAGE_IMAGE (texture UAV) or UNIFORM_BUFFER
+ *    (constant buffer); with the push flag in BXVK_DESCRIPTORS_PUSH mode, without it in BXVK_DESCRIPTORS_SETS
+ *    mode), one push constant range of push_constant_bytes (none when 0), entry point "main", the backend's
+ *    VkPipelineCache. structure_stride is not used (the SPIR-V carries the array stride).
  *    BX_ERROR_INVALID_ARGUMENT for a bad desc (SPIR-V size not a positive multiple of 4, more than
- *    BX_MAX_BINDINGS bindings, unknown binding type, push_constant_bytes over 128 or maxPushConstantsSize
+ *    BX_MAX_BINDINGS bindings, unknown binding type, a register >= BX_MAX_REGISTERS or two bindings on one
+ *    register of a class, push_constant_bytes over 128 or maxPushConstantsSize
  *    or not a multiple of 4, in PUSH mode more bindings than maxPushDescriptors); BX_ERROR_UNSUPPORTED
  *    when the bindings exceed the device's per-stage / per-set descriptor limits.
  *  - cmd_dispatch binds the job's resources with vkCmdPushDescriptorSetKHR (PUSH mode), or (SETS mode)
@@ -45,8 +49,9 @@
  *    allocated), BX_ERROR_BACKEND (SETS mode: another Vulkan failure creating a pool or a set),
  *    BX_ERROR_INVALID_ARGUMENT (unknown or destroyed handle, a buffer where an
  *    image is bound or the reverse, binding count different from the pipeline's, a group count over
- *    maxComputeWorkGroupCount of its dimension, a misaligned offset, a range outside the buffer, a binding
- *    range over maxStorageBufferRange, an indirect buffer created without BX_BUFFER_USAGE_INDIRECT,
+ *    maxComputeWorkGroupCount of its dimension, a misaligned offset (minStorageBufferOffsetAlignment, for a
+ *    constant buffer minUniformBufferOffsetAlignment), a range outside the buffer, a binding range over
+ *    maxStorageBufferRange (constant buffer: maxUniformBufferRange), an indirect buffer created without BX_BUFFER_USAGE_INDIRECT,
  *    overlapping copy regions). A zero group count records an empty dispatch; a zero size copy/fill/update
  *    records nothing and returns BX_OK. Group counts read by an indirect dispatch cannot be checked: they
  *    must be within maxComputeWorkGroupCount. cmd_update_buffer takes any size (split into 64 KiB updates).
@@ -152,8 +157,9 @@ const bx_backend* bxvk_table(bxvk_backend* backend);
 
 /* Wrap a caller-owned buffer as a bx_resource, e.g. a mesh's vertex or index buffer for
  * bx_instance_desc. The buffer must have been created on the backend's device with usage
- * STORAGE_BUFFER (to be bound to passes), plus TRANSFER_SRC / TRANSFER_DST / INDIRECT_BUFFER for the jobs
- * that need them (the backend cannot check imported usage; validation layers will); `size` (bytes,
+ * STORAGE_BUFFER (to be bound to passes; UNIFORM_BUFFER to be bound as a constant buffer), plus
+ * TRANSFER_SRC / TRANSFER_DST / INDIRECT_BUFFER for the jobs that need them (the backend cannot check
+ * imported usage; validation layers will); `size` (bytes,
  * > 0) must not exceed the buffer's size. destroy_resource on the handle forgets it and leaves the
  * VkBuffer alive; the caller destroys the VkBuffer after that (or after bxvk_destroy).
  * Returns 0 when backend is NULL, buffer is VK_NULL_HANDLE, size is 0, or host memory runs out. */
