@@ -96,12 +96,14 @@ endfunction()
 # Tests the Vulkan backend's own entries, so it makes its own devices instead of using the environment.
 if(TARGET brixel_vulkan)
   # SPIR-V of its test shaders (tests/vulkan_test_shaders, registers mapped as the passes' are); bxvk_test_spirv
-  # gives their paths as the compile definitions BXVK_TEST_SPV / _IMAGE_SPV and builds them first.
+  # gives their paths as the compile definitions BXVK_TEST_SPV / _IMAGE_SPV / _CONSTANTS_SPV and builds them
+  # first.
   set(BXVK_TEST_SHADER_DIR ${CMAKE_CURRENT_BINARY_DIR}/vulkan_test_shaders)
   set(BXVK_TEST_SPV ${BXVK_TEST_SHADER_DIR}/fill_index.spv)            # buf[i] = i + pc.value
   set(BXVK_TEST_IMAGE_SPV ${BXVK_TEST_SHADER_DIR}/image_ops.spv)       # storage/sampled image round trip
+  set(BXVK_TEST_CONSTANTS_SPV ${BXVK_TEST_SHADER_DIR}/constants.spv)   # constant buffer and buffer SRV
   set(bxvk_test_spvs)
-  foreach(shader fill_index image_ops)
+  foreach(shader fill_index image_ops constants)
     set(src ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_test_shaders/${shader}.hlsl)
     set(spv ${BXVK_TEST_SHADER_DIR}/${shader}.spv)
     set(extra)
@@ -114,7 +116,7 @@ if(TARGET brixel_vulkan)
       COMMAND ${GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 -e main -S comp ${extra} ${BX_HLSL_REGISTER_FLAGS}
               ${src} -o ${spv}
       COMMAND ${SPIRV_VAL} --target-env vulkan1.1 ${spv}
-      DEPENDS ${src}
+      DEPENDS ${src} ${PROJECT_SOURCE_DIR}/sdk/include/brixel/brixel_backend.h
       COMMENT "HLSL -> SPIR-V (Vulkan backend test): ${shader}"
       VERBATIM)
     list(APPEND bxvk_test_spvs ${spv})
@@ -122,7 +124,8 @@ if(TARGET brixel_vulkan)
   add_custom_target(bxvk_test_shaders DEPENDS ${bxvk_test_spvs})
   add_library(bxvk_test_spirv INTERFACE)
   target_compile_definitions(bxvk_test_spirv INTERFACE
-    BXVK_TEST_SPV="${BXVK_TEST_SPV}" BXVK_TEST_IMAGE_SPV="${BXVK_TEST_IMAGE_SPV}")
+    BXVK_TEST_SPV="${BXVK_TEST_SPV}" BXVK_TEST_IMAGE_SPV="${BXVK_TEST_IMAGE_SPV}"
+    BXVK_TEST_CONSTANTS_SPV="${BXVK_TEST_CONSTANTS_SPV}")
   add_dependencies(bxvk_test_spirv bxvk_test_shaders)
 
   add_executable(vulkan_backend_test vulkan_backend_test.cpp)

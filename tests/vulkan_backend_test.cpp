@@ -6,8 +6,9 @@
 // Every test fails on any validation warning or error.
 //
 // Build target (tests/CMakeLists.txt): links brixel_vulkan, bxvk_test_spirv (compile definitions
-// BXVK_TEST_SPV and BXVK_TEST_IMAGE_SPV: the SPIR-V of tests/vulkan_test_shaders/*.hlsl, built there;
-// without BXVK_TEST_IMAGE_SPV the image shader test is skipped) and GTest::gtest_main.
+// BXVK_TEST_SPV, BXVK_TEST_IMAGE_SPV and BXVK_TEST_CONSTANTS_SPV: the SPIR-V of
+// tests/vulkan_test_shaders/*.hlsl, built there; without BXVK_TEST_IMAGE_SPV / _CONSTANTS_SPV the image /
+// constant buffer shader test is skipped) and GTest::gtest_main.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -293,6 +294,57 @@ TEST_F(VulkanBackend, StorageAndSampledImages) {
                 ASSERT_EQ(b[i], image_ops_value(x, y, z, 1)) << x << "," << y << "," << z;
                 ASSERT_EQ(values[i], image_ops_value(x, y, z, 0)) << x << "," << y << "," << z;
             }
+#endif
+}
+
+// A constant buffer (b0), a buffer SRV (t0) and a buffer UAV (u0) in one pipeline: each binding lands on the
+// Vulkan binding the register mapping gives it, with its own descriptor type.
+TEST_F(VulkanBackend, ConstantBufferAndReadOnlyBuffer) {
+#ifndef BXVK_TEST_CONSTANTS_SPV
+    GTEST_SKIP() << "BXVK_TEST_CONSTANTS_SPV (path of constants.spv) is not defined; link bxvk_test_spirv";
+#else
+    const uint32_t n = 200;
+    std::vector<uint32_t> spirv = load_spirv(BXVK_TEST_CONSTANTS_SPV);
+    ASSERT_FALSE(spirv.empty()) << "cannot read " << BXVK_TEST_CONSTANTS_SPV;
+    bx_pipeline_desc pd = {};
+    pd.pass = BX_PASS_GATE;
+    pd.spirv = spirv.data();
+    pd.spirv_size = spirv.size() * 4;
+    pd.binding_count = 3;
+    pd.bindings[0] = {BX_BINDING_CONSTANT_BUFFER, 0, 0};  // b0
+    pd.bindings[1] = {BX_BINDING_BUFFER_SRV, 0, 4};       // t0
+    pd.bindings[2] = {BX_BINDING_BUFFER_UAV, 0, 4};       // u0
+    bx_pipeline p = 0;
+    ASSERT_EQ(table_->create_pipeline(table_->user, &pd, &p), BX_OK);
+    pipelines_.push_back(p);
+    bx_pipeline_desc twice = pd;  // t0 twice would be one Vulkan binding
+    twice.bindings[2] = {BX_BINDING_BUFFER_SRV, 0, 4};
+    bx_pipeline q = 0;
+    EXPECT_EQ(table_->create_pipeline(table_->user, &twice, &q), BX_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(q, 0u);
+
+    const uint32_t constants[4] = {3, 7, n, 0};
+    std::vector<uint32_t> src(n);
+    for (uint32_t i = 0; i < n; ++i) src[i] = i * i;
+    bx_resource cbuf = buffer(sizeof constants);
+    bx_resource in = buffer(n * 4);
+    bx_resource out = buffer(n * 4);
+    VkCommandBuffer cb = bxvk_headless_begin(headless_);
+    ASSERT_NE(cb, VK_NULL_HANDLE);
+    ASSERT_EQ(table_->cmd_update_buffer(table_->user, cb, cbuf, 0, sizeof constants, constants), BX_OK);
+    ASSERT_EQ(table_->cmd_update_buffer(table_->user, cb, in, 0, n * 4, src.data()), BX_OK);
+    bx_dispatch_desc d = {};
+    d.pipeline = p;
+    d.binding_count = 3;
+    d.bindings[0] = {cbuf, 0, 0};
+    d.bindings[1] = {in, 0, 0};
+    d.bindings[2] = {out, 0, 0};
+    d.groups[0] = (n + 63) / 64;
+    d.groups[1] = d.groups[2] = 1;
+    ASSERT_EQ(table_->cmd_dispatch(table_->user, cb, &d), BX_OK);
+    submit(cb);
+    std::vector<uint32_t> values = read_u32(out, 0, n);
+    for (uint32_t i = 0; i < n; ++i) ASSERT_EQ(values[i], i * i * 3 + 7) << i;
 #endif
 }
 
