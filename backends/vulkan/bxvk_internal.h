@@ -76,9 +76,8 @@ struct Pipeline {
     bool live = false;
     uint32_t generation = 1;
     uint32_t binding_count = 0;
-    bx_binding_layout bindings[BX_MAX_BINDINGS] = {};  // as the desc gave them
-    DescriptorKind kinds[BX_MAX_BINDINGS] = {};          // descriptor kind of each binding
-    uint32_t vk_bindings[BX_MAX_BINDINGS] = {};          // binding number (set 0) of each binding
+    DescriptorKind kinds[BX_MAX_BINDINGS] = {};  // descriptor kind of each binding (its bx_binding_type's)
+    uint32_t vk_bindings[BX_MAX_BINDINGS] = {};  // binding number (set 0) of each: bx_spirv_binding
     uint32_t push_constant_bytes = 0;
     uint32_t descriptor_counts[kDescriptorKinds] = {};  // bindings per DescriptorKind
     VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;

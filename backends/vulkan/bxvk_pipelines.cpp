@@ -141,7 +141,6 @@ bx_result create_pipeline(void* user, const bx_pipeline_desc* desc, bx_pipeline*
     p.live = true;
     p.binding_count = desc->binding_count;
     for (uint32_t i = 0; i < desc->binding_count; ++i) {
-        p.bindings[i] = desc->bindings[i];
         p.kinds[i] = kinds[i];
         p.vk_bindings[i] = bindings[i].binding;
     }

@@ -93,6 +93,12 @@ static_assert(sizeof(bx_transform_constants) <= BX_MAX_PUSH_CONSTANT_BYTES && CA
                   sizeof(bx_trace_args_constants) <= BX_MAX_PUSH_CONSTANT_BYTES,
               "push constants over BX_MAX_PUSH_CONSTANT_BYTES");
 static_assert(sizeof(bx_build_entry) == 16, "bx_build_entry is four uints on the GPU");
+// Registers are numbered per class from 0, so each stays below BX_MAX_BINDINGS, and the classes' Vulkan ranges
+// of the register mapping do not overlap.
+static_assert(BX_MAX_BINDINGS <= BX_MAX_REGISTERS &&
+                  BX_SPIRV_BINDING_SHIFT_U - BX_SPIRV_BINDING_SHIFT_T >= BX_MAX_REGISTERS &&
+                  BX_SPIRV_BINDING_SHIFT_B - BX_SPIRV_BINDING_SHIFT_U >= BX_MAX_REGISTERS,
+              "register mapping ranges overlap");
 }  // namespace
 
 const bx_pass_info& bx_get_pass_info(bx_pass pass)

@@ -90,7 +90,7 @@ typedef struct bx_binding_layout {
 /* The register mapping of the embedded SPIR-V (bx_pass_spirv), compiled by glslang with --hlsl-iomap and these
  * values as --shift-texture-binding / --shift-UAV-binding / --shift-cbuffer-binding: a resource declared at
  * register(tN, space0), (uN, space0) or (bN, space0) is at Vulkan set 0, binding SHIFT_T + N, SHIFT_U + N or
- * SHIFT_B + N. shaders_hlsl/CMakeLists.txt reads the three values from this file. */
+ * SHIFT_B + N. The top-level CMakeLists.txt reads the three values from this file for every HLSL compile. */
 #define BX_SPIRV_BINDING_SHIFT_T 0u
 #define BX_SPIRV_BINDING_SHIFT_U 16u
 #define BX_SPIRV_BINDING_SHIFT_B 32u
