@@ -37,6 +37,11 @@ target_compile_options(c99_header_test PRIVATE -std=c99 -pedantic -Werror -Wall)
 add_test(NAME c99_header_test COMMAND c99_header_test)
 set_tests_properties(c99_header_test PROPERTIES TIMEOUT 30)
 
+# ---- CPU: every HLSL register letter fits its resource's type (what glslang does not check) ----------------
+add_test(NAME hlsl_registers_test
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/hlsl_registers_check.cmake)
+set_tests_properties(hlsl_registers_test PROPERTIES TIMEOUT 30)
+
 # ---- CPU: the CPU half of tools/conformance (brixel_conformance_core, no GPU) ---------------------------
 # hard_scenes_test: the hard-case scenes and the scene modifiers. conformance_lib_test: the measurement
 # library, in conformance_ground_truth_test (stats, Embree ground truth, triangle/box test),
