@@ -488,7 +488,9 @@ TEST_F(CoreTest, GpuMemoryAddsUpToGpuBytes) {
         EXPECT_GE(m.references, uint64_t(desc.max_references_per_update) * 4u);
         EXPECT_GT(m.build_lists, 0u);
         EXPECT_GT(m.other, 0u);
-        if (bricks == desc.atlas_brick_capacity) EXPECT_LT(m.atlas_unused, m.field) << "a full atlas has little spare";
+        if (bricks == desc.atlas_brick_capacity) {
+            EXPECT_LT(m.atlas_unused, m.field) << "a full atlas has little spare";
+        }
     }
     bx_gpu_memory m;
     EXPECT_EQ(bx_get_gpu_memory(nullptr, 0, &m), BX_ERROR_NULL_POINTER);

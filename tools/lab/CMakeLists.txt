@@ -5,25 +5,34 @@
 #           bakes (soak.h)
 #   view/   run_view: the debug views of brixel_views.hlsli over camera rays (view.h); view.hlsl is a
 #           user-style shader (only Brixel_HLSL_DIR on its include path), embedded as SPIR-V
+#   field_pass/ run_field_pass: one dispatch of such a pass through the backend table (field_pass.h)
 #   peers/  brixel_peers: OpenVDB's and Embree's versions of the bake and the trace (optional)
 #   profile_jit.py: where lavapipe's JIT-compiled shaders spend their time (docs/performance.md)
 # brixel_lab is backend-agnostic: everything runs on a bxc::GpuHost (brixel_conformance/bake.h).
 add_subdirectory(peers)
 
 if(TARGET brixel_conformance)
-  set(view_spv ${CMAKE_CURRENT_BINARY_DIR}/view.spv)
-  set(view_c ${CMAKE_CURRENT_BINARY_DIR}/view_spv.c)
-  add_custom_command(
-    OUTPUT ${view_c}
-    COMMAND ${GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 -e main -S comp -I${Brixel_HLSL_DIR}
-            -I${CMAKE_CURRENT_SOURCE_DIR}/view ${CMAKE_CURRENT_SOURCE_DIR}/view/view.hlsl -o ${view_spv}
-    COMMAND ${SPIRV_VAL} --target-env vulkan1.1 ${view_spv}
-    COMMAND ${CMAKE_COMMAND} -DINPUT=${view_spv} -DOUTPUT=${view_c} -DNAME=bxlab_view_spirv
-            -P ${PROJECT_SOURCE_DIR}/shaders_hlsl/embed_spirv.cmake
-    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/view/view.hlsl ${CMAKE_CURRENT_SOURCE_DIR}/view/view_constants.h
-            ${BRIXEL_HLSL_FILES}
-    COMMENT "HLSL -> SPIR-V: brixel view"
-    VERBATIM)
+  # The lab's own passes (user-style shaders: Brixel_HLSL_DIR is their only Brixel include path, registers
+  # mapped as Brixel's passes are), each embedded as bxlab_NAME_spirv.
+  set(lab_pass_sources)
+  foreach(lab_pass view/view)
+    get_filename_component(lab_pass_name ${lab_pass} NAME)
+    get_filename_component(lab_pass_dir ${CMAKE_CURRENT_SOURCE_DIR}/${lab_pass}.hlsl DIRECTORY)
+    set(lab_pass_spv ${CMAKE_CURRENT_BINARY_DIR}/${lab_pass_name}.spv)
+    set(lab_pass_c ${CMAKE_CURRENT_BINARY_DIR}/${lab_pass_name}_spv.c)
+    add_custom_command(
+      OUTPUT ${lab_pass_c}
+      COMMAND ${GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 ${BX_HLSL_REGISTER_FLAGS} -e main -S comp
+              -I${Brixel_HLSL_DIR} -I${lab_pass_dir} ${CMAKE_CURRENT_SOURCE_DIR}/${lab_pass}.hlsl -o ${lab_pass_spv}
+      COMMAND ${SPIRV_VAL} --target-env vulkan1.1 ${lab_pass_spv}
+      COMMAND ${CMAKE_COMMAND} -DINPUT=${lab_pass_spv} -DOUTPUT=${lab_pass_c} -DNAME=bxlab_${lab_pass_name}_spirv
+              -P ${PROJECT_SOURCE_DIR}/shaders_hlsl/embed_spirv.cmake
+      DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${lab_pass}.hlsl ${lab_pass_dir}/${lab_pass_name}_constants.h
+              ${PROJECT_SOURCE_DIR}/sdk/include/brixel/brixel_backend.h ${BRIXEL_HLSL_FILES}
+      COMMENT "HLSL -> SPIR-V: ${lab_pass_name} (tools/lab)"
+      VERBATIM)
+    list(APPEND lab_pass_sources ${lab_pass_c})
+  endforeach()
   add_library(brixel_lab STATIC
     bench/bench.cpp
     sweep/sweep.cpp
@@ -32,11 +41,12 @@ if(TARGET brixel_conformance)
     soak/soak_checker.cpp
     soak/soak_world.cpp
     view/view.cpp
-    ${view_c})
-  # Headers by their plain names ("bench.h", "sweep.h", "soak.h", "view.h").
+    field_pass/field_pass.cpp
+    ${lab_pass_sources})
+  # Headers by their plain names ("bench.h", "sweep.h", "soak.h", "view.h", "field_pass.h").
   target_include_directories(brixel_lab PUBLIC
     ${CMAKE_CURRENT_SOURCE_DIR}/bench ${CMAKE_CURRENT_SOURCE_DIR}/sweep ${CMAKE_CURRENT_SOURCE_DIR}/soak
-    ${CMAKE_CURRENT_SOURCE_DIR}/view)
+    ${CMAKE_CURRENT_SOURCE_DIR}/view ${CMAKE_CURRENT_SOURCE_DIR}/field_pass)
   target_link_libraries(brixel_lab PUBLIC brixel_conformance)
   if(TARGET brixel_peers)
     target_link_libraries(brixel_lab PUBLIC brixel_peers)

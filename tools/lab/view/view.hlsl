@@ -1,12 +1,14 @@
 // view: brixel_views.hlsli's debug view of every ray of a buffer (brixel view, view.cpp). It includes the
-// trace and views as a user's shader does (one include path, the default declarations at set 0,
-// bindings 0..4) and writes per ray the colour (RGBA8) and the value it shows.
+// trace and views as a user's shader does (one include path, the default declarations at t0..t4) and
+// writes per ray the colour (RGBA8) and the value it shows. It runs through the backend table, so it
+// declares registers only, as Brixel's passes do (BX_TRACE_NO_VK_BINDING; the compile line maps them).
+#define BX_TRACE_NO_VK_BINDING
 #include "brixel_trace.hlsli"
 #include "brixel_views.hlsli"
 #include "view_constants.h"
 
-[[vk::binding(5, 0)]] StructuredBuffer<bx_ray> rays;
-[[vk::binding(6, 0)]] RWStructuredBuffer<uint2> views;  // x: RGBA8 colour (R in the low byte), y: the value
+StructuredBuffer<bx_ray> rays : register(t5, space0);
+RWStructuredBuffer<uint2> views : register(u0, space0);  // x: RGBA8 colour (R in the low byte), y: the value
 [[vk::push_constant]] ConstantBuffer<bxlab_view_constants> pc;
 
 [numthreads(BXLAB_VIEW_GROUP, 1, 1)]
