@@ -41,6 +41,7 @@ set_target_properties(brixel_spirv PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The HLSL a user's shader includes (brixel_trace.hlsli and what it includes), gathered in one folder so a
 # shader needs one include path: ${Brixel_HLSL_DIR} in the build tree, share/brixel/hlsl when installed.
 set(BRIXEL_HLSL_FILES ${CMAKE_CURRENT_SOURCE_DIR}/brixel_trace.hlsli ${CMAKE_CURRENT_SOURCE_DIR}/brixel_views.hlsli
+    ${CMAKE_CURRENT_SOURCE_DIR}/brixel_effects.hlsli
     ${CMAKE_CURRENT_SOURCE_DIR}/bx_common.hlsli
     ${CMAKE_CURRENT_SOURCE_DIR}/bx_geometry.hlsli ${PROJECT_SOURCE_DIR}/sdk/include/brixel/brixel_shared.h)
 set(BRIXEL_HLSL_FILES ${BRIXEL_HLSL_FILES} PARENT_SCOPE)

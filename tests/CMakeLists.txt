@@ -183,6 +183,18 @@ if(TARGET brixel_cli)
   set_tests_properties(soak_harsh_test PROPERTIES TIMEOUT 1200 RESOURCE_LOCK gpu LABELS gpu)
 endif()
 
+# ---- GPU: brixel render against Embree on a scene seen from inside (the bounds of docs/effects.md) --------
+if(TARGET brixel_cli)
+  # 128 x 128 of proc:room with 3 cascades, the default effect settings: about 10 s.
+  add_test(NAME render_test
+           COMMAND ${CMAKE_COMMAND} -E env --unset=VK_INSTANCE_LAYERS
+                   ${CMAKE_COMMAND} -DBRIXEL=$<TARGET_FILE:brixel_cli> -DMESH=proc:room
+                   "-DARGS=--cascades 3 --width 128 --height 128"
+                   -DJSON=${CMAKE_CURRENT_BINARY_DIR}/render_test.json -DIMAGE=${CMAKE_CURRENT_BINARY_DIR}/render_test.png
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/render_check.cmake)
+  set_tests_properties(render_test PROPERTIES TIMEOUT 300 RESOURCE_LOCK gpu LABELS gpu)
+endif()
+
 # ---- CPU: the benchmark peers (OpenVDB, Embree), where tools/lab/peers made them ----------------------
 if(TARGET brixel_peers)
   add_executable(peers_test peers_test.cpp)
@@ -207,13 +219,19 @@ if(TARGET brixel_lab AND TARGET brixel_conformance_vulkan)
   brixel_gpu_test(bench_test 120)
 endif()
 
-# ---- GPU: the debug views (shaders_hlsl/brixel_views.hlsli through tools/lab/view) on a known scene ------
+# ---- GPU: the debug views and effects (brixel_views.hlsli, brixel_effects.hlsli) on known scenes ----------
 if(TARGET brixel_lab AND TARGET brixel_conformance_vulkan)
   add_executable(view_test view_test.cpp)
   target_link_libraries(view_test PRIVATE brixel_lab brixel_conformance_vulkan brixel brixel_vulkan GTest::gtest)
   target_compile_options(view_test PRIVATE -Wall -Wextra)
   brixel_gpu_environment(view_test)
   brixel_gpu_test(view_test 120)
+  # The effects (shaders_hlsl/brixel_effects.hlsli through tools/lab/render) against closed-form answers.
+  add_executable(effects_test effects_test.cpp)
+  target_link_libraries(effects_test PRIVATE brixel_lab brixel_conformance_vulkan brixel brixel_vulkan GTest::gtest)
+  target_compile_options(effects_test PRIVATE -Wall -Wextra)
+  brixel_gpu_environment(effects_test)
+  brixel_gpu_test(effects_test 180)
 endif()
 
 # ---- CPU: every pass's declared bindings against its module's reflected ones (SPIRV-Cross) -------------

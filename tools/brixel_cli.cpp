@@ -4,6 +4,9 @@
 //                       [--cascades N] [--max-bricks-per-update N] [--index-format uint16|uint32]
 //   brixel view MESH --mode MODE --image FILE [--cascades N] [--width W] [--height H] [--voxel-scale K]
 //                    [--camera EX,EY,EZ,TX,TY,TZ]   (tools/lab/view/view.h)
+//   brixel render MESH --image FILE [--json FILE] [--samples AO,SHADOW] [--reference-samples N] [--cascades N]
+//                      [--width W] [--height H] [--voxel-scale K] [--camera ...] [--max-iterations N]
+//                      [--bias B] [--ao-distance D] [--light-radius R] [--seed K]   (tools/lab/render/render.h)
 //   brixel soak [--frames N] [--seed K] [--harsh] [--json FILE]   (tools/lab/soak/soak.h)
 //   brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N]
 //                     [--light-brick-max-triangles N] [--one-pass-trace] [--no-peers] [--no-accuracy]
@@ -22,6 +25,7 @@
 #include <cstdlib>
 #include <exception>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -33,6 +37,7 @@
 #include "brixel_conformance/json.h"
 #include "brixel_conformance/vulkan_host.h"
 #include "bench.h"
+#include "render.h"
 #include "soak.h"
 #include "sweep.h"
 #include "view.h"
@@ -78,6 +83,18 @@ const char* kUsage =
     "  --width W, --height H  picture size in pixels (default 512 x 512)\n"
     "  --voxel-scale K the fitted voxel size times K > 0 (default 1)\n"
     "  --camera E,T    eye and target (world; default: conform's camera, the scene in view)\n"
+    "usage: brixel render MESH --image FILE [--json FILE] [--samples AO,SHADOW] [--reference-samples N]\n"
+    "                     [--cascades N] [--width W] [--height H] [--voxel-scale K] [--camera E,T]\n"
+    "                     [--max-iterations N] [--bias B] [--ao-distance D] [--light-radius R] [--seed K]\n"
+    "  ambient occlusion and soft shadows from the field (shaders_hlsl/brixel_effects.hlsli) at the surface\n"
+    "  the camera sees, against Embree's estimates from the triangles; a PNG of field | Embree | error x 4\n"
+    "  (AO row, shadow row) and the errors and times as JSON\n"
+    "  --samples A,S   the field's AO and shadow rays per pixel (default 32,16)\n"
+    "  --reference-samples N  Embree's rays per pixel for each effect (default 256)\n"
+    "  --width W, --height H  picture size in pixels (default 256 x 256); other options as view\n"
+    "  --max-iterations N, --bias B  steps per effect ray (default 512), start offset in brixels (default 1.5)\n"
+    "  --ao-distance D, --light-radius R  world (default: 0.3 and 0.1 of the fit box's half diagonal)\n"
+    "  --seed K        the samples' seed (default 1)\n"
     "usage: brixel soak [--frames N] [--seed K] [--harsh] [--json FILE]\n"
     "  seeded scenario on 3 cascades (static and dynamic instances of the bunny, the teapot and a sphere,\n"
     "  centre steps and teleports, small budgets); every 100 frames the field is compared with a fresh bake\n"
@@ -266,13 +283,72 @@ int conform(const Args& a) {
     return 0;
 }
 
-struct ViewArgs {
+// What `view` and `render` share: the scene, its bake and the camera.
+struct PictureArgs {
     std::string mesh, image;
-    bxlab::ViewOptions options;
     uint32_t cascades = 1, width = 512, height = 512;
     float voxel_scale = 1.0f;
     bool camera_given = false;
     float camera[6] = {0, 0, 0, 0, 0, 0};  // eye, target (world)
+};
+
+// Takes arg (and its value) when it is one of PictureArgs' options; false otherwise.
+bool parse_picture_argument(ArgList& args, PictureArgs& a) {
+    const std::string& arg = args.arg();
+    if (arg == "--image") {
+        a.image = args.value();
+    } else if (arg == "--cascades") {
+        a.cascades = integer_in(arg, args.value(), 1, BX_MAX_CASCADES);
+    } else if (arg == "--width") {
+        a.width = integer_in(arg, args.value(), 1, 8192);
+    } else if (arg == "--height") {
+        a.height = integer_in(arg, args.value(), 1, 8192);
+    } else if (arg == "--voxel-scale") {
+        a.voxel_scale = positive(arg, args.value());
+    } else if (arg == "--camera") {
+        const std::string list = args.value();
+        size_t at = 0;
+        for (int k = 0; k < 6; ++k) {
+            const size_t comma = k < 5 ? list.find(',', at) : list.size();
+            if (comma == std::string::npos) throw UsageError{"--camera expects six numbers EX,EY,EZ,TX,TY,TZ"};
+            a.camera[k] = float(parse_number(arg, list.substr(at, comma - at), false));
+            at = comma + 1;
+        }
+        a.camera_given = true;
+    } else {
+        return false;
+    }
+    return true;
+}
+
+// The scene of a picture baked on the GPU (validation on), and the camera's rays into its coarsest cascade.
+struct Picture {
+    bxc::Scene scene;
+    bxc::VulkanHeadless vk{/*enable_validation=*/true};
+    std::unique_ptr<bxc::GpuField> field;
+    bxc::Camera camera;
+    bxc::CameraRays rays;
+    bxc::Grid grid;  // the coarsest cascade's
+};
+
+void make_picture(const PictureArgs& a, Picture& p) {
+    p.scene = load_mesh(a.mesh);
+    float voxel_size = 0.0f;  // fitted
+    if (a.voxel_scale != 1.0f) voxel_size = bxc::fit_cascade(p.scene, 0.0f).voxel_size * a.voxel_scale;
+    std::vector<bxc::CascadeFit> fits = bxc::fit_cascades(p.scene, voxel_size, a.cascades);
+    p.field.reset(new bxc::GpuField(p.vk.host(), p.scene, fits));
+    p.grid = p.field->readback().grid();
+    p.camera = bxc::default_camera(p.scene);
+    if (a.camera_given) {
+        p.camera.eye = glm::vec3(a.camera[0], a.camera[1], a.camera[2]);
+        p.camera.target = glm::vec3(a.camera[3], a.camera[4], a.camera[5]);
+    }
+    p.rays = bxc::camera_rays(p.camera, p.grid, a.width, a.height);
+}
+
+struct ViewArgs {
+    PictureArgs picture;
+    bxlab::ViewOptions options;
 };
 
 ViewArgs parse_view(int argc, char** argv) {
@@ -290,50 +366,23 @@ ViewArgs parse_view(int argc, char** argv) {
                                  name + "'"};
             }
             mode_given = true;
-        } else if (arg == "--image") {
-            a.image = args.value();
-        } else if (arg == "--cascades") {
-            a.cascades = integer_in(arg, args.value(), 1, BX_MAX_CASCADES);
-        } else if (arg == "--width") {
-            a.width = integer_in(arg, args.value(), 1, 8192);
-        } else if (arg == "--height") {
-            a.height = integer_in(arg, args.value(), 1, 8192);
-        } else if (arg == "--voxel-scale") {
-            a.voxel_scale = positive(arg, args.value());
-        } else if (arg == "--camera") {
-            const std::string list = args.value();
-            size_t at = 0;
-            for (int k = 0; k < 6; ++k) {
-                const size_t comma = k < 5 ? list.find(',', at) : list.size();
-                if (comma == std::string::npos) throw UsageError{"--camera expects six numbers EX,EY,EZ,TX,TY,TZ"};
-                a.camera[k] = float(parse_number(arg, list.substr(at, comma - at), false));
-                at = comma + 1;
-            }
-            a.camera_given = true;
-        } else {
-            other_argument(arg, "unknown view argument", &a.mesh);
+        } else if (!parse_picture_argument(args, a.picture)) {
+            other_argument(arg, "unknown view argument", &a.picture.mesh);
         }
     }
-    if (a.mesh.empty()) throw UsageError{"view needs a MESH"};
+    if (a.picture.mesh.empty()) throw UsageError{"view needs a MESH"};
     if (!mode_given) throw UsageError{"view needs --mode"};
-    if (a.image.empty()) throw UsageError{"view needs --image FILE"};
+    if (a.picture.image.empty()) throw UsageError{"view needs --image FILE"};
     return a;
 }
 
 int view(const ViewArgs& a) {
-    bxc::Scene scene = load_mesh(a.mesh);
-    float voxel_size = 0.0f;  // fitted
-    if (a.voxel_scale != 1.0f) voxel_size = bxc::fit_cascade(scene, 0.0f).voxel_size * a.voxel_scale;
-    std::vector<bxc::CascadeFit> fits = bxc::fit_cascades(scene, voxel_size, a.cascades);
-    bxc::VulkanHeadless vk(/*enable_validation=*/true);
-    bxc::GpuField field(vk.host(), scene, fits);
-    const bxc::Grid grid = field.readback().grid();  // the coarsest
-    bxc::Camera camera = bxc::default_camera(scene);
-    if (a.camera_given) {
-        camera.eye = glm::vec3(a.camera[0], a.camera[1], a.camera[2]);
-        camera.target = glm::vec3(a.camera[3], a.camera[4], a.camera[5]);
-    }
-    const bxc::CameraRays cam = bxc::camera_rays(camera, grid, a.width, a.height);
+    Picture pic;
+    make_picture(a.picture, pic);
+    const bxc::Grid& grid = pic.grid;
+    const bxc::Camera& camera = pic.camera;
+    const bxc::CameraRays& cam = pic.rays;
+    const uint32_t width = a.picture.width, height = a.picture.height;
     bxlab::ViewOptions options = a.options;
     // The DISTANCE ramp spans the coarsest cascade's box as the eye sees it: from the distance of its
     // nearest possible point to that of its farthest.
@@ -342,8 +391,8 @@ int view(const ViewArgs& a) {
     options.distance_min = std::max(0.0f, glm::length(box_centre - camera.eye) - 0.5f * diagonal);
     options.distance_range = diagonal;
     options.edge_brixels = 0.5f;  // wide enough to see at a few pixels per voxel
-    const std::vector<bxlab::RayView> views = bxlab::run_view(field, cam.rays, options);
-    std::vector<uint8_t> rgb(size_t(a.width) * a.height * 3, 0);
+    const std::vector<bxlab::RayView> views = bxlab::run_view(*pic.field, cam.rays, options);
+    std::vector<uint8_t> rgb(size_t(width) * height * 3, 0);
     for (size_t i = 0; i < rgb.size(); i += 3) rgb[i] = rgb[i + 1] = rgb[i + 2] = 20;  // no ray: outside the field
     size_t hits = 0;
     for (size_t i = 0; i < views.size(); ++i) {
@@ -351,12 +400,115 @@ int view(const ViewArgs& a) {
         for (int k = 0; k < 3; ++k) px[k] = uint8_t(views[i].rgba >> (8 * k));
         hits += views[i].value != 0xFFFFFFFFu ? 1 : 0;  // a miss's value
     }
-    bxc::write_png(a.image, a.width, a.height, rgb);
-    const uint32_t messages = vk.validation_messages();
+    bxc::write_png(a.picture.image, width, height, rgb);
+    const uint32_t messages = pic.vk.validation_messages();
     std::cout << "view " << bxlab::view_mode_names()[a.options.mode] << ": " << hits << " of " << cam.rays.size()
               << " rays hit, "
-              << field.readback().cascade_count() << " cascade(s), " << messages << " validation messages\n"
-              << "wrote " << a.image << "\n";
+              << pic.field->readback().cascade_count() << " cascade(s), " << messages << " validation messages\n"
+              << "wrote " << a.picture.image << "\n";
+    return messages == 0 ? 0 : 1;
+}
+
+struct RenderArgs {
+    PictureArgs picture;
+    std::string json;
+    bool ao_samples_given = false, shadow_samples_given = false;
+    uint32_t ao_samples = 0, shadow_samples = 0;
+    uint32_t reference_samples = 256, max_iterations = 0, seed = 1;
+    float bias_brixels = 0.0f;  // 0: the default
+    float ao_distance = 0.0f, light_radius = -1.0f;  // world; 0 / negative: the scene's default
+};
+
+RenderArgs parse_render(int argc, char** argv) {
+    RenderArgs a;
+    a.picture.width = a.picture.height = 256;
+    ArgList args(argc, argv);
+    while (args.next()) {
+        const std::string& arg = args.arg();
+        if (arg == "--json") {
+            a.json = args.value();
+        } else if (arg == "--samples") {
+            const std::string list = args.value();
+            const size_t comma = list.find(',');
+            if (comma == std::string::npos) throw UsageError{"--samples expects AO,SHADOW (two counts)"};
+            a.ao_samples = integer_in(arg, list.substr(0, comma), 1, 4096);
+            a.shadow_samples = integer_in(arg, list.substr(comma + 1), 1, 4096);
+            a.ao_samples_given = a.shadow_samples_given = true;
+        } else if (arg == "--reference-samples") {
+            a.reference_samples = integer_in(arg, args.value(), 1, 65536);
+        } else if (arg == "--max-iterations") {
+            a.max_iterations = integer_in(arg, args.value(), 1, 1u << 20);
+        } else if (arg == "--bias") {
+            a.bias_brixels = positive(arg, args.value());
+        } else if (arg == "--ao-distance") {
+            a.ao_distance = positive(arg, args.value());
+        } else if (arg == "--light-radius") {
+            a.light_radius = float(parse_number(arg, args.value(), false));
+            if (!(a.light_radius >= 0.0f)) throw UsageError{"--light-radius expects a number >= 0"};
+        } else if (arg == "--seed") {
+            a.seed = integer_in(arg, args.value(), 0, 0x7FFFFFFF);
+        } else if (!parse_picture_argument(args, a.picture)) {
+            other_argument(arg, "unknown render argument", &a.picture.mesh);
+        }
+    }
+    if (a.picture.mesh.empty()) throw UsageError{"render needs a MESH"};
+    if (a.picture.image.empty()) throw UsageError{"render needs --image FILE"};
+    return a;
+}
+
+std::string effect_json(const bxlab::EffectScore& s, const std::string& settings) {
+    return "{\"mean_abs_error\": " + bxc::json_number(s.mean_abs_error) +
+           ", \"p95_abs_error\": " + bxc::json_number(s.p95_abs_error) +
+           ", \"max_abs_error\": " + bxc::json_number(s.max_abs_error) + ", \"ms\": " + bxc::json_number(s.ms) +
+           ", \"embree_ms\": " + bxc::json_number(s.embree_ms) + ", \"settings\": {" + settings + "}}";
+}
+
+int render(const RenderArgs& a) {
+    Picture pic;
+    make_picture(a.picture, pic);
+    bxlab::RenderOptions options;
+    options.effects = bxlab::default_effect_options(pic.scene);
+    if (a.ao_samples_given) options.effects.ao_samples = a.ao_samples;
+    if (a.shadow_samples_given) options.effects.shadow_samples = a.shadow_samples;
+    if (a.max_iterations) options.effects.max_iterations = a.max_iterations;
+    if (a.bias_brixels > 0.0f) options.effects.bias_brixels = a.bias_brixels;
+    if (a.ao_distance > 0.0f) options.effects.ao_distance = a.ao_distance;
+    if (a.light_radius >= 0.0f) options.effects.light_radius = a.light_radius;
+    options.reference_samples = a.reference_samples;
+    options.seed = a.seed;
+    const bxlab::RenderResult r = bxlab::run_render(*pic.field, pic.scene, pic.rays, options);
+    bxc::write_png(a.picture.image, 3 * r.width, 2 * r.height, r.rgb);
+    const uint32_t messages = pic.vk.validation_messages();
+    const bxlab::EffectOptions& e = options.effects;
+    const std::string common = "\"max_iterations\": " + std::to_string(e.max_iterations) +
+                               ", \"bias_brixels\": " + bxc::json_number(e.bias_brixels) +
+                               ", \"cascades\": " + std::to_string(a.picture.cascades) +
+                               ", \"reference_samples\": " + std::to_string(options.reference_samples) +
+                               ", \"gpu_timestamps\": " + (r.timestamps ? "true" : "false");
+    const std::string light = "[" + bxc::json_number(e.light_centre.x) + ", " + bxc::json_number(e.light_centre.y) +
+                              ", " + bxc::json_number(e.light_centre.z) + "]";
+    const std::string json =
+        "{\"mesh\": " + bxc::json_quote(pic.scene.name) + ", \"width\": " + std::to_string(r.width) +
+        ", \"height\": " + std::to_string(r.height) + ", \"surface_pixels\": " + std::to_string(r.surface_pixels) +
+        ",\n \"ao\": " +
+        effect_json(r.ao, "\"samples\": " + std::to_string(e.ao_samples) +
+                              ", \"distance\": " + bxc::json_number(e.ao_distance) + ", " + common) +
+        ",\n \"shadow\": " +
+        effect_json(r.shadow, "\"samples\": " + std::to_string(e.shadow_samples) + ", \"light_centre\": " + light +
+                                  ", \"light_radius\": " + bxc::json_number(e.light_radius) + ", " + common) +
+        ",\n \"validation_errors\": " + std::to_string(messages) + ", \"device\": " +
+        bxc::json_quote(pic.vk.device_name()) + "}\n";
+    std::cout << "render " << pic.scene.name << ": " << r.surface_pixels << " pixels see the mesh, "
+              << a.picture.cascades << " cascade(s)\n"
+              << "  ao      mean " << r.ao.mean_abs_error << "  p95 " << r.ao.p95_abs_error << "  max "
+              << r.ao.max_abs_error << "  field " << r.ao.ms << " ms (" << e.ao_samples << " rays/pixel), Embree "
+              << r.ao.embree_ms << " ms (" << options.reference_samples << ")\n"
+              << "  shadow  mean " << r.shadow.mean_abs_error << "  p95 " << r.shadow.p95_abs_error << "  max "
+              << r.shadow.max_abs_error << "  field " << r.shadow.ms << " ms (" << e.shadow_samples
+              << " rays/pixel), Embree " << r.shadow.embree_ms << " ms (" << options.reference_samples << ")\n"
+              << "  " << messages << " validation messages, " << pic.vk.device_name() << "\n"
+              << "wrote " << a.picture.image << "\n";
+    write_json(a.json, json);
     return messages == 0 ? 0 : 1;
 }
 
@@ -501,6 +653,7 @@ int main(int argc, char** argv) {
         }
         if (cmd == "soak") return soak(parse_soak(argc, argv));
         if (cmd == "view") return view(parse_view(argc, argv));
+        if (cmd == "render") return render(parse_render(argc, argv));
         if (cmd == "bench") return bench(parse_bench(argc, argv));
         if (cmd != "conform") throw UsageError{"unknown command '" + cmd + "'"};
         return conform(parse_conform(argc, argv));

@@ -17,6 +17,7 @@ add_library(brixel_conformance_core STATIC
   src/fit.cpp
   src/ground_truth.cpp
   src/embree_scene.cpp
+  src/effects_reference.cpp
   src/rays.cpp
   src/stats.cpp
   src/triangle_bins.cpp

@@ -5,6 +5,8 @@
 #           bakes (soak.h)
 #   view/   run_view: the debug views of brixel_views.hlsli over camera rays (view.h); view.hlsl is a
 #           user-style shader (only Brixel_HLSL_DIR on its include path), embedded as SPIR-V
+#   render/ run_effects: brixel_effects.hlsli's AO and soft shadow at surface points (effects.h; effects.hlsl
+#           as view.hlsl); run_render: those against Embree's references over a camera's pixels (render.h)
 #   field_pass/ run_field_pass: one dispatch of such a pass through the backend table (field_pass.h)
 #   peers/  brixel_peers: OpenVDB's and Embree's versions of the bake and the trace (optional)
 #   profile_jit.py: where lavapipe's JIT-compiled shaders spend their time (docs/performance.md)
@@ -15,7 +17,7 @@ if(TARGET brixel_conformance)
   # The lab's own passes (user-style shaders: Brixel_HLSL_DIR is their only Brixel include path, registers
   # mapped as Brixel's passes are), each embedded as bxlab_NAME_spirv.
   set(lab_pass_sources)
-  foreach(lab_pass view/view)
+  foreach(lab_pass view/view render/effects)
     get_filename_component(lab_pass_name ${lab_pass} NAME)
     get_filename_component(lab_pass_dir ${CMAKE_CURRENT_SOURCE_DIR}/${lab_pass}.hlsl DIRECTORY)
     set(lab_pass_spv ${CMAKE_CURRENT_BINARY_DIR}/${lab_pass_name}.spv)
@@ -41,12 +43,14 @@ if(TARGET brixel_conformance)
     soak/soak_checker.cpp
     soak/soak_world.cpp
     view/view.cpp
+    render/effects.cpp
+    render/render.cpp
     field_pass/field_pass.cpp
     ${lab_pass_sources})
-  # Headers by their plain names ("bench.h", "sweep.h", "soak.h", "view.h", "field_pass.h").
+  # Headers by their plain names ("bench.h", "sweep.h", "soak.h", "view.h", "effects.h", "field_pass.h").
   target_include_directories(brixel_lab PUBLIC
     ${CMAKE_CURRENT_SOURCE_DIR}/bench ${CMAKE_CURRENT_SOURCE_DIR}/sweep ${CMAKE_CURRENT_SOURCE_DIR}/soak
-    ${CMAKE_CURRENT_SOURCE_DIR}/view ${CMAKE_CURRENT_SOURCE_DIR}/field_pass)
+    ${CMAKE_CURRENT_SOURCE_DIR}/view ${CMAKE_CURRENT_SOURCE_DIR}/render ${CMAKE_CURRENT_SOURCE_DIR}/field_pass)
   target_link_libraries(brixel_lab PUBLIC brixel_conformance)
   if(TARGET brixel_peers)
     target_link_libraries(brixel_lab PUBLIC brixel_peers)
