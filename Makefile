@@ -67,13 +67,19 @@ test-validation: build
 
 # Benchmarks (docs in tools/lab/bench/bench.h and tools/lab/sweep/sweep.h). On lavapipe both take long:
 # blob-1m bakes for minutes at the default --repeat 5; pass e.g. BENCH_ARGS="--repeat 1" or SWEEP_ARGS="--quick".
-.PHONY: sweep bench
+.PHONY: sweep bench effects-sweep
 BENCH_ARGS ?=
 SWEEP_ARGS ?=
+EFFECTS_SWEEP_ARGS ?=
 
 sweep: build
 	$(BUILD)/bin/brixel bench --sweep --out $(BUILD)/sweep $(SWEEP_ARGS)
 	@echo "wrote $(BUILD)/sweep/sweep.csv, $(BUILD)/sweep/sweep.json and $(BUILD)/sweep/*.png"
+
+# Speed against error of the effects (tools/lab/render/sweep_effects.py): brixel render over its settings on
+# the bunny, the teapot and proc:room; about 5 minutes on 2 cores with lavapipe (EFFECTS_SWEEP_ARGS=--quick: 1).
+effects-sweep: build
+	python3 tools/lab/render/sweep_effects.py $(BUILD)/bin/brixel $(BUILD)/effects-sweep $(EFFECTS_SWEEP_ARGS)
 
 bench: build
 	$(BUILD)/bin/brixel bench data/meshes/bunny.obj --json $(BUILD)/bench_bunny.json $(BENCH_ARGS)

@@ -223,7 +223,9 @@ typedef struct bx_update_stats {
     uint32_t bricks_allocated;     /* bricks allocated by the last update */
     uint32_t bricks_freed;         /* bricks freed because they turned out empty */
     uint32_t bricks_invalidated;   /* bricks freed because a created or deleted instance touched their voxel */
-    uint32_t allocation_failures;  /* voxels left unbuilt because the atlas or build list was full */
+    uint32_t allocation_failures;  /* voxels left unbuilt because the atlas was full or the update's brick
+                                      budget (max_bricks_per_update, the build list) was spent; the latter
+                                      are built by later updates */
     uint32_t bad_triangles;        /* triangles skipped: index out of range or non-finite vertex */
     uint32_t bricks_in_use;        /* bricks allocated in the atlas after the last update */
 } bx_update_stats;
@@ -311,7 +313,9 @@ typedef struct bx_trace_desc {
     uint32_t cascade_last;     /* coarsest cascade to walk, cascade_first <= cascade_last < cascade_count */
     uint32_t max_iterations;   /* traversal step limit per ray, > 0 (512 is ample for one cascade) */
     bx_resource scratch;       /* optional (0: one pass): a buffer of at least bx_trace_scratch_bytes(ray_count)
-                                * bytes, created with BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT and
+                                * bytes, created with BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT (an
+                                * imported one: usable as storage, indirect arguments and transfer
+                                * destination, see brixel_vulkan.h) and
                                 * used by nothing else until the trace has run. With it the trace runs as a
                                 * wavefront of BX_TRACE_WAVEFRONT_PASSES passes that pack the long rays
                                 * together (faster on SIMD hardware); the hits are the same bit for bit. */

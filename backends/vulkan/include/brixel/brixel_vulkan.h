@@ -15,8 +15,9 @@
  * (COMPUTE_SHADER | TRANSFER | DRAW_INDIRECT; SHADER_READ | SHADER_WRITE | TRANSFER_READ | TRANSFER_WRITE |
  * INDIRECT_COMMAND_READ). Because a pipeline barrier orders against everything earlier in submission
  * order on the queue, this also orders a job after Brixel jobs of earlier command lists. The caller
- * inserts its own barrier between Brixel's last job and its own shaders that read Brixel's resources,
- * and between its own writes and Brixel jobs that read them.
+ * inserts its own barrier between Brixel's last job and its own shaders that read Brixel's resources
+ * (from COMPUTE_SHADER | TRANSFER; SHADER_WRITE | TRANSFER_WRITE: an update can end with copies), and
+ * between its own writes and Brixel jobs that read them.
  *
  * Resource states: buffers need no layout. Images are 3D VK_FORMAT_R8_UNORM, usage STORAGE | SAMPLED |
  * TRANSFER_SRC | TRANSFER_DST, and stay in VK_IMAGE_LAYOUT_GENERAL for their whole life (bind their
@@ -25,7 +26,7 @@
  * Table entries, beyond brixel_backend.h:
  *  - Handles are (generation << 32 | slot + 1): a destroyed handle is never accepted again.
  *  - create_buffer: device-local, usage STORAGE_BUFFER | UNIFORM_BUFFER | TRANSFER_SRC | TRANSFER_DST, plus
- *    INDIRECT_BUFFER *    for BX_BUFFER_USAGE_INDIRECT. Unknown usage bits: BX_ERROR_INVALID_ARGUMENT.
+ *    INDIRECT_BUFFER for BX_BUFFER_USAGE_INDIRECT. Unknown usage bits: BX_ERROR_INVALID_ARGUMENT.
  *  - create_image: submits the layout transition and waits for it.
  *  - create_pipeline: one descriptor set layout (set 0; desc.bindings[i] at binding
  *    bx_spirv_binding(type, shader_register), the register mapping of brixel_backend.h, as STORAGE_BUFFER
@@ -158,8 +159,9 @@ const bx_backend* bxvk_table(bxvk_backend* backend);
 /* Wrap a caller-owned buffer as a bx_resource, e.g. a mesh's vertex or index buffer for
  * bx_instance_desc. The buffer must have been created on the backend's device with usage
  * STORAGE_BUFFER (to be bound to passes; UNIFORM_BUFFER to be bound as a constant buffer), plus
- * TRANSFER_SRC / TRANSFER_DST / INDIRECT_BUFFER for the jobs that need them (the backend cannot check
- * imported usage; validation layers will); `size` (bytes,
+ * TRANSFER_SRC / TRANSFER_DST / INDIRECT_BUFFER for the jobs that need them (a bx_trace scratch buffer:
+ * STORAGE_BUFFER | INDIRECT_BUFFER | TRANSFER_DST; the backend cannot check imported usage, validation
+ * layers will); `size` (bytes,
  * > 0) must not exceed the buffer's size. destroy_resource on the handle forgets it and leaves the
  * VkBuffer alive; the caller destroys the VkBuffer after that (or after bxvk_destroy).
  * Returns 0 when backend is NULL, buffer is VK_NULL_HANDLE, size is 0, or host memory runs out. */
