@@ -22,6 +22,16 @@
 //                                                                             value: 1 box edge, 2 voxel edge, 0 none
 // Cost: NORMAL, DISTANCE, UVW, ITERATIONS, BRICK and CASCADE read nothing more than the trace; GRADIENT
 // reads the hit cell's 8 samples, AABB the hit brick's box.
+//
+// Overlays (BX_OVERLAY_* bits, brixel_shared.h) draw box wireframes over any view, in front of the hit:
+//     bx_view_overlays(field, BX_OVERLAY_CASCADES | BX_OVERLAY_TREE_MIDDLE, v, r, origin, direction,
+//                      t_max, cascade_count - 1, vp);
+//     bx_view_overlay_box(v, origin, direction, t_end, lo, hi, colour, BX_OVERLAY_BOXES, vp);  // yours
+// An edge is drawn where the ray passes within vp.overlay_angle * t of it (a width that stays about the
+// same in pixels: set overlay_angle to a pixel's angle or two); v.overlay collects the bits drawn.
+// Cascade boxes yellow, tree roots white, middle nodes cyan, bottom nodes magenta. Cost: 12 ray-segment
+// tests per box: a cascade or root each, 64 middle nodes per cascade, 64 bottom nodes per middle node
+// the ray crosses.
 #ifndef BRIXEL_VIEWS_HLSLI
 #define BRIXEL_VIEWS_HLSLI
 
@@ -30,6 +40,7 @@ struct bx_view_params {
     float distance_range;  // world units the DISTANCE ramp spans (distance_min .. + distance_range), > 0
     uint max_iterations;   // steps at the top of the ITERATIONS heat map (the trace's max_iterations)
     float edge_brixels;    // AABB: how close to an edge (brixels) a hit is drawn as that edge
+    float overlay_angle;   // overlays: edge half-width per unit distance along the ray (radians), > 0
 };
 
 bx_view_params bx_view_defaults(uint max_iterations)
@@ -39,12 +50,14 @@ bx_view_params bx_view_defaults(uint max_iterations)
     p.distance_range = 1.0f;
     p.max_iterations = max_iterations;
     p.edge_brixels = 0.15f;
+    p.overlay_angle = 0.002f;
     return p;
 }
 
 struct bx_view {
     float3 colour;  // linear RGB, 0..1 per channel
     uint value;     // the quantity the colour shows (see the table above); 0xFFFFFFFF on a miss
+    uint overlay;   // the BX_OVERLAY_* bits drawn over it (0 from bx_view_of)
 };
 
 // Ten bits per component of x in 0..1 (x in the low bits).
@@ -114,6 +127,7 @@ bx_view bx_view_of(uint field, uint mode, bx_trace_result r, float3 origin, floa
     bx_view v;
     v.colour = float3(0.08f, 0.08f, 0.1f);
     v.value = 0xFFFFFFFFu;
+    v.overlay = 0u;
     if (r.t < 0.0f) return v;
     float3 n = r.normal * 0.5f + 0.5f;
     v.colour = n;
@@ -162,6 +176,98 @@ bx_view bx_view_of(uint field, uint mode, bx_trace_result r, float3 origin, floa
         v.colour = on_voxel ? float3(0.0f, 0.0f, 0.0f) : (on_box ? float3(1.0f, 1.0f, 1.0f) : 0.8f * n);
     }
     return v;
+}
+
+// ---- Overlays ----------------------------------------------------------------------------------
+
+// Distance between the ray o + t d (d unit, t in [0, t_end]) and the segment a..b at their closest
+// approach; t: where along the ray.
+float bx_view_ray_segment(float3 o, float3 d, float t_end, float3 a, float3 b, out float t)
+{
+    float3 e = b - a;
+    float3 w = o - a;
+    float ee = max(dot(e, e), 1e-20f);
+    float de = dot(d, e);
+    float denom = ee - de * de;  // |d| = 1
+    float s = denom > 1e-6f * ee ? saturate((dot(e, w) - de * dot(d, w)) / denom) : 0.0f;
+    t = clamp(dot(a + s * e - o, d), 0.0f, t_end);
+    s = saturate(dot(o + t * d - a, e) / ee);
+    t = clamp(dot(a + s * e - o, d), 0.0f, t_end);
+    return length(o + t * d - (a + s * e));
+}
+
+// Draw the edges of the box [lo, hi] (world) over v where the ray passes within p.overlay_angle * t of
+// one before t_end (d need not be unit; t_end in units of |d|), in `colour`, adding `bit` to v.overlay.
+void bx_view_overlay_box(inout bx_view v, float3 o, float3 d, float t_end, float3 lo, float3 hi, float3 colour,
+                         uint bit, bx_view_params p)
+{
+    float len = length(d);
+    if (!(len > 0.0f) || any(hi < lo)) return;
+    float3 u = d / len;
+    float end = t_end * len;
+    for (uint i = 0u; i < 8u; ++i) {
+        float3 a = float3((i & 1u) != 0u ? hi.x : lo.x, (i & 2u) != 0u ? hi.y : lo.y, (i & 4u) != 0u ? hi.z : lo.z);
+        for (uint k = 0u; k < 3u; ++k) {
+            uint axis = 1u << k;
+            if ((i & axis) != 0u) continue;  // each edge once, from its lower corner
+            float3 b = float3(k == 0u ? hi.x : a.x, k == 1u ? hi.y : a.y, k == 2u ? hi.z : a.z);
+            float t;
+            float dist = bx_view_ray_segment(o, u, end, a, b, t);
+            if (dist <= p.overlay_angle * max(t, 1e-6f)) {
+                v.colour = colour;
+                v.overlay |= bit;
+                return;
+            }
+        }
+    }
+}
+
+// A packed tree box of cascade `info` (logical brixels) in world units; false when empty.
+bool bx_view_tree_box(bx_cascade_info info, uint2 box, out float3 lo, out float3 hi)
+{
+    float brixel = info.voxel_size / (float)BX_BRICK_CELLS;
+    lo = info.grid_min + (float3)bx_unpack_lo(box) * brixel;
+    hi = info.grid_min + (float3)bx_unpack_hi(box & uint2(0xFFFFFFFFu, ~BX_TREE_UNBUILT_BIT)) * brixel;
+    return box.x != BX_AABB_EMPTY;
+}
+
+// The overlays of `flags` (BX_OVERLAY_CASCADES and BX_OVERLAY_TREE_*) of cascades 0 .. cascade_last over
+// v, for the ray that gave r (traced over [0, t_max]): edges behind the hit are not drawn.
+void bx_view_overlays(uint field, uint flags, inout bx_view v, bx_trace_result r, float3 origin, float3 direction,
+                      float t_max, uint cascade_last, bx_view_params p)
+{
+    float t_end = r.t >= 0.0f ? r.t : t_max;
+    float3 inv_d = bx_safe_inverse(direction);
+    for (uint c = 0u; c <= cascade_last; ++c) {
+        bx_cascade_info info = bx_field_cascade(field, c);
+        if ((info.flags & BX_CASCADE_INFO_VALID) == 0u) continue;
+        float3 lo, hi;
+        if ((flags & BX_OVERLAY_CASCADES) != 0u)
+            bx_view_overlay_box(v, origin, direction, t_end, info.grid_min,
+                                info.grid_min + info.voxel_size * (float)BX_CASCADE_RES, float3(1.0f, 0.85f, 0.1f),
+                                BX_OVERLAY_CASCADES, p);
+        uint tree = info.tree_offset;
+        if ((flags & BX_OVERLAY_TREE_ROOT) != 0u && bx_view_tree_box(info, bx_field_tree(field, tree + BX_TREE_ROOT), lo, hi))
+            bx_view_overlay_box(v, origin, direction, t_end, lo, hi, float3(1.0f, 1.0f, 1.0f), BX_OVERLAY_TREE_ROOT, p);
+        if ((flags & (BX_OVERLAY_TREE_MIDDLE | BX_OVERLAY_TREE_BOTTOM)) == 0u) continue;
+        for (uint m = 0u; m < 64u; ++m) {
+            if (!bx_view_tree_box(info, bx_field_tree(field, tree + BX_TREE_MIDDLE_BASE + m), lo, hi)) continue;
+            if ((flags & BX_OVERLAY_TREE_MIDDLE) != 0u)
+                bx_view_overlay_box(v, origin, direction, t_end, lo, hi, float3(0.2f, 0.9f, 1.0f), BX_OVERLAY_TREE_MIDDLE, p);
+            if ((flags & BX_OVERLAY_TREE_BOTTOM) == 0u) continue;
+            float2 span = bx_ray_box(origin, inv_d, lo, hi);  // the ray must cross the middle node
+            if (span.x > span.y || span.y < 0.0f || span.x > t_end) continue;
+            uint3 mc = uint3(m & 3u, (m >> 2) & 3u, m >> 4);
+            for (uint i = 0u; i < 64u; ++i) {
+                uint3 b = mc * 4u + uint3(i & 3u, (i >> 2) & 3u, i >> 4);
+                uint node = b.x + BX_TREE_BOTTOM_RES * (b.y + BX_TREE_BOTTOM_RES * b.z);
+                float3 blo, bhi;
+                if (bx_view_tree_box(info, bx_field_tree(field, tree + node), blo, bhi))
+                    bx_view_overlay_box(v, origin, direction, t_end, blo, bhi, float3(1.0f, 0.3f, 0.9f),
+                                        BX_OVERLAY_TREE_BOTTOM, p);
+            }
+        }
+    }
 }
 
 #endif  // BRIXEL_VIEWS_HLSLI

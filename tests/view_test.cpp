@@ -202,6 +202,91 @@ TEST_F(Views, UvwGradientAndVoxelEdges) {
     for (const bxlab::RayView& v : view(BX_VIEW_AABB, middles)) EXPECT_EQ(v.value, 0u) << "a voxel's middle";
 }
 
+// A ray that crosses `target` at t = 1 coming from target + from (world), and stops at t = 1.
+bx_ray ray_at(glm::vec3 target, glm::vec3 from) {
+    bx_ray r;
+    const glm::vec3 o = target + from;
+    r.origin = {o.x, o.y, o.z};
+    r.t_min = 0.0f;
+    r.direction = {-from.x, -from.y, -from.z};
+    r.t_max = 1.0f;
+    return r;
+}
+
+// Overlays: a ray through the middle of an edge of a box is drawn with that box's overlay bit, a ray
+// through the middle of its top face (far from every edge) is not; each ray stops at its target, above
+// the square, so nothing hides the edge.
+TEST_F(Views, OverlaysDrawTheEdgesOfCascadesTreeNodesAndBoxes) {
+    const bxc::BakeReadback& rb = field_->readback();
+    ASSERT_EQ(rb.cascade_count(), 3u);
+    bx_trace_resources res;
+    ASSERT_EQ(bx_get_trace_resources(field_->context(), &res), BX_OK);
+    const bx_backend* b = field_->host().backend;
+
+    struct Box {
+        glm::vec3 lo, hi;
+        uint32_t bit;
+    };
+    std::vector<Box> boxes;
+    for (uint32_t c = 0; c < 3; ++c) {
+        const bx_cascade_info& info = rb.infos[c];
+        const glm::vec3 lo(info.grid_min.x, info.grid_min.y, info.grid_min.z);
+        boxes.push_back({lo, lo + info.voxel_size * float(BX_CASCADE_RES), BX_OVERLAY_CASCADES});
+        // The cascade's tree, read back: its root, its first non-empty middle node and bottom node.
+        std::vector<uint32_t> tree(2 * BX_TREE_NODES);
+        ASSERT_EQ(b->read_buffer(b->user, res.tree, uint64_t(info.tree_offset) * 8u, tree.size() * 4u, tree.data()),
+                  BX_OK);
+        const float brixel = info.voxel_size / float(BX_BRICK_CELLS);
+        auto node_box = [&](uint32_t node, uint32_t bit) {
+            const uint32_t x = tree[2 * node], y = tree[2 * node + 1] & ~BX_TREE_UNBUILT_BIT;
+            const glm::vec3 nlo(float(x & 511u), float((x >> 9) & 511u), float((x >> 18) & 511u));
+            const glm::vec3 nhi(float(y & 511u), float((y >> 9) & 511u), float((y >> 18) & 511u));
+            boxes.push_back({lo + nlo * brixel, lo + nhi * brixel, bit});
+        };
+        ASSERT_NE(tree[2 * BX_TREE_ROOT], BX_AABB_EMPTY) << "cascade " << c << " holds the square";
+        node_box(BX_TREE_ROOT, BX_OVERLAY_TREE_ROOT);
+        uint32_t middle = 0, bottom = 0;
+        while (middle < 64 && tree[2 * (BX_TREE_MIDDLE_BASE + middle)] == BX_AABB_EMPTY) ++middle;
+        while (bottom < BX_TREE_MIDDLE_BASE && tree[2 * bottom] == BX_AABB_EMPTY) ++bottom;
+        ASSERT_LT(middle, 64u);
+        ASSERT_LT(bottom, BX_TREE_MIDDLE_BASE);
+        node_box(BX_TREE_MIDDLE_BASE + middle, BX_OVERLAY_TREE_MIDDLE);
+        node_box(bottom, BX_OVERLAY_TREE_BOTTOM);
+    }
+    boxes.push_back({{-0.3f, -0.2f, 0.05f}, {0.4f, 0.5f, 0.3f}, BX_OVERLAY_BOXES});
+
+    bxlab::ViewOptions o;
+    o.mode = BX_VIEW_NORMAL;
+    o.overlays = BX_OVERLAY_CASCADES | BX_OVERLAY_TREE_ROOT | BX_OVERLAY_TREE_MIDDLE | BX_OVERLAY_TREE_BOTTOM |
+                 BX_OVERLAY_BOXES;
+    o.overlay_angle = 1e-4f;  // edges 1e-4 x t wide: the targets below are exact, the face middles far
+    o.boxes = {boxes.back().lo, boxes.back().hi};
+    for (const Box& box : boxes) {
+        ASSERT_GT(box.hi.z, kHeight) << "every box reaches above the square";
+        const glm::vec3 size = box.hi - box.lo;
+        // The middle of the top face's edge along x at y = lo.y, approached from outside (-y, +z), and
+        // the middle of the top face, approached from above.
+        const glm::vec3 edge(box.lo.x + 0.5f * size.x, box.lo.y, box.hi.z);
+        const glm::vec3 face(box.lo.x + 0.5f * size.x, box.lo.y + 0.5f * size.y, box.hi.z);
+        const float reach = 0.5f * glm::length(size) + 0.1f;
+        const std::vector<bxlab::RayView> v =
+            bxlab::run_view(*field_, {ray_at(edge, glm::vec3(0.1f, -0.6f, 0.8f) * reach),
+                                      ray_at(face, glm::vec3(0.05f, 0.03f, 1.0f) * reach)},
+                            o);
+        EXPECT_NE(v[0].overlay & box.bit, 0u) << "an edge of the box with bit " << box.bit;
+        if (box.bit == BX_OVERLAY_CASCADES || box.bit == BX_OVERLAY_BOXES) {
+            // The only boxes of their kind around these face middles: no edge of theirs is near.
+            EXPECT_EQ(v[1].overlay & box.bit, 0u) << "the middle of a face of the box with bit " << box.bit;
+        }
+    }
+    o.overlays = 0;
+    for (const Box& box : boxes) {
+        const glm::vec3 edge(box.lo.x + 0.5f * (box.hi.x - box.lo.x), box.lo.y, box.hi.z);
+        EXPECT_EQ(bxlab::run_view(*field_, {ray_at(edge, glm::vec3(0.1f, -0.6f, 0.8f))}, o)[0].overlay, 0u)
+            << "no overlay asked for";
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) { return bxtest::run_gpu_tests(argc, argv); }

@@ -3,7 +3,7 @@
 //   brixel conform MESH [--voxel-size S] [--voxel-scale K] [--rays N] [--seed K] [--json FILE] [--image FILE]
 //                       [--cascades N] [--max-bricks-per-update N] [--index-format uint16|uint32]
 //   brixel view MESH --mode MODE --image FILE [--cascades N] [--width W] [--height H] [--voxel-scale K]
-//                    [--camera EX,EY,EZ,TX,TY,TZ]   (tools/lab/view/view.h)
+//                    [--camera EX,EY,EZ,TX,TY,TZ] [--overlay LIST]   (tools/lab/view/view.h)
 //   brixel render MESH --image FILE [--json FILE] [--samples AO,SHADOW] [--reference-samples N] [--cascades N]
 //                      [--width W] [--height H] [--voxel-scale K] [--camera ...] [--max-iterations N]
 //                      [--bias B] [--ao-distance D] [--light-radius R] [--seed K]   (tools/lab/render/render.h)
@@ -75,7 +75,7 @@ const char* kUsage =
     "  --json FILE     write the measurement as JSON\n"
     "  --image FILE    write a PNG of the traced field (normals as colours)\n"
     "usage: brixel view MESH --mode MODE --image FILE [--cascades N] [--width W] [--height H]\n"
-    "                   [--voxel-scale K] [--camera EX,EY,EZ,TX,TY,TZ]\n"
+    "                   [--voxel-scale K] [--camera EX,EY,EZ,TX,TY,TZ] [--overlay LIST]\n"
     "  a debug view of the baked field (shaders_hlsl/brixel_views.hlsli) from a camera, as a PNG\n"
     "  --mode MODE     normal | distance | uvw | iterations | gradient | brick | cascade | aabb\n"
     "  --image FILE    the PNG to write\n"
@@ -83,6 +83,8 @@ const char* kUsage =
     "  --width W, --height H  picture size in pixels (default 512 x 512)\n"
     "  --voxel-scale K the fitted voxel size times K > 0 (default 1)\n"
     "  --camera E,T    eye and target (world; default: conform's camera, the scene in view)\n"
+    "  --overlay LIST  box wireframes over the view, comma-separated: cascades, tree-root, tree-middle,\n"
+    "                  tree-bottom (the AABB tree's levels), boxes (the instance's AABB)\n"
     "usage: brixel render MESH --image FILE [--json FILE] [--samples AO,SHADOW] [--reference-samples N]\n"
     "                     [--cascades N] [--width W] [--height H] [--voxel-scale K] [--camera E,T]\n"
     "                     [--max-iterations N] [--bias B] [--ao-distance D] [--light-radius R] [--seed K]\n"
@@ -366,6 +368,14 @@ ViewArgs parse_view(int argc, char** argv) {
                                  name + "'"};
             }
             mode_given = true;
+        } else if (arg == "--overlay") {
+            const std::string list = args.value();
+            try {
+                a.options.overlays = bxlab::overlay_bits(list);
+            } catch (const std::invalid_argument&) {
+                throw UsageError{"--overlay expects a comma-separated list of cascades tree-root tree-middle "
+                                 "tree-bottom boxes, got '" + list + "'"};
+            }
         } else if (!parse_picture_argument(args, a.picture)) {
             other_argument(arg, "unknown view argument", &a.picture.mesh);
         }
@@ -391,6 +401,10 @@ int view(const ViewArgs& a) {
     options.distance_min = std::max(0.0f, glm::length(box_centre - camera.eye) - 0.5f * diagonal);
     options.distance_range = diagonal;
     options.edge_brixels = 0.5f;  // wide enough to see at a few pixels per voxel
+    // Overlay edges about a pixel wide either side; the boxes are the bake's one instance's AABB.
+    options.overlay_angle = std::tan(glm::radians(0.5f * camera.fov_deg)) * 2.0f / float(height);
+    const bxc::Aabb bounds = bxc::scene_bounds(pic.scene);
+    options.boxes = {bounds.min, bounds.max};
     const std::vector<bxlab::RayView> views = bxlab::run_view(*pic.field, cam.rays, options);
     std::vector<uint8_t> rgb(size_t(width) * height * 3, 0);
     for (size_t i = 0; i < rgb.size(); i += 3) rgb[i] = rgb[i + 1] = rgb[i + 2] = 20;  // no ray: outside the field

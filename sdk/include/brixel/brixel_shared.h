@@ -168,6 +168,12 @@ struct bx_trace_state {
 #define BX_VIEW_CASCADE 6u     /* a colour per cascade */
 #define BX_VIEW_AABB 7u        /* normals with the edges of the hit brick's surface box and voxel */
 #define BX_VIEW_COUNT 8u
+/* Overlays of box wireframes, drawn over any view (bx_view_overlays; brixel view --overlay), as bits. */
+#define BX_OVERLAY_CASCADES 1u     /* each cascade's box */
+#define BX_OVERLAY_TREE_ROOT 2u    /* each cascade's AABB tree root */
+#define BX_OVERLAY_TREE_MIDDLE 4u  /* the tree's middle nodes (16^3 voxels each) */
+#define BX_OVERLAY_TREE_BOTTOM 8u  /* the tree's bottom nodes (4^3 voxels each) under the middle nodes the ray crosses */
+#define BX_OVERLAY_BOXES 16u       /* boxes of the caller's (instance AABBs: bx_view_overlay_box) */
 
 #ifndef BX_HLSL
 typedef struct bx_cascade_info bx_cascade_info;

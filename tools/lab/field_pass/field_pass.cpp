@@ -21,12 +21,13 @@ const uint32_t kQueryBegin = 2, kQueryEnd = 3;
 struct Job {
     const bx_backend* b;
     bx_pipeline pipeline = 0;
-    bx_resource input = 0, output = 0;
+    bx_resource input = 0, output = 0, table = 0;
     explicit Job(const bx_backend* backend) : b(backend) {}
     ~Job() {
         b->destroy_pipeline(b->user, pipeline);
         b->destroy_resource(b->user, input);
         b->destroy_resource(b->user, output);
+        b->destroy_resource(b->user, table);
     }
 };
 
@@ -36,7 +37,8 @@ FieldPassResult run_field_pass(bxc::GpuField& field, const FieldPass& pass, cons
     const std::string name = pass.name;
     if (!pass.spirv || pass.spirv_size == 0 || pass.group_size == 0 || pass.input_stride == 0 ||
         pass.output_stride == 0 || pass.push_constants.size() > BX_MAX_PUSH_CONSTANT_BYTES ||
-        pass.groups_x_offset + sizeof(uint32_t) > pass.push_constants.size())
+        pass.groups_x_offset + sizeof(uint32_t) > pass.push_constants.size() ||
+        (pass.table_count > 0 && (pass.table_stride == 0 || !pass.table)))
         throw std::invalid_argument("run_field_pass: bad description of pass " + name);
     FieldPassResult result;
     result.output.resize(count * pass.output_stride);
@@ -58,8 +60,8 @@ FieldPassResult run_field_pass(bxc::GpuField& field, const FieldPass& pass, cons
         {BX_BINDING_BUFFER_SRV, 0, sizeof(bx_cascade_info)}, {BX_BINDING_BUFFER_SRV, 1, sizeof(uint32_t)},
         {BX_BINDING_BUFFER_SRV, 2, 2 * sizeof(uint32_t)},    {BX_BINDING_BUFFER_SRV, 3, 2 * sizeof(uint32_t)},
         {BX_BINDING_TEXTURE_SRV, 4, 0},                      {BX_BINDING_BUFFER_SRV, 5, pass.input_stride},
-        {BX_BINDING_BUFFER_UAV, 0, pass.output_stride}};
-    pd.binding_count = sizeof kBindings / sizeof kBindings[0];
+        {BX_BINDING_BUFFER_UAV, 0, pass.output_stride}, {BX_BINDING_BUFFER_SRV, 6, pass.table_stride}};
+    pd.binding_count = pass.table_stride ? 8 : 7;
     for (uint32_t i = 0; i < pd.binding_count; ++i) pd.bindings[i] = kBindings[i];
     pd.push_constant_bytes = uint32_t(pass.push_constants.size());
     bxc::check(b->create_pipeline(b->user, &pd, &job.pipeline), ("create_pipeline (" + name + ")").c_str());
@@ -68,6 +70,13 @@ FieldPassResult run_field_pass(bxc::GpuField& field, const FieldPass& pass, cons
     job.output = bxc::create_host_buffer(host, result.output.size(), BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK,
                                          (name + ".output").c_str());
     bxc::upload_buffer(host, job.input, input, count * pass.input_stride);
+    if (pass.table_stride) {
+        const size_t elements = std::max<size_t>(pass.table_count, 1);
+        std::vector<uint8_t> bytes(elements * pass.table_stride, 0);
+        if (pass.table_count) std::memcpy(bytes.data(), pass.table, bytes.size());
+        job.table = bxc::create_host_buffer(host, bytes.size(), BX_BUFFER_USAGE_STORAGE, (name + ".table").c_str());
+        bxc::upload_buffer(host, job.table, bytes.data(), bytes.size());
+    }
 
     const uint64_t groups = (count + pass.group_size - 1) / pass.group_size;
     const uint64_t width = std::min<uint64_t>(groups, caps.max_group_count);
@@ -83,6 +92,7 @@ FieldPassResult run_field_pass(bxc::GpuField& field, const FieldPass& pass, cons
     for (uint32_t i = 0; i < 5; ++i) d.bindings[i] = {field_resources[i], 0, 0};
     d.bindings[5] = {job.input, 0, 0};
     d.bindings[6] = {job.output, 0, 0};
+    d.bindings[7] = {job.table, 0, 0};
     d.push_constants = push.data();
     d.groups[0] = groups_x;
     d.groups[1] = uint32_t(height);

@@ -1,6 +1,7 @@
 // field_pass.h - one dispatch of a tool's own tracing pass through the backend table: a user-style shader
-// that declares the field at t0..t4 (brixel_trace.hlsli's default registers), its input elements at t5 and
-// its output elements at u0, one thread per element. The view and effects passes run through it.
+// that declares the field at t0..t4 (brixel_trace.hlsli's default registers), its input elements at t5, an
+// optional table at t6 and its output elements at u0, one thread per element. The view and effects passes
+// run through it.
 #ifndef BXLAB_FIELD_PASS_H
 #define BXLAB_FIELD_PASS_H
 
@@ -21,6 +22,9 @@ struct FieldPass {
     uint32_t output_stride = 0;          // bytes per output element (RWStructuredBuffer at u0)
     std::vector<uint8_t> push_constants; // the pass's push constants, <= 128 bytes
     uint32_t groups_x_offset = 0;        // where in push_constants the width of the 2D group grid goes
+    uint32_t table_stride = 0;           // bytes per element of the table at t6; 0: the pass has none
+    const void* table = nullptr;         // table_count * table_stride bytes (none: one element of zeros)
+    size_t table_count = 0;
 };
 
 struct FieldPassResult {

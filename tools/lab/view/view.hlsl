@@ -8,7 +8,9 @@
 #include "view_constants.h"
 
 StructuredBuffer<bx_ray> rays : register(t5, space0);
-RWStructuredBuffer<uint2> views : register(u0, space0);  // x: RGBA8 colour (R in the low byte), y: the value
+RWStructuredBuffer<uint4> views : register(u0, space0);  // x: RGBA8 colour (R in the low byte), y: the value,
+                                                         // z: the overlay bits drawn
+StructuredBuffer<bxlab_view_box> boxes : register(t6, space0);  // BX_OVERLAY_BOXES
 [[vk::push_constant]] ConstantBuffer<bxlab_view_constants> pc;
 
 [numthreads(BXLAB_VIEW_GROUP, 1, 1)]
@@ -23,7 +25,15 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     p.distance_min = pc.distance_min;
     p.distance_range = pc.distance_range;
     p.edge_brixels = pc.edge_brixels;
+    p.overlay_angle = pc.overlay_angle;
     bx_view v = bx_view_of(0u, pc.mode, r, ray.origin, ray.direction, p);
+    bx_view_overlays(0u, pc.overlays, v, r, ray.origin, ray.direction, ray.t_max, pc.cascade_last, p);
+    if ((pc.overlays & BX_OVERLAY_BOXES) != 0u) {
+        float t_end = r.t >= 0.0f ? r.t : ray.t_max;
+        for (uint b = 0u; b < pc.box_count; ++b)
+            bx_view_overlay_box(v, ray.origin, ray.direction, t_end, boxes[b].lo, boxes[b].hi, float3(1.0f, 0.5f, 0.1f),
+                                BX_OVERLAY_BOXES, p);
+    }
     uint3 c = (uint3)round(saturate(v.colour) * 255.0f);
-    views[i] = uint2(c.x | c.y << 8 | c.z << 16 | 255u << 24, v.value);
+    views[i] = uint4(c.x | c.y << 8 | c.z << 16 | 255u << 24, v.value, v.overlay, 0u);
 }
