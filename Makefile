@@ -78,8 +78,10 @@ sweep: build
 
 # Speed against error of the effects (tools/lab/render/sweep_effects.py): brixel render over its settings on
 # the bunny, the teapot and proc:room; about 5 minutes on 2 cores with lavapipe (EFFECTS_SWEEP_ARGS=--quick: 1).
+# The first of python3, /usr/bin/python3 that has matplotlib (a pyenv python3 on PATH may not).
+PLOT_PYTHON ?= $(shell for p in python3 /usr/bin/python3; do $$p -c 'import matplotlib' 2>/dev/null && echo $$p && break; done)
 effects-sweep: build
-	python3 tools/lab/render/sweep_effects.py $(BUILD)/bin/brixel $(BUILD)/effects-sweep $(EFFECTS_SWEEP_ARGS)
+	$(PLOT_PYTHON) tools/lab/render/sweep_effects.py $(BUILD)/bin/brixel $(BUILD)/effects-sweep $(EFFECTS_SWEEP_ARGS)
 
 bench: build
 	$(BUILD)/bin/brixel bench data/meshes/bunny.obj --json $(BUILD)/bench_bunny.json $(BENCH_ARGS)

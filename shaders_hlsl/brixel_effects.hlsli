@@ -46,8 +46,8 @@ bx_effect_params bx_effect_defaults(uint cascade_last, float ao_distance, float 
 {
     bx_effect_params p;
     p.cascade_last = cascade_last;
-    p.max_iterations = 512u;
-    p.bias_brixels = 1.5f;
+    p.max_iterations = 128u;
+    p.bias_brixels = 1.0f;
     p.ao_samples = 32u;
     p.ao_distance = ao_distance;
     p.shadow_samples = 16u;

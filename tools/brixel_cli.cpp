@@ -94,7 +94,7 @@ const char* kUsage =
     "  --samples A,S   the field's AO and shadow rays per pixel (default 32,16)\n"
     "  --reference-samples N  Embree's rays per pixel for each effect (default 256)\n"
     "  --width W, --height H  picture size in pixels (default 256 x 256); other options as view\n"
-    "  --max-iterations N, --bias B  steps per effect ray (default 512), start offset in brixels (default 1.5)\n"
+    "  --max-iterations N, --bias B  steps per effect ray (default 128), start offset in brixels (default 1)\n"
     "  --ao-distance D, --light-radius R  world (default: 0.3 and 0.1 of the fit box's half diagonal)\n"
     "  --seed K        the samples' seed (default 1)\n"
     "usage: brixel soak [--frames N] [--seed K] [--harsh] [--json FILE]\n"

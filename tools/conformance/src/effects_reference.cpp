@@ -1,6 +1,7 @@
 // effects_reference.cpp - Embree's surface and effect estimates (effects_reference.h).
 #include "brixel_conformance/effects_reference.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -45,6 +46,13 @@ void frame(glm::vec3 n, glm::vec3& t, glm::vec3& b) {
     float c = n.x * n.y * a;
     t = glm::vec3(1.0f + s * n.x * n.x * a, s * c, -s * n.x);
     b = glm::vec3(c, s + n.y * n.y * a, -n.y);
+}
+
+// How far off the surface a reference ray starts at p: `base`, or 4 float ulps of p's largest coordinate
+// when that is more (far from the origin the surface point itself is only known to an ulp or so).
+float start_offset(glm::vec3 p, float base) {
+    const float m = std::max(std::fabs(p.x), std::max(std::fabs(p.y), std::fabs(p.z)));
+    return std::max(base, 4.0f * (std::nextafter(m, INFINITY) - m));
 }
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
@@ -133,7 +141,7 @@ EffectReference EffectsReference::effects(const std::vector<glm::vec3>& position
             Rng rng(options.seed * 0x9E3779B97F4A7C15ull + i);
             glm::vec3 t, b;
             frame(normals[i], t, b);
-            const glm::vec3 origin = positions[i] + offset * normals[i];
+            const glm::vec3 origin = positions[i] + start_offset(positions[i], offset) * normals[i];
             uint32_t open = 0;
             for (uint32_t k = 0; k < options.ao_samples; ++k) {
                 float u1 = float(rng.uniform()), u2 = float(rng.uniform());
@@ -154,7 +162,7 @@ EffectReference EffectsReference::effects(const std::vector<glm::vec3>& position
             const glm::vec3 axis = glm::normalize(options.light_centre - positions[i]);
             glm::vec3 t, b;
             frame(axis, t, b);
-            const glm::vec3 origin = positions[i] + offset * normals[i];
+            const glm::vec3 origin = positions[i] + start_offset(positions[i], offset) * normals[i];
             uint32_t lit = 0;
             for (uint32_t k = 0; k < options.shadow_samples; ++k) {
                 float u1 = float(rng.uniform()), u2 = float(rng.uniform());

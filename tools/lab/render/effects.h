@@ -14,8 +14,8 @@ namespace bxlab {
 
 // bx_effect_params (brixel_effects.hlsli) and the light; the defaults are bx_effect_defaults'.
 struct EffectOptions {
-    uint32_t max_iterations = 512;  // steps per effect ray
-    float bias_brixels = 1.5f;      // start offset of effect rays along the normal (brixels)
+    uint32_t max_iterations = 128;  // steps per effect ray
+    float bias_brixels = 1.0f;      // start offset of effect rays along the normal (brixels)
     uint32_t ao_samples = 32;       // AO rays per point
     float ao_distance = 1.0f;       // world: how far an occluder counts for AO
     uint32_t shadow_samples = 16;   // shadow rays per point

@@ -3,6 +3,7 @@
 several scenes, with a CSV and a plot (`make effects-sweep`, docs/effects.md).
 
 usage: python3 tools/lab/render/sweep_effects.py BRIXEL OUT_DIR [--quick]
+       python3 tools/lab/render/sweep_effects.py --plot CSV PNG     (the plot again from a sweep's CSV)
 
 For each scene (the bunny, the teapot, proc:room; 3 cascades, 256 x 256) it runs `brixel render` with the
 default settings and then varies one setting at a time:
@@ -23,7 +24,7 @@ import subprocess
 import sys
 
 SCENES = [("bunny", "data/meshes/bunny.obj"), ("teapot", "data/meshes/teapot.obj"), ("room", "proc:room")]
-DEFAULT = {"samples": (32, 16), "max_iterations": 512, "bias": 1.5}
+DEFAULT = {"samples": (32, 16), "max_iterations": 128, "bias": 1.0}  # bx_effect_defaults
 SERIES = {
     "samples": [(4, 2), (8, 4), (16, 8), (32, 16), (64, 32), (128, 64)],
     "max_iterations": [32, 64, 128, 256, 512],
@@ -43,7 +44,22 @@ def label(value):
     return "%d,%d" % value if isinstance(value, tuple) else str(value)
 
 
+def read_csv(path):
+    rows = []
+    with open(path, newline="") as f:
+        for r in csv.DictReader(f):
+            for key in ("mean_abs_error", "p95_abs_error", "max_abs_error", "ms", "embree_ms"):
+                r[key] = float(r[key])
+            r["default"] = int(r["default"])
+            rows.append(r)
+    return rows
+
+
 def main(argv):
+    if len(argv) == 4 and argv[1] == "--plot":
+        plot(read_csv(argv[2]), argv[3])
+        print("wrote " + argv[3])
+        return 0
     if len(argv) < 3 or (len(argv) == 4 and argv[3] != "--quick") or len(argv) > 4:
         print(__doc__)
         return 2
@@ -61,8 +77,9 @@ def main(argv):
                 command = [brixel, "render", mesh, "--cascades", "3", "--width", size, "--height", size,
                            "--image", os.path.join(out, "json", name + ".png"), "--json", path]
                 command += arguments(setting, value)
-                if subprocess.run(command, stdout=subprocess.DEVNULL).returncode != 0:
-                    print("sweep_effects: failed: " + " ".join(command), file=sys.stderr)
+                run = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                if run.returncode != 0:
+                    print(run.stdout + "sweep_effects: failed: " + " ".join(command), file=sys.stderr)
                     return 1
                 with open(path) as f:
                     result = json.load(f)
@@ -110,11 +127,13 @@ def plot(rows, path):
                            edgecolors="black")
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_xlabel("field ms per frame (GPU timestamps of the effect's pass)")
+        ax.set_xlabel("field ms per frame (GPU timestamps of the effect's pass; lavapipe here)")
         ax.set_ylabel(title + " against Embree (256 rays per pixel)")
-        ax.set_title(title + ": samples series (labels: rays per pixel), x: other settings, circle: default")
+        ax.set_title(title)
         ax.grid(True, which="both", alpha=0.3)
     axes[0].legend(fontsize=7)
+    fig.suptitle("brixel render, 256 x 256, 3 cascades: lines vary the rays per pixel (labels: AO,shadow or shadow), "
+                 "x: max_iterations and bias, circle: the defaults", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 

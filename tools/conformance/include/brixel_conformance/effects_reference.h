@@ -57,7 +57,8 @@ public:
     SurfacePixels surface(const CameraRays& rays) const;
 
     // Both effects at each point (positions[i] on the surface, normals[i] unit, on the side it is seen
-    // from). Rays start a hair (1e-5 of the scene's size) off the surface along the normal. Throws
+    // from). Rays start a hair off the surface along the normal: 1e-5 of the scene's size, or 4 float ulps
+    // of the point's largest coordinate when that is more. Throws
     // std::invalid_argument for 0 samples or a non-positive distance.
     EffectReference effects(const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals,
                             const EffectReferenceOptions& options) const;
