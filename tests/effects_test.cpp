@@ -142,20 +142,47 @@ double sphere_penumbra(glm::dvec3 p, glm::dvec3 l, double r_light, glm::dvec3 c,
     return seen / total;
 }
 
-TEST(Effects, SphereShadowFollowsTheAnalyticPenumbra) {
-    const glm::vec3 centre(0.0f, 1.0f, 0.0f), light(0.0f, 4.0f, 0.0f);
-    const float radius = 0.5f, light_radius = 0.6f;
-    bxc::Scene scene;
-    scene.name = "sphere over a plane";
-    add_quad(scene, {-4, 0, -4}, {-4, 0, 4}, {4, 0, 4}, {4, 0, -4});
-    add_sphere(scene, centre, radius, 48);
-    bxc::GpuField field = bake(scene);
-    const float brixel = field.readback().grid().voxel_size / float(BX_BRICK_CELLS);
-    bxlab::EffectOptions o;
-    o.ao_distance = 0.5f;
-    o.shadow_samples = 256;
-    o.light_centre = light;
-    o.light_radius = light_radius;
+// A sphere of radius 0.5 centred 1 above the floor y = 0 (8 x 8), and a light 4 above the floor.
+class SphereOverPlane : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        scene_ = new bxc::Scene;
+        scene_->name = "sphere over a plane";
+        add_quad(*scene_, {-4, 0, -4}, {-4, 0, 4}, {4, 0, 4}, {4, 0, -4});
+        add_sphere(*scene_, centre(), radius(), 48);
+        field_ = new bxc::GpuField(bake(*scene_));
+    }
+    static void TearDownTestSuite() {
+        delete field_;
+        delete scene_;
+        field_ = nullptr;
+        scene_ = nullptr;
+    }
+    static glm::vec3 centre() { return {0.0f, 1.0f, 0.0f}; }
+    static glm::vec3 light() { return {0.0f, 4.0f, 0.0f}; }
+    static float radius() { return 0.5f; }
+    static float brixel() { return field_->readback().grid().voxel_size / float(BX_BRICK_CELLS); }
+    static bxlab::EffectOptions options(uint32_t shadow_samples, float light_radius) {
+        bxlab::EffectOptions o;
+        o.ao_distance = 0.5f;
+        o.shadow_samples = shadow_samples;
+        o.light_centre = light();
+        o.light_radius = light_radius;
+        return o;
+    }
+
+    static bxc::Scene* scene_;
+    static bxc::GpuField* field_;
+};
+
+bxc::Scene* SphereOverPlane::scene_ = nullptr;
+bxc::GpuField* SphereOverPlane::field_ = nullptr;
+
+TEST_F(SphereOverPlane, SoftShadowFollowsTheAnalyticPenumbra) {
+    const glm::vec3 centre = SphereOverPlane::centre(), light = SphereOverPlane::light();
+    const float radius = SphereOverPlane::radius(), light_radius = 0.6f, brixel = SphereOverPlane::brixel();
+    bxc::GpuField& field = *field_;
+    const bxlab::EffectOptions o = options(256, light_radius);
     // Along x: the umbra (x < ~0.33), the penumbra (to ~1.13) and full light; two rows of jitter.
     std::vector<bxlab::EffectPoint> points;
     std::vector<double> expected;
@@ -183,20 +210,10 @@ TEST(Effects, SphereShadowFollowsTheAnalyticPenumbra) {
     EXPECT_EQ(bxtest::gpu()->validation_messages(), 0u);
 }
 
-TEST(Effects, PointLightShadowIsTheExactVisibility) {
-    const glm::vec3 centre(0.0f, 1.0f, 0.0f), light(0.0f, 4.0f, 0.0f);
-    const float radius = 0.5f;
-    bxc::Scene scene;
-    scene.name = "sphere over a plane";
-    add_quad(scene, {-4, 0, -4}, {-4, 0, 4}, {4, 0, 4}, {4, 0, -4});
-    add_sphere(scene, centre, radius, 48);
-    bxc::GpuField field = bake(scene);
-    const float brixel = field.readback().grid().voxel_size / float(BX_BRICK_CELLS);
-    bxlab::EffectOptions o;
-    o.ao_distance = 0.5f;
-    o.shadow_samples = 4;
-    o.light_centre = light;
-    o.light_radius = 0.0f;
+TEST_F(SphereOverPlane, PointLightShadowIsTheExactVisibility) {
+    const float radius = SphereOverPlane::radius(), brixel = SphereOverPlane::brixel();
+    bxc::GpuField& field = *field_;
+    const bxlab::EffectOptions o = options(4, 0.0f);
     // The hard shadow's edge on the floor: the ray to the light grazes the sphere at x_edge, where the ray's
     // angle from the vertical is asin(r / 3) (the sphere is 3 below the light): x_edge = 4 tan(asin(r / 3)).
     const double edge = 4.0 * std::tan(std::asin(radius / 3.0));
