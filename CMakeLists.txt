@@ -43,8 +43,8 @@ if(BRIXEL_FUZZ)
 endif()
 
 find_package(glm CONFIG REQUIRED)
-find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
-find_program(SPIRV_VAL spirv-val REQUIRED)
+find_program(BRIXEL_GLSLANG_VALIDATOR glslangValidator REQUIRED)
+find_program(BRIXEL_SPIRV_VAL spirv-val REQUIRED)
 # The register mapping of every HLSL compile (docs/shaders.md): register tN / uN / bN of space 0 is Vulkan set 0,
 # binding SHIFT_T / SHIFT_U / SHIFT_B + N. The shifts are read from brixel_backend.h, where the backends read
 # them, so that the two cannot drift apart.

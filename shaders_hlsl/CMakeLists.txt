@@ -22,11 +22,11 @@ foreach(pass ${BX_PASSES})
   endif()
   add_custom_command(
     OUTPUT ${cfile}
-    COMMAND ${GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 -e main -S comp ${extra} ${BX_HLSL_REGISTER_FLAGS}
+    COMMAND ${BRIXEL_GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 -e main -S comp ${extra} ${BX_HLSL_REGISTER_FLAGS}
             -DBX_HLSL
             -I${PROJECT_SOURCE_DIR}/sdk/include/brixel -I${PROJECT_SOURCE_DIR}/sdk/include
             -I${PROJECT_SOURCE_DIR}/sdk/src -I${CMAKE_CURRENT_SOURCE_DIR} ${src} -o ${spv}
-    COMMAND ${SPIRV_VAL} --target-env vulkan1.1 ${spv}
+    COMMAND ${BRIXEL_SPIRV_VAL} --target-env vulkan1.1 ${spv}
     COMMAND ${CMAKE_COMMAND} -DINPUT=${spv} -DOUTPUT=${cfile} -DNAME=bx_spirv_${pass}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_spirv.cmake
     DEPENDS ${src} ${BX_HLSL_HEADERS} ${CMAKE_CURRENT_SOURCE_DIR}/embed_spirv.cmake

@@ -118,9 +118,9 @@ if(TARGET brixel_vulkan)
     add_custom_command(
       OUTPUT ${spv}
       COMMAND ${CMAKE_COMMAND} -E make_directory ${BXVK_TEST_SHADER_DIR}
-      COMMAND ${GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 -e main -S comp ${extra} ${BX_HLSL_REGISTER_FLAGS}
+      COMMAND ${BRIXEL_GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 -e main -S comp ${extra} ${BX_HLSL_REGISTER_FLAGS}
               ${src} -o ${spv}
-      COMMAND ${SPIRV_VAL} --target-env vulkan1.1 ${spv}
+      COMMAND ${BRIXEL_SPIRV_VAL} --target-env vulkan1.1 ${spv}
       DEPENDS ${src} ${PROJECT_SOURCE_DIR}/sdk/include/brixel/brixel_backend.h
       COMMENT "HLSL -> SPIR-V (Vulkan backend test): ${shader}"
       VERBATIM)

@@ -24,9 +24,9 @@ if(TARGET brixel_conformance)
     set(lab_pass_c ${CMAKE_CURRENT_BINARY_DIR}/${lab_pass_name}_spv.c)
     add_custom_command(
       OUTPUT ${lab_pass_c}
-      COMMAND ${GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 ${BX_HLSL_REGISTER_FLAGS} -e main -S comp
+      COMMAND ${BRIXEL_GLSLANG_VALIDATOR} -D -V --target-env vulkan1.1 ${BX_HLSL_REGISTER_FLAGS} -e main -S comp
               -I${Brixel_HLSL_DIR} -I${lab_pass_dir} ${CMAKE_CURRENT_SOURCE_DIR}/${lab_pass}.hlsl -o ${lab_pass_spv}
-      COMMAND ${SPIRV_VAL} --target-env vulkan1.1 ${lab_pass_spv}
+      COMMAND ${BRIXEL_SPIRV_VAL} --target-env vulkan1.1 ${lab_pass_spv}
       COMMAND ${CMAKE_COMMAND} -DINPUT=${lab_pass_spv} -DOUTPUT=${lab_pass_c} -DNAME=bxlab_${lab_pass_name}_spirv
               -P ${PROJECT_SOURCE_DIR}/shaders_hlsl/embed_spirv.cmake
       DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${lab_pass}.hlsl ${lab_pass_dir}/${lab_pass_name}_constants.h

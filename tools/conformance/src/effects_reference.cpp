@@ -104,8 +104,9 @@ SurfacePixels EffectsReference::surface(const CameraRays& rays) const {
             rtcInitIntersectContext(&context);
             RTCRayHit rh = embree_ray_hit(o, d, r.t_min, r.t_max);
             rtcIntersect1(scene, &context, &rh);
-            if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-            glm::vec3 ng = glm::normalize(glm::vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
+            const glm::vec3 raw(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+            if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID || !(glm::length(raw) > 0.0f)) continue;  // no normal: no pixel
+            const glm::vec3 ng = glm::normalize(raw);
             normal[i] = glm::dot(ng, d) > 0.0f ? -ng : ng;
             t[i] = rh.ray.tfar;
         }
