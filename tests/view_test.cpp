@@ -238,9 +238,9 @@ TEST_F(Views, OverlaysDrawTheEdgesOfCascadesTreeNodesAndBoxes) {
                   BX_OK);
         const float brixel = info.voxel_size / float(BX_BRICK_CELLS);
         auto node_box = [&](uint32_t node, uint32_t bit) {
-            const uint32_t x = tree[2 * node], y = tree[2 * node + 1] & ~BX_TREE_UNBUILT_BIT;
-            const glm::vec3 nlo(float(x & 511u), float((x >> 9) & 511u), float((x >> 18) & 511u));
-            const glm::vec3 nhi(float(y & 511u), float((y >> 9) & 511u), float((y >> 18) & 511u));
+            const bxtest::Box n = bxtest::unpack_box(tree[2 * node], tree[2 * node + 1] & ~BX_TREE_UNBUILT_BIT);
+            const glm::vec3 nlo(float(n.lo[0]), float(n.lo[1]), float(n.lo[2]));
+            const glm::vec3 nhi(float(n.hi[0]), float(n.hi[1]), float(n.hi[2]));
             boxes.push_back({lo + nlo * brixel, lo + nhi * brixel, bit});
         };
         ASSERT_NE(tree[2 * BX_TREE_ROOT], BX_AABB_EMPTY) << "cascade " << c << " holds the square";

@@ -95,7 +95,7 @@ const char* kUsage =
     "  --reference-samples N  Embree's rays per pixel for each effect (default 256)\n"
     "  --width W, --height H  picture size in pixels (default 256 x 256); other options as view\n"
     "  --max-iterations N, --bias B  steps per effect ray (default 128), start offset in brixels (default 1)\n"
-    "  --ao-distance D, --light-radius R  world (default: 0.3 and 0.1 of the fit box's half diagonal)\n"
+    "  --ao-distance D, --light-radius R  world (default: the scene's, docs/effects.md)\n"
     "  --seed K        the samples' seed (default 1)\n"
     "usage: brixel soak [--frames N] [--seed K] [--harsh] [--json FILE]\n"
     "  seeded scenario on 3 cascades (static and dynamic instances of the bunny, the teapot and a sphere,\n"
@@ -426,9 +426,8 @@ int view(const ViewArgs& a) {
 struct RenderArgs {
     PictureArgs picture;
     std::string json;
-    bool ao_samples_given = false, shadow_samples_given = false;
-    uint32_t ao_samples = 0, shadow_samples = 0;
-    uint32_t reference_samples = 256, max_iterations = 0, seed = 1;
+    uint32_t ao_samples = 0, shadow_samples = 0, max_iterations = 0;  // 0: the default
+    uint32_t reference_samples = 256, seed = 1;
     float bias_brixels = 0.0f;  // 0: the default
     float ao_distance = 0.0f, light_radius = -1.0f;  // world; 0 / negative: the scene's default
 };
@@ -447,7 +446,6 @@ RenderArgs parse_render(int argc, char** argv) {
             if (comma == std::string::npos) throw UsageError{"--samples expects AO,SHADOW (two counts)"};
             a.ao_samples = integer_in(arg, list.substr(0, comma), 1, 4096);
             a.shadow_samples = integer_in(arg, list.substr(comma + 1), 1, 4096);
-            a.ao_samples_given = a.shadow_samples_given = true;
         } else if (arg == "--reference-samples") {
             a.reference_samples = integer_in(arg, args.value(), 1, 65536);
         } else if (arg == "--max-iterations") {
@@ -482,8 +480,8 @@ int render(const RenderArgs& a) {
     make_picture(a.picture, pic);
     bxlab::RenderOptions options;
     options.effects = bxlab::default_effect_options(pic.scene);
-    if (a.ao_samples_given) options.effects.ao_samples = a.ao_samples;
-    if (a.shadow_samples_given) options.effects.shadow_samples = a.shadow_samples;
+    if (a.ao_samples) options.effects.ao_samples = a.ao_samples;
+    if (a.shadow_samples) options.effects.shadow_samples = a.shadow_samples;
     if (a.max_iterations) options.effects.max_iterations = a.max_iterations;
     if (a.bias_brixels > 0.0f) options.effects.bias_brixels = a.bias_brixels;
     if (a.ao_distance > 0.0f) options.effects.ao_distance = a.ao_distance;
