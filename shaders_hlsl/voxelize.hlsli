@@ -46,14 +46,22 @@ void bx_voxelize(uint3 gid, uint tid)
     float3 c = triangles[3u * (active ? t : 0u) + 2u].xyz;
     // Triangles are in the context's anchored voxel frame; logical voxel v of this cascade spans
     // [grid_origin + v, grid_origin + v + 1] there, and is stored at slot (v + voxel_offset) & 63.
+    // The candidate voxels come from the grown AABB in the frame (the same for every placement of the grid:
+    // a brick must not depend on where the grid is), widened by a few float steps of the coordinates so that
+    // they hold every voxel the exact test may accept, and only then made logical by integer subtraction.
+    // The exact test alone decides, so which triangles a voxel gathers depends only on the voxel.
     const float grow = BX_GATHER_GROW_VOXELS;
-    float3 origin = (float3)pc.grid_origin;
-    float3 lo = min(a, min(b, c)) - grow - origin;
-    float3 hi = max(a, max(b, c)) + grow - origin;
-    const float res = (float)BX_CASCADE_RES;
-    active = active && !(any(hi < 0.0f) || any(lo > res));
-    int3 vlo = (int3)clamp(floor(lo), 0.0f, res - 1.0f);
-    int3 vhi = (int3)clamp(floor(hi), 0.0f, res - 1.0f);
+    float3 tri_lo = min(a, min(b, c)), tri_hi = max(a, max(b, c));
+    float3 lo = tri_lo - grow - (1.0e-6f * abs(tri_lo) + 1.0e-6f);
+    float3 hi = tri_hi + grow + (1.0e-6f * abs(tri_hi) + 1.0e-6f);
+    const int res = (int)BX_CASCADE_RES;
+    // Frame coordinates of the cascade lie within 1e7 voxels of its anchor (bx_set_center), so these floors
+    // fit an int; farther ones are clamped, still outside the grid.
+    int3 vlo = (int3)clamp(floor(lo), -2.0e9f, 2.0e9f) - pc.grid_origin;
+    int3 vhi = (int3)clamp(floor(hi), -2.0e9f, 2.0e9f) - pc.grid_origin;
+    active = active && !(any(vhi < 0) || any(vlo > res - 1));
+    vlo = clamp(vlo, 0, res - 1);
+    vhi = clamp(vhi, 0, res - 1);
     uint kept = 0;
     // One flat loop over the candidate box (x fastest) with running coordinates (no integer division per
     // candidate). Written as three nested loops with early continues, lavapipe (LLVM 15) skipped

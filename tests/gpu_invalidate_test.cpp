@@ -1,6 +1,7 @@
 // gpu_invalidate_test.cpp - invalidate and caching (in gpu_passes_test): dynamic instances, which instances
 // a cascade holds, created and deleted instances rebuilding only what they touch, an unchanged update,
 // and scrolling (only the slabs that enter the grid are rebuilt), each against a fresh bake.
+#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -170,6 +171,72 @@ TEST_F(PassesOther, ScrollingMatchesAFreshBakeAtTheNewCentre) {
             EXPECT_GT(both, 50u) << "rays that hit the boxes in both";
         }
     }
+}
+
+// A brick depends only on where it is: two contexts whose grids sit at different places in the same
+// frame hold the same bricks where they overlap. The triangles are small and each has its largest (or its
+// smallest) coordinate on every axis within a few float steps of a voxel's face grown by the gather's reach,
+// where the choice of the candidate voxels is decided by rounding; the second grid is 20 voxels lower on
+// every axis, so a frame coordinate minus its origin is rounded differently (one float binade up).
+TEST_F(PassesOther, BricksDependOnlyOnWhereTheyAreNotOnTheGridsPlace) {
+    const double grow = double(BX_GATHER_GROW_VOXELS);
+    std::mt19937 rng(7);
+    std::uniform_int_distribution<int> cell(2, 40);
+    std::uniform_real_distribution<double> hair(-8e-6, 8e-6), size(0.05, 0.4);
+    // Frame voxel coordinates of both contexts (anchored at the same lattice point: centre 0 and -5 world).
+    auto world = [](double frame) { return float(frame * double(kVoxel) - 8.0); };
+    std::vector<float> xyz;
+    std::vector<uint32_t> idx;
+    for (int t = 0; t < 1500; ++t) {
+        const bool upper = t % 2 == 0;  // the corner is the triangle's largest coordinate, else its smallest
+        const double sgn = upper ? -1.0 : 1.0;
+        double corner[3];
+        for (int k = 0; k < 3; ++k) corner[k] = (upper ? cell(rng) - grow : cell(rng) + 1 + grow) + hair(rng);
+        const double d1[3] = {size(rng), 0.3 * size(rng), 0.2 * size(rng)};
+        const double d2[3] = {0.2 * size(rng), size(rng), 0.3 * size(rng)};
+        for (int k = 0; k < 3; ++k) xyz.push_back(world(corner[k]));
+        for (int k = 0; k < 3; ++k) xyz.push_back(world(corner[k] + sgn * d1[k]));
+        for (int k = 0; k < 3; ++k) xyz.push_back(world(corner[k] + sgn * d2[k]));
+        for (uint32_t k = 0; k < 3; ++k) idx.push_back(uint32_t(3 * t) + k);
+    }
+    bxtest::TestContextDesc d = passes_context_desc();
+    d.max_bricks = 16384;
+    d.atlas_capacity = 16384;
+    bxtest::TestContext a(d);
+    const int shift = 20;
+    for (int k = 0; k < 3; ++k) d.center[k] = -float(shift) * kVoxel;
+    bxtest::TestContext b(d);
+    a.add_instance(xyz, idx);
+    b.add_instance(xyz, idx);
+    a.bake(4);
+    b.bake(4);
+    const std::vector<uint32_t> map_a = a.voxel_map(), map_b = b.voxel_map();
+    const std::vector<uint8_t> atlas_a = a.atlas(), atlas_b = b.atlas();
+    const bxc::FieldView va = a.view(map_a, atlas_a), vb = b.view(map_b, atlas_b);
+    const bx_cascade_info ia = a.info(), ib = b.info();
+    ASSERT_FLOAT_EQ(ia.grid_min.x - ib.grid_min.x, float(shift) * kVoxel) << "the grids are 20 voxels apart";
+    size_t compared = 0, class_diff = 0, content_diff = 0;
+    std::string first;
+    for (uint32_t z = 0; z + shift < kRes; ++z)
+        for (uint32_t y = 0; y + shift < kRes; ++y)
+            for (uint32_t x = 0; x + shift < kRes; ++x) {
+                const uint32_t ea = map_a[(z * kRes + y) * kRes + x];
+                const uint32_t eb = map_b[((z + shift) * kRes + y + shift) * kRes + x + shift];
+                const bool ba = bxc::is_brick(ea), bb = bxc::is_brick(eb);
+                bool same = ba == bb && (ba || ea == eb);
+                if (!same) ++class_diff;
+                if (same && ba) {
+                    ++compared;
+                    for (uint32_t s = 0; s < BX_BRICK_SAMPLES && same; ++s)
+                        same = va.texel(ea, s % 8, s / 8 % 8, s / 64) == vb.texel(eb, s % 8, s / 8 % 8, s / 64);
+                    if (!same) ++content_diff;
+                }
+                if (!same && first.empty())
+                    first = std::to_string(x) + "," + std::to_string(y) + "," + std::to_string(z);
+            }
+    EXPECT_GT(compared, 1000u);
+    EXPECT_EQ(class_diff, 0u) << "voxels built differently, first (" << first << ") of the first grid";
+    EXPECT_EQ(content_diff, 0u) << "bricks with different content, first (" << first << ") of the first grid";
 }
 
 // Static caching with invalidation ("a cat without a head"): creating an instance on a built cascade
