@@ -197,6 +197,31 @@ void expect_same_field(const Readback& a, const bxc::FieldView& va, const Readba
 
 // Out-of-range indices: those triangles are skipped and counted exactly; the rest bakes as if they were not
 // there (appended after the good triangles, so the good ones keep their ids: bit-identical content).
+// proc:huge-triangles: a sphere and a box with a ground quad and two single triangles 100x the object's
+// extent, each crossing the whole cascade (64^3 candidate voxels per triangle). Every voxel a triangle
+// touches gathers it: the references of the bake are the (triangle, voxel) pairs of the independent double
+// test (bxc::triangle_box_overlap_exact, on the voxel boxes grown by BX_GATHER_GROW_VOXELS), up to the
+// voxels where a triangle passes within float rounding of a grown box's face.
+TEST_F(HardCases, TrianglesAcrossTheWholeCascadeReachEveryVoxelTheyTouch) {
+    const bxc::Scene s = bxc::load_scene("proc:huge-triangles");
+    const bxc::CascadeFit fit = bxc::fit_cascade(s, 0);
+    bxtest::TestContextDesc d = desc_for(s, fit);
+    d.max_references = 1u << 21;
+    bxtest::TestContext ctx(d);
+    ctx.add_instance(xyz_of(s), s.indices);
+    bx_update_stats st{};
+    ASSERT_EQ(ctx.bake(4, &st), 1u) << "one update, so its stats count every reference";
+    std::vector<uint32_t> all(BX_CASCADE_VOXELS);
+    for (uint32_t v = 0; v < BX_CASCADE_VOXELS; ++v) all[v] = v;
+    const bxc::VoxelTriangles bins =
+        bxc::bin_triangles_exact(s, bxc::grid_from_info(ctx.info()), all, double(BX_GATHER_GROW_VOXELS));
+    const double exact = double(bins.triangles.size());
+    std::printf("[ huge-triangles ] references %u, exact %.0f\n", st.references, exact);
+    EXPECT_GT(exact, 20000.0);
+    // 0.1%: the voxels whose grown box a triangle passes within a float step of (they may go either way).
+    EXPECT_NEAR(double(st.references), exact, 1e-3 * exact);
+}
+
 TEST_F(HardCases, OutOfRangeIndicesAreSkippedAndCounted) {
     GoodSpheres g = good_spheres();
     uint32_t n = uint32_t(g.scene.positions.size());
