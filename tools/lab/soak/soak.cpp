@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
@@ -86,6 +87,64 @@ Timings measure_timings(const bxc::GpuHost& host, const Pool& pool, Runner& run,
     return t;
 }
 
+// BRIXEL_SOAK_WATCH=c,x,y,z (a debugging knob): logs every frame at which cascade c's voxel map entry at
+// world point (x,y,z) changes, and every static instance created, moved or destroyed.
+class VoxelWatch {
+public:
+    VoxelWatch() {
+        if (const char* e = std::getenv("BRIXEL_SOAK_WATCH"))
+            on_ = std::sscanf(e, "%u,%lf,%lf,%lf", &cascade_, &world_[0], &world_[1], &world_[2]) == 4;
+        if (on_) map_.resize(BX_CASCADE_VOXELS);
+    }
+    void before_frame(const Scenario& scenario) {
+        if (on_) before_ = scenario.statics();
+    }
+    void after_frame(const Scenario& scenario, std::ostream& log) const {
+        if (!on_) return;
+        const std::vector<Placement>& now = scenario.statics();
+        auto same = [](const Placement& a, const Placement& b) {
+            return a.id == b.id && std::memcmp(a.transform, b.transform, sizeof a.transform) == 0;
+        };
+        for (const Placement& p : now)
+            if (std::none_of(before_.begin(), before_.end(), [&](const Placement& q) { return same(p, q); }))
+                log << "soak: watch: static id " << p.id << " now at (" << num(p.transform[3]) << ","
+                    << num(p.transform[7]) << "," << num(p.transform[11]) << ")\n";
+        for (const Placement& q : before_)
+            if (std::none_of(now.begin(), now.end(), [&](const Placement& p) { return p.id == q.id; }))
+                log << "soak: watch: static id " << q.id << " destroyed\n";
+    }
+    void after_update(bx_context* ctx, uint32_t frame, uint32_t mask, const Scenario& scenario, std::ostream& log) {
+        if (!on_) return;
+        bx_cascade_info info;
+        check(bx_get_cascade_info(ctx, cascade_, &info), "bx_get_cascade_info", ctx);
+        const double gmin[3] = {info.grid_min.x, info.grid_min.y, info.grid_min.z};
+        int64_t v[3];
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) {
+            v[a] = int64_t(std::floor((world_[a] - gmin[a]) / info.voxel_size));
+            inside = inside && v[a] >= 0 && v[a] < int64_t(BX_CASCADE_RES);
+        }
+        uint32_t e = kOutside;
+        if (inside) {
+            check(bx_read_voxel_map(ctx, cascade_, map_.data()), "bx_read_voxel_map", ctx);
+            e = map_[size_t((v[2] * BX_CASCADE_RES + v[1]) * BX_CASCADE_RES + v[0])];
+        }
+        if (e != last_)
+            log << "soak: watch frame " << frame << ": entry " << e << " at voxel (" << v[0] << "," << v[1] << ","
+                << v[2] << "), mask " << mask << ", centre (" << num(scenario.center()[0]) << ","
+                << num(scenario.center()[1]) << "," << num(scenario.center()[2]) << ")\n";
+        last_ = e;
+    }
+
+private:
+    static const uint32_t kOutside = 0xFFFFFFFDu;  // the point is outside the cascade
+    bool on_ = false;
+    uint32_t cascade_ = 0, last_ = 0;
+    double world_[3] = {0, 0, 0};
+    std::vector<uint32_t> map_;
+    std::vector<Placement> before_;
+};
+
 }  // namespace
 
 SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostream& out, std::ostream& log) {
@@ -107,7 +166,8 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
 
     // Debugging knobs (environment): BRIXEL_SOAK_CHECK_EVERY=N checks every N frames; BRIXEL_SOAK_NO_DYNAMIC=1
     // leaves the dynamic instances out, BRIXEL_SOAK_FIXED_CENTER=1 keeps the centre still (the random draws stay
-    // the same).
+    // the same); BRIXEL_SOAK_WATCH follows one voxel (VoxelWatch); BRIXEL_SOAK_RETOUCH=1 rebuilds the soak context
+    // after a mismatch (soak_checker.cpp).
     uint32_t check_every = opt.check_every;
     if (const char* e = std::getenv("BRIXEL_SOAK_CHECK_EVERY")) check_every = std::max(1, std::atoi(e));
     const bool no_dynamic = std::getenv("BRIXEL_SOAK_NO_DYNAMIC") != nullptr;
@@ -151,20 +211,24 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
     uint64_t gpu_bytes_min = gpu_bytes0, gpu_bytes_max = gpu_bytes0, allocation_failures = 0;
     uint32_t peak_bricks = 0, max_live = 0;
 
+    VoxelWatch watch;
     log << "soak: " << opt.frames << " frames, seed " << opt.seed << (opt.harsh ? ", harsh" : "") << "\n";
     for (uint32_t frame = 1; frame <= opt.frames; ++frame) {
+        watch.before_frame(scenario);
         std::vector<Placement> dyn = scenario.frame(ctx, frame);
+        watch.after_frame(scenario, log);
         max_live = std::max(max_live, bx_instance_count(ctx));
         uint32_t mask = bx_time_slice_dynamic(ctx, frame);
         run.update(ctx, mask);
         const bx_update_stats s = run.stats(ctx);
-        ledger.account(mask, s);
+        ledger.account(frame, s, run.cascade_stats(ctx));
         peak_bricks = std::max(peak_bricks, s.bricks_in_use);
         allocation_failures += s.allocation_failures;
         const uint64_t bytes = bx_gpu_bytes(ctx);
         gpu_bytes_min = std::min(gpu_bytes_min, bytes);
         gpu_bytes_max = std::max(gpu_bytes_max, bytes);
 
+        watch.after_update(ctx, frame, mask, scenario, log);
         if (frame % check_every == 0 || frame == opt.frames) {
             CheckInput in;
             in.ctx = ctx;
@@ -205,6 +269,8 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
       << ",\n  \"mismatched_brixels\": " << mismatched << ",\n  \"leaked_bricks\": " << leaked
       << ",\n  \"double_owned_bricks\": " << double_owned << ",\n  \"validation_errors\": " << validation_errors
       << ",\n  \"deferred_updates\": " << deferred_updates << ",\n  \"max_pending_frames\": " << max_pending
+      << ",\n  \"max_pending_run\": {\"cascade\": " << ledger.max_pending_cascade << ", \"first_frame\": "
+      << ledger.max_pending_frame << "}"
       << ",\n  \"harsh\": " << (opt.harsh ? "true" : "false") << ",\n  \"gpu_bytes_min\": " << gpu_bytes_min
       << ",\n  \"gpu_bytes_max\": " << gpu_bytes_max << ",\n  \"atlas_peak_fill\": " << num(atlas_fill)
       << ",\n  \"allocation_failures\": " << allocation_failures << ",\n  \"max_live_instances\": " << max_live

@@ -2,6 +2,7 @@
 #include "soak_checker.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <unordered_map>
 
@@ -93,7 +94,7 @@ CheckRecord Checker::run(const CheckInput& in, UpdateLedger& ledger, std::ostrea
         run_.update(in.ctx);
         ++drained;
         bx_update_stats s = run_.stats(in.ctx);
-        ledger.account(kAllCascades, s);
+        ledger.account(in.frame, s, run_.cascade_stats(in.ctx));
         done = !Runner::deferred(s);
     }
     rec.drain_updates = drained;
@@ -102,7 +103,7 @@ CheckRecord Checker::run(const CheckInput& in, UpdateLedger& ledger, std::ostrea
     for (const Placement& p : dyn) pool_.create(in.ctx, p, BX_INSTANCE_DYNAMIC);
     run_.update(in.ctx);
     bx_update_stats s = run_.stats(in.ctx);
-    ledger.account(kAllCascades, s);
+    ledger.account(in.frame, s, run_.cascade_stats(in.ctx));
     rec.check_update_deferred = Runner::deferred(s);
     rec.bricks_in_use = s.bricks_in_use;
     Snapshot a = snapshot(in.ctx);
@@ -166,6 +167,40 @@ CheckRecord Checker::run(const CheckInput& in, UpdateLedger& ledger, std::ostrea
         rec.soak_vs_repeat_diff = int64_t(snapshot_diff(a, again));
         log << "soak:   diagnostics: fresh bake vs a second fresh bake: " << rec.reference_repeat_diff
             << " brixels differ; soak vs the second fresh bake: " << rec.soak_vs_repeat_diff << "\n";
+        if (std::getenv("BRIXEL_SOAK_RETOUCH")) {
+            // Every instance moved onto its own transform: every voxel under an instance is rebuilt from the
+            // instances of now. Does the soak context then agree (a stale brick) or not (built differently)?
+            for (const Placement& p : statics) pool_.move(in.ctx, p);
+            run_.drain(in.ctx, 64);
+            for (const Placement& p : dyn) pool_.create(in.ctx, p, BX_INSTANCE_DYNAMIC);
+            run_.update(in.ctx);
+            Snapshot touched = snapshot(in.ctx);
+            log << "soak:   diagnostics: after touching every static: soak vs fresh bake " << snapshot_diff(touched, b)
+                << " brixels differ\n";
+        }
+        for (uint32_t c = 0; c < kCascades; ++c) {
+            const uint32_t* ma = a.maps.data() + size_t(c) * BX_CASCADE_VOXELS;
+            const uint32_t* mb = b.maps.data() + size_t(c) * BX_CASCADE_VOXELS;
+            for (uint32_t i = 0; i < BX_CASCADE_VOXELS; ++i) {
+                std::string what;
+                if (!voxel_diff(a, ma[i], b, mb[i], &what)) continue;
+                const uint32_t R = BX_CASCADE_RES;
+                bx_cascade_info info;
+                check(bx_get_cascade_info(in.ctx, c, &info), "bx_get_cascade_info", in.ctx);
+                const double vs = info.voxel_size;
+                const double w[3] = {info.grid_min.x + (i % R + 0.5) * vs, info.grid_min.y + (i / R % R + 0.5) * vs,
+                                     info.grid_min.z + (i / (R * R) + 0.5) * vs};
+                log << "soak:   mismatch cascade " << c << " voxel (" << i % R << "," << i / R % R << "," << i / (R * R)
+                    << ") centre (" << num(w[0]) << "," << num(w[1]) << "," << num(w[2]) << "): " << what << "; near statics";
+                for (size_t k = 0; k < statics.size(); ++k) {
+                    double lo[3], hi[3], gap = 0;
+                    pool_.aabb(statics[k], lo, hi);
+                    for (int a = 0; a < 3; ++a) gap = std::max(gap, std::max(lo[a] - w[a], w[a] - hi[a]) / vs - 0.5);
+                    if (gap < 1.0) log << " " << k << " (id " << statics[k].id << ", gap " << num(gap) << ")";
+                }
+                log << "\n";
+            }
+        }
     }
     rec.owned = uint32_t(owners.size());
     for (const auto& o : owners)

@@ -187,6 +187,12 @@ bx_update_stats Runner::stats(bx_context* ctx) {
     return s;
 }
 
+bx_delayed_stats Runner::cascade_stats(bx_context* ctx) {
+    bx_delayed_stats d;
+    check(bx_get_stats(ctx, 0, &d), "bx_get_stats", ctx);
+    return d;
+}
+
 double Runner::update(bx_context* ctx, uint32_t mask) {
     const bx_backend& be = *host.backend;
     void* cmd = host.begin(host.user);
@@ -216,26 +222,32 @@ uint32_t Runner::drain(bx_context* ctx, uint32_t max_updates, bx_update_stats* l
     return max_updates + 1;
 }
 
-void UpdateLedger::account(uint32_t mask, const bx_update_stats& s) {
+void UpdateLedger::account(uint32_t frame, const bx_update_stats& s, const bx_delayed_stats& d) {
     ++updates;
-    bool d = Runner::deferred(s);
-    if (d) ++deferred_updates;
+    if (Runner::deferred(s)) ++deferred_updates;
     for (uint32_t c = 0; c < kCascades; ++c) {
-        if (!(mask & (1u << c))) continue;
-        if (d) {
-            ++pending[c];
+        if (d.cascades[c].pending) {
+            if (pending[c]++ == 0) run_start[c] = frame;
         } else {
-            max_pending = std::max(max_pending, pending[c]);
-            pending[c] = 0;
+            close_run(c);
         }
     }
+}
+
+void UpdateLedger::close_run(uint32_t c) {
+    if (pending[c] > max_pending) {
+        max_pending = pending[c];
+        max_pending_cascade = c;
+        max_pending_frame = run_start[c];
+    }
+    pending[c] = 0;
 }
 
 bool UpdateLedger::finish() {
     bool still_pending = false;
     for (uint32_t c = 0; c < kCascades; ++c) {
-        max_pending = std::max(max_pending, pending[c]);
         still_pending |= pending[c] > 0;
+        close_run(c);
     }
     return still_pending;
 }

@@ -76,6 +76,8 @@ struct Runner {
     bool timestamps = false;
 
     bx_update_stats stats(bx_context* ctx);
+    // The last update's per-cascade stats (bx_get_stats at latency 0: the update was waited for).
+    bx_delayed_stats cascade_stats(bx_context* ctx);
     // One update (mask 0: bx_update), submitted and waited for; returns the GPU ms (or wall ms).
     double update(bx_context* ctx, uint32_t mask = 0);
     static bool deferred(const bx_update_stats& s) { return s.references_deferred > 0 || s.allocation_failures > 0; }
@@ -84,16 +86,21 @@ struct Runner {
 };
 
 // Deferred work over the soak context's updates: how many updates deferred, and for how many updates in a
-// row each cascade had work pending.
+// row each cascade's field was incomplete (its own pending flag, bx_cascade_stats.pending, whether or not
+// the update included it).
 struct UpdateLedger {
     uint64_t updates = 0, deferred_updates = 0;
     uint32_t pending[kCascades] = {0, 0, 0}, max_pending = 0;
+    uint32_t run_start[kCascades] = {0, 0, 0};       // frame at which each cascade's open run began
+    uint32_t max_pending_cascade = 0, max_pending_frame = 0;  // the longest run: its cascade and first frame
 
-    // One update of the cascades in mask with its stats. Stats are per update (all cascades in it): a
-    // deferral is charged to every cascade the update held.
-    void account(uint32_t mask, const bx_update_stats& s);
+    // One update (made at frame `frame`) with its stats and its per-cascade stats.
+    void account(uint32_t frame, const bx_update_stats& s, const bx_delayed_stats& d);
     // At the end: max_pending includes the runs still open; returns whether any cascade still has work.
     bool finish();
+
+private:
+    void close_run(uint32_t c);
 };
 
 // A voxel map entry that names a brick (not BX_VOXEL_EMPTY or BX_VOXEL_UNBUILT).
