@@ -95,6 +95,33 @@ TEST(GroundTruth, SegmentDistances) {
     EXPECT_NEAR(segment_triangle_distance({2, -1, 0.5}, {2, 1, 0.5}, a, b, c), std::sqrt(1.25), 1e-7);
 }
 
+// point_triangle_distance2 against the distance to a segment sampled finely (an independent expectation):
+// a needle whose three vertices are collinear up to float rounding (proc:zero-area's: the region tests of
+// the closest-point formula took a vertex 2.8 voxels away for a point 0.07 voxels from it), a triangle
+// with a repeated vertex, a point, and a regular triangle from every side.
+TEST(GroundTruth, PointTriangleDistanceOfDegenerateTriangles) {
+    auto sampled_segment = [](glm::dvec3 p, glm::dvec3 a, glm::dvec3 b) {
+        double best = INFINITY;
+        for (int i = 0; i <= 200000; ++i) best = std::min(best, glm::length(p - (a + (b - a) * (i / 200000.0))));
+        return best;
+    };
+    const glm::dvec3 a(15.4687502165, 12.2187503097, 30.8125000326), m(15.7812502119, 12.8437503004, 31.2812500256),
+        b(16.7187501979, 14.7187502724, 32.6875000047);
+    const glm::dvec3 p(16.7142857, 14.5714286, 32.5714286);
+    const double needle = sampled_segment(p, a, b);
+    EXPECT_LT(needle, 0.2);
+    EXPECT_NEAR(std::sqrt(point_triangle_distance2(p, a, m, b)), needle, 1e-4);  // 1e-4: the sampling step
+    EXPECT_NEAR(std::sqrt(point_triangle_distance2(p, m, b, a)), needle, 1e-4);
+    EXPECT_NEAR(std::sqrt(point_triangle_distance2(p, a, a, b)), needle, 1e-4);
+    EXPECT_NEAR(std::sqrt(point_triangle_distance2(p, b, b, b)), glm::length(p - b), 1e-12);
+    const glm::dvec3 t0(0, 0, 0), t1(2, 0, 0), t2(0, 2, 0);
+    EXPECT_NEAR(point_triangle_distance2({0.5, 0.5, 0.75}, t0, t1, t2), 0.5625, 1e-12);  // above the face
+    EXPECT_NEAR(point_triangle_distance2({0.5, 0.5, -0.75}, t0, t2, t1), 0.5625, 1e-12);  // below, either winding
+    EXPECT_NEAR(point_triangle_distance2({1, -1, 0}, t0, t1, t2), 1.0, 1e-12);           // beside an edge
+    EXPECT_NEAR(point_triangle_distance2({2, 2, 0}, t0, t1, t2), 2.0, 1e-12);            // beside the long edge
+    EXPECT_NEAR(point_triangle_distance2({-1, -1, 1}, t0, t1, t2), 3.0, 1e-12);          // off a corner
+}
+
 TEST(GroundTruth, SegmentClosestApproach) {
     GroundTruth gt(unit_quad());
     // Parallel to the quad, 0.25 above it, starting and ending far outside it.

@@ -272,46 +272,30 @@ double ray_triangle_t(glm::dvec3 o, glm::dvec3 d, glm::dvec3 a, glm::dvec3 b, gl
 }
 
 double point_triangle_distance2(glm::dvec3 p, glm::dvec3 a, glm::dvec3 b, glm::dvec3 c) {
-    // Work relative to a so that the arithmetic scales with the triangle, not with the coordinates.
+    // Relative to a, so that the arithmetic scales with the triangle, not with the coordinates.
     p -= a;
     b -= a;
     c -= a;
-    a = glm::dvec3(0.0);
-    glm::dvec3 ab = b, ac = c, ap = p;
-    double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
-    glm::dvec3 q;
-    if (d1 <= 0.0 && d2 <= 0.0) {
-        q = a;
-    } else {
-        glm::dvec3 bp = p - b;
-        double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
-        glm::dvec3 cp = p - c;
-        double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
-        double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
-        if (d3 >= 0.0 && d4 <= d3) {
-            q = b;
-        } else if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
-            q = a + (d1 / (d1 - d3)) * ab;
-        } else if (d6 >= 0.0 && d5 <= d6) {
-            q = c;
-        } else if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
-            q = a + (d2 / (d2 - d6)) * ac;
-        } else if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
-            q = b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
-        } else {
-            double denom = va + vb + vc;
-            if (!(std::fabs(denom) > 0.0)) {
-                // Degenerate (collinear) triangle: nearest of its three edges.
-                glm::dvec3 q1 = closest_on_segment(p, a, b), q2 = closest_on_segment(p, b, c),
-                           q3 = closest_on_segment(p, c, a);
-                double e1 = glm::dot(p - q1, p - q1), e2 = glm::dot(p - q2, p - q2), e3 = glm::dot(p - q3, p - q3);
-                return std::min(e1, std::min(e2, e3));
-            }
-            q = a + ab * (vb / denom) + ac * (vc / denom);
+    const glm::dvec3 o(0.0);
+    const glm::dvec3 n = glm::cross(b, c);
+    // A triangle is degenerate (a segment or a point) when its normal is at the rounding level of the
+    // cross product (sin of its angle below 1e-12): the normal's direction is then noise, and the nearest
+    // of its edges is the exact answer. Otherwise p's projection is inside when p lies on the inner side of
+    // all three edge planes (each spanned by the normal and an edge): the plane distance; else the nearest
+    // edge. No region test compares products of two long edges (a collinear triangle's rounding made
+    // Ericson's region tests pick a vertex 2.8 voxels away from a needle that passes 0.07 voxels from p).
+    const double n2 = glm::dot(n, n);
+    if (n2 > 1e-24 * glm::dot(b, b) * glm::dot(c, c)) {
+        const bool inside = glm::dot(glm::cross(n, b), p) >= 0.0 && glm::dot(glm::cross(n, c - b), p - b) >= 0.0 &&
+                            glm::dot(glm::cross(n, -c), p - c) >= 0.0;
+        if (inside) {
+            const double s = glm::dot(n, p);
+            return s * s / n2;
         }
     }
-    glm::dvec3 d = p - q;
-    return glm::dot(d, d);
+    const glm::dvec3 q1 = closest_on_segment(p, o, b), q2 = closest_on_segment(p, b, c), q3 = closest_on_segment(p, c, o);
+    const double e1 = glm::dot(p - q1, p - q1), e2 = glm::dot(p - q2, p - q2), e3 = glm::dot(p - q3, p - q3);
+    return std::min(e1, std::min(e2, e3));
 }
 
 double segment_segment_distance(glm::dvec3 p0, glm::dvec3 p1, glm::dvec3 q0, glm::dvec3 q1) {

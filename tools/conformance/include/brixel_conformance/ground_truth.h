@@ -84,10 +84,11 @@ private:
 // distances.
 double segment_triangle_distance(glm::dvec3 p, glm::dvec3 q, glm::dvec3 a, glm::dvec3 b, glm::dvec3 c);
 
-// Squared distance (world^2) from p to triangle (a, b, c), in double (closest point after Ericson,
-// Real-Time Collision Detection 5.1.5; degenerate triangles handled as segments/points). The float
-// version shared with the GPU (bx_hlsl::bx_closest_point_triangle) loses ~1e-3 brixel and more on
-// long slivers; the ground truth must not.
+// Squared distance (world^2) from p to triangle (a, b, c), in double: the plane distance where p projects
+// inside the triangle (tested against its three edge planes), else the nearest edge; degenerate
+// triangles (sin of their angle below 1e-12) as the segment or point they are. The float version shared
+// with the GPU (bx_hlsl::bx_closest_point_triangle) loses ~1e-3 brixel and more on long slivers; the
+// ground truth must not.
 double point_triangle_distance2(glm::dvec3 p, glm::dvec3 a, glm::dvec3 b, glm::dvec3 c);
 
 // Exact distance between segments [p0, p1] and [q0, q1], in double (degenerate segments allowed).
