@@ -87,6 +87,39 @@ Timings measure_timings(const bxc::GpuHost& host, const Pool& pool, Runner& run,
     return t;
 }
 
+// The most bricks the scenario's scene needs at once: a dry run of its frames (the same draws, on a context
+// that is never updated), with a fresh bake of its instances, static and dynamic, at every teleport and
+// every check_every frames. An atlas sized from it holds the scene at every frame (the scene changes little
+// between two bakes: a few static instances, a few voxels of centre), so that the soak measures deferral
+// by the brick budget and an atlas near full, not a scene that cannot fit.
+uint32_t measure_peak_bricks(const bxc::GpuHost& host, const Pool& pool, Runner& run, const ScenarioShape& shape,
+                             const SoakOptions& opt, float v, const Budgets& ample, bool fixed_center, bool no_dynamic,
+                             uint32_t check_every, std::ostream& log) {
+    Scenario dry(pool, shape, opt.seed, v, fixed_center, true);
+    Budgets small = ample;
+    small.atlas = 4096;
+    small.max_bricks = 64;
+    bx_context* ctx = make_context(host, dry.first_center(), small);
+    dry.start(ctx);
+    uint32_t peak = 0, bakes = 0;
+    for (uint32_t frame = 1; frame <= opt.frames; ++frame) {
+        const uint64_t teleports = dry.teleports();
+        dry.frame(ctx, frame);
+        if (dry.teleports() == teleports && frame % check_every != 0 && frame != 1) continue;
+        bx_context* probe = make_context(host, dry.center(), ample);
+        for (const Placement& p : dry.statics()) pool.create(probe, p, BX_INSTANCE_STATIC);
+        if (!no_dynamic)
+            for (const Placement& p : dry.dynamic_placements(frame)) pool.create(probe, p, BX_INSTANCE_DYNAMIC);
+        run.update(probe);
+        peak = std::max(peak, run.stats(probe).bricks_in_use);
+        ++bakes;
+        bx_context_destroy(probe);
+    }
+    bx_context_destroy(ctx);
+    log << "soak: the scene needs at most " << peak << " bricks at once (" << bakes << " bakes of a dry run)\n";
+    return peak;
+}
+
 // BRIXEL_SOAK_WATCH=c,x,y,z (a debugging knob): logs every frame at which cascade c's voxel map entry at
 // world point (x,y,z) changes, and every static instance created, moved or destroyed.
 class VoxelWatch {
@@ -193,7 +226,10 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
             bx_context_destroy(probe);
         }
     }
-    const SoakBudgets budgets = soak_budgets(shape, timing, full_bricks);
+    const uint32_t scene_peak = shape.measure_peak ? measure_peak_bricks(host, pool, run, shape, opt, v, timing,
+                                                                         fixed_center, no_dynamic, check_every, log)
+                                                   : 0u;
+    const SoakBudgets budgets = soak_budgets(shape, timing, full_bricks, scene_peak);
     log << "soak: full bake " << t.full_bricks << " bricks (the largest over the centres " << full_bricks
         << ", largest cascade " << t.max_cascade_bricks
         << "); max_bricks_per_update " << budgets.small.max_bricks << ", atlas " << budgets.small.atlas
@@ -251,7 +287,9 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
     uint64_t mismatched = 0, leaked = 0, double_owned = 0;
+    uint32_t reference_bricks_max = 0;  // the most bricks a fresh bake of the scene took at a check
     for (const CheckRecord& c : checks) {
+        reference_bricks_max = std::max(reference_bricks_max, c.reference_bricks);
         mismatched += c.mismatched;
         leaked += c.leaked;
         double_owned += c.double_owned;
@@ -285,7 +323,8 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
       << ",\n  \"config\": {\"cascades\": " << kCascades << ", \"voxel_sizes\": [" << num(v) << ", " << num(2 * v)
       << ", " << num(4 * v) << "], \"max_bricks_per_update\": " << budgets.small.max_bricks
       << ", \"atlas_brick_capacity\": " << budgets.small.atlas << ", \"full_build_bricks\": " << t.full_bricks
-      << ", \"sizing_full_build_bricks\": " << full_bricks
+      << ", \"sizing_full_build_bricks\": " << full_bricks << ", \"sizing_peak_scene_bricks\": " << scene_peak
+      << ", \"reference_bricks_max\": " << reference_bricks_max
       << ", \"largest_cascade_bricks\": " << t.max_cascade_bricks << ", \"max_instances\": " << kMaxInstances
       << ", \"initial_statics\": " << shape.initial_statics << ", \"max_statics\": " << shape.max_statics
       << "},\n  \"wall_s\": " << num(wall_s)

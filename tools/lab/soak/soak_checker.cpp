@@ -127,6 +127,7 @@ CheckRecord Checker::run(const CheckInput& in, UpdateLedger& ledger, std::ostrea
     };
     bx_update_stats rs;
     Snapshot b = fresh(&rs);
+    rec.reference_bricks = rs.bricks_in_use;
 
     std::unordered_map<uint32_t, uint32_t> owners;
     for (uint32_t c = 0; c < kCascades; ++c) {

@@ -19,6 +19,7 @@ struct CheckRecord {
     uint64_t mismatched = 0, leaked = 0, double_owned = 0;
     uint64_t mismatched_per_cascade[kCascades] = {0, 0, 0};
     uint32_t statics = 0, dynamics = 0, bricks_in_use = 0, owned = 0;
+    uint32_t reference_bricks = 0;  // bricks of the fresh bake
     bool drain_incomplete = false, check_update_deferred = false, reference_deferred = false;
     float center[3] = {0, 0, 0};
     std::string first_mismatch;  // "cascade c voxel (x,y,z): ..."

@@ -19,6 +19,7 @@ ScenarioShape harsh_shape() {
     s.max_statics = kMaxInstances - kCascades - 1;  // with the dynamic instances, one below max_instances
     s.brick_budget_divisor = 10;
     s.atlas_factor = 1.1;
+    s.measure_peak = true;
     s.teleport_onto_meshes = true;
     s.teleport_after = 60;
     s.teleport_spread = 60;
@@ -40,11 +41,13 @@ Budgets timing_budgets(const ScenarioShape& shape) {
     return b;
 }
 
-SoakBudgets soak_budgets(const ScenarioShape& shape, const Budgets& timing, uint32_t full_bricks) {
+SoakBudgets soak_budgets(const ScenarioShape& shape, const Budgets& timing, uint32_t full_bricks,
+                         uint32_t peak_bricks) {
     SoakBudgets b{timing, timing};
     b.small.max_bricks = std::max<uint32_t>(64, full_bricks / shape.brick_budget_divisor);
     // 2000 bricks: the dynamic instances' (a sphere of 0.4 and a teapot of 0.35 world units take about 600).
-    const double largest = double(full_bricks) * shape.max_statics / shape.initial_statics + 2000.0;
+    const double largest =
+        peak_bricks ? double(peak_bricks) : double(full_bricks) * shape.max_statics / shape.initial_statics + 2000.0;
     b.small.atlas = std::max<uint32_t>(4096, uint32_t(std::ceil(shape.atlas_factor * largest)));
     // The reference bakes hold the scene even where the soak context's atlas would not.
     b.ample.atlas = std::max<uint32_t>(b.small.atlas, uint32_t(std::ceil(3.0 * largest)));

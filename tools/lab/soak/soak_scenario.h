@@ -21,9 +21,11 @@ struct ScenarioShape {
     uint32_t max_statics = 12;     // at most
     // The brick budget per update: a full bake of the initial scene divided by this.
     uint32_t brick_budget_divisor = 3;
-    // The atlas: this many times what the largest static scene needs (the initial scene's bricks scaled to
-    // max_statics) plus room for the dynamic instances.
+    // The atlas: this many times the most bricks the scene needs at once: estimated (the initial scene's
+    // bricks scaled to max_statics, plus room for the dynamic instances) or, with measure_peak, measured by
+    // a dry run of the frames.
     double atlas_factor = 3.0;
+    bool measure_peak = false;
     bool teleport_onto_meshes = false;  // teleports land on a static instance instead of empty space
     uint32_t teleport_after = 250, teleport_spread = 100;  // frames to the next teleport: after + 0..spread-1
     bool dynamic_per_cascade = false;   // one dynamic instance in each cascade (beyond the finer ones)
@@ -41,12 +43,14 @@ ScenarioShape harsh_shape();
 Budgets timing_budgets(const ScenarioShape& shape);
 
 // The soak context's budgets (a brick budget of a full bake of the initial scene, full_bricks bricks,
-// divided by the shape's divisor, and the shape's atlas) and the reference bakes' (ample: nothing
-// deferred, an atlas of at least 3x the largest static scene).
+// divided by the shape's divisor, and the shape's atlas: atlas_factor times peak_bricks, the most bricks
+// the scene needs at once, measured; or, when peak_bricks is 0, estimated from full_bricks) and the
+// reference bakes' (ample: nothing deferred, an atlas of at least 3x that peak).
 struct SoakBudgets {
     Budgets small, ample;
 };
-SoakBudgets soak_budgets(const ScenarioShape& shape, const Budgets& timing, uint32_t full_bricks);
+SoakBudgets soak_budgets(const ScenarioShape& shape, const Budgets& timing, uint32_t full_bricks,
+                         uint32_t peak_bricks);
 
 class Scenario {
 public:
@@ -61,6 +65,8 @@ public:
     // Frame `frame` (1, 2, ...) on ctx: the static changes, the centre's move (bx_set_center) and this
     // frame's dynamic instances (created in ctx); returns those dynamic instances.
     std::vector<Placement> frame(bx_context* ctx, uint32_t frame);
+    // The dynamic instances of frame `frame` (after frame() drew it), created or not (no_dynamic).
+    std::vector<Placement> dynamic_placements(uint32_t frame) const;
 
     const std::vector<Placement>& statics() const { return statics_; }  // in order of creation
     const float* center() const { return center_; }
@@ -78,7 +84,6 @@ private:
     Placement random_static();
     void change_statics(bx_context* ctx);
     void move_center(uint32_t frame);
-    std::vector<Placement> dynamic_placements(uint32_t frame) const;
 
     const Pool& pool_;
     const ScenarioShape shape_;
