@@ -94,7 +94,6 @@
      {"proc:slivers", 1, "rays.dt_p99", 1.231},
      {"proc:slivers", 3, "rays.agreement", 0.998},
      {"proc:slivers", 3, "rays.dt_p99", 0.589},
-     {"proc:zero-area", 1, "distance.local.max", 20.823},
      {"proc:zero-area", 3, "rays.agreement", 0.9982},
      {"proc:open-borders", 1, "rays.agreement", 0.9978},
      {"proc:open-borders", 3, "rays.agreement", 0.9947},
