@@ -131,6 +131,51 @@ TEST_F(PassesOther, BrickBudgetDefersAndLaterUpdatesFinish) {
 
 // A too-small atlas: allocation failures are reported, the bricks that were built are valid, unique and
 // correct, the rest stays UNBUILT; another update changes nothing.
+// Cascades share the atlas and are built coarsest first: with an atlas too small for a three-cascade bake,
+// the coarsest cascade is complete and the finest is the one left with unbuilt voxels (over which the
+// tracer falls back to coarser cascades). The per-cascade stats count each cascade's own shortfall: its
+// unbuilt voxels, and pending only where there are some.
+TEST_F(PassesOther, ATooSmallAtlasLeavesTheFinestCascadesUnbuiltNotTheCoarsest) {
+    TestScene s = make_scene("boxes");
+    bxtest::TestContextDesc d = passes_context_desc();
+    d.cascade_count = 3;
+    auto bricks_per_cascade = [](bxtest::TestContext& c, uint32_t cascade, size_t* unbuilt) {
+        std::vector<uint32_t> m(BX_CASCADE_VOXELS);
+        EXPECT_EQ(bx_read_voxel_map(c.ctx(), cascade, m.data()), BX_OK);
+        if (unbuilt) *unbuilt = count_entries(m, BX_VOXEL_UNBUILT);
+        return brick_entries(m).size();
+    };
+    size_t full[3];
+    {
+        bxtest::TestContext ample(d);
+        ample.add_instance(world_xyz(s), s.idx);
+        ample.update();
+        for (uint32_t c = 0; c < 3; ++c) full[c] = bricks_per_cascade(ample, c, nullptr);
+    }
+    ASSERT_GT(full[0], 0u);
+    // Room for the two coarser cascades and half of the finest.
+    d.atlas_capacity = uint32_t(full[2] + full[1] + full[0] / 2);
+    bxtest::TestContext context(d);
+    context.add_instance(world_xyz(s), s.idx);
+    bx_update_stats st = context.update();
+    EXPECT_EQ(st.bricks_in_use, d.atlas_capacity) << "the atlas fills up";
+    bx_delayed_stats got;
+    ASSERT_EQ(bx_get_stats(context.ctx(), 0, &got), BX_OK) << bx_context_last_error(context.ctx());
+    size_t unbuilt[3];
+    for (uint32_t c = 0; c < 3; ++c) {
+        SCOPED_TRACE("cascade " + std::to_string(c));
+        size_t bricks = bricks_per_cascade(context, c, &unbuilt[c]);
+        EXPECT_EQ(unbuilt[c], got.cascades[c].allocation_failures);
+        EXPECT_EQ(got.cascades[c].pending != 0, unbuilt[c] != 0);
+        if (c > 0) {
+            EXPECT_EQ(bricks, full[c]) << "a coarser cascade is complete";
+        }
+    }
+    EXPECT_EQ(unbuilt[2] + unbuilt[1], 0u);
+    EXPECT_GT(unbuilt[0], 0u) << "the finest cascade waits for bricks";
+    EXPECT_EQ(unbuilt[0], st.allocation_failures);
+}
+
 TEST_F(PassesOther, TooSmallAtlasFailsCleanly) {
     TestScene s = make_scene("boxes");
     const Baked& ref = baked("boxes");

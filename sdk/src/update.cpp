@@ -8,7 +8,8 @@
 //   (the per-cascade jobs below run after a reset or invalidation, and while earlier work may be pending;
 //    they only visit UNBUILT voxels)
 //   stats:    counters := 0 (but the free count)
-//   per cascade: voxel scratch := 0, transform (one dispatch per instance), voxelize_count, allocate,
+//   per cascade, coarsest first (build_order): voxel scratch := 0, transform (one dispatch per instance),
+//             voxelize_count, allocate,
 //             voxelize_scatter, build_args, emit_light (indirect, one group per brick), emit_heavy (indirect,
 //             one group per heavy brick), brick_aabb (indirect, one thread per brick),
 //             tree_bottom, tree_top
@@ -421,6 +422,11 @@ struct UpdatePlan {
     bool included(uint32_t c) const { return ((mask >> c) & 1u) != 0; }
 };
 
+// The cascade built i-th (of count) by an update: the coarsest first. The cascades share the atlas, and
+// where it is too small for the scene the ones built last wait for bricks; the tracer falls back from an
+// unbuilt voxel to the next coarser cascade, but nothing covers the coarsest one's, so it goes first.
+uint32_t build_order(uint32_t count, uint32_t i) { return count - 1u - i; }
+
 // Bytes from the start of the stats ring to update `number`'s slot.
 uint64_t stats_slot_offset(uint64_t number) { return (number % BX_STATS_RING_SLOTS) * BX_STATS_SLOT_WORDS * 4ull; }
 
@@ -515,7 +521,8 @@ bx_result record_plan(bx_context* ctx, Recorder& rec, const UpdatePlan& plan)
         }
         BX_TRY(record_snapshot(ctx, rec, plan, 1 + 2 * c));
     }
-    for (uint32_t c = 0; c < count; ++c) {
+    for (uint32_t i = 0; i < count; ++i) {
+        const uint32_t c = build_order(count, i);
         const bx_cascade_state& cs = plan.cascades[c];
         if (plan.build[c]) BX_TRY(record_cascade(ctx, rec, c, cs, plan.culled[c], (uint32_t)plan.triangles[c]));
         // A cascade the first update leaves out still needs a tree: all unbuilt, so tracing falls back.
@@ -716,7 +723,9 @@ bx_result bx_get_stats_body(bx_context* ctx, uint32_t latency, bx_delayed_stats*
         uint32_t zero[BX_COUNTER_COUNT] = {};
         const uint32_t* previous = zero;  // the counters at the update's start: reset
         for (uint32_t phase = 1; phase <= 2; ++phase)
-            for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
+            for (uint32_t i = 0; i < ctx->desc.cascade_count; ++i) {
+                // The order record_plan took them in: invalidations finest first, builds build_order.
+                const uint32_t c = phase == 1 ? i : build_order(ctx->desc.cascade_count, i);
                 const uint32_t s = phase + 2 * c;
                 if (!((info.snapshots >> s) & 1u)) continue;
                 add_cascade_counts(previous, snapshot + s * BX_COUNTER_COUNT, &d.cascades[c]);
