@@ -1,7 +1,7 @@
 // voxelize.hlsli - the voxelizer, both phases in one SPIR-V module (the phase is a push constant): the
 // count and the scatter pipelines are built from the very same code, so the exact test decides alike in
 // both (two separately compiled modules could contract floating point differently on a borderline case,
-// // and a reference counted once but written twice would push out another triangle). One thread per triangle
+// and a reference counted once but written twice would push out another triangle). One thread per triangle
 // (a big triangle's candidates are shared by the group): the triangle's AABB, grown by one brixel, gives its
 // candidate voxels (references); the exact triangle/box test against the voxel box grown by one brixel keeps
 // the real ones. Only voxels that are not built yet are considered.

@@ -212,8 +212,8 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
     Scenario scenario(pool, shape, opt.seed, v, fixed_center, no_dynamic);
     const Timings t = measure_timings(host, pool, run, timing, scenario.statics(), log);
     // Teleports onto the meshes put the finest cascades where the scene is densest: the full bake that
-    // sizes the budgets and the atlas is the largest of those centred on the first centre and on up to
-    // 15 of the initial static instances.
+    // sizes the brick budget (and, unless the shape measures the scene's peak, the atlas) is the largest of
+    // those centred on the first centre and on up to 15 of the initial static instances.
     uint32_t full_bricks = t.full_bricks;
     if (shape.teleport_onto_meshes) {
         const std::vector<Placement>& statics = scenario.statics();

@@ -133,6 +133,9 @@ CheckRecord Checker::run(const CheckInput& in, UpdateLedger& ledger, std::ostrea
     for (uint32_t c = 0; c < kCascades; ++c) {
         const uint32_t* ma = a.maps.data() + size_t(c) * BX_CASCADE_VOXELS;
         const uint32_t* mb = b.maps.data() + size_t(c) * BX_CASCADE_VOXELS;
+        bx_cascade_info info;
+        check(bx_get_cascade_info(in.ctx, c, &info), "bx_get_cascade_info", in.ctx);
+        const double gmin[3] = {info.grid_min.x, info.grid_min.y, info.grid_min.z}, vs = info.voxel_size;
         for (uint32_t i = 0; i < BX_CASCADE_VOXELS; ++i) {
             if (is_brick(ma[i])) ++owners[ma[i]];
             std::string what;
@@ -140,25 +143,33 @@ CheckRecord Checker::run(const CheckInput& in, UpdateLedger& ledger, std::ostrea
             if (!bad) continue;
             rec.mismatched += bad;
             rec.mismatched_per_cascade[c] += bad;
-            if (!rec.first_mismatch.empty()) continue;
             const uint32_t R = BX_CASCADE_RES;
-            rec.first_mismatch = "cascade " + std::to_string(c) + " voxel (" + std::to_string(i % R) + "," +
-                                 std::to_string(i / R % R) + "," + std::to_string(i / (R * R)) + "): " + what;
-            // Gap (in voxels of this cascade, per axis max) between the voxel and each dynamic instance's
-            // AABB: <= 1/7 means the voxel is under it (AABB grown by one brixel).
-            bx_cascade_info info;
-            check(bx_get_cascade_info(in.ctx, c, &info), "bx_get_cascade_info", in.ctx);
-            const float gmin[3] = {info.grid_min.x, info.grid_min.y, info.grid_min.z};
             const uint32_t vi[3] = {i % R, i / R % R, i / (R * R)};
-            for (const Placement& p : dyn) {
-                double lo[3], hi[3], gap = 0;
+            const std::string voxel = "cascade " + std::to_string(c) + " voxel (" + std::to_string(vi[0]) + "," +
+                                      std::to_string(vi[1]) + "," + std::to_string(vi[2]) + ")";
+            // Gap (in voxels of this cascade, per axis max) between the voxel and an instance's AABB: <= 1/7
+            // means the voxel is under it (AABB grown by one brixel).
+            auto gap = [&](const Placement& p) {
+                double lo[3], hi[3], g = 0;
                 pool_.aabb(p, lo, hi);
                 for (int k = 0; k < 3; ++k) {
-                    double a0 = gmin[k] + vi[k] * info.voxel_size, a1 = a0 + info.voxel_size;
-                    gap = std::max(gap, std::max(lo[k] - a1, a0 - hi[k]) / info.voxel_size);
+                    double a0 = gmin[k] + vi[k] * vs, a1 = a0 + vs;
+                    g = std::max(g, std::max(lo[k] - a1, a0 - hi[k]) / vs);
                 }
-                rec.first_mismatch += "; gap to dynamic " + pool_.meshes[p.mesh].name + " AABB " + num(gap) + " voxels";
+                return g;
+            };
+            log << "soak:   mismatch " << voxel << " centre (" << num(gmin[0] + (vi[0] + 0.5) * vs) << ","
+                << num(gmin[1] + (vi[1] + 0.5) * vs) << "," << num(gmin[2] + (vi[2] + 0.5) * vs) << "): " << what
+                << "; static instances within a voxel:";
+            for (size_t k = 0; k < statics.size(); ++k) {
+                const double g = gap(statics[k]);
+                if (g < 1.0) log << " " << k << " (id " << statics[k].id << ", gap " << num(g) << ")";
             }
+            log << "\n";
+            if (!rec.first_mismatch.empty()) continue;
+            rec.first_mismatch = voxel + ": " + what;
+            for (const Placement& p : dyn)
+                rec.first_mismatch += "; gap to dynamic " + pool_.meshes[p.mesh].name + " AABB " + num(gap(p)) + " voxels";
         }
     }
     if (rec.mismatched > 0) {
@@ -178,29 +189,6 @@ CheckRecord Checker::run(const CheckInput& in, UpdateLedger& ledger, std::ostrea
             Snapshot touched = snapshot(in.ctx);
             log << "soak:   diagnostics: after touching every static: soak vs fresh bake " << snapshot_diff(touched, b)
                 << " brixels differ\n";
-        }
-        for (uint32_t c = 0; c < kCascades; ++c) {
-            const uint32_t* ma = a.maps.data() + size_t(c) * BX_CASCADE_VOXELS;
-            const uint32_t* mb = b.maps.data() + size_t(c) * BX_CASCADE_VOXELS;
-            for (uint32_t i = 0; i < BX_CASCADE_VOXELS; ++i) {
-                std::string what;
-                if (!voxel_diff(a, ma[i], b, mb[i], &what)) continue;
-                const uint32_t R = BX_CASCADE_RES;
-                bx_cascade_info info;
-                check(bx_get_cascade_info(in.ctx, c, &info), "bx_get_cascade_info", in.ctx);
-                const double vs = info.voxel_size;
-                const double w[3] = {info.grid_min.x + (i % R + 0.5) * vs, info.grid_min.y + (i / R % R + 0.5) * vs,
-                                     info.grid_min.z + (i / (R * R) + 0.5) * vs};
-                log << "soak:   mismatch cascade " << c << " voxel (" << i % R << "," << i / R % R << "," << i / (R * R)
-                    << ") centre (" << num(w[0]) << "," << num(w[1]) << "," << num(w[2]) << "): " << what << "; near statics";
-                for (size_t k = 0; k < statics.size(); ++k) {
-                    double lo[3], hi[3], gap = 0;
-                    pool_.aabb(statics[k], lo, hi);
-                    for (int a = 0; a < 3; ++a) gap = std::max(gap, std::max(lo[a] - w[a], w[a] - hi[a]) / vs - 0.5);
-                    if (gap < 1.0) log << " " << k << " (id " << statics[k].id << ", gap " << num(gap) << ")";
-                }
-                log << "\n";
-            }
         }
     }
     rec.owned = uint32_t(owners.size());

@@ -16,7 +16,6 @@ namespace bxlab {
 
 const uint32_t kCascades = 3;
 const uint32_t kMaxInstances = 64;  // the soak's contexts' bx_context_desc.max_instances
-const uint32_t kAllCascades = (1u << kCascades) - 1;
 
 // A mesh of the pool: normalized to a max extent of 1 (object units), centred at the origin.
 struct Mesh {
