@@ -2,6 +2,7 @@
 #include "recording_backend.h"
 
 #include <cstdio>
+#include <algorithm>
 #include <cstring>
 
 namespace bxtest {
@@ -18,17 +19,36 @@ std::string hex(uint64_t value) {
 
 std::string num(uint64_t value) { return std::to_string(value); }
 
-// A resource's bytes for writing: allocated (zero-filled) at the first write, so that resources nothing
-// writes cost no host memory.
+// Byte `at` of a resource whose contents are its fill pattern.
+uint8_t pattern_byte(const Resource& res, uint64_t at) {
+    return static_cast<uint8_t>(res.pattern >> (8u * static_cast<uint32_t>(at % 4)));
+}
+
+// Writes [offset, offset + size) of a pattern-only resource to dst.
+void read_pattern(const Resource& res, uint64_t offset, uint64_t size, uint8_t* dst) {
+    if (res.pattern == 0) {
+        std::memset(dst, 0, static_cast<size_t>(size));
+        return;
+    }
+    // The first word, then doubling copies (the pattern repeats every 4 bytes).
+    for (uint64_t i = 0; i < size && i < 4; ++i) dst[i] = pattern_byte(res, offset + i);
+    for (uint64_t n = 4; n < size; n *= 2) std::memcpy(dst + n, dst, static_cast<size_t>(std::min(n, size - n)));
+}
+
+// A resource's bytes for writing: allocated (set to its fill pattern) at the first write, so that
+// resources nothing writes, or that are only filled whole, cost no host memory.
 uint8_t* contents(Resource& res) {
-    if (res.bytes.empty()) res.bytes.assign(static_cast<size_t>(res.size), 0);
+    if (res.bytes.empty()) {
+        res.bytes.resize(static_cast<size_t>(res.size));
+        read_pattern(res, 0, res.size, res.bytes.data());
+    }
     return res.bytes.data();
 }
 
-// Copies [offset, offset + size) of res into dst (zeros while nothing has written it).
+// Copies [offset, offset + size) of res into dst (its fill pattern while nothing has written it).
 void read_contents(const Resource& res, uint64_t offset, uint64_t size, void* dst) {
     if (size == 0) return;
-    if (res.bytes.empty()) std::memset(dst, 0, static_cast<size_t>(size));
+    if (res.bytes.empty()) read_pattern(res, offset, size, static_cast<uint8_t*>(dst));
     else std::memcpy(dst, res.bytes.data() + offset, static_cast<size_t>(size));
 }
 
@@ -471,8 +491,10 @@ bx_result RecordingBackend::cmd_copy_buffer(void* command_list, bx_resource src,
         ok = false;
     }
     if (ok && !from->backed) violate(call, "src '" + from->name + "' is a virtual buffer (test bug)");
-    if (ok && from->backed && to->backed && !(from->bytes.empty() && to->bytes.empty())) {
-        if (from->bytes.empty()) std::memset(contents(*to) + dst_offset, 0, static_cast<size_t>(size));
+    const bool same_pattern = ok && from->bytes.empty() && to->bytes.empty() && from->pattern == to->pattern &&
+                              src_offset % 4 == dst_offset % 4;
+    if (ok && from->backed && to->backed && !same_pattern) {
+        if (from->bytes.empty()) read_pattern(*from, src_offset, size, contents(*to) + dst_offset);
         else std::memmove(contents(*to) + dst_offset, from->bytes.data() + src_offset, static_cast<size_t>(size));
     }
     Job job;
@@ -493,9 +515,13 @@ bx_result RecordingBackend::cmd_fill_buffer(void* command_list, bx_resource dst,
     if (!command_list) violate(call, "command_list is NULL");
     if (next_job_fails()) return BX_ERROR_BACKEND;
     Resource* to = buffer_for(call, dst, "dst");
-    if (to && check_range(call, *to, offset, size, "dst") && to->backed && !(value == 0 && to->bytes.empty())) {
-        uint8_t* bytes = contents(*to);
-        for (uint64_t at = offset; at < offset + size; at += 4) std::memcpy(bytes + at, &value, 4);
+    if (to && check_range(call, *to, offset, size, "dst") && to->backed) {
+        if (to->bytes.empty() && offset == 0 && size == to->size) {
+            to->pattern = value;  // the whole of a buffer nothing else has written: no host memory yet
+        } else if (!(to->bytes.empty() && value == to->pattern)) {
+            uint8_t* bytes = contents(*to);
+            for (uint64_t at = offset; at < offset + size; at += 4) std::memcpy(bytes + at, &value, 4);
+        }
     }
     Job job;
     job.type = Job::FILL;

@@ -69,7 +69,9 @@ struct Resource {
     uint32_t extent[3] = {0, 0, 0};     // texels (images)
     std::string name;
     std::vector<uint8_t> bytes;         // contents, zero-initialised (the contract says undefined); empty
-                                        // until the first write that is not all zeros
+                                        // until the first write that is not all `pattern`
+    uint32_t pattern = 0;               // while `bytes` is empty, every 4-byte word of the contents (a fill
+                                        // of the whole buffer sets it without allocating)
     bool backed = true;                 // false: a virtual buffer without host memory (make_virtual_buffer)
 };
 

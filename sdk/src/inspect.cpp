@@ -1,4 +1,6 @@
 // inspect.cpp - synchronous readback of the field for tests and tools.
+#include <cstring>
+#include <memory>
 #include <vector>
 
 #include "context_internal.h"
@@ -11,21 +13,24 @@ bx_result bx_read_voxel_map_body(bx_context* ctx, uint32_t index, uint32_t* out_
     if (index >= ctx->desc.cascade_count)
         return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "cascade %u does not exist", index);
     if (!ctx->gpu_initialised) return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "no update has been recorded yet");
-    std::vector<uint32_t> slots(BX_CASCADE_VOXELS);
+    std::unique_ptr<uint32_t[]> slots(new uint32_t[BX_CASCADE_VOXELS]);  // the backend writes every entry
     bx_result r = ctx->backend.read_buffer(ctx->backend.user, ctx->voxel_map.handle,
                                            (uint64_t)index * BX_CASCADE_VOXELS * 4, BX_CASCADE_VOXELS * 4ull,
-                                           slots.data());
+                                           slots.get());
     if (r != BX_OK) return bx_fail(ctx, r, "backend could not read the voxel map");
-    // Storage is toroidal (brixel_shared.h); hand out logical order.
+    // Storage is toroidal (brixel_shared.h); hand out logical order. A logical row of x starts at storage
+    // x = off[0] and wraps once, so it is two copies.
     const uint32_t* off = ctx->cascades[index].voxel_offset;
     const uint32_t m = BX_CASCADE_RES - 1;
+    const uint32_t head = BX_CASCADE_RES - off[0];  // logical x [0, head) is storage x [off[0], RES)
     for (uint32_t z = 0; z < BX_CASCADE_RES; ++z)
-        for (uint32_t y = 0; y < BX_CASCADE_RES; ++y)
-            for (uint32_t x = 0; x < BX_CASCADE_RES; ++x) {
-                uint32_t sx = (x + off[0]) & m, sy = (y + off[1]) & m, sz = (z + off[2]) & m;
-                out_entries[x + BX_CASCADE_RES * (y + BX_CASCADE_RES * z)] =
-                    slots[sx + BX_CASCADE_RES * (sy + BX_CASCADE_RES * sz)];
-            }
+        for (uint32_t y = 0; y < BX_CASCADE_RES; ++y) {
+            const uint32_t sy = (y + off[1]) & m, sz = (z + off[2]) & m;
+            const uint32_t* row = slots.get() + BX_CASCADE_RES * (sy + BX_CASCADE_RES * sz);
+            uint32_t* out = out_entries + BX_CASCADE_RES * (y + BX_CASCADE_RES * z);
+            std::memcpy(out, row + off[0], head * sizeof(uint32_t));
+            std::memcpy(out + head, row, off[0] * sizeof(uint32_t));
+        }
     return bx_ok(ctx);
 }
 }  // namespace
