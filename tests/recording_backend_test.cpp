@@ -177,6 +177,33 @@ TEST_F(RecordingBackendTest, TransfersRunOnTheHost) {
     EXPECT_EQ(texels[511], 0u);
 }
 
+// A fill of a whole buffer nothing has written is kept as its 4-byte pattern (no host memory); every
+// read, copy and later partial write must still see those bytes, at any byte offset.
+TEST_F(RecordingBackendTest, AWholeBufferFillReadsAsItsPatternEverywhere) {
+    const uint32_t usage = BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_READBACK;
+    bx_resource a = backend.make_buffer(nullptr, 64, usage, "a"), b = backend.make_buffer(nullptr, 64, usage, "b");
+    ASSERT_EQ(table->cmd_fill_buffer(user, list, a, 0, 64, 0x04030201u), BX_OK);
+    uint8_t bytes[7] = {};
+    ASSERT_EQ(table->read_buffer(user, a, 5, sizeof(bytes), bytes), BX_OK);  // starts at byte 1 of a word
+    const uint8_t expected[7] = {2, 3, 4, 1, 2, 3, 4};
+    EXPECT_EQ(std::memcmp(bytes, expected, sizeof(bytes)), 0);
+    // A copy into a zero buffer, then a partial fill of the source: each keeps its own bytes.
+    ASSERT_EQ(table->cmd_copy_buffer(user, list, a, 8, b, 16, 16), BX_OK);
+    ASSERT_EQ(table->cmd_fill_buffer(user, list, a, 4, 4, 0xFFFFFFFFu), BX_OK);
+    uint32_t words_a[16] = {}, words_b[16] = {};
+    ASSERT_EQ(table->read_buffer(user, a, 0, 64, words_a), BX_OK);
+    ASSERT_EQ(table->read_buffer(user, b, 0, 64, words_b), BX_OK);
+    for (uint32_t i = 0; i < 16; ++i) {
+        EXPECT_EQ(words_a[i], i == 1 ? 0xFFFFFFFFu : 0x04030201u) << i;
+        EXPECT_EQ(words_b[i], (i >= 4 && i < 8) ? 0x04030201u : 0u) << i;
+    }
+    // A whole fill of a buffer already written overwrites it in place.
+    ASSERT_EQ(table->cmd_fill_buffer(user, list, b, 0, 64, 7u), BX_OK);
+    ASSERT_EQ(table->read_buffer(user, b, 0, 64, words_b), BX_OK);
+    for (uint32_t value : words_b) EXPECT_EQ(value, 7u);
+    EXPECT_TRUE(backend.violations().empty()) << backend.violation_report();
+}
+
 TEST_F(RecordingBackendTest, TransferRulesAreChecked) {
     table->cmd_fill_buffer(user, list, buffer, 2, 4, 0);
     expect_violation("offset 2");
