@@ -103,6 +103,11 @@ struct bx_trace_result {
 // Largest gradient of |d| (brixels per brixel) at right angles to the signed field's gradient that a
 // crossing may show: more is a sign flip between triangles wound opposite ways, not a surface.
 #define BX_TRACE_FLIP_GRADIENT 0.3f
+// A crossing whose gradients look like a flip is still a surface where |d| at its zero is at most this
+// (brixels): a flip's zero lies |d| away from every surface, a surface's zero on one. Half of the 0.5 that
+// |d| can show at the zero of a plane crossing a cell; a flip kept by it is within a quarter brixel of a
+// surface (the trade-off against larger values is measured in docs/tracing.md).
+#define BX_TRACE_FLIP_ZERO_BRIXELS 0.25f
 // Bisection steps for the zero crossing inside a bracket of a quarter cell, followed by one linear
 // interpolation: 3 steps leave a bracket of 1/32 brixel in which the trilinear field is nearly linear
 // (the dt figures of the conformance scenes are the same as with 12 plain bisection steps).
@@ -463,8 +468,16 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
                 float3 across = cross(bx_cell_gradient(up, float3(0.5f, 0.5f, 0.5f)), g);
                 bool flip_only = dot(across, across) > BX_TRACE_FLIP_GRADIENT * BX_TRACE_FLIP_GRADIENT * dot(g, g);
                 float4 bracket;
-                if (!flip_only && dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT &&
-                    bx_first_crossing(bx_cell_cubic(cp, p0, dp), bracket)) {
+                bool crossing = dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT &&
+                                bx_first_crossing(bx_cell_cubic(cp, p0, dp), bracket);
+                if (crossing && flip_only) {
+                    // The gradients also look like a flip where two faces meet within the cell (an edge or
+                    // a corner of a feature a few brixels across): the crossing is kept where |d| at its
+                    // zero (linear in the bracket) is that of a surface.
+                    float s_zero = bracket.x + 0.25f * bracket.z / (bracket.z - bracket.w);
+                    crossing = bx_cell_value(up, saturate(p0 + dp * s_zero)) <= BX_TRACE_FLIP_ZERO_BRIXELS;
+                }
+                if (crossing) {
                     hit = true;
                     break;
                 }
