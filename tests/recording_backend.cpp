@@ -563,6 +563,7 @@ bx_result RecordingBackend::cmd_timestamp(void* command_list, uint32_t query) {
     if (!caps_.timestamps) violate(call, "called although caps.timestamps is 0");
     if (query >= 64) violate(call, "query " + num(query) + " >= 64");
     if (next_job_fails()) return BX_ERROR_BACKEND;
+    if (query < 64) written_queries_ |= uint64_t(1) << query;
     Job job;
     job.type = Job::TIMESTAMP;
     job.command_list = command_list;
@@ -651,6 +652,8 @@ bx_result RecordingBackend::read_timestamps(uint32_t first, uint32_t count, uint
         violate(call, "slots [" + num(first) + ", +" + num(count) + ") outside 0..63");
         return BX_ERROR_INVALID_ARGUMENT;
     }
+    for (uint32_t i = 0; i < count; ++i)
+        if (!(written_queries_ >> (first + i) & 1u)) violate(call, "query " + num(first + i) + " was never written");
     for (uint32_t i = 0; i < count; ++i) out_ns[i] = uint64_t(first + i) * 1000u;  // monotonic, 1 us apart
     return BX_OK;
 }

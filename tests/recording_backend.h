@@ -8,7 +8,8 @@
 //  - Every live resource and pipeline is tracked; handles are never reused, so a stale handle is detected.
 //  - Every call is checked against the contract in brixel_backend.h (alignment against the caps, group
 //    counts, binding count and types, push constant sizes, known handles, sizes that are multiples of 4,
-//    indirect buffers created with BX_BUFFER_USAGE_INDIRECT, readback buffers created with _READBACK, ...).
+//    indirect buffers created with BX_BUFFER_USAGE_INDIRECT, readback buffers created with _READBACK,
+//    timestamps read only from queries written, ...).
 //    A broken rule is appended to violations() and the call still proceeds where it can; tests fail on any.
 //  - Every job is appended to jobs(): type, command list, pipeline and its pass, groups or indirect source,
 //    bindings, push constants, transfer ranges.
@@ -194,6 +195,7 @@ private:
     std::vector<std::string> violations_;
     uint32_t create_calls_ = 0;
     uint32_t fail_create_at_ = 0;
+    uint64_t written_queries_ = 0;  // bit q: cmd_timestamp has written query q
     uint32_t job_calls_ = 0;
     uint32_t waits_ = 0;
     uint32_t maps_ = 0;

@@ -187,6 +187,23 @@ TEST_F(TraceTest, WavefrontRecordsItsPassesInsideTheScratch) {
     backend.table()->destroy_resource(backend.table()->user, scratch);
 }
 
+// Three slots: the first one-pass trace takes two (its start and its dispatch), the second finds room for
+// its start but none after it, so it goes untimed: no slot is written or read for it.
+TEST_F(TraceTest, ProfilingLeavesARecordingWithoutRoomForItsStartUntimed) {
+    ASSERT_EQ(bx_profile_begin(context, 0, 3), BX_OK);
+    bx_trace_desc trace = valid();
+    ASSERT_EQ(bx_trace(context, &trace), BX_OK);
+    ASSERT_EQ(bx_trace(context, &trace), BX_OK);
+    uint32_t timestamps = 0;
+    for (const Job& job : backend.jobs()) timestamps += job.type == Job::TIMESTAMP ? 1u : 0u;
+    EXPECT_EQ(timestamps, 2u);
+    bx_profile profile;
+    ASSERT_EQ(bx_profile_end(context, &profile), BX_OK);  // the backend checks that it reads written slots only
+    EXPECT_EQ(profile.recordings, 1u);
+    EXPECT_EQ(profile.dispatches[BX_PASS_TRACE], 1u);
+    EXPECT_EQ(profile.untimed_dispatches, 1u);
+}
+
 TEST_F(TraceTest, TenMillionRaysStayWithinTheGroupLimit) {
     ASSERT_EQ(backend.caps().max_group_count, 65535u);
     // Buffers of 10M rays and hits without host memory: the dispatch is only recorded.

@@ -133,6 +133,7 @@ struct bx_context {
     struct Profile {
         bool active = false;
         uint32_t first_query = 0, query_count = 0, used = 0, untimed = 0;
+        bool full = false;               // a recording found no room for its start: no slot is written again
         std::vector<int32_t> slot_pass;  // per used slot: the pass whose dispatch it ends, -1: a recording's start
     } profile;
 

@@ -13,7 +13,7 @@ namespace {
 bx_result write_timestamp(bx_context* ctx, void* cmd, int32_t pass)
 {
     bx_context::Profile& p = ctx->profile;
-    if (p.used >= p.query_count) {
+    if (p.full || p.used >= p.query_count) {
         if (pass >= 0) ++p.untimed;
         return BX_OK;
     }
@@ -29,9 +29,10 @@ bx_result write_timestamp(bx_context* ctx, void* cmd, int32_t pass)
 bx_result bx_profile_recording_start(bx_context* ctx, void* cmd)
 {
     if (!ctx->profile.active) return BX_OK;
-    // A start needs a slot after it to be of any use.
+    // A start needs a slot after it to be of any use. Without one, this recording's dispatches and every
+    // later one go untimed (a dispatch's slot would otherwise close an interval begun in another recording).
     if (ctx->profile.used + 2 > ctx->profile.query_count) {
-        ctx->profile.used = ctx->profile.query_count;
+        ctx->profile.full = true;
         return BX_OK;
     }
     return write_timestamp(ctx, cmd, -1);

@@ -216,7 +216,8 @@ typedef struct bx_backend {
     bx_result (*read_buffer)(void* user, bx_resource buffer, uint64_t offset, uint64_t size, void* dst);
     /* Copies the whole image, x fastest, one byte per texel, into dst (width*height*depth bytes). */
     bx_result (*read_image)(void* user, bx_resource image, void* dst);
-    /* Optional: nanoseconds of `count` query slots starting at `first`, after the device is idle. */
+    /* Optional: nanoseconds of `count` query slots starting at `first`, after the device is idle. The core
+     * reads only slots that a submitted cmd_timestamp has written. */
     bx_result (*read_timestamps)(void* user, uint32_t first, uint32_t count, uint64_t* out_ns);
 
     /* Optional: *out_bytes = the size of `buffer`, a buffer created or imported on this backend;
