@@ -235,6 +235,41 @@ bool bx_first_crossing(float4 c, out float4 bracket)
     return c1 || c2 || c3 || c4;
 }
 
+// Is the chord p0 + s dp, s in [0, 1], of a brixel cell (cell units) inside the union of the balls around
+// its 8 corners (a: z = 0, b: z = 1, corner i at (i & 1, (i >> 1) & 1, i >> 2)) whose radii are the
+// corners' |d| less BX_TRACE_CODE_ERROR_BRIXELS? Each ball holds no surface, so a covered chord crosses
+// none. The cell is first mirrored so that the chord runs toward +x, +y, +z; then corner order 0..7 is an
+// order along it, and two sweeps in that order extend the covered part from s = 0. A false answer may
+// only miss a cover (the sweeps follow at most 16 links): never a surface.
+// Margin: the R8 code's half step (0.027 brixel) plus the bake's float error; walls lying on sample planes
+// (proc:room, t-junctions) need more than 0.03, measured.
+#define BX_TRACE_CODE_ERROR_BRIXELS 0.04f
+bool bx_chord_covered(float4 a, float4 b, float3 p0, float3 dp)
+{
+    float4 m4 = min(abs(a), abs(b));
+    if (min(min(m4.x, m4.y), min(m4.z, m4.w)) - BX_TRACE_CODE_ERROR_BRIXELS >= 0.8661f) return true;  // sqrt(3) / 2
+    if (dp.x < 0.0f) { a = a.yxwz; b = b.yxwz; p0.x = 1.0f - p0.x; dp.x = -dp.x; }
+    if (dp.y < 0.0f) { a = a.zwxy; b = b.zwxy; p0.y = 1.0f - p0.y; dp.y = -dp.y; }
+    if (dp.z < 0.0f) { float4 t = a; a = b; b = t; p0.z = 1.0f - p0.z; dp.z = -dp.z; }
+    float aa = max(dot(dp, dp), 1e-12f), inv_aa = 1.0f / aa;
+    float lo[8], hi[8];
+    [unroll] for (uint i = 0u; i < 8u; ++i) {
+        float r = abs(i < 4u ? a[i] : b[i - 4u]) - BX_TRACE_CODE_ERROR_BRIXELS;
+        float3 w = p0 - float3((float)(i & 1u), (float)((i >> 1u) & 1u), (float)(i >> 2u));
+        float hb = dot(dp, w);
+        float disc = hb * hb - aa * (dot(w, w) - r * abs(r));
+        float root = sqrt(max(disc, 0.0f));
+        bool some = r > 0.0f && disc > 0.0f;
+        lo[i] = some ? (-hb - root) * inv_aa : 2.0f;
+        hi[i] = some ? (-hb + root) * inv_aa : -1.0f;
+    }
+    float reach = 0.0f;
+    [unroll] for (uint pass = 0u; pass < 2u; ++pass)
+        [unroll] for (uint j = 0u; j < 8u; ++j)
+            reach = lo[j] <= reach ? max(reach, hi[j]) : reach;
+    return reach >= 1.0f;
+}
+
 // Distance (brixels) of the atlas texel at `texel`.
 float bx_atlas_brixels(uint field, int3 texel) { return bx_decode_brixels(bx_field_atlas(field, texel)); }
 
@@ -312,6 +347,7 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
     float3 n_pred = float3(0.0f, 0.0f, 0.0f);
     float cos_last = 1.0f;  // cosine between the gradient of |d| where the march last left a cell and n_pred
     bool approaching = false;                   // |d| was still falling there
+    bool open_seen = false;  // since the prediction, the ray crossed a cell whose chord its corners do not cover
     uint brick_pred = BX_INVALID_BRICK;
     // Set for the first cell of a brick the walk entered from a voxel without a brick, past t_origin.
     bool entered = false;
@@ -325,7 +361,7 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
         }
         if (!in_brick && pending && t >= t_decide) {
             // The walk left the bricks around the prediction: judge it by where the march last was.
-            unsigned_hit = u_min <= BX_TRACE_HIT_BRIXELS && (approaching || cos_last < BX_TRACE_TURN_COS);
+            unsigned_hit = u_min <= BX_TRACE_HIT_BRIXELS && (approaching || cos_last < BX_TRACE_TURN_COS) && open_seen;
             pending = false;
         }
         if (!in_brick && !pending && !unsigned_hit && iterations >= trip_limit) {
@@ -452,6 +488,7 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
             bool any_pos = any(a > 0.0f) || any(b > 0.0f);
             bool any_neg = any(a <= 0.0f) || any(b <= 0.0f);
             bool mixed = any_pos && any_neg;
+            bool sign_crossing = false;
             bx_cell_poly cp = bx_cell_poly_of(a, b);
             float3 p0 = qo + qd * tc - cell, dp = qd * (t_out - tc);
             // The unsigned field |d|: the signed one itself (times sgn) where the corners agree in sign, else
@@ -477,15 +514,20 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
                     float s_zero = bracket.x + 0.25f * bracket.z / (bracket.z - bracket.w);
                     crossing = bx_cell_value(up, saturate(p0 + dp * s_zero)) <= BX_TRACE_FLIP_ZERO_BRIXELS;
                 }
-                if (crossing) {
-                    hit = true;
-                    break;
-                }
+                sign_crossing = crossing;
             }
             // The unsigned hit needs |d| along the segment only near a surface (the trilinear field is never
             // below its lowest corner) or while a prediction waits to be judged.
             float4 am = min(abs(a), abs(b));
             bool near = min(min(am.x, am.y), min(am.z, am.w)) <= BX_TRACE_NEAR_BRIXELS;
+            // Whether the cell's chord may meet a surface: not where bx_chord_covered proves it clear, nor in a
+            // cell with every corner more than 1.5 brixels away. A crossing in a clear chord is no surface, and an
+            // unsigned hit needs an open chord to land on. Asked once per cell, only where it is needed.
+            bool chord_open = (sign_crossing || (near && !(pending && open_seen))) && !bx_chord_covered(a, b, p0, dp);
+            if (sign_crossing && chord_open) {
+                hit = true;
+                break;
+            }
             leaving = leaving && near;
             if (near || pending) {
                 // |d| where the segment leaves the cell and where it enters it (where the cell before was
@@ -525,7 +567,7 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
                     float inv_k = 1.0f / max(k, 1e-30f);
                     // Unless the same |d| read backwards puts a surface at the ray's own start: a ray that
                     // leaves the surface it starts on into the next voxel's brick shows the same rise.
-                    if (k >= BX_TRACE_MIN_APPROACH * length(qd) && tc - u0 * inv_k > t_origin + inv_k) {
+                    if (k >= BX_TRACE_MIN_APPROACH * length(qd) && tc - u0 * inv_k > t_origin + inv_k && chord_open) {
                         unsigned_hit = true;
                         t_pred = tc + u0 * inv_k;
                         n_pred = g;
@@ -540,6 +582,7 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
                         t_umin = ts;
                     }
                     u_pred = 1e30f;
+                    if (!pending) open_seen = chord_open;
                     pending = true;
                     float inv_slope = 1.0f / slope;
                     t_pred = ts + us * inv_slope;
@@ -548,6 +591,7 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
                     brick_pred = brick;
                 }
                 if (pending && !unsigned_hit) {
+                    open_seen = open_seen || chord_open;
                     // The lowest |d| so far and where it was, and |d| at the prediction once passed.
                     float um = min(u0, u1);
                     if (um < u_min) {
@@ -560,7 +604,7 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
                         approaching = slope > 0.0f;
                     }
                     if (judge) {
-                        unsigned_hit = u_min <= BX_TRACE_HIT_BRIXELS && cos_last < BX_TRACE_TURN_COS;
+                        unsigned_hit = u_min <= BX_TRACE_HIT_BRIXELS && cos_last < BX_TRACE_TURN_COS && open_seen;
                         pending = false;
                     }
                 }
@@ -577,7 +621,7 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
     }
     // The walk ended before the prediction could be judged (the ray left the cascade, or reached t1):
     // judged as where it left the bricks.
-    if (pending) unsigned_hit = u_min <= BX_TRACE_HIT_BRIXELS && (approaching || cos_last < BX_TRACE_TURN_COS);
+    if (pending) unsigned_hit = u_min <= BX_TRACE_HIT_BRIXELS && (approaching || cos_last < BX_TRACE_TURN_COS) && open_seen;
     if (!hit && unsigned_hit && t_pred <= t1) {
         // The prediction, unless the march saw the ray far from any surface there (a grazing ray whose
         // step overshot): then the closest approach.
