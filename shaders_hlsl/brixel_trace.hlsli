@@ -237,24 +237,25 @@ bool bx_first_crossing(float4 c, out float4 bracket)
 
 // Is the chord p0 + s dp, s in [0, 1], of a brixel cell (cell units) inside the union of the balls around
 // its 8 corners (a: z = 0, b: z = 1, corner i at (i & 1, (i >> 1) & 1, i >> 2)) whose radii are the
-// corners' |d| less BX_TRACE_CODE_ERROR_BRIXELS? Each ball holds no surface, so a covered chord crosses
+// corners' |d| less BX_TRACE_SAMPLE_ERROR_BRIXELS? Each ball holds no surface, so a covered chord crosses
 // none. The cell is first mirrored so that the chord runs toward +x, +y, +z; then corner order 0..7 is an
 // order along it, and two sweeps in that order extend the covered part from s = 0. A false answer may
 // only miss a cover (the sweeps follow at most 16 links): never a surface.
-// Margin: the R8 code's half step (0.027 brixel) plus the bake's float error; walls lying on sample planes
-// (proc:room, t-junctions) need more than 0.03, measured.
-#define BX_TRACE_CODE_ERROR_BRIXELS 0.04f
+// The margin bounds how far a stored |d| may exceed the true distance: the R8 code's half step (0.027
+// brixel) plus the bake's float error (walls lying exactly on sample planes need more than 0.03:
+// docs/tracing.md).
+#define BX_TRACE_SAMPLE_ERROR_BRIXELS 0.04f
 bool bx_chord_covered(float4 a, float4 b, float3 p0, float3 dp)
 {
     float4 m4 = min(abs(a), abs(b));
-    if (min(min(m4.x, m4.y), min(m4.z, m4.w)) - BX_TRACE_CODE_ERROR_BRIXELS >= 0.8661f) return true;  // sqrt(3) / 2
+    if (min(min(m4.x, m4.y), min(m4.z, m4.w)) - BX_TRACE_SAMPLE_ERROR_BRIXELS >= 0.8661f) return true;  // sqrt(3) / 2
     if (dp.x < 0.0f) { a = a.yxwz; b = b.yxwz; p0.x = 1.0f - p0.x; dp.x = -dp.x; }
     if (dp.y < 0.0f) { a = a.zwxy; b = b.zwxy; p0.y = 1.0f - p0.y; dp.y = -dp.y; }
     if (dp.z < 0.0f) { float4 t = a; a = b; b = t; p0.z = 1.0f - p0.z; dp.z = -dp.z; }
     float aa = max(dot(dp, dp), 1e-12f), inv_aa = 1.0f / aa;
     float lo[8], hi[8];
     [unroll] for (uint i = 0u; i < 8u; ++i) {
-        float r = abs(i < 4u ? a[i] : b[i - 4u]) - BX_TRACE_CODE_ERROR_BRIXELS;
+        float r = abs(i < 4u ? a[i] : b[i - 4u]) - BX_TRACE_SAMPLE_ERROR_BRIXELS;
         float3 w = p0 - float3((float)(i & 1u), (float)((i >> 1u) & 1u), (float)(i >> 2u));
         float hb = dot(dp, w);
         float disc = hb * hb - aa * (dot(w, w) - r * abs(r));
@@ -505,16 +506,15 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
                 float3 across = cross(bx_cell_gradient(up, float3(0.5f, 0.5f, 0.5f)), g);
                 bool flip_only = dot(across, across) > BX_TRACE_FLIP_GRADIENT * BX_TRACE_FLIP_GRADIENT * dot(g, g);
                 float4 bracket;
-                bool crossing = dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT &&
+                sign_crossing = dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT &&
                                 bx_first_crossing(bx_cell_cubic(cp, p0, dp), bracket);
-                if (crossing && flip_only) {
+                if (sign_crossing && flip_only) {
                     // The gradients also look like a flip where two faces meet within the cell (an edge or
                     // a corner of a feature a few brixels across): the crossing is kept where |d| at its
                     // zero (linear in the bracket) is that of a surface.
                     float s_zero = bracket.x + 0.25f * bracket.z / (bracket.z - bracket.w);
-                    crossing = bx_cell_value(up, saturate(p0 + dp * s_zero)) <= BX_TRACE_FLIP_ZERO_BRIXELS;
+                    sign_crossing = bx_cell_value(up, saturate(p0 + dp * s_zero)) <= BX_TRACE_FLIP_ZERO_BRIXELS;
                 }
-                sign_crossing = crossing;
             }
             // The unsigned hit needs |d| along the segment only near a surface (the trilinear field is never
             // below its lowest corner) or while a prediction waits to be judged.

@@ -1,8 +1,8 @@
 // recording_backend.cpp - the recording (null) backend: host memory, a job log and a contract checker.
 #include "recording_backend.h"
 
-#include <cstdio>
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 
 namespace bxtest {

@@ -1,7 +1,6 @@
 // inspect.cpp - synchronous readback of the field for tests and tools.
 #include <cstring>
 #include <memory>
-#include <vector>
 
 #include "context_internal.h"
 

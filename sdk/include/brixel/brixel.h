@@ -189,11 +189,11 @@ uint32_t bx_instance_count(const bx_context* context);
  * next one); after more than max(64, 2 x live instances) such changes between two updates the cascades
  * are cleared and rebuilt. Work over the reference or brick
  * budget (or a full atlas) stays unbuilt, is counted in the stats and is built by the following updates,
- * (the cascades are built coarsest first, so an atlas too small for the scene leaves the finer cascades
- * unbuilt, over which tracing falls back to coarser ones, rather than the coarsest, which nothing covers)
  * without any readback: after an update that built anything, the next one records the build as indirect
  * dispatches that a gate pass empties on the GPU when nothing was left. Once bx_read_stats has shown that
  * nothing was left, updates without changes record only bookkeeping (a stats reset and the cascade infos).
+ * The cascades are built coarsest first, so an atlas too small for the scene leaves the finer cascades
+ * unbuilt, over which tracing falls back to coarser ones, rather than the coarsest, which nothing covers.
  * Errors (on any error the context is unchanged and, but for a NULL context, bx_context_last_error says
  * why): BX_ERROR_NULL_POINTER for a NULL context or command_list; BX_ERROR_CAPACITY when the instances in a
  * cascade hold more than max_triangles_per_update triangles (nothing is recorded); the backend's code when
