@@ -23,7 +23,9 @@
 // A ray stops at the first of two kinds of hit (docs/tracing.md):
 //  - a zero crossing of the trilinearly interpolated field inside a brixel cell whose corners show a
 //    genuine surface (mixed signs and a gradient close to 1); sign flips caused by open borders or
-//    inconsistently oriented neighbours have a much steeper gradient and are skipped;
+//    inconsistently oriented neighbours have a much steeper gradient and are skipped. A ray that comes
+//    within the samples' error (BX_TRACE_SAMPLE_ERROR_BRIXELS) of the zero without crossing it, as where it
+//    clips a convex edge, makes contact: a hit where it enters that band;
 //  - where the sign says nothing (features thinner than a brixel, inconsistent winding, open sheets), a
 //    hit on the unsigned field |d|: once |d| has fallen to BX_TRACE_NEAR_BRIXELS along the ray, a Newton
 //    step of |d| predicts where the ray meets the surface; the prediction is a hit if |d| then got below
@@ -108,6 +110,14 @@ struct bx_trace_result {
 // |d| can show at the zero of a plane crossing a cell; a flip kept by it is within a quarter brixel of a
 // surface (the trade-off against larger values is measured in docs/tracing.md).
 #define BX_TRACE_FLIP_ZERO_BRIXELS 0.25f
+// How far a stored |d| may be from the true distance (brixels): the R8 code's half step (0.027 brixel)
+// plus the bake's float error (walls lying exactly on sample planes need more than 0.03: docs/tracing.md).
+// It shrinks the balls of bx_chord_covered, and it is the band of contacts: a ray whose chord through a cell
+// comes within it of the cell's zero set without crossing it (the field keeps its sign, its closest
+// approach lies inside the chord) cannot be told from one that touches the surface, as where a ray clips
+// a convex edge or corner that the trilinear field rounds off. A contact is a hit where the ray enters the
+// band, found as a sign crossing is.
+#define BX_TRACE_SAMPLE_ERROR_BRIXELS 0.04f
 // Bisection steps for the zero crossing inside a bracket of a quarter cell, followed by one linear
 // interpolation: 3 steps leave a bracket of 1/32 brixel in which the trilinear field is nearly linear
 // (the dt figures of the conformance scenes are the same as with 12 plain bisection steps).
@@ -235,16 +245,34 @@ bool bx_first_crossing(float4 c, out float4 bracket)
     return c1 || c2 || c3 || c4;
 }
 
+// The point of [0, 1] where the cubic c (bx_cell_cubic) is closest to zero: (s, |c(s)|). Where c keeps its
+// sign that is an end or a root of its derivative c.y + 2 c.z s + 3 c.w s^2.
+float2 bx_cubic_closest(float4 c)
+{
+    float2 best = float2(0.0f, abs(c.x));
+    float v1 = abs(c.x + c.y + c.z + c.w);
+    best = v1 < best.y ? float2(1.0f, v1) : best;
+    float qa = 3.0f * c.w, qb = 2.0f * c.z;
+    float disc = qb * qb - 4.0f * qa * c.y;
+    bool quadratic = abs(qa) > 1e-6f * (abs(qb) + abs(c.y));
+    float root = sqrt(max(disc, 0.0f));
+    float s1 = quadratic ? (-qb - root) / (2.0f * qa) : (abs(qb) > 0.0f ? -c.y / qb : 0.0f);
+    float s2 = quadratic ? (-qb + root) / (2.0f * qa) : s1;
+    bool some = !quadratic || disc >= 0.0f;
+    s1 = some ? saturate(s1) : 0.0f;
+    s2 = some ? saturate(s2) : 0.0f;
+    float v = abs(bx_cubic(c, s1));
+    best = v < best.y ? float2(s1, v) : best;
+    v = abs(bx_cubic(c, s2));
+    return v < best.y ? float2(s2, v) : best;
+}
+
 // Is the chord p0 + s dp, s in [0, 1], of a brixel cell (cell units) inside the union of the balls around
 // its 8 corners (a: z = 0, b: z = 1, corner i at (i & 1, (i >> 1) & 1, i >> 2)) whose radii are the
 // corners' |d| less BX_TRACE_SAMPLE_ERROR_BRIXELS? Each ball holds no surface, so a covered chord crosses
 // none. The cell is first mirrored so that the chord runs toward +x, +y, +z; then corner order 0..7 is an
 // order along it, and two sweeps in that order extend the covered part from s = 0. A false answer may
 // only miss a cover (the sweeps follow at most 16 links): never a surface.
-// The margin bounds how far a stored |d| may exceed the true distance: the R8 code's half step (0.027
-// brixel) plus the bake's float error (walls lying exactly on sample planes need more than 0.03:
-// docs/tracing.md).
-#define BX_TRACE_SAMPLE_ERROR_BRIXELS 0.04f
 bool bx_chord_covered(float4 a, float4 b, float3 p0, float3 dp)
 {
     float4 m4 = min(abs(a), abs(b));
@@ -486,10 +514,14 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
         if (test) {
             // Does the trilinear field of the cell cross zero along [tc, t_out]?
             float t_out = max(tc, min(tb, bx_exit(qo, inv_q, ahead, cell, 1.0f)));
+            float4 am = min(abs(a), abs(b));
+            float corner_min = min(min(am.x, am.y), min(am.z, am.w));
             bool any_pos = any(a > 0.0f) || any(b > 0.0f);
             bool any_neg = any(a <= 0.0f) || any(b <= 0.0f);
             bool mixed = any_pos && any_neg;
             bool sign_crossing = false;
+            bool contact = false;  // the crossing is a contact (BX_TRACE_SAMPLE_ERROR_BRIXELS)
+            float s_at = 0.0f;     // where on the chord (0..1) the crossing or the contact is
             bx_cell_poly cp = bx_cell_poly_of(a, b);
             float3 p0 = qo + qd * tc - cell, dp = qd * (t_out - tc);
             // The unsigned field |d|: the signed one itself (times sgn) where the corners agree in sign, else
@@ -506,26 +538,45 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
                 float3 across = cross(bx_cell_gradient(up, float3(0.5f, 0.5f, 0.5f)), g);
                 bool flip_only = dot(across, across) > BX_TRACE_FLIP_GRADIENT * BX_TRACE_FLIP_GRADIENT * dot(g, g);
                 float4 bracket;
-                sign_crossing = dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT &&
-                                bx_first_crossing(bx_cell_cubic(cp, p0, dp), bracket);
+                float4 cubic = bx_cell_cubic(cp, p0, dp);
+                bool crosses = bx_first_crossing(cubic, bracket);
+                s_at = bracket.x + 0.25f * bracket.z / (bracket.z - bracket.w);  // the zero, linear in the bracket
+                if (!crosses && !leaving) {
+                    float2 closest = bx_cubic_closest(cubic);
+                    contact = closest.y <= BX_TRACE_SAMPLE_ERROR_BRIXELS && closest.x < 1.0f;
+                    s_at = closest.x;
+                }
+                sign_crossing = dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT && (crosses || contact);
                 if (sign_crossing && flip_only) {
                     // The gradients also look like a flip where two faces meet within the cell (an edge or
                     // a corner of a feature a few brixels across): the crossing is kept where |d| at its
-                    // zero (linear in the bracket) is that of a surface.
-                    float s_zero = bracket.x + 0.25f * bracket.z / (bracket.z - bracket.w);
-                    sign_crossing = bx_cell_value(up, saturate(p0 + dp * s_zero)) <= BX_TRACE_FLIP_ZERO_BRIXELS;
+                    // zero (or contact) is that of a surface.
+                    sign_crossing = bx_cell_value(up, saturate(p0 + dp * s_at)) <= BX_TRACE_FLIP_ZERO_BRIXELS;
                 }
+            } else if (!leaving && corner_min <= BX_TRACE_SAMPLE_ERROR_BRIXELS) {
+                // A contact in a cell of one sign needs a corner within the band: the trilinear field of such
+                // corners is never below the lowest of them.
+                float2 closest = bx_cubic_closest(bx_cell_cubic(cp, p0, dp));
+                contact = closest.y <= BX_TRACE_SAMPLE_ERROR_BRIXELS && closest.x < 1.0f;
+                s_at = closest.x;
+                sign_crossing = contact;
             }
             // The unsigned hit needs |d| along the segment only near a surface (the trilinear field is never
             // below its lowest corner) or while a prediction waits to be judged.
-            float4 am = min(abs(a), abs(b));
-            bool near = min(min(am.x, am.y), min(am.z, am.w)) <= BX_TRACE_NEAR_BRIXELS;
+            bool near = corner_min <= BX_TRACE_NEAR_BRIXELS;
             // Whether the cell's chord may meet a surface: not where bx_chord_covered proves it clear, nor in a
             // cell with every corner more than 1.5 brixels away. A crossing in a clear chord is no surface, and an
             // unsigned hit needs an open chord to land on. Asked once per cell, only where it is needed.
             bool chord_open = (sign_crossing || (near && !(pending && open_seen))) && !bx_chord_covered(a, b, p0, dp);
             if (sign_crossing && chord_open) {
-                hit = true;
+                // A contact beyond a pending prediction confirms it: the Newton step from a clear cell is
+                // the more precise t.
+                if (contact && pending && t_pred <= lerp(tc, t_out, s_at)) {
+                    unsigned_hit = true;
+                    pending = false;
+                } else {
+                    hit = true;
+                }
                 break;
             }
             leaving = leaving && near;
@@ -641,7 +692,15 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
     bx_cell_poly cp = bx_cell_poly_of(a, b);
     float4 cubic = bx_cell_cubic(cp, qo + qd * tc - held, qd * (t_out - tc));
     float4 bracket;
-    bx_first_crossing(cubic, bracket);
+    if (!bx_first_crossing(cubic, bracket)) {
+        // A contact: the hit is where the chord enters the band |field| <= BX_TRACE_SAMPLE_ERROR_BRIXELS
+        // on its way to the closest point, the zero crossing of the field less the band's edge.
+        float s_close = bx_cubic_closest(cubic).x;
+        float f_start = cubic.x;
+        cubic.x -= f_start > 0.0f ? BX_TRACE_SAMPLE_ERROR_BRIXELS : -BX_TRACE_SAMPLE_ERROR_BRIXELS;
+        bool inside = (cubic.x > 0.0f) != (f_start > 0.0f);  // the chord starts within the band
+        bracket = float4(0.0f, inside ? 0.0f : s_close, cubic.x, inside ? cubic.x : bx_cubic(cubic, s_close));
+    }
     float lo = bracket.x, hi = bracket.y, flo = bracket.z, fhi = bracket.w;
     for (int k = 0; k < BX_TRACE_BISECTIONS; ++k) {
         float mid = 0.5f * (lo + hi);

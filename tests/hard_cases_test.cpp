@@ -1,6 +1,6 @@
 // hard_cases_test.cpp - the hard cases of the bake and the tracer, each its own test, measured against
 // Embree (tools/conformance) where it fits: degenerate and bad triangles, huge world coordinates, a wall
-// one brixel thick, grazing rays, rays just beyond an open border.
+// one brixel thick, grazing rays, rays that clip an edge, rays just beyond an open border.
 //
 // All distances in brixels (brixel = voxel_size / 7); every tolerance is stated next to its assertion.
 // Randomness is seeded (bxc::Rng). Every test asserts zero validation messages.
@@ -526,6 +526,119 @@ TEST_F(HardCases, GrazingRaysOnTheBunny) {
     print_grazing("grazing bunny", r);
     ASSERT_GT(r.field_hits, 0u);
     EXPECT_EQ(r.false_far, 0u) << "field hits more than 2 brixels from any surface (worst " << r.worst_surface << ")";
+}
+
+// ---- Rays that clip an edge -----------------------------------------------------------------------------
+
+// A ray across the edge where faces of outward normals n1 and n2 meet (edge point p, direction e = the
+// edge's), at right angles to it up to a tilt along it, passing `offset` (world) from it along the outward
+// bisector; negative: through the solid, in and out within |offset| / (tan(half the angle between the
+// normals) |cos|) of the bisector plane, cos between the ray and n1 - n2 normalised. t_entry (world) is
+// where it enters the solid.
+struct EdgeRay {
+    bx_ray ray;
+    double t_entry;
+};
+EdgeRay edge_ray(glm::dvec3 p, glm::dvec3 e, glm::dvec3 n1, glm::dvec3 n2, double offset, double tilt, bool forward,
+                 double lead) {
+    glm::dvec3 b = glm::normalize(n1 + n2), across = glm::normalize(n1 - n2);
+    glm::dvec3 d = glm::normalize((forward ? 1.0 : -1.0) * across + tilt * e);
+    glm::dvec3 q = p + offset * b, o = q - lead * d;
+    double half_angle = 0.5 * std::acos(glm::clamp(glm::dot(n1, n2), -1.0, 1.0));
+    glm::vec3 of(o), df(d);
+    return {{{of.x, of.y, of.z}, 0.0f, {df.x, df.y, df.z}, float(2.0 * lead)},
+            lead + offset / (std::tan(half_angle) * std::fabs(glm::dot(d, across)))};
+}
+
+// A closed prism of 12 sides (faces 30 degrees apart, so a ray crossing one of its side edges sees the
+// gradient of |d| turn by 30 degrees only, too little for the unsigned hit), turned off the grid, and rays
+// that clip its side edges: in and out of the solid within a brixel and a half. The trilinear field rounds
+// such an edge off, so many of these rays cross no zero of it (docs/tracing.md, "Rays that clip an
+// edge").
+TEST_F(HardCases, RaysThatClipAnEdgeHitIt) {
+    glm::dvec3 axis = glm::normalize(glm::dvec3(0.21, 1.0, 0.13));
+    glm::dvec3 u = glm::normalize(glm::cross(axis, glm::dvec3(0.37, 0.0, 1.0))), v = glm::cross(axis, u);
+    const int sides = 12;
+    const double apothem = 1.0, half_length = 1.2, pi = 3.14159265358979323846;
+    auto normal = [&](int k) {
+        double a = 2.0 * pi * (k % sides) / sides;
+        return std::cos(a) * u + std::sin(a) * v;
+    };
+    auto corner = [&](int k, double h) {  // between side faces k and k + 1, at height h along the axis
+        double a = 2.0 * pi * (k + 0.5) / sides;
+        return apothem / std::cos(pi / sides) * (std::cos(a) * u + std::sin(a) * v) + h * axis;
+    };
+    bxc::Scene scene;
+    scene.name = "turned 12-sided prism";
+    for (int k = 0; k < sides; ++k)
+        for (double h : {-half_length, half_length}) scene.positions.push_back(glm::vec3(corner(k, h)));
+    scene.positions.push_back(glm::vec3(-half_length * axis));
+    scene.positions.push_back(glm::vec3(half_length * axis));
+    const uint32_t bottom = 2 * sides, top = 2 * sides + 1;
+    for (uint32_t k = 0; k < uint32_t(sides); ++k) {
+        uint32_t k1 = (k + 1) % sides;
+        // Corner k - 1 | k bounds face k; (u, v, axis) is right-handed, so this order faces outward.
+        uint32_t a0 = 2 * ((k + sides - 1) % sides), a1 = a0 + 1, b0 = 2 * k, b1 = b0 + 1;
+        scene.indices.insert(scene.indices.end(), {a0, b0, b1, a0, b1, a1});
+        scene.indices.insert(scene.indices.end(), {bottom, 2 * k1, 2 * k, top, 2 * k + 1, 2 * k1 + 1});
+    }
+    ASSERT_TRUE(bxc::closed_consistent(scene));
+    bxc::CascadeFit fit = bxc::fit_cascade(scene, 0.0f);
+    bxc::GroundTruth truth(scene);
+    bxc::GpuField field(bxtest::gpu()->host(), scene, fit);
+    const double brixel = field.readback().grid().brixel();
+    bxc::Rng rng(51);
+    // Rays through the solid (inside: lo..hi brixels of the ray inside it on each side of the bisector
+    // plane) or passing outside the edge (lo..hi brixels from it), tilted by up to 30 degrees along it.
+    auto rays_at = [&](double lo, double hi, bool inside, std::vector<double>* t_entry) {
+        std::vector<bx_ray> rays;
+        for (int k = 0; k < sides; ++k)
+            for (int i = 0; i < 50; ++i) {
+                glm::dvec3 p = corner(k, rng.uniform(-0.8, 0.8) * half_length);
+                double tilt = rng.uniform(-0.58, 0.58), value = rng.uniform(lo, hi) * brixel;
+                double offset = inside ? -value * std::tan(pi / sides) / std::sqrt(1.0 + tilt * tilt) : value;
+                EdgeRay r = edge_ray(p, axis, normal(k), normal(k + 1), offset, tilt, i % 2 == 0, 20.0 * brixel);
+                rays.push_back(r.ray);
+                if (t_entry) t_entry->push_back(r.t_entry);
+            }
+        return rays;
+    };
+
+    // In and out of the solid over 0.5-1.5 brixels of the ray (at most 0.1 brixel below the faces), at 15
+    // degrees or more to each face.
+    std::vector<double> t_entry;
+    std::vector<bx_ray> in = rays_at(0.25, 0.75, true, &t_entry);
+    std::vector<bx_hit> hits = field.trace(in, nullptr);
+    size_t missed = 0, far = 0;
+    double worst = 0;
+    for (size_t i = 0; i < in.size(); ++i) {
+        const bx_ray& r = in[i];
+        bxc::GroundTruthHit e = truth.intersect({r.origin.x, r.origin.y, r.origin.z},
+                                                {r.direction.x, r.direction.y, r.direction.z}, r.t_min, r.t_max);
+        ASSERT_TRUE(e.hit() && std::fabs(e.t_exact - t_entry[i]) < 1e-3 * brixel) << "ray " << i << " misbuilt";
+        if (!(hits[i].t >= 0.0f)) {
+            ++missed;
+            continue;
+        }
+        double dt = std::fabs(double(hits[i].t) - e.t_exact) / brixel;
+        worst = std::max(worst, dt);
+        far += dt > 2.0 ? 1 : 0;
+    }
+    std::printf("[ clip ] %zu rays through the solid beside an edge: %zu missed, %zu hit more than 2 brixels off "
+                "(worst dt %.3f)\n", in.size(), missed, far, worst);
+    // A hit within 2 brixels of Embree's (the suite's agreement) on all but one in 20. The field rounds a
+    // 30-degree edge off by up to about 0.13 brixel, more than the band and the depth of the shallowest
+    // of these rays, so some still pass: 11 of the 600 (seed 51), and 110 before contacts. Shorter chords
+    // are missed more often (docs/tracing.md, "Known limits").
+    EXPECT_LE(missed + far, in.size() / 20);
+
+    // 1-1.5 brixels outside the edge: no contact (the band is 0.04 brixel) and no unsigned hit.
+    std::vector<bx_ray> out = rays_at(1.0, 1.5, false, nullptr);
+    hits = field.trace(out, nullptr);
+    size_t false_hits = 0;
+    for (const bx_hit& h : hits) false_hits += h.t >= 0.0f ? 1 : 0;
+    std::printf("[ clip ] %zu rays 1-1.5 brixels outside an edge: %zu hit\n", out.size(), false_hits);
+    EXPECT_EQ(false_hits, 0u);
 }
 
 // ---- Open mesh -----------------------------------------------------------------------------------------
