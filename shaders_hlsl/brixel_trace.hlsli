@@ -267,6 +267,15 @@ float2 bx_cubic_closest(float4 c)
     return v < best.y ? float2(s2, v) : best;
 }
 
+// Does the cubic c make contact: come within BX_TRACE_SAMPLE_ERROR_BRIXELS of zero at a closest approach
+// inside [0, 1) (at the end s = 1 the ray is still approaching and the next cell decides)? s: where.
+bool bx_cubic_contact(float4 c, out float s)
+{
+    float2 closest = bx_cubic_closest(c);
+    s = closest.x;
+    return closest.y <= BX_TRACE_SAMPLE_ERROR_BRIXELS && closest.x < 1.0f;
+}
+
 // Is the chord p0 + s dp, s in [0, 1], of a brixel cell (cell units) inside the union of the balls around
 // its 8 corners (a: z = 0, b: z = 1, corner i at (i & 1, (i >> 1) & 1, i >> 2)) whose radii are the
 // corners' |d| less BX_TRACE_SAMPLE_ERROR_BRIXELS? Each ball holds no surface, so a covered chord crosses
@@ -541,11 +550,7 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
                 float4 cubic = bx_cell_cubic(cp, p0, dp);
                 bool crosses = bx_first_crossing(cubic, bracket);
                 s_at = bracket.x + 0.25f * bracket.z / (bracket.z - bracket.w);  // the zero, linear in the bracket
-                if (!crosses && !leaving) {
-                    float2 closest = bx_cubic_closest(cubic);
-                    contact = closest.y <= BX_TRACE_SAMPLE_ERROR_BRIXELS && closest.x < 1.0f;
-                    s_at = closest.x;
-                }
+                if (!crosses && !leaving) contact = bx_cubic_contact(cubic, s_at);
                 sign_crossing = dot(g, g) <= BX_TRACE_MAX_GRADIENT * BX_TRACE_MAX_GRADIENT && (crosses || contact);
                 if (sign_crossing && flip_only) {
                     // The gradients also look like a flip where two faces meet within the cell (an edge or
@@ -556,9 +561,7 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
             } else if (!leaving && corner_min <= BX_TRACE_SAMPLE_ERROR_BRIXELS) {
                 // A contact in a cell of one sign needs a corner within the band: the trilinear field of such
                 // corners is never below the lowest of them.
-                float2 closest = bx_cubic_closest(bx_cell_cubic(cp, p0, dp));
-                contact = closest.y <= BX_TRACE_SAMPLE_ERROR_BRIXELS && closest.x < 1.0f;
-                s_at = closest.x;
+                contact = bx_cubic_contact(bx_cell_cubic(cp, p0, dp), s_at);
                 sign_crossing = contact;
             }
             // The unsigned hit needs |d| along the segment only near a surface (the trilinear field is never
