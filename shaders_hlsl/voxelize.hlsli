@@ -88,14 +88,17 @@ void bx_voxelize(uint3 gid, uint tid)
     float3 tri_lo = min(a, min(b, c)), tri_hi = max(a, max(b, c));
     float3 lo = tri_lo - grow - (1.0e-6f * abs(tri_lo) + 1.0e-6f);
     float3 hi = tri_hi + grow + (1.0e-6f * abs(tri_hi) + 1.0e-6f);
-    const int res = (int)BX_CASCADE_RES;
     // Frame coordinates of the cascade lie within 1e7 voxels of its anchor (bx_set_center), so these floors
     // fit an int; farther ones are clamped, still outside the grid.
     int3 vlo = (int3)clamp(floor(lo), -2.0e9f, 2.0e9f) - pc.grid_origin;
     int3 vhi = (int3)clamp(floor(hi), -2.0e9f, 2.0e9f) - pc.grid_origin;
-    active = active && !(any(vhi < 0) || any(vlo > res - 1));
-    vlo = clamp(vlo, 0, res - 1);
-    vhi = clamp(vhi, 0, res - 1);
+    // Only the build box (build_args) can hold voxels that are not built yet: candidates outside it are not
+    // visited.
+    int3 box_lo = (int3)bx_unpack_box_word(counters[BX_COUNTER_BUILD_BOX + 0u]);
+    int3 box_hi = box_lo + (int3)bx_unpack_box_word(counters[BX_COUNTER_BUILD_BOX + 1u]) - 1;
+    active = active && all(box_lo <= box_hi) && !(any(vhi < box_lo) || any(vlo > box_hi));
+    vlo = clamp(vlo, box_lo, box_hi);
+    vhi = clamp(vhi, box_lo, box_hi);
     uint3 n = (uint3)(vhi - vlo + 1);
     uint candidates = active ? n.x * n.y * n.z : 0u;
     uint own = candidates <= BX_OWN_CANDIDATES ? candidates : 0u;

@@ -24,9 +24,11 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
 // The bake of one static cascade, in pipeline order (brixel_backend.h, bx_pass).
-const bx_pass kBakePasses[] = {BX_PASS_TRANSFORM,   BX_PASS_VOXELIZE_COUNT, BX_PASS_ALLOCATE,
-                               BX_PASS_VOXELIZE_SCATTER, BX_PASS_BUILD_ARGS, BX_PASS_EMIT_LIGHT,
-                               BX_PASS_EMIT_HEAVY,    BX_PASS_BRICK_AABB,     BX_PASS_TREE_BOTTOM,
+// build_args runs twice per cascade: first for the build box, then after the voxelizer for the per-brick
+// passes.
+const bx_pass kBakePasses[] = {BX_PASS_BUILD_ARGS,       BX_PASS_TRANSFORM,  BX_PASS_VOXELIZE_COUNT,
+                               BX_PASS_ALLOCATE,         BX_PASS_VOXELIZE_SCATTER, BX_PASS_EMIT_LIGHT,
+                               BX_PASS_EMIT_HEAVY,       BX_PASS_BRICK_AABB, BX_PASS_TREE_BOTTOM,
                                BX_PASS_TREE_TOP};
 
 inline size_t count_pass(const std::vector<bx_pass>& passes, bx_pass pass) {

@@ -12,6 +12,7 @@
 
 #include "gpu_passes_support.h"
 
+using bxtest::add_box;
 using bxtest::Baked;
 using bxtest::baked;
 using bxtest::passes_context_desc;
@@ -20,6 +21,7 @@ using bxtest::BrickRef;
 using bxtest::check_tree;
 using bxtest::count_entries;
 using bxtest::expect_same_content;
+using bxtest::f64;
 using bxtest::kVoxel;
 using bxtest::make_scene;
 using bxtest::PassesOther;
@@ -127,6 +129,64 @@ TEST_F(PassesOther, BrickBudgetDefersAndLaterUpdatesFinish) {
     for (const BrickRef& r : brick_entries(map)) EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick;
     expect_same_content(map, context.view(map, atlas), ref.map, ref.view(), false);
     check_tree(map, context.brick_aabbs(), context.tree());
+}
+
+// The build box: the voxels a brick budget leaves unbuilt stay in the cascade's pending box on the GPU, which
+// each later build visits, moved by the scrolls since, besides the voxels that build invalidates itself (the
+// slab a scroll brings in, a new instance's box). Work deferred while the grid scrolls one voxel per update
+// and a small instance is added is finished, with the bricks of a fresh bake at the final centre; with the
+// stats read after each update (so the SDK knows when nothing is left and transforms only the instances
+// that reach the invalidated voxels) and without.
+TEST_F(PassesOther, DeferredWorkIsFinishedAcrossScrollsAndChanges) {
+    TestScene s = make_scene("boxes");
+    const std::vector<float> xyz = world_xyz(s);
+    TestScene extra;  // a small box away from the two
+    add_box(extra, {f64(50, 17), f64(8, 29), f64(40, 11)}, {f64(53, 41), f64(11, 23), f64(44, 5)});
+    const std::vector<float> extra_xyz = world_xyz(extra);
+    for (bool read_stats : {true, false}) {
+        SCOPED_TRACE(read_stats ? "stats read after each update" : "stats never read");
+        bxtest::TestContextDesc d = passes_context_desc();
+        d.max_bricks = 96;
+        bxtest::TestContext context(d);
+        context.add_instance(xyz, s.idx);
+        bx_update_stats st = context.update();
+        ASSERT_GT(st.allocation_failures, 0u) << "the budget defers work";
+        int at = 0;  // grid position along x, voxels from the first centre
+        uint32_t deferring = 0;
+        for (uint32_t u = 1; u <= 24; ++u) {
+            at += u % 3 == 0 ? -1 : 1;
+            const float center[3] = {at * kVoxel, 0.0f, 0.0f};
+            ASSERT_EQ(bx_set_center(context.ctx(), center), BX_OK);
+            if (u == 3) context.add_instance(extra_xyz, extra.idx);
+            if (read_stats) {
+                st = context.update();
+                if (st.allocation_failures) deferring = u;
+            } else {
+                context.update_no_stats();
+            }
+        }
+        if (read_stats) {
+            EXPECT_GE(deferring, 4u) << "work was still deferred after the instance was added";
+            EXPECT_LT(deferring, 20u) << "the last updates scroll with nothing deferred";
+        }
+        std::vector<uint32_t> map = context.voxel_map();
+        std::vector<uint8_t> atlas = context.atlas();
+        EXPECT_EQ(count_entries(map, BX_VOXEL_UNBUILT), 0u) << "unbuilt voxels that no build visits";
+        std::set<uint32_t> ids;
+        for (const BrickRef& r : brick_entries(map)) EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick;
+        bxtest::TestContext jump(passes_context_desc());  // ample budget, moved in one jump before its bake
+        const float center[3] = {at * kVoxel, 0.0f, 0.0f};
+        ASSERT_EQ(bx_set_center(jump.ctx(), center), BX_OK);
+        jump.add_instance(xyz, s.idx);
+        jump.add_instance(extra_xyz, extra.idx);
+        jump.bake(2);
+        std::vector<uint32_t> jmap = jump.voxel_map();
+        std::vector<uint8_t> jatlas = jump.atlas();
+        expect_same_content(map, context.view(map, atlas), jmap, jump.view(jmap, jatlas), false);
+        bx_cascade_info info = context.info();
+        check_tree(map, context.brick_aabbs(), context.tree(),
+                   glm::uvec3(info.voxel_offset.x, info.voxel_offset.y, info.voxel_offset.z));
+    }
 }
 
 // A too-small atlas: allocation failures are reported, the bricks that were built are valid, unique and

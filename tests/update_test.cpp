@@ -74,15 +74,16 @@ TEST_F(CoreTest, UpdateRecordsTheBakeInPipelineOrder) {
     EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 2u) << "one transform dispatch per instance";
     EXPECT_EQ(count_pass(passes, BX_PASS_TRACE), 0u);
 
-    // The per-brick passes take their group counts from the arguments the last build_args wrote: an
-    // indirect dispatch whose arguments lie in a buffer that build_args had bound.
+    // allocate (over the build box) and the per-brick passes take their group counts from the arguments the
+    // last build_args wrote: an indirect dispatch whose arguments lie in a buffer that build_args had bound.
+    EXPECT_EQ(count_pass(passes, BX_PASS_BUILD_ARGS), 2u) << "the build box, then the per-brick arguments";
     const Job* build_args = nullptr;
     for (const Job& job : backend.jobs()) {
         if (job.type != Job::DISPATCH) continue;
         if (job.pass == BX_PASS_BUILD_ARGS) build_args = &job;
-        if (job.pass == BX_PASS_EMIT_LIGHT || job.pass == BX_PASS_EMIT_HEAVY ||
+        if (job.pass == BX_PASS_ALLOCATE || job.pass == BX_PASS_EMIT_LIGHT || job.pass == BX_PASS_EMIT_HEAVY ||
             job.pass == BX_PASS_BRICK_AABB) {
-            EXPECT_TRUE(job.indirect) << bx_pass_name(job.pass) << " is a per-brick pass: indirect";
+            EXPECT_TRUE(job.indirect) << bx_pass_name(job.pass) << " is sized on the GPU: indirect";
             ASSERT_NE(build_args, nullptr) << bx_pass_name(job.pass) << " before build_args";
             bool written_by_build_args = false;
             for (const bx_binding& binding : build_args->bindings)

@@ -53,7 +53,8 @@ void compute_sizes(const bx_context_desc& d, uint32_t max_dim, Sizes& s, bool& a
     b[BX_BUFFER_voxel_cursor] = voxel_scratch;
     b[BX_BUFFER_refs] = (uint64_t)d.max_references_per_update * 4ull;
     b[BX_BUFFER_build_list] = (uint64_t)d.max_bricks_per_update * sizeof(bx_build_entry);
-    b[BX_BUFFER_dispatch_args] = 48;  // three indirect argument sets: per brick, per heavy brick, per 64 bricks
+    b[BX_BUFFER_dispatch_args] = 64;  // four indirect argument sets: per brick, per heavy brick, per 64 bricks,
+                                      // allocate's over the build box
     b[BX_BUFFER_heavy_list] = (uint64_t)d.max_bricks_per_update * 4ull;
     b[BX_BUFFER_box_scratch] = (uint64_t)d.max_bricks_per_update * BX_BRICK_BOX_UINTS * 4ull;  // surface boxes
     b[BX_BUFFER_voxel_map] = (uint64_t)d.cascade_count * BX_CASCADE_VOXELS * 4ull;

@@ -47,7 +47,13 @@ struct bx_build_entry {
 #define BX_COUNTER_HEAVY_GROUPS_X 14u  /* dispatch width of emit_heavy over the heavy list (set by build_args) */
 #define BX_COUNTER_SLOT_GROUPS_X 15u   /* dispatch width of brick_aabb, one thread per build slot (build_args) */
 #define BX_COUNTER_CASCADE_PENDING 16u /* + cascade: work its last build left unbuilt (persists) */
-#define BX_COUNTER_COUNT 24u
+#define BX_COUNTER_BUILD_BOX 24u       /* 2: the voxels the cascade build in progress visits (logical), set by
+                                        * build_args: its first voxel, then its voxels per axis (0: none),
+                                        * each as x | y << 8 | z << 16 (bx_unpack_box_word) */
+#define BX_COUNTER_PENDING_BOX 26u     /* + 6 x cascade: box of the voxels its last build left unbuilt, in
+                                        * that build's logical voxels: lowest xyz, highest xyz (persists;
+                                        * empty when a lowest is above its highest); 8 = BX_MAX_CASCADES */
+#define BX_COUNTER_COUNT (BX_COUNTER_PENDING_BOX + 6u * 8u)
 
 /* Push constants of the transform pass (one dispatch per instance). */
 struct bx_transform_constants {
@@ -84,6 +90,12 @@ struct bx_cascade_constants {
                                         * by emit_light; the others are heavy (emit_heavy) */
     BX_INT3 grid_origin;        /* logical voxel (0,0,0) in the context's anchored voxel frame (voxels) */
     BX_UINT pad2;
+    BX_UINT3 build_min;         /* the voxels this update invalidated in the cascade, as one box of logical */
+    BX_UINT pad3;               /* voxels, build_min .. build_max inclusive (none when a min is above its */
+    BX_UINT3 build_max;         /* max); build_args adds the box the cascade's last build left unbuilt */
+    BX_UINT pad4;
+    BX_INT3 pending_shift;      /* logical voxels the grid moved by since the cascade's last build */
+    BX_UINT pad5;
 };
 
 /* Push constants of the invalidate pass: a box of voxels to mark unbuilt. */

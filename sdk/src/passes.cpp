@@ -92,6 +92,7 @@ static_assert(sizeof(bx_transform_constants) <= BX_MAX_PUSH_CONSTANT_BYTES && CA
                   sizeof(bx_gate_constants) <= BX_MAX_PUSH_CONSTANT_BYTES &&
                   sizeof(bx_trace_args_constants) <= BX_MAX_PUSH_CONSTANT_BYTES,
               "push constants over BX_MAX_PUSH_CONSTANT_BYTES");
+static_assert(BX_COUNTER_COUNT == BX_COUNTER_PENDING_BOX + 6u * BX_MAX_CASCADES, "a pending box per cascade");
 static_assert(sizeof(bx_build_entry) == 16, "bx_build_entry is four uints on the GPU");
 // Registers are numbered per class from 0, so each stays below BX_MAX_BINDINGS, and the classes' Vulkan ranges
 // of the register mapping do not overlap.

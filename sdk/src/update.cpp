@@ -39,6 +39,10 @@ struct CulledInstance {
 // (or would see) the triangles it moves.
 constexpr double kReachVoxels = (double)BX_GATHER_GROW_VOXELS + 1.0e-3;
 
+// Byte offset of allocate's indirect arguments in dispatch_args (build_args writes them, context.cpp sizes
+// the buffer).
+constexpr uint64_t kAllocateArgsOffset = 48;
+
 // Instances whose AABB touches the cascade's box (grown by kReachVoxels), with their triangle offsets.
 bool cull(const bx_context* ctx, const bx_cascade_state& cs, std::vector<CulledInstance>& out, uint64_t& triangles)
 {
@@ -187,6 +191,34 @@ bx_result record_reset(bx_context* ctx, Recorder& rec, const bx_cascade_state& c
     return rec.dispatch_1d(BX_PASS_INIT_FREE_LIST, b, BX_N(b), pc, ctx->desc.atlas_brick_capacity);
 }
 
+// A box of logical voxels lo..hi (inclusive) within the grid; empty while a lo is above its hi.
+struct VoxelBox {
+    int64_t lo[3] = {BX_CASCADE_RES, BX_CASCADE_RES, BX_CASCADE_RES};
+    int64_t hi[3] = {0, 0, 0};
+
+    // Add the voxels lo..hi (inclusive), clamped to the grid.
+    void add(const int64_t lo_in[3], const int64_t hi_in[3])
+    {
+        int64_t l[3], h[3];
+        for (int i = 0; i < 3; ++i) {
+            l[i] = std::max<int64_t>(lo_in[i], 0);
+            h[i] = std::min<int64_t>(hi_in[i], BX_CASCADE_RES - 1);
+            if (l[i] > h[i]) return;  // outside the grid
+        }
+        for (int i = 0; i < 3; ++i) {
+            lo[i] = std::min(lo[i], l[i]);
+            hi[i] = std::max(hi[i], h[i]);
+        }
+    }
+    bool empty() const { return lo[0] > hi[0] || lo[1] > hi[1] || lo[2] > hi[2]; }
+    void add_grid()
+    {
+        const int64_t l[3] = {0, 0, 0};
+        const int64_t h[3] = {BX_CASCADE_RES - 1, BX_CASCADE_RES - 1, BX_CASCADE_RES - 1};
+        add(l, h);
+    }
+};
+
 // Mark unbuilt the logical voxels lo..hi (inclusive, clamped to the grid) of cascade `index`, placed as `cs`.
 bx_result record_invalidate_range(bx_context* ctx, Recorder& rec, uint32_t index, const bx_cascade_state& cs,
                                   const int64_t lo_in[3], const int64_t hi_in[3])
@@ -216,22 +248,52 @@ bx_result record_invalidate_range(bx_context* ctx, Recorder& rec, uint32_t index
     return rec.dispatch(BX_PASS_INVALIDATE, b, BX_N(b), &pc, groups);
 }
 
-// Mark unbuilt the voxels of cascade `index` (placed as `cs`) whose box grown by kReachVoxels an
-// instance's world box touches.
-bx_result record_invalidate(bx_context* ctx, Recorder& rec, uint32_t index, const bx_cascade_state& cs,
-                            const bx_invalidation& inv)
+// The logical voxels lo..hi (inclusive, not clamped to the grid) of a cascade placed as `cs` whose box grown
+// by kReachVoxels an instance's world box touches; false when the cascade does not hold the instance.
+bool invalidation_range(const bx_cascade_state& cs, const bx_invalidation& inv, int64_t lo[3], int64_t hi[3])
 {
-    if (!bx_cascade_holds(cs.desc.flags, inv.instance_flags)) return BX_OK;
+    if (!bx_cascade_holds(cs.desc.flags, inv.instance_flags)) return false;
     double vs = cs.desc.voxel_size, grow = kReachVoxels;
     // A box far outside the grid (a world box of 1e38 at a voxel of 1e-3) is beyond int64's range in
     // voxels: clamp before converting, to a bound that still lies outside the grid.
     auto voxel = [](double v) { return (int64_t)std::floor(std::min(std::max(v, -1.0e15), 1.0e15)); };
-    int64_t lo[3], hi[3];
     for (int i = 0; i < 3; ++i) {
         // Logical voxel coordinates: frame coordinates minus the grid's origin.
         lo[i] = voxel(((double)inv.aabb_min[i] - cs.frame_min[i]) / vs - (double)cs.origin[i] - grow);
         hi[i] = voxel(((double)inv.aabb_max[i] - cs.frame_min[i]) / vs - (double)cs.origin[i] + grow);
     }
+    return true;
+}
+
+// Keep of `culled` (triangle offsets and count recomputed) the instances whose box, grown as an invalidation's,
+// meets `box` (logical voxels of the cascade placed as `cs`): no triangle of the others has a voxel there.
+void keep_reaching(const VoxelBox& box, const bx_cascade_state& cs, std::vector<CulledInstance>& culled,
+                   uint64_t& triangles)
+{
+    size_t kept = 0;
+    triangles = 0;
+    for (const CulledInstance& ci : culled) {
+        bx_invalidation inv;
+        memcpy(inv.aabb_min, ci.desc->aabb_min, sizeof inv.aabb_min);
+        memcpy(inv.aabb_max, ci.desc->aabb_max, sizeof inv.aabb_max);
+        inv.instance_flags = ci.desc->flags;
+        int64_t lo[3], hi[3];
+        bool meets = !box.empty() && invalidation_range(cs, inv, lo, hi);
+        for (int i = 0; i < 3 && meets; ++i) meets = lo[i] <= box.hi[i] && hi[i] >= box.lo[i];
+        if (!meets) continue;
+        culled[kept++] = {ci.desc, (uint32_t)triangles};
+        triangles += ci.desc->triangle_count;
+    }
+    culled.resize(kept);
+}
+
+// Mark unbuilt the voxels of cascade `index` (placed as `cs`) whose box grown by kReachVoxels an
+// instance's world box touches.
+bx_result record_invalidate(bx_context* ctx, Recorder& rec, uint32_t index, const bx_cascade_state& cs,
+                            const bx_invalidation& inv)
+{
+    int64_t lo[3], hi[3];
+    if (!invalidation_range(cs, inv, lo, hi)) return BX_OK;
     return record_invalidate_range(ctx, rec, index, cs, lo, hi);
 }
 
@@ -352,8 +414,11 @@ bx_result record_tree(bx_context* ctx, Recorder& rec, uint32_t index, const bx_c
 }
 
 // The build of cascade `index` (placed as `cs`) from the instances culled for it.
+// `invalidated`: the voxels this update invalidated in it; `shift`: how far (logical voxels) its grid moved
+// since its last build.
 bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const bx_cascade_state& cs,
-                         const std::vector<CulledInstance>& culled, uint32_t triangles)
+                         const std::vector<CulledInstance>& culled, uint32_t triangles, const VoxelBox& invalidated,
+                         const int64_t shift[3])
 {
     rec.set_cascade(index);
     BX_TRY(rec.fill(ctx->counters, (BX_COUNTER_CASCADE_PENDING + index) * 4, 4, 0));  // this build's shortfall
@@ -362,9 +427,29 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const b
     BX_TRY(rec.fill(ctx->counters, BX_COUNTER_BUILD_COUNT * 4, 4, 0));
     BX_TRY(rec.fill(ctx->counters, BX_COUNTER_HEAVY_COUNT * 4, 4, 0));
     BX_TRY(rec.fill(ctx->counters, BX_COUNTER_REF_CURSOR * 4, 4, 0));
+    bx_cascade_constants pc = cascade_constants(ctx, index, cs, triangles);
+    // The build box: no groups for allocate unless build_args runs (a gated build may skip it).
+    BX_TRY(rec.fill(ctx->dispatch_args, kAllocateArgsOffset, 16, 0));
+    bx_cascade_constants build_box = pc;
+    build_box.phase = 1;
+    build_box.build_min.x = (uint32_t)invalidated.lo[0];
+    build_box.build_min.y = (uint32_t)invalidated.lo[1];
+    build_box.build_min.z = (uint32_t)invalidated.lo[2];
+    build_box.build_max.x = (uint32_t)invalidated.hi[0];
+    build_box.build_max.y = (uint32_t)invalidated.hi[1];
+    build_box.build_max.z = (uint32_t)invalidated.hi[2];
+    // A move of a whole grid or more leaves nothing of the pending box (and fits an int).
+    auto clamp_shift = [](int64_t v) {
+        return (int32_t)std::min<int64_t>(std::max<int64_t>(v, -(int64_t)BX_CASCADE_RES), BX_CASCADE_RES);
+    };
+    build_box.pending_shift.x = clamp_shift(shift[0]);
+    build_box.pending_shift.y = clamp_shift(shift[1]);
+    build_box.pending_shift.z = clamp_shift(shift[2]);
+    bx_binding args[] = {bx_bind(ctx->counters), bx_bind(ctx->dispatch_args)};
+    uint32_t one[3] = {1, 1, 1};
+    BX_TRY(rec.dispatch(BX_PASS_BUILD_ARGS, args, BX_N(args), &build_box, one));
     for (const CulledInstance& ci : culled) BX_TRY(record_transform(ctx, rec, cs, ci));
 
-    bx_cascade_constants pc = cascade_constants(ctx, index, cs, triangles);
     bx_binding vox[] = {bx_bind(ctx->triangles),    bx_bind(ctx->voxel_map),  bx_bind(ctx->voxel_count),
                         bx_bind(ctx->voxel_ref_offset), bx_bind(ctx->voxel_cursor), bx_bind(ctx->refs),
                         bx_bind(ctx->counters)};
@@ -372,14 +457,13 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const b
     bx_binding alloc[] = {bx_bind(ctx->voxel_count), bx_bind(ctx->voxel_map),  bx_bind(ctx->voxel_ref_offset),
                           bx_bind(ctx->free_list),   bx_bind(ctx->build_list), bx_bind(ctx->counters),
                           bx_bind(ctx->heavy_list),  bx_bind(ctx->box_scratch)};
-    BX_TRY(rec.dispatch_1d(BX_PASS_ALLOCATE, alloc, BX_N(alloc), pc, BX_CASCADE_VOXELS));
+    BX_TRY(rec.indirect(BX_PASS_ALLOCATE, alloc, BX_N(alloc), pc, kAllocateArgsOffset));
     bx_cascade_constants scatter = pc;
     scatter.phase = 1;
     BX_TRY(rec.dispatch_1d(BX_PASS_VOXELIZE_SCATTER, vox, BX_N(vox), scatter, triangles));
-    bx_binding args[] = {bx_bind(ctx->counters), bx_bind(ctx->dispatch_args)};
-    uint32_t one[3] = {1, 1, 1};
     BX_TRY(rec.dispatch(BX_PASS_BUILD_ARGS, args, BX_N(args), &pc, one));
-    // Per brick: light bricks (one group each, args[0..3]), heavy bricks (args[4..7]), boxes (args[8..11]).
+    // Per brick: light bricks (one group each, args[0..3]), heavy bricks (args[4..7]), boxes (args[8..11]);
+    // allocate's are args[12..15].
     bx_binding light[] = {bx_bind(ctx->build_list),   bx_bind(ctx->refs),        bx_bind(ctx->triangles),
                           bx_bind(ctx->voxel_cursor), bx_bind_resource(ctx->atlas), bx_bind(ctx->counters),
                           bx_bind(ctx->box_scratch)};
@@ -410,6 +494,8 @@ struct UpdatePlan {
     uint32_t mask = 0;                                // the cascades included
     bx_cascade_state cascades[BX_MAX_CASCADES];       // every cascade as it will be placed (copies)
     std::vector<int64_t> slabs[BX_MAX_CASCADES];      // voxel ranges a scroll exposes, 6 per range
+    int64_t shift[BX_MAX_CASCADES][3] = {};           // logical voxels each grid moves by (0 when re-anchored)
+    VoxelBox invalidated[BX_MAX_CASCADES];            // the voxels invalidated (what the build must visit)
     std::vector<CulledInstance> culled[BX_MAX_CASCADES];
     uint64_t triangles[BX_MAX_CASCADES] = {};
     bool first = false;                               // the context's first update: reset everything
@@ -454,8 +540,12 @@ bx_result plan_update(bx_context* ctx, uint32_t cascade_mask, UpdatePlan& plan)
             delta[i] = cs.origin[i] - ctx->cascades[c].origin[i];
             reanchor[c] = reanchor[c] || bx_anchor_for(ctx->center[i], cs.desc.voxel_size) != cs.anchor[i];
         }
-        if (reanchor[c]) bx_anchor_cascade(cs, ctx->center);  // another lattice cell: a new frame
-        else scroll_slabs(delta, plan.slabs[c]);
+        if (reanchor[c]) {
+            bx_anchor_cascade(cs, ctx->center);  // another lattice cell: a new frame
+        } else {
+            scroll_slabs(delta, plan.slabs[c]);
+            for (int i = 0; i < 3; ++i) plan.shift[c][i] = delta[i];
+        }
     }
     for (uint32_t c = 0; c < count; ++c)
         if (plan.included(c) && !cull(ctx, plan.cascades[c], plan.culled[c], plan.triangles[c]))
@@ -475,6 +565,17 @@ bx_result plan_update(bx_context* ctx, uint32_t cascade_mask, UpdatePlan& plan)
         plan.build[c] = plan.first || plan.clear[c] || plan.invalidate[c] || cs.maybe_pending;
         any_direct = any_direct || plan.clear[c] || plan.invalidate[c];
         any_pending = any_pending || cs.maybe_pending;
+        VoxelBox& box = plan.invalidated[c];
+        if (plan.first || plan.clear[c]) box.add_grid();
+        if (plan.invalidate[c]) {
+            for (size_t i = 0; i < plan.slabs[c].size(); i += 6) box.add(&plan.slabs[c][i], &plan.slabs[c][i + 3]);
+            int64_t lo[3], hi[3];
+            for (const bx_invalidation& inv : cs.invalidations)
+                if (invalidation_range(cs, inv, lo, hi)) box.add(lo, hi);
+            // When the cascade's last build is known to have left nothing, only the invalidated voxels are
+            // unbuilt: the build needs only the instances that reach them.
+            if (!cs.maybe_pending) keep_reaching(box, cs, plan.culled[c], plan.triangles[c]);
+        }
     }
     // A build with nothing invalidated only resumes work a previous build may have left: it is gated on
     // the GPU (no readback). When some cascade needs a direct build, every build of the update is direct.
@@ -505,8 +606,10 @@ bx_result record_plan(bx_context* ctx, Recorder& rec, const UpdatePlan& plan)
                     (BX_COUNTER_CASCADE_PENDING - BX_COUNTER_FREE_COUNT - 1) * 4, 0));
     if (plan.first) {
         // Every cascade starts unbuilt: pending until its first build says otherwise.
-        BX_TRY(rec.fill(ctx->counters, BX_COUNTER_CASCADE_PENDING * 4,
-                        (BX_COUNTER_COUNT - BX_COUNTER_CASCADE_PENDING) * 4, 1));
+        BX_TRY(rec.fill(ctx->counters, BX_COUNTER_CASCADE_PENDING * 4, BX_MAX_CASCADES * 4, 1));
+        uint32_t whole[6 * BX_MAX_CASCADES];  // ... in every voxel: the pending boxes are the whole grid
+        for (uint32_t i = 0; i < 6 * BX_MAX_CASCADES; ++i) whole[i] = (i % 6) < 3 ? 0u : BX_CASCADE_RES - 1u;
+        BX_TRY(rec.update(ctx->counters, BX_COUNTER_PENDING_BOX * 4, sizeof whole, whole));
         BX_TRY(record_reset(ctx, rec, plan.cascades[0]));
     }
     const int64_t all_lo[3] = {0, 0, 0};
@@ -524,7 +627,9 @@ bx_result record_plan(bx_context* ctx, Recorder& rec, const UpdatePlan& plan)
     for (uint32_t i = 0; i < count; ++i) {
         const uint32_t c = build_order(count, i);
         const bx_cascade_state& cs = plan.cascades[c];
-        if (plan.build[c]) BX_TRY(record_cascade(ctx, rec, c, cs, plan.culled[c], (uint32_t)plan.triangles[c]));
+        if (plan.build[c])
+            BX_TRY(record_cascade(ctx, rec, c, cs, plan.culled[c], (uint32_t)plan.triangles[c], plan.invalidated[c],
+                                  plan.shift[c]));
         // A cascade the first update leaves out still needs a tree: all unbuilt, so tracing falls back.
         else if (plan.first) BX_TRY(record_tree(ctx, rec, c, cs));
         BX_TRY(record_snapshot(ctx, rec, plan, 2 + 2 * c));

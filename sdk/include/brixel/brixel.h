@@ -192,7 +192,11 @@ uint32_t bx_instance_count(const bx_context* context);
  * without any readback: after an update that built anything, the next one records the build as indirect
  * dispatches that a gate pass empties on the GPU when nothing was left. Once bx_read_stats has shown that
  * nothing was left, updates without changes record only bookkeeping (a stats reset and the cascade infos).
- * The cascades are built coarsest first, so an atlas too small for the scene leaves the finer cascades
+ * A build visits only the voxels that can be unbuilt (the ones invalidated since, and the box of those
+ * its cascade's last build left, kept on the GPU), and, once the stats (bx_read_stats or bx_get_stats)
+ * have shown that the last build left nothing, transforms only the instances that reach the invalidated
+ * voxels: a scroll or a small change costs about its own voxels and bricks. The cascades are built
+ * coarsest first, so an atlas too small for the scene leaves the finer cascades
  * unbuilt, over which tracing falls back to coarser ones, rather than the coarsest, which nothing covers.
  * Errors (on any error the context is unchanged and, but for a NULL context, bx_context_last_error says
  * why): BX_ERROR_NULL_POINTER for a NULL context or command_list; BX_ERROR_CAPACITY when the instances in a
@@ -219,7 +223,8 @@ uint32_t bx_time_slice_alternating(uint64_t frame, uint32_t cascade_count);
 uint32_t bx_time_slice_dynamic(const bx_context* context, uint64_t frame);
 
 typedef struct bx_update_stats {
-    uint32_t triangles;            /* triangles voxelized by the last update (all cascades) */
+    uint32_t triangles;            /* triangles voxelized by the last update (all cascades): those whose box,
+                                      grown by a brixel, meets a voxel the update had to build */
     uint32_t references;           /* (triangle, voxel) references that passed the exact test */
     uint32_t references_deferred;  /* references over budget, left unbuilt */
     uint32_t bricks_allocated;     /* bricks allocated by the last update */

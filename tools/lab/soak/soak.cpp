@@ -29,6 +29,9 @@ using bxc::check;
 // GPU times (medians of 5) of the basic update kinds, on a context of the initial static scene.
 struct Timings {
     double full_ms = 0, nochange_ms = 0, scroll_ms = 0, dynamic_ms = 0;
+    // Per pass (bx_pass), medians over the same updates, with GPU timestamps: where each kind's time goes.
+    enum Kind { kFull, kScroll, kDynamic, kKinds };
+    double pass_ms[kKinds][BX_PASS_COUNT] = {};
     uint32_t full_bricks = 0;         // bricks of the full build (all cascades)
     uint32_t max_cascade_bricks = 0;  // of its largest cascade
 };
@@ -40,10 +43,19 @@ Timings measure_timings(const bxc::GpuHost& host, const Pool& pool, Runner& run,
     log << "soak: timing context (" << statics.size() << " static instances)\n";
     Timings t;
     std::vector<double> full, nochange, scroll, dynamic;
+    std::vector<double> passes[Timings::kKinds][BX_PASS_COUNT];
+    bx_profile profile;
+    bx_profile* prof = run.timestamps ? &profile : nullptr;
+    auto timed = [&](bx_context* ctx, Timings::Kind kind) {
+        double ms = run.update(ctx, 0, prof);
+        if (prof && profile.untimed_dispatches == 0)  // only complete profiles
+            for (int p = 0; p < BX_PASS_COUNT; ++p) passes[kind][p].push_back(profile.pass_ms[p]);
+        return ms;
+    };
     for (int rep = 0; rep < 5; ++rep) {
         bx_context* ctx = make_context(host, home, budgets);
         for (const Placement& p : statics) pool.create(ctx, p, BX_INSTANCE_STATIC);
-        full.push_back(run.update(ctx));
+        full.push_back(timed(ctx, Timings::kFull));
         bx_update_stats s = run.stats(ctx);
         if (Runner::deferred(s)) log << "soak: warning: the full build deferred work with an ample budget\n";
         if (rep == 0) {
@@ -65,7 +77,7 @@ Timings measure_timings(const bxc::GpuHost& host, const Pool& pool, Runner& run,
             for (int k = 0; k < 5; ++k) {
                 c[0] += (k % 2 ? -v : v);
                 check(bx_set_center(ctx, c), "bx_set_center", ctx);
-                scroll.push_back(run.update(ctx));
+                scroll.push_back(timed(ctx, Timings::kScroll));
                 run.stats(ctx);
                 run.update(ctx);  // settle
                 run.stats(ctx);
@@ -73,9 +85,12 @@ Timings measure_timings(const bxc::GpuHost& host, const Pool& pool, Runner& run,
             for (int k = 0; k < 6; ++k) {
                 const float tr[3] = {float(0.3 * k - 0.8), 0.1f, 0.2f};
                 pool.create(ctx, place(Scenario::kSphere, 0, 0.4f, tr), BX_INSTANCE_DYNAMIC);
-                double ms = run.update(ctx);
+                if (k == 0) {
+                    run.update(ctx);
+                } else {
+                    dynamic.push_back(timed(ctx, Timings::kDynamic));
+                }
                 run.stats(ctx);
-                if (k >= 1) dynamic.push_back(ms);
             }
         }
         bx_context_destroy(ctx);
@@ -84,6 +99,9 @@ Timings measure_timings(const bxc::GpuHost& host, const Pool& pool, Runner& run,
     t.nochange_ms = bxc::median(nochange);
     t.scroll_ms = bxc::median(scroll);
     t.dynamic_ms = bxc::median(dynamic);
+    for (int k = 0; k < Timings::kKinds; ++k)
+        for (int p = 0; p < BX_PASS_COUNT; ++p)
+            t.pass_ms[k][p] = passes[k][p].empty() ? NAN : bxc::median(passes[k][p]);
     return t;
 }
 
@@ -302,6 +320,24 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
     const std::string device = host.device_name.empty() ? caps.device_name : host.device_name;
     const double r_nochange = t.full_ms > 0 ? t.nochange_ms / t.full_ms : NAN;
     const double r_scroll = t.full_ms > 0 ? t.scroll_ms / t.full_ms : NAN;
+    const char* kind_names[Timings::kKinds] = {"full_build", "scroll_1_voxel", "dynamic_update"};
+    // "name": ms for each pass that ran in that kind of update (medians), as JSON members or as text.
+    auto pass_list = [&](int kind, bool json) {
+        std::ostringstream o;
+        bool first = true;
+        for (int p = 0; p < BX_PASS_COUNT; ++p) {
+            const double ms = t.pass_ms[kind][p];
+            if (!(ms > 0)) continue;
+            const char* name = bx_pass_name(bx_pass(p));
+            o << (first ? "" : json ? ", " : " ");
+            if (json)
+                o << bxc::json_quote(name) << ": " << num(ms);
+            else
+                o << name << " " << num(ms);
+            first = false;
+        }
+        return o.str();
+    };
     std::ostringstream j;
     j << "{\n  \"frames\": " << opt.frames << ",\n  \"checks\": " << checks.size()
       << ",\n  \"mismatched_brixels\": " << mismatched << ",\n  \"leaked_bricks\": " << leaked
@@ -314,6 +350,10 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
       << ",\n  \"allocation_failures\": " << allocation_failures << ",\n  \"max_live_instances\": " << max_live
       << ",\n  \"timings_ms\": {\"full_build\": " << num(t.full_ms) << ", \"nochange_update\": " << num(t.nochange_ms)
       << ", \"scroll_1_voxel\": " << num(t.scroll_ms) << ", \"dynamic_update\": " << num(t.dynamic_ms) << "},\n"
+      << "  \"passes_ms\": {";
+    for (int k = 0; k < Timings::kKinds; ++k)
+        j << (k ? ", " : "") << "\"" << kind_names[k] << "\": {" << pass_list(k, true) << "}";
+    j << "},\n"
       << "  \"seed\": " << opt.seed << ",\n  \"device\": " << bxc::json_quote(device)
       << ",\n  \"gpu_timestamps\": " << (run.timestamps ? "true" : "false")
       << ",\n  \"ratio_nochange_full\": " << num(r_nochange) << ",\n  \"ratio_scroll_full\": " << num(r_scroll)
@@ -365,6 +405,9 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
     out << "  timings_ms (GPU" << (run.timestamps ? " timestamps" : ", wall clock") << ", medians of 5): full_build "
         << num(t.full_ms) << ", nochange_update " << num(t.nochange_ms) << ", scroll_1_voxel " << num(t.scroll_ms)
         << ", dynamic_update " << num(t.dynamic_ms) << "\n";
+    if (run.timestamps)
+        for (int k = 0; k < Timings::kKinds; ++k)
+            out << "  passes of " << kind_names[k] << " (ms, medians): " << pass_list(k, false) << "\n";
     out << "  " << pf(r_nochange <= 0.05) << " nochange / full      " << num(r_nochange) << " (bound <= 0.05)\n";
     out << "  " << pf(r_scroll <= 0.15) << " scroll / full        " << num(r_scroll) << " (bound <= 0.15)\n";
 

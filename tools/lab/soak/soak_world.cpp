@@ -16,6 +16,7 @@ namespace {
 using bxc::check;
 
 const uint32_t kQueryBegin = 0, kQueryEnd = 1;
+const uint32_t kProfileFirstQuery = 2, kProfileQueries = 62;  // the rest of the backend's 64 query slots
 
 }  // namespace
 
@@ -193,8 +194,10 @@ bx_delayed_stats Runner::cascade_stats(bx_context* ctx) {
     return d;
 }
 
-double Runner::update(bx_context* ctx, uint32_t mask) {
+double Runner::update(bx_context* ctx, uint32_t mask, bx_profile* profile) {
     const bx_backend& be = *host.backend;
+    if (profile && !timestamps) throw std::runtime_error("a per-pass profile needs GPU timestamps");
+    if (profile) check(bx_profile_begin(ctx, kProfileFirstQuery, kProfileQueries), "bx_profile_begin", ctx);
     void* cmd = host.begin(host.user);
     if (!cmd) throw std::runtime_error("begin failed");
     if (timestamps) check(be.cmd_timestamp(be.user, cmd, kQueryBegin), "cmd_timestamp");
@@ -209,6 +212,7 @@ double Runner::update(bx_context* ctx, uint32_t mask) {
     if (!timestamps) return wall;
     uint64_t ns[2] = {0, 0};
     check(be.read_timestamps(be.user, kQueryBegin, 2, ns), "read_timestamps");
+    if (profile) check(bx_profile_end(ctx, profile), "bx_profile_end", ctx);
     return double(ns[1] - ns[0]) * 1e-6;
 }
 

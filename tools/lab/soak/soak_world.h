@@ -77,8 +77,10 @@ struct Runner {
     bx_update_stats stats(bx_context* ctx);
     // The last update's per-cascade stats (bx_get_stats at latency 0: the update was waited for).
     bx_delayed_stats cascade_stats(bx_context* ctx);
-    // One update (mask 0: bx_update), submitted and waited for; returns the GPU ms (or wall ms).
-    double update(bx_context* ctx, uint32_t mask = 0);
+    // One update (mask 0: bx_update), submitted and waited for; returns the GPU ms (or wall ms). With
+    // `profile` (timestamps only), also its GPU time per pass (bx_profile_begin .. bx_profile_end; dispatches
+    // beyond the query slots are counted in untimed_dispatches).
+    double update(bx_context* ctx, uint32_t mask = 0, bx_profile* profile = nullptr);
     static bool deferred(const bx_update_stats& s) { return s.references_deferred > 0 || s.allocation_failures > 0; }
     // bx_update until nothing is deferred; returns the updates made (max_updates + 1 if still deferred).
     uint32_t drain(bx_context* ctx, uint32_t max_updates, bx_update_stats* last = nullptr);
