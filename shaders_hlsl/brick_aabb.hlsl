@@ -2,7 +2,8 @@
 // merged (BX_MERGE_BRICK_BOX: the box of the brick's samples within BX_SURFACE_SAMPLE_BRIXELS of the
 // surface) into the brick AABB, grown by one brixel: every surface point inside the voxel lies in a brixel
 // cell with such a corner, so the box holds all of the voxel's surface. A brick with no such sample turned
-// out empty: it goes back to the free list and its voxel becomes EMPTY.
+// out empty: it goes back to the free list and its voxel becomes EMPTY. The brick's voxel's counts go back
+// to zero.
 #include "bx_common.hlsli"
 #include "pass_constants.h"
 
@@ -12,6 +13,8 @@ RWStructuredBuffer<uint2> brick_aabbs : register(u0, space0);
 RWStructuredBuffer<uint> voxel_map : register(u1, space0);
 RWStructuredBuffer<uint> free_list : register(u2, space0);
 RWStructuredBuffer<uint> counters : register(u3, space0);
+RWStructuredBuffer<uint> voxel_count : register(u4, space0);
+RWStructuredBuffer<uint> voxel_cursor : register(u5, space0);
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
 
 [numthreads(BX_GROUP_1D, 1, 1)]
@@ -21,6 +24,9 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     if (slot >= counters[BX_COUNTER_BUILD_COUNT]) return;
     bx_build_entry e = build_list[slot];
     if (e.brick == BX_INVALID_BRICK) return;
+    // The last pass of the build that reads the voxel's counts (allocate cleared the other voxels' ones).
+    voxel_count[e.voxel] = 0u;
+    voxel_cursor[e.voxel] = 0u;
     uint b = slot * BX_BRICK_BOX_UINTS;
     if (brick_boxes[b + 0u] == 0u) {
         uint index;

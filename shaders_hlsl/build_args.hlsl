@@ -52,7 +52,10 @@ void build_box()
     int3 hi = p_any ? (b_any ? max(p_hi, b_hi) : p_hi) : b_hi;
     uint3 n = (p_any || b_any) ? (uint3)(hi - lo + 1) : uint3(0u, 0u, 0u);
     counters[BX_COUNTER_BUILD_BOX + 0u] = bx_pack_box_word((uint3)lo);
-    counters[BX_COUNTER_BUILD_BOX + 1u] = bx_pack_box_word(n);
+    // allocate's groups: one per line of voxels along the box's longest axis (a thread per voxel of the
+    // line, at most 64), over the other two axes (lower first).
+    uint axis = n.x >= n.y && n.x >= n.z ? 0u : (n.y >= n.z ? 1u : 2u);
+    counters[BX_COUNTER_BUILD_BOX + 1u] = bx_pack_box_word(n) | (axis << 24);
     // Empty (lowest above highest): allocate grows it by the voxels it leaves unbuilt.
     counters[pending + 0u] = BX_CASCADE_RES;
     counters[pending + 1u] = BX_CASCADE_RES;
@@ -60,10 +63,9 @@ void build_box()
     counters[pending + 3u] = 0u;
     counters[pending + 4u] = 0u;
     counters[pending + 5u] = 0u;
-    // allocate: a row of groups over each z plane of the box (x: the plane's voxels, 64 per group; y: z).
     bool any = n.x * n.y * n.z != 0u;
-    args[12u] = any ? (n.x * n.y + BX_GROUP_1D - 1u) / BX_GROUP_1D : 0u;
-    args[13u] = any ? n.z : 0u;
+    args[12u] = any ? (axis == 0u ? n.y : n.x) : 0u;
+    args[13u] = any ? (axis == 2u ? n.y : n.z) : 0u;
     args[14u] = any ? 1u : 0u;
     args[15u] = 0u;
 }

@@ -13,9 +13,9 @@
 // (the core splits dispatches larger than the device's maxComputeWorkGroupCount).
 uint bx_flat_group(uint3 group_id, uint groups_x) { return group_id.y * groups_x + group_id.x; }
 
-// A voxel position or count of a cascade (each at most 64) in one word: x | y << 8 | z << 16.
+// A voxel position or count of a cascade (each at most 64) in the low 24 bits of a word: x | y << 8 | z << 16.
 uint bx_pack_box_word(uint3 v) { return v.x | (v.y << 8) | (v.z << 16); }
-uint3 bx_unpack_box_word(uint w) { return uint3(w & 0xFFu, (w >> 8) & 0xFFu, w >> 16); }
+uint3 bx_unpack_box_word(uint w) { return uint3(w & 0xFFu, (w >> 8) & 0xFFu, (w >> 16) & 0xFFu); }
 
 uint bx_voxel_index(uint3 v) { return v.x + BX_CASCADE_RES * (v.y + BX_CASCADE_RES * v.z); }
 uint3 bx_voxel_coord(uint i) { return uint3(i % BX_CASCADE_RES, (i / BX_CASCADE_RES) % BX_CASCADE_RES, i / (BX_CASCADE_RES * BX_CASCADE_RES)); }

@@ -49,7 +49,8 @@ struct bx_build_entry {
 #define BX_COUNTER_CASCADE_PENDING 16u /* + cascade: work its last build left unbuilt (persists) */
 #define BX_COUNTER_BUILD_BOX 24u       /* 2: the voxels the cascade build in progress visits (logical), set by
                                         * build_args: its first voxel, then its voxels per axis (0: none),
-                                        * each as x | y << 8 | z << 16 (bx_unpack_box_word) */
+                                        * each as x | y << 8 | z << 16 (bx_unpack_box_word); bits 24-25 of
+                                        * the second: its longest axis (allocate's lines) */
 #define BX_COUNTER_PENDING_BOX 26u     /* + 6 x cascade: box of the voxels its last build left unbuilt, in
                                         * that build's logical voxels: lowest xyz, highest xyz (persists;
                                         * empty when a lowest is above its highest); 8 = BX_MAX_CASCADES */

@@ -65,7 +65,7 @@ const PassDecl kPasses[] = {
     BX_PASS(init_free_list, init_free_list, CASCADE_PC, uav(U1), uav(U1)),
     BX_PASS(transform, transform, sizeof(bx_transform_constants), RAW_SRV, RAW_SRV, uav(F4), uav(U1)),
     BX_PASS(voxelize_count, voxelize_count, CASCADE_PC, srv(F4), srv(U1), uav(U1), srv(U1), uav(U1), uav(U1), uav(U1)),
-    BX_PASS(allocate, allocate, CASCADE_PC, srv(U1), uav(U1), uav(U1), srv(U1), uav(ENTRY), uav(U1), uav(U1), uav(U1)),
+    BX_PASS(allocate, allocate, CASCADE_PC, uav(U1), uav(U1), uav(U1), srv(U1), uav(ENTRY), uav(U1), uav(U1), uav(U1)),
     // The same module as voxelize_count, run as its phase 1 (voxelize.hlsli).
     BX_PASS(voxelize_scatter, voxelize_count, CASCADE_PC, srv(F4), srv(U1), uav(U1), srv(U1), uav(U1), uav(U1),
             uav(U1)),
@@ -73,7 +73,8 @@ const PassDecl kPasses[] = {
     BX_PASS(emit_light, emit_light, CASCADE_PC, srv(ENTRY), srv(U1), srv(F4), srv(U1), TEX_UAV, srv(U1), uav(U1)),
     BX_PASS(emit_heavy, emit_heavy, CASCADE_PC, srv(ENTRY), srv(U1), srv(F4), srv(U1), TEX_UAV, srv(U1), srv(U1),
             uav(U1)),
-    BX_PASS(brick_aabb, brick_aabb, CASCADE_PC, srv(ENTRY), srv(U1), uav(U2), uav(U1), uav(U1), uav(U1)),
+    BX_PASS(brick_aabb, brick_aabb, CASCADE_PC, srv(ENTRY), srv(U1), uav(U2), uav(U1), uav(U1), uav(U1), uav(U1),
+            uav(U1)),
     BX_PASS(tree_bottom, tree_bottom, CASCADE_PC, srv(U1), srv(U2), uav(U2)),
     BX_PASS(tree_top, tree_top, CASCADE_PC, uav(U2)),
     // Bindings 0..4 are brixel_trace.hlsli's field resources (t0..t4), then the trace pass's own.

@@ -2,14 +2,15 @@
 // voxels that changed, the work earlier updates left) into the caller's command list.
 //
 // Job sequence of a rebuild (every job sees the writes of the previous ones, see brixel_backend.h):
-//   reset:    voxel maps := UNBUILT, free list := all bricks     (the context's first update)
+//   reset:    voxel maps := UNBUILT, free list := all bricks, per-voxel scratch := 0 (the context's first
+//             update; every build leaves the scratch zero)
 //   invalidate: per cascade, := UNBUILT the slabs a scroll exposed and the voxels the AABBs of changed
 //             instances touch, or the whole cascade (re-anchored, or more changes than the threshold)
 //   (the per-cascade jobs below run after a reset or invalidation, and while earlier work may be pending;
 //    they only visit UNBUILT voxels)
 //   stats:    counters := 0 (but the free count)
-//   per cascade, coarsest first (build_order): voxel scratch := 0, transform (one dispatch per instance),
-//             voxelize_count, allocate,
+//   per cascade, coarsest first (build_order): build_args (the build box), transform (one dispatch per
+//             instance), voxelize_count, allocate (over the build box),
 //             voxelize_scatter, build_args, emit_light (indirect, one group per brick), emit_heavy (indirect,
 //             one group per heavy brick), brick_aabb (indirect, one thread per brick),
 //             tree_bottom, tree_top
@@ -186,6 +187,10 @@ private:
 bx_result record_reset(bx_context* ctx, Recorder& rec, const bx_cascade_state& cs)
 {
     BX_TRY(rec.fill(ctx->voxel_map, 0, ctx->voxel_map.bytes, BX_VOXEL_UNBUILT));
+    // The per-voxel counts start at zero; every build leaves them so (allocate and brick_aabb clear the
+    // voxels of its build box), so no later build needs to clear the whole scratch.
+    BX_TRY(rec.fill(ctx->voxel_count, 0, ctx->voxel_count.bytes, 0));
+    BX_TRY(rec.fill(ctx->voxel_cursor, 0, ctx->voxel_cursor.bytes, 0));
     bx_cascade_constants pc = cascade_constants(ctx, 0, cs, 0);
     bx_binding b[] = {bx_bind(ctx->counters), bx_bind(ctx->free_list)};
     return rec.dispatch_1d(BX_PASS_INIT_FREE_LIST, b, BX_N(b), pc, ctx->desc.atlas_brick_capacity);
@@ -422,8 +427,6 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const b
 {
     rec.set_cascade(index);
     BX_TRY(rec.fill(ctx->counters, (BX_COUNTER_CASCADE_PENDING + index) * 4, 4, 0));  // this build's shortfall
-    BX_TRY(rec.fill(ctx->voxel_count, 0, ctx->voxel_count.bytes, 0));
-    BX_TRY(rec.fill(ctx->voxel_cursor, 0, ctx->voxel_cursor.bytes, 0));
     BX_TRY(rec.fill(ctx->counters, BX_COUNTER_BUILD_COUNT * 4, 4, 0));
     BX_TRY(rec.fill(ctx->counters, BX_COUNTER_HEAVY_COUNT * 4, 4, 0));
     BX_TRY(rec.fill(ctx->counters, BX_COUNTER_REF_CURSOR * 4, 4, 0));
@@ -473,7 +476,8 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const b
                           bx_bind(ctx->heavy_list),   bx_bind(ctx->box_scratch)};
     BX_TRY(rec.indirect(BX_PASS_EMIT_HEAVY, heavy, BX_N(heavy), pc, 16));
     bx_binding box[] = {bx_bind(ctx->build_list), bx_bind(ctx->box_scratch), bx_bind(ctx->brick_aabbs),
-                        bx_bind(ctx->voxel_map),  bx_bind(ctx->free_list),   bx_bind(ctx->counters)};
+                        bx_bind(ctx->voxel_map),  bx_bind(ctx->free_list),   bx_bind(ctx->counters),
+                        bx_bind(ctx->voxel_count), bx_bind(ctx->voxel_cursor)};
     BX_TRY(rec.indirect(BX_PASS_BRICK_AABB, box, BX_N(box), pc, 32));
     return record_tree(ctx, rec, index, cs);
 }
