@@ -36,10 +36,12 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     float3 p[PER_THREAD];
     uint best_key[PER_THREAD];
     uint best_ref[PER_THREAD];
+    bool tied[PER_THREAD];  // another triangle has the same key as the best so far
     for (uint k = 0; k < PER_THREAD; ++k) {
         p[k] = voxel + (float3)bx_sample_coord(tid + k * BX_GROUP_1D) * inv_cells;
         best_key[k] = BX_KEY_NONE;
         best_ref[k] = 0u;
+        tied[k] = false;
     }
     for (uint i = 0; i < n; ++i) {
         uint t = refs[e.ref_offset + i];
@@ -50,18 +52,30 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         bx_triangle_frame frame = bx_make_triangle_frame(a.xyz, b.xyz, c.xyz);
         for (uint k2 = 0; k2 < PER_THREAD; ++k2) {
             float facing;
-            float d = bx_oriented_distance_frame(p[k2], frame, facing);
-            uint key = bx_make_key(d, facing, hash);
-            bool wins = key < best_key[k2];
-            if (key == best_key[k2] && key != BX_KEY_NONE) {  // hash collision: the triangles' order decides
-                uint o = refs[e.ref_offset + best_ref[k2]];
-                wins = bx_triangle_less(a.xyz, b.xyz, c.xyz, triangles[3u * o + 0u].xyz, triangles[3u * o + 1u].xyz,
-                                        triangles[3u * o + 2u].xyz);
-            }
-            if (wins) {
-                best_key[k2] = key;
-                best_ref[k2] = i;
-            }
+            uint key = bx_make_key(bx_oriented_distance_frame(p[k2], frame, facing), facing, hash);
+            tied[k2] = key < best_key[k2] ? false : (tied[k2] || key == best_key[k2]);
+            best_ref[k2] = key < best_key[k2] ? i : best_ref[k2];
+            best_key[k2] = min(key, best_key[k2]);
+        }
+    }
+    // Equal keys (a hash collision, or the same triangle twice): the triangles' order decides, among those
+    // with the winning key, as if each had been compared on the way. Rare, so it is a second loop over the
+    // triangles that runs only for the brixels with a tie (a SIMD CPU runs every branch of a shader, taken
+    // or not, but a loop stops when no lane goes on: the common case costs no vertex loads).
+    for (uint k4 = 0; k4 < PER_THREAD; ++k4) {
+        uint rounds = tied[k4] && best_key[k4] != BX_KEY_NONE ? n : 0u;
+        for (uint j = 0; j < rounds; ++j) {
+            uint t = refs[e.ref_offset + j];
+            float4 a = triangles[3u * t + 0u];
+            float4 b = triangles[3u * t + 1u];
+            float4 c = triangles[3u * t + 2u];
+            float facing;
+            float d = bx_oriented_distance(p[k4], a.xyz, b.xyz, c.xyz, facing);
+            uint o = refs[e.ref_offset + best_ref[k4]];
+            if (bx_make_key(d, facing, bx_stored_triangle_hash(b)) == best_key[k4] &&
+                bx_triangle_less(a.xyz, b.xyz, c.xyz, triangles[3u * o + 0u].xyz, triangles[3u * o + 1u].xyz,
+                                 triangles[3u * o + 2u].xyz))
+                best_ref[k4] = j;
         }
     }
     uint3 origin = bx_brick_origin(e.brick, pc.atlas_bricks);
