@@ -407,7 +407,10 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
         << ", dynamic_update " << num(t.dynamic_ms) << "\n";
     if (run.timestamps)
         for (int k = 0; k < Timings::kKinds; ++k)
-            out << "  passes of " << kind_names[k] << " (ms, medians): " << pass_list(k, false) << "\n";
+            out << "  passes of " << kind_names[k] << " (ms, medians): "
+                << (std::isnan(t.pass_ms[k][0]) ? std::string("not timed (more dispatches than the query slots)")
+                                                : pass_list(k, false))
+                << "\n";
     out << "  " << pf(r_nochange <= 0.05) << " nochange / full      " << num(r_nochange) << " (bound <= 0.05)\n";
     out << "  " << pf(r_scroll <= 0.15) << " scroll / full        " << num(r_scroll) << " (bound <= 0.15)\n";
 
