@@ -63,7 +63,7 @@ void build_box()
     counters[pending + 3u] = 0u;
     counters[pending + 4u] = 0u;
     counters[pending + 5u] = 0u;
-    bool any = n.x * n.y * n.z != 0u;
+    bool any = p_any || b_any;
     args[12u] = any ? (axis == 0u ? n.y : n.x) : 0u;
     args[13u] = any ? (axis == 2u ? n.y : n.z) : 0u;
     args[14u] = any ? 1u : 0u;

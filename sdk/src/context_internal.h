@@ -148,6 +148,8 @@ struct bx_context {
 
 #define BX_INVALIDATION_CLEAR_THRESHOLD 64u
 
+// The invalidation of an instance's world box (its AABB and flags).
+bx_invalidation bx_invalidation_of(const bx_instance_desc& d);
 // Record that the voxels touched by an instance's world AABB must be rebuilt by the next update.
 void bx_invalidate_instance(bx_context* ctx, const bx_instance_desc& d);
 

@@ -230,12 +230,18 @@ void bx_reserve_invalidation(bx_context* ctx, uint32_t instance_flags, uint32_t 
                              instance_flags == BX_INSTANCE_STATIC ? 0u : count);
 }
 
-void bx_invalidate_instance(bx_context* ctx, const bx_instance_desc& d)
+bx_invalidation bx_invalidation_of(const bx_instance_desc& d)
 {
     bx_invalidation inv;
     memcpy(inv.aabb_min, d.aabb_min, sizeof inv.aabb_min);
     memcpy(inv.aabb_max, d.aabb_max, sizeof inv.aabb_max);
     inv.instance_flags = d.flags;
+    return inv;
+}
+
+void bx_invalidate_instance(bx_context* ctx, const bx_instance_desc& d)
+{
+    const bx_invalidation inv = bx_invalidation_of(d);
     for (uint32_t c = 0; c < ctx->desc.cascade_count; ++c) {
         bx_cascade_state& cs = ctx->cascades[c];
         if (!ctx->gpu_initialised || !bx_cascade_holds(cs.desc.flags, d.flags)) continue;

@@ -278,12 +278,8 @@ void keep_reaching(const VoxelBox& box, const bx_cascade_state& cs, std::vector<
     size_t kept = 0;
     triangles = 0;
     for (const CulledInstance& ci : culled) {
-        bx_invalidation inv;
-        memcpy(inv.aabb_min, ci.desc->aabb_min, sizeof inv.aabb_min);
-        memcpy(inv.aabb_max, ci.desc->aabb_max, sizeof inv.aabb_max);
-        inv.instance_flags = ci.desc->flags;
         int64_t lo[3], hi[3];
-        bool meets = !box.empty() && invalidation_range(cs, inv, lo, hi);
+        bool meets = !box.empty() && invalidation_range(cs, bx_invalidation_of(*ci.desc), lo, hi);
         for (int i = 0; i < 3 && meets; ++i) meets = lo[i] <= box.hi[i] && hi[i] >= box.lo[i];
         if (!meets) continue;
         culled[kept++] = {ci.desc, (uint32_t)triangles};
@@ -705,10 +701,7 @@ void commit_update(bx_context* ctx, UpdatePlan& plan)
             ++it;
             continue;
         }
-        bx_invalidation inv;
-        memcpy(inv.aabb_min, it->second.aabb_min, sizeof inv.aabb_min);
-        memcpy(inv.aabb_max, it->second.aabb_max, sizeof inv.aabb_max);
-        inv.instance_flags = BX_INSTANCE_DYNAMIC;
+        const bx_invalidation inv = bx_invalidation_of(it->second);  // flags: BX_INSTANCE_DYNAMIC
         for (uint32_t c = 0; c < count; ++c)
             if (plan.included(c) && bx_cascade_holds(ctx->cascades[c].desc.flags, BX_INSTANCE_DYNAMIC))
                 ctx->cascades[c].invalidations.push_back(inv);
