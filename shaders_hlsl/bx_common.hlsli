@@ -82,20 +82,6 @@ uint2 bx_union_aabb(uint2 a, uint2 b)
 // triangle hash (8 bits) | sign bit of the distance (1 = behind, also for -0).
 #define BX_KEY_NONE 0xFFFFFFFFu
 #define BX_KEY_SCALE 16384.0f
-uint bx_triangle_hash32(float3 a, float3 b, float3 c)
-{
-    uint h = asuint(a.x) * 0x9E3779B1u;
-    h = (h ^ asuint(a.y)) * 0x85EBCA77u;
-    h = (h ^ asuint(a.z)) * 0xC2B2AE3Du;
-    h = (h ^ asuint(b.x)) * 0x9E3779B1u;
-    h = (h ^ asuint(b.y)) * 0x85EBCA77u;
-    h = (h ^ asuint(b.z)) * 0xC2B2AE3Du;
-    h = (h ^ asuint(c.x)) * 0x9E3779B1u;
-    h = (h ^ asuint(c.y)) * 0x85EBCA77u;
-    h = (h ^ asuint(c.z)) * 0xC2B2AE3Du;
-    return h;
-}
-uint bx_triangle_hash(float3 a, float3 b, float3 c) { return bx_triangle_hash32(a, b, c) >> 24; }  // 8 bits
 uint bx_make_key(float signed_dist_voxels, float facing, uint tri_hash)
 {
     uint dq = (uint)min(abs(signed_dist_voxels) * BX_KEY_SCALE + 0.5f, 32767.0f);
@@ -121,10 +107,6 @@ float bx_key_distance(uint key)  // signed distance (voxels)
     return (key & 1u) ? -d : d;
 }
 
-
-// The triangle buffer's hash: transform stores bx_triangle_hash (8 bits) as a float in w of the second
-// vertex, so the per-brick passes do not recompute it per sample.
-uint bx_stored_triangle_hash(float4 second_vertex) { return (uint)second_vertex.w; }
 
 // Stored atlas value <-> signed distance (voxels), see BX_ATLAS_DECODE_VOXELS. `negative` gives the side
 // (also for d == 0): codes 0..127 are behind the triangle, 128..255 in front.

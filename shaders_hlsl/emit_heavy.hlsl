@@ -26,11 +26,12 @@
 // Keys and the sorted order decide everything, so a brick is the same bit for bit whatever the order its
 // references were written in.
 #include "bx_common.hlsli"
+#include "bx_triangle.hlsli"
 #include "pass_constants.h"
 
 StructuredBuffer<bx_build_entry> build_list : register(t0, space0);
 StructuredBuffer<uint> refs : register(t1, space0);
-StructuredBuffer<float4> triangles : register(t2, space0);
+StructuredBuffer<uint4> triangles : register(t2, space0);
 StructuredBuffer<uint> voxel_cursor : register(t3, space0);
 RWTexture3D<float> atlas : register(u0, space0);
 StructuredBuffer<uint> counters : register(t4, space0);
@@ -56,11 +57,11 @@ groupshared uint outside_count;  // brixels outside the band, listed in order_ke
 // What a sorted brick's emit keeps per brixel (nearest[]): the key's distance and the upper 7 of its 8
 // facing bits, its side, and the sorted index i of the triangle, so the smallest value names the nearest
 // triangle (ties: the one in front, then the lower index) and still carries its key but for the lowest
-// facing bit and the hash; bx_nearest_key puts the hash back from the triangle's second vertex.
+// facing bit and the hash; bx_nearest_key puts the hash back.
 uint bx_nearest_value(uint key, uint i) { return (key & ~1023u) | (key & 1u) << 9 | i; }
-uint bx_nearest_key(uint value, float4 second_vertex)
+uint bx_nearest_key(uint value, uint tri_hash)
 {
-    return (value & ~1023u) | (bx_stored_triangle_hash(second_vertex) & 255u) << 1 | (value >> 9 & 1u);
+    return (value & ~1023u) | (tri_hash & 255u) << 1 | (value >> 9 & 1u);
 }
 
 // Key with distance d (voxels) and the rest (facing, hash, side) of `from`.
@@ -139,10 +140,10 @@ void bx_seed_pass(uint tid, uint src, int axis, float band_voxels)
 // The key of point p against triangle t of the triangle buffer.
 uint bx_key_to_triangle(float3 p, uint t)
 {
-    float4 b4 = triangles[3u * t + 1u];
+    bx_triangle tri = BX_LOAD_TRIANGLE(triangles, t);
     float facing;
-    float d = bx_oriented_distance(p, triangles[3u * t + 0u].xyz, b4.xyz, triangles[3u * t + 2u].xyz, facing);
-    return bx_make_key(d, facing, bx_stored_triangle_hash(b4));
+    float d = bx_oriented_distance(p, tri.a, tri.b, tri.c, facing);
+    return bx_make_key(d, facing, tri.hash);
 }
 
 // The brixels (lo..hi, brick-local, inclusive) of the triangle's box grown by `band` voxels, clamped to
@@ -261,7 +262,8 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         uint s = tid + k * BX_GROUP_1D;
         if (s < n) {
             uint t = refs[e.ref_offset + s];
-            float3 a = triangles[3u * t + 0u].xyz, b = triangles[3u * t + 1u].xyz, c = triangles[3u * t + 2u].xyz;
+            bx_triangle tri = BX_LOAD_TRIANGLE(triangles, t);
+            float3 a = tri.a, b = tri.b, c = tri.c;
             int3 lo, hi;
             uint size_class = min(bx_band_box(a, b, c, voxel, BX_EMIT_BAND * inv_cells, lo, hi), 511u) >> 5;
             uint key = bx_triangle_hash32(a, b, c);
@@ -328,11 +330,9 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     for (uint j = tid; j < n; j += BX_GROUP_1D) {
         uint i = sorted ? cells[0][j] : j;  // sorted index (sorted bricks) or list position
         uint t = sorted ? order_tri[i] : refs[e.ref_offset + i];
-        float3 a = triangles[3u * t + 0u].xyz;
-        float4 b4 = triangles[3u * t + 1u];
-        float3 b = b4.xyz;
-        float3 c = triangles[3u * t + 2u].xyz;
-        uint hash = bx_stored_triangle_hash(b4);
+        bx_triangle tri = BX_LOAD_TRIANGLE(triangles, t);
+        float3 a = tri.a, b = tri.b, c = tri.c;
+        uint hash = tri.hash;
         bx_triangle_frame frame = bx_make_triangle_frame(a, b, c);
         bx_band_walk walk = bx_make_band_walk(a, b, c, voxel);
         int3 q = walk.start;  // (u, v, w) in the walk's column frame; w runs fastest
@@ -374,7 +374,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         // An if, not ?: (HLSL evaluates both operands): a brixel no walk reached (win == BX_KEY_NONE) would
         // read order_tri[511], unwritten below 512 references, and load a triangle from any index.
         uint key = win;
-        if (sorted && win != BX_KEY_NONE) key = bx_nearest_key(win, triangles[3u * order_tri[win & BX_NEAREST_INDEX_MASK] + 1u]);
+        if (sorted && win != BX_KEY_NONE) key = bx_nearest_key(win, bx_packed_triangle_hash(triangles[BX_TRIANGLE_UINT4S * order_tri[win & BX_NEAREST_INDEX_MASK] + 1u]));
         cells[0][s] = key;
         cells[1][s] = key;
         bool is_seed = bx_is_seed(key, band_voxels);

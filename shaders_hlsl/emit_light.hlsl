@@ -7,11 +7,12 @@
 // No groupshared memory and no barriers: every thread reads the triangles itself (the same few for all
 // threads of a group, so they come from the cache), which keeps a group cheap to start on every device.
 #include "bx_common.hlsli"
+#include "bx_triangle.hlsli"
 #include "pass_constants.h"
 
 StructuredBuffer<bx_build_entry> build_list : register(t0, space0);
 StructuredBuffer<uint> refs : register(t1, space0);
-StructuredBuffer<float4> triangles : register(t2, space0);
+StructuredBuffer<uint4> triangles : register(t2, space0);
 StructuredBuffer<uint> voxel_cursor : register(t3, space0);
 RWTexture3D<float> atlas : register(u0, space0);
 StructuredBuffer<uint> counters : register(t4, space0);
@@ -45,11 +46,9 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     }
     for (uint i = 0; i < n; ++i) {
         uint t = refs[e.ref_offset + i];
-        float4 a = triangles[3u * t + 0u];
-        float4 b = triangles[3u * t + 1u];
-        float4 c = triangles[3u * t + 2u];
-        uint hash = bx_stored_triangle_hash(b);
-        bx_triangle_frame frame = bx_make_triangle_frame(a.xyz, b.xyz, c.xyz);
+        bx_triangle tri = BX_LOAD_TRIANGLE(triangles, t);
+        uint hash = tri.hash;
+        bx_triangle_frame frame = bx_make_triangle_frame(tri.a, tri.b, tri.c);
         for (uint k2 = 0; k2 < PER_THREAD; ++k2) {
             float facing;
             uint key = bx_make_key(bx_oriented_distance_frame(p[k2], frame, facing), facing, hash);
@@ -66,15 +65,12 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         uint rounds = tied[k4] && best_key[k4] != BX_KEY_NONE ? n : 0u;
         for (uint j = 0; j < rounds; ++j) {
             uint t = refs[e.ref_offset + j];
-            float4 a = triangles[3u * t + 0u];
-            float4 b = triangles[3u * t + 1u];
-            float4 c = triangles[3u * t + 2u];
+            bx_triangle tri = BX_LOAD_TRIANGLE(triangles, t);
             float facing;
-            float d = bx_oriented_distance(p[k4], a.xyz, b.xyz, c.xyz, facing);
-            uint o = refs[e.ref_offset + best_ref[k4]];
-            if (bx_make_key(d, facing, bx_stored_triangle_hash(b)) == best_key[k4] &&
-                bx_triangle_less(a.xyz, b.xyz, c.xyz, triangles[3u * o + 0u].xyz, triangles[3u * o + 1u].xyz,
-                                 triangles[3u * o + 2u].xyz))
+            float d = bx_oriented_distance(p[k4], tri.a, tri.b, tri.c, facing);
+            bx_triangle best = BX_LOAD_TRIANGLE(triangles, refs[e.ref_offset + best_ref[k4]]);
+            if (bx_make_key(d, facing, tri.hash) == best_key[k4] &&
+                bx_triangle_less(tri.a, tri.b, tri.c, best.a, best.b, best.c))
                 best_ref[k4] = j;
         }
     }

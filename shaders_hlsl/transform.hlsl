@@ -1,13 +1,14 @@
 // transform: reads one instance's triangles from its vertex and index buffers and writes them, in
-// cascade voxel space, to the triangle buffer (3 float4 per triangle; w of the first is a flag:
-// 0 = valid, 1 = bad: index out of range or non-finite vertex; w of the second is the triangle's hash,
-// bx_stored_triangle_hash). One thread per triangle.
+// cascade voxel space, to the triangle buffer (32 bytes per triangle, bx_pack_triangle; bad triangles,
+// with an index out of range, a non-finite vertex or an edge the format cannot hold, are marked so and
+// counted). One thread per triangle.
 #include "bx_common.hlsli"
+#include "bx_triangle.hlsli"
 #include "pass_constants.h"
 
 ByteAddressBuffer vertices : register(t0, space0);
 ByteAddressBuffer indices : register(t1, space0);
-RWStructuredBuffer<float4> triangles : register(u0, space0);
+RWStructuredBuffer<uint4> triangles : register(u0, space0);
 RWStructuredBuffer<uint> counters : register(u1, space0);
 [[vk::push_constant]] ConstantBuffer<bx_transform_constants> pc;
 
@@ -45,13 +46,15 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         c = load_vertex(i2);
         bad = !(finite3(a) && finite3(b) && finite3(c));
     }
-    uint out_index = 3u * (pc.triangle_offset + t);
-    triangles[out_index + 0u] = float4(a, bad ? 1.0f : 0.0f);
-    triangles[out_index + 1u] = float4(b, (float)bx_triangle_hash(a, b, c));  // bx_stored_triangle_hash
-    triangles[out_index + 2u] = float4(c, 0.0f);
+    uint4 lo, hi;
+    bx_triangle stored = bx_pack_triangle(a, b, c, bad, lo, hi);
+    bad = bx_packed_triangle_bad(hi);
+    uint out_index = BX_TRIANGLE_UINT4S * (pc.triangle_offset + t);
+    triangles[out_index + 0u] = lo;
+    triangles[out_index + 1u] = hi;
     if (bad) {
         InterlockedAdd(counters[BX_COUNTER_BAD_TRIANGLES], 1u);
-    } else if (bx_dot2(cross(b - a, c - a)) == 0.0f) {
+    } else if (bx_dot2(cross(stored.b - stored.a, stored.c - stored.a)) == 0.0f) {
         InterlockedAdd(counters[BX_COUNTER_DEGENERATE], 1u);
     }
 }

@@ -9,9 +9,10 @@
 //           grown) the triangle touches (bit 31): only those get a brick.
 //  phase 1: write the triangle id into the voxel's reference range, reserved by the allocate pass.
 #include "bx_common.hlsli"
+#include "bx_triangle.hlsli"
 #include "pass_constants.h"
 
-StructuredBuffer<float4> triangles : register(t0, space0);
+StructuredBuffer<uint4> triangles : register(t0, space0);
 StructuredBuffer<uint> voxel_map : register(t1, space0);
 RWStructuredBuffer<uint> voxel_count : register(u0, space0);
 StructuredBuffer<uint> voxel_ref_offset : register(t2, space0);
@@ -73,11 +74,11 @@ void bx_voxelize(uint3 gid, uint tid)
     // No early returns (the barriers below need every thread): a thread without a triangle in the
     // cascade has no candidates.
     bool active = t < pc.triangle_count;
-    float4 a4 = triangles[3u * (active ? t : 0u) + 0u];
-    active = active && a4.w == 0.0f;  // bad triangles are counted by the transform pass
-    float3 a = a4.xyz;
-    float3 b = triangles[3u * (active ? t : 0u) + 1u].xyz;
-    float3 c = triangles[3u * (active ? t : 0u) + 2u].xyz;
+    uint entry = BX_TRIANGLE_UINT4S * (active ? t : 0u);
+    uint4 packed_hi = triangles[entry + 1u];
+    active = active && !bx_packed_triangle_bad(packed_hi);  // bad triangles are counted by the transform pass
+    bx_triangle tri = bx_unpack_triangle(triangles[entry], packed_hi);
+    float3 a = tri.a, b = tri.b, c = tri.c;
     // Triangles are in the context's anchored voxel frame; logical voxel v of this cascade spans
     // [grid_origin + v, grid_origin + v + 1] there, and is stored at slot (v + voxel_offset) & 63.
     // The candidate voxels come from the grown AABB in the frame (the same for every placement of the grid:

@@ -29,6 +29,7 @@
 #include "brixel_conformance/scene.h"
 #include "brixel_conformance/stats.h"
 #include "brixel_conformance/triangle_bins.h"
+#include "brixel_geometry/geometry.h"
 #include "conformance_lib_support.h"
 
 using namespace bxc;
@@ -321,4 +322,80 @@ TEST(TriangleBoxOverlap, IndependentTestsAgree) {
                 "  overlaps of near-collinear triangles, up to %.4f voxel deep\n",
                 (unsigned long long)pairs, (unsigned long long)overlaps, (unsigned long long)disagreements,
                 (unsigned long long)sliver_misses, sliver_miss_depth);
+}
+
+// The triangle buffer's format (shaders_hlsl/bx_triangle.hlsli), compiled as C++ like the CPU reference
+// sees it. Vertex a is kept exactly; b and c come back within 2^-22 of their edge's largest component
+// (the mantissas' rounding, at most half a unit of 2^(e - 22) with that component >= 2^(e - 1)), plus one
+// float step for forming the edge (b - a) and one for adding it back, so the bound below is
+// 2^-22 L + ulp(b) + ulp(L) with ulp(x) <= 2^-23 |x|. Triangles on a 1/64 voxel grid within 64 voxels
+// (what the GPU pass tests use) come back bit for bit; so do points and zero-length edges.
+TEST(TriangleFormat, RoundTripAndBadTriangles) {
+    using bx_hlsl::bx_pack_triangle;
+    using bx_hlsl::bx_packed_triangle_bad;
+    using bx_hlsl::bx_packed_triangle_hash;
+    using bx_hlsl::bx_triangle;
+    using bx_hlsl::bx_unpack_triangle;
+    Rng rng(2026);
+    auto component_max = [](glm::dvec3 v) { return std::max(std::fabs(v.x), std::max(std::fabs(v.y), std::fabs(v.z))); };
+    double worst = 0.0;  // the largest error as a fraction of the bound
+    for (double size : {1e-6, 1e-4, 0.01, 1.0, 64.0, 1e3, 1e5, 1e8}) {
+        for (double far : {0.0, 64.0, 1e4, 1e6}) {
+            for (int i = 0; i < 2000; ++i) {
+                glm::vec3 v[3];
+                for (glm::vec3& p : v)
+                    p = glm::vec3(glm::dvec3(far) + size * (2.0 * rng.in_box(glm::dvec3(0), glm::dvec3(1)) - 1.0));
+                glm::uvec4 lo, hi;
+                bx_triangle t = bx_pack_triangle(v[0], v[1], v[2], false, lo, hi);
+                ASSERT_FALSE(bx_packed_triangle_bad(hi));
+                bx_triangle u = bx_unpack_triangle(lo, hi);
+                EXPECT_EQ(std::memcmp(&t, &u, sizeof t), 0) << "unpack must give what pack returned";
+                EXPECT_EQ(bx_packed_triangle_hash(hi), bx_hlsl::bx_triangle_hash(t.a, t.b, t.c));
+                EXPECT_EQ(t.a, v[0]);
+                for (int k = 1; k < 3; ++k) {
+                    glm::vec3 got = k == 1 ? t.b : t.c;
+                    double edge = component_max(glm::dvec3(v[k]) - glm::dvec3(v[0]));
+                    double bound = std::ldexp(edge, -22) + std::ldexp(component_max(glm::dvec3(v[k])), -23) +
+                                   std::ldexp(edge, -23);
+                    double err = component_max(glm::dvec3(got) - glm::dvec3(v[k]));
+                    EXPECT_LE(err, bound) << "size " << size << " far " << far;
+                    worst = std::max(worst, err / bound);
+                }
+            }
+        }
+    }
+    // Exact on a 1/64 grid and for degenerate triangles.
+    for (int i = 0; i < 2000; ++i) {
+        glm::vec3 v[3];
+        for (glm::vec3& p : v)
+            p = glm::vec3(std::floor(rng.uniform(-4096, 4096)), std::floor(rng.uniform(-4096, 4096)),
+                          std::floor(rng.uniform(-4096, 4096))) / 64.0f;
+        if (i % 3 == 1) v[2] = v[0];
+        if (i % 3 == 2) v[1] = v[2] = v[0];
+        glm::uvec4 lo, hi;
+        bx_triangle t = bx_pack_triangle(v[0], v[1], v[2], false, lo, hi);
+        EXPECT_FALSE(bx_packed_triangle_bad(hi));
+        EXPECT_TRUE(t.a == v[0] && t.b == v[1] && t.c == v[2]) << "not exact on the 1/64 grid, triangle " << i;
+    }
+    // Bad: marked by the caller, an edge of 2^64 voxels, an edge that overflows to infinity. Not bad: an
+    // edge just under 2^64 voxels, and edges below 2^-62 voxel (kept in steps of 2^-84 voxel).
+    glm::uvec4 lo, hi;
+    bx_pack_triangle(glm::vec3(0), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), true, lo, hi);
+    EXPECT_TRUE(bx_packed_triangle_bad(hi));
+    bx_pack_triangle(glm::vec3(0), glm::vec3(std::ldexp(1.0f, 64), 0, 0), glm::vec3(0, 1, 0), false, lo, hi);
+    EXPECT_TRUE(bx_packed_triangle_bad(hi));
+    bx_pack_triangle(glm::vec3(-3e38f, 0, 0), glm::vec3(3e38f, 0, 0), glm::vec3(0, 1, 0), false, lo, hi);
+    EXPECT_TRUE(bx_packed_triangle_bad(hi));
+    bx_triangle t = bx_pack_triangle(glm::vec3(0), glm::vec3(0, 0, std::ldexp(0.99f, 64)), glm::vec3(0, 1, 0), false, lo, hi);
+    EXPECT_FALSE(bx_packed_triangle_bad(hi));
+    EXPECT_LE(std::fabs(double(t.b.z) / std::ldexp(0.99, 64) - 1.0), std::ldexp(1.0, -21));
+    t = bx_pack_triangle(glm::vec3(1), glm::vec3(1.0f + std::ldexp(1.0f, -20), 1, 1), glm::vec3(1), false, lo, hi);
+    EXPECT_FALSE(bx_packed_triangle_bad(hi));
+    EXPECT_EQ(t.b.x, 1.0f + std::ldexp(1.0f, -20));
+    t = bx_pack_triangle(glm::vec3(0), glm::vec3(std::ldexp(1.0f, -70), 0, 0), glm::vec3(0, 0, 1), false, lo, hi);
+    EXPECT_EQ(t.b.x, std::ldexp(1.0f, -70)) << "below 2^-62 voxel an edge is kept in steps of 2^-84 voxel";
+    t = bx_pack_triangle(glm::vec3(0), glm::vec3(std::ldexp(1.0f, -90), 0, 0), glm::vec3(0, 0, 1), false, lo, hi);
+    EXPECT_FALSE(bx_packed_triangle_bad(hi));
+    EXPECT_EQ(t.b, glm::vec3(0));
+    std::printf("triangle format: largest vertex error %.3f of its bound\n", worst);
 }

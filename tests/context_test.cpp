@@ -484,7 +484,7 @@ TEST_F(CoreTest, GpuMemoryAddsUpToGpuBytes) {
         EXPECT_EQ(m.total, bx_gpu_bytes(context));
         EXPECT_EQ(m.field + m.atlas_unused + m.triangles + m.references + m.build_lists + m.other, m.total);
         EXPECT_EQ(m.field, bx_field_bytes(context, bricks));
-        EXPECT_EQ(m.triangles, uint64_t(desc.max_triangles_per_update) * 48u) << "48 bytes per triangle";
+        EXPECT_EQ(m.triangles, uint64_t(desc.max_triangles_per_update) * 32u) << "32 bytes per triangle";
         EXPECT_GE(m.references, uint64_t(desc.max_references_per_update) * 4u);
         EXPECT_GT(m.build_lists, 0u);
         EXPECT_GT(m.other, 0u);

@@ -253,7 +253,7 @@ TEST_F(PassBindings, TheCheckRejectsAWrongDeclaration)
     const Reflected r = reflect(p->spirv);
     ASSERT_TRUE(r.error.empty()) << r.error;
     ASSERT_TRUE(binding_mismatches(r, p->bindings, p->binding_count).empty());
-    // emit_light: t0 build list (bx_build_entry), t1 refs, t2 triangles (float4), t3 cursor, u0 atlas,
+    // emit_light: t0 build list (bx_build_entry), t1 refs, t2 triangles (uint4), t3 cursor, u0 atlas,
     // t4 counters, u1 brick boxes.
     ASSERT_EQ(p->binding_count, 7u);
     ASSERT_EQ(p->bindings[4].type, BX_BINDING_TEXTURE_UAV);
@@ -318,17 +318,17 @@ TEST(PassBindingsCheck, ReflectionSeesEveryBindingOfAModule)
     ASSERT_TRUE(r.error.empty()) << r.error;
     // emit_light binds the atlas as its storage image (u0), five read-only buffers (t0..t4) and one writable
     // one (u1).
-    size_t images = 0, read_only = 0, writable = 0, float4s = 0;
+    size_t images = 0, read_only = 0, writable = 0, uint4s = 0;
     for (const auto& b : r.bindings) {
         if (b.second.kind == Kind::storage_image) ++images;
         if (b.second.kind != Kind::storage_buffer) continue;
         (b.second.writable ? writable : read_only) += 1;
-        if (b.second.array_stride == 16 && b.second.name == "triangles") ++float4s;
+        if (b.second.array_stride == 16 && b.second.name == "triangles") ++uint4s;
     }
     EXPECT_EQ(images, 1u);
     EXPECT_EQ(read_only, 5u);
     EXPECT_EQ(writable, 1u);
-    EXPECT_EQ(float4s, 1u);
+    EXPECT_EQ(uint4s, 1u);
     EXPECT_EQ(r.bindings.count({0u, BX_SPIRV_BINDING_SHIFT_U + 0u}), 1u) << "the atlas at u0";
     EXPECT_GT(r.push_constant_bytes, 0u);
 }

@@ -10,7 +10,7 @@
 
 namespace {
 
-constexpr uint64_t kTriangleBytes = 48;  // 3 float4 per triangle (transform.hlsl)
+constexpr uint64_t kTriangleBytes = 16 * BX_TRIANGLE_UINT4S;  // uint4s per triangle (bx_triangle.hlsli)
 
 struct Sizes {
     uint64_t buffer[BX_CONTEXT_BUFFER_COUNT];  // bytes of each buffer (BX_CONTEXT_BUFFERS order)

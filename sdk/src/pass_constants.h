@@ -11,6 +11,7 @@
 /* Group sizes of the passes. */
 #define BX_GROUP_1D 64u
 #define BX_BRICK_BOX_UINTS 6u  /* per build slot in the box scratch of the per-brick passes (bx_common.hlsli) */
+#define BX_TRIANGLE_UINT4S 2u  /* per triangle in the triangle buffer (its format: bx_triangle.hlsli) */
 
 /* Wavefront trace scratch (bx_trace_scratch_bytes): a header of BX_TRACE_HEADER_WORDS uints, then
  * ray_count bx_trace_state and two queues of ray_count ray indices, each at the storage buffer offset

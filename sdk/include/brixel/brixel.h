@@ -392,7 +392,7 @@ typedef struct bx_gpu_memory {
     uint64_t total;         /* bx_gpu_bytes */
     uint64_t field;         /* bx_field_bytes(bricks_in_use): what a tracer reads */
     uint64_t atlas_unused;  /* the atlas's and the brick AABBs' capacity beyond bricks_in_use */
-    uint64_t triangles;     /* the transformed triangles of one update (max_triangles_per_update) */
+    uint64_t triangles;     /* the transformed triangles of one update (max_triangles_per_update x 32) */
     uint64_t references;    /* triangle references (max_references_per_update) and the per-voxel
                                counts, offsets and cursors */
     uint64_t build_lists;   /* the build and heavy lists, indirect arguments, the per-brick box scratch

@@ -25,7 +25,7 @@ ReferenceField make_reference_field(const Scene& scene, const Grid& grid) {
     f.grid = grid;
     std::vector<uint32_t> voxels = touched_voxels(scene, grid);
     VoxelTriangles bins = bin_triangles(scene, grid, voxels, BX_GATHER_GROW_VOXELS);
-    std::vector<glm::vec3> vs = to_voxel_space(scene, grid);
+    std::vector<glm::vec3> tris = stored_triangles(scene, grid);
     uint32_t count = uint32_t(voxels.size());
     f.atlas_bricks[0] = 16;
     f.atlas_bricks[1] = 16;
@@ -45,8 +45,7 @@ ReferenceField make_reference_field(const Scene& scene, const Grid& grid) {
                         for (uint32_t t = bins.offsets[b]; t < bins.offsets[b + 1]; ++t) {
                             uint32_t tri = bins.triangles[t];
                             float facing = 0.0f;
-                            glm::vec3 a = vs[scene.indices[3 * tri]], b = vs[scene.indices[3 * tri + 1]],
-                                      c = vs[scene.indices[3 * tri + 2]];
+                            glm::vec3 a = tris[3 * tri], b = tris[3 * tri + 1], c = tris[3 * tri + 2];
                             // Sign and facing from the shared float code, magnitude exact in double.
                             float sign_d = bx_hlsl::bx_oriented_distance(p, a, b, c, facing);
                             float d = float(std::sqrt(point_triangle_distance2(p, a, b, c)));

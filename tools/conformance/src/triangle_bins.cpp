@@ -29,11 +29,11 @@ bool voxel_range(glm::dvec3 lo, glm::dvec3 hi, int x0[3], int x1[3]) {
     return true;
 }
 
-// Calls fn(linear voxel) for each voxel whose box grown by `grow` overlaps triangle t.
+// Calls fn(linear voxel) for each voxel whose box grown by `grow` overlaps triangle t of `tris`
+// (stored_triangles).
 template <typename Fn>
-void for_overlapping_voxels(const std::vector<glm::vec3>& vs, const std::vector<uint32_t>& indices, size_t t,
-                            float grow, Fn&& fn) {
-    glm::vec3 a = vs[indices[3 * t]], b = vs[indices[3 * t + 1]], c = vs[indices[3 * t + 2]];
+void for_overlapping_voxels(const std::vector<glm::vec3>& tris, size_t t, float grow, Fn&& fn) {
+    glm::vec3 a = tris[3 * t], b = tris[3 * t + 1], c = tris[3 * t + 2];
     glm::vec3 lo = glm::min(a, glm::min(b, c)) - grow, hi = glm::max(a, glm::max(b, c)) + grow;
     int x0[3], x1[3];
     if (!voxel_range(glm::dvec3(lo), glm::dvec3(hi), x0, x1)) return;
@@ -152,11 +152,32 @@ std::vector<glm::vec3> to_voxel_space(const Scene& scene, const Grid& grid) {
     return out;
 }
 
-std::vector<uint32_t> touched_voxels(const Scene& scene, const Grid& grid) {
+std::vector<glm::vec3> stored_triangles(const Scene& scene, const Grid& grid) {
     std::vector<glm::vec3> vs = to_voxel_space(scene, grid);
+    std::vector<glm::vec3> out(3 * scene.triangle_count());
+    for (size_t t = 0; t < scene.triangle_count(); ++t) {
+        glm::vec3 v[3];
+        bool bad = false;
+        for (int k = 0; k < 3; ++k) {
+            uint32_t i = scene.indices[3 * t + k];
+            bad = bad || i >= vs.size() || !std::isfinite(vs[i].x) || !std::isfinite(vs[i].y) || !std::isfinite(vs[i].z);
+            v[k] = bad ? glm::vec3(0.0f) : vs[i];
+        }
+        glm::uvec4 lo, hi;
+        bx_hlsl::bx_triangle stored = bx_hlsl::bx_pack_triangle(v[0], v[1], v[2], bad, lo, hi);
+        bool skip = bx_hlsl::bx_packed_triangle_bad(hi);
+        out[3 * t] = skip ? glm::vec3(NAN) : stored.a;
+        out[3 * t + 1] = skip ? glm::vec3(NAN) : stored.b;
+        out[3 * t + 2] = skip ? glm::vec3(NAN) : stored.c;
+    }
+    return out;
+}
+
+std::vector<uint32_t> touched_voxels(const Scene& scene, const Grid& grid) {
+    std::vector<glm::vec3> tris = stored_triangles(scene, grid);
     std::vector<uint8_t> touched(BX_CASCADE_VOXELS, 0);
     for (size_t t = 0; t < scene.triangle_count(); ++t)
-        for_overlapping_voxels(vs, scene.indices, t, 0.0f, [&](uint32_t v) { touched[v] = 1; });
+        for_overlapping_voxels(tris, t, 0.0f, [&](uint32_t v) { touched[v] = 1; });
     std::vector<uint32_t> out;
     for (uint32_t v = 0; v < BX_CASCADE_VOXELS; ++v)
         if (touched[v]) out.push_back(v);
@@ -165,11 +186,11 @@ std::vector<uint32_t> touched_voxels(const Scene& scene, const Grid& grid) {
 
 VoxelTriangles bin_triangles(const Scene& scene, const Grid& grid, const std::vector<uint32_t>& voxels,
                              float grow_voxels) {
-    std::vector<glm::vec3> vs = to_voxel_space(scene, grid);
+    std::vector<glm::vec3> tris = stored_triangles(scene, grid);
     std::vector<int32_t> slot = voxel_slots(voxels, "bin_triangles");
     std::vector<std::vector<uint32_t>> lists(voxels.size());
     for (size_t t = 0; t < scene.triangle_count(); ++t)
-        for_overlapping_voxels(vs, scene.indices, t, grow_voxels, [&](uint32_t v) {
+        for_overlapping_voxels(tris, t, grow_voxels, [&](uint32_t v) {
             if (slot[v] >= 0) lists[size_t(slot[v])].push_back(uint32_t(t));
         });
     return pack_lists(voxels, lists);

@@ -1,5 +1,5 @@
 // triangle_bins.h - which triangles touch which voxels of a cascade: with the voxelizer's own float
-// triangle/box test (bx_hlsl::bx_triangle_box_overlap, in float cascade voxel space like the GPU passes),
+// triangle/box test (bx_hlsl::bx_triangle_box_overlap, on the triangles the GPU passes read),
 // and with an independent double-precision test by another method (triangle_box_overlap_exact) that the
 // measures use, so that distance.local does not share its triangle selection with the voxelizer.
 #ifndef BRIXEL_CONFORMANCE_TRIANGLE_BINS_H
@@ -17,6 +17,12 @@ namespace bxc {
 
 // Scene positions in cascade voxel space: (p - grid_min) / voxel_size.
 std::vector<glm::vec3> to_voxel_space(const Scene& scene, const Grid& grid);
+
+// The scene's triangles as the GPU passes read them from the triangle buffer: in cascade voxel space
+// (to_voxel_space), packed and unpacked by the buffer's format (bx_triangle.hlsli: b and c come back
+// within about one float step), three vertices per triangle. A triangle the transform pass marks bad (an
+// index out of range, a non-finite vertex, an edge the format cannot hold) has NaN vertices.
+std::vector<glm::vec3> stored_triangles(const Scene& scene, const Grid& grid);
 
 // Linear indices (x + 64 (y + 64 z)), ascending, of the voxels whose box overlaps at least one triangle.
 std::vector<uint32_t> touched_voxels(const Scene& scene, const Grid& grid);
