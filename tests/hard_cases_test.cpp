@@ -262,6 +262,27 @@ TEST_F(HardCases, NonFiniteVerticesAreSkippedAndCounted) {
     expect_same_field(a, context.view(a.map, a.atlas), b, ref.view(b.map, b.atlas));
 }
 
+// A triangle with an edge of 2^64 voxels or more (here 2e19), which the triangle buffer's format cannot
+// hold (bx_triangle.hlsli) and no field sample could resolve: skipped and counted as bad, in an instance
+// of its own (its box spans every cascade); the spheres beside it bake unchanged.
+TEST_F(HardCases, TrianglesTooLongForTheFormatAreSkippedAndCounted) {
+    GoodSpheres g = good_spheres();
+    const float far = 1.0e19f * g.fit.voxel_size;
+    const std::vector<float> huge = {-far, 0.0f, 0.0f, far, 0.0f, 0.0f, 0.0f, far, 1.0f};
+    bxtest::TestContext ref(desc_for(g.scene, g.fit)), context(desc_for(g.scene, g.fit));
+    ref.add_instance(xyz_of(g.scene), g.scene.indices);
+    context.add_instance(xyz_of(g.scene), g.scene.indices);
+    context.add_instance(huge, {0, 1, 2});
+    bx_update_stats sr{}, sb{};
+    ASSERT_EQ(ref.bake(4, &sr), 1u);
+    ASSERT_EQ(context.bake(4, &sb), 1u);
+    EXPECT_EQ(sb.bad_triangles, 1u);
+    EXPECT_EQ(sb.references, sr.references);
+    EXPECT_EQ(sb.bricks_in_use, sr.bricks_in_use);
+    Readback a = read(context), b = read(ref);
+    expect_same_field(a, context.view(a.map, a.atlas), b, ref.view(b.map, b.atlas));
+}
+
 // ---- Huge coordinates ----------------------------------------------------------------------------------
 
 // Rays for a scene moved by `offset` (world): origins on a sphere around the scene, rounded to world floats

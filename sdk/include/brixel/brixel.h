@@ -142,8 +142,9 @@ typedef struct bx_instance_desc {
 } bx_instance_desc;
 
 /* Create an instance. Its AABB must contain the transformed mesh: the voxels it touches are the ones the
- * next update rebuilds. The mesh is read on the GPU by later updates (triangles whose indices are out of
- * range are skipped and counted in bx_update_stats.bad_triangles). out_id must not be NULL.
+ * next update rebuilds. The mesh is read on the GPU by later updates (triangles with an index out of
+ * range, a non-finite vertex or an edge of 2^64 cascade voxels or more are skipped and counted in
+ * bx_update_stats.bad_triangles). out_id must not be NULL.
  * Errors: NULL pointers, non-finite transform or AABB, zero counts, bad alignment or stride, unknown
  * format, a vertex or index range its buffer does not hold or a handle that is not a buffer (checked
  * when the backend has get_buffer_size; BX_ERROR_INVALID_ARGUMENT), more than max_instances live
@@ -233,7 +234,8 @@ typedef struct bx_update_stats {
     uint32_t allocation_failures;  /* voxels left unbuilt because the atlas was full or the update's brick
                                       budget (max_bricks_per_update, the build list) was spent; the latter
                                       are built by later updates */
-    uint32_t bad_triangles;        /* triangles skipped: index out of range or non-finite vertex */
+    uint32_t bad_triangles;        /* triangles skipped: index out of range, non-finite vertex, or an
+                                      edge of 2^64 voxels or more */
     uint32_t bricks_in_use;        /* bricks allocated in the atlas after the last update */
 } bx_update_stats;
 
