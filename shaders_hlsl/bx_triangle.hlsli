@@ -76,6 +76,7 @@ inline bool bx_quantize_edge(float3 edge, BX_OUT(uint) field, BX_OUT(uint3) mant
         e += 1;
         q = floor(edge * bx_pow2(22 - e) + 0.5f);
     }
+    q = clamp(q, -limit, limit);  // only an infinite edge (bad, below) is still out of range here
     field = (uint)(e + BX_EDGE_EXPONENT_BIAS - 22);
     mantissa = (uint3)(int3)q & ((1u << BX_EDGE_MANTISSA_BITS) - 1u);
     return field <= 127u;  // false for an infinite edge too

@@ -46,6 +46,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         c = load_vertex(i2);
         bad = !(finite3(a) && finite3(b) && finite3(c));
     }
+    if (bad) a = b = c = float3(0.0f, 0.0f, 0.0f);  // a bad triangle is stored as a point at 0, marked bad
     uint4 lo, hi;
     bx_triangle stored = bx_pack_triangle(a, b, c, bad, lo, hi);
     bad = bx_packed_triangle_bad(hi);
