@@ -88,8 +88,9 @@ inline float3 bx_dequantize_edge(uint field, uint3 mantissa)
     return (float3)m * bx_pow2((int)field - BX_EDGE_EXPONENT_BIAS);
 }
 
-// Packs a triangle for the triangle buffer and returns what the passes will read back (bad: an edge the
-// format cannot hold; the packed triangle is then marked bad).
+// Packs a triangle for the triangle buffer and returns the triangle the passes will read back. The packed
+// triangle is marked bad when `bad` is set (the caller found an index out of range or a non-finite vertex)
+// or when an edge is too long for the format.
 inline bx_triangle bx_pack_triangle(float3 a, float3 b, float3 c, bool bad, BX_OUT(uint4) lo, BX_OUT(uint4) hi)
 {
     uint f1, f2;
