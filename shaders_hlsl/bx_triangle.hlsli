@@ -88,6 +88,10 @@ inline float3 bx_dequantize_edge(uint field, uint3 mantissa)
     return (float3)m * bx_pow2((int)field - BX_EDGE_EXPONENT_BIAS);
 }
 
+// Whether a vertex can be stored: false for NaN, Inf and components of 3e38 or more (the transform pass
+// marks a triangle with such a vertex bad before packing it).
+inline bool bx_vertex_finite(float3 v) { return abs(v.x) < 3.0e38f && abs(v.y) < 3.0e38f && abs(v.z) < 3.0e38f; }
+
 // Packs a triangle for the triangle buffer and returns the triangle the passes will read back. The packed
 // triangle is marked bad when `bad` is set (the caller found an index out of range or a non-finite vertex)
 // or when an edge is too long for the format.
@@ -126,7 +130,9 @@ inline bx_triangle bx_unpack_triangle(uint4 lo, uint4 hi)
     t.hash = bx_packed_triangle_hash(hi);
     return t;
 }
-// Triangle t of a triangle buffer (StructuredBuffer<uint4>; BX_TRIANGLE_UINT4S is in pass_constants.h).
-#define BX_LOAD_TRIANGLE(buffer, t) bx_unpack_triangle(buffer[BX_TRIANGLE_UINT4S * (t)], buffer[BX_TRIANGLE_UINT4S * (t) + 1u])
+// Triangle t of a triangle buffer (StructuredBuffer<uint4>; BX_TRIANGLE_UINT4S is in pass_constants.h), and
+// its second uint4 alone (what bx_packed_triangle_bad and bx_packed_triangle_hash read).
+#define BX_TRIANGLE_HI(buffer, t) buffer[BX_TRIANGLE_UINT4S * (t) + 1u]
+#define BX_LOAD_TRIANGLE(buffer, t) bx_unpack_triangle(buffer[BX_TRIANGLE_UINT4S * (t)], BX_TRIANGLE_HI(buffer, t))
 
 #endif

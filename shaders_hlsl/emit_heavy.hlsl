@@ -374,7 +374,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         // An if, not ?: (HLSL evaluates both operands): a brixel no walk reached (win == BX_KEY_NONE) would
         // read order_tri[511], unwritten below 512 references, and load a triangle from any index.
         uint key = win;
-        if (sorted && win != BX_KEY_NONE) key = bx_nearest_key(win, bx_packed_triangle_hash(triangles[BX_TRIANGLE_UINT4S * order_tri[win & BX_NEAREST_INDEX_MASK] + 1u]));
+        if (sorted && win != BX_KEY_NONE) key = bx_nearest_key(win, bx_packed_triangle_hash(BX_TRIANGLE_HI(triangles, order_tri[win & BX_NEAREST_INDEX_MASK])));
         cells[0][s] = key;
         cells[1][s] = key;
         bool is_seed = bx_is_seed(key, band_voxels);

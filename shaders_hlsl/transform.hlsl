@@ -28,8 +28,6 @@ float3 load_vertex(uint i)
     return float3(dot(pc.row0.xyz, v) + pc.row0.w, dot(pc.row1.xyz, v) + pc.row1.w, dot(pc.row2.xyz, v) + pc.row2.w);
 }
 
-bool finite3(float3 v) { return all(abs(v) < 3.0e38f); }  // false for NaN and Inf
-
 [numthreads(BX_GROUP_1D, 1, 1)]
 void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
 {
@@ -44,7 +42,7 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
         a = load_vertex(i0);
         b = load_vertex(i1);
         c = load_vertex(i2);
-        bad = !(finite3(a) && finite3(b) && finite3(c));
+        bad = !(bx_vertex_finite(a) && bx_vertex_finite(b) && bx_vertex_finite(c));
     }
     if (bad) a = b = c = float3(0.0f, 0.0f, 0.0f);  // a bad triangle is stored as a point at 0, marked bad
     uint4 lo, hi;

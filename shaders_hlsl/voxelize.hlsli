@@ -74,10 +74,10 @@ void bx_voxelize(uint3 gid, uint tid)
     // No early returns (the barriers below need every thread): a thread without a triangle in the
     // cascade has no candidates.
     bool active = t < pc.triangle_count;
-    uint entry = BX_TRIANGLE_UINT4S * (active ? t : 0u);
-    uint4 packed_hi = triangles[entry + 1u];
+    uint read_t = active ? t : 0u;  // a thread without a triangle reads triangle 0 and stays inactive
+    uint4 packed_hi = BX_TRIANGLE_HI(triangles, read_t);
     active = active && !bx_packed_triangle_bad(packed_hi);  // bad triangles are counted by the transform pass
-    bx_triangle tri = bx_unpack_triangle(triangles[entry], packed_hi);
+    bx_triangle tri = bx_unpack_triangle(triangles[BX_TRIANGLE_UINT4S * read_t], packed_hi);
     float3 a = tri.a, b = tri.b, c = tri.c;
     // Triangles are in the context's anchored voxel frame; logical voxel v of this cascade spans
     // [grid_origin + v, grid_origin + v + 1] there, and is stored at slot (v + voxel_offset) & 63.

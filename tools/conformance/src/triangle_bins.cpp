@@ -156,13 +156,16 @@ std::vector<glm::vec3> stored_triangles(const Scene& scene, const Grid& grid) {
     std::vector<glm::vec3> vs = to_voxel_space(scene, grid);
     std::vector<glm::vec3> out(3 * scene.triangle_count());
     for (size_t t = 0; t < scene.triangle_count(); ++t) {
+        // As the transform pass: an index out of range or a vertex that cannot be stored makes the triangle
+        // bad, and a bad triangle is packed as a point at 0.
         glm::vec3 v[3];
         bool bad = false;
         for (int k = 0; k < 3; ++k) {
             uint32_t i = scene.indices[3 * t + k];
-            bad = bad || i >= vs.size() || !std::isfinite(vs[i].x) || !std::isfinite(vs[i].y) || !std::isfinite(vs[i].z);
-            v[k] = bad ? glm::vec3(0.0f) : vs[i];
+            v[k] = i < vs.size() ? vs[i] : glm::vec3(0.0f);
+            bad = bad || i >= vs.size() || !bx_hlsl::bx_vertex_finite(v[k]);
         }
+        if (bad) v[0] = v[1] = v[2] = glm::vec3(0.0f);
         glm::uvec4 lo, hi;
         bx_hlsl::bx_triangle stored = bx_hlsl::bx_pack_triangle(v[0], v[1], v[2], bad, lo, hi);
         bool skip = bx_hlsl::bx_packed_triangle_bad(hi);
