@@ -77,10 +77,14 @@ void check_scene(const bxc::Scene& scene)
     if (!finite) return;
     for (const bxc::CascadeFit& fit : fits)
         BXF_CHECK(std::isfinite(fit.voxel_size) && fit.voxel_size > 0.0f, "a fit of finite geometry");
-    // The estimate of the coarsest cascade (the one that holds the whole scene), for small scenes: a
-    // fitted scene spans the grid, so each triangle meets many voxels.
+    // The estimate of the coarsest cascade (the one that holds the whole scene), for small scenes, on
+    // that grid with a voxel kCoarsen times larger: a fitted scene spans the grid, so at the fit each
+    // triangle meets thousands of voxels and the estimate took most of an execution; the coarse grid runs
+    // the same code on 1/kCoarsen^2 of the voxels.
     if (scene.triangle_count() > 256) return;
-    const bxc::Grid& grid = fits.back().grid;
+    constexpr float kCoarsen = 4.0f;
+    bxc::Grid grid = fits.back().grid;
+    grid.voxel_size *= kCoarsen;
     const std::vector<uint32_t> voxels = bxc::touched_voxels(scene, grid);
     for (uint32_t v : voxels) BXF_CHECK(v < BX_CASCADE_VOXELS, "a touched voxel outside the cascade");
     const bxc::VoxelTriangles bins = bxc::bin_triangles(scene, grid, voxels, 1.0f);
