@@ -148,6 +148,11 @@ TEST_P(ConformanceCascades, MeetsTheSuiteBounds) {
     EXPECT_EQ(m.distance.local.count, local);
     EXPECT_EQ(m.distance.bricks, bricks);
     EXPECT_EQ(m.bricks, bricks) << "bricks in use should be the bricks of all voxel maps";
+    // The per-update budgets, sized for the largest cascade (a cascade's update reuses the scratch of the
+    // one before), let one update build every cascade.
+    EXPECT_EQ(m.updates, 1u);
+    EXPECT_EQ(m.stat_references_deferred, 0u);
+    EXPECT_EQ(m.stat_allocation_failures, 0u);
     // Every cascade but the finest holds surface on the bunny; with 3 cascades the finest does too.
     for (uint32_t c = options.cascades == 4 ? 1 : 0; c < m.cascade_count; ++c) {
         EXPECT_GT(m.cascades[c].distance.bricks, 0u) << "cascade " << c;

@@ -111,18 +111,22 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
     check(be.get_caps(be.user, &caps), "get_caps", nullptr);
     timestamps_ = caps.timestamps && be.cmd_timestamp && be.read_timestamps;
 
-    // Size the context from a CPU estimate of the bricks and references (exact box test, grown box), per
-    // cascade, summed over the cascades (each cascade update reads every triangle of the instance).
+    // Size the context from a CPU estimate of the bricks and references (exact box test, grown box) per
+    // cascade. The atlas holds every cascade's bricks (their sum). The triangle and reference budgets
+    // bound one cascade's update, which reuses the scratch of the one before: the scene's triangles and
+    // the largest cascade's references.
     uint32_t bricks = 0;
-    uint64_t refs = 0;
+    uint64_t refs = 0, cascade_refs = 0;
     for (const CascadeFit& fit : fits) {
         std::vector<uint32_t> voxels = touched_voxels(scene, fit.grid);
         VoxelTriangles bins = bin_triangles(scene, fit.grid, voxels, BX_GATHER_GROW_VOXELS);
         bricks += uint32_t(voxels.size());
         refs += bins.triangles.size();
+        cascade_refs = std::max<uint64_t>(cascade_refs, bins.triangles.size());
     }
+    readback_.estimated_bricks = bricks;
+    readback_.estimated_references = refs;
     uint32_t tris = uint32_t(scene.triangle_count());
-    uint32_t tris_all = uint32_t(std::min<uint64_t>(uint64_t(tris) * cascade_count, 0xFFFFFFFFull));
 
     // Mesh buffers: float3 positions (stride 12), uint32 or uint16 indices (options_.index_format).
     const bool uint16_indices = options_.index_format == BX_INDEX_FORMAT_UINT16;
@@ -165,8 +169,11 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
     // Budgets from the CPU estimate (not the larger defaults: scratch buffers must fit the device's
     // largest storage binding). When the device still cannot bind them, halve the per-update budgets
     // and let several updates build the cascade.
-    desc.max_triangles_per_update = std::max<uint32_t>(tris_all, 1024);
-    desc.max_references_per_update = uint32_t(std::min<uint64_t>(refs * 2 + 65536, 0xFFFFFFFFull));
+    desc.max_triangles_per_update = std::max<uint32_t>(tris, 1024);
+    desc.max_references_per_update = uint32_t(std::min<uint64_t>(cascade_refs * 2 + 65536, 0xFFFFFFFFull));
+    // The brick budget stays the sum over the cascades: the build lists are small, and the largest
+    // cascade's estimate alone took a second update on proc:room with 3 cascades (its axis-aligned walls
+    // give up to 1.4x the estimate's bricks).
     uint32_t brick_room = bricks + bricks / 4 + 256;
     desc.max_bricks_per_update = options_.max_bricks_per_update ? options_.max_bricks_per_update : brick_room;
     // The atlas gets twice the estimate: surfaces that lie exactly on voxel faces give bricks to the voxels

@@ -71,6 +71,8 @@ std::vector<Measurement> run_conformance_seeds(const Scene& scene, const GpuHost
 
     m.updates = rb.updates;
     m.stat_references = rb.references;
+    m.estimated_bricks = rb.estimated_bricks;
+    m.estimated_references = rb.estimated_references;
     m.stat_references_deferred = rb.references_deferred;
     m.stat_allocation_failures = rb.allocation_failures;
     m.stat_bad_triangles = rb.bad_triangles;

@@ -63,6 +63,9 @@ struct BakeReadback {
     bx_update_stats last_stats{};     // of the last update
     uint64_t references = 0, references_deferred = 0, allocation_failures = 0, bad_triangles = 0,
              bricks_freed = 0;        // summed over the updates
+    // The CPU estimate the context's budgets and atlas were sized from (summed over the cascades): the
+    // voxels the stored triangles touch and their (triangle, voxel) references with the gather's growth.
+    uint64_t estimated_bricks = 0, estimated_references = 0;
     uint64_t gpu_bytes = 0;           // bx_gpu_bytes (field + build scratch)
     bx_gpu_memory gpu_memory{};       // gpu_bytes by what it holds (bx_get_gpu_memory at bricks_in_use)
     uint64_t field_bytes = 0;         // bx_field_bytes: what a tracer reads
@@ -88,8 +91,9 @@ public:
     // Throws std::runtime_error with the call, bx_result name and the context's message on failure.
     GpuField(const GpuHost& host, const Scene& scene, const CascadeFit& fit, const BakeOptions& options = {});
     // The same with fits.size() (1..BX_MAX_CASCADES) static cascades in one context, cascade k from fits[k]
-    // (finest first, as fit_cascades returns them; the context's centre is fits.back().center). The
-    // budgets and the atlas are the sums of the per-cascade CPU estimates.
+    // (finest first, as fit_cascades returns them; the context's centre is fits.back().center). The atlas
+    // and the brick budget are sized from the sum of the per-cascade CPU estimates; the triangle and
+    // reference budgets (one cascade's update) from the scene's triangles and the largest cascade's.
     GpuField(const GpuHost& host, const Scene& scene, const std::vector<CascadeFit>& fits,
              const BakeOptions& options = {});
     ~GpuField();
