@@ -1,11 +1,14 @@
 // tree_bottom: one thread per bottom node (4^3 voxels). Its box is the union of its bricks' surface boxes;
-// BX_TREE_UNBUILT_BIT marks a node with unbuilt voxels.
+// BX_TREE_UNBUILT_BIT marks a node with unbuilt voxels. Phase 1 (a build whose grid did not move since the
+// cascade's last build) recomputes only the nodes that meet the build box: a build changes no voxel outside
+// it, and the nodes are in logical voxels, which stay where they were.
 #include "bx_common.hlsli"
 #include "pass_constants.h"
 
 StructuredBuffer<uint> voxel_map : register(t0, space0);
 StructuredBuffer<uint2> brick_aabbs : register(t1, space0);
 RWStructuredBuffer<uint2> tree : register(u0, space0);
+StructuredBuffer<uint> counters : register(t2, space0);
 [[vk::push_constant]] ConstantBuffer<bx_cascade_constants> pc;
 
 [numthreads(BX_GROUP_1D, 1, 1)]
@@ -15,6 +18,12 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     const uint n = BX_TREE_BOTTOM_RES;
     if (node >= n * n * n) return;
     uint3 base = uint3(node % n, (node / n) % n, node / (n * n)) * 4u;
+    if (pc.phase == 1u) {
+        uint3 box_n = bx_unpack_box_word(counters[BX_COUNTER_BUILD_BOX + 1u]);
+        int3 box_lo = (int3)bx_unpack_box_word(counters[BX_COUNTER_BUILD_BOX + 0u]);
+        int3 box_hi = box_lo + (int3)box_n - 1;
+        if (any(box_n == 0u) || any((int3)base > box_hi) || any((int3)base + 3 < box_lo)) return;
+    }
     uint2 box = uint2(BX_AABB_EMPTY, 0u);
     uint unbuilt = 0u;
     for (uint i = 0; i < 64u; ++i) {

@@ -240,7 +240,17 @@ inline void check_tree(const std::vector<uint32_t>& map, const std::vector<uint3
                        const std::vector<uint32_t>& tree, glm::uvec3 voxel_offset = glm::uvec3(0)) {
     std::vector<Box> bottom(BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES), middle(64);
     Box root;
+    // BX_TREE_UNBUILT_BIT: a node holds an unbuilt voxel (the tracer falls back to a coarser cascade there).
+    std::vector<bool> bottom_unbuilt(bottom.size(), false), middle_unbuilt(64, false);
+    bool root_unbuilt = false;
     for (uint32_t v = 0; v < BX_CASCADE_VOXELS; ++v) {
+        if (map[v] == BX_VOXEL_UNBUILT) {
+            glm::uvec3 c = voxel_coords(v) / 4u;
+            bottom_unbuilt[c.x + 16 * (c.y + 16 * c.z)] = true;
+            c /= 4u;
+            middle_unbuilt[c.x + 4 * (c.y + 4 * c.z)] = true;
+            root_unbuilt = true;
+        }
         if (!bxc::is_brick(map[v])) continue;
         glm::uvec3 logical = voxel_coords(v);
         glm::uvec3 slot = (logical + voxel_offset) & glm::uvec3(BX_CASCADE_RES - 1);
@@ -260,16 +270,20 @@ inline void check_tree(const std::vector<uint32_t>& map, const std::vector<uint3
         unite(middle[c.x + 4 * (c.y + 4 * c.z)], bottom[n]);
     }
     for (const auto& m : middle) unite(root, m);
+    auto unbuilt_bit = [&](uint32_t n) { return (tree[2 * n + 1] & BX_TREE_UNBUILT_BIT) != 0; };
     size_t bad_bottom = 0, bad_middle = 0, nonempty = 0;
     for (uint32_t n = 0; n < bottom.size(); ++n) {
         nonempty += bottom[n].empty ? 0 : 1;
         if (!same_box(bottom[n], unpack_box(tree[2 * n], tree[2 * n + 1]))) ++bad_bottom;
+        if (unbuilt_bit(n) != bottom_unbuilt[n]) ++bad_bottom;
     }
     for (uint32_t m = 0; m < 64; ++m) {
         uint32_t n = BX_TREE_MIDDLE_BASE + m;
         if (!same_box(middle[m], unpack_box(tree[2 * n], tree[2 * n + 1]))) ++bad_middle;
+        if (unbuilt_bit(n) != middle_unbuilt[m]) ++bad_middle;
     }
-    EXPECT_EQ(bad_bottom, 0u) << "bottom nodes differ from the union of their bricks' boxes";
+    EXPECT_EQ(unbuilt_bit(BX_TREE_ROOT), root_unbuilt) << "the root's unbuilt bit";
+    EXPECT_EQ(bad_bottom, 0u) << "bottom nodes differ from the union of their bricks' boxes or their voxels' unbuilt state";
     EXPECT_EQ(bad_middle, 0u) << "middle nodes differ from the union of their bottom nodes";
     EXPECT_TRUE(same_box(root, unpack_box(tree[2 * BX_TREE_ROOT], tree[2 * BX_TREE_ROOT + 1])))
         << "root differs from the union of the middle nodes";

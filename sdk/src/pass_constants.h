@@ -87,7 +87,8 @@ struct bx_cascade_constants {
     BX_UINT tree_offset;        /* this cascade's first tree node */
     BX_UINT max_group_count;    /* device limit on groups per dispatch dimension */
     BX_UINT phase;              /* voxelizer: 0 counts references, 1 writes them; build_args: 0 the per-brick
-                                 * arguments, 1 the build box */
+                                 * arguments, 1 the build box; tree_bottom: 0 every node, 1 only the nodes
+                                 * that meet the build box (the grid did not move since its last build) */
     BX_UINT3 voxel_offset;      /* toroidal scroll: logical voxel v is stored at (v + voxel_offset) & 63 */
     BX_UINT light_brick_max_triangles; /* light bricks (at most this many references) are computed exactly
                                         * by emit_light; the others are heavy (emit_heavy) */

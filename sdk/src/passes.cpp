@@ -75,7 +75,7 @@ const PassDecl kPasses[] = {
             uav(U1)),
     BX_PASS(brick_aabb, brick_aabb, CASCADE_PC, srv(ENTRY), srv(U1), uav(U2), uav(U1), uav(U1), uav(U1), uav(U1),
             uav(U1)),
-    BX_PASS(tree_bottom, tree_bottom, CASCADE_PC, srv(U1), srv(U2), uav(U2)),
+    BX_PASS(tree_bottom, tree_bottom, CASCADE_PC, srv(U1), srv(U2), uav(U2), srv(U1)),
     BX_PASS(tree_top, tree_top, CASCADE_PC, uav(U2)),
     // Bindings 0..4 are brixel_trace.hlsli's field resources (t0..t4), then the trace pass's own.
     BX_PASS(trace, trace, sizeof(bx_trace_constants), srv(sizeof(bx_cascade_info)), srv(U1), srv(U2), srv(U2),

@@ -401,12 +401,16 @@ bx_result record_transform(bx_context* ctx, Recorder& rec, const bx_cascade_stat
     return rec.dispatch(BX_PASS_TRANSFORM, b, BX_N(b), &pc, groups);
 }
 
-// The 3-level tree of cascade `index` (placed as `cs`), bottom up, from its voxel map.
-bx_result record_tree(bx_context* ctx, Recorder& rec, uint32_t index, const bx_cascade_state& cs)
+// The 3-level tree of cascade `index` (placed as `cs`), bottom up, from its voxel map. `in_build_box`: the
+// tree of the cascade's last build is in place and its grid has not moved since, so only the bottom nodes
+// that meet this build's box (build_args) can change.
+bx_result record_tree(bx_context* ctx, Recorder& rec, uint32_t index, const bx_cascade_state& cs, bool in_build_box)
 {
     rec.set_cascade(index);
     bx_cascade_constants pc = cascade_constants(ctx, index, cs, 0);
-    bx_binding bottom[] = {bx_bind(ctx->voxel_map), bx_bind(ctx->brick_aabbs), bx_bind(ctx->tree)};
+    pc.phase = in_build_box ? 1u : 0u;
+    bx_binding bottom[] = {bx_bind(ctx->voxel_map), bx_bind(ctx->brick_aabbs), bx_bind(ctx->tree),
+                           bx_bind(ctx->counters)};
     const uint32_t bottom_nodes = BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES * BX_TREE_BOTTOM_RES;
     BX_TRY(rec.dispatch_1d(BX_PASS_TREE_BOTTOM, bottom, BX_N(bottom), pc, bottom_nodes));
     bx_binding top[] = {bx_bind(ctx->tree)};
@@ -475,7 +479,10 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const b
                         bx_bind(ctx->voxel_map),  bx_bind(ctx->free_list),   bx_bind(ctx->counters),
                         bx_bind(ctx->voxel_count), bx_bind(ctx->voxel_cursor)};
     BX_TRY(rec.indirect(BX_PASS_BRICK_AABB, box, BX_N(box), pc, 32));
-    return record_tree(ctx, rec, index, cs);
+    // The first update has no tree to keep (its builds, and record_plan for the cascades it leaves out,
+    // write every node). A re-anchored cascade (shift 0, a new frame) is cleared: its build box is the grid.
+    const bool moved = shift[0] != 0 || shift[1] != 0 || shift[2] != 0;
+    return record_tree(ctx, rec, index, cs, ctx->gpu_initialised && !moved);
 }
 
 // The cascade infos the tracer reads, of the cascades placed as `cascades`.
@@ -631,7 +638,7 @@ bx_result record_plan(bx_context* ctx, Recorder& rec, const UpdatePlan& plan)
             BX_TRY(record_cascade(ctx, rec, c, cs, plan.culled[c], (uint32_t)plan.triangles[c], plan.invalidated[c],
                                   plan.shift[c]));
         // A cascade the first update leaves out still needs a tree: all unbuilt, so tracing falls back.
-        else if (plan.first) BX_TRY(record_tree(ctx, rec, c, cs));
+        else if (plan.first) BX_TRY(record_tree(ctx, rec, c, cs, false));
         BX_TRY(record_snapshot(ctx, rec, plan, 2 + 2 * c));
     }
     BX_TRY(record_cascade_infos(ctx, rec, plan.cascades));
