@@ -16,6 +16,13 @@ uint bx_flat_group(uint3 group_id, uint groups_x) { return group_id.y * groups_x
 // A voxel position or count of a cascade (each at most 64) in the low 24 bits of a word: x | y << 8 | z << 16.
 uint bx_pack_box_word(uint3 v) { return v.x | (v.y << 8) | (v.z << 16); }
 uint3 bx_unpack_box_word(uint w) { return uint3(w & 0xFFu, (w >> 8) & 0xFFu, (w >> 16) & 0xFFu); }
+// A box of logical voxels stored as two box words (its first voxel, its voxels per axis: the build box
+// that build_args writes) -> its lowest and highest voxel; lo > hi on some axis when it is empty.
+void bx_unpack_voxel_box(uint first_word, uint size_word, out int3 lo, out int3 hi)
+{
+    lo = (int3)bx_unpack_box_word(first_word);
+    hi = lo + (int3)bx_unpack_box_word(size_word) - 1;
+}
 
 uint bx_voxel_index(uint3 v) { return v.x + BX_CASCADE_RES * (v.y + BX_CASCADE_RES * v.z); }
 uint3 bx_voxel_coord(uint i) { return uint3(i % BX_CASCADE_RES, (i / BX_CASCADE_RES) % BX_CASCADE_RES, i / (BX_CASCADE_RES * BX_CASCADE_RES)); }

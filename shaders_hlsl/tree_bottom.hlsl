@@ -19,10 +19,9 @@ void main(uint3 gid : SV_GroupID, uint tid : SV_GroupIndex)
     if (node >= n * n * n) return;
     uint3 base = uint3(node % n, (node / n) % n, node / (n * n)) * 4u;
     if (pc.phase == 1u) {
-        uint3 box_n = bx_unpack_box_word(counters[BX_COUNTER_BUILD_BOX + 1u]);
-        int3 box_lo = (int3)bx_unpack_box_word(counters[BX_COUNTER_BUILD_BOX + 0u]);
-        int3 box_hi = box_lo + (int3)box_n - 1;
-        if (any(box_n == 0u) || any((int3)base > box_hi) || any((int3)base + 3 < box_lo)) return;
+        int3 box_lo, box_hi;
+        bx_unpack_voxel_box(counters[BX_COUNTER_BUILD_BOX + 0u], counters[BX_COUNTER_BUILD_BOX + 1u], box_lo, box_hi);
+        if (any(box_lo > box_hi) || any((int3)base > box_hi) || any((int3)base + 3 < box_lo)) return;
     }
     uint2 box = uint2(BX_AABB_EMPTY, 0u);
     uint unbuilt = 0u;

@@ -95,8 +95,8 @@ void bx_voxelize(uint3 gid, uint tid)
     int3 vhi = (int3)clamp(floor(hi), -2.0e9f, 2.0e9f) - pc.grid_origin;
     // Only the build box (build_args) can hold voxels that are not built yet: candidates outside it are not
     // visited.
-    int3 box_lo = (int3)bx_unpack_box_word(counters[BX_COUNTER_BUILD_BOX + 0u]);
-    int3 box_hi = box_lo + (int3)bx_unpack_box_word(counters[BX_COUNTER_BUILD_BOX + 1u]) - 1;
+    int3 box_lo, box_hi;
+    bx_unpack_voxel_box(counters[BX_COUNTER_BUILD_BOX + 0u], counters[BX_COUNTER_BUILD_BOX + 1u], box_lo, box_hi);
     active = active && all(box_lo <= box_hi) && !(any(vhi < box_lo) || any(vlo > box_hi));
     vlo = clamp(vlo, box_lo, box_hi);
     vhi = clamp(vhi, box_lo, box_hi);

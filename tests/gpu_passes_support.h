@@ -244,17 +244,11 @@ inline void check_tree(const std::vector<uint32_t>& map, const std::vector<uint3
     std::vector<bool> bottom_unbuilt(bottom.size(), false), middle_unbuilt(64, false);
     bool root_unbuilt = false;
     for (uint32_t v = 0; v < BX_CASCADE_VOXELS; ++v) {
-        if (map[v] == BX_VOXEL_UNBUILT) {
-            glm::uvec3 c = voxel_coords(v) / 4u;
-            bottom_unbuilt[c.x + 16 * (c.y + 16 * c.z)] = true;
-            c /= 4u;
-            middle_unbuilt[c.x + 4 * (c.y + 4 * c.z)] = true;
-            root_unbuilt = true;
-        }
-        if (!bxc::is_brick(map[v])) continue;
         glm::uvec3 logical = voxel_coords(v);
-        glm::uvec3 slot = (logical + voxel_offset) & glm::uvec3(BX_CASCADE_RES - 1);
         glm::uvec3 c = logical / 4u;
+        if (map[v] == BX_VOXEL_UNBUILT) bottom_unbuilt[c.x + 16 * (c.y + 16 * c.z)] = true;
+        if (!bxc::is_brick(map[v])) continue;
+        glm::uvec3 slot = (logical + voxel_offset) & glm::uvec3(BX_CASCADE_RES - 1);
         Box b = unpack_box(boxes[2 * map[v]], boxes[2 * map[v] + 1]);
         if (!b.empty)
             for (int k = 0; k < 3; ++k) {
@@ -268,8 +262,10 @@ inline void check_tree(const std::vector<uint32_t>& map, const std::vector<uint3
         glm::uvec3 c(n % 16, (n / 16) % 16, n / 256);
         c /= 4u;
         unite(middle[c.x + 4 * (c.y + 4 * c.z)], bottom[n]);
+        if (bottom_unbuilt[n]) middle_unbuilt[c.x + 4 * (c.y + 4 * c.z)] = true;
     }
     for (const auto& m : middle) unite(root, m);
+    for (bool u : middle_unbuilt) root_unbuilt = root_unbuilt || u;
     auto unbuilt_bit = [&](uint32_t n) { return (tree[2 * n + 1] & BX_TREE_UNBUILT_BIT) != 0; };
     size_t bad_bottom = 0, bad_middle = 0, nonempty = 0;
     for (uint32_t n = 0; n < bottom.size(); ++n) {
