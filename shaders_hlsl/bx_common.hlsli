@@ -24,6 +24,24 @@ void bx_unpack_voxel_box(uint first_word, uint size_word, out int3 lo, out int3 
     hi = lo + (int3)bx_unpack_box_word(size_word) - 1;
 }
 
+// The candidate voxels of a stored triangle a, b, c (the context's anchored voxel frame): logical voxels
+// vlo..vhi (inclusive, not clamped to the grid) of the cascade whose logical voxel (0,0,0) is at
+// grid_origin. They come from the triangle's AABB grown by BX_GATHER_GROW_VOXELS in the frame (the same
+// for every placement of the grid: a brick must not depend on where the grid is), widened by a few float
+// steps of the coordinates so that they hold every voxel the exact test may accept, and only then made
+// logical by integer subtraction. The voxelizer visits them; a split build's transform selects by them.
+void bx_candidate_voxels(float3 a, float3 b, float3 c, int3 grid_origin, out int3 vlo, out int3 vhi)
+{
+    const float grow = BX_GATHER_GROW_VOXELS;
+    float3 tri_lo = min(a, min(b, c)), tri_hi = max(a, max(b, c));
+    float3 lo = tri_lo - grow - (1.0e-6f * abs(tri_lo) + 1.0e-6f);
+    float3 hi = tri_hi + grow + (1.0e-6f * abs(tri_hi) + 1.0e-6f);
+    // Frame coordinates of the cascade lie within 1e7 voxels of its anchor (bx_set_center), so these floors
+    // fit an int; farther ones are clamped, still outside the grid.
+    vlo = (int3)clamp(floor(lo), -2.0e9f, 2.0e9f) - grid_origin;
+    vhi = (int3)clamp(floor(hi), -2.0e9f, 2.0e9f) - grid_origin;
+}
+
 uint bx_voxel_index(uint3 v) { return v.x + BX_CASCADE_RES * (v.y + BX_CASCADE_RES * v.z); }
 uint3 bx_voxel_coord(uint i) { return uint3(i % BX_CASCADE_RES, (i / BX_CASCADE_RES) % BX_CASCADE_RES, i / (BX_CASCADE_RES * BX_CASCADE_RES)); }
 

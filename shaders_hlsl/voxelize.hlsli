@@ -73,7 +73,10 @@ void bx_voxelize(uint3 gid, uint tid)
     uint t = bx_flat_group(gid, pc.groups_x) * BX_GROUP_1D + tid;
     // No early returns (the barriers below need every thread): a thread without a triangle in the
     // cascade has no candidates.
-    bool active = t < pc.triangle_count;
+    // A split build's triangle buffer holds what transform stored (at most triangle_count).
+    uint triangle_count = pc.split != 0u ? min(counters[BX_COUNTER_TRIANGLES_STORED], pc.triangle_count)
+                                         : pc.triangle_count;
+    bool active = t < triangle_count;
     uint read_t = active ? t : 0u;  // a thread without a triangle reads triangle 0 and stays inactive
     uint4 packed_hi = BX_TRIANGLE_HI(triangles, read_t);
     active = active && !bx_packed_triangle_bad(packed_hi);  // bad triangles are counted by the transform pass
@@ -81,18 +84,9 @@ void bx_voxelize(uint3 gid, uint tid)
     float3 a = tri.a, b = tri.b, c = tri.c;
     // Triangles are in the context's anchored voxel frame; logical voxel v of this cascade spans
     // [grid_origin + v, grid_origin + v + 1] there, and is stored at slot (v + voxel_offset) & 63.
-    // The candidate voxels come from the grown AABB in the frame (the same for every placement of the grid:
-    // a brick must not depend on where the grid is), widened by a few float steps of the coordinates so that
-    // they hold every voxel the exact test may accept, and only then made logical by integer subtraction.
     // The exact test alone decides, so which triangles a voxel gathers depends only on the voxel.
-    const float grow = BX_GATHER_GROW_VOXELS;
-    float3 tri_lo = min(a, min(b, c)), tri_hi = max(a, max(b, c));
-    float3 lo = tri_lo - grow - (1.0e-6f * abs(tri_lo) + 1.0e-6f);
-    float3 hi = tri_hi + grow + (1.0e-6f * abs(tri_hi) + 1.0e-6f);
-    // Frame coordinates of the cascade lie within 1e7 voxels of its anchor (bx_set_center), so these floors
-    // fit an int; farther ones are clamped, still outside the grid.
-    int3 vlo = (int3)clamp(floor(lo), -2.0e9f, 2.0e9f) - pc.grid_origin;
-    int3 vhi = (int3)clamp(floor(hi), -2.0e9f, 2.0e9f) - pc.grid_origin;
+    int3 vlo, vhi;
+    bx_candidate_voxels(a, b, c, pc.grid_origin, vlo, vhi);
     // Only the build box (build_args) can hold voxels that are not built yet: candidates outside it are not
     // visited.
     int3 box_lo, box_hi;

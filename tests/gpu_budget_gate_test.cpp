@@ -189,6 +189,119 @@ TEST_F(PassesOther, DeferredWorkIsFinishedAcrossScrollsAndChanges) {
     }
 }
 
+// A split build (brixel.h, max_triangles_per_update): with a triangle buffer smaller than the scene (the
+// two boxes hold 24 triangles), each update builds the part of the cascade whose triangles fit, whole slabs
+// (13: one box at a time), rows of a slab (8) or voxels of a row (6: about one face's triangles), and later
+// updates finish it: the same field as a bake that held every triangle, with every voxel built.
+TEST_F(PassesOther, ASplitBuildBakesOverSeveralUpdatesToTheFullField) {
+    TestScene s = make_scene("boxes");
+    ASSERT_EQ(s.idx.size(), 72u);
+    const Baked& ref = baked("boxes");
+    for (uint32_t budget : {13u, 8u, 6u}) {
+        SCOPED_TRACE("max_triangles_per_update " + std::to_string(budget));
+        bxtest::TestContextDesc d = passes_context_desc();
+        d.max_triangles = budget;
+        bxtest::TestContext context(d);
+        context.add_instance(world_xyz(s), s.idx);
+        bx_update_stats first = context.update();
+        EXPECT_GT(first.triangles_deferred, 0u);
+        EXPECT_LE(first.triangles, budget) << "voxelized: at most the buffer";
+        EXPECT_GT(count_entries(context.voxel_map(), BX_VOXEL_UNBUILT), 0u) << "the first update leaves a part";
+        uint32_t updates = 1;
+        bx_update_stats last = first;
+        while ((last.triangles_deferred || last.allocation_failures || last.references_deferred) && updates < 400) {
+            last = context.update();
+            EXPECT_LE(last.triangles, budget);
+            ++updates;
+        }
+        EXPECT_EQ(last.triangles_deferred, 0u) << "still deferred after " << updates << " updates";
+        EXPECT_GE(updates, 2u);
+        std::vector<uint32_t> map = context.voxel_map();
+        std::vector<uint8_t> atlas = context.atlas();
+        EXPECT_EQ(count_entries(map, BX_VOXEL_UNBUILT), 0u);
+        std::set<uint32_t> ids;
+        for (const BrickRef& r : brick_entries(map)) EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick;
+        expect_same_content(map, context.view(map, atlas), ref.map, ref.view(), false);
+        check_tree(map, context.brick_aabbs(), context.tree());
+        // Finished: another update builds nothing.
+        bx_update_stats again = context.update();
+        EXPECT_EQ(again.triangles, 0u);
+        EXPECT_EQ(again.triangles_deferred, 0u);
+    }
+}
+
+// Split builds while the grid scrolls on all three axes (moving the pending box and its first voxel) and an
+// instance is added: the work is finished, with the bricks of a fresh bake at the final centre.
+TEST_F(PassesOther, SplitBuildsFinishAcrossScrollsAndChanges) {
+    TestScene s = make_scene("boxes");
+    TestScene extra;  // a small box away from the two
+    add_box(extra, {f64(50, 17), f64(8, 29), f64(40, 11)}, {f64(53, 41), f64(11, 23), f64(44, 5)});
+    bxtest::TestContextDesc d = passes_context_desc();
+    d.max_triangles = 7;
+    bxtest::TestContext context(d);
+    context.add_instance(world_xyz(s), s.idx);
+    int at[3] = {0, 0, 0};  // grid position, voxels from the first centre
+    uint32_t deferring = 0;
+    for (uint32_t u = 1; u <= 150; ++u) {
+        if (u <= 12) at[u % 3] += u % 2 ? 1 : -2;
+        const float center[3] = {at[0] * kVoxel, at[1] * kVoxel, at[2] * kVoxel};
+        ASSERT_EQ(bx_set_center(context.ctx(), center), BX_OK);
+        if (u == 4) context.add_instance(world_xyz(extra), extra.idx);
+        bx_update_stats st = context.update();
+        if (st.triangles_deferred) deferring = u;
+    }
+    EXPECT_GE(deferring, 12u) << "work was still deferred when the grid stopped";
+    EXPECT_LT(deferring, 150u) << "the last updates have nothing deferred";
+    std::vector<uint32_t> map = context.voxel_map();
+    std::vector<uint8_t> atlas = context.atlas();
+    EXPECT_EQ(count_entries(map, BX_VOXEL_UNBUILT), 0u) << "unbuilt voxels that no build visits";
+    bxtest::TestContext jump(passes_context_desc());  // the whole scene in one build, at the final centre
+    const float center[3] = {at[0] * kVoxel, at[1] * kVoxel, at[2] * kVoxel};
+    ASSERT_EQ(bx_set_center(jump.ctx(), center), BX_OK);
+    jump.add_instance(world_xyz(s), s.idx);
+    jump.add_instance(world_xyz(extra), extra.idx);
+    jump.bake(2);
+    std::vector<uint32_t> jmap = jump.voxel_map();
+    std::vector<uint8_t> jatlas = jump.atlas();
+    expect_same_content(map, context.view(map, atlas), jmap, jump.view(jmap, jatlas), false);
+    bx_cascade_info info = context.info();
+    check_tree(map, context.brick_aabbs(), context.tree(),
+               glm::uvec3(info.voxel_offset.x, info.voxel_offset.y, info.voxel_offset.z));
+}
+
+// A triangle buffer smaller than what one voxel needs (the first voxel that triangles reach, a box's
+// corner, reaches three faces): the split build stops there and stays pending, every update reporting the
+// triangles it defers; what it built (voxels no triangle reaches, EMPTY) is right, nothing else changes,
+// and the tracer's fallback covers the rest (its voxels stay UNBUILT).
+TEST_F(PassesOther, ABufferBelowOneVoxelsTrianglesStaysPending) {
+    TestScene s = make_scene("boxes");
+    const Baked& ref = baked("boxes");
+    bxtest::TestContextDesc d = passes_context_desc();
+    d.max_triangles = 1;
+    bxtest::TestContext context(d);
+    context.add_instance(world_xyz(s), s.idx);
+    bx_update_stats st{};
+    for (int u = 0; u < 4; ++u) st = context.update();
+    std::vector<uint32_t> map = context.voxel_map();
+    bx_update_stats again = context.update();
+    EXPECT_EQ(again.triangles_deferred, 24u);
+    EXPECT_EQ(again.triangles, 0u) << "nothing fits";
+    EXPECT_EQ(again.bricks_in_use, 0u);
+    EXPECT_EQ(map, context.voxel_map());
+    size_t unbuilt = 0, empty = 0;
+    for (uint32_t v = 0; v < BX_CASCADE_VOXELS; ++v) {
+        if (map[v] == BX_VOXEL_UNBUILT) {
+            ++unbuilt;
+            continue;
+        }
+        EXPECT_EQ(map[v], BX_VOXEL_EMPTY) << "voxel " << v;
+        EXPECT_EQ(ref.map[v], BX_VOXEL_EMPTY) << "voxel " << v << " is EMPTY but has a brick in a full bake";
+        ++empty;
+    }
+    EXPECT_GT(unbuilt, 0u);
+    EXPECT_GT(empty, 0u) << "the slabs before the first triangle are built";
+}
+
 // A too-small atlas: allocation failures are reported, the bricks that were built are valid, unique and
 // correct, the rest stays UNBUILT; another update changes nothing.
 // Cascades share the atlas and are built coarsest first: with an atlas too small for a three-cascade bake,

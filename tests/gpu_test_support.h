@@ -248,7 +248,7 @@ public:
         for (uint32_t u = 1; u <= max_updates; ++u) {
             s = update();
             if (last) *last = s;
-            if (s.references_deferred == 0 && s.allocation_failures == 0) return u;
+            if (s.references_deferred == 0 && s.allocation_failures == 0 && s.triangles_deferred == 0) return u;
         }
         return max_updates + 1;
     }

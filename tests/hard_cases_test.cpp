@@ -398,6 +398,55 @@ TEST_F(HardCases, HugeCoordinatesBunnyMatchesUntranslated) {
     EXPECT_GE(base.rays.agreement, 0.995);
 }
 
+// ---- Split builds --------------------------------------------------------------------------------------
+
+// A bake split over updates (max_triangles_per_update below the scene's triangles; brixel.h) gives the
+// field of one build that held every triangle: every cascade's voxels classified alike and every brick's
+// 512 samples bit for bit, on a scanned mesh, on the room (walls on voxel faces, each wall a few big
+// triangles) and on triangles across the whole cascade (the walk's limit: counted wherever they reach),
+// with three nested cascades.
+TEST_F(HardCases, ASplitBakeGivesTheFieldOfOneBuild) {
+    for (const char* spec : {"bunny", "proc:room", "proc:huge-triangles"}) {
+        SCOPED_TRACE(spec);
+        bxc::Scene scene = std::string(spec) == "bunny" ? load_or_fail(mesh_path("bunny.obj")) : bxc::load_scene(spec);
+        std::vector<bxc::CascadeFit> fits = bxc::fit_cascades(scene, 0.0f, 3);
+        bxc::GpuField whole(bxtest::gpu()->host(), scene, fits);
+        bxc::BakeOptions options;
+        options.max_triangles_per_update = std::max<uint32_t>(uint32_t(scene.triangle_count() / 5), 64);
+        bxc::GpuField split(bxtest::gpu()->host(), scene, fits, options);
+        const bxc::BakeReadback& a = whole.readback();
+        const bxc::BakeReadback& b = split.readback();
+        EXPECT_EQ(a.updates, 1u);
+        EXPECT_GT(b.updates, 2u) << "a fifth of the triangles per build";
+        EXPECT_EQ(b.last_stats.triangles_deferred, 0u);
+        EXPECT_EQ(b.last_stats.bricks_in_use, a.last_stats.bricks_in_use);
+        EXPECT_LT(b.gpu_memory.triangles, a.gpu_memory.triangles);
+        ASSERT_EQ(a.cascade_count(), 3u);
+        for (uint32_t c = 0; c < 3; ++c) {
+            bxc::FieldView fa = a.view(c), fb = b.view(c);
+            size_t class_diff = 0, content_diff = 0, bricks = 0;
+            for (uint32_t v = 0; v < BX_CASCADE_VOXELS; ++v) {
+                uint32_t ea = a.voxel_map[c * BX_CASCADE_VOXELS + v], eb = b.voxel_map[c * BX_CASCADE_VOXELS + v];
+                bool ba = bxc::is_brick(ea), bb = bxc::is_brick(eb);
+                if (ba != bb || (!ba && ea != eb)) {
+                    ++class_diff;
+                    continue;
+                }
+                if (!ba) continue;
+                ++bricks;
+                bool same = true;
+                for (uint32_t k = 0; k < 8 && same; ++k)
+                    for (uint32_t j = 0; j < 8 && same; ++j)
+                        for (uint32_t i = 0; i < 8 && same; ++i) same = fa.texel(ea, i, j, k) == fb.texel(eb, i, j, k);
+                content_diff += same ? 0 : 1;
+            }
+            EXPECT_GT(bricks, 0u) << "cascade " << c;
+            EXPECT_EQ(class_diff, 0u) << "cascade " << c;
+            EXPECT_EQ(content_diff, 0u) << "cascade " << c;
+        }
+    }
+}
+
 // ---- Thin features -------------------------------------------------------------------------------------
 
 // proc:wall, a closed slab exactly one brixel thick: rays from either side must find it.

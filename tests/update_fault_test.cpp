@@ -54,11 +54,15 @@ enum class Scenario {
     // The previous update built, and nothing changed since: the update only resumes work the previous
     // build may have left, as indirect dispatches gated on the GPU (a dry run, the gate, the builds).
     kGatedResume,
+    // As kScrollInvalidateBuild with a triangle buffer (30) smaller than the instances (12 triangles each):
+    // the builds are split (the counts, the choice of the part, the store).
+    kSplitBuild,
 };
 
 const char* scenario_name(Scenario s)
 {
-    return s == Scenario::kScrollInvalidateBuild ? "ScrollInvalidateBuild" : "GatedResume";
+    return s == Scenario::kScrollInvalidateBuild ? "ScrollInvalidateBuild"
+                                                 : (s == Scenario::kGatedResume ? "GatedResume" : "SplitBuild");
 }
 
 class UpdateFaultTest : public ::testing::TestWithParam<Scenario> {
@@ -73,9 +77,10 @@ protected:
     }
     size_t meshes_alive() const { return 2u * meshes.size(); }
 
-    bx_context* create()
+    bx_context* create(Scenario scenario)
     {
         bx_context_desc desc = bxtest::small_desc(backend.table());
+        if (scenario == Scenario::kSplitBuild) desc.max_triangles_per_update = 30;
         desc.cascade_count = kCascades;
         desc.cascades[0] = {0.25f, BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC};
         desc.cascades[1] = {1.0f, BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC};
@@ -98,12 +103,12 @@ protected:
     // Everything before the update under test. Returns the context, ready for it.
     bx_context* prepare(Scenario scenario)
     {
-        bx_context* context = create();
+        bx_context* context = create(scenario);
         if (!context) return nullptr;
         add(context, 0.0f);
         bx_instance_id doomed = add(context, 3.0f);
         EXPECT_EQ(bx_update(context, command_list), BX_OK) << bx_context_last_error(context);
-        if (scenario == Scenario::kScrollInvalidateBuild) {
+        if (scenario != Scenario::kGatedResume) {
             bx_update_stats stats;
             EXPECT_EQ(bx_read_stats(context, &stats), BX_OK);  // nothing pending: only the changes build
             const float center[3] = {1.6f, -0.3f, 0.8f};         // 6, 1 and 3 fine voxels; 1 or 2 coarse
@@ -137,10 +142,14 @@ TEST_P(UpdateFaultTest, AFailureAtAnyJobChangesNothing)
     const std::vector<std::string> expected_next = describe_jobs(backend);
     bx_context_destroy(reference);
     ASSERT_GT(job_count, 10u) << "the update under test records too little to test";
-    if (scenario == Scenario::kScrollInvalidateBuild) {
-        size_t invalidations = 0;
-        for (const std::string& job : expected) invalidations += job.rfind("dispatch invalidate", 0) == 0;
+    if (scenario != Scenario::kGatedResume) {
+        size_t invalidations = 0, build_args = 0;
+        for (const std::string& job : expected) {
+            invalidations += job.rfind("dispatch invalidate", 0) == 0;
+            build_args += job.rfind("dispatch build_args", 0) == 0;
+        }
         EXPECT_GE(invalidations, 3u) << "the scenario should invalidate slabs and instance boxes";
+        if (scenario == Scenario::kSplitBuild) EXPECT_GE(build_args, 5u) << "the scenario should split a build";
     } else {
         size_t gates = 0;
         for (const std::string& job : expected) gates += job.rfind("dispatch gate", 0) == 0;
@@ -179,7 +188,8 @@ TEST_P(UpdateFaultTest, AFailureAtAnyJobChangesNothing)
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, UpdateFaultTest,
-                         ::testing::Values(Scenario::kScrollInvalidateBuild, Scenario::kGatedResume),
+                         ::testing::Values(Scenario::kScrollInvalidateBuild, Scenario::kGatedResume,
+                                           Scenario::kSplitBuild),
                          [](const ::testing::TestParamInfo<Scenario>& info) { return scenario_name(info.param); });
 
 }  // namespace

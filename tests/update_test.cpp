@@ -389,23 +389,31 @@ TEST_F(CoreTest, DestroyingAnInstanceRebuilds) {
     EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 0u);
 }
 
-TEST_F(CoreTest, TooManyTrianglesIsACapacityErrorAndRecordsNothing) {
+// More triangles than max_triangles_per_update split the build (brixel.h, bx_update): transform runs four
+// times per instance (a count per level, then the part's triangles), with three more build_args (a choice
+// per level); within the budget it runs once. An instance bigger than the budget is accepted.
+TEST_F(CoreTest, MoreTrianglesThanTheBudgetSplitTheBuild) {
     desc.max_triangles_per_update = 30;
     create();
     Mesh& cube = mesh();  // 12 triangles
-    const bx_instance_id a = add_instance(cube.instance());
+    add_instance(cube.instance());
     add_instance(cube.instance(3.0f));
-    EXPECT_TRUE(update().size() > 0) << "24 triangles fit into 30";
-    const bx_instance_id c = add_instance(cube.instance(6.0f));  // 36 > 30
-    backend.clear_jobs();
-    EXPECT_EQ(bx_update(context, command_list), BX_ERROR_CAPACITY);
-    EXPECT_TRUE(backend.jobs().empty()) << backend.jobs().size() << " jobs recorded by a failing update";
-    EXPECT_GT(std::strlen(bx_context_last_error(context)), 0u);
-    // Back within budget, the next update rebuilds.
-    ASSERT_EQ(bx_instance_destroy(context, c), BX_OK);
-    ASSERT_EQ(bx_instance_destroy(context, a), BX_OK);
-    add_instance(cube.instance(9.0f));
-    EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 2u);
+    std::vector<bx_pass> passes = update();
+    EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 2u) << "24 triangles fit into 30";
+    EXPECT_EQ(count_pass(passes, BX_PASS_BUILD_ARGS), 2u);
+    add_instance(cube.instance(6.0f));  // 36 > 30
+    passes = update();
+    SCOPED_TRACE("dispatched: " + pass_list(passes));
+    EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 12u) << "three counts and a store, per instance";
+    EXPECT_EQ(count_pass(passes, BX_PASS_BUILD_ARGS), 5u) << "the build box, three choices, the brick arguments";
+    bx_context_desc small = desc;
+    small.max_triangles_per_update = 4;
+    bx_context* c2 = nullptr;
+    ASSERT_EQ(bx_context_create(&small, &c2, nullptr, 0), BX_OK);
+    bx_instance_id id = 0;
+    bx_instance_desc big = cube.instance();
+    EXPECT_EQ(bx_instance_create(c2, &big, &id), BX_OK) << bx_context_last_error(c2);
+    bx_context_destroy(c2);
 }
 
 TEST_F(CoreTest, ExactlyTheTriangleBudgetFits) {

@@ -1,7 +1,8 @@
 // brixel_cli.cpp - the `brixel` command line tool.
 //
 //   brixel conform MESH [--voxel-size S] [--voxel-scale K] [--rays N] [--seed K] [--json FILE] [--image FILE]
-//                       [--cascades N] [--max-bricks-per-update N] [--index-format uint16|uint32]
+//                       [--cascades N] [--max-bricks-per-update N] [--max-triangles-per-update N]
+//                       [--index-format uint16|uint32]
 //   brixel view MESH --mode MODE --image FILE [--cascades N] [--width W] [--height H] [--voxel-scale K]
 //                    [--camera EX,EY,EZ,TX,TY,TZ] [--overlay LIST]   (tools/lab/view/view.h)
 //   brixel render MESH --image FILE [--json FILE] [--samples AO,SHADOW] [--reference-samples N] [--cascades N]
@@ -9,8 +10,8 @@
 //                      [--bias B] [--ao-distance D] [--light-radius R] [--seed K]   (tools/lab/render/render.h)
 //   brixel soak [--frames N] [--seed K] [--harsh] [--json FILE]   (tools/lab/soak/soak.h)
 //   brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N]
-//                     [--light-brick-max-triangles N] [--one-pass-trace] [--no-peers] [--no-accuracy]
-//                     [--json FILE]   (tools/lab/bench/bench.h)
+//                     [--light-brick-max-triangles N] [--max-triangles-per-update N] [--one-pass-trace]
+//                     [--no-peers] [--no-accuracy] [--json FILE]   (tools/lab/bench/bench.h)
 //   brixel bench --sweep [--out DIR] [--repeat R] [--rays N] [--quick] [--no-peers] [--no-accuracy] [--no-plot]
 //                                                                   (tools/lab/sweep/sweep.h)
 //
@@ -55,7 +56,7 @@ const char* kUsage =
     "usage: brixel conform MESH [--voxel-size S] [--voxel-scale K] [--rays N] [--seed K | --seeds A,B,..]\n"
     "                      [--json FILE]\n"
     "                      [--image FILE] [--cascades N] [--max-bricks-per-update N]\n"
-    "                      [--index-format uint16|uint32]\n"
+    "                      [--max-triangles-per-update N] [--index-format uint16|uint32]\n"
     "  MESH            mesh file (OBJ, PLY, OFF, glTF), proc:room | proc:spheres | proc:wall | proc:smalltris |\n"
     "                  proc:blob-N | proc:HARD (a hard case: thin-box, foliage, ..., docs/conformance.md),\n"
     "                  or mod:MODIFIER:MESH with MODIFIER one of flip-half, duplicate, far-1e4, far-1e5,\n"
@@ -69,6 +70,8 @@ const char* kUsage =
     "                  the one-cascade fit, each finer one has half the voxel size; 0 is the finest\n"
     "  --max-bricks-per-update N  brick budget of one update (default: sized to the scene); smaller\n"
     "                  budgets defer work to later updates\n"
+    "  --max-triangles-per-update N  triangle buffer of one cascade build (default: the scene's\n"
+    "                  triangles); fewer split the bake over updates, references scaled alike\n"
     "  --rays N        measurement rays (default 20000)\n"
     "  --seed K        ray seed (default 1)\n"
     "  --seeds A,B,..  several ray seeds on one bake: one summary each (the JSON is then an array)\n"
@@ -106,8 +109,8 @@ const char* kUsage =
     "                  of full, near max_instances instances, dynamic instances on every cascade\n"
     "  --json FILE     write the report as JSON\n"
     "usage: brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N]\n"
-    "                    [--light-brick-max-triangles N] [--one-pass-trace] [--no-peers] [--no-accuracy]\n"
-    "                    [--json FILE]\n"
+    "                    [--light-brick-max-triangles N] [--max-triangles-per-update N] [--one-pass-trace]\n"
+    "                    [--no-peers] [--no-accuracy] [--json FILE]\n"
     "  Brixel's bake (GPU timestamps per pass) and trace against OpenVDB meshToLevelSet (voxel = brixel,\n"
     "  half width 3, all cores) and Embree rtcIntersect1 (all cores) on the same mesh and rays; ratios\n"
     "  --repeat R      timed runs of each after one warm-up, medians reported (default 5)\n"
@@ -116,6 +119,7 @@ const char* kUsage =
     "  --light-brick-max-triangles N  bx_context_desc.light_brick_max_triangles (0..128, default 32):\n"
     "                  light bricks (at most N triangles) get exact distances everywhere, heavy ones near\n"
     "                  their triangles (and the nearest triangles of nearby exact brixels elsewhere)\n"
+    "  --max-triangles-per-update N  as for conform: a bake split over updates with smaller scratch\n"
     "  --one-pass-trace  bx_trace without a scratch buffer: one pass instead of the wavefront\n"
     "  --no-peers      Brixel only;  --no-accuracy  skip the distance measures (large meshes)\n"
     "usage: brixel bench --sweep [--out DIR] [--repeat R] [--rays N] [--quick] [--no-peers] [--no-accuracy]\n"
@@ -239,6 +243,8 @@ Args parse_conform(int argc, char** argv) {
             a.options.cascades = integer_in(arg, args.value(), 1, BX_MAX_CASCADES);
         } else if (arg == "--max-bricks-per-update") {
             a.options.bake.max_bricks_per_update = integer_in(arg, args.value(), 1, 16777216);
+        } else if (arg == "--max-triangles-per-update") {
+            a.options.bake.max_triangles_per_update = integer_in(arg, args.value(), 1, 0x7FFFFFFF);
         } else if (arg == "--rays") {
             a.options.rays = integer_in(arg, args.value(), 1, 100000000);
         } else if (arg == "--seed") {
@@ -581,6 +587,9 @@ BenchArgs parse_bench(int argc, char** argv) {
             a.single_only.push_back(arg);
         } else if (arg == "--light-brick-max-triangles") {
             a.options.bake.light_brick_max_triangles = integer_in(arg, args.value(), 0, BX_LIGHT_BRICK_MAX_TRIANGLES_LIMIT);
+            a.single_only.push_back(arg);
+        } else if (arg == "--max-triangles-per-update") {
+            a.options.bake.max_triangles_per_update = integer_in(arg, args.value(), 1, 0x7FFFFFFF);
             a.single_only.push_back(arg);
         } else if (arg == "--seed") {
             a.options.seed = uint64_t(parse_number(arg, args.value(), true));

@@ -46,7 +46,7 @@ void compute_sizes(const bx_context_desc& d, uint32_t max_dim, Sizes& s, bool& a
 {
     uint64_t* b = s.buffer;
     const uint64_t voxel_scratch = BX_CASCADE_VOXELS * 4ull;  // one uint per voxel of a cascade
-    b[BX_BUFFER_counters] = BX_COUNTER_COUNT * 4ull;
+    b[BX_BUFFER_counters] = BX_COUNTER_WORDS * 4ull;
     b[BX_BUFFER_triangles] = (uint64_t)d.max_triangles_per_update * kTriangleBytes;
     b[BX_BUFFER_voxel_count] = voxel_scratch;
     b[BX_BUFFER_voxel_ref_offset] = voxel_scratch;
@@ -63,8 +63,10 @@ void compute_sizes(const bx_context_desc& d, uint32_t max_dim, Sizes& s, bool& a
     b[BX_BUFFER_brick_aabbs] = (uint64_t)d.atlas_brick_capacity * 8ull;
     b[BX_BUFFER_tree] = (uint64_t)d.cascade_count * BX_TREE_NODES * 8ull;
     b[BX_BUFFER_cascade_infos] = (uint64_t)d.cascade_count * sizeof(bx_cascade_info);
-    // Gate table: per cascade one transform dispatch per instance plus the voxelize/allocate/tree passes.
-    b[BX_BUFFER_gate_args] = (uint64_t)d.cascade_count * (d.max_instances + 8ull) * 16ull;
+    // Gate table: per cascade the transform dispatches of each instance (BX_SPLIT_TRANSFORMS in a split
+    // build) plus the other direct dispatches of a build (build_args 5 times in a split build, voxelize
+    // twice, the tree's 2) and one spare.
+    b[BX_BUFFER_gate_args] = (uint64_t)d.cascade_count * (BX_SPLIT_TRANSFORMS * (uint64_t)d.max_instances + 10ull) * 16ull;
     atlas_ok = atlas_layout(d.atlas_brick_capacity, max_dim, s.atlas_bricks);
     s.atlas = atlas_ok ? (uint64_t)s.atlas_bricks[0] * s.atlas_bricks[1] * s.atlas_bricks[2] * BX_BRICK_SAMPLES : 0;
 }

@@ -80,6 +80,9 @@ int64_t bx_anchor_for(double center, double voxel_size);
     X(gate_args, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT, BUILD)                 \
     X(stats_ring, BX_BUFFER_USAGE_HOST_READ, OTHER)
 
+// Transform dispatches per instance of a split build (update.cpp: three counts and a store).
+#define BX_SPLIT_TRANSFORMS 4u
+
 // The stats ring (bx_get_stats), one slot per update in turn (update u in slot u % BX_STATS_RING_SLOTS):
 // BX_STATS_SNAPSHOTS copies of the counters, then the number of the update that wrote it (low 32 bits).
 // Snapshot 0 is taken at the end of the update, 1 + 2c after cascade c's invalidations, 2 + 2c after

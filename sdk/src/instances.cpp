@@ -54,9 +54,6 @@ bx_result validate_instance(bx_context* ctx, const bx_instance_desc* d)
                                         "vertex_buffer");
     if (r == BX_OK) r = bx_check_buffer_range(ctx, d->index_buffer, d->index_offset, ibytes, "index_buffer");
     if (r != BX_OK) return r;
-    if (d->triangle_count > ctx->desc.max_triangles_per_update)
-        return bx_fail(ctx, BX_ERROR_CAPACITY, "triangle_count %u exceeds max_triangles_per_update %u",
-                       d->triangle_count, ctx->desc.max_triangles_per_update);
     return validate_placement(ctx, d->transform, d->aabb_min, d->aabb_max);
 }
 }  // namespace

@@ -55,7 +55,20 @@ struct bx_build_entry {
 #define BX_COUNTER_PENDING_BOX 26u     /* + 6 x cascade: box of the voxels its last build left unbuilt, in
                                         * that build's logical voxels: lowest xyz, highest xyz (persists;
                                         * empty when a lowest is above its highest); 8 = BX_MAX_CASCADES */
-#define BX_COUNTER_COUNT (BX_COUNTER_PENDING_BOX + 6u * 8u)
+/* A split build (the cascade's triangles exceed the triangle buffer; transform phases 1-4, build_args
+ * phases 2-4): */
+#define BX_COUNTER_SPLIT_LEVEL 74u     /* the level whose triangles transform counts next: 1 slabs (z) of the
+                                        * build box, 2 rows (y) of slab SPLIT_AT.z, 3 voxels (x) of row
+                                        * SPLIT_AT.zy; 0: the part is chosen */
+#define BX_COUNTER_SPLIT_AT 75u        /* the slab and row of levels 2 and 3, as a box word */
+#define BX_COUNTER_SPLIT_TOTAL 76u     /* level 1: the triangles that reach unbuilt voxels of the build box */
+#define BX_COUNTER_TRIANGLES_STORED 77u /* the triangles transform phase 4 stored */
+#define BX_COUNTER_SPLIT_STORE_LIMIT 78u /* the triangles that reach the chosen part (phase 4 stores no more) */
+#define BX_COUNTER_TRIANGLES_DEFERRED 79u /* triangles that split builds left for later updates */
+#define BX_COUNTER_COUNT 80u           /* the counters that the stats snapshots copy */
+/* The split build's histograms, after the counters: BX_CASCADE_RES bins per level (1, 2, 3). */
+#define BX_COUNTER_HISTOGRAM BX_COUNTER_COUNT
+#define BX_COUNTER_WORDS (BX_COUNTER_HISTOGRAM + 3u * BX_CASCADE_RES)
 
 /* Push constants of the transform pass (one dispatch per instance). */
 struct bx_transform_constants {
@@ -73,6 +86,14 @@ struct bx_transform_constants {
     BX_UINT index_format;       /* 16 or 32 */
     BX_UINT vertex_count;       /* indices >= vertex_count mark the triangle bad */
     BX_UINT groups_x;           /* dispatch width, for 2D dispatches over many triangles */
+    BX_INT3 grid_origin;        /* split builds: logical voxel (0,0,0) of the cascade in its frame (voxels) */
+    BX_UINT phase;              /* 0: every triangle at triangle_offset + its index; a split build (the
+                                 * cascade's triangles exceed the buffer): 1-3 count into histogram 1-3 the
+                                 * triangles that reach unbuilt voxels of the build box at that level
+                                 * (BX_COUNTER_SPLIT_LEVEL), 4 appends those that reach unbuilt voxels of
+                                 * the part build_args chose (BX_COUNTER_TRIANGLES_STORED) */
+    BX_UINT3 voxel_offset;      /* split builds: the cascade's toroidal scroll */
+    BX_UINT voxel_map_offset;   /* split builds: the cascade's first voxel map entry */
 };
 
 /* Push constants shared by the cascade passes. */
@@ -87,16 +108,21 @@ struct bx_cascade_constants {
     BX_UINT tree_offset;        /* this cascade's first tree node */
     BX_UINT max_group_count;    /* device limit on groups per dispatch dimension */
     BX_UINT phase;              /* voxelizer: 0 counts references, 1 writes them; build_args: 0 the per-brick
-                                 * arguments, 1 the build box; tree_bottom: 0 every node, 1 only the nodes
-                                 * that meet the build box (the grid did not move since its last build) */
+                                 * arguments, 1 the build box, 2-4 a split build's choice at level 1-3
+                                 * (from histogram 1-3, at most triangle_capacity triangles); tree_bottom: 0
+                                 * every node, 1 only the nodes that meet the build box (the grid did not move since its last build) */
     BX_UINT3 voxel_offset;      /* toroidal scroll: logical voxel v is stored at (v + voxel_offset) & 63 */
     BX_UINT light_brick_max_triangles; /* light bricks (at most this many references) are computed exactly
                                         * by emit_light; the others are heavy (emit_heavy) */
     BX_INT3 grid_origin;        /* logical voxel (0,0,0) in the context's anchored voxel frame (voxels) */
-    BX_UINT pad2;
-    BX_UINT3 build_min;         /* the voxels this update invalidated in the cascade, as one box of logical */
-    BX_UINT pad3;               /* voxels, build_min .. build_max inclusive (none when a min is above its */
-    BX_UINT3 build_max;         /* max); build_args adds the box the cascade's last build left unbuilt */
+    BX_UINT split;              /* nonzero in a split build: the triangle buffer holds the
+                                 * BX_COUNTER_TRIANGLES_STORED triangles (at most triangle_count) that reach
+                                 * the part of the build box that build_args chose */
+    BX_UINT3 build_min;         /* the voxels this update invalidated in the cascade, as one box of logical
+                                 * voxels, build_min .. build_max inclusive (none when a min is above its
+                                 * max); build_args adds the box the cascade's last build left unbuilt */
+    BX_UINT triangle_capacity;  /* triangles the triangle buffer holds (max_triangles_per_update) */
+    BX_UINT3 build_max;
     BX_UINT pad4;
     BX_INT3 pending_shift;      /* logical voxels the grid moved by since the cascade's last build */
     BX_UINT pad5;

@@ -63,7 +63,7 @@ struct PassDecl {
 
 const PassDecl kPasses[] = {
     BX_PASS(init_free_list, init_free_list, CASCADE_PC, uav(U1), uav(U1)),
-    BX_PASS(transform, transform, sizeof(bx_transform_constants), RAW_SRV, RAW_SRV, uav(F4), uav(U1)),
+    BX_PASS(transform, transform, sizeof(bx_transform_constants), RAW_SRV, RAW_SRV, uav(F4), uav(U1), srv(U1)),
     BX_PASS(voxelize_count, voxelize_count, CASCADE_PC, srv(F4), srv(U1), uav(U1), srv(U1), uav(U1), uav(U1), uav(U1)),
     BX_PASS(allocate, allocate, CASCADE_PC, uav(U1), uav(U1), uav(U1), srv(U1), uav(ENTRY), uav(U1), uav(U1), uav(U1)),
     // The same module as voxelize_count, run as its phase 1 (voxelize.hlsli).
@@ -93,7 +93,8 @@ static_assert(sizeof(bx_transform_constants) <= BX_MAX_PUSH_CONSTANT_BYTES && CA
                   sizeof(bx_gate_constants) <= BX_MAX_PUSH_CONSTANT_BYTES &&
                   sizeof(bx_trace_args_constants) <= BX_MAX_PUSH_CONSTANT_BYTES,
               "push constants over BX_MAX_PUSH_CONSTANT_BYTES");
-static_assert(BX_COUNTER_COUNT == BX_COUNTER_PENDING_BOX + 6u * BX_MAX_CASCADES, "a pending box per cascade");
+static_assert(BX_COUNTER_SPLIT_LEVEL == BX_COUNTER_PENDING_BOX + 6u * BX_MAX_CASCADES, "a pending box per cascade");
+static_assert(BX_COUNTER_COUNT == BX_COUNTER_TRIANGLES_DEFERRED + 1u, "the snapshots copy every counter");
 static_assert(sizeof(bx_build_entry) == 16, "bx_build_entry is four uints on the GPU");
 // Registers are numbered per class from 0, so each stays below BX_MAX_BINDINGS, and the classes' Vulkan ranges
 // of the register mapping do not overlap.

@@ -45,7 +45,7 @@ constexpr double kReachVoxels = (double)BX_GATHER_GROW_VOXELS + 1.0e-3;
 constexpr uint64_t kAllocateArgsOffset = 48;
 
 // Instances whose AABB touches the cascade's box (grown by kReachVoxels), with their triangle offsets.
-bool cull(const bx_context* ctx, const bx_cascade_state& cs, std::vector<CulledInstance>& out, uint64_t& triangles)
+void cull(const bx_context* ctx, const bx_cascade_state& cs, std::vector<CulledInstance>& out, uint64_t& triangles)
 {
     out.clear();
     triangles = 0;
@@ -64,7 +64,6 @@ bool cull(const bx_context* ctx, const bx_cascade_state& cs, std::vector<CulledI
         out.push_back({&d, (uint32_t)triangles});
         triangles += d.triangle_count;
     }
-    return triangles <= ctx->desc.max_triangles_per_update;
 }
 
 // Push constants of the build passes of cascade `cascade`, placed as `cs`.
@@ -84,6 +83,7 @@ bx_cascade_constants cascade_constants(const bx_context* ctx, uint32_t cascade, 
     c.tree_offset = cascade * BX_TREE_NODES;
     c.max_group_count = ctx->caps.max_group_count;
     c.light_brick_max_triangles = ctx->desc.light_brick_max_triangles;
+    c.triangle_capacity = ctx->desc.max_triangles_per_update;
     c.voxel_offset.x = cs.voxel_offset[0];
     c.voxel_offset.y = cs.voxel_offset[1];
     c.voxel_offset.z = cs.voxel_offset[2];
@@ -358,7 +358,9 @@ void object_anchor(const bx_instance_desc& d, double out[3])
     for (int k = 0; k < 3; ++k) out[k] = round_to_float(out[k]);
 }
 
-bx_result record_transform(bx_context* ctx, Recorder& rec, const bx_cascade_state& cs, const CulledInstance& ci)
+// The transform of one culled instance into cascade `cs`'s frame, in `phase` (bx_transform_constants).
+bx_result record_transform(bx_context* ctx, Recorder& rec, uint32_t cascade, const bx_cascade_state& cs,
+                           const CulledInstance& ci, uint32_t phase)
 {
     const bx_instance_desc& d = *ci.desc;
     bx_transform_constants pc;
@@ -387,14 +389,23 @@ bx_result record_transform(bx_context* ctx, Recorder& rec, const bx_cascade_stat
         rows[r]->z = m[2];
         rows[r]->w = (float)((at - cs.frame_min[r]) * inv);  // anchored frame
     }
-    pc.triangle_offset = ci.triangle_offset;
+    // A split build appends (phase 2) and may hold more triangles than a uint32 offset counts.
+    pc.triangle_offset = phase == 0 ? ci.triangle_offset : 0;
     pc.triangle_count = d.triangle_count;
+    pc.phase = phase;
+    pc.grid_origin.x = (int32_t)cs.origin[0];
+    pc.grid_origin.y = (int32_t)cs.origin[1];
+    pc.grid_origin.z = (int32_t)cs.origin[2];
+    pc.voxel_offset.x = cs.voxel_offset[0];
+    pc.voxel_offset.y = cs.voxel_offset[1];
+    pc.voxel_offset.z = cs.voxel_offset[2];
+    pc.voxel_map_offset = cascade * BX_CASCADE_VOXELS;
     pc.vertex_stride = d.vertex_stride;
     pc.index_format = (uint32_t)d.index_format;
     pc.vertex_count = d.vertex_count;
     bx_binding b[] = {bind_range(ctx, d.vertex_buffer, d.vertex_offset, bx_vertex_range_bytes(d), &pc.vertex_offset),
                       bind_range(ctx, d.index_buffer, d.index_offset, bx_index_range_bytes(d), &pc.index_offset),
-                      bx_bind(ctx->triangles), bx_bind(ctx->counters)};
+                      bx_bind(ctx->triangles), bx_bind(ctx->counters), bx_bind(ctx->voxel_map)};
     uint32_t groups[3];
     bx_groups_2d(ctx, d.triangle_count, BX_GROUP_1D, groups);
     pc.groups_x = groups[0];
@@ -418,19 +429,24 @@ bx_result record_tree(bx_context* ctx, Recorder& rec, uint32_t index, const bx_c
     return rec.dispatch(BX_PASS_TREE_TOP, top, BX_N(top), &pc, one);
 }
 
-// The build of cascade `index` (placed as `cs`) from the instances culled for it.
+// The build of cascade `index` (placed as `cs`) from the instances culled for it, which hold `triangles`.
 // `invalidated`: the voxels this update invalidated in it; `shift`: how far (logical voxels) its grid moved
-// since its last build.
+// since its last build. When the triangles exceed max_triangles_per_update the build is split: it builds
+// the part of its box whose triangles fit (build_args phase 2) and leaves the rest pending.
 bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const bx_cascade_state& cs,
-                         const std::vector<CulledInstance>& culled, uint32_t triangles, const VoxelBox& invalidated,
+                         const std::vector<CulledInstance>& culled, uint64_t triangles, const VoxelBox& invalidated,
                          const int64_t shift[3])
 {
+    const uint32_t capacity = ctx->desc.max_triangles_per_update;
+    const bool split = triangles > capacity;
+    const uint32_t stored = split ? capacity : (uint32_t)triangles;
     rec.set_cascade(index);
     BX_TRY(rec.fill(ctx->counters, (BX_COUNTER_CASCADE_PENDING + index) * 4, 4, 0));  // this build's shortfall
     BX_TRY(rec.fill(ctx->counters, BX_COUNTER_BUILD_COUNT * 4, 4, 0));
     BX_TRY(rec.fill(ctx->counters, BX_COUNTER_HEAVY_COUNT * 4, 4, 0));
     BX_TRY(rec.fill(ctx->counters, BX_COUNTER_REF_CURSOR * 4, 4, 0));
-    bx_cascade_constants pc = cascade_constants(ctx, index, cs, triangles);
+    bx_cascade_constants pc = cascade_constants(ctx, index, cs, stored);
+    pc.split = split ? 1u : 0u;
     // The build box: no groups for allocate unless build_args runs (a gated build may skip it).
     BX_TRY(rec.fill(ctx->dispatch_args, kAllocateArgsOffset, 16, 0));
     bx_cascade_constants build_box = pc;
@@ -451,19 +467,33 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const b
     bx_binding args[] = {bx_bind(ctx->counters), bx_bind(ctx->dispatch_args)};
     uint32_t one[3] = {1, 1, 1};
     BX_TRY(rec.dispatch(BX_PASS_BUILD_ARGS, args, BX_N(args), &build_box, one));
-    for (const CulledInstance& ci : culled) BX_TRY(record_transform(ctx, rec, cs, ci));
+    if (split) {
+        // Count the triangles level by level (slabs, rows, voxels; the GPU stops at the level that
+        // chooses), choose the part, then store its triangles.
+        BX_TRY(rec.fill(ctx->counters, BX_COUNTER_HISTOGRAM * 4, 3 * BX_CASCADE_RES * 4, 0));
+        static_assert(BX_SPLIT_TRANSFORMS == 4, "three counts and a store");
+        for (uint32_t level = 1; level <= 3; ++level) {
+            for (const CulledInstance& ci : culled) BX_TRY(record_transform(ctx, rec, index, cs, ci, level));
+            bx_cascade_constants choose = pc;
+            choose.phase = 1 + level;
+            BX_TRY(rec.dispatch(BX_PASS_BUILD_ARGS, args, BX_N(args), &choose, one));
+        }
+        for (const CulledInstance& ci : culled) BX_TRY(record_transform(ctx, rec, index, cs, ci, 4));
+    } else {
+        for (const CulledInstance& ci : culled) BX_TRY(record_transform(ctx, rec, index, cs, ci, 0));
+    }
 
     bx_binding vox[] = {bx_bind(ctx->triangles),    bx_bind(ctx->voxel_map),  bx_bind(ctx->voxel_count),
                         bx_bind(ctx->voxel_ref_offset), bx_bind(ctx->voxel_cursor), bx_bind(ctx->refs),
                         bx_bind(ctx->counters)};
-    BX_TRY(rec.dispatch_1d(BX_PASS_VOXELIZE_COUNT, vox, BX_N(vox), pc, triangles));
+    BX_TRY(rec.dispatch_1d(BX_PASS_VOXELIZE_COUNT, vox, BX_N(vox), pc, stored));
     bx_binding alloc[] = {bx_bind(ctx->voxel_count), bx_bind(ctx->voxel_map),  bx_bind(ctx->voxel_ref_offset),
                           bx_bind(ctx->free_list),   bx_bind(ctx->build_list), bx_bind(ctx->counters),
                           bx_bind(ctx->heavy_list),  bx_bind(ctx->box_scratch)};
     BX_TRY(rec.indirect(BX_PASS_ALLOCATE, alloc, BX_N(alloc), pc, kAllocateArgsOffset));
     bx_cascade_constants scatter = pc;
     scatter.phase = 1;
-    BX_TRY(rec.dispatch_1d(BX_PASS_VOXELIZE_SCATTER, vox, BX_N(vox), scatter, triangles));
+    BX_TRY(rec.dispatch_1d(BX_PASS_VOXELIZE_SCATTER, vox, BX_N(vox), scatter, stored));
     BX_TRY(rec.dispatch(BX_PASS_BUILD_ARGS, args, BX_N(args), &pc, one));
     // Per brick: light bricks (one group each, args[0..3]), heavy bricks (args[4..7]), boxes (args[8..11]);
     // allocate's are args[12..15].
@@ -481,8 +511,9 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const b
     BX_TRY(rec.indirect(BX_PASS_BRICK_AABB, box, BX_N(box), pc, 32));
     // The first update has no tree to keep (its builds, and record_plan for the cascades it leaves out,
     // write every node). A re-anchored cascade (shift 0, a new frame) is cleared: its build box is the grid.
+    // A split build's box is only the part it built, not every voxel the update invalidated.
     const bool moved = shift[0] != 0 || shift[1] != 0 || shift[2] != 0;
-    return record_tree(ctx, rec, index, cs, ctx->gpu_initialised && !moved);
+    return record_tree(ctx, rec, index, cs, ctx->gpu_initialised && !moved && !split);
 }
 
 // The cascade infos the tracer reads, of the cascades placed as `cascades`.
@@ -555,10 +586,7 @@ bx_result plan_update(bx_context* ctx, uint32_t cascade_mask, UpdatePlan& plan)
         }
     }
     for (uint32_t c = 0; c < count; ++c)
-        if (plan.included(c) && !cull(ctx, plan.cascades[c], plan.culled[c], plan.triangles[c]))
-            return bx_fail(ctx, BX_ERROR_CAPACITY,
-                           "cascade %u: instances hold %llu triangles, max_triangles_per_update is %u", c,
-                           (unsigned long long)plan.triangles[c], ctx->desc.max_triangles_per_update);
+        if (plan.included(c)) cull(ctx, plan.cascades[c], plan.culled[c], plan.triangles[c]);
     plan.first = !ctx->gpu_initialised;
     size_t threshold = BX_INVALIDATION_CLEAR_THRESHOLD;
     if (2 * ctx->instances.size() > threshold) threshold = 2 * ctx->instances.size();
@@ -611,6 +639,7 @@ bx_result record_plan(bx_context* ctx, Recorder& rec, const UpdatePlan& plan)
     BX_TRY(rec.fill(ctx->counters, 0, BX_COUNTER_FREE_COUNT * 4, 0));
     BX_TRY(rec.fill(ctx->counters, (BX_COUNTER_FREE_COUNT + 1) * 4,
                     (BX_COUNTER_CASCADE_PENDING - BX_COUNTER_FREE_COUNT - 1) * 4, 0));
+    BX_TRY(rec.fill(ctx->counters, BX_COUNTER_TRIANGLES_DEFERRED * 4, 4, 0));
     if (plan.first) {
         // Every cascade starts unbuilt: pending until its first build says otherwise.
         BX_TRY(rec.fill(ctx->counters, BX_COUNTER_CASCADE_PENDING * 4, BX_MAX_CASCADES * 4, 1));
@@ -635,7 +664,7 @@ bx_result record_plan(bx_context* ctx, Recorder& rec, const UpdatePlan& plan)
         const uint32_t c = build_order(count, i);
         const bx_cascade_state& cs = plan.cascades[c];
         if (plan.build[c])
-            BX_TRY(record_cascade(ctx, rec, c, cs, plan.culled[c], (uint32_t)plan.triangles[c], plan.invalidated[c],
+            BX_TRY(record_cascade(ctx, rec, c, cs, plan.culled[c], plan.triangles[c], plan.invalidated[c],
                                   plan.shift[c]));
         // A cascade the first update leaves out still needs a tree: all unbuilt, so tracing falls back.
         else if (plan.first) BX_TRY(record_tree(ctx, rec, c, cs, false));
@@ -762,6 +791,7 @@ bx_update_stats stats_of(const bx_context* ctx, const uint32_t c[BX_COUNTER_COUN
     s.bricks_invalidated = c[BX_COUNTER_BRICKS_INVALIDATED];
     s.allocation_failures = c[BX_COUNTER_ALLOC_FAILED];
     s.bad_triangles = c[BX_COUNTER_BAD_TRIANGLES];
+    s.triangles_deferred = c[BX_COUNTER_TRIANGLES_DEFERRED];
     int32_t free_count = (int32_t)c[BX_COUNTER_FREE_COUNT];
     s.bricks_in_use = ctx->desc.atlas_brick_capacity - (uint32_t)(free_count < 0 ? 0 : free_count);
     return s;
@@ -804,6 +834,7 @@ void add_cascade_counts(const uint32_t from[BX_COUNTER_COUNT], const uint32_t to
     out->bricks_invalidated += to[BX_COUNTER_BRICKS_INVALIDATED] - from[BX_COUNTER_BRICKS_INVALIDATED];
     out->allocation_failures += to[BX_COUNTER_ALLOC_FAILED] - from[BX_COUNTER_ALLOC_FAILED];
     out->bad_triangles += to[BX_COUNTER_BAD_TRIANGLES] - from[BX_COUNTER_BAD_TRIANGLES];
+    out->triangles_deferred += to[BX_COUNTER_TRIANGLES_DEFERRED] - from[BX_COUNTER_TRIANGLES_DEFERRED];
 }
 
 bx_result bx_get_stats_body(bx_context* ctx, uint32_t latency, bx_delayed_stats* out)

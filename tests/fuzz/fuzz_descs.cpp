@@ -82,7 +82,7 @@ void expect_usable(bx_context* ctx, const bxfuzz::CubeMesh& mesh)
     const bx_result r = bx_instance_create(ctx, &good, &id);
     if (r == BX_ERROR_CAPACITY) {
         BXF_CHECK(bx_context_last_error(ctx)[0] != '\0', "a capacity error without a message");
-        return;  // full, or the desc's max_triangles_per_update is below the cube's 12
+        return;  // full
     }
     BXF_CHECK(r == BX_OK, bx_context_last_error(ctx));
     BXF_CHECK(id != BX_INVALID_INSTANCE, "BX_OK with the invalid id");

@@ -31,7 +31,7 @@ constexpr uint64_t kDeviceMemory = 64ull << 20;
 bx_context_desc sequence_desc(FuzzedDataProvider& in, const bx_backend* backend)
 {
     static const float voxel_sizes[] = {0.25f, 0.5f, 1.0f, 2.0f, 1e-3f, 100.0f, 0.1f, 3.0f};
-    static const uint32_t triangles[] = {12, 24, 36, 1024};
+    static const uint32_t triangles[] = {6, 12, 36, 1024};  // below 1024: split builds
     bx_context_desc d;
     bx_context_desc_defaults(&d);
     d.backend = backend;
@@ -209,7 +209,7 @@ private:
         case 3:
         case 4: {
             const bx_result r = bx_update(ctx_, cmd);
-            result("bx_update", r, {BX_ERROR_NULL_POINTER, BX_ERROR_CAPACITY}, before,
+            result("bx_update", r, {BX_ERROR_NULL_POINTER}, before,
                    !ctx_ || !cmd ? BX_ERROR_NULL_POINTER : -1);
             if (r == BX_OK) model_update_consumed();
             break;
@@ -219,7 +219,7 @@ private:
                                                     : bx_time_slice_dynamic(ctx_, in_.ConsumeIntegral<uint64_t>());
             const bx_result r = bx_update_cascades(ctx_, cmd, mask);
             const bool bad_mask = mask == 0 || mask >= (1u << desc_.cascade_count);
-            result("bx_update_cascades", r, {BX_ERROR_NULL_POINTER, BX_ERROR_CAPACITY, BX_ERROR_INVALID_ARGUMENT},
+            result("bx_update_cascades", r, {BX_ERROR_NULL_POINTER, BX_ERROR_INVALID_ARGUMENT},
                    before, !ctx_ || !cmd ? BX_ERROR_NULL_POINTER : bad_mask ? BX_ERROR_INVALID_ARGUMENT : -1);
             if (r == BX_OK) model_update_consumed();
             break;

@@ -68,7 +68,12 @@ typedef struct bx_context_desc {
     uint32_t cascade_count;                 /* 1..BX_MAX_CASCADES */
     bx_cascade_desc cascades[BX_MAX_CASCADES];
     uint32_t max_instances;                 /* 1..BX_MAX_INSTANCES */
-    uint32_t max_triangles_per_update;      /* triangles one cascade update may read (all instances) */
+    uint32_t max_triangles_per_update;      /* triangles one cascade build holds (32 bytes of GPU memory
+                                               each). When the instances a build needs hold more, the
+                                               build is split: it builds the voxels whose triangles fit,
+                                               in (z, y, x) order, and leaves the rest to later updates
+                                               (bx_update). Must be at least the triangles that reach any
+                                               one voxel (grown by a brixel), else that voxel stays unbuilt */
     uint32_t max_references_per_update;     /* (triangle, voxel) pairs one cascade update may hold */
     uint32_t max_bricks_per_update;         /* bricks one cascade update may build */
     uint32_t atlas_brick_capacity;          /* bricks in the atlas (512 bytes of GPU memory each) */
@@ -199,9 +204,14 @@ uint32_t bx_instance_count(const bx_context* context);
  * voxels: a scroll or a small change costs about its own voxels and bricks. The cascades are built
  * coarsest first, so an atlas too small for the scene leaves the finer cascades
  * unbuilt, over which tracing falls back to coarser ones, rather than the coarsest, which nothing covers.
+ * A cascade whose instances hold more than max_triangles_per_update triangles is built in parts (a split
+ * build): each update counts on the GPU which triangles reach its build box, builds the longest run of
+ * whole slabs (z) of the box from its first unbuilt voxel whose triangles fit (else rows of that slab,
+ * else voxels of that row) and leaves the rest pending, so a big scene bakes over several updates with a
+ * small triangle buffer; the stats count what waits (triangles_deferred, and pending per cascade), and
+ * the result is the field of a build that held every triangle.
  * Errors (on any error the context is unchanged and, but for a NULL context, bx_context_last_error says
- * why): BX_ERROR_NULL_POINTER for a NULL context or command_list; BX_ERROR_CAPACITY when the instances in a
- * cascade hold more than max_triangles_per_update triangles (nothing is recorded); the backend's code when
+ * why): BX_ERROR_NULL_POINTER for a NULL context or command_list; the backend's code when
  * it fails to record a job: the command list then holds part of the update and must not be submitted
  * (reset or discard it), and the next update records the whole work again. */
 bx_result bx_update(bx_context* context, void* command_list);
@@ -237,6 +247,8 @@ typedef struct bx_update_stats {
     uint32_t bad_triangles;        /* triangles skipped: index out of range, non-finite vertex, or an
                                       edge of 2^64 voxels or more */
     uint32_t bricks_in_use;        /* bricks allocated in the atlas after the last update */
+    uint32_t triangles_deferred;   /* split builds (max_triangles_per_update): triangles that reach the
+                                      voxels left for later updates, counted once per build that left them */
 } bx_update_stats;
 
 /* Move the shared centre of the cascades (world; finite). Errors: BX_ERROR_NULL_POINTER (center NULL),
@@ -265,6 +277,7 @@ typedef struct bx_cascade_stats {
     uint32_t bricks_invalidated;
     uint32_t allocation_failures;
     uint32_t bad_triangles;
+    uint32_t triangles_deferred;
     uint32_t pending;              /* nonzero while the cascade's last build (in this or an earlier update)
                                       left work unbuilt: its field is not complete yet */
 } bx_cascade_stats;
@@ -394,7 +407,7 @@ typedef struct bx_gpu_memory {
     uint64_t total;         /* bx_gpu_bytes */
     uint64_t field;         /* bx_field_bytes(bricks_in_use): what a tracer reads */
     uint64_t atlas_unused;  /* the atlas's and the brick AABBs' capacity beyond bricks_in_use */
-    uint64_t triangles;     /* the transformed triangles of one update (max_triangles_per_update x 32) */
+    uint64_t triangles;     /* the transformed triangles of one cascade build (max_triangles_per_update x 32) */
     uint64_t references;    /* triangle references (max_references_per_update) and the per-voxel
                                counts, offsets and cursors */
     uint64_t build_lists;   /* the build and heavy lists, indirect arguments, the per-brick box scratch

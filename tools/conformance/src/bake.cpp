@@ -171,6 +171,15 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
     // and let several updates build the cascade.
     desc.max_triangles_per_update = std::max<uint32_t>(tris, 1024);
     desc.max_references_per_update = uint32_t(std::min<uint64_t>(cascade_refs * 2 + 65536, 0xFFFFFFFFull));
+    const uint32_t split_triangles = options_.max_triangles_per_update;
+    if (split_triangles && split_triangles < desc.max_triangles_per_update) {
+        // Each update builds the part of a cascade whose triangles fit: about that fraction of its
+        // references, which the same margin covers.
+        const double fraction = double(split_triangles) / double(desc.max_triangles_per_update);
+        desc.max_triangles_per_update = split_triangles;
+        desc.max_references_per_update = uint32_t(std::min<double>(
+            double(cascade_refs) * 2.0 * fraction + 65536.0, double(desc.max_references_per_update)));
+    }
     // The brick budget stays the sum over the cascades: the build lists are small, and the largest
     // cascade's estimate alone took a second update on proc:room with 3 cascades (its axis-aligned walls
     // give up to 1.4x the estimate's bricks).
@@ -192,6 +201,9 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
         throw std::runtime_error(std::string("bx_context_create failed: ") + bx_result_name(r) + ": " + message);
     options_.max_updates = std::max(options_.max_updates,
                                     2 * ((bricks + desc.max_bricks_per_update - 1) / desc.max_bricks_per_update));
+    // A split build: triangles that reach several parts are counted in each, and a part may end early.
+    options_.max_updates = std::max<uint32_t>(
+        options_.max_updates, cascade_count * (4 * ((tris + desc.max_triangles_per_update - 1) / desc.max_triangles_per_update) + 8));
 
     bx_instance_desc inst;
     std::memset(&inst, 0, sizeof inst);
@@ -240,7 +252,9 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
         rb.allocation_failures = rb.last_stats.allocation_failures;
         rb.bad_triangles += rb.last_stats.bad_triangles;
         rb.bricks_freed += rb.last_stats.bricks_freed;
-        if (rb.last_stats.references_deferred == 0 && rb.last_stats.allocation_failures == 0) break;
+        if (rb.last_stats.references_deferred == 0 && rb.last_stats.allocation_failures == 0 &&
+            rb.last_stats.triangles_deferred == 0)
+            break;
     }
     if (timestamps_) check(bx_profile_end(context_, &rb.profile), "bx_profile_end", context_);
     if (!timestamps_) rb.bake_ms = rb.bake_wall_ms;

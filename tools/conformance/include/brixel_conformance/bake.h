@@ -46,6 +46,10 @@ struct BakeOptions {
     uint32_t max_iterations = 1024;  // bx_trace_desc.max_iterations
     bool wavefront = true;           // trace with a scratch buffer (bx_trace_desc.scratch): the wavefront
     uint32_t max_bricks_per_update = 0;  // 0: sized from the scene; else forces deferral over updates
+    // 0: the scene's triangles (one build holds them all); fewer split each cascade's build over several
+    // updates (bx_update), with the reference budget scaled down by the same fraction: a big scene baked
+    // with small scratch
+    uint32_t max_triangles_per_update = 0;
     uint32_t light_brick_max_triangles = 32;  // bx_context_desc.light_brick_max_triangles
     // Index buffer format of the uploaded scene: BX_INDEX_FORMAT_UINT32, or BX_INDEX_FORMAT_UINT16 (every
     // index must be <= 65535: GpuField throws std::invalid_argument otherwise).
