@@ -1,4 +1,4 @@
-// build_args: one thread, in three phases (the phase is a push constant).
+// build_args: one thread, in five phases (the phase is a push constant).
 //  phase 0, after allocate: turns the build-list count into indirect dispatch arguments for the per-brick
 //    passes (one group per brick: args[0..3]) and for emit_heavy (one group per heavy brick: args[4..7]),
 //    split into a 2D grid when it exceeds the device's group count limit; and for brick_aabb (one thread
