@@ -30,6 +30,25 @@ using bxtest::world_xyz;
 
 namespace {
 
+// The field of `context` (cascade 0) against a fresh bake of `scenes` at `center` with ample budgets, moved
+// there in one jump before its bake: the same bricks, and the context's tree right for its map.
+void expect_fresh_bake_at(bxtest::TestContext& context, const float center[3],
+                          const std::vector<const TestScene*>& scenes)
+{
+    std::vector<uint32_t> map = context.voxel_map();
+    std::vector<uint8_t> atlas = context.atlas();
+    bxtest::TestContext jump(passes_context_desc());
+    ASSERT_EQ(bx_set_center(jump.ctx(), center), BX_OK);
+    for (const TestScene* s : scenes) jump.add_instance(world_xyz(*s), s->idx);
+    jump.bake(2);
+    std::vector<uint32_t> jmap = jump.voxel_map();
+    std::vector<uint8_t> jatlas = jump.atlas();
+    expect_same_content(map, context.view(map, atlas), jmap, jump.view(jmap, jatlas), false);
+    bx_cascade_info info = context.info();
+    check_tree(map, context.brick_aabbs(), context.tree(),
+               glm::uvec3(info.voxel_offset.x, info.voxel_offset.y, info.voxel_offset.z));
+}
+
 // The stats ring on the GPU: after each update of a two-cascade bake under a small brick budget (so work is
 // deferred and resumed), bx_get_stats gives, for the update just finished and the one before, exactly the
 // stats bx_read_stats gave right after it, and per-cascade counts that add up to them. Before its command
@@ -170,22 +189,11 @@ TEST_F(PassesOther, DeferredWorkIsFinishedAcrossScrollsAndChanges) {
             EXPECT_LT(deferring, 20u) << "the last updates scroll with nothing deferred";
         }
         std::vector<uint32_t> map = context.voxel_map();
-        std::vector<uint8_t> atlas = context.atlas();
         EXPECT_EQ(count_entries(map, BX_VOXEL_UNBUILT), 0u) << "unbuilt voxels that no build visits";
         std::set<uint32_t> ids;
         for (const BrickRef& r : brick_entries(map)) EXPECT_TRUE(ids.insert(r.brick).second) << "brick " << r.brick;
-        bxtest::TestContext jump(passes_context_desc());  // ample budget, moved in one jump before its bake
         const float center[3] = {at * kVoxel, 0.0f, 0.0f};
-        ASSERT_EQ(bx_set_center(jump.ctx(), center), BX_OK);
-        jump.add_instance(xyz, s.idx);
-        jump.add_instance(extra_xyz, extra.idx);
-        jump.bake(2);
-        std::vector<uint32_t> jmap = jump.voxel_map();
-        std::vector<uint8_t> jatlas = jump.atlas();
-        expect_same_content(map, context.view(map, atlas), jmap, jump.view(jmap, jatlas), false);
-        bx_cascade_info info = context.info();
-        check_tree(map, context.brick_aabbs(), context.tree(),
-                   glm::uvec3(info.voxel_offset.x, info.voxel_offset.y, info.voxel_offset.z));
+        expect_fresh_bake_at(context, center, {&s, &extra});
     }
 }
 
@@ -252,21 +260,9 @@ TEST_F(PassesOther, SplitBuildsFinishAcrossScrollsAndChanges) {
     }
     EXPECT_GE(deferring, 12u) << "work was still deferred when the grid stopped";
     EXPECT_LT(deferring, 150u) << "the last updates have nothing deferred";
-    std::vector<uint32_t> map = context.voxel_map();
-    std::vector<uint8_t> atlas = context.atlas();
-    EXPECT_EQ(count_entries(map, BX_VOXEL_UNBUILT), 0u) << "unbuilt voxels that no build visits";
-    bxtest::TestContext jump(passes_context_desc());  // the whole scene in one build, at the final centre
+    EXPECT_EQ(count_entries(context.voxel_map(), BX_VOXEL_UNBUILT), 0u) << "unbuilt voxels that no build visits";
     const float center[3] = {at[0] * kVoxel, at[1] * kVoxel, at[2] * kVoxel};
-    ASSERT_EQ(bx_set_center(jump.ctx(), center), BX_OK);
-    jump.add_instance(world_xyz(s), s.idx);
-    jump.add_instance(world_xyz(extra), extra.idx);
-    jump.bake(2);
-    std::vector<uint32_t> jmap = jump.voxel_map();
-    std::vector<uint8_t> jatlas = jump.atlas();
-    expect_same_content(map, context.view(map, atlas), jmap, jump.view(jmap, jatlas), false);
-    bx_cascade_info info = context.info();
-    check_tree(map, context.brick_aabbs(), context.tree(),
-               glm::uvec3(info.voxel_offset.x, info.voxel_offset.y, info.voxel_offset.z));
+    expect_fresh_bake_at(context, center, {&s, &extra});
 }
 
 // A triangle buffer smaller than what one voxel needs (the first voxel that triangles reach, a box's

@@ -22,7 +22,7 @@
 #include "brixel_conformance/rays.h"
 #include "brixel_conformance/scene.h"
 #include "brixel_conformance/triangle_bins.h"
-#include "gpu_test_support.h"
+#include "gpu_passes_support.h"
 
 namespace {
 
@@ -423,26 +423,12 @@ TEST_F(HardCases, ASplitBakeGivesTheFieldOfOneBuild) {
         EXPECT_LT(b.gpu_memory.triangles, a.gpu_memory.triangles);
         ASSERT_EQ(a.cascade_count(), 3u);
         for (uint32_t c = 0; c < 3; ++c) {
-            bxc::FieldView fa = a.view(c), fb = b.view(c);
-            size_t class_diff = 0, content_diff = 0, bricks = 0;
-            for (uint32_t v = 0; v < BX_CASCADE_VOXELS; ++v) {
-                uint32_t ea = a.voxel_map[c * BX_CASCADE_VOXELS + v], eb = b.voxel_map[c * BX_CASCADE_VOXELS + v];
-                bool ba = bxc::is_brick(ea), bb = bxc::is_brick(eb);
-                if (ba != bb || (!ba && ea != eb)) {
-                    ++class_diff;
-                    continue;
-                }
-                if (!ba) continue;
-                ++bricks;
-                bool same = true;
-                for (uint32_t k = 0; k < 8 && same; ++k)
-                    for (uint32_t j = 0; j < 8 && same; ++j)
-                        for (uint32_t i = 0; i < 8 && same; ++i) same = fa.texel(ea, i, j, k) == fb.texel(eb, i, j, k);
-                content_diff += same ? 0 : 1;
-            }
-            EXPECT_GT(bricks, 0u) << "cascade " << c;
-            EXPECT_EQ(class_diff, 0u) << "cascade " << c;
-            EXPECT_EQ(content_diff, 0u) << "cascade " << c;
+            SCOPED_TRACE("cascade " + std::to_string(c));
+            auto map_of = [c](const bxc::BakeReadback& r) {
+                auto first = r.voxel_map.begin() + std::ptrdiff_t(c) * BX_CASCADE_VOXELS;
+                return std::vector<uint32_t>(first, first + BX_CASCADE_VOXELS);
+            };
+            bxtest::expect_same_content(map_of(a), a.view(c), map_of(b), b.view(c), false);
         }
     }
 }

@@ -8,7 +8,8 @@
 //   brixel render MESH --image FILE [--json FILE] [--samples AO,SHADOW] [--reference-samples N] [--cascades N]
 //                      [--width W] [--height H] [--voxel-scale K] [--camera ...] [--max-iterations N]
 //                      [--bias B] [--ao-distance D] [--light-radius R] [--seed K]   (tools/lab/render/render.h)
-//   brixel soak [--frames N] [--seed K] [--harsh] [--json FILE]   (tools/lab/soak/soak.h)
+//   brixel soak [--frames N] [--seed K] [--harsh] [--max-triangles-per-update N] [--json FILE]
+//                                                                   (tools/lab/soak/soak.h)
 //   brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N]
 //                     [--light-brick-max-triangles N] [--max-triangles-per-update N] [--one-pass-trace]
 //                     [--no-peers] [--no-accuracy] [--json FILE]   (tools/lab/bench/bench.h)
@@ -100,13 +101,15 @@ const char* kUsage =
     "  --max-iterations N, --bias B  steps per effect ray (default 128), start offset in brixels (default 1)\n"
     "  --ao-distance D, --light-radius R  world (default: the scene's, docs/effects.md)\n"
     "  --seed K        the samples' seed (default 1)\n"
-    "usage: brixel soak [--frames N] [--seed K] [--harsh] [--json FILE]\n"
+    "usage: brixel soak [--frames N] [--seed K] [--harsh] [--max-triangles-per-update N] [--json FILE]\n"
     "  seeded scenario on 3 cascades (static and dynamic instances of the bunny, the teapot and a sphere,\n"
     "  centre steps and teleports, small budgets); every 100 frames the field is compared with a fresh bake\n"
     "  --frames N      frames (default 2000)\n"
     "  --seed K        scenario seed (default 1)\n"
     "  --harsh         a tenth of a full bake per update, teleports onto the meshes, the atlas within 10%\n"
     "                  of full, near max_instances instances, dynamic instances on every cascade\n"
+    "  --max-triangles-per-update N  the soak context's triangle buffer (default 262144); below what a\n"
+    "                  cascade's build needs, builds are split over updates\n"
     "  --json FILE     write the report as JSON\n"
     "usage: brixel bench MESH [--voxel-size S] [--rays N] [--repeat R] [--max-iterations N]\n"
     "                    [--light-brick-max-triangles N] [--max-triangles-per-update N] [--one-pass-trace]\n"
@@ -549,6 +552,8 @@ SoakArgs parse_soak(int argc, char** argv) {
             a.json = args.value();
         } else if (arg == "--harsh") {
             a.options.harsh = true;
+        } else if (arg == "--max-triangles-per-update") {
+            a.options.max_triangles = integer_in(arg, args.value(), 1, 0x7FFFFFFF);
         } else {
             other_argument(arg, "unknown soak argument", nullptr);
         }

@@ -10,7 +10,9 @@
 //    they only visit UNBUILT voxels)
 //   stats:    counters := 0 (but the free count)
 //   per cascade, coarsest first (build_order): build_args (the build box), transform (one dispatch per
-//             instance), voxelize_count, allocate (over the build box),
+//             instance; a split build, whose instances hold more triangles than the buffer: three
+//             rounds of counts, each followed by build_args choosing the part of the box that fits, then
+//             a round that stores the part's triangles), voxelize_count, allocate (over the build box),
 //             voxelize_scatter, build_args, emit_light (indirect, one group per brick), emit_heavy (indirect,
 //             one group per heavy brick), brick_aabb (indirect, one thread per brick),
 //             tree_bottom, tree_top
@@ -389,7 +391,7 @@ bx_result record_transform(bx_context* ctx, Recorder& rec, uint32_t cascade, con
         rows[r]->z = m[2];
         rows[r]->w = (float)((at - cs.frame_min[r]) * inv);  // anchored frame
     }
-    // A split build appends (phase 2) and may hold more triangles than a uint32 offset counts.
+    // A split build appends (phase 4) and may hold more triangles than a uint32 offset counts.
     pc.triangle_offset = phase == 0 ? ci.triangle_offset : 0;
     pc.triangle_count = d.triangle_count;
     pc.phase = phase;
@@ -432,7 +434,7 @@ bx_result record_tree(bx_context* ctx, Recorder& rec, uint32_t index, const bx_c
 // The build of cascade `index` (placed as `cs`) from the instances culled for it, which hold `triangles`.
 // `invalidated`: the voxels this update invalidated in it; `shift`: how far (logical voxels) its grid moved
 // since its last build. When the triangles exceed max_triangles_per_update the build is split: it builds
-// the part of its box whose triangles fit (build_args phase 2) and leaves the rest pending.
+// the part of its box whose triangles fit (build_args phases 2-4) and leaves the rest pending.
 bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const bx_cascade_state& cs,
                          const std::vector<CulledInstance>& culled, uint64_t triangles, const VoxelBox& invalidated,
                          const int64_t shift[3])

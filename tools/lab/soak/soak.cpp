@@ -247,11 +247,12 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
     const uint32_t scene_peak = shape.measure_peak ? measure_peak_bricks(host, pool, run, shape, opt, v, timing,
                                                                          fixed_center, no_dynamic, check_every, log)
                                                    : 0u;
-    const SoakBudgets budgets = soak_budgets(shape, timing, full_bricks, scene_peak);
+    SoakBudgets budgets = soak_budgets(shape, timing, full_bricks, scene_peak);
+    if (opt.max_triangles) budgets.small.max_triangles = opt.max_triangles;
     log << "soak: full bake " << t.full_bricks << " bricks (the largest over the centres " << full_bricks
         << ", largest cascade " << t.max_cascade_bricks
         << "); max_bricks_per_update " << budgets.small.max_bricks << ", atlas " << budgets.small.atlas
-        << " bricks\n";
+        << " bricks, max_triangles_per_update " << budgets.small.max_triangles << "\n";
 
     bx_context* ctx = make_context(host, scenario.first_center(), budgets.small);
     scenario.start(ctx);
@@ -362,6 +363,7 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
       << ",\n  \"static_moves\": " << scenario.moves() << ",\n  \"teleports\": " << scenario.teleports()
       << ",\n  \"config\": {\"cascades\": " << kCascades << ", \"voxel_sizes\": [" << num(v) << ", " << num(2 * v)
       << ", " << num(4 * v) << "], \"max_bricks_per_update\": " << budgets.small.max_bricks
+      << ", \"max_triangles_per_update\": " << budgets.small.max_triangles
       << ", \"atlas_brick_capacity\": " << budgets.small.atlas << ", \"full_build_bricks\": " << t.full_bricks
       << ", \"sizing_full_build_bricks\": " << full_bricks << ", \"sizing_peak_scene_bricks\": " << scene_peak
       << ", \"reference_bricks_max\": " << reference_bricks_max

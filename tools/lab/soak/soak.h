@@ -30,6 +30,9 @@ struct SoakOptions {
     uint32_t check_every = 100;
     std::string data_dir;  // folder holding bunny.obj and teapot.obj
     bool harsh = false;    // the harsh scenario (soak_scenario.h, harsh_shape)
+    // The soak context's max_triangles_per_update (0: Budgets' default, ample): below the triangles a
+    // cascade's build needs, its builds are split over updates (brixel.h)
+    uint32_t max_triangles = 0;
 };
 
 struct SoakResult {

@@ -81,7 +81,10 @@ struct Runner {
     // `profile` (timestamps only), also its GPU time per pass (bx_profile_begin .. bx_profile_end; dispatches
     // beyond the query slots are counted in untimed_dispatches).
     double update(bx_context* ctx, uint32_t mask = 0, bx_profile* profile = nullptr);
-    static bool deferred(const bx_update_stats& s) { return s.references_deferred > 0 || s.allocation_failures > 0; }
+    static bool deferred(const bx_update_stats& s)
+    {
+        return s.references_deferred > 0 || s.allocation_failures > 0 || s.triangles_deferred > 0;
+    }
     // bx_update until nothing is deferred; returns the updates made (max_updates + 1 if still deferred).
     uint32_t drain(bx_context* ctx, uint32_t max_updates, bx_update_stats* last = nullptr);
 };
