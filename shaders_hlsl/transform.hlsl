@@ -17,11 +17,12 @@ ByteAddressBuffer indices : register(t1, space0);
 RWStructuredBuffer<uint4> triangles : register(u0, space0);
 RWStructuredBuffer<uint> counters : register(u1, space0);
 StructuredBuffer<uint> voxel_map : register(t2, space0);
+[[vk::push_constant]] ConstantBuffer<bx_transform_constants> pc;
 
 // The most candidate voxels a triangle's walk visits (one per iteration, within lavapipe's 65535
-// iterations per invocation; on a GPU a cost only big triangles pay, only in split builds).
+// iterations per invocation; on a GPU a cost only big triangles pay, only in split builds). A slab holds
+// 64 x 64 voxels, so the walks of levels 2 and 3, within one slab, are always made.
 #define BX_SPLIT_WALK_VOXELS 4096u
-[[vk::push_constant]] ConstantBuffer<bx_transform_constants> pc;
 
 uint load_index(uint i)
 {
@@ -42,7 +43,8 @@ float3 load_vertex(uint i)
 // The candidate voxels lo..hi (logical, within the grid) of a triangle: whether one is unbuilt, and the
 // first such in (z, y, x) order (u). Over BX_SPLIT_WALK_VOXELS candidates (a triangle about the size of
 // the cascade) the walk is not made: it is taken to reach lo, unbuilt or not (counted where it may not be
-// needed, which is safe, but which a build cannot make go away: brixel.h).
+// needed; a level-1 part's slabs leave the pending box, so such a count cannot hold a build in place:
+// docs/cascades.md).
 bool bx_first_unbuilt(int3 lo, int3 hi, out int3 u)
 {
     u = lo;
