@@ -42,6 +42,23 @@ void bx_candidate_voxels(float3 a, float3 b, float3 c, int3 grid_origin, out int
     vhi = (int3)clamp(floor(hi), -2.0e9f, 2.0e9f) - grid_origin;
 }
 
+// The voxel after `cell` in a walk of the box lo..hi (x fastest, then y, then z): one flat loop with
+// running coordinates, no integer division per voxel. (Written as three nested loops with early
+// continues, lavapipe's LLVM 15 skipped iterations for large boxes: a miscompile, which the scroll test in
+// tests/gpu_invalidate_test.cpp, comparing against a fresh bake, covers.)
+void bx_next_voxel(inout int3 cell, int3 lo, int3 hi)
+{
+    cell.x += 1;
+    if (cell.x > hi.x) {
+        cell.x = lo.x;
+        cell.y += 1;
+        if (cell.y > hi.y) {
+            cell.y = lo.y;
+            cell.z += 1;
+        }
+    }
+}
+
 uint bx_voxel_index(uint3 v) { return v.x + BX_CASCADE_RES * (v.y + BX_CASCADE_RES * v.z); }
 uint3 bx_voxel_coord(uint i) { return uint3(i % BX_CASCADE_RES, (i / BX_CASCADE_RES) % BX_CASCADE_RES, i / (BX_CASCADE_RES * BX_CASCADE_RES)); }
 

@@ -59,15 +59,7 @@ bool bx_first_unbuilt(int3 lo, int3 hi, out int3 u)
             u = cell;
             return true;
         }
-        cell.x += 1;
-        if (cell.x > hi.x) {
-            cell.x = lo.x;
-            cell.y += 1;
-            if (cell.y > hi.y) {
-                cell.y = lo.y;
-                cell.z += 1;
-            }
-        }
+        bx_next_voxel(cell, lo, hi);
     }
     return false;
 }

@@ -114,22 +114,11 @@ void bx_voxelize(uint3 gid, uint tid)
     GroupMemoryBarrierWithGroupSync();
 
     uint kept = 0;
-    // The thread's own candidates: one flat loop over the box (x fastest) with running coordinates (no
-    // integer division per candidate). Written as three nested loops with early continues, lavapipe (LLVM
-    // 15) skipped iterations for large triangles (a miscompile; the scroll test in
-    // tests/gpu_invalidate_test.cpp, which compares against a fresh bake, covers it).
+    // The thread's own candidates, in one flat walk of the box (bx_next_voxel).
     int3 cell = vlo;
     for (uint i = 0; i < own; ++i) {
         kept += bx_voxelize_candidate(a, b, c, t, cell);
-        cell.x += 1;
-        if (cell.x > vhi.x) {
-            cell.x = vlo.x;
-            cell.y += 1;
-            if (cell.y > vhi.y) {
-                cell.y = vlo.y;
-                cell.z += 1;
-            }
-        }
+        bx_next_voxel(cell, vlo, vhi);
     }
     // The shared candidates: thread tid takes every 64th, k = tid, tid + 64, ...; its owner is the first
     // thread whose running total exceeds k (a binary search in six halving steps: BX_GROUP_1D is 64).

@@ -149,7 +149,9 @@ TEST_P(UpdateFaultTest, AFailureAtAnyJobChangesNothing)
             build_args += job.rfind("dispatch build_args", 0) == 0;
         }
         EXPECT_GE(invalidations, 3u) << "the scenario should invalidate slabs and instance boxes";
-        if (scenario == Scenario::kSplitBuild) EXPECT_GE(build_args, 5u) << "the scenario should split a build";
+        if (scenario == Scenario::kSplitBuild) {
+            EXPECT_GE(build_args, 5u) << "the scenario should split a build";
+        }
     } else {
         size_t gates = 0;
         for (const std::string& job : expected) gates += job.rfind("dispatch gate", 0) == 0;

@@ -110,7 +110,8 @@ struct bx_cascade_constants {
     BX_UINT phase;              /* voxelizer: 0 counts references, 1 writes them; build_args: 0 the per-brick
                                  * arguments, 1 the build box, 2-4 a split build's choice at level 1-3
                                  * (from histogram 1-3, at most triangle_capacity triangles); tree_bottom: 0
-                                 * every node, 1 only the nodes that meet the build box (the grid did not move since its last build) */
+                                 * every node, 1 only the nodes that meet the build box (the grid did not
+                                 * move since its last build) */
     BX_UINT3 voxel_offset;      /* toroidal scroll: logical voxel v is stored at (v + voxel_offset) & 63 */
     BX_UINT light_brick_max_triangles; /* light bricks (at most this many references) are computed exactly
                                         * by emit_light; the others are heavy (emit_heavy) */

@@ -205,9 +205,9 @@ uint32_t bx_instance_count(const bx_context* context);
  * coarsest first, so an atlas too small for the scene leaves the finer cascades
  * unbuilt, over which tracing falls back to coarser ones, rather than the coarsest, which nothing covers.
  * A cascade whose instances hold more than max_triangles_per_update triangles is built in parts (a split
- * build): each update counts on the GPU which triangles reach its build box, builds the longest run of
- * whole slabs (z) of the box from its first unbuilt voxel whose triangles fit (else rows of that slab,
- * else voxels of that row) and leaves the rest pending, so a big scene bakes over several updates with a
+ * build): each update counts on the GPU which triangles reach unbuilt voxels of its build box, builds the
+ * longest run of whole slabs (z) from the box's first whose triangles fit (else rows of the first slab
+ * that does not fit alone, else voxels of such a row) and leaves the rest pending, so a big scene bakes over several updates with a
  * small triangle buffer; the stats count what waits (triangles_deferred, and pending per cascade), and
  * the result is the field of a build that held every triangle.
  * Errors (on any error the context is unchanged and, but for a NULL context, bx_context_last_error says
