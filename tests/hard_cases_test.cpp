@@ -433,6 +433,27 @@ TEST_F(HardCases, ASplitBakeGivesTheFieldOfOneBuild) {
     }
 }
 
+// The conformance bake sizes the atlas from the CPU estimate; proc:room's walls lie on voxel faces and get
+// bricks on both sides in the GPU's frame (about 1.4x the estimate), so the first atlas fills. The bake
+// must start again with a larger one and finish: every voxel built, no allocation failure, every brick of
+// the voxel map in use.
+TEST_F(HardCases, ABakeWhoseAtlasFillsStartsAgainAndFinishes) {
+    bxc::Scene scene = bxc::make_procedural("room");
+    bxc::GpuField field(bxtest::gpu()->host(), scene, bxc::fit_cascade(scene, 0.0f));
+    const bxc::BakeReadback& r = field.readback();
+    EXPECT_GE(r.atlas_rebakes, 1u);
+    EXPECT_GT(r.last_stats.bricks_in_use, r.estimated_bricks + r.estimated_bricks / 8 + 256)
+        << "more bricks than the first atlas held";
+    EXPECT_EQ(r.last_stats.allocation_failures, 0u);
+    uint32_t bricks = 0, unbuilt = 0;
+    for (uint32_t entry : r.voxel_map) {
+        unbuilt += entry == BX_VOXEL_UNBUILT ? 1u : 0u;
+        bricks += entry < BX_INVALID_BRICK ? 1u : 0u;
+    }
+    EXPECT_EQ(unbuilt, 0u);
+    EXPECT_EQ(bricks, r.last_stats.bricks_in_use);
+}
+
 // ---- Thin features -------------------------------------------------------------------------------------
 
 // proc:wall, a closed slab exactly one brixel thick: rays from either side must find it.

@@ -18,6 +18,9 @@ double ms_since(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+// How many times a bake whose atlas filled starts again with twice the atlas (16x the first size).
+const uint32_t kMaxAtlasRebakes = 4;
+
 // Query slots of the timestamps (bx_backend.cmd_timestamp).
 const uint32_t kQueryBakeBegin = 0, kQueryBakeEnd = 1, kQueryTraceBegin = 2, kQueryTraceEnd = 3;
 // The rest are bx_profile_begin's (per-pass times of the bake).
@@ -170,7 +173,10 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
     // largest storage binding). When the device still cannot bind them, halve the per-update budgets
     // and let several updates build the cascade.
     desc.max_triangles_per_update = std::max<uint32_t>(tris, 1024);
-    desc.max_references_per_update = uint32_t(std::min<uint64_t>(cascade_refs * 2 + 65536, 0xFFFFFFFFull));
+    // References over the budget are deferred to a later update, never lost, so the budget needs only a
+    // margin over the estimate: a quarter (the GPU frame may round faces on voxel planes to both sides,
+    // whose voxels then gather both sides' triangles) and 65536 for small scenes.
+    desc.max_references_per_update = uint32_t(std::min<uint64_t>(cascade_refs + cascade_refs / 4 + 65536, 0xFFFFFFFFull));
     const uint32_t split_triangles = options_.max_triangles_per_update;
     if (split_triangles && split_triangles < desc.max_triangles_per_update) {
         // Each update builds the part of a cascade whose triangles fit: about that fraction of its
@@ -178,16 +184,42 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
         const double fraction = double(split_triangles) / double(desc.max_triangles_per_update);
         desc.max_triangles_per_update = split_triangles;
         desc.max_references_per_update = uint32_t(std::min<double>(
-            double(cascade_refs) * 2.0 * fraction + 65536.0, double(desc.max_references_per_update)));
+            double(cascade_refs) * 1.25 * fraction + 65536.0, double(desc.max_references_per_update)));
     }
     // The brick budget stays the sum over the cascades: the build lists are small, and the largest
     // cascade's estimate alone took a second update on proc:room with 3 cascades (its axis-aligned walls
     // give up to 1.4x the estimate's bricks).
     uint32_t brick_room = bricks + bricks / 4 + 256;
     desc.max_bricks_per_update = options_.max_bricks_per_update ? options_.max_bricks_per_update : brick_room;
-    // The atlas gets twice the estimate: surfaces that lie exactly on voxel faces give bricks to the voxels
-    // on both sides, and the CPU grid may round such faces differently from the GPU's.
-    desc.atlas_brick_capacity = 2 * bricks + 1024;
+    // The atlas gets an eighth over the estimate, which is within 0.5% of the bricks on curved surfaces.
+    // Surfaces that lie exactly on voxel faces can give bricks to the voxels on both sides (the CPU grid may
+    // round such faces differently from the GPU's frame: up to 1.42x the estimate); when the atlas fills,
+    // the bake starts again with twice the atlas (bake_atlas_full below, BakeReadback.atlas_rebakes).
+    desc.atlas_brick_capacity = bricks + bricks / 8 + 256;
+    for (;;) {
+        bake_context(desc, scene, tris, bricks);
+        if (!bake_atlas_full(desc) || readback_.atlas_rebakes == kMaxAtlasRebakes) break;
+        // Everything of the bake but the estimate starts again.
+        bx_context_destroy(context_);
+        context_ = nullptr;
+        BakeReadback fresh;
+        fresh.estimated_bricks = readback_.estimated_bricks;
+        fresh.estimated_references = readback_.estimated_references;
+        fresh.atlas_rebakes = readback_.atlas_rebakes + 1;
+        readback_ = fresh;
+        desc.atlas_brick_capacity = uint32_t(std::min<uint64_t>(2ull * desc.atlas_brick_capacity, 0xFFFFFFFFull));
+    }
+    read_back(cascade_count);
+}
+
+bool GpuField::bake_atlas_full(const bx_context_desc& desc) const {
+    return readback_.last_stats.allocation_failures > 0 &&
+           readback_.last_stats.bricks_in_use >= desc.atlas_brick_capacity;
+}
+
+void GpuField::bake_context(bx_context_desc desc, const Scene& scene, uint32_t tris, uint32_t bricks) {
+    const bx_backend& be = *host_.backend;
+    const uint32_t cascade_count = desc.cascade_count;
     char message[512] = {0};
     bx_result r = BX_OK;
     for (int attempt = 0; attempt < 6; ++attempt) {
@@ -252,12 +284,18 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
         rb.allocation_failures = rb.last_stats.allocation_failures;
         rb.bad_triangles += rb.last_stats.bad_triangles;
         rb.bricks_freed += rb.last_stats.bricks_freed;
+        rb.triangles_deferred += rb.last_stats.triangles_deferred;
         if (rb.last_stats.references_deferred == 0 && rb.last_stats.allocation_failures == 0 &&
             rb.last_stats.triangles_deferred == 0)
             break;
+        if (bake_atlas_full(desc)) break;  // bake() starts again with a larger atlas
     }
     if (timestamps_) check(bx_profile_end(context_, &rb.profile), "bx_profile_end", context_);
     if (!timestamps_) rb.bake_ms = rb.bake_wall_ms;
+}
+
+void GpuField::read_back(uint32_t cascade_count) {
+    BakeReadback& rb = readback_;
 
     bx_trace_resources res;
     check(bx_get_trace_resources(context_, &res), "bx_get_trace_resources", context_);

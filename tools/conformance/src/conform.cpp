@@ -73,6 +73,8 @@ std::vector<Measurement> run_conformance_seeds(const Scene& scene, const GpuHost
     m.stat_references = rb.references;
     m.estimated_bricks = rb.estimated_bricks;
     m.estimated_references = rb.estimated_references;
+    m.atlas_rebakes = rb.atlas_rebakes;
+    m.stat_triangles_deferred = rb.triangles_deferred;
     m.stat_references_deferred = rb.references_deferred;
     m.stat_allocation_failures = rb.allocation_failures;
     m.stat_bad_triangles = rb.bad_triangles;

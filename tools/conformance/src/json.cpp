@@ -109,8 +109,9 @@ std::string to_json(const Measurement& m) {
     o << "  \"update\": {\"updates\": " << m.updates << ", \"references\": " << m.stat_references
       << ", \"references_deferred\": " << m.stat_references_deferred << ", \"allocation_failures\": "
       << m.stat_allocation_failures << ", \"bad_triangles\": " << m.stat_bad_triangles << ", \"bricks_freed\": "
-      << m.stat_bricks_freed << ", \"estimated_bricks\": " << m.estimated_bricks << ", \"estimated_references\": "
-      << m.estimated_references << "},\n";
+      << m.stat_bricks_freed << ", \"triangles_deferred\": " << m.stat_triangles_deferred
+      << ", \"estimated_bricks\": " << m.estimated_bricks << ", \"estimated_references\": " << m.estimated_references
+      << ", \"atlas_rebakes\": " << m.atlas_rebakes << "},\n";
     o << "  \"bounds\": {";
     std::vector<BoundCheck> bounds = check_bounds(m);
     for (size_t i = 0; i < bounds.size(); ++i)

@@ -66,10 +66,13 @@ struct BakeReadback {
     bx_cascade_info info{};           // the coarsest cascade's (infos.back()): the only one with one cascade
     bx_update_stats last_stats{};     // of the last update
     uint64_t references = 0, references_deferred = 0, allocation_failures = 0, bad_triangles = 0,
-             bricks_freed = 0;        // summed over the updates
+             bricks_freed = 0, triangles_deferred = 0;  // summed over the updates (references_deferred and
+                                                        // allocation_failures: the last update's)
     // The CPU estimate the context's budgets and atlas were sized from (summed over the cascades): the
     // voxels the stored triangles touch and their (triangle, voxel) references with the gather's growth.
     uint64_t estimated_bricks = 0, estimated_references = 0;
+    uint32_t atlas_rebakes = 0;       // times the bake started again with twice the atlas: the estimate fell
+                                      // short of the bricks (faces on voxel planes) and the atlas filled
     uint64_t gpu_bytes = 0;           // bx_gpu_bytes (field + build scratch)
     bx_gpu_memory gpu_memory{};       // gpu_bytes by what it holds (bx_get_gpu_memory at bricks_in_use)
     uint64_t field_bytes = 0;         // bx_field_bytes: what a tracer reads
@@ -90,8 +93,9 @@ struct BakeReadback {
 class GpuField {
 public:
     // Upload the scene (vertex and index buffers through create_buffer + upload), create a context with
-    // one static cascade (fit.voxel_size, centre fit.center) sized for the scene, one static instance
-    // (identity transform), run bx_update until nothing is deferred (at most max_updates), read back.
+    // one static cascade (fit.voxel_size, centre fit.center) sized for the scene from a CPU estimate (an
+    // atlas that fills is doubled and the bake starts again: BakeReadback.atlas_rebakes), one static
+    // instance (identity transform), run bx_update until nothing is deferred (at most max_updates), read back.
     // Throws std::runtime_error with the call, bx_result name and the context's message on failure.
     GpuField(const GpuHost& host, const Scene& scene, const CascadeFit& fit, const BakeOptions& options = {});
     // The same with fits.size() (1..BX_MAX_CASCADES) static cascades in one context, cascade k from fits[k]
@@ -117,6 +121,11 @@ public:
 
 private:
     void bake(const Scene& scene, const std::vector<CascadeFit>& fits);
+    // One try of the bake: a context from desc, the scene's instance, updates until nothing is left unbuilt
+    // or the atlas is full (bake_atlas_full).
+    void bake_context(bx_context_desc desc, const Scene& scene, uint32_t tris, uint32_t bricks);
+    bool bake_atlas_full(const bx_context_desc& desc) const;
+    void read_back(uint32_t cascade_count);
     void release();
     void upload(bx_resource buffer, const void* data, uint64_t size);
     bx_resource create_buffer(uint64_t size, uint32_t usage, const char* name);
