@@ -441,7 +441,9 @@ TEST_F(HardCases, ABakeWhoseAtlasFillsStartsAgainAndFinishes) {
     bxc::Scene scene = bxc::make_procedural("room");
     bxc::GpuField field(bxtest::gpu()->host(), scene, bxc::fit_cascade(scene, 0.0f));
     const bxc::BakeReadback& r = field.readback();
-    EXPECT_GE(r.atlas_rebakes, 1u);
+    // One new start: the full update counted every voxel it could not give a brick, and the next atlas
+    // holds them.
+    EXPECT_EQ(r.atlas_rebakes, 1u);
     EXPECT_GT(r.last_stats.bricks_in_use, r.estimated_bricks + r.estimated_bricks / 8 + 256)
         << "more bricks than the first atlas held";
     EXPECT_EQ(r.last_stats.allocation_failures, 0u);

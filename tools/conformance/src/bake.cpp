@@ -18,8 +18,9 @@ double ms_since(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// How many times a bake whose atlas filled starts again with twice the atlas (16x the first size).
-const uint32_t kMaxAtlasRebakes = 4;
+// How many times a bake whose atlas filled starts again with a larger atlas (each at least 1.25x the one
+// before: 6x the first size after 8).
+const uint32_t kMaxAtlasRebakes = 8;
 
 // Query slots of the timestamps (bx_backend.cmd_timestamp).
 const uint32_t kQueryBakeBegin = 0, kQueryBakeEnd = 1, kQueryTraceBegin = 2, kQueryTraceEnd = 3;
@@ -194,12 +195,20 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
     // The atlas gets an eighth over the estimate, which is within 0.5% of the bricks on curved surfaces.
     // Surfaces that lie exactly on voxel faces can give bricks to the voxels on both sides (the CPU grid may
     // round such faces differently from the GPU's frame: up to 1.42x the estimate); when the atlas fills,
-    // the bake starts again with twice the atlas (bake_atlas_full below, BakeReadback.atlas_rebakes).
-    desc.atlas_brick_capacity = bricks + bricks / 8 + 256;
+    // the bake starts again with a larger atlas (bake_atlas_full below, BakeReadback.atlas_rebakes).
+    auto with_margin = [](uint64_t n) { return std::min<uint64_t>(n + n / 8 + 256, 0xFFFFFFFFull); };
+    desc.atlas_brick_capacity = uint32_t(with_margin(bricks));
     for (;;) {
         bake_context(desc, scene, tris, bricks);
         if (!bake_atlas_full(desc) || readback_.atlas_rebakes == kMaxAtlasRebakes) break;
-        // Everything of the bake but the estimate starts again.
+        // The bricks in use and the voxels the last update could not give one are what the field needed
+        // so far (voxels still waiting on other budgets are not counted): the next atlas holds them with
+        // the same margin, and at least a quarter more than this one. Everything of the bake but the
+        // estimate starts again.
+        const bx_update_stats& last = readback_.last_stats;
+        const uint64_t needed = uint64_t(last.bricks_in_use) + last.allocation_failures;
+        const uint64_t grown = uint64_t(desc.atlas_brick_capacity) + desc.atlas_brick_capacity / 4;
+        desc.atlas_brick_capacity = uint32_t(std::max(with_margin(needed), std::min<uint64_t>(grown, 0xFFFFFFFFull)));
         bx_context_destroy(context_);
         context_ = nullptr;
         BakeReadback fresh;
@@ -207,7 +216,6 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
         fresh.estimated_references = readback_.estimated_references;
         fresh.atlas_rebakes = readback_.atlas_rebakes + 1;
         readback_ = fresh;
-        desc.atlas_brick_capacity = uint32_t(std::min<uint64_t>(2ull * desc.atlas_brick_capacity, 0xFFFFFFFFull));
     }
     read_back(cascade_count);
 }

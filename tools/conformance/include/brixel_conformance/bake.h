@@ -71,7 +71,7 @@ struct BakeReadback {
     // The CPU estimate the context's budgets and atlas were sized from (summed over the cascades): the
     // voxels the stored triangles touch and their (triangle, voxel) references with the gather's growth.
     uint64_t estimated_bricks = 0, estimated_references = 0;
-    uint32_t atlas_rebakes = 0;       // times the bake started again with twice the atlas: the estimate fell
+    uint32_t atlas_rebakes = 0;       // times the bake started again with a larger atlas: the estimate fell
                                       // short of the bricks (faces on voxel planes) and the atlas filled
     uint64_t gpu_bytes = 0;           // bx_gpu_bytes (field + build scratch)
     bx_gpu_memory gpu_memory{};       // gpu_bytes by what it holds (bx_get_gpu_memory at bricks_in_use)
@@ -93,8 +93,8 @@ struct BakeReadback {
 class GpuField {
 public:
     // Upload the scene (vertex and index buffers through create_buffer + upload), create a context with
-    // one static cascade (fit.voxel_size, centre fit.center) sized for the scene from a CPU estimate (an
-    // atlas that fills is doubled and the bake starts again: BakeReadback.atlas_rebakes), one static
+    // one static cascade (fit.voxel_size, centre fit.center) sized for the scene from a CPU estimate (when
+    // the atlas fills, the bake starts again with a larger one: BakeReadback.atlas_rebakes), one static
     // instance (identity transform), run bx_update until nothing is deferred (at most max_updates), read back.
     // Throws std::runtime_error with the call, bx_result name and the context's message on failure.
     GpuField(const GpuHost& host, const Scene& scene, const CascadeFit& fit, const BakeOptions& options = {});

@@ -128,7 +128,7 @@ struct Measurement {
     std::string timing_source;     // "gpu_timestamps" or "wall_clock"
     uint32_t seed = 0;
     uint64_t estimated_bricks = 0, estimated_references = 0;  // BakeReadback's: what the bake was sized from
-    uint32_t atlas_rebakes = 0;    // BakeReadback's: bakes started again with twice the atlas
+    uint32_t atlas_rebakes = 0;    // BakeReadback's: bakes started again with a larger atlas
     // bx_update_stats of the bake, summed over updates
     uint64_t stat_references = 0, stat_references_deferred = 0, stat_allocation_failures = 0,
              stat_bad_triangles = 0, stat_bricks_freed = 0, stat_triangles_deferred = 0;
