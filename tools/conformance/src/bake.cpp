@@ -128,8 +128,6 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
         refs += bins.triangles.size();
         cascade_refs = std::max<uint64_t>(cascade_refs, bins.triangles.size());
     }
-    readback_.estimated_bricks = bricks;
-    readback_.estimated_references = refs;
     uint32_t tris = uint32_t(scene.triangle_count());
 
     // Mesh buffers: float3 positions (stride 12), uint32 or uint16 indices (options_.index_format).
@@ -198,25 +196,24 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
     // the bake starts again with a larger atlas (bake_atlas_full below, BakeReadback.atlas_rebakes).
     auto with_margin = [](uint64_t n) { return std::min<uint64_t>(n + n / 8 + 256, 0xFFFFFFFFull); };
     desc.atlas_brick_capacity = uint32_t(with_margin(bricks));
-    for (;;) {
+    uint32_t rebakes = 0;
+    for (;; ++rebakes) {
+        readback_ = BakeReadback();
         bake_context(desc, scene, tris, bricks);
-        if (!bake_atlas_full(desc) || readback_.atlas_rebakes == kMaxAtlasRebakes) break;
+        if (!bake_atlas_full(desc) || rebakes == kMaxAtlasRebakes) break;
         // The bricks in use and the voxels the last update could not give one are what the field needed
         // so far (voxels still waiting on other budgets are not counted): the next atlas holds them with
-        // the same margin, and at least a quarter more than this one. Everything of the bake but the
-        // estimate starts again.
+        // the same margin, and at least a quarter more than this one. Everything of the bake starts again.
         const bx_update_stats& last = readback_.last_stats;
         const uint64_t needed = uint64_t(last.bricks_in_use) + last.allocation_failures;
         const uint64_t grown = uint64_t(desc.atlas_brick_capacity) + desc.atlas_brick_capacity / 4;
         desc.atlas_brick_capacity = uint32_t(std::max(with_margin(needed), std::min<uint64_t>(grown, 0xFFFFFFFFull)));
         bx_context_destroy(context_);
         context_ = nullptr;
-        BakeReadback fresh;
-        fresh.estimated_bricks = readback_.estimated_bricks;
-        fresh.estimated_references = readback_.estimated_references;
-        fresh.atlas_rebakes = readback_.atlas_rebakes + 1;
-        readback_ = fresh;
     }
+    readback_.estimated_bricks = bricks;
+    readback_.estimated_references = refs;
+    readback_.atlas_rebakes = rebakes;
     read_back(cascade_count);
 }
 
