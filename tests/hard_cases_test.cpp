@@ -444,8 +444,8 @@ TEST_F(HardCases, ABakeWhoseAtlasFillsStartsAgainAndFinishes) {
     // One new start: the full update counted every voxel it could not give a brick, and the next atlas
     // holds them.
     EXPECT_EQ(r.atlas_rebakes, 1u);
-    EXPECT_GT(r.last_stats.bricks_in_use, r.estimated_bricks + r.estimated_bricks / 8 + 256)
-        << "more bricks than the first atlas held";
+    EXPECT_GE(r.first_atlas_bricks, r.estimated_bricks) << "the first atlas holds the estimate";
+    EXPECT_GT(r.last_stats.bricks_in_use, r.first_atlas_bricks) << "more bricks than the first atlas held";
     EXPECT_EQ(r.last_stats.allocation_failures, 0u);
     uint32_t bricks = 0, unbuilt = 0;
     for (uint32_t entry : r.voxel_map) {

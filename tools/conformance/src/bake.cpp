@@ -122,8 +122,9 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
     uint32_t bricks = 0;
     uint64_t refs = 0, cascade_refs = 0;
     for (const CascadeFit& fit : fits) {
-        std::vector<uint32_t> voxels = touched_voxels(scene, fit.grid);
-        VoxelTriangles bins = bin_triangles(scene, fit.grid, voxels, BX_GATHER_GROW_VOXELS);
+        std::vector<glm::vec3> stored = stored_triangles(scene, fit.grid);
+        std::vector<uint32_t> voxels = touched_voxels(stored);
+        VoxelTriangles bins = bin_triangles(stored, voxels, BX_GATHER_GROW_VOXELS);
         bricks += uint32_t(voxels.size());
         refs += bins.triangles.size();
         cascade_refs = std::max<uint64_t>(cascade_refs, bins.triangles.size());
@@ -196,6 +197,7 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
     // the bake starts again with a larger atlas (bake_atlas_full below, BakeReadback.atlas_rebakes).
     auto with_margin = [](uint64_t n) { return std::min<uint64_t>(n + n / 8 + 256, 0xFFFFFFFFull); };
     desc.atlas_brick_capacity = uint32_t(with_margin(bricks));
+    const uint32_t first_atlas_bricks = desc.atlas_brick_capacity;
     uint32_t rebakes = 0;
     for (;; ++rebakes) {
         readback_ = BakeReadback();
@@ -214,6 +216,7 @@ void GpuField::bake(const Scene& scene, const std::vector<CascadeFit>& fits) {
     readback_.estimated_bricks = bricks;
     readback_.estimated_references = refs;
     readback_.atlas_rebakes = rebakes;
+    readback_.first_atlas_bricks = first_atlas_bricks;
     read_back(cascade_count);
 }
 

@@ -23,9 +23,9 @@ FieldView ReferenceField::view() const {
 ReferenceField make_reference_field(const Scene& scene, const Grid& grid) {
     ReferenceField f;
     f.grid = grid;
-    std::vector<uint32_t> voxels = touched_voxels(scene, grid);
-    VoxelTriangles bins = bin_triangles(scene, grid, voxels, BX_GATHER_GROW_VOXELS);
     std::vector<glm::vec3> tris = stored_triangles(scene, grid);
+    std::vector<uint32_t> voxels = touched_voxels(tris);
+    VoxelTriangles bins = bin_triangles(tris, voxels, BX_GATHER_GROW_VOXELS);
     uint32_t count = uint32_t(voxels.size());
     f.atlas_bricks[0] = 16;
     f.atlas_bricks[1] = 16;

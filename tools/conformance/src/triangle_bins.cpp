@@ -176,27 +176,34 @@ std::vector<glm::vec3> stored_triangles(const Scene& scene, const Grid& grid) {
     return out;
 }
 
-std::vector<uint32_t> touched_voxels(const Scene& scene, const Grid& grid) {
-    std::vector<glm::vec3> tris = stored_triangles(scene, grid);
+std::vector<uint32_t> touched_voxels(const std::vector<glm::vec3>& stored) {
     std::vector<uint8_t> touched(BX_CASCADE_VOXELS, 0);
-    for (size_t t = 0; t < scene.triangle_count(); ++t)
-        for_overlapping_voxels(tris, t, 0.0f, [&](uint32_t v) { touched[v] = 1; });
+    for (size_t t = 0; t < stored.size() / 3; ++t)
+        for_overlapping_voxels(stored, t, 0.0f, [&](uint32_t v) { touched[v] = 1; });
     std::vector<uint32_t> out;
     for (uint32_t v = 0; v < BX_CASCADE_VOXELS; ++v)
         if (touched[v]) out.push_back(v);
     return out;
 }
 
-VoxelTriangles bin_triangles(const Scene& scene, const Grid& grid, const std::vector<uint32_t>& voxels,
+std::vector<uint32_t> touched_voxels(const Scene& scene, const Grid& grid) {
+    return touched_voxels(stored_triangles(scene, grid));
+}
+
+VoxelTriangles bin_triangles(const std::vector<glm::vec3>& stored, const std::vector<uint32_t>& voxels,
                              float grow_voxels) {
-    std::vector<glm::vec3> tris = stored_triangles(scene, grid);
     std::vector<int32_t> slot = voxel_slots(voxels, "bin_triangles");
     std::vector<std::vector<uint32_t>> lists(voxels.size());
-    for (size_t t = 0; t < scene.triangle_count(); ++t)
-        for_overlapping_voxels(tris, t, grow_voxels, [&](uint32_t v) {
+    for (size_t t = 0; t < stored.size() / 3; ++t)
+        for_overlapping_voxels(stored, t, grow_voxels, [&](uint32_t v) {
             if (slot[v] >= 0) lists[size_t(slot[v])].push_back(uint32_t(t));
         });
     return pack_lists(voxels, lists);
+}
+
+VoxelTriangles bin_triangles(const Scene& scene, const Grid& grid, const std::vector<uint32_t>& voxels,
+                             float grow_voxels) {
+    return bin_triangles(stored_triangles(scene, grid), voxels, grow_voxels);
 }
 
 }  // namespace bxc

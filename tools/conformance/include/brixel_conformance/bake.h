@@ -73,6 +73,7 @@ struct BakeReadback {
     uint64_t estimated_bricks = 0, estimated_references = 0;
     uint32_t atlas_rebakes = 0;       // times the bake started again with a larger atlas: the estimate fell
                                       // short of the bricks (faces on voxel planes) and the atlas filled
+    uint32_t first_atlas_bricks = 0;  // atlas_brick_capacity of the first start (the estimate and its margin)
     uint64_t gpu_bytes = 0;           // bx_gpu_bytes (field + build scratch)
     bx_gpu_memory gpu_memory{};       // gpu_bytes by what it holds (bx_get_gpu_memory at bricks_in_use)
     uint64_t field_bytes = 0;         // bx_field_bytes: what a tracer reads

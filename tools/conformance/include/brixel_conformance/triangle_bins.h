@@ -39,6 +39,12 @@ struct VoxelTriangles {
 VoxelTriangles bin_triangles(const Scene& scene, const Grid& grid, const std::vector<uint32_t>& voxels,
                              float grow_voxels);
 
+// touched_voxels and bin_triangles of triangles already stored (stored_triangles' result, three vertices
+// per triangle), so that a caller that needs both stores the scene once.
+std::vector<uint32_t> touched_voxels(const std::vector<glm::vec3>& stored);
+VoxelTriangles bin_triangles(const std::vector<glm::vec3>& stored, const std::vector<uint32_t>& voxels,
+                             float grow_voxels);
+
 // The same with triangle_box_overlap_exact on the vertices in double voxel space
 // ((p - grid_min) / voxel_size in double): what distance.local selects its triangles with.
 VoxelTriangles bin_triangles_exact(const Scene& scene, const Grid& grid, const std::vector<uint32_t>& voxels,
