@@ -13,10 +13,11 @@
 //    the build box to build, whose triangles fit. Phase 2 takes the longest run of whole slabs (z) from
 //    the box's first; when that run holds no triangle (its unbuilt voxels need none) and stops before the
 //    box's end, because the next slab alone does not fit, phase 3 looks at that slab's rows (y), and phase
-//    4 likewise at the voxels (x) of its first row that does not fit alone. The rest of the box goes to the
-//    pending box, for later updates. A split build so builds at least one voxel that triangles reach,
-//    unless the triangles of that one voxel exceed the buffer: then it builds only voxels that no
-//    triangle reaches, and the cascade stays pending (brixel.h states the bound).
+//    4 likewise at the voxels (x) of its first row that does not fit alone; going on to a level gives
+//    its transform dispatches their groups (BX_SPLIT_ARGS_FIRST), which have none otherwise. The rest of
+//    the box goes to the pending box, for later updates. A split build so builds at least one voxel that
+//    triangles reach, unless the triangles of that one voxel exceed the buffer: then it builds only voxels
+//    that no triangle reaches, and the cascade stays pending (brixel.h states the bound).
 #include "bx_common.hlsli"
 #include "pass_constants.h"
 
@@ -126,6 +127,11 @@ void split_build_box(uint level)
         at[axis] = k + 1;
         counters[BX_COUNTER_SPLIT_AT] = bx_pack_box_word((uint3)at);
         counters[BX_COUNTER_SPLIT_LEVEL] = level + 1u;
+        // The next level's transform dispatches get their groups (they have none unless it is reached).
+        for (uint i = 0u; i < pc.split_instances; ++i) {
+            uint at_args = BX_SPLIT_ARGS_FIRST + BX_SPLIT_ARGS_UINTS * i;
+            for (uint c = 0u; c < 3u; ++c) args[at_args + 4u * level + c] = args[at_args + c];
+        }
         return;
     }
     // The part: bins from..k of this level's axis, within the slab (and row) of the levels before.

@@ -2,10 +2,11 @@
 // cascade voxel space, to the triangle buffer (32 bytes per triangle, bx_pack_triangle; bad triangles,
 // with an index out of range, a non-finite vertex or an edge the format cannot hold, are marked so and
 // counted). One thread per triangle.
-// A split build (the cascade's triangles exceed the triangle buffer) runs it four times per instance:
+// A split build (the cascade's triangles exceed the triangle buffer) records it four times per instance:
 // phases 1-3 count, level by level, the triangles that reach unbuilt voxels of the build box into a
 // histogram (below), from which build_args chooses the part of the box whose triangles fit; phase 4
-// appends the triangles that reach unbuilt voxels of that part. All four decide by the candidate voxels of
+// appends the triangles that reach unbuilt voxels of that part. Phases 2 and 3 get groups only when the
+// choice goes on to their level (build_args). All four decide by the candidate voxels of
 // the stored triangle, as the voxelizer does, so every triangle that a voxel of the part gathers is stored;
 // the voxel map does not change between them, so phase 4 stores at most what its level counted.
 #include "bx_common.hlsli"

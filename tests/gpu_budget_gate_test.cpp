@@ -200,17 +200,25 @@ TEST_F(PassesOther, DeferredWorkIsFinishedAcrossScrollsAndChanges) {
 // A split build (brixel.h, max_triangles_per_update): with a triangle buffer smaller than the scene (the
 // two boxes hold 24 triangles), each update builds the part of the cascade whose triangles fit, whole slabs
 // (13: one box at a time), rows of a slab (8) or voxels of a row (6: about one face's triangles), and later
-// updates finish it: the same field as a bake that held every triangle, with every voxel built.
+// updates finish it: the same field as a bake that held every triangle, with every voxel built. The boxes
+// as one instance and as one instance each (the counts of rows and voxels are indirect dispatches, one per
+// instance, that build_args gives groups to only when it goes on to that level).
 TEST_F(PassesOther, ASplitBuildBakesOverSeveralUpdatesToTheFullField) {
     TestScene s = make_scene("boxes");
     ASSERT_EQ(s.idx.size(), 72u);
     const Baked& ref = baked("boxes");
-    for (uint32_t budget : {13u, 8u, 6u}) {
-        SCOPED_TRACE("max_triangles_per_update " + std::to_string(budget));
+    const std::vector<uint32_t> first_box(s.idx.begin(), s.idx.begin() + 36), second_box(s.idx.begin() + 36, s.idx.end());
+    for (uint32_t budget : {13u, 8u, 6u}) for (bool per_box : {false, true}) {
+        SCOPED_TRACE("max_triangles_per_update " + std::to_string(budget) + (per_box ? ", one instance per box" : ""));
         bxtest::TestContextDesc d = passes_context_desc();
         d.max_triangles = budget;
         bxtest::TestContext context(d);
-        context.add_instance(world_xyz(s), s.idx);
+        if (per_box) {
+            context.add_instance(world_xyz(s), first_box);
+            context.add_instance(world_xyz(s), second_box);
+        } else {
+            context.add_instance(world_xyz(s), s.idx);
+        }
         bx_update_stats first = context.update();
         EXPECT_GT(first.triangles_deferred, 0u);
         EXPECT_LE(first.triangles, budget) << "voxelized: at most the buffer";

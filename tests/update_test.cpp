@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <set>
 #include <vector>
 
 #include "brixel/brixel.h"
@@ -389,9 +390,10 @@ TEST_F(CoreTest, DestroyingAnInstanceRebuilds) {
     EXPECT_EQ(count_pass(update(), BX_PASS_TRANSFORM), 0u);
 }
 
-// More triangles than max_triangles_per_update split the build (brixel.h, bx_update): transform runs four
-// times per instance (a count per level, then the part's triangles), with three more build_args (a choice
-// per level); within the budget it runs once. An instance bigger than the budget is accepted.
+// More triangles than max_triangles_per_update split the build (brixel.h, bx_update): transform is recorded
+// four times per instance (a count per level, then the part's triangles; the counts of levels 2 and 3 are
+// indirect, from the arguments build_args writes), with three more build_args (a choice per level); within
+// the budget it runs once. An instance bigger than the budget is accepted.
 TEST_F(CoreTest, MoreTrianglesThanTheBudgetSplitTheBuild) {
     desc.max_triangles_per_update = 30;
     create();
@@ -406,6 +408,34 @@ TEST_F(CoreTest, MoreTrianglesThanTheBudgetSplitTheBuild) {
     SCOPED_TRACE("dispatched: " + pass_list(passes));
     EXPECT_EQ(count_pass(passes, BX_PASS_TRANSFORM), 12u) << "three counts and a store, per instance";
     EXPECT_EQ(count_pass(passes, BX_PASS_BUILD_ARGS), 5u) << "the build box, three choices, the brick arguments";
+    // The counts of levels 2 and 3 are indirect, each from its own arguments in a table that the update
+    // wrote before them: no groups for either level (build_args gives them when it goes on to a level),
+    // and beside them each instance's groups.
+    std::set<uint64_t> offsets;
+    const Job* last_update = nullptr;
+    const Job* table = nullptr;  // the update before the first indirect transform
+    for (const Job& job : backend.jobs()) {
+        if (job.type == Job::UPDATE) last_update = &job;
+        if (job.type != Job::DISPATCH || job.pass != BX_PASS_TRANSFORM || !job.indirect) continue;
+        if (!table) table = last_update;
+        ASSERT_NE(table, nullptr) << "no table before the indirect transforms";
+        EXPECT_EQ(job.indirect_buffer, table->dst) << "arguments the update wrote";
+        ASSERT_GE(job.indirect_offset, table->dst_offset);
+        ASSERT_LE(job.indirect_offset + 12, table->dst_offset + table->data.size());
+        uint32_t args[3];
+        std::memcpy(args, table->data.data() + (job.indirect_offset - table->dst_offset), sizeof args);
+        EXPECT_EQ(args[0] | args[1] | args[2], 0u) << "groups before build_args goes on to the level";
+        offsets.insert(job.indirect_offset);
+    }
+    EXPECT_EQ(offsets.size(), 6u) << "two levels, three instances, one table entry each";
+    ASSERT_NE(table, nullptr);
+    size_t with_groups = 0;
+    for (size_t at = 0; at + 12 <= table->data.size(); at += 16) {
+        uint32_t g[3];
+        std::memcpy(g, table->data.data() + at, sizeof g);
+        with_groups += g[0] >= 1 && g[1] >= 1 && g[2] == 1 ? 1 : 0;
+    }
+    EXPECT_EQ(with_groups, 3u) << "each instance's groups, for build_args to copy";
     bx_context_desc small = desc;
     small.max_triangles_per_update = 4;
     bx_context* c2 = nullptr;

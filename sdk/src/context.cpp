@@ -53,8 +53,9 @@ void compute_sizes(const bx_context_desc& d, uint32_t max_dim, Sizes& s, bool& a
     b[BX_BUFFER_voxel_cursor] = voxel_scratch;
     b[BX_BUFFER_refs] = (uint64_t)d.max_references_per_update * 4ull;
     b[BX_BUFFER_build_list] = (uint64_t)d.max_bricks_per_update * sizeof(bx_build_entry);
-    b[BX_BUFFER_dispatch_args] = 64;  // four indirect argument sets: per brick, per heavy brick, per 64 bricks,
-                                      // allocate's over the build box
+    // Four indirect argument sets (per brick, per heavy brick, per 64 bricks, allocate's over the build box),
+    // then a split build's table of its instances' level-2 and level-3 transform arguments.
+    b[BX_BUFFER_dispatch_args] = 4ull * (BX_SPLIT_ARGS_FIRST + (uint64_t)BX_SPLIT_ARGS_UINTS * d.max_instances);
     b[BX_BUFFER_heavy_list] = (uint64_t)d.max_bricks_per_update * 4ull;
     b[BX_BUFFER_box_scratch] = (uint64_t)d.max_bricks_per_update * BX_BRICK_BOX_UINTS * 4ull;  // surface boxes
     b[BX_BUFFER_voxel_map] = (uint64_t)d.cascade_count * BX_CASCADE_VOXELS * 4ull;
@@ -63,10 +64,11 @@ void compute_sizes(const bx_context_desc& d, uint32_t max_dim, Sizes& s, bool& a
     b[BX_BUFFER_brick_aabbs] = (uint64_t)d.atlas_brick_capacity * 8ull;
     b[BX_BUFFER_tree] = (uint64_t)d.cascade_count * BX_TREE_NODES * 8ull;
     b[BX_BUFFER_cascade_infos] = (uint64_t)d.cascade_count * sizeof(bx_cascade_info);
-    // Gate table: per cascade the transform dispatches of each instance (BX_SPLIT_TRANSFORMS in a split
-    // build) plus the other direct dispatches of a build (build_args 5 times in a split build, voxelize
-    // twice, the tree's 2) and one spare.
-    b[BX_BUFFER_gate_args] = (uint64_t)d.cascade_count * (BX_SPLIT_TRANSFORMS * (uint64_t)d.max_instances + 10ull) * 16ull;
+    // Gate table: per cascade the direct transform dispatches of each instance (BX_SPLIT_DIRECT_TRANSFORMS
+    // in a split build) plus the other direct dispatches of a build (build_args 5 times in a split build,
+    // voxelize twice, the tree's 2) and one spare.
+    b[BX_BUFFER_gate_args] =
+        (uint64_t)d.cascade_count * (BX_SPLIT_DIRECT_TRANSFORMS * (uint64_t)d.max_instances + 10ull) * 16ull;
     atlas_ok = atlas_layout(d.atlas_brick_capacity, max_dim, s.atlas_bricks);
     s.atlas = atlas_ok ? (uint64_t)s.atlas_bricks[0] * s.atlas_bricks[1] * s.atlas_bricks[2] * BX_BRICK_SAMPLES : 0;
 }

@@ -80,8 +80,9 @@ int64_t bx_anchor_for(double center, double voxel_size);
     X(gate_args, BX_BUFFER_USAGE_STORAGE | BX_BUFFER_USAGE_INDIRECT, BUILD)                 \
     X(stats_ring, BX_BUFFER_USAGE_HOST_READ, OTHER)
 
-// Transform dispatches per instance of a split build (update.cpp: three counts and a store).
-#define BX_SPLIT_TRANSFORMS 4u
+// Direct transform dispatches per instance of a split build, which the gate table holds (update.cpp: the
+// level-1 count and the store; the counts of levels 2 and 3 are indirect, from build_args' arguments).
+#define BX_SPLIT_DIRECT_TRANSFORMS 2u
 
 // The stats ring (bx_get_stats), one slot per update in turn (update u in slot u % BX_STATS_RING_SLOTS):
 // BX_STATS_SNAPSHOTS copies of the counters, then the number of the update that wrote it (low 32 bits).

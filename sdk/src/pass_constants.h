@@ -66,6 +66,12 @@ struct bx_build_entry {
 #define BX_COUNTER_SPLIT_STORE_LIMIT 78u /* the triangles that reach the chosen part (phase 4 stores no more) */
 #define BX_COUNTER_TRIANGLES_DEFERRED 79u /* triangles that split builds left for later updates */
 #define BX_COUNTER_COUNT 80u           /* the counters that the stats snapshots copy */
+/* A split build's indirect arguments for transform phases 2 and 3, in dispatch_args (uints) after its
+ * four argument sets: per instance of the build, BX_SPLIT_ARGS_UINTS uints: the group counts of its
+ * transform dispatch (x, y, z, 0; written when the build is recorded), then the arguments of its phase-2
+ * and phase-3 dispatches, zero unless build_args's choice goes on to that level (it copies the counts). */
+#define BX_SPLIT_ARGS_FIRST 16u
+#define BX_SPLIT_ARGS_UINTS 12u
 /* The split build's histograms, after the counters: BX_CASCADE_RES bins per level (1, 2, 3). */
 #define BX_COUNTER_HISTOGRAM BX_COUNTER_COUNT
 #define BX_COUNTER_WORDS (BX_COUNTER_HISTOGRAM + 3u * BX_CASCADE_RES)
@@ -124,7 +130,9 @@ struct bx_cascade_constants {
                                  * max); build_args adds the box the cascade's last build left unbuilt */
     BX_UINT triangle_capacity;  /* triangles the triangle buffer holds (max_triangles_per_update) */
     BX_UINT3 build_max;
-    BX_UINT pad4;
+    BX_UINT split_instances;    /* a split build: the instances whose level-2 and level-3 transform arguments
+                                 * build_args writes (BX_SPLIT_ARGS_FIRST) when the choice goes on to
+                                 * that level */
     BX_INT3 pending_shift;      /* logical voxels the grid moved by since the cascade's last build */
     BX_UINT pad5;
 };

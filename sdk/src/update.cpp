@@ -160,11 +160,10 @@ public:
         return bx_record_dispatch(ctx_, cmd_, pass, bindings, count, pc, groups);
     }
     // An indirect dispatch reading the arguments build_args wrote at byte args_offset of dispatch_args.
-    bx_result indirect(bx_pass pass, const bx_binding* bindings, uint32_t count, const bx_cascade_constants& pc,
-                       uint64_t args_offset)
+    bx_result indirect(bx_pass pass, const bx_binding* bindings, uint32_t count, const void* pc, uint64_t args_offset)
     {
         if (mode_ == kDry) return BX_OK;
-        return bx_record_indirect(ctx_, cmd_, pass, bindings, count, &pc, ctx_->dispatch_args.handle, args_offset);
+        return bx_record_indirect(ctx_, cmd_, pass, bindings, count, pc, ctx_->dispatch_args.handle, args_offset);
     }
     // Group counts collected by a dry run, 4 uints per dispatch: x, y, z and the cascade recorded.
     const std::vector<uint32_t>& table() const { return table_; }
@@ -360,9 +359,25 @@ void object_anchor(const bx_instance_desc& d, double out[3])
     for (int k = 0; k < 3; ++k) out[k] = round_to_float(out[k]);
 }
 
+// The groups of an instance's transform dispatch (one thread per triangle), x and y (2D within the device's
+// limit) in groups[0..1], 1 in groups[2].
+void transform_groups(const bx_context* ctx, const bx_instance_desc& d, uint32_t groups[3])
+{
+    bx_groups_2d(ctx, d.triangle_count, BX_GROUP_1D, groups);
+}
+
+// Byte offset in dispatch_args of the indirect arguments of split phase `phase` (2 or 3) of the build's
+// instance `slot` (BX_SPLIT_ARGS_FIRST).
+uint64_t split_args_offset(uint32_t slot, uint32_t phase)
+{
+    return 4ull * (BX_SPLIT_ARGS_FIRST + (uint64_t)BX_SPLIT_ARGS_UINTS * slot + 4u * (phase - 1u));
+}
+
 // The transform of one culled instance into cascade `cs`'s frame, in `phase` (bx_transform_constants).
+// Phases 2 and 3 of a split build are indirect dispatches whose groups build_args gives only when its choice
+// goes on to that level; `slot` is the instance's place in the build's argument table.
 bx_result record_transform(bx_context* ctx, Recorder& rec, uint32_t cascade, const bx_cascade_state& cs,
-                           const CulledInstance& ci, uint32_t phase)
+                           const CulledInstance& ci, uint32_t phase, uint32_t slot = 0)
 {
     const bx_instance_desc& d = *ci.desc;
     bx_transform_constants pc;
@@ -409,8 +424,10 @@ bx_result record_transform(bx_context* ctx, Recorder& rec, uint32_t cascade, con
                       bind_range(ctx, d.index_buffer, d.index_offset, bx_index_range_bytes(d), &pc.index_offset),
                       bx_bind(ctx->triangles), bx_bind(ctx->counters), bx_bind(ctx->voxel_map)};
     uint32_t groups[3];
-    bx_groups_2d(ctx, d.triangle_count, BX_GROUP_1D, groups);
+    transform_groups(ctx, d, groups);
     pc.groups_x = groups[0];
+    if (phase == 2 || phase == 3)
+        return rec.indirect(BX_PASS_TRANSFORM, b, BX_N(b), &pc, split_args_offset(slot, phase));
     return rec.dispatch(BX_PASS_TRANSFORM, b, BX_N(b), &pc, groups);
 }
 
@@ -473,11 +490,22 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const b
         // Count the triangles level by level (slabs, rows, voxels; the GPU stops at the level that
         // chooses), choose the part, then store its triangles.
         BX_TRY(rec.fill(ctx->counters, BX_COUNTER_HISTOGRAM * 4, 3 * BX_CASCADE_RES * 4, 0));
-        static_assert(BX_SPLIT_TRANSFORMS == 4, "three counts and a store");
+        // The argument table of levels 2 and 3: each instance's groups, and no groups for either level
+        // until build_args goes on to it (it rarely does: only when one slab's triangles exceed the buffer).
+        std::vector<uint32_t> table(culled.size() * BX_SPLIT_ARGS_UINTS, 0u);
+        for (size_t i = 0; i < culled.size(); ++i) {
+            uint32_t groups[3];
+            transform_groups(ctx, *culled[i].desc, groups);
+            for (int k = 0; k < 3; ++k) table[i * BX_SPLIT_ARGS_UINTS + k] = groups[k];
+        }
+        BX_TRY(rec.update(ctx->dispatch_args, 4ull * BX_SPLIT_ARGS_FIRST, table.size() * 4ull, table.data()));
+        static_assert(BX_SPLIT_DIRECT_TRANSFORMS == 2, "the gate table holds the level-1 count and the store");
         for (uint32_t level = 1; level <= 3; ++level) {
-            for (const CulledInstance& ci : culled) BX_TRY(record_transform(ctx, rec, index, cs, ci, level));
+            for (size_t i = 0; i < culled.size(); ++i)
+                BX_TRY(record_transform(ctx, rec, index, cs, culled[i], level, (uint32_t)i));
             bx_cascade_constants choose = pc;
             choose.phase = 1 + level;
+            choose.split_instances = (uint32_t)culled.size();
             BX_TRY(rec.dispatch(BX_PASS_BUILD_ARGS, args, BX_N(args), &choose, one));
         }
         for (const CulledInstance& ci : culled) BX_TRY(record_transform(ctx, rec, index, cs, ci, 4));
@@ -492,7 +520,7 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const b
     bx_binding alloc[] = {bx_bind(ctx->voxel_count), bx_bind(ctx->voxel_map),  bx_bind(ctx->voxel_ref_offset),
                           bx_bind(ctx->free_list),   bx_bind(ctx->build_list), bx_bind(ctx->counters),
                           bx_bind(ctx->heavy_list),  bx_bind(ctx->box_scratch)};
-    BX_TRY(rec.indirect(BX_PASS_ALLOCATE, alloc, BX_N(alloc), pc, kAllocateArgsOffset));
+    BX_TRY(rec.indirect(BX_PASS_ALLOCATE, alloc, BX_N(alloc), &pc, kAllocateArgsOffset));
     bx_cascade_constants scatter = pc;
     scatter.phase = 1;
     BX_TRY(rec.dispatch_1d(BX_PASS_VOXELIZE_SCATTER, vox, BX_N(vox), scatter, stored));
@@ -502,15 +530,15 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const b
     bx_binding light[] = {bx_bind(ctx->build_list),   bx_bind(ctx->refs),        bx_bind(ctx->triangles),
                           bx_bind(ctx->voxel_cursor), bx_bind_resource(ctx->atlas), bx_bind(ctx->counters),
                           bx_bind(ctx->box_scratch)};
-    BX_TRY(rec.indirect(BX_PASS_EMIT_LIGHT, light, BX_N(light), pc, 0));
+    BX_TRY(rec.indirect(BX_PASS_EMIT_LIGHT, light, BX_N(light), &pc, 0));
     bx_binding heavy[] = {bx_bind(ctx->build_list),   bx_bind(ctx->refs),        bx_bind(ctx->triangles),
                           bx_bind(ctx->voxel_cursor), bx_bind_resource(ctx->atlas), bx_bind(ctx->counters),
                           bx_bind(ctx->heavy_list),   bx_bind(ctx->box_scratch)};
-    BX_TRY(rec.indirect(BX_PASS_EMIT_HEAVY, heavy, BX_N(heavy), pc, 16));
+    BX_TRY(rec.indirect(BX_PASS_EMIT_HEAVY, heavy, BX_N(heavy), &pc, 16));
     bx_binding box[] = {bx_bind(ctx->build_list), bx_bind(ctx->box_scratch), bx_bind(ctx->brick_aabbs),
                         bx_bind(ctx->voxel_map),  bx_bind(ctx->free_list),   bx_bind(ctx->counters),
                         bx_bind(ctx->voxel_count), bx_bind(ctx->voxel_cursor)};
-    BX_TRY(rec.indirect(BX_PASS_BRICK_AABB, box, BX_N(box), pc, 32));
+    BX_TRY(rec.indirect(BX_PASS_BRICK_AABB, box, BX_N(box), &pc, 32));
     // The first update has no tree to keep (its builds, and record_plan for the cascades it leaves out,
     // write every node). A re-anchored cascade (shift 0, a new frame) is cleared: its build box is the grid.
     // A split build's box is only the part it built, not every voxel the update invalidated.
