@@ -128,10 +128,8 @@ void split_build_box(uint level)
         counters[BX_COUNTER_SPLIT_AT] = bx_pack_box_word((uint3)at);
         counters[BX_COUNTER_SPLIT_LEVEL] = level + 1u;
         // The next level's transform dispatches get their groups (they have none unless it is reached).
-        for (uint i = 0u; i < pc.split_instances; ++i) {
-            uint at_args = BX_SPLIT_ARGS_FIRST + BX_SPLIT_ARGS_UINTS * i;
-            for (uint c = 0u; c < 3u; ++c) args[at_args + 4u * level + c] = args[at_args + c];
-        }
+        for (uint i = 0u; i < pc.split_instances; ++i)
+            for (uint c = 0u; c < 3u; ++c) args[BX_SPLIT_ARGS_AT(i, level + 1u) + c] = args[BX_SPLIT_ARGS_AT(i, 1u) + c];
         return;
     }
     // The part: bins from..k of this level's axis, within the slab (and row) of the levels before.

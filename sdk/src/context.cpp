@@ -55,7 +55,7 @@ void compute_sizes(const bx_context_desc& d, uint32_t max_dim, Sizes& s, bool& a
     b[BX_BUFFER_build_list] = (uint64_t)d.max_bricks_per_update * sizeof(bx_build_entry);
     // Four indirect argument sets (per brick, per heavy brick, per 64 bricks, allocate's over the build box),
     // then a split build's table of its instances' level-2 and level-3 transform arguments.
-    b[BX_BUFFER_dispatch_args] = 4ull * (BX_SPLIT_ARGS_FIRST + (uint64_t)BX_SPLIT_ARGS_UINTS * d.max_instances);
+    b[BX_BUFFER_dispatch_args] = 4ull * BX_SPLIT_ARGS_AT((uint64_t)d.max_instances, 1u);
     b[BX_BUFFER_heavy_list] = (uint64_t)d.max_bricks_per_update * 4ull;
     b[BX_BUFFER_box_scratch] = (uint64_t)d.max_bricks_per_update * BX_BRICK_BOX_UINTS * 4ull;  // surface boxes
     b[BX_BUFFER_voxel_map] = (uint64_t)d.cascade_count * BX_CASCADE_VOXELS * 4ull;

@@ -68,10 +68,13 @@ struct bx_build_entry {
 #define BX_COUNTER_COUNT 80u           /* the counters that the stats snapshots copy */
 /* A split build's indirect arguments for transform phases 2 and 3, in dispatch_args (uints) after its
  * four argument sets: per instance of the build, BX_SPLIT_ARGS_UINTS uints: the group counts of its
- * transform dispatch (x, y, z, 0; written when the build is recorded), then the arguments of its phase-2
- * and phase-3 dispatches, zero unless build_args's choice goes on to that level (it copies the counts). */
+ * transform dispatch (x, y, z, 0; what its phase-1 dispatch takes, written when the build is recorded),
+ * then the arguments of its phase-2 and phase-3 dispatches, zero unless build_args's choice goes on to
+ * that level (it copies the counts). BX_SPLIT_ARGS_AT: the first uint of instance i's entry for phase
+ * 1 (the counts), 2 or 3. */
 #define BX_SPLIT_ARGS_FIRST 16u
 #define BX_SPLIT_ARGS_UINTS 12u
+#define BX_SPLIT_ARGS_AT(i, phase) (BX_SPLIT_ARGS_FIRST + BX_SPLIT_ARGS_UINTS * (i) + 4u * ((phase) - 1u))
 /* The split build's histograms, after the counters: BX_CASCADE_RES bins per level (1, 2, 3). */
 #define BX_COUNTER_HISTOGRAM BX_COUNTER_COUNT
 #define BX_COUNTER_WORDS (BX_COUNTER_HISTOGRAM + 3u * BX_CASCADE_RES)

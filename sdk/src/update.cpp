@@ -366,13 +366,6 @@ void transform_groups(const bx_context* ctx, const bx_instance_desc& d, uint32_t
     bx_groups_2d(ctx, d.triangle_count, BX_GROUP_1D, groups);
 }
 
-// Byte offset in dispatch_args of the indirect arguments of split phase `phase` (2 or 3) of the build's
-// instance `slot` (BX_SPLIT_ARGS_FIRST).
-uint64_t split_args_offset(uint32_t slot, uint32_t phase)
-{
-    return 4ull * (BX_SPLIT_ARGS_FIRST + (uint64_t)BX_SPLIT_ARGS_UINTS * slot + 4u * (phase - 1u));
-}
-
 // The transform of one culled instance into cascade `cs`'s frame, in `phase` (bx_transform_constants).
 // Phases 2 and 3 of a split build are indirect dispatches whose groups build_args gives only when its choice
 // goes on to that level; `slot` is the instance's place in the build's argument table.
@@ -427,7 +420,7 @@ bx_result record_transform(bx_context* ctx, Recorder& rec, uint32_t cascade, con
     transform_groups(ctx, d, groups);
     pc.groups_x = groups[0];
     if (phase == 2 || phase == 3)
-        return rec.indirect(BX_PASS_TRANSFORM, b, BX_N(b), &pc, split_args_offset(slot, phase));
+        return rec.indirect(BX_PASS_TRANSFORM, b, BX_N(b), &pc, 4ull * BX_SPLIT_ARGS_AT(slot, phase));
     return rec.dispatch(BX_PASS_TRANSFORM, b, BX_N(b), &pc, groups);
 }
 
@@ -492,11 +485,11 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const b
         BX_TRY(rec.fill(ctx->counters, BX_COUNTER_HISTOGRAM * 4, 3 * BX_CASCADE_RES * 4, 0));
         // The argument table of levels 2 and 3: each instance's groups, and no groups for either level
         // until build_args goes on to it (it rarely does: only when one slab's triangles exceed the buffer).
-        std::vector<uint32_t> table(culled.size() * BX_SPLIT_ARGS_UINTS, 0u);
+        std::vector<uint32_t> table(BX_SPLIT_ARGS_AT(culled.size(), 1u) - BX_SPLIT_ARGS_FIRST, 0u);
         for (size_t i = 0; i < culled.size(); ++i) {
             uint32_t groups[3];
             transform_groups(ctx, *culled[i].desc, groups);
-            for (int k = 0; k < 3; ++k) table[i * BX_SPLIT_ARGS_UINTS + k] = groups[k];
+            for (int k = 0; k < 3; ++k) table[BX_SPLIT_ARGS_AT(i, 1u) - BX_SPLIT_ARGS_FIRST + k] = groups[k];
         }
         BX_TRY(rec.update(ctx->dispatch_args, 4ull * BX_SPLIT_ARGS_FIRST, table.size() * 4ull, table.data()));
         static_assert(BX_SPLIT_DIRECT_TRANSFORMS == 2, "the gate table holds the level-1 count and the store");
