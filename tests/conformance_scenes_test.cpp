@@ -263,6 +263,33 @@ TEST(Scenes, MalformedFacesThrowInsteadOfAborting) {
     std::remove(path.c_str());
 }
 
+// Assimp 5.2's OFF importer allocates what its header declares before reading it; load_mesh refuses
+// counts that the file's bytes cannot hold (a vertex line is at least 2 bytes a coordinate, a face line
+// at least 2), with or without the OFF keyword (assimp reads the counts of a .off file without one), and
+// loads files whose counts they can hold.
+TEST(Scenes, OffHeaderCountsBeyondTheFileAreRefused) {
+    const std::string path = testing::TempDir() + "brixel_off_counts_test.off";
+    const char* tetrahedron = "4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3";
+    for (const char* header : {"OFF\n", "# comment\n\n  OFF "}) {
+        write_text_file(path, std::string(header) + tetrahedron);
+        EXPECT_EQ(load_mesh(path).triangle_count(), 4u) << "header '" << header << "'";
+    }
+    // What fuzz_mesh_load found (4 vertices and 8888888881 faces, 298954289 in assimp's 32-bit count), and
+    // vertex counts beyond the file (one after a dimension, one without the keyword).
+    for (const char* text : {"OFF\n4 8888888881\n3 0 2 1\n3 5  \n3310  3 2\n;3 1 R\n6 3\n",
+                             "OFF\n300000000 1 0\n0 0 0\n3 0 0 0\n", "nOFF 3\n5 1 0\n0 0 0\n3 0 0 0\n",
+                             "4 300000000 0\n0 0 0\n"}) {
+        write_text_file(path, text);
+        try {
+            load_mesh(path);
+            ADD_FAILURE() << "loaded: " << text;
+        } catch (const std::runtime_error& e) {
+            EXPECT_NE(std::string(e.what()).find("OFF header declares"), std::string::npos) << e.what();
+        }
+    }
+    std::remove(path.c_str());
+}
+
 TEST(Scenes, LoadBunny) {
     std::string path = data_path("bunny.obj");
     if (!file_exists(path)) GTEST_SKIP() << path << " missing (scripts/setup.sh fetches it)";

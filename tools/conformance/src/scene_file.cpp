@@ -1,7 +1,10 @@
 // scene_file.cpp - mesh files through assimp, every mesh with its accumulated node transform.
 #include <algorithm>
 #include <array>
+#include <cctype>
+#include <cstdint>
 #include <cstring>
+#include <fstream>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -38,9 +41,68 @@ void add_node(const aiScene& ai, const aiNode& node, const aiMatrix4x4& parent, 
     for (unsigned c = 0; c < node.mNumChildren; ++c) add_node(ai, *node.mChildren[c], world, out);
 }
 
+bool ends_with_off(const std::string& path) {
+    if (path.size() < 4 || path[path.size() - 4] != '.') return false;
+    std::string ext = path.substr(path.size() - 3);
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return ext == "off";
+}
+
+// Assimp 5.2's OFF importer allocates (and constructs) the vertex and face arrays its header declares
+// before it reads a line of them, so a 60-byte file that declares 3e8 faces takes 4.7 GB and 15 s
+// (docs/reliability.md). A vertex line holds at least `dimensions` values, each a character and a
+// separator, and a face line at least its index count and a line end: a header whose counts need more
+// bytes than the file holds, or that do not fit 32 bits, is refused here, before assimp sees the file.
+// The header is read as assimp reads it: blank and '#' lines skipped, then optional ST, C, N, 4 and n
+// prefixes to OFF (n: a dimension follows), or no keyword at all in a file named .off.
+void check_off_header(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return;  // assimp reports the file it cannot open
+    in.seekg(0, std::ios::end);
+    const uint64_t size = uint64_t(in.tellg());
+    in.seekg(0);
+    std::string head(size_t(std::min<uint64_t>(size, 1 << 16)), '\0');
+    in.read(&head[0], std::streamsize(head.size()));
+    size_t at = 0;
+    auto skip = [&] {
+        for (;;) {
+            while (at < head.size() && std::isspace(static_cast<unsigned char>(head[at]))) ++at;
+            if (at >= head.size() || head[at] != '#') return;
+            while (at < head.size() && head[at] != '\n') ++at;
+        }
+    };
+    auto number = [&](uint64_t& value) {
+        skip();
+        size_t start = at;
+        value = 0;
+        while (at < head.size() && head[at] >= '0' && head[at] <= '9' && value <= UINT32_MAX)
+            value = value * 10 + uint64_t(head[at++] - '0');
+        return at > start;
+    };
+    skip();
+    size_t key = at;
+    if (head.compare(key, 2, "ST") == 0) key += 2;
+    for (char prefix : {'C', 'N', '4'})
+        if (key < head.size() && head[key] == prefix) ++key;
+    bool has_dimension = key < head.size() && head[key] == 'n';
+    if (has_dimension) ++key;
+    bool keyword = head.compare(key, 3, "OFF") == 0;
+    if (!keyword && !ends_with_off(path)) return;  // not an OFF file for assimp
+    uint64_t dimensions = 3, vertices = 0, faces = 0;
+    if (keyword) at = key + 3;
+    if (keyword && has_dimension && !number(dimensions)) return;  // assimp rejects the header itself
+    if (!number(vertices) || !number(faces)) return;
+    const uint64_t rest = size - std::min<uint64_t>(size, at);
+    if (vertices > UINT32_MAX || faces > UINT32_MAX || vertices * 2 * std::max<uint64_t>(dimensions, 1) + faces * 2 > rest + 2)
+        throw std::runtime_error("cannot load mesh '" + path + "': its OFF header declares " + std::to_string(vertices) +
+                                 " vertices and " + std::to_string(faces) + " faces, more than its " +
+                                 std::to_string(size) + " bytes can hold");
+}
+
 }  // namespace
 
 Scene load_mesh(const std::string& path) {
+    check_off_header(path);
     Assimp::Importer importer;
     const aiScene* ai = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
     if (!ai || !ai->mRootNode)
