@@ -23,6 +23,11 @@ option(BRIXEL_INSTALL "Generate the install rules (cmake --install: headers, lib
        ${BRIXEL_TOP_LEVEL})
 option(BRIXEL_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (make test-sanitize)" OFF)
 option(BRIXEL_FUZZ "Build the libFuzzer targets of tests/fuzz, everything with ASan and UBSan (clang; make fuzz)" OFF)
+# The sanitizers of a BRIXEL_FUZZ build. The default finds the most; "undefined,float-cast-overflow" (no
+# ASan, so no leak detection either) runs 4-19 times the executions per second, for long runs
+# (docs/reliability.md).
+set(BRIXEL_FUZZ_SANITIZERS "address,undefined,float-cast-overflow" CACHE STRING
+    "clang -fsanitize= list of a BRIXEL_FUZZ build")
 
 if(BRIXEL_SANITIZE)
   # Every error halts: UBSan does not recover, ASan stops at the first report. float-cast-overflow (a
@@ -37,9 +42,9 @@ if(BRIXEL_FUZZ)
   endif()
   # The library code gets libFuzzer's coverage instrumentation without its main (the fuzz targets link
   # -fsanitize=fuzzer); every sanitizer report halts.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow -fno-sanitize-recover=all
+  add_compile_options(-fsanitize=fuzzer-no-link,${BRIXEL_FUZZ_SANITIZERS} -fno-sanitize-recover=all
                       -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+  add_link_options(-fsanitize=${BRIXEL_FUZZ_SANITIZERS})
 endif()
 
 find_package(glm CONFIG REQUIRED)

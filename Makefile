@@ -38,14 +38,18 @@ test-sanitize: setup
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS ?= fuzz_descs fuzz_sequence fuzz_mesh_load
+# The sanitizers (clang's -fsanitize= list). For long runs that count executions, build elsewhere
+# without ASan: make fuzz FUZZ_BUILD=build-fuzz-fast FUZZ_SANITIZERS=undefined,float-cast-overflow
+FUZZ_SANITIZERS ?= address,undefined,float-cast-overflow
 fuzz: setup
 	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBRIXEL_FUZZ=ON -DBRIXEL_BUILD_VULKAN=OFF \
-	  -DBRIXEL_BUILD_TESTS=OFF -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++
+	  -DBRIXEL_BUILD_TESTS=OFF -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+	  -DBRIXEL_FUZZ_SANITIZERS=$(FUZZ_SANITIZERS)
 	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(FUZZ_TARGETS)
 	./tests/fuzz/run_fuzz.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
 clean:
-	rm -rf $(BUILD) $(SAN_BUILD) $(FUZZ_BUILD)
+	rm -rf $(BUILD) $(SAN_BUILD) $(FUZZ_BUILD) build-fuzz-fast
 
 # Every GPU test (ctest -L gpu) twice, in $(BUILD), each failing on any validation message as always
 # (docs/reliability.md, "GPU-assisted validation"): first with synchronization validation, then with
