@@ -1,7 +1,8 @@
 # soak_check.cmake - runs `brixel soak` (BRIXEL, FRAMES, SEED, JSON; HARSH=1 adds --harsh) and checks its
-# exit status and the correctness figures of its JSON: mismatched_brixels, leaked_bricks,
-# double_owned_bricks and validation_errors must all be 0, and the context's GPU memory the same after
-# every update (gpu_bytes_min == gpu_bytes_max).
+# exit status and the correctness figures of its JSON: every check compared with a fresh bake
+# (compared_checks == checks, none left pending), mismatched_brixels, leaked_bricks, double_owned_bricks
+# and validation_errors all 0, and the context's GPU memory the same after every update (gpu_bytes_min ==
+# gpu_bytes_max).
 set(extra)
 if(HARSH)
   set(extra --harsh)
@@ -18,6 +19,12 @@ foreach(key mismatched_brixels leaked_bricks double_owned_bricks validation_erro
   endif()
   message(STATUS "soak: ${key} = ${value}")
 endforeach()
+string(JSON checks GET "${text}" checks)
+string(JSON compared GET "${text}" compared_checks)
+if(NOT compared EQUAL checks OR checks EQUAL 0)
+  message(FATAL_ERROR "soak: ${compared} of ${checks} checks compared with a fresh bake (expected all)")
+endif()
+message(STATUS "soak: ${compared} of ${checks} checks compared")
 string(JSON lo GET "${text}" gpu_bytes_min)
 string(JSON hi GET "${text}" gpu_bytes_max)
 if(NOT lo EQUAL hi)

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
+#include <string>
 #include <vector>
 
 #include "brixel/brixel.h"
@@ -307,7 +308,10 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
 
     uint64_t mismatched = 0, leaked = 0, double_owned = 0;
     uint32_t reference_bricks_max = 0;  // the most bricks a fresh bake of the scene took at a check
+    uint32_t compared = 0, drain_max = 0;  // checks whose field was complete and compared; the longest drain
     for (const CheckRecord& c : checks) {
+        compared += c.compared ? 1u : 0u;
+        drain_max = std::max(drain_max, c.drain_updates);
         reference_bricks_max = std::max(reference_bricks_max, c.reference_bricks);
         mismatched += c.mismatched;
         leaked += c.leaked;
@@ -341,6 +345,7 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
     };
     std::ostringstream j;
     j << "{\n  \"frames\": " << opt.frames << ",\n  \"checks\": " << checks.size()
+      << ",\n  \"compared_checks\": " << compared << ",\n  \"longest_drain_updates\": " << drain_max
       << ",\n  \"mismatched_brixels\": " << mismatched << ",\n  \"leaked_bricks\": " << leaked
       << ",\n  \"double_owned_bricks\": " << double_owned << ",\n  \"validation_errors\": " << validation_errors
       << ",\n  \"deferred_updates\": " << deferred_updates << ",\n  \"max_pending_frames\": " << max_pending
@@ -381,6 +386,7 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
           << ", \"dynamic_instances\": " << c.dynamics << ", \"drain_updates\": " << c.drain_updates
           << ", \"drain_incomplete\": " << (c.drain_incomplete ? "true" : "false")
           << ", \"check_update_deferred\": " << (c.check_update_deferred ? "true" : "false")
+          << ", \"compared\": " << (c.compared ? "true" : "false")
           << ", \"reference_updates\": " << c.reference_updates << ", \"center\": [" << num(c.center[0]) << ", "
           << num(c.center[1]) << ", " << num(c.center[2]) << "], \"first_mismatch\": " << bxc::json_quote(c.first_mismatch)
           << ", \"reference_repeat_diff\": " << c.reference_repeat_diff << ", \"soak_vs_repeat_diff\": " << c.soak_vs_repeat_diff
@@ -391,6 +397,12 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
     auto pf = [](bool ok) { return ok ? "PASS" : "FAIL"; };
     out << "brixel soak: " << opt.frames << " frames, seed " << opt.seed << ", " << checks.size() << " checks, "
         << num(wall_s) << " s on " << device << "\n";
+    out << "  " << pf(compared == checks.size()) << " compared_checks      " << compared << " of " << checks.size()
+        << " (longest drain " << drain_max << " updates"
+        << (compared == checks.size() ? std::string()
+                                      : "; the others still pending after " + std::to_string(kDrainUpdates) +
+                                            " updates or their check update deferred")
+        << ")\n";
     out << "  " << pf(mismatched == 0) << " mismatched_brixels   " << mismatched << " (bound 0)\n";
     out << "  " << pf(leaked == 0) << " leaked_bricks        " << leaked << " (bound 0)\n";
     out << "  " << pf(double_owned == 0) << " double_owned_bricks  " << double_owned << " (bound 0)\n";
@@ -418,8 +430,8 @@ SoakResult run_soak(const bxc::GpuHost& host, const SoakOptions& opt, std::ostre
 
     SoakResult res;
     res.json = j.str();
-    res.correct = mismatched == 0 && leaked == 0 && double_owned == 0 && validation_errors == 0 &&
-                  gpu_bytes_min == gpu_bytes_max;
+    res.correct = compared == checks.size() && mismatched == 0 && leaked == 0 && double_owned == 0 &&
+                  validation_errors == 0 && gpu_bytes_min == gpu_bytes_max;
     return res;
 }
 

@@ -37,7 +37,8 @@ struct SoakOptions {
 
 struct SoakResult {
     std::string json;  // the whole report
-    bool correct = false;  // mismatched, leaked, double owned and validation all 0, GPU memory constant
+    bool correct = false;  // every check compared; mismatched, leaked, double owned and validation all 0; GPU
+                           // memory constant
 };
 
 // Runs the soak on `host` (validation counter read from host.validation_messages). Progress goes to log.

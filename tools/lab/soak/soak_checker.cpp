@@ -90,7 +90,7 @@ CheckRecord Checker::run(const CheckInput& in, UpdateLedger& ledger, std::ostrea
     // Drain: everything deferred is finished (counted as frames).
     uint32_t drained = 0;
     bool done = false;
-    for (; drained < 16 && !done;) {
+    for (; drained < kDrainUpdates && !done;) {
         run_.update(in.ctx);
         ++drained;
         bx_update_stats s = run_.stats(in.ctx);
@@ -105,6 +105,7 @@ CheckRecord Checker::run(const CheckInput& in, UpdateLedger& ledger, std::ostrea
     bx_update_stats s = run_.stats(in.ctx);
     ledger.account(in.frame, s, run_.cascade_stats(in.ctx));
     rec.check_update_deferred = Runner::deferred(s);
+    rec.compared = !rec.drain_incomplete && !rec.check_update_deferred;
     rec.bricks_in_use = s.bricks_in_use;
     Snapshot a = snapshot(in.ctx);
 
@@ -125,21 +126,21 @@ CheckRecord Checker::run(const CheckInput& in, UpdateLedger& ledger, std::ostrea
         bx_context_destroy(ref);
         return sn;
     };
-    bx_update_stats rs;
-    Snapshot b = fresh(&rs);
+    bx_update_stats rs{};
+    Snapshot b = rec.compared ? fresh(&rs) : Snapshot{};
     rec.reference_bricks = rs.bricks_in_use;
 
     std::unordered_map<uint32_t, uint32_t> owners;
     for (uint32_t c = 0; c < kCascades; ++c) {
         const uint32_t* ma = a.maps.data() + size_t(c) * BX_CASCADE_VOXELS;
-        const uint32_t* mb = b.maps.data() + size_t(c) * BX_CASCADE_VOXELS;
+        const uint32_t* mb = rec.compared ? b.maps.data() + size_t(c) * BX_CASCADE_VOXELS : nullptr;
         bx_cascade_info info;
         check(bx_get_cascade_info(in.ctx, c, &info), "bx_get_cascade_info", in.ctx);
         const double gmin[3] = {info.grid_min.x, info.grid_min.y, info.grid_min.z}, vs = info.voxel_size;
         for (uint32_t i = 0; i < BX_CASCADE_VOXELS; ++i) {
             if (is_brick(ma[i])) ++owners[ma[i]];
             std::string what;
-            uint64_t bad = voxel_diff(a, ma[i], b, mb[i], &what);
+            uint64_t bad = rec.compared ? voxel_diff(a, ma[i], b, mb[i], &what) : 0;
             if (!bad) continue;
             rec.mismatched += bad;
             rec.mismatched_per_cascade[c] += bad;
@@ -199,7 +200,8 @@ CheckRecord Checker::run(const CheckInput& in, UpdateLedger& ledger, std::ostrea
     rec.dynamics = uint32_t(dyn.size());
     log << "soak: check at frame " << in.frame << ": mismatched " << rec.mismatched << ", leaked " << rec.leaked
         << ", double owned " << rec.double_owned << ", bricks " << rec.bricks_in_use << " (drain "
-        << rec.drain_updates << " updates" << (rec.check_update_deferred ? ", check update deferred" : "")
+        << rec.drain_updates << " updates" << (rec.drain_incomplete ? ", still pending" : "")
+        << (rec.check_update_deferred ? ", check update deferred" : "") << (rec.compared ? "" : ", not compared")
         << (rec.reference_deferred ? ", reference deferred" : "") << ")"
         << (rec.first_mismatch.empty() ? "" : "; first: " + rec.first_mismatch) << "\n";
     return rec;

@@ -1,7 +1,8 @@
-// soak_checker.h - the soak's check: after draining the deferred work, the soak context's field is compared,
-// voxel by voxel and brixel by brixel, with a fresh bake of the same instances at the same centre, and its
-// brick bookkeeping is checked (bricks in use but owned by no voxel: leaked; owned by two voxels: double
-// owned).
+// soak_checker.h - the soak's check: after draining the deferred work (at most kDrainUpdates updates), the
+// soak context's field is compared, voxel by voxel and brixel by brixel, with a fresh bake of the same
+// instances at the same centre, and its brick bookkeeping is checked (bricks in use but owned by no voxel:
+// leaked; owned by two voxels: double owned). A field still pending after the drain, or whose check update
+// defers work, is not compared (an incomplete check: the budgets cannot finish the scene).
 #ifndef BRIXEL_LAB_SOAK_CHECKER_H
 #define BRIXEL_LAB_SOAK_CHECKER_H
 
@@ -14,6 +15,10 @@
 
 namespace bxlab {
 
+// Updates a check may drain before it compares: enough for a split build of every cascade at the smallest
+// triangle budgets the soak is run with (a drain ends as soon as nothing is deferred).
+constexpr uint32_t kDrainUpdates = 1024;
+
 struct CheckRecord {
     uint32_t frame = 0, drain_updates = 0, reference_updates = 0;
     uint64_t mismatched = 0, leaked = 0, double_owned = 0;
@@ -21,6 +26,9 @@ struct CheckRecord {
     uint32_t statics = 0, dynamics = 0, bricks_in_use = 0, owned = 0;
     uint32_t reference_bricks = 0;  // bricks of the fresh bake
     bool drain_incomplete = false, check_update_deferred = false, reference_deferred = false;
+    // False when the field was not complete at the check (the drain ran out of updates or the check update,
+    // with this frame's dynamic instances, deferred work): its brixels were not compared.
+    bool compared = false;
     float center[3] = {0, 0, 0};
     std::string first_mismatch;  // "cascade c voxel (x,y,z): ..."
     int64_t reference_repeat_diff = -1, soak_vs_repeat_diff = -1;  // diagnostics when mismatched (-1: not run)
