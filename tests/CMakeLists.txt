@@ -22,7 +22,8 @@ gtest_discover_tests(core_api_test DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 12
 # update_fault_test: a failure at every job of an update changes nothing. fault_injection_test: a failure at
 # every backend call of a whole scenario (create, instances, updates, traces, readbacks, profiling,
 # destroy), and at every host allocation the core makes in it (alloc_faults.cpp replaces operator new in
-# this binary), each returned with a message, no exception, no leak, and the same jobs after the retry.
+# this binary), each returned with a message, no exception, no leak, and the same jobs after the retry; and
+# that a warm frame loop of updates makes no host allocation at all.
 add_executable(fault_test update_fault_test.cpp fault_injection_test.cpp fault_backend.cpp alloc_faults.cpp
   recording_backend.cpp)
 target_link_libraries(fault_test PRIVATE brixel GTest::gtest_main)

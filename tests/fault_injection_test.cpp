@@ -13,6 +13,7 @@
 //    of the run without the fault: a failed update changed nothing its retry depends on, so the GPU
 //    runs the same work and ends with the same field;
 //  - once the context is destroyed every resource and pipeline it created is gone.
+// HostAllocations counts the core's host allocations in a frame loop of updates: none once warm.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -261,6 +262,83 @@ TEST(FaultInjection, EveryHostAllocationOfAScenarioFailsOnceAndNothingBreaks)
         if (HasFailure() && ++failed_runs >= 3) break;
     }
     std::printf("fault injection: %llu host allocations, each failed once\n", (unsigned long long)allocations);
+}
+
+}  // namespace
+
+namespace {
+
+// Host allocations the core makes in f (FaultBackend keeps the recording backend's own out of the count).
+uint64_t core_allocations(const std::function<bx_result()>& f, bx_result* result)
+{
+    alloc_faults::set_counting(true);
+    const uint64_t before = alloc_faults::counted();
+    *result = f();
+    const uint64_t n = alloc_faults::counted() - before;
+    alloc_faults::set_counting(false);
+    return n;
+}
+
+// An engine calls bx_update every frame: once earlier updates have grown the context's scratch, an update
+// makes no host allocation, whether it scrolls and bakes a dynamic instance, rebuilds where the previous
+// frame's dynamic instance was, or is gated on the work a previous build may have left; with the default
+// triangle budget and with every build split. (bx_instance_create allocates the instance's entry: a
+// dynamic instance costs that every frame.) The same round of frames runs twice to warm up, then three
+// times counted.
+TEST(HostAllocations, UpdatesMakeNoneOnceWarm)
+{
+    for (uint32_t triangle_budget : {0u, 8u}) {  // 0: the desc's default; 8: every build split
+        SCOPED_TRACE("max_triangles_per_update " + std::to_string(triangle_budget));
+        RecordingBackend rec;
+        FaultBackend faults(rec.table());
+        bxtest::Mesh mesh(rec, 12);
+        bx_context_desc desc = bxtest::small_desc(faults.table());
+        desc.cascade_count = 2;
+        desc.cascades[0] = {0.25f, BX_CASCADE_STATIC | BX_CASCADE_DYNAMIC};
+        desc.cascades[1] = {1.0f, BX_CASCADE_STATIC};
+        if (triangle_budget) desc.max_triangles_per_update = triangle_budget;
+        bx_context* ctx = nullptr;
+        ASSERT_EQ(bx_context_create(&desc, &ctx, nullptr, 0), BX_OK);
+        const bx_instance_desc statics[2] = {mesh.instance(0.0f), mesh.instance(2.0f)};
+        bx_instance_id ids[2] = {0, 0};
+        ASSERT_EQ(bx_instance_create_many(ctx, 2, statics, ids), BX_OK);
+        bx_instance_desc dyn = mesh.instance(-1.5f);
+        dyn.flags = BX_INSTANCE_DYNAMIC;
+        int storage = 0;
+        void* cmd = &storage;
+        ASSERT_EQ(bx_update(ctx, cmd), BX_OK);
+        uint64_t counted = 0;
+        for (int round = 0; round < 5; ++round) {
+            for (int frame = 0; frame < 4; ++frame) {
+                bx_instance_id d = 0;
+                ASSERT_EQ(bx_instance_create(ctx, &dyn, &d), BX_OK);
+                // One voxel of cascade 0 on every axis, out and back (frames 0-1 out, 2-3 back).
+                const float step = frame < 2 ? 0.25f * float(frame + 1) : 0.25f * float(3 - frame);
+                const float center[3] = {step, step, -step};
+                ASSERT_EQ(bx_set_center(ctx, center), BX_OK);
+                const char* kinds[3] = {"the update that scrolls", "the one after it", "the gated one"};
+                for (int k = 0; k < 3; ++k) {
+                    rec.clear_jobs();
+                    bx_result r = BX_OK;
+                    const uint64_t n = core_allocations([&] { return bx_update(ctx, cmd); }, &r);
+                    ASSERT_EQ(r, BX_OK) << bx_context_last_error(ctx);
+                    bool gate = false;
+                    for (const bxtest::Job& job : rec.jobs())
+                        gate = gate || (job.type == bxtest::Job::DISPATCH && job.pass == BX_PASS_GATE);
+                    EXPECT_EQ(gate, k == 2) << kinds[k];
+                    if (round < 2) continue;
+                    EXPECT_EQ(n, 0u) << "round " << round << " frame " << frame << ": " << kinds[k];
+                    counted += n;
+                }
+                bx_update_stats stats;
+                ASSERT_EQ(bx_read_stats(ctx, &stats), BX_OK);  // (zeros here: nothing runs the GPU work)
+            }
+        }
+        std::printf("max_triangles_per_update %u: %llu host allocations in the 36 counted updates\n",
+                    triangle_budget, (unsigned long long)counted);
+        bx_context_destroy(ctx);
+        EXPECT_TRUE(rec.violations().empty()) << rec.violation_report();
+    }
 }
 
 }  // namespace

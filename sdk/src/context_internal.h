@@ -42,6 +42,23 @@ struct bx_cascade_state {
     uint64_t last_direct_build = 0;  // number of the last update that built it directly (not gated)
 };
 
+// An instance a cascade's build reads, and where its triangles start in the build's triangle order.
+struct bx_culled_instance {
+    const bx_instance_desc* desc;
+    uint32_t triangle_offset;
+};
+
+// Host memory an update works in, kept by the context between updates: each update borrows it (cleared,
+// with the capacity earlier updates grew) and gives it back, so an update makes no host allocation once
+// the ones before it needed as much (update.cpp; fault_test HostAllocations).
+struct bx_update_scratch {
+    std::vector<int64_t> slabs[BX_MAX_CASCADES];                  // voxel ranges a scroll exposes
+    std::vector<bx_culled_instance> culled[BX_MAX_CASCADES];     // the instances each build reads
+    std::vector<bx_invalidation> invalidations[BX_MAX_CASCADES];  // the plan's copies of the cascades' lists
+    std::vector<uint32_t> gate_table;   // a gated update's group counts, 4 uints per dispatch
+    std::vector<uint32_t> split_table;  // a split build's argument table of levels 2 and 3
+};
+
 // Set origin, voxel_offset and grid_min of a cascade for a centre (world).
 void bx_place_cascade(bx_cascade_state& cs, const float center[3]);
 // The tracer's view of cascade `index` placed as `cs` (what updates upload and bx_get_cascade_info returns).
@@ -121,6 +138,7 @@ struct bx_context {
     static constexpr size_t kMessageCapacity = 640;
 
     bx_cascade_state cascades[BX_MAX_CASCADES];
+    bx_update_scratch update_scratch;
     std::map<bx_instance_id, bx_instance_desc> instances;  // ordered: deterministic triangle order
     bx_instance_id next_id = 1;
 

@@ -31,11 +31,6 @@
 
 namespace {
 
-struct CulledInstance {
-    const bx_instance_desc* desc;
-    uint32_t triangle_offset;
-};
-
 // How far from a voxel (voxels) a triangle can reach into its brick: the gather's grow
 // (BX_GATHER_GROW_VOXELS, a brixel and a hair) plus slack for the float rounding of the transformed
 // vertices. Invalidations and culling use it, so that a change can never miss a brick whose gather saw
@@ -47,7 +42,7 @@ constexpr double kReachVoxels = (double)BX_GATHER_GROW_VOXELS + 1.0e-3;
 constexpr uint64_t kAllocateArgsOffset = 48;
 
 // Instances whose AABB touches the cascade's box (grown by kReachVoxels), with their triangle offsets.
-void cull(const bx_context* ctx, const bx_cascade_state& cs, std::vector<CulledInstance>& out, uint64_t& triangles)
+void cull(const bx_context* ctx, const bx_cascade_state& cs, std::vector<bx_culled_instance>& out, uint64_t& triangles)
 {
     out.clear();
     triangles = 0;
@@ -117,7 +112,12 @@ bx_binding bind_range(const bx_context* ctx, bx_resource res, uint64_t offset, u
 class Recorder {
 public:
     enum Mode { kDirect, kDry, kGated };
-    Recorder(bx_context* ctx, void* cmd, Mode mode = kDirect) : ctx_(ctx), cmd_(cmd), mode_(mode) {}
+    // A dry recorder collects into `table` (cleared first).
+    Recorder(bx_context* ctx, void* cmd, Mode mode = kDirect, std::vector<uint32_t>* table = nullptr)
+        : ctx_(ctx), cmd_(cmd), mode_(mode), table_(table)
+    {
+        if (table_) table_->clear();
+    }
 
     bx_result fill(const bx_buffer_slot& b, uint64_t offset, uint64_t size, uint32_t value)
     {
@@ -152,7 +152,7 @@ public:
     {
         if (groups[0] == 0 || groups[1] == 0 || groups[2] == 0) return BX_OK;  // nothing to do
         if (mode_ == kDry) {
-            table_.insert(table_.end(), {groups[0], groups[1], groups[2], cascade_});
+            table_->insert(table_->end(), {groups[0], groups[1], groups[2], cascade_});
             return BX_OK;
         }
         if (mode_ == kGated)
@@ -166,14 +166,14 @@ public:
         return bx_record_indirect(ctx_, cmd_, pass, bindings, count, pc, ctx_->dispatch_args.handle, args_offset);
     }
     // Group counts collected by a dry run, 4 uints per dispatch: x, y, z and the cascade recorded.
-    const std::vector<uint32_t>& table() const { return table_; }
+    const std::vector<uint32_t>& table() const { return *table_; }
     void set_cascade(uint32_t c) { cascade_ = c; }
 
 private:
     bx_context* ctx_;
     void* cmd_;
     Mode mode_;
-    std::vector<uint32_t> table_;
+    std::vector<uint32_t>* table_;
     uint64_t slot_ = 0;
     uint32_t cascade_ = 0;
 };
@@ -273,12 +273,12 @@ bool invalidation_range(const bx_cascade_state& cs, const bx_invalidation& inv, 
 
 // Keep of `culled` (triangle offsets and count recomputed) the instances whose box, grown as an invalidation's,
 // meets `box` (logical voxels of the cascade placed as `cs`): no triangle of the others has a voxel there.
-void keep_reaching(const VoxelBox& box, const bx_cascade_state& cs, std::vector<CulledInstance>& culled,
+void keep_reaching(const VoxelBox& box, const bx_cascade_state& cs, std::vector<bx_culled_instance>& culled,
                    uint64_t& triangles)
 {
     size_t kept = 0;
     triangles = 0;
-    for (const CulledInstance& ci : culled) {
+    for (const bx_culled_instance& ci : culled) {
         int64_t lo[3], hi[3];
         bool meets = !box.empty() && invalidation_range(cs, bx_invalidation_of(*ci.desc), lo, hi);
         for (int i = 0; i < 3 && meets; ++i) meets = lo[i] <= box.hi[i] && hi[i] >= box.lo[i];
@@ -370,7 +370,7 @@ void transform_groups(const bx_context* ctx, const bx_instance_desc& d, uint32_t
 // Phases 2 and 3 of a split build are indirect dispatches whose groups build_args gives only when its choice
 // goes on to that level; `slot` is the instance's place in the build's argument table.
 bx_result record_transform(bx_context* ctx, Recorder& rec, uint32_t cascade, const bx_cascade_state& cs,
-                           const CulledInstance& ci, uint32_t phase, uint32_t slot = 0)
+                           const bx_culled_instance& ci, uint32_t phase, uint32_t slot = 0)
 {
     const bx_instance_desc& d = *ci.desc;
     bx_transform_constants pc;
@@ -446,8 +446,8 @@ bx_result record_tree(bx_context* ctx, Recorder& rec, uint32_t index, const bx_c
 // since its last build. When the triangles exceed max_triangles_per_update the build is split: it builds
 // the part of its box whose triangles fit (build_args phases 2-4) and leaves the rest pending.
 bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const bx_cascade_state& cs,
-                         const std::vector<CulledInstance>& culled, uint64_t triangles, const VoxelBox& invalidated,
-                         const int64_t shift[3])
+                         const std::vector<bx_culled_instance>& culled, uint64_t triangles,
+                         const VoxelBox& invalidated, const int64_t shift[3])
 {
     const uint32_t capacity = ctx->desc.max_triangles_per_update;
     const bool split = triangles > capacity;
@@ -485,7 +485,8 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const b
         BX_TRY(rec.fill(ctx->counters, BX_COUNTER_HISTOGRAM * 4, 3 * BX_CASCADE_RES * 4, 0));
         // The argument table of levels 2 and 3: each instance's groups, and no groups for either level
         // until build_args goes on to it (it rarely does: only when one slab's triangles exceed the buffer).
-        std::vector<uint32_t> table(BX_SPLIT_ARGS_AT(culled.size(), 1u) - BX_SPLIT_ARGS_FIRST, 0u);
+        std::vector<uint32_t>& table = ctx->update_scratch.split_table;
+        table.assign(BX_SPLIT_ARGS_AT(culled.size(), 1u) - BX_SPLIT_ARGS_FIRST, 0u);
         for (size_t i = 0; i < culled.size(); ++i) {
             uint32_t groups[3];
             transform_groups(ctx, *culled[i].desc, groups);
@@ -501,9 +502,9 @@ bx_result record_cascade(bx_context* ctx, Recorder& rec, uint32_t index, const b
             choose.split_instances = (uint32_t)culled.size();
             BX_TRY(rec.dispatch(BX_PASS_BUILD_ARGS, args, BX_N(args), &choose, one));
         }
-        for (const CulledInstance& ci : culled) BX_TRY(record_transform(ctx, rec, index, cs, ci, 4));
+        for (const bx_culled_instance& ci : culled) BX_TRY(record_transform(ctx, rec, index, cs, ci, 4));
     } else {
-        for (const CulledInstance& ci : culled) BX_TRY(record_transform(ctx, rec, index, cs, ci, 0));
+        for (const bx_culled_instance& ci : culled) BX_TRY(record_transform(ctx, rec, index, cs, ci, 0));
     }
 
     bx_binding vox[] = {bx_bind(ctx->triangles),    bx_bind(ctx->voxel_map),  bx_bind(ctx->voxel_count),
@@ -557,7 +558,7 @@ struct UpdatePlan {
     std::vector<int64_t> slabs[BX_MAX_CASCADES];      // voxel ranges a scroll exposes, 6 per range
     int64_t shift[BX_MAX_CASCADES][3] = {};           // logical voxels each grid moves by (0 when re-anchored)
     VoxelBox invalidated[BX_MAX_CASCADES];            // the voxels invalidated (what the build must visit)
-    std::vector<CulledInstance> culled[BX_MAX_CASCADES];
+    std::vector<bx_culled_instance> culled[BX_MAX_CASCADES];
     uint64_t triangles[BX_MAX_CASCADES] = {};
     bool first = false;                               // the context's first update: reset everything
     bool clear[BX_MAX_CASCADES] = {};                 // invalidate the whole cascade
@@ -567,6 +568,33 @@ struct UpdatePlan {
     uint64_t number = 0;                              // the update's number (bx_delayed_stats.update)
     uint32_t snapshots = 0;                           // bit s: stats snapshot s is taken (BX_STATS_SNAPSHOTS)
     bool included(uint32_t c) const { return ((mask >> c) & 1u) != 0; }
+};
+
+// Lends the context's update scratch to a plan for the plan's lifetime: its vectors are swapped in
+// (cleared, keeping their capacity) and swapped back out when the plan is done, whether the update
+// succeeds or fails. After commit_update the plan's cascades hold the context's previous ones, whose
+// invalidation lists go back to the scratch.
+class ScratchLoan {
+public:
+    ScratchLoan(bx_update_scratch& scratch, UpdatePlan& plan) : scratch_(scratch), plan_(plan) { swap(); }
+    ~ScratchLoan() { swap(); }
+    ScratchLoan(const ScratchLoan&) = delete;
+    ScratchLoan& operator=(const ScratchLoan&) = delete;
+
+private:
+    void swap()
+    {
+        for (uint32_t c = 0; c < BX_MAX_CASCADES; ++c) {
+            scratch_.slabs[c].swap(plan_.slabs[c]);
+            scratch_.culled[c].swap(plan_.culled[c]);
+            scratch_.invalidations[c].swap(plan_.cascades[c].invalidations);
+            plan_.slabs[c].clear();
+            plan_.culled[c].clear();
+            plan_.cascades[c].invalidations.clear();
+        }
+    }
+    bx_update_scratch& scratch_;
+    UpdatePlan& plan_;
 };
 
 // The cascade built i-th (of count) by an update: the coarsest first. The cascades share the atlas, and
@@ -709,7 +737,7 @@ bx_result record_update(bx_context* ctx, void* command_list, const UpdatePlan& p
         Recorder rec(ctx, command_list);
         return record_plan(ctx, rec, plan);
     }
-    Recorder dry(ctx, command_list, Recorder::kDry);
+    Recorder dry(ctx, command_list, Recorder::kDry, &ctx->update_scratch.gate_table);
     BX_TRY(record_plan(ctx, dry, plan));
     const std::vector<uint32_t>& table = dry.table();
     uint64_t bytes = table.size() * 4ull;
@@ -745,7 +773,7 @@ void commit_update(bx_context* ctx, UpdatePlan& plan)
         if (plan.first && !plan.included(c)) ctx->cascades[c].maybe_pending = true;  // all unbuilt
         if (!plan.included(c)) continue;
         bx_cascade_state& cs = ctx->cascades[c];
-        cs = std::move(plan.cascades[c]);
+        std::swap(cs, plan.cascades[c]);  // the plan takes the old state (and its list's memory) back
         cs.invalidations.clear();
         cs.maybe_pending = plan.build[c];
         if (plan.build[c] && !plan.gated) cs.last_direct_build = plan.number;
@@ -787,6 +815,7 @@ bx_result bx_update_cascades_body(bx_context* ctx, void* command_list, uint32_t 
         return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "cascade_mask 0x%x: must select cascades below %u",
                        cascade_mask, count);
     UpdatePlan plan;
+    ScratchLoan loan(ctx->update_scratch, plan);
     BX_TRY(plan_update(ctx, cascade_mask, plan));
     bx_profile_rollback rollback(ctx);
     BX_TRY(record_update(ctx, command_list, plan));

@@ -210,8 +210,12 @@ uint32_t bx_instance_count(const bx_context* context);
  * that does not fit alone, else voxels of such a row) and leaves the rest pending, so a big scene bakes over several updates with a
  * small triangle buffer; the stats count what waits (triangles_deferred, and pending per cascade), and
  * the result is the field of a build that held every triangle.
+ * Host memory: the context keeps what its updates work in, so an update makes no host allocation once
+ * earlier updates have needed as much (a frame loop of the same kinds of updates allocates nothing after
+ * its first frames; creating an instance allocates its entry).
  * Errors (on any error the context is unchanged and, but for a NULL context, bx_context_last_error says
- * why): BX_ERROR_NULL_POINTER for a NULL context or command_list; the backend's code when
+ * why): BX_ERROR_NULL_POINTER for a NULL context or command_list; BX_ERROR_OUT_OF_MEMORY when a host
+ * allocation fails; the backend's code when
  * it fails to record a job: the command list then holds part of the update and must not be submitted
  * (reset or discard it), and the next update records the whole work again. */
 bx_result bx_update(bx_context* context, void* command_list);
