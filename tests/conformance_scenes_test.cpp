@@ -290,6 +290,40 @@ TEST(Scenes, OffHeaderCountsBeyondTheFileAreRefused) {
     std::remove(path.c_str());
 }
 
+// A binary glTF of one triangle (a JSON chunk and a BIN chunk of its 3 float3 positions), with the header's
+// total length and the JSON chunk's length as given (0: the true ones).
+std::string glb_triangle(uint32_t total_length, uint32_t json_length) {
+    std::string json = R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                     "min": [0, 0, 0], "max": [1, 1, 0]}],
+      "bufferViews": [{"buffer": 0, "byteLength": 36}], "buffers": [{"byteLength": 36}]})";
+    json.resize((json.size() + 3) / 4 * 4, ' ');
+    const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    auto u32 = [](uint32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); };
+    std::string chunks = u32(json_length ? json_length : uint32_t(json.size())) + "JSON" + json + u32(36) +
+                         std::string("BIN\0", 4) + std::string(reinterpret_cast<const char*>(pos), 36);
+    return "glTF" + u32(2) + u32(total_length ? total_length : uint32_t(12 + chunks.size())) + chunks;
+}
+
+// Binary glTF: assimp 5.2 allocates and clears the JSON chunk at the length the file gives. load_mesh
+// refuses a total length or a chunk length past the file's end, and loads the file whose lengths are true.
+TEST(Scenes, GlbLengthsBeyondTheFileAreRefused) {
+    const std::string path = testing::TempDir() + "brixel_glb_lengths_test.glb";
+    write_text_file(path, glb_triangle(0, 0));
+    EXPECT_EQ(load_mesh(path).triangle_count(), 1u);
+    for (std::pair<uint32_t, uint32_t> lengths : {std::make_pair(0u, 0x5B0001E0u), std::make_pair(1u << 30, 0u)}) {
+        write_text_file(path, glb_triangle(lengths.first, lengths.second));
+        try {
+            load_mesh(path);
+            ADD_FAILURE() << "loaded with lengths " << lengths.first << ", " << lengths.second;
+        } catch (const std::runtime_error& e) {
+            EXPECT_NE(std::string(e.what()).find("more than its"), std::string::npos) << e.what();
+        }
+    }
+    std::remove(path.c_str());
+}
+
 TEST(Scenes, LoadBunny) {
     std::string path = data_path("bunny.obj");
     if (!file_exists(path)) GTEST_SKIP() << path << " missing (scripts/setup.sh fetches it)";

@@ -48,21 +48,37 @@ bool ends_with_off(const std::string& path) {
     return ext == "off";
 }
 
+// A file's size and its first 64 KiB: what the checks below read of a header before assimp sees it.
+struct FileHead {
+    uint64_t size = 0;
+    std::string bytes;
+};
+
+bool read_head(const std::string& path, FileHead& head) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return false;  // assimp reports the file it cannot open
+    in.seekg(0, std::ios::end);
+    head.size = uint64_t(in.tellg());
+    in.seekg(0);
+    head.bytes.assign(size_t(std::min<uint64_t>(head.size, 1 << 16)), '\0');
+    in.read(&head.bytes[0], std::streamsize(head.bytes.size()));
+    return bool(in);
+}
+
+[[noreturn]] void refuse(const std::string& path, const std::string& what, uint64_t size) {
+    throw std::runtime_error("cannot load mesh '" + path + "': " + what + ", more than its " + std::to_string(size) +
+                             " bytes can hold");
+}
+
 // Assimp 5.2's OFF importer allocates (and constructs) the vertex and face arrays its header declares
 // before it reads a line of them, so a 60-byte file that declares 3e8 faces takes 4.7 GB and 15 s
 // (docs/reliability.md). A vertex line holds at least `dimensions` values, each a character and a
 // separator, and a face line at least its index count and a line end: a header whose counts need more
-// bytes than the file holds, or that do not fit 32 bits, is refused here, before assimp sees the file.
-// The header is read as assimp reads it: blank and '#' lines skipped, then optional ST, C, N, 4 and n
-// prefixes to OFF (n: a dimension follows), or no keyword at all in a file named .off.
-void check_off_header(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return;  // assimp reports the file it cannot open
-    in.seekg(0, std::ios::end);
-    const uint64_t size = uint64_t(in.tellg());
-    in.seekg(0);
-    std::string head(size_t(std::min<uint64_t>(size, 1 << 16)), '\0');
-    in.read(&head[0], std::streamsize(head.size()));
+// bytes than the file holds, or that do not fit 32 bits, is refused. The header is read as assimp reads
+// it: blank and '#' lines skipped, then optional ST, C, N, 4 and n prefixes to OFF (n: a dimension
+// follows), or no keyword at all in a file named .off.
+void check_off_header(const std::string& path, const FileHead& file) {
+    const std::string& head = file.bytes;
     size_t at = 0;
     auto skip = [&] {
         for (;;) {
@@ -92,17 +108,48 @@ void check_off_header(const std::string& path) {
     if (keyword) at = key + 3;
     if (keyword && has_dimension && !number(dimensions)) return;  // assimp rejects the header itself
     if (!number(vertices) || !number(faces)) return;
-    const uint64_t rest = size - std::min<uint64_t>(size, at);
-    if (vertices > UINT32_MAX || faces > UINT32_MAX || vertices * 2 * std::max<uint64_t>(dimensions, 1) + faces * 2 > rest + 2)
-        throw std::runtime_error("cannot load mesh '" + path + "': its OFF header declares " + std::to_string(vertices) +
-                                 " vertices and " + std::to_string(faces) + " faces, more than its " +
-                                 std::to_string(size) + " bytes can hold");
+    const uint64_t rest = file.size - std::min<uint64_t>(file.size, at);
+    if (vertices > UINT32_MAX || faces > UINT32_MAX ||
+        vertices * 2 * std::max<uint64_t>(dimensions, 1) + faces * 2 > rest + 2)
+        refuse(path, "its OFF header declares " + std::to_string(vertices) + " vertices and " + std::to_string(faces) +
+                         " faces", file.size);
+}
+
+// Assimp 5.2's glTF 2 importer allocates and clears a binary glTF's (GLB) JSON chunk at the length its
+// header gives: a 561-byte file whose chunk claims 1.5 GB took 1.5 GB and 7 s (fuzz_mesh_load). A GLB (the
+// magic "glTF" at its start, whatever its name) whose total length or any chunk's length runs past the end
+// of the file is refused. Chunks follow the 12-byte header, each an 8-byte header (length, type) and its
+// data.
+void check_glb_header(const std::string& path, const FileHead& file) {
+    const std::string& head = file.bytes;
+    if (head.size() < 12 || head.compare(0, 4, "glTF") != 0) return;
+    auto u32 = [&](size_t at) {
+        uint32_t v = 0;
+        std::memcpy(&v, head.data() + at, 4);  // little-endian, as the format and this machine
+        return v;
+    };
+    if (u32(8) > file.size) refuse(path, "its GLB header declares " + std::to_string(u32(8)) + " bytes", file.size);
+    for (uint64_t at = 12; at + 8 <= file.size && at + 8 <= head.size();) {
+        const uint64_t length = u32(size_t(at));
+        if (length > file.size - at - 8)
+            refuse(path, "a GLB chunk at byte " + std::to_string(at) + " declares " + std::to_string(length) + " bytes",
+                   file.size);
+        at += 8 + length;
+    }
+}
+
+// Headers whose declared sizes assimp 5.2 would allocate before finding them false.
+void check_declared_sizes(const std::string& path) {
+    FileHead head;
+    if (!read_head(path, head)) return;
+    check_off_header(path, head);
+    check_glb_header(path, head);
 }
 
 }  // namespace
 
 Scene load_mesh(const std::string& path) {
-    check_off_header(path);
+    check_declared_sizes(path);
     Assimp::Importer importer;
     const aiScene* ai = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
     if (!ai || !ai->mRootNode)
