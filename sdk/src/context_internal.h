@@ -2,9 +2,7 @@
 #ifndef BX_CONTEXT_INTERNAL_H
 #define BX_CONTEXT_INTERNAL_H
 
-#include <algorithm>
 #include <map>
-#include <utility>
 #include <new>
 #include <string>
 #include <vector>
@@ -141,10 +139,7 @@ struct bx_context {
 
     bx_cascade_state cascades[BX_MAX_CASCADES];
     bx_update_scratch update_scratch;
-    // The live instances, sorted by id (ids only grow, so a new one goes at the end): the order of their
-    // triangles in a build. A vector, so that instances created and deleted every frame (dynamic ones)
-    // reuse its memory instead of allocating an entry each; bx_find_instance looks one up.
-    std::vector<std::pair<bx_instance_id, bx_instance_desc>> instances;
+    std::map<bx_instance_id, bx_instance_desc> instances;  // ordered: deterministic triangle order
     bx_instance_id next_id = 1;
 
     // GPU resources, all created at context creation (sizes from the desc's budgets).
@@ -172,17 +167,6 @@ struct bx_context {
     uint32_t last_mask = 0;        // cascades the last update included
     float center[3] = {0, 0, 0};   // centre the next update moves the cascades to (bx_set_center)
 };
-
-// The live instance `id` of ctx->instances, or its end().
-inline std::vector<std::pair<bx_instance_id, bx_instance_desc>>::iterator bx_find_instance(bx_context* ctx,
-                                                                                            bx_instance_id id)
-{
-    auto it = std::lower_bound(ctx->instances.begin(), ctx->instances.end(), id,
-                               [](const std::pair<bx_instance_id, bx_instance_desc>& e, bx_instance_id v) {
-                                   return e.first < v;
-                               });
-    return it != ctx->instances.end() && it->first == id ? it : ctx->instances.end();
-}
 
 #define BX_INVALIDATION_CLEAR_THRESHOLD 64u
 

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <vector>
 
 #include "context_internal.h"
@@ -69,7 +70,7 @@ bx_result bx_instance_create_body(bx_context* ctx, const bx_instance_desc* desc,
     if (ctx->next_id == 0xFFFFFFFFu) return bx_fail(ctx, BX_ERROR_CAPACITY, "instance ids exhausted");
     bx_reserve_invalidation(ctx, desc->flags);  // the allocations first: a failure changes nothing
     bx_instance_id id = ctx->next_id;
-    ctx->instances.emplace_back(id, *desc);
+    ctx->instances.emplace(id, *desc);
     ++ctx->next_id;
     bx_invalidate_instance(ctx, *desc);
     *out_id = id;
@@ -109,10 +110,11 @@ bx_result bx_instance_create_many_body(bx_context* ctx, uint32_t count, const bx
         return bx_fail(ctx, BX_ERROR_CAPACITY, "%u live instances and %u more exceed max_instances %u",
                        (uint32_t)ctx->instances.size(), count, ctx->desc.max_instances);
     if (count > 0xFFFFFFFFu - ctx->next_id) return bx_fail(ctx, BX_ERROR_CAPACITY, "instance ids exhausted");
-    // Every allocation first (the invalidations' room, the instances' room): a failure changes nothing.
+    // Every allocation first (the invalidations' room, the map's nodes): a failure changes nothing.
     bx_reserve_invalidations(ctx, static_count, dynamic_count);
-    ctx->instances.reserve(ctx->instances.size() + count);
-    for (uint32_t i = 0; i < count; ++i) ctx->instances.emplace_back(ctx->next_id + i, descs[i]);  // sorted: new ids
+    std::map<bx_instance_id, bx_instance_desc> created;
+    for (uint32_t i = 0; i < count; ++i) created.emplace(ctx->next_id + i, descs[i]);
+    ctx->instances.merge(created);  // moves the nodes: the new ids are all above the existing ones
     for (uint32_t i = 0; i < count; ++i) {
         bx_invalidate_instance(ctx, descs[i]);
         out_ids[i] = ctx->next_id + i;
@@ -130,7 +132,7 @@ bx_result bx_instance_destroy_many_body(bx_context* ctx, uint32_t count, const b
     std::vector<bx_instance_id> sorted(ids, ids + count);
     std::sort(sorted.begin(), sorted.end());
     for (uint32_t i = 0; i < count; ++i) {
-        auto it = bx_find_instance(ctx, ids[i]);
+        auto it = ctx->instances.find(ids[i]);
         if (it == ctx->instances.end())
             return bx_fail(ctx, BX_ERROR_UNKNOWN_ID, "ids[%u]: instance id %u does not exist (never created or deleted)",
                            i, ids[i]);
@@ -141,7 +143,7 @@ bx_result bx_instance_destroy_many_body(bx_context* ctx, uint32_t count, const b
         return bx_fail(ctx, BX_ERROR_INVALID_ARGUMENT, "instance id %u is given more than once", *twice);
     bx_reserve_invalidations(ctx, static_count, dynamic_count);
     for (uint32_t i = 0; i < count; ++i) {
-        auto it = bx_find_instance(ctx, ids[i]);
+        auto it = ctx->instances.find(ids[i]);
         bx_invalidate_instance(ctx, it->second);
         ctx->instances.erase(it);
     }
@@ -164,7 +166,7 @@ namespace {
 bx_result bx_instance_destroy_body(bx_context* ctx, bx_instance_id id)
 {
     if (!ctx) return BX_ERROR_NULL_POINTER;
-    auto it = bx_find_instance(ctx, id);
+    auto it = ctx->instances.find(id);
     if (it == ctx->instances.end())
         return bx_fail(ctx, BX_ERROR_UNKNOWN_ID, "instance id %u does not exist (never created or deleted)", id);
     bx_reserve_invalidation(ctx, it->second.flags);
@@ -186,7 +188,7 @@ bx_result bx_instance_set_transform_body(bx_context* ctx, bx_instance_id id, con
     if (!ctx) return BX_ERROR_NULL_POINTER;
     if (!transform || !aabb_min || !aabb_max)
         return bx_fail(ctx, BX_ERROR_NULL_POINTER, "%s is NULL", !transform ? "transform" : !aabb_min ? "aabb_min" : "aabb_max");
-    auto it = bx_find_instance(ctx, id);
+    auto it = ctx->instances.find(id);
     if (it == ctx->instances.end())
         return bx_fail(ctx, BX_ERROR_UNKNOWN_ID, "instance id %u does not exist (never created or deleted)", id);
     bx_result r = validate_placement(ctx, transform, aabb_min, aabb_max);

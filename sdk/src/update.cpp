@@ -782,19 +782,18 @@ void commit_update(bx_context* ctx, UpdatePlan& plan)
     ctx->updates = plan.number;
     ctx->stats_slots[plan.number % BX_STATS_RING_SLOTS] = {plan.number, plan.mask, plan.snapshots};
     // Dynamic instances last one update: the next update of each cascade that baked one rebuilds the
-    // voxels it touched without it. The static ones stay, in order.
-    size_t kept = 0;
-    for (auto& entry : ctx->instances) {
-        if (!(entry.second.flags & BX_INSTANCE_DYNAMIC)) {
-            ctx->instances[kept++] = entry;
+    // voxels it touched without it.
+    for (auto it = ctx->instances.begin(); it != ctx->instances.end();) {
+        if (!(it->second.flags & BX_INSTANCE_DYNAMIC)) {
+            ++it;
             continue;
         }
-        const bx_invalidation inv = bx_invalidation_of(entry.second);  // flags: BX_INSTANCE_DYNAMIC
+        const bx_invalidation inv = bx_invalidation_of(it->second);  // flags: BX_INSTANCE_DYNAMIC
         for (uint32_t c = 0; c < count; ++c)
             if (plan.included(c) && bx_cascade_holds(ctx->cascades[c].desc.flags, BX_INSTANCE_DYNAMIC))
                 ctx->cascades[c].invalidations.push_back(inv);
+        it = ctx->instances.erase(it);
     }
-    ctx->instances.erase(ctx->instances.begin() + (std::ptrdiff_t)kept, ctx->instances.end());
     ctx->last_mask = plan.mask;
 }
 

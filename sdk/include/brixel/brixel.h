@@ -211,8 +211,8 @@ uint32_t bx_instance_count(const bx_context* context);
  * small triangle buffer; the stats count what waits (triangles_deferred, and pending per cascade), and
  * the result is the field of a build that held every triangle.
  * Host memory: the context keeps what its updates work in, so an update makes no host allocation once
- * earlier updates have needed as much (a frame loop of the same kinds of updates and instance creations
- * allocates nothing after its first frames).
+ * earlier updates have needed as much (a frame loop of the same kinds of updates allocates nothing after
+ * its first frames; creating an instance allocates its entry).
  * Errors (on any error the context is unchanged and, but for a NULL context, bx_context_last_error says
  * why): BX_ERROR_NULL_POINTER for a NULL context or command_list; BX_ERROR_OUT_OF_MEMORY when a host
  * allocation fails; the backend's code when
