@@ -6,11 +6,14 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include <assimp/BaseImporter.h>
+#include <assimp/IOSystem.hpp>
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -146,11 +149,52 @@ void check_declared_sizes(const std::string& path) {
     check_glb_header(path, head);
 }
 
+bool ends_with_nocase(const std::string& s, const std::string& end) {
+    if (end.size() > s.size()) return false;
+    for (size_t i = 0; i < end.size(); ++i)
+        if (std::tolower(static_cast<unsigned char>(s[s.size() - end.size() + i])) !=
+            std::tolower(static_cast<unsigned char>(end[i])))
+            return false;
+    return true;
+}
+
+// Assimp 5.2 picks the importer by the end of the file's name. Where several importers claim it (.gltf
+// and .glb: glTF 1 and glTF 2) it asks each to recognise the file, and where none does, or none claims
+// the name, it offers the file to every importer's signature check, so arbitrary bytes reach parsers of
+// formats nobody asked for: a 24-byte .glb without the glTF magic went to the OpenGEX importer (its
+// "GeometryNode" token matched), which reads past its buffer (valgrind) and ran for minutes
+// (fuzz_mesh_load). Here a file is read only by an importer that claims its name, and one of them must
+// recognise it when several do; otherwise it is refused with the importers' names.
+void check_importer(const Assimp::Importer& importer, const std::string& path) {
+    if (!importer.GetIOHandler()->Exists(path.c_str())) return;  // assimp says it cannot open the file
+    std::vector<Assimp::BaseImporter*> claimants;
+    std::string names;
+    for (size_t i = 0; i < importer.GetImporterCount(); ++i) {
+        Assimp::BaseImporter* candidate = importer.GetImporter(i);
+        std::set<std::string> extensions;
+        candidate->GetExtensionList(extensions);
+        for (const std::string& extension : extensions)
+            if (ends_with_nocase(path, "." + extension)) {
+                claimants.push_back(candidate);
+                names += std::string(names.empty() ? "" : ", ") + importer.GetImporterInfo(i)->mName;
+                break;
+            }
+    }
+    if (claimants.empty())
+        throw std::runtime_error("cannot load mesh '" + path +
+                                 "': no assimp importer reads files of that name (the extension picks the format)");
+    if (claimants.size() == 1) return;  // assimp reads it with that importer, whatever the bytes
+    for (Assimp::BaseImporter* candidate : claimants)
+        if (candidate->CanRead(path, importer.GetIOHandler(), true)) return;
+    throw std::runtime_error("cannot load mesh '" + path + "': not a file " + names + " recognises");
+}
+
 }  // namespace
 
 Scene load_mesh(const std::string& path) {
     check_declared_sizes(path);
     Assimp::Importer importer;
+    check_importer(importer, path);
     const aiScene* ai = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
     if (!ai || !ai->mRootNode)
         throw std::runtime_error("cannot load mesh '" + path + "': " + importer.GetErrorString());

@@ -177,12 +177,16 @@ std::vector<glm::vec3> stored_triangles(const Scene& scene, const Grid& grid) {
 }
 
 std::vector<uint32_t> touched_voxels(const std::vector<glm::vec3>& stored) {
+    // Each voxel listed when first touched, then sorted: the cost follows the voxels touched, not the
+    // cascade's 2^18.
     std::vector<uint8_t> touched(BX_CASCADE_VOXELS, 0);
-    for (size_t t = 0; t < stored.size() / 3; ++t)
-        for_overlapping_voxels(stored, t, 0.0f, [&](uint32_t v) { touched[v] = 1; });
     std::vector<uint32_t> out;
-    for (uint32_t v = 0; v < BX_CASCADE_VOXELS; ++v)
-        if (touched[v]) out.push_back(v);
+    for (size_t t = 0; t < stored.size() / 3; ++t)
+        for_overlapping_voxels(stored, t, 0.0f, [&](uint32_t v) {
+            if (!touched[v]) out.push_back(v);
+            touched[v] = 1;
+        });
+    std::sort(out.begin(), out.end());
     return out;
 }
 

@@ -42,8 +42,10 @@ Aabb scene_fit_bounds(const Scene& scene);
 
 // Load every mesh of a file (OBJ, PLY, OFF, glTF, anything assimp reads) with its node transform
 // accumulated down the node hierarchy, triangulated, identical vertices joined, as one scene.
-// Throws std::runtime_error with the file name and assimp's reason when the file cannot be read or
-// holds no triangles.
+// The file's extension picks the importer, as assimp does, but a file is never handed to other formats'
+// importers to guess at. Throws std::runtime_error with the file name and the reason when the file
+// cannot be read, no assimp importer claims its extension, none of several that claim it (.gltf, .glb)
+// recognises it, a header declares more than the file holds, or it holds no triangles.
 Scene load_mesh(const std::string& path);
 
 // Names of the fixed procedural scenes: "room", "spheres", "wall", "smalltris" (the ones the conformance
