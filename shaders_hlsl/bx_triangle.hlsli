@@ -99,7 +99,11 @@ inline bx_triangle bx_pack_triangle(float3 a, float3 b, float3 c, bool bad, BX_O
 {
     uint f1, f2;
     uint3 m1, m2;
-    bad = !bx_quantize_edge(b - a, f1, m1) || !bx_quantize_edge(c - a, f2, m2) || bad;
+    // Both edges quantized before either is tested: a short-circuit would leave the second edge's
+    // fields unset (and read below) when the first is too long.
+    const bool first_fits = bx_quantize_edge(b - a, f1, m1);
+    const bool second_fits = bx_quantize_edge(c - a, f2, m2);
+    bad = !first_fits || !second_fits || bad;
     lo = uint4(asuint(a), 0u);
     hi = uint4(0u, 0u, 0u, 0u);
     bx_put_bits(lo.w, hi.x, 0u, m1.x);

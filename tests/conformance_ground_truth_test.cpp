@@ -382,8 +382,9 @@ TEST(TriangleFormat, RoundTripAndBadTriangles) {
     glm::uvec4 lo, hi;
     bx_pack_triangle(glm::vec3(0), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), true, lo, hi);
     EXPECT_TRUE(bx_packed_triangle_bad(hi));
-    bx_pack_triangle(glm::vec3(0), glm::vec3(std::ldexp(1.0f, 64), 0, 0), glm::vec3(0, 1, 0), false, lo, hi);
+    bx_triangle bad = bx_pack_triangle(glm::vec3(0), glm::vec3(std::ldexp(1.0f, 64), 0, 0), glm::vec3(0, 1, 0), false, lo, hi);
     EXPECT_TRUE(bx_packed_triangle_bad(hi));
+    EXPECT_EQ(bad.c, glm::vec3(0, 1, 0)) << "the second edge of a triangle whose first is too long is still packed";
     bx_pack_triangle(glm::vec3(-3e38f, 0, 0), glm::vec3(3e38f, 0, 0), glm::vec3(0, 1, 0), false, lo, hi);
     EXPECT_TRUE(bx_packed_triangle_bad(hi));
     bx_triangle t = bx_pack_triangle(glm::vec3(0), glm::vec3(0, 0, std::ldexp(0.99f, 64)), glm::vec3(0, 1, 0), false, lo, hi);
