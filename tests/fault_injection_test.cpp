@@ -279,13 +279,12 @@ uint64_t core_allocations(const std::function<bx_result()>& f, bx_result* result
     return n;
 }
 
-// An engine calls bx_update every frame: once earlier updates have grown the context's scratch, an update
-// makes no host allocation, whether it scrolls and bakes a dynamic instance, rebuilds where the previous
-// frame's dynamic instance was, or is gated on the work a previous build may have left; with the default
-// triangle budget and with every build split. (bx_instance_create allocates the instance's entry: a
-// dynamic instance costs that every frame.) The same round of frames runs twice to warm up, then three
-// times counted.
-TEST(HostAllocations, UpdatesMakeNoneOnceWarm)
+// An engine creates a dynamic instance and calls bx_update every frame: once earlier frames have grown the
+// context's scratch and its instance pool, neither makes a host allocation, whether the update scrolls
+// and bakes the dynamic instance, rebuilds where the previous frame's dynamic instance was, or is gated
+// on the work a previous build may have left; with the default triangle budget and with every build
+// split. The same round of frames runs twice to warm up, then three times counted.
+TEST(HostAllocations, FrameLoopMakesNoneOnceWarm)
 {
     for (uint32_t triangle_budget : {0u, 8u}) {  // 0: the desc's default; 8: every build split
         SCOPED_TRACE("max_triangles_per_update " + std::to_string(triangle_budget));
@@ -311,7 +310,13 @@ TEST(HostAllocations, UpdatesMakeNoneOnceWarm)
         for (int round = 0; round < 5; ++round) {
             for (int frame = 0; frame < 4; ++frame) {
                 bx_instance_id d = 0;
-                ASSERT_EQ(bx_instance_create(ctx, &dyn, &d), BX_OK);
+                bx_result created = BX_OK;
+                const uint64_t creates = core_allocations([&] { return bx_instance_create(ctx, &dyn, &d); }, &created);
+                ASSERT_EQ(created, BX_OK) << bx_context_last_error(ctx);
+                if (round >= 2) {
+                    EXPECT_EQ(creates, 0u) << "round " << round << " frame " << frame << ": the dynamic instance's create";
+                    counted += creates;
+                }
                 // One voxel of cascade 0 on every axis, out and back (frames 0-1 out, 2-3 back).
                 const float step = frame < 2 ? 0.25f * float(frame + 1) : 0.25f * float(3 - frame);
                 const float center[3] = {step, step, -step};
@@ -334,7 +339,7 @@ TEST(HostAllocations, UpdatesMakeNoneOnceWarm)
                 ASSERT_EQ(bx_read_stats(ctx, &stats), BX_OK);  // (zeros here: nothing runs the GPU work)
             }
         }
-        std::printf("max_triangles_per_update %u: %llu host allocations in the 36 counted updates\n",
+        std::printf("max_triangles_per_update %u: %llu host allocations in the 12 counted frames (12 creates, 36 updates)\n",
                     triangle_budget, (unsigned long long)counted);
         bx_context_destroy(ctx);
         EXPECT_TRUE(rec.violations().empty()) << rec.violation_report();

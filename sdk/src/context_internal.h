@@ -3,6 +3,7 @@
 #define BX_CONTEXT_INTERNAL_H
 
 #include <map>
+#include <memory_resource>
 #include <new>
 #include <string>
 #include <vector>
@@ -139,7 +140,12 @@ struct bx_context {
 
     bx_cascade_state cascades[BX_MAX_CASCADES];
     bx_update_scratch update_scratch;
-    std::map<bx_instance_id, bx_instance_desc> instances;  // ordered: deterministic triangle order
+    // The live instances, ordered by id (a deterministic triangle order). Their entries come from a pool
+    // the context keeps (upstream: operator new, not the process's default resource), so a create after
+    // a destroy, a dynamic instance every frame, reuses a freed entry instead of allocating; the pool
+    // returns its memory when the context is destroyed.
+    std::pmr::unsynchronized_pool_resource instance_pool{std::pmr::new_delete_resource()};
+    std::pmr::map<bx_instance_id, bx_instance_desc> instances{&instance_pool};
     bx_instance_id next_id = 1;
 
     // GPU resources, all created at context creation (sizes from the desc's budgets).

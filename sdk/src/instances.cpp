@@ -112,7 +112,7 @@ bx_result bx_instance_create_many_body(bx_context* ctx, uint32_t count, const bx
     if (count > 0xFFFFFFFFu - ctx->next_id) return bx_fail(ctx, BX_ERROR_CAPACITY, "instance ids exhausted");
     // Every allocation first (the invalidations' room, the map's nodes): a failure changes nothing.
     bx_reserve_invalidations(ctx, static_count, dynamic_count);
-    std::map<bx_instance_id, bx_instance_desc> created;
+    std::pmr::map<bx_instance_id, bx_instance_desc> created{&ctx->instance_pool};  // merge needs one pool
     for (uint32_t i = 0; i < count; ++i) created.emplace(ctx->next_id + i, descs[i]);
     ctx->instances.merge(created);  // moves the nodes: the new ids are all above the existing ones
     for (uint32_t i = 0; i < count; ++i) {

@@ -153,7 +153,8 @@ typedef struct bx_instance_desc {
  * Errors: NULL pointers, non-finite transform or AABB, zero counts, bad alignment or stride, unknown
  * format, a vertex or index range its buffer does not hold or a handle that is not a buffer (checked
  * when the backend has get_buffer_size; BX_ERROR_INVALID_ARGUMENT), more than max_instances live
- * instances (BX_ERROR_CAPACITY). */
+ * instances (BX_ERROR_CAPACITY), host memory for the entry (BX_ERROR_OUT_OF_MEMORY; none is allocated
+ * when a destroyed or consumed instance left an entry free). */
 bx_result bx_instance_create(bx_context* context, const bx_instance_desc* desc, bx_instance_id* out_id);
 
 /* Delete an instance; its id is never reused by this context. The voxels its AABB touches are rebuilt
@@ -212,7 +213,8 @@ uint32_t bx_instance_count(const bx_context* context);
  * the result is the field of a build that held every triangle.
  * Host memory: the context keeps what its updates work in, so an update makes no host allocation once
  * earlier updates have needed as much (a frame loop of the same kinds of updates allocates nothing after
- * its first frames; creating an instance allocates its entry).
+ * its first frames). Instance entries likewise reuse those freed by destroys and by updates that
+ * consumed dynamic instances.
  * Errors (on any error the context is unchanged and, but for a NULL context, bx_context_last_error says
  * why): BX_ERROR_NULL_POINTER for a NULL context or command_list; BX_ERROR_OUT_OF_MEMORY when a host
  * allocation fails; the backend's code when
