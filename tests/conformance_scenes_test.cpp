@@ -324,53 +324,45 @@ TEST(Scenes, GlbLengthsBeyondTheFileAreRefused) {
     std::remove(path.c_str());
 }
 
+// load_mesh's message for a file it must refuse (a test failure if it loads the file).
+std::string refusal(const std::string& path) {
+    try {
+        load_mesh(path);
+    } catch (const std::runtime_error& e) {
+        return e.what();
+    }
+    ADD_FAILURE() << "loaded " << path;
+    return "";
+}
+
 TEST(Scenes, FilesAreReadOnlyByTheImportersOfTheirExtension) {
     // 24 bytes found by fuzz_mesh_load: no glTF magic, not JSON, but "geometrynode" in it. As .glb or .gltf
     // neither glTF importer recognises it, and assimp then offered it to every format's signature check:
     // the OpenGEX importer took it and read past its buffer for minutes. As .obj (one importer claims the
     // extension and reads it) it is an OBJ without triangles.
     const std::string bytes("gl\x05glTF:-{geometrynodee\0\x02", 24);
+    const std::string base = testing::TempDir() + "brixel_importer_test";
     for (const char* ext : {".glb", ".gltf", ".GLB"}) {
-        const std::string path = testing::TempDir() + "brixel_importer_test" + ext;
-        write_text_file(path, bytes);
-        try {
-            load_mesh(path);
-            ADD_FAILURE() << "loaded " << path;
-        } catch (const std::runtime_error& e) {
-            EXPECT_NE(std::string(e.what()).find("glTF2 Importer recognises"), std::string::npos) << e.what();
-        }
-        std::remove(path.c_str());
+        write_text_file(base + ext, bytes);
+        const std::string message = refusal(base + ext);
+        EXPECT_NE(message.find("glTF2 Importer recognises"), std::string::npos) << message;
+        std::remove((base + ext).c_str());
     }
-    const std::string obj = testing::TempDir() + "brixel_importer_test.obj";
-    write_text_file(obj, bytes);
-    try {
-        load_mesh(obj);
-        ADD_FAILURE() << "an OBJ without faces loaded";
-    } catch (const std::runtime_error& e) {
-        EXPECT_EQ(std::string(e.what()).find("recognises"), std::string::npos) << e.what();
-    }
-    std::remove(obj.c_str());
+    write_text_file(base + ".obj", bytes);
+    std::string message = refusal(base + ".obj");
+    EXPECT_EQ(message.find("recognises"), std::string::npos) << message;
     // A triangle in OBJ text loads as .obj and is refused under a name no importer claims.
     const std::string triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
-    write_text_file(obj, triangle);
-    EXPECT_EQ(load_mesh(obj).triangle_count(), 1u);
-    std::remove(obj.c_str());
-    const std::string unknown = testing::TempDir() + "brixel_importer_test.notamesh";
-    write_text_file(unknown, triangle);
-    try {
-        load_mesh(unknown);
-        ADD_FAILURE() << "a file of an unknown extension loaded";
-    } catch (const std::runtime_error& e) {
-        EXPECT_NE(std::string(e.what()).find("no assimp importer"), std::string::npos) << e.what();
-    }
-    std::remove(unknown.c_str());
+    write_text_file(base + ".obj", triangle);
+    EXPECT_EQ(load_mesh(base + ".obj").triangle_count(), 1u);
+    std::remove((base + ".obj").c_str());
+    write_text_file(base + ".notamesh", triangle);
+    message = refusal(base + ".notamesh");
+    EXPECT_NE(message.find("no assimp importer"), std::string::npos) << message;
+    std::remove((base + ".notamesh").c_str());
     // A missing file keeps assimp's own message.
-    try {
-        load_mesh(testing::TempDir() + "brixel_importer_test_missing.gltf");
-        ADD_FAILURE() << "a missing file loaded";
-    } catch (const std::runtime_error& e) {
-        EXPECT_EQ(std::string(e.what()).find("recognises"), std::string::npos) << e.what();
-    }
+    message = refusal(base + "_missing.gltf");
+    EXPECT_EQ(message.find("recognises"), std::string::npos) << message;
 }
 
 TEST(Scenes, LoadBunny) {
