@@ -274,9 +274,13 @@ TEST(Scenes, OffHeaderCountsBeyondTheFileAreRefused) {
         write_text_file(path, std::string(header) + tetrahedron);
         EXPECT_EQ(load_mesh(path).triangle_count(), 4u) << "header '" << header << "'";
     }
-    // What fuzz_mesh_load found (4 vertices and 8888888881 faces, 298954289 in assimp's 32-bit count), and
-    // vertex counts beyond the file (one after a dimension, one without the keyword).
+    // What fuzz_mesh_load found: 4 vertices and 8888888881 faces (298954289 in assimp's 32-bit count); no
+    // keyword and a first count of 4, which assimp takes as the homogeneous prefix, so that the face count
+    // is the 34-digit number on the next line (4.3 GB and 12 s). And vertex counts beyond the file (one
+    // after a dimension, one without the keyword).
     for (const char* text : {"OFF\n4 8888888881\n3 0 2 1\n3 5  \n3310  3 2\n;3 1 R\n6 3\n",
+                             " 4 3\n2222222220000015054533381044946716DDDD2222\n",
+                             " 4 3\n1000000000 0 0\n1 1 1\n3 0 0 0\n",
                              "OFF\n300000000 1 0\n0 0 0\n3 0 0 0\n", "nOFF 3\n5 1 0\n0 0 0\n3 0 0 0\n",
                              "4 300000000 0\n0 0 0\n"}) {
         write_text_file(path, text);

@@ -78,9 +78,11 @@ bool read_head(const std::string& path, FileHead& head) {
 // (docs/reliability.md). A vertex line holds at least `dimensions` values, each a character and a
 // separator, and a face line at least its index count and a line end: a header whose counts need more
 // bytes than the file holds, or that do not fit 32 bits, is refused. The header is read as assimp reads
-// it: blank and '#' lines skipped, then optional ST, C, N, 4 and n prefixes to OFF (n: a dimension
-// follows), or no keyword at all in a file named .off.
+// it: blank and '#' lines skipped, then the optional ST, C, N, 4 and n prefixes (n: a dimension follows),
+// which it takes even when no OFF keyword follows (so in a file named .off that starts "4 3", the 4 is
+// a prefix and the counts are the 3 and the number after it), then the counts.
 void check_off_header(const std::string& path, const FileHead& file) {
+    if (!ends_with_off(path)) return;  // only the OFF importer claims .off, and it reads no other name
     const std::string& head = file.bytes;
     size_t at = 0;
     auto skip = [&] {
@@ -90,32 +92,35 @@ void check_off_header(const std::string& path, const FileHead& file) {
             while (at < head.size() && head[at] != '\n') ++at;
         }
     };
-    auto number = [&](uint64_t& value) {
+    // A count as assimp's strtoul10 reads it (every digit; 0 without one), saturated above 32 bits.
+    auto number = [&] {
         skip();
-        size_t start = at;
-        value = 0;
-        while (at < head.size() && head[at] >= '0' && head[at] <= '9' && value <= UINT32_MAX)
-            value = value * 10 + uint64_t(head[at++] - '0');
-        return at > start;
+        uint64_t value = 0;
+        for (; at < head.size() && head[at] >= '0' && head[at] <= '9'; ++at)
+            value = std::min<uint64_t>(value * 10 + uint64_t(head[at] - '0'), uint64_t(UINT32_MAX) + 1);
+        return value;
     };
     skip();
-    size_t key = at;
-    if (head.compare(key, 2, "ST") == 0) key += 2;
+    if (head.compare(at, 2, "ST") == 0) at += 2;
     for (char prefix : {'C', 'N', '4'})
-        if (key < head.size() && head[key] == prefix) ++key;
-    bool has_dimension = key < head.size() && head[key] == 'n';
-    if (has_dimension) ++key;
-    bool keyword = head.compare(key, 3, "OFF") == 0;
-    if (!keyword && !ends_with_off(path)) return;  // not an OFF file for assimp
-    uint64_t dimensions = 3, vertices = 0, faces = 0;
-    if (keyword) at = key + 3;
-    if (keyword && has_dimension && !number(dimensions)) return;  // assimp rejects the header itself
-    if (!number(vertices) || !number(faces)) return;
+        if (at < head.size() && head[at] == prefix) ++at;
+    const bool has_dimension = at < head.size() && head[at] == 'n';
+    if (has_dimension) ++at;
+    if (head.compare(at, 3, "OFF") == 0) {
+        at += 3;
+    } else {
+        skip();
+        if (at >= head.size() || head[at] < '0' || head[at] > '9') return;  // assimp rejects the header
+    }
+    const uint64_t dimensions = has_dimension ? number() : 3;
+    if (dimensions > 3) return;  // assimp rejects more than 3
+    const uint64_t vertices = number(), faces = number();
     const uint64_t rest = file.size - std::min<uint64_t>(file.size, at);
+    auto count = [](uint64_t v) { return v > UINT32_MAX ? "over 4294967295" : std::to_string(v); };
     if (vertices > UINT32_MAX || faces > UINT32_MAX ||
         vertices * 2 * std::max<uint64_t>(dimensions, 1) + faces * 2 > rest + 2)
-        refuse(path, "its OFF header declares " + std::to_string(vertices) + " vertices and " + std::to_string(faces) +
-                         " faces", file.size);
+        refuse(path, "its OFF header declares " + count(vertices) + " vertices and " + count(faces) + " faces",
+               file.size);
 }
 
 // Assimp 5.2's glTF 2 importer allocates and clears a binary glTF's (GLB) JSON chunk at the length its
