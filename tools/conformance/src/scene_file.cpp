@@ -44,11 +44,13 @@ void add_node(const aiScene& ai, const aiNode& node, const aiMatrix4x4& parent, 
     for (unsigned c = 0; c < node.mNumChildren; ++c) add_node(ai, *node.mChildren[c], world, out);
 }
 
-bool ends_with_off(const std::string& path) {
-    if (path.size() < 4 || path[path.size() - 4] != '.') return false;
-    std::string ext = path.substr(path.size() - 3);
-    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return ext == "off";
+bool ends_with_nocase(const std::string& s, const std::string& end) {
+    if (end.size() > s.size()) return false;
+    for (size_t i = 0; i < end.size(); ++i)
+        if (std::tolower(static_cast<unsigned char>(s[s.size() - end.size() + i])) !=
+            std::tolower(static_cast<unsigned char>(end[i])))
+            return false;
+    return true;
 }
 
 // A file's size and its first 64 KiB: what the checks below read of a header before assimp sees it.
@@ -82,7 +84,7 @@ bool read_head(const std::string& path, FileHead& head) {
 // which it takes even when no OFF keyword follows (so in a file named .off that starts "4 3", the 4 is
 // a prefix and the counts are the 3 and the number after it), then the counts.
 void check_off_header(const std::string& path, const FileHead& file) {
-    if (!ends_with_off(path)) return;  // only the OFF importer claims .off, and it reads no other name
+    if (!ends_with_nocase(path, ".off")) return;  // only the OFF importer claims .off, and it reads no other name
     const std::string& head = file.bytes;
     size_t at = 0;
     auto skip = [&] {
@@ -152,15 +154,6 @@ void check_declared_sizes(const std::string& path) {
     if (!read_head(path, head)) return;
     check_off_header(path, head);
     check_glb_header(path, head);
-}
-
-bool ends_with_nocase(const std::string& s, const std::string& end) {
-    if (end.size() > s.size()) return false;
-    for (size_t i = 0; i < end.size(); ++i)
-        if (std::tolower(static_cast<unsigned char>(s[s.size() - end.size() + i])) !=
-            std::tolower(static_cast<unsigned char>(end[i])))
-            return false;
-    return true;
 }
 
 // Assimp 5.2 picks the importer by the end of the file's name. Where several importers claim it (.gltf
