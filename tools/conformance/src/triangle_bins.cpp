@@ -177,8 +177,8 @@ std::vector<glm::vec3> stored_triangles(const Scene& scene, const Grid& grid) {
 }
 
 std::vector<uint32_t> touched_voxels(const std::vector<glm::vec3>& stored) {
-    // Each voxel listed when first touched, then sorted: the cost follows the voxels touched, not the
-    // cascade's 2^18.
+    // Each voxel listed when first touched, then sorted: no pass over the cascade's 2^18 flags after
+    // the triangles (clearing them is one memset).
     std::vector<uint8_t> touched(BX_CASCADE_VOXELS, 0);
     std::vector<uint32_t> out;
     for (size_t t = 0; t < stored.size() / 3; ++t)
