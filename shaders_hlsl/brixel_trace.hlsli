@@ -23,7 +23,8 @@
 // A ray stops at the first of two kinds of hit (docs/tracing.md):
 //  - a zero crossing of the trilinearly interpolated field inside a brixel cell whose corners show a
 //    genuine surface (mixed signs and a gradient close to 1); sign flips caused by open borders or
-//    inconsistently oriented neighbours have a much steeper gradient and are skipped. A ray that comes
+//    inconsistently oriented neighbours have a much steeper gradient and are skipped. The crossing's t is
+//    corrected for the curvature the trilinear interpolation rounds off (BX_TRACE_MAX_CURVATURE). A ray that comes
 //    within the samples' error (BX_TRACE_SAMPLE_ERROR_BRIXELS) of the zero without crossing it, as where it
 //    clips a convex edge, makes contact: a hit where it enters that band;
 //  - where the sign says nothing (features thinner than a brixel, inconsistent winding, open sheets), a
@@ -143,6 +144,19 @@ struct bx_trace_result {
 // sees a turn of 90).
 #define BX_TRACE_DECIDE_BRIXELS 2.0f
 #define BX_TRACE_TURN_COS 0.5f
+// The curvature correction of a sign crossing (bx_cell_second_derivative): the trilinear field of a curved
+// surface has its zero inside a convex surface and outside a concave one, by 1/8 brixel per unit of the
+// field's second derivatives at a cell's centre. A second derivative (brixels per brixel^2) is estimated
+// from the samples beyond the cell; it is used only where the samples look like one smooth surface:
+//  - every step between neighbouring samples of the stencil at most BX_TRACE_SMOOTH_STEP_BRIXELS (a
+//    distance changes by at most one brixel per brixel; a sign flip between triangles wound opposite ways
+//    or two surfaces meeting change it by more),
+//  - every second derivative at most BX_TRACE_MAX_CURVATURE (a radius of curvature of a brixel or more),
+// and less BX_TRACE_CURVATURE_NOISE, the second difference of samples that carry the R8 code's error (about
+// 0.04 brixel for one stencil, averaged over 4 or 8): a plane's crossing is left where it was.
+#define BX_TRACE_SMOOTH_STEP_BRIXELS 1.1f
+#define BX_TRACE_MAX_CURVATURE 1.0f
+#define BX_TRACE_CURVATURE_NOISE 0.05f
 
 float3 bx_safe_inverse(float3 d)
 {
@@ -310,6 +324,31 @@ bool bx_chord_covered(float4 a, float4 b, float3 p0, float3 dp)
 
 // Distance (brixels) of the atlas texel at `texel`.
 float bx_atlas_brixels(uint field, int3 texel) { return bx_decode_brixels(bx_field_atlas(field, texel)); }
+
+// The field's second derivative along `axis` (brixels per brixel^2) at the brixel cell `cell` (its lower
+// corner, brick-local) of the brick at atlas `origin`, whose corners are (a, b): the second differences of
+// the samples along each of the cell's 4 edges on that axis, at both ends of the edge where the brick has
+// a sample beyond it (at least one end always has: a brick has 8 samples a side), averaged. 1e30 where a
+// step between two neighbouring samples of these lines is steeper than BX_TRACE_SMOOTH_STEP_BRIXELS.
+float bx_cell_second_derivative(uint field, int3 origin, int3 cell, uint axis, float4 a, float4 b)
+{
+    int3 e = int3(axis == 0u ? 1 : 0, axis == 1u ? 1 : 0, axis == 2u ? 1 : 0);
+    int lo = axis == 0u ? cell.x : (axis == 1u ? cell.y : cell.z);
+    bool below = lo >= 1, above = lo + 2 <= (int)BX_BRICK_CELLS;
+    float sum = 0.0f, steep = 0.0f;
+    [unroll] for (uint k = 0u; k < 4u; ++k) {
+        // The edge's two corners: k enumerates the other two axes' offsets.
+        int3 off = axis == 0u ? int3(0, (int)(k & 1u), (int)(k >> 1)) :
+                   (axis == 1u ? int3((int)(k & 1u), 0, (int)(k >> 1)) : int3((int)(k & 1u), (int)(k >> 1), 0));
+        uint i0 = (uint)(off.x + 2 * off.y + 4 * off.z), i1 = i0 + (axis == 0u ? 1u : (axis == 1u ? 2u : 4u));
+        float v0 = i0 < 4u ? a[i0] : b[i0 - 4u], v1 = i1 < 4u ? a[i1] : b[i1 - 4u];
+        float vm = below ? bx_atlas_brixels(field, origin + bx_atlas_offset(cell + off - e)) : 2.0f * v0 - v1;
+        float vp = above ? bx_atlas_brixels(field, origin + bx_atlas_offset(cell + off + 2 * e)) : 2.0f * v1 - v0;
+        sum += (below ? vm - 2.0f * v0 + v1 : 0.0f) + (above ? v0 - 2.0f * v1 + vp : 0.0f);
+        steep = max(steep, max(abs(v1 - v0), max(abs(v0 - vm), abs(vp - v1))));
+    }
+    return steep <= BX_TRACE_SMOOTH_STEP_BRIXELS ? sum / ((below && above) ? 8.0f : 4.0f) : 1e30f;
+}
 
 // The voxel (clamped to the grid) and the brixel cell of a brick (clamped to the brick) that the ray is in
 // just after parameter t (eps_t further): the walk and the march locate themselves the same way
@@ -703,6 +742,33 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
         cubic.x -= f_start > 0.0f ? BX_TRACE_SAMPLE_ERROR_BRIXELS : -BX_TRACE_SAMPLE_ERROR_BRIXELS;
         bool inside = (cubic.x > 0.0f) != (f_start > 0.0f);  // the chord starts within the band
         bracket = float4(0.0f, inside ? 0.0f : s_close, cubic.x, inside ? cubic.x : bx_cubic(cubic, s_close));
+    }
+    else {
+        // A crossing: the trilinear interpolant of a smooth field D is off by about 1/2 sum_i f_i (1 - f_i)
+        // D_ii at f in the cell (the pure second derivatives; the mixed ones are in the trilinear basis), so
+        // that is taken off along the chord (a quadratic in s) and the crossing is searched on the result:
+        // from the cell's entry if the corrected field is already past zero there, else in its first piece
+        // with a sign change, else (no crossing left in this cell) where the trilinear field crosses.
+        float3 p0 = qo + qd * tc - held, dp = qd * (t_out - tc);
+        int3 hc = (int3)held;
+        float3 k2 = float3(bx_cell_second_derivative(field, origin, hc, 0u, a, b),
+                           bx_cell_second_derivative(field, origin, hc, 1u, a, b),
+                           bx_cell_second_derivative(field, origin, hc, 2u, a, b));
+        bool smooth = all(abs(k2) <= BX_TRACE_MAX_CURVATURE);
+        k2 = smooth ? sign(k2) * max(abs(k2) - BX_TRACE_CURVATURE_NOISE, 0.0f) * 0.5f : float3(0.0f, 0.0f, 0.0f);
+        float4 corr = cubic;
+        corr.x -= dot(k2, p0 - p0 * p0);
+        corr.y -= dot(k2, dp * (1.0f - 2.0f * p0));
+        corr.z += dot(k2, dp * dp);
+        float4 cb;
+        bool starts_past = (corr.x > 0.0f) != (cubic.x > 0.0f);
+        if (starts_past) {
+            bracket = float4(0.0f, 0.0f, corr.x, corr.x);
+            cubic = corr;
+        } else if (bx_first_crossing(corr, cb)) {
+            bracket = cb;
+            cubic = corr;
+        }
     }
     float lo = bracket.x, hi = bracket.y, flo = bracket.z, fhi = bracket.w;
     for (int k = 0; k < BX_TRACE_BISECTIONS; ++k) {
