@@ -742,8 +742,7 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
         cubic.x -= f_start > 0.0f ? BX_TRACE_SAMPLE_ERROR_BRIXELS : -BX_TRACE_SAMPLE_ERROR_BRIXELS;
         bool inside = (cubic.x > 0.0f) != (f_start > 0.0f);  // the chord starts within the band
         bracket = float4(0.0f, inside ? 0.0f : s_close, cubic.x, inside ? cubic.x : bx_cubic(cubic, s_close));
-    }
-    else {
+    } else {
         // A crossing: the trilinear interpolant of a smooth field D is off by about 1/2 sum_i f_i (1 - f_i)
         // D_ii at f in the cell (the pure second derivatives; the mixed ones are in the trilinear basis), so
         // that is taken off along the chord (a quadratic in s) and the crossing is searched on the result:
