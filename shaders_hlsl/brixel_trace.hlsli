@@ -342,6 +342,8 @@ float bx_cell_second_derivative(uint field, int3 origin, int3 cell, uint axis, f
                    (axis == 1u ? int3((int)(k & 1u), 0, (int)(k >> 1)) : int3((int)(k & 1u), (int)(k >> 1), 0));
         uint i0 = (uint)(off.x + 2 * off.y + 4 * off.z), i1 = i0 + (axis == 0u ? 1u : (axis == 1u ? 2u : 4u));
         float v0 = i0 < 4u ? a[i0] : b[i0 - 4u], v1 = i1 < 4u ? a[i1] : b[i1 - 4u];
+        // A missing end (the brick's face) is extrapolated linearly: it adds nothing to the sum, and its
+        // step is the edge's own, so the step test ignores it.
         float vm = below ? bx_atlas_brixels(field, origin + bx_atlas_offset(cell + off - e)) : 2.0f * v0 - v1;
         float vp = above ? bx_atlas_brixels(field, origin + bx_atlas_offset(cell + off + 2 * e)) : 2.0f * v1 - v0;
         sum += (below ? vm - 2.0f * v0 + v1 : 0.0f) + (above ? v0 - 2.0f * v1 + vp : 0.0f);
