@@ -136,6 +136,19 @@ struct bx_trace_result {
 // this many brixels per brixel along the ray, the cosine of the angle to the normal): grazing rays wait
 // until |d| itself is lower.
 #define BX_TRACE_MIN_APPROACH 0.05f
+// The Newton step's slope (how fast |d| falls along the ray) is the gradient of |d| where the step is taken,
+// projected on the ray: it comes from the cell's 8 samples, while the fall of |d| between the two ends of
+// the ray's segment in the cell is the difference of two interpolated samples over a segment that can be
+// short (a ray clipping a cell's corner). Toward grazing the gradient's direction error enters the
+// projection times the tangent of the angle to the normal, and the segments are long: where the projection
+// is below this cosine (the ray within about 17 degrees of the surface) the segment's fall is the slope.
+#define BX_TRACE_GRADIENT_STEP_COS 0.3f
+// The step's t is the hit only where |d| there, once the march passed it, is within this many brixels of
+// the lowest |d| the march saw: a step that lands where |d| is higher (taken from a part of the surface the
+// ray then turned away from, or on a noisy slope) missed the place where the ray came closest to the
+// surface, and that place (the end of a cell's segment) is the hit instead. Half the 0.5 brixel that the
+// trilinear |d| can show over a plane.
+#define BX_TRACE_LANDING_BRIXELS 0.25f
 // The prediction is judged where the ray is BX_TRACE_DECIDE_BRIXELS past it (brixels of |d| at the approach
 // slope): a surface the ray crossed turns the gradient of |d| around (it points away from the surface on
 // both sides), while beside a smooth surface the ray only passes close to, the gradient has turned by
@@ -680,8 +693,10 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
                     if (!pending) open_seen = chord_open;
                     pending = true;
                     float inv_slope = 1.0f / slope;
-                    t_pred = ts + us * inv_slope;
-                    t_decide = t_pred + BX_TRACE_DECIDE_BRIXELS * inv_slope;
+                    // The step by the gradient's slope; the judgement where the segment's slope puts it.
+                    float k_g = -dot(g, qd) * inv_g;
+                    t_pred = ts + us / (k_g >= BX_TRACE_GRADIENT_STEP_COS * length(qd) ? k_g : slope);
+                    t_decide = ts + (us + BX_TRACE_DECIDE_BRIXELS) * inv_slope;
                     n_pred = inv_g < 1e30f ? g * inv_g : -normalize(qd);
                     brick_pred = brick;
                 }
@@ -719,8 +734,10 @@ bool bx_walk_cascade(uint field, bx_cascade_info info, float3 o, float3 d, float
     if (pending) unsigned_hit = u_min <= BX_TRACE_HIT_BRIXELS && (approaching || cos_last < BX_TRACE_TURN_COS) && open_seen;
     if (!hit && unsigned_hit && t_pred <= t1) {
         // The prediction, unless the march saw the ray far from any surface there (a grazing ray whose
-        // step overshot): then the closest approach.
-        t_hit = u_pred <= BX_TRACE_HIT_BRIXELS || u_pred == 1e30f ? t_pred : t_umin;
+        // step overshot) or well above the lowest |d| it saw (BX_TRACE_LANDING_BRIXELS): then the closest
+        // approach.
+        bool landed = u_pred <= BX_TRACE_HIT_BRIXELS && u_pred <= u_min + BX_TRACE_LANDING_BRIXELS;
+        t_hit = landed || u_pred == 1e30f ? t_pred : t_umin;
         normal = normalize(n_pred);
         if (dot(normal, d) > 0.0f) normal = -normal;
         brick = brick_pred;
